@@ -1,0 +1,303 @@
+"""Typed protocol events: one frozen dataclass per request and response family.
+
+The codec builds these from bytes and writes them back; the reference vision system and
+the checker consume them. Field names here are the names used by the command layouts in
+``catalog.py``. Pure data: no parsing, no I/O.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import ClassVar, Union
+
+Pose = tuple[float, ...]
+Num = Union[int, float]
+
+
+# --------------------------------------------------------------------------- requests
+@dataclass(frozen=True)
+class StartVision:
+    """101: run a Mech-Vision project; the robot pose sent depends on ``pose_type``."""
+    CMD: ClassVar[int] = 101
+    project: int
+    expected: int
+    pose_type: int
+    pose: Pose = (0.0,) * 6
+
+
+@dataclass(frozen=True)
+class GetVisionResult:
+    CMD: ClassVar[int] = 102
+    project: int
+
+
+@dataclass(frozen=True)
+class SwitchRecipe:
+    CMD: ClassVar[int] = 103
+    project: int
+    recipe: int
+
+
+@dataclass(frozen=True)
+class GetVisionPath:
+    CMD: ClassVar[int] = 105
+    project: int
+    pose_type: int
+
+
+@dataclass(frozen=True)
+class GetVisionDoList:
+    """106; ``block_num`` is None in profiles <= 2.0, which send only the project."""
+    CMD: ClassVar[int] = 106
+    project: int
+    block_num: int | None = None
+
+
+@dataclass(frozen=True)
+class GetCustomData:
+    CMD: ClassVar[int] = 110
+    project: int
+
+
+@dataclass(frozen=True)
+class GetVisionPlanPath:
+    CMD: ClassVar[int] = 111
+    project: int
+    pose_type: int
+
+
+@dataclass(frozen=True)
+class SetBoxSize:
+    CMD: ClassVar[int] = 501
+    project: int
+    length: float
+    width: float
+    height: float
+
+
+@dataclass(frozen=True)
+class StartViz:
+    CMD: ClassVar[int] = 201
+    pose_type: int
+    pose: Pose = (0.0,) * 6
+
+
+@dataclass(frozen=True)
+class StopViz:
+    CMD: ClassVar[int] = 202
+
+
+@dataclass(frozen=True)
+class SetBranch:
+    """203: exit ``exit`` (1-based) selects port exit-1 of the Branch-by-Msg step."""
+    CMD: ClassVar[int] = 203
+    step: int
+    exit: int
+
+
+@dataclass(frozen=True)
+class SetIndex:
+    """204: ``index`` (1-based) sets the step's current index to index-1."""
+    CMD: ClassVar[int] = 204
+    step: int
+    index: int
+
+
+@dataclass(frozen=True)
+class GetVizPath:
+    CMD: ClassVar[int] = 205
+    pose_type: int
+
+
+@dataclass(frozen=True)
+class GetVizDoList:
+    CMD: ClassVar[int] = 206
+    block_num: int | None = None
+
+
+@dataclass(frozen=True)
+class ReadProperty:
+    CMD: ClassVar[int] = 207
+    config_id: int
+
+
+@dataclass(frozen=True)
+class SetProperty:
+    CMD: ClassVar[int] = 208
+    config_id: int
+
+
+@dataclass(frozen=True)
+class GetVizPlanData:
+    """210; format 1 joints+custom, 2 TCP+custom, 3 joints+plan+custom, 4 TCP+plan+custom."""
+    CMD: ClassVar[int] = 210
+    format: int
+
+
+@dataclass(frozen=True)
+class GetNotify:
+    """601; extra request fields are ignored (protocol.md §4 decision)."""
+    CMD: ClassVar[int] = 601
+    ignored: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
+class AutoCalibrate:
+    CMD: ClassVar[int] = 701
+    calib_status: int
+    flange: Pose = (0.0,) * 6
+    joints: Pose = (0.0,) * 6
+
+
+@dataclass(frozen=True)
+class GetSystemStatus:
+    CMD: ClassVar[int] = 901
+
+
+@dataclass(frozen=True)
+class OtherRequest:
+    """A catalogued command whose layout is not modelled (100, 104, 200, 502-507)."""
+    cmd: int
+    fields: tuple[str, ...] = ()
+
+
+Request = Union[
+    StartVision, GetVisionResult, SwitchRecipe, GetVisionPath, GetVisionDoList, GetCustomData,
+    GetVisionPlanPath, SetBoxSize, StartViz, StopViz, SetBranch, SetIndex, GetVizPath, GetVizDoList,
+    ReadProperty, SetProperty, GetVizPlanData, GetNotify, AutoCalibrate, GetSystemStatus, OtherRequest,
+]
+
+
+# -------------------------------------------------------------------------- responses
+@dataclass(frozen=True)
+class Ack:
+    """A success response that carries only its status (101, 103, 501, 201-204, 208)."""
+    cmd: int
+    status: int
+
+
+@dataclass(frozen=True)
+class ErrorReply:
+    """``<cmd>,<code>``; ``extra`` holds any fields a non-conforming peer added (STS-003)."""
+    cmd: int
+    status: int
+    extra: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
+class VisionPoint:
+    """One vision point: pose (mm, deg), label, and the 8th value (speed <= 2.0, tool ID >= 2.1)."""
+    pose: Pose
+    label: int
+    eighth: int
+
+
+@dataclass(frozen=True)
+class VisionPoints:
+    """102: a batch of vision points."""
+    CMD: ClassVar[int] = 102
+    all_sent: int
+    points: tuple[VisionPoint, ...]
+    reserved: int = 0
+
+
+@dataclass(frozen=True)
+class Waypoint:
+    pose: Pose
+    label: int
+    eighth: int
+
+
+@dataclass(frozen=True)
+class PathBatch:
+    """105 / 205: a batch of waypoints with the Vision Move position (0 = none)."""
+    cmd: int
+    all_sent: int
+    vision_move_pos: int
+    waypoints: tuple[Waypoint, ...]
+
+
+@dataclass(frozen=True)
+class CustomPoint:
+    """110: one vision point with its custom data (one point per reply)."""
+    CMD: ClassVar[int] = 110
+    all_sent: int
+    pose: Pose
+    label: int
+    custom: tuple[Num, ...] = ()
+
+
+@dataclass(frozen=True)
+class PlanWaypoint:
+    """111 / 210: one waypoint per reply; plan/custom data only on the Vision Move waypoint.
+
+    ``plan`` is None when the waypoint carries none (not Vision Move, or 210 formats 1/2).
+    """
+    cmd: int
+    all_sent: int
+    is_vision_move: int
+    pose: Pose
+    move_type: int
+    tool_id: int
+    speed: int
+    plan: tuple[Num, ...] | None = None
+    custom: tuple[Num, ...] = ()
+
+
+@dataclass(frozen=True)
+class DoList:
+    """106 / 206: DO entries (64 on a conforming wire; the codec keeps whatever arrived)."""
+    cmd: int
+    entries: tuple[int, ...]
+
+
+@dataclass(frozen=True)
+class PropertyValue:
+    """207: the value of a step property, kept as the text the server sent."""
+    CMD: ClassVar[int] = 207
+    value: str
+
+
+@dataclass(frozen=True)
+class NotifyMessage:
+    """601: no status field; 0 when no message is pending."""
+    CMD: ClassVar[int] = 601
+    message: int
+
+
+@dataclass(frozen=True)
+class CalibrationStep:
+    """701: calib_state 0 = move to the next point, 1 = finished."""
+    CMD: ClassVar[int] = 701
+    calib_state: int
+    flange: Pose = (0.0,) * 6
+    joints: Pose = (0.0,) * 6
+
+
+@dataclass(frozen=True)
+class SystemStatus:
+    """901: ``901,1101`` (<= 1.8) or ``901,9100,visionOpen,vizOpen,camerasOk`` (>= 2.1)."""
+    CMD: ClassVar[int] = 901
+    status: int
+    vision_open: int | None = None
+    viz_open: int | None = None
+    cameras_ok: int | None = None
+
+
+@dataclass(frozen=True)
+class OtherResponse:
+    cmd: int
+    fields: tuple[str, ...] = field(default_factory=tuple)
+
+
+Response = Union[
+    Ack, ErrorReply, VisionPoints, PathBatch, CustomPoint, PlanWaypoint, DoList, PropertyValue,
+    NotifyMessage, CalibrationStep, SystemStatus, OtherResponse,
+]
+
+
+def command_of(message: Request | Response) -> int:
+    """The command code of any request or response."""
+    cmd = getattr(message, "cmd", None)
+    if cmd is None:
+        cmd = type(message).CMD  # type: ignore[union-attr]
+    return int(cmd)

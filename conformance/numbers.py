@@ -1,0 +1,70 @@
+"""The one place numbers become wire text and wire text becomes numbers.
+
+Formatting is strict (protocol.md §1 decision): integers bare; floats with at most six
+decimals, trailing zeros trimmed but one decimal kept, ``-0`` written ``0.0``, never an
+exponent, ``nan`` or ``inf``. Parsing is tolerant: spaces around a field, a leading ``+``,
+``-0``, ``180`` for a float. Locale never enters either direction. No I/O here.
+"""
+from __future__ import annotations
+
+import math
+import re
+
+_INT_RE = re.compile(r"[+-]?[0-9]+")
+_FLOAT_RE = re.compile(r"[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)")
+
+MAX_DECIMALS = 6
+
+
+class NumberFormatError(ValueError):
+    """A value cannot be written, or a field cannot be read, as a wire number."""
+
+
+def format_float(value: float) -> str:
+    """Write a float the way the reference server does: ``95.7806``, ``180.0``, ``-0.5``."""
+    value = float(value)
+    if not math.isfinite(value):
+        raise NumberFormatError(f"not a finite number: {value!r}")
+    text = f"{value:.{MAX_DECIMALS}f}"
+    whole, _, frac = text.partition(".")
+    frac = frac.rstrip("0") or "0"
+    if whole == "-0" and frac == "0":  # -0.0 and values that round to it
+        whole = "0"
+    return f"{whole}.{frac}"
+
+
+def format_int(value: int) -> str:
+    """Write an integer field (command, id, count, flag, status): bare decimal digits."""
+    if isinstance(value, bool) or not isinstance(value, int):
+        if isinstance(value, float) and value.is_integer():
+            value = int(value)
+        else:
+            raise NumberFormatError(f"not an integer: {value!r}")
+    return str(int(value))
+
+
+def is_int_text(field: str) -> bool:
+    return _INT_RE.fullmatch(field.strip()) is not None
+
+
+def is_float_text(field: str) -> bool:
+    return _FLOAT_RE.fullmatch(field.strip()) is not None
+
+
+def parse_int(field: str) -> int:
+    """Read an integer field; a decimal point or exponent is not an integer (FRM-002)."""
+    text = field.strip()
+    if _INT_RE.fullmatch(text) is None:
+        raise NumberFormatError(f"{field!r} is not an integer")
+    return int(text)
+
+
+def parse_float(field: str) -> float:
+    """Read a pose or dimension field: plain decimal text, no exponent, finite."""
+    text = field.strip()
+    if _FLOAT_RE.fullmatch(text) is None:
+        raise NumberFormatError(f"{field!r} is not a decimal number")
+    value = float(text)
+    if not math.isfinite(value):  # pragma: no cover - regex already excludes these
+        raise NumberFormatError(f"{field!r} is not finite")
+    return value + 0.0  # folds -0.0 to 0.0

@@ -1,0 +1,1 @@
+"""Job spec -> validated model -> rendered Lua -> checked Lua."""
