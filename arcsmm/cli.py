@@ -1,10 +1,162 @@
-"""Command line entry point (placeholder until subcommands land)."""
+"""``arcsmm``: one subcommand per user task (DESIGN.md, "The command line").
+
+This module only parses arguments and maps outcomes to exit statuses; the work lives in
+the packages. Every expected failure is one line on stderr and exit 2; an unexpected one
+is exit 3 (set ARCSMM_DEBUG=1 for the traceback).
+"""
+from __future__ import annotations
+
+import argparse
+import logging
+import os
 import sys
+import traceback
+from typing import Callable, Sequence
+
+from . import __version__
+from .errors import EXIT_INTERNAL, EXIT_USAGE, UsageError
+
+Handler = Callable[[argparse.Namespace], int]
 
 
-def main(argv=None) -> int:
-    print("arcsmm 0.1.0")
+def _host_port(text: str) -> tuple[str, int]:
+    """``H:P`` or ``[v6]:P`` → (host, port)."""
+    host, sep, port = text.rpartition(":")
+    if not sep or not port.isdigit() or not host:
+        raise argparse.ArgumentTypeError(f"expected HOST:PORT, got {text!r}")
+    if host.startswith("[") and host.endswith("]"):
+        host = host[1:-1]
+    value = int(port)
+    if not 0 <= value <= 65535:
+        raise argparse.ArgumentTypeError(f"port {value} is out of range 0-65535")
+    return host, value
+
+
+def _positive_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number of seconds, got {text!r}") from None
+    if value <= 0:
+        raise argparse.ArgumentTypeError("must be greater than 0")
+    return value
+
+
+def _profile(text: str) -> str:
+    from .conformance.catalog import PROFILES
+    if text not in PROFILES:
+        raise argparse.ArgumentTypeError(f"unknown profile {text!r} (known: {', '.join(PROFILES)})")
+    return text
+
+
+# --------------------------------------------------------------------------- handlers
+def _cmd_serve(args: argparse.Namespace) -> int:
+    from .serve import serve_main
+    return serve_main(args)
+
+
+def _cmd_demo(args: argparse.Namespace) -> int:
+    from .demo import demo_main
+    return demo_main(args)
+
+
+def _cmd_info(args: argparse.Namespace) -> int:
+    from .conformance.trace_info import info_main
+    return info_main(args.trace, args.format)
+
+
+def _cmd_schema(args: argparse.Namespace) -> int:
+    from .schemas import schema_text
+    sys.stdout.write(schema_text(args.which))
     return 0
+
+
+# ----------------------------------------------------------------------------- parser
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="arcsmm",
+        description="Generate AUBO ARCS robot programs for the Mech-Mind Standard Interface, and record, "
+                    "check, replay and certify robot <-> vision conversations.",
+        epilog="Exit status: 0 success, 1 failing findings, 2 bad input or usage, 3 internal error.\n"
+               "Start with `arcsmm demo`.",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    parser.add_argument("--version", action="version", version=f"arcsmm {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+
+    p = sub.add_parser("demo", help="the main job on embedded defaults: talk to the simulated vision system, "
+                                    "record and summarise the trace",
+                       description="Start the simulated vision system in-process on a free loopback port "
+                                   "(scene `demo`), run one Mech-Vision cycle (103, 101, 601, 102 until "
+                                   "all-sent) and one Mech-Viz cycle (208, 201, 204, 203, 205 until all-sent, "
+                                   "206, 202), print the conversation and write the trace.")
+    p.add_argument("--trace", default="arcsmm-demo.mcap", metavar="OUT.mcap",
+                   help="where to write the trace (default: %(default)s)")
+    p.add_argument("--profile", type=_profile, default="2.2", help="interface version (default: %(default)s)")
+    p.set_defaults(handler=_cmd_demo)
+
+    p = sub.add_parser("serve", help="the simulated vision system (loopback by default)",
+                       description="Serve the reference vision system over TCP. Prints exactly one line on "
+                                   "stdout when ready: `listening on <ip>:<port>`; logs go to stderr. "
+                                   "SIGINT / SIGTERM close the trace and exit 0.")
+    p.add_argument("--scene", default="demo", help="built-in scene (demo, certification) or a YAML/JSON path "
+                                                   "(default: %(default)s)")
+    p.add_argument("--host", default="127.0.0.1", help="address to bind (default: %(default)s)")
+    p.add_argument("--port", type=int, default=50000, help="port; 0 picks a free one (default: %(default)s)")
+    p.add_argument("--profile", type=_profile, default="2.2", help="interface version (default: %(default)s)")
+    p.add_argument("--trace", metavar="OUT.mcap", help="record every frame and connection event to this MCAP file")
+    p.add_argument("--idle-timeout", type=_positive_float, metavar="S",
+                   help="close a connection idle for S seconds (default: never, like a real vision system)")
+    p.add_argument("-v", "--verbose", action="store_true", help="log every frame")
+    p.set_defaults(handler=_cmd_serve)
+
+    p = sub.add_parser("info", help="connections, frames, commands, status codes and time span of a trace")
+    p.add_argument("trace", metavar="TRACE.mcap")
+    p.add_argument("--format", choices=("text", "json"), default="text")
+    p.set_defaults(handler=_cmd_info)
+
+    p = sub.add_parser("schema", help="print a published JSON Schema (job specs, scenes)")
+    p.add_argument("which", choices=("job", "scene"))
+    p.set_defaults(handler=_cmd_schema)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if not getattr(args, "handler", None):
+        parser.print_help(sys.stderr)
+        return EXIT_USAGE
+    logging.basicConfig(level=logging.INFO if getattr(args, "verbose", False) else logging.WARNING,
+                        stream=sys.stderr, format="arcsmm: %(message)s")
+    try:
+        return args.handler(args)
+    except UsageError as exc:
+        print(f"arcsmm: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        return 130
+    except BrokenPipeError:
+        return 0
+    except Exception as exc:  # the last line of defence: one line, exit 3
+        known = _known_input_error(exc)
+        if known is not None:
+            print(f"arcsmm: error: {known}", file=sys.stderr)
+            return EXIT_USAGE
+        print(f"arcsmm: internal error: {type(exc).__name__}: {exc}", file=sys.stderr)
+        if os.environ.get("ARCSMM_DEBUG"):
+            traceback.print_exc()
+        return EXIT_INTERNAL
+
+
+def _known_input_error(exc: Exception) -> str | None:
+    """Typed errors from the packages that mean "bad input" (exit 2)."""
+    names = {"SceneError", "TraceRefused", "JobSpecError", "TraceMetadataError"}
+    if type(exc).__name__ in names:
+        return str(exc)
+    if type(exc).__name__ == "ClientError" and getattr(exc, "cause", "") == "connect":
+        return str(exc)
+    return None
 
 
 if __name__ == "__main__":

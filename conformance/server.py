@@ -1,0 +1,268 @@
+"""The simulated vision system's TCP shell: asyncio around a sans-IO ``handle_frame``.
+
+Each connection owns only its framing buffer; every request goes to one shared vision
+system, so state is shared across connections (protocol.md §1). Frames and connection
+events go to an optional trace writer, flushed on a timer. No protocol logic here.
+"""
+from __future__ import annotations
+
+import asyncio
+import contextlib
+import ipaddress
+import logging
+import threading
+from dataclasses import dataclass, field
+from typing import Any, Callable, Protocol
+
+from .clock import Clock, WallClock
+from .codec import Framer, Oversized
+
+log = logging.getLogger("arcsmm.server")
+
+FLUSH_INTERVAL_S = 0.5   # the trace format promises at most one second lost on a kill
+READ_CHUNK = 65536
+
+
+class FrameHandler(Protocol):
+    def handle_frame(self, frame: bytes) -> bytes: ...
+
+
+class TraceSink(Protocol):
+    def frame(self, conn: int, direction: str, data: bytes, log_time_ns: int, partial: bool = False) -> None: ...
+    def connection(self, conn: int, event: str, peer: str, log_time_ns: int) -> None: ...
+    def flush(self) -> None: ...
+
+
+def format_address(host: str, port: int) -> str:
+    """``ip:port``, or ``[ipv6]:port``."""
+    try:
+        if ipaddress.ip_address(host).version == 6:
+            return f"[{host}]:{port}"
+    except ValueError:
+        pass
+    return f"{host}:{port}"
+
+
+def is_loopback(host: str) -> bool:
+    if host == "localhost":
+        return True
+    try:
+        return ipaddress.ip_address(host).is_loopback
+    except ValueError:
+        return False
+
+
+@dataclass
+class ServerStats:
+    """Counters a caller may poll, e.g. the simulated runtime asking "is the server done?"."""
+    connections: int = 0
+    open_connections: int = 0
+    bytes_received: int = 0
+    requests: int = 0
+    responses: int = 0
+    by_peer_received: dict[str, int] = field(default_factory=dict)
+
+
+class VisionServer:
+    """Serve ``handler`` on ``host:port``; ``port=0`` picks a free one."""
+
+    def __init__(self, handler: FrameHandler, host: str = "127.0.0.1", port: int = 50000,
+                 trace: TraceSink | None = None, idle_timeout: float | None = None,
+                 clock: Clock | None = None, verbose: bool = False) -> None:
+        self.handler = handler
+        self.host = host
+        self.port = port
+        self.trace = trace
+        self.idle_timeout = idle_timeout
+        self.clock = clock or WallClock()
+        self.verbose = verbose
+        self.stats = ServerStats()
+        self._server: asyncio.base_events.Server | None = None
+        self._next_conn = 1
+        self._tasks: set[asyncio.Task] = set()
+        self._flusher: asyncio.Task | None = None
+        self._lock = threading.Lock()   # trace + handler are shared with other threads
+        self.bound: tuple[str, int] | None = None
+
+    # ------------------------------------------------------------------ lifecycle
+    async def start(self) -> tuple[str, int]:
+        self._server = await asyncio.start_server(self._on_connection, self.host, self.port,
+                                                  reuse_address=True)
+        sock = self._server.sockets[0]
+        addr = sock.getsockname()
+        self.bound = (addr[0], addr[1])
+        if self.trace is not None:
+            self.start_flusher()
+        return self.bound
+
+    def start_flusher(self) -> None:
+        """Flush the trace on a timer (call inside the loop; idempotent)."""
+        if self._flusher is None and self.trace is not None:
+            self._flusher = asyncio.get_running_loop().create_task(self._flush_periodically())
+
+    async def close(self) -> None:
+        if self._server is not None:
+            self._server.close()
+        for task in list(self._tasks):
+            task.cancel()
+        for task in list(self._tasks):
+            with contextlib.suppress(asyncio.CancelledError, Exception):
+                await task
+        if self._server is not None:
+            with contextlib.suppress(Exception):
+                await self._server.wait_closed()
+        if self._flusher is not None:
+            self._flusher.cancel()
+            with contextlib.suppress(asyncio.CancelledError):
+                await self._flusher
+        if self.trace is not None:
+            with self._lock:
+                self.trace.flush()
+
+    async def _flush_periodically(self) -> None:
+        while True:
+            await asyncio.sleep(FLUSH_INTERVAL_S)
+            with self._lock:
+                self.trace.flush()
+
+    # ----------------------------------------------------------------- connections
+    def _record_frame(self, conn: int, direction: str, data: bytes, partial: bool = False) -> None:
+        if self.trace is not None:
+            self.trace.frame(conn, direction, data, self.clock.now_ns(), partial)
+
+    def _record_connection(self, conn: int, event: str, peer: str) -> None:
+        if self.trace is not None:
+            self.trace.connection(conn, event, peer, self.clock.now_ns())
+            if event != "open":
+                self.trace.flush()   # trace-format.md: flush on every connection close
+
+    async def _on_connection(self, reader: asyncio.StreamReader, writer: asyncio.StreamWriter) -> None:
+        task = asyncio.current_task()
+        self._tasks.add(task)
+        conn = self._next_conn
+        self._next_conn += 1
+        peername = writer.get_extra_info("peername") or ("?", 0)
+        peer = format_address(peername[0], peername[1])
+        self.stats.connections += 1
+        self.stats.open_connections += 1
+        with self._lock:
+            self._record_connection(conn, "open", peer)
+        log.info("conn %d: open from %s", conn, peer)
+        framer = Framer()
+        ending = "close"
+        try:
+            while True:
+                try:
+                    if self.idle_timeout:
+                        data = await asyncio.wait_for(reader.read(READ_CHUNK), self.idle_timeout)
+                    else:
+                        data = await reader.read(READ_CHUNK)
+                except asyncio.TimeoutError:
+                    log.info("conn %d: idle for %.1f s, closing", conn, self.idle_timeout)
+                    break
+                if not data:
+                    break
+                self.stats.bytes_received += len(data)
+                self.stats.by_peer_received[peer] = self.stats.by_peer_received.get(peer, 0) + len(data)
+                if not await self._answer(conn, framer, framer.feed(data), writer):
+                    break
+        except (ConnectionResetError, BrokenPipeError):
+            ending = "reset"
+        except asyncio.CancelledError:
+            ending = "close"
+        finally:
+            pending = framer.pending
+            with self._lock:
+                if pending:
+                    self._record_frame(conn, "request", pending, partial=True)
+                self._record_connection(conn, ending, peer)
+            self.stats.open_connections -= 1
+            log.info("conn %d: %s", conn, ending)
+            with contextlib.suppress(Exception):
+                writer.close()
+            self._tasks.discard(task)
+
+    async def _answer(self, conn: int, framer: Framer, frames: list, writer: asyncio.StreamWriter) -> bool:
+        """Answer every complete frame in order; False when the connection must close."""
+        for frame in frames:
+            if isinstance(frame, Oversized):
+                reply = frame.reply()
+                log.warning("conn %d: request longer than the line limit, answering %r and closing", conn, reply)
+                with self._lock:
+                    self._record_frame(conn, "response", reply)
+                writer.write(reply)
+                await writer.drain()
+                return False
+            with self._lock:
+                self._record_frame(conn, "request", frame)
+                self.stats.requests += 1
+                reply = self.handler.handle_frame(frame)
+                self._record_frame(conn, "response", reply)
+                self.stats.responses += 1
+            if self.verbose:
+                log.info("conn %d: %r -> %r", conn, frame, reply)
+            writer.write(reply)
+        await writer.drain()
+        return True
+
+
+class ServerThread:
+    """A :class:`VisionServer` on its own event loop in a daemon thread (demo, tests, run)."""
+
+    def __init__(self, handler: FrameHandler, host: str = "127.0.0.1", port: int = 0, **kwargs: Any) -> None:
+        self.server = VisionServer(handler, host, port, **kwargs)
+        self._loop = asyncio.new_event_loop()
+        self._thread = threading.Thread(target=self._run, name="arcsmm-server", daemon=True)
+        self._ready = threading.Event()
+        self._error: BaseException | None = None
+        self.address: tuple[str, int] | None = None
+
+    def _run(self) -> None:
+        asyncio.set_event_loop(self._loop)
+        try:
+            self.address = self._loop.run_until_complete(self.server.start())
+        except BaseException as exc:  # reported to the starting thread
+            self._error = exc
+            self._ready.set()
+            return
+        self._ready.set()
+        self._loop.run_forever()
+        self._loop.run_until_complete(self.server.close())
+        self._loop.close()
+
+    def start(self) -> tuple[str, int]:
+        self._thread.start()
+        self._ready.wait(10)
+        if self._error is not None:
+            raise self._error
+        assert self.address is not None
+        return self.address
+
+    def stop(self) -> None:
+        if self._thread.is_alive():
+            self._loop.call_soon_threadsafe(self._loop.stop)
+            self._thread.join(10)
+
+    def __enter__(self) -> "ServerThread":
+        self.start()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.stop()
+
+
+def run_until_signalled(server: VisionServer, on_ready: Callable[[tuple[str, int]], None]) -> None:
+    """Serve until SIGINT/SIGTERM, then close cleanly (the trace is closed by the caller)."""
+    import signal
+
+    async def main() -> None:
+        bound = await server.start()
+        on_ready(bound)
+        stop = asyncio.Event()
+        loop = asyncio.get_running_loop()
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            loop.add_signal_handler(sig, stop.set)
+        await stop.wait()
+        await server.close()
+
+    asyncio.run(main())
