@@ -51,7 +51,7 @@ def serve_main(args: argparse.Namespace) -> int:
         if args.trace:
             import time
             trace = open_trace(args.trace, source="server", profile=args.profile, endpoint=endpoint,
-                               max_per_reply=scene.max_per_reply, scene_json=scene.to_json_bytes(),
+                               max_per_reply=scene.max_per_reply, scene_json=scene.to_json().encode("utf-8"),
                                log_time_ns=time.time_ns())
             server.trace = trace
             server.start_flusher()

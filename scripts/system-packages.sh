@@ -1,0 +1,17 @@
+#!/usr/bin/env bash
+# System packages the test suite uses beyond PyPI: luacheck (Debian `lua-check`) lints the
+# generated programs. Idempotent; does nothing where they are already installed.
+set -euo pipefail
+need=()
+command -v luacheck >/dev/null 2>&1 || need+=(lua-check)
+if [ ${#need[@]} -eq 0 ]; then
+  exit 0
+fi
+if [ "$(id -u)" -ne 0 ]; then
+  SUDO=sudo
+else
+  SUDO=
+fi
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${need[@]}" >/dev/null

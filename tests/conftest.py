@@ -1,0 +1,23 @@
+"""Shared fixtures: the simulated vision system on a free loopback port."""
+from __future__ import annotations
+
+import pytest
+
+from arcsmm.conformance.scene import load_scene
+from arcsmm.conformance.server import ServerThread
+from arcsmm.conformance.vision_model import VisionSystem
+
+
+@pytest.fixture
+def serve_scene():
+    """Start ``VisionSystem(scene, profile)`` on 127.0.0.1:<free port>; returns (host, port)."""
+    threads: list[ServerThread] = []
+
+    def start(scene: str = "certification", profile: str = "2.2", **kwargs):
+        thread = ServerThread(VisionSystem(load_scene(scene), profile=profile), "127.0.0.1", 0, **kwargs)
+        threads.append(thread)
+        return thread.start()
+
+    yield start
+    for thread in threads:
+        thread.stop()
