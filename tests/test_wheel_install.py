@@ -1,0 +1,94 @@
+"""The distribution works from an installed wheel, not only from the source tree.
+
+Builds the wheel, installs it into a fresh virtual environment (dependencies come from
+the outer environment through --system-site-packages, the package itself only from the
+wheel), then runs the main job and a chosen part of the suite from a folder outside the
+source tree.
+"""
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import sys
+import venv
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+# A cross-section that needs package data: scenes and schemas, templates, the Lua library.
+SUITE_FROM_WHEEL = ["test_server.py", "test_codec.py", "strategies.py", "conftest.py", "__init__.py"]
+OPTIONAL_FROM_WHEEL = ["test_generate_end_to_end.py"]
+
+
+@pytest.fixture(scope="module")
+def wheel_env(tmp_path_factory):
+    if shutil.which("git") is None:
+        pytest.skip("git is needed to copy the tracked source")
+    base = tmp_path_factory.mktemp("wheel")
+    src = base / "src"
+    # Build from the tracked and untracked-but-not-ignored files only, like a clean clone.
+    files = subprocess.run(["git", "ls-files", "-co", "--exclude-standard"], cwd=ROOT, check=True,
+                           capture_output=True, text=True).stdout.split()
+    for name in files:
+        if (ROOT / name).is_file():
+            (src / name).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(ROOT / name, src / name)
+    dist = base / "dist"
+    build = subprocess.run([sys.executable, "-m", "build", "--wheel", "--outdir", str(dist), str(src)],
+                           capture_output=True, text=True, timeout=300)
+    assert build.returncode == 0, build.stdout[-2000:] + build.stderr[-2000:]
+    wheel = next(dist.glob("arcsmm-*.whl"))
+    env_dir = base / "venv"
+    venv.EnvBuilder(system_site_packages=True, with_pip=False).create(env_dir)
+    python = env_dir / "bin" / "python"
+    install = subprocess.run([sys.executable, "-m", "pip", "--python", str(python), "install", "--no-deps",
+                              "--quiet", str(wheel)], capture_output=True, text=True, timeout=300)
+    if install.returncode != 0 and "no such option: --python" in install.stderr:
+        install = subprocess.run([sys.executable, "-m", "pip", "install", "--no-deps", "--quiet",
+                                  "--target", str(next((env_dir / "lib").glob("python*")) / "site-packages"),
+                                  str(wheel)], capture_output=True, text=True, timeout=300)
+    assert install.returncode == 0, install.stderr[-2000:]
+    work = base / "work"
+    work.mkdir()
+    return python, env_dir, work
+
+
+def _run(python: Path, args: list[str], cwd: Path, timeout: float = 300) -> subprocess.CompletedProcess:
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    return subprocess.run([str(python), *args], cwd=cwd, capture_output=True, text=True, timeout=timeout, env=env)
+
+
+@pytest.mark.slow
+def test_the_package_imports_from_the_wheel_not_the_source_tree(wheel_env):
+    python, env_dir, work = wheel_env
+    out = _run(python, ["-c", "import arcsmm.conformance.codec as c; print(c.__file__)"], work)
+    assert out.returncode == 0, out.stderr
+    assert str(env_dir) in out.stdout and str(ROOT) not in out.stdout
+
+
+@pytest.mark.slow
+def test_demo_runs_from_the_wheel(wheel_env):
+    python, env_dir, work = wheel_env
+    out = _run(python, ["-m", "arcsmm", "demo", "--trace", "demo.mcap"], work)
+    assert out.returncode == 0, out.stdout[-2000:] + out.stderr[-2000:]
+    assert (work / "demo.mcap").stat().st_size > 0
+    info = _run(python, ["-m", "arcsmm", "info", "demo.mcap", "--format", "json"], work)
+    assert info.returncode == 0, info.stderr
+    for which in ("job", "scene"):
+        schema = _run(python, ["-m", "arcsmm", "schema", which], work)
+        assert schema.returncode == 0 and schema.stdout.lstrip().startswith("{"), schema.stderr
+
+
+@pytest.mark.slow
+def test_part_of_the_suite_passes_against_the_wheel(wheel_env):
+    python, env_dir, work = wheel_env
+    tests = work / "tests"
+    tests.mkdir(exist_ok=True)
+    for name in SUITE_FROM_WHEEL + [n for n in OPTIONAL_FROM_WHEEL if (ROOT / "tests" / n).exists()]:
+        shutil.copy2(ROOT / "tests" / name, tests / name)
+    out = _run(python, ["-m", "pytest", "-q", "-x", "-p", "no:cacheprovider", "-m", "not slow", "tests"], work,
+               timeout=600)
+    assert out.returncode == 0, out.stdout[-3000:] + out.stderr[-2000:]
+    assert " passed" in out.stdout
