@@ -121,7 +121,6 @@ class _Cursor:
 
 def _parse_elements(elements: tuple, cur: _Cursor, values: dict, attrs: dict, ctx: LayoutContext) -> None:
     for el in elements:
-        live = dataclasses.replace(ctx, remaining=cur.remaining)
         if isinstance(el, (Field, Count)):
             if el.optional_at_end and cur.remaining == 0:
                 value = getattr(el, "default", None) if isinstance(el, Field) else 0
@@ -131,7 +130,7 @@ def _parse_elements(elements: tuple, cur: _Cursor, values: dict, attrs: dict, ct
             if isinstance(el, Field):
                 attrs[el.name] = value
         elif isinstance(el, Vector):
-            length = el.length(values, live) if callable(el.length) else el.length
+            length = el.length(values, _live(ctx, cur)) if callable(el.length) else el.length
             if length is None:
                 length = cur.remaining
             attrs[el.name] = values[el.name] = tuple(cur.take(el.kind, f"{el.name}[{i}]") for i in range(length))
@@ -157,12 +156,17 @@ def _parse_elements(elements: tuple, cur: _Cursor, values: dict, attrs: dict, ct
                                      cur.echo, cur.offset + cur.pos)
             attrs[el.name] = values[el.name] = tuple(cur.take(el.kind, f"{el.name}[{i}]") for i in range(count))
         elif isinstance(el, When):
-            if el.test(values, live):
+            if el.test(values, _live(ctx, cur)):
                 _parse_elements(el.body, cur, values, attrs, ctx)
             else:
                 attrs.update(el.otherwise)
         else:  # pragma: no cover - a catalogue bug
             raise TypeError(f"unknown layout element {el!r}")
+
+
+def _live(ctx: LayoutContext, cur: _Cursor) -> LayoutContext:
+    """The context as a conditional element sees it while parsing: with the tokens left."""
+    return dataclasses.replace(ctx, remaining=cur.remaining)
 
 
 def _parse_layout(layout: tuple, tokens: list[str], ctx: LayoutContext, echo: int, what: str) -> dict:
