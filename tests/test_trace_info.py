@@ -1,0 +1,114 @@
+"""arcsmm info: counts per connection, direction, command and status; text and JSON; exit codes."""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from arcsmm.conformance.trace_format import TraceMetadata
+from arcsmm.conformance.trace_info import info_main, render_text, summarize, to_json
+from arcsmm.conformance.trace_reader import open_trace
+from arcsmm.conformance.trace_writer import TraceWriter
+
+METADATA = TraceMetadata(source="server", vision_endpoint="127.0.0.1:50000")
+T0 = 1_700_000_000_000_000_000
+
+
+def _write(path: Path, *, close: bool = True) -> None:
+    writer = TraceWriter(path, METADATA)
+    writer.connection(1, "open", "127.0.0.1:40001", T0)
+    writer.frame(1, "request", b"101,1,0,0,0,0,0,0,0,0\r", T0 + 1_000_000)
+    writer.frame(1, "response", b"101,1102\r", T0 + 2_000_000)
+    for i in range(3):
+        writer.frame(1, "request", b"102,1\r", T0 + 3_000_000 + i)
+        writer.frame(1, "response", b"102,1100,1,0\r" if i < 2 else b"102,1002\r", T0 + 4_000_000 + i)
+    writer.frame(1, "response", b"601,hello\r", T0 + 5_000_000)
+    writer.connection(1, "reset", "127.0.0.1:40001", T0 + 6_000_000)
+    writer.connection(2, "open", "127.0.0.1:40002", T0 + 7_000_000)
+    writer.frame(2, "request", b"90", T0 + 8_000_000, partial=True)
+    writer.program_event({"conn": 1, "kind": "call", "name": "mm_start_vision"}, T0 + 9_000_000)
+    writer.program_event({"conn": None, "kind": "log", "name": "textmsg", "args": ["hi"]}, T0 + 9_000_001)
+    writer.attach("program.lua", None, b"-- program\n", T0 + 9_500_000)
+    writer.flush()
+    if close:
+        writer.close()
+
+
+def test_summary_counts(tmp_path: Path) -> None:
+    path = tmp_path / "t.mcap"
+    _write(path)
+    summary = summarize(open_trace(path))
+    assert summary.truncated is False
+    assert [(c.conn, c.peer, c.opened, c.closed, c.end) for c in summary.connections.values()] == [
+        (1, "127.0.0.1:40001", T0, T0 + 6_000_000, "reset"),
+        (2, "127.0.0.1:40002", T0 + 7_000_000, None, None),
+    ]
+    requests, responses = summary.frames["request"], summary.frames["response"]
+    assert (requests.total, requests.partial) == (5, 1)
+    assert dict(requests.by_command) == {101: 1, 102: 3, 90: 1}
+    assert dict(responses.by_command) == {101: 1, 102: 3, 601: 1}
+    assert dict(responses.by_status) == {1102: 1, 1100: 2, 1002: 1, None: 1}  # 601 has no status
+    assert dict(summary.program_events) == {"call": 1, "log": 1}
+    assert (summary.first_log_time, summary.last_log_time) == (T0, T0 + 9_000_001)
+    assert summary.duration_s == pytest.approx(0.009000001)
+    assert summary.attachments == ["program.lua"]
+
+
+def test_json_form_uses_string_keys_and_none_for_missing_codes(tmp_path: Path) -> None:
+    path = tmp_path / "t.mcap"
+    _write(path)
+    data = to_json(summarize(open_trace(path)))
+    json.dumps(data)  # serialisable as is
+    assert data["frames"]["response"]["by_status"] == {"1002": 1, "1100": 2, "1102": 1, "none": 1}
+    assert data["frames"]["request"]["by_command"] == {"90": 1, "101": 1, "102": 3}
+    assert "by_status" not in data["frames"]["request"]
+    assert data["metadata"]["source"] == "server" and data["truncated"] is False
+    assert data["time_span"]["first_log_time"] == T0
+
+
+def test_text_report_names_commands_statuses_and_truncation(tmp_path: Path) -> None:
+    path = tmp_path / "t.mcap"
+    _write(path, close=False)  # never closed: no footer
+    text = render_text(summarize(open_trace(path)))
+    assert "TRUNCATED" in text
+    assert "1102" in text and "601" in text and "127.0.0.1:40002" in text
+    assert text.isascii()
+
+
+def test_info_main_prints_json_and_returns_0(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    path = tmp_path / "t.mcap"
+    _write(path)
+    assert info_main(str(path), "json") == 0
+    out = capsys.readouterr()
+    assert json.loads(out.out)["frames"]["request"]["total"] == 5
+    assert out.err == ""
+
+
+def test_info_main_prints_text(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    path = tmp_path / "t.mcap"
+    _write(path)
+    assert info_main(str(path), "text") == 0
+    assert "frames per command" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("content", [b"", b"hello\n", b"\x89MCAP0\r\n"])
+def test_info_main_refuses_bad_input_with_one_line_and_exit_2(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], content: bytes
+) -> None:
+    path = tmp_path / "bad.mcap"
+    path.write_bytes(content)
+    assert info_main(str(path), "text") == 2
+    out = capsys.readouterr()
+    assert out.out == ""
+    assert out.err.startswith("arcsmm: error: TRC-001") and out.err.count("\n") == 1
+    assert "Traceback" not in out.err
+
+
+def test_info_main_missing_file_and_bad_format(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert info_main(str(tmp_path / "missing.mcap"), "json") == 2
+    assert capsys.readouterr().err.startswith("arcsmm: error: TRC-001: cannot read")
+    path = tmp_path / "t.mcap"
+    _write(path)
+    assert info_main(str(path), "yaml") == 2
+    assert "unknown format" in capsys.readouterr().err

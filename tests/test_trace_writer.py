@@ -1,0 +1,306 @@
+"""TraceWriter: file layout of trace-format.md, sequence numbers, flush rule, thread safety."""
+from __future__ import annotations
+
+import io
+import json
+import threading
+import time
+from pathlib import Path
+
+import jsonschema
+import pytest
+from mcap.reader import make_reader
+from mcap.records import Attachment, Chunk, Header, Message, Metadata
+from mcap.stream_reader import StreamReader
+
+from arcsmm import __version__
+from arcsmm.conformance.trace_format import SCHEMAS, TraceMetadata
+from arcsmm.conformance.trace_writer import TraceWriter, TraceWriterClosed
+
+METADATA = TraceMetadata(source="synthetic", vision_endpoint="127.0.0.1:50000")
+
+
+class FakeMonotonic:
+    """Real time for the flush rule, moved by the test."""
+
+    def __init__(self) -> None:
+        self.now = 100.0
+
+    def __call__(self) -> float:
+        return self.now
+
+
+def _top_level_records(path: Path) -> list[object]:
+    with open(path, "rb") as f:
+        return list(StreamReader(f, emit_chunks=True).records)
+
+
+def _messages_on_disk(path: Path) -> list[Message]:
+    """Messages a reader can get from the file as it is now (no footer needed)."""
+    out: list[Message] = []
+    with open(path, "rb") as f:
+        try:
+            for record in StreamReader(f).records:
+                if isinstance(record, Message):
+                    out.append(record)
+        except Exception:  # noqa: BLE001 - the open file simply ends here
+            pass
+    return out
+
+
+def _write_sample(writer: TraceWriter) -> None:
+    writer.connection(1, "open", "127.0.0.1:43122", 10)
+    writer.frame(1, "request", b"101,1,0,0,0,0,0,0,0,0\r", 11)
+    writer.frame(1, "response", b"101,1102\r", 12)
+    writer.program_event({"conn": 1, "kind": "call", "name": "mm_start_vision", "args": [1, 0, 0],
+                          "result": None, "g_mm_status": 1102, "error": None}, 13)
+    writer.frame(1, "request", b"102,1\r", 14)
+    writer.connection(1, "close", "127.0.0.1:43122", 15)
+
+
+def test_header_names_arcsmm_and_metadata_comes_before_any_message(tmp_path: Path) -> None:
+    path = tmp_path / "t.mcap"
+    with TraceWriter(path, METADATA) as writer:
+        _write_sample(writer)
+    records = _top_level_records(path)
+    assert isinstance(records[0], Header)
+    assert records[0].library == f"arcsmm/{__version__}" and records[0].profile == ""
+    assert isinstance(records[1], Metadata) and records[1].name == "arcsmm.trace"
+    assert records[1].metadata == METADATA.to_dict()
+    assert isinstance(records[2], Chunk)
+
+
+def test_every_message_is_inside_a_chunk(tmp_path: Path) -> None:
+    path = tmp_path / "t.mcap"
+    with TraceWriter(path, METADATA) as writer:
+        _write_sample(writer)
+    top = _top_level_records(path)
+    assert not any(isinstance(record, Message) for record in top)
+    assert sum(isinstance(record, Chunk) for record in top) >= 1
+
+
+def test_mcap_reader_reads_it_with_summary_and_sequences_per_channel(tmp_path: Path) -> None:
+    path = tmp_path / "t.mcap"
+    with TraceWriter(path, METADATA) as writer:
+        _write_sample(writer)
+    with open(path, "rb") as f:
+        reader = make_reader(f)
+        summary = reader.get_summary()
+        assert summary is not None and summary.statistics.message_count == 6
+        seen = [(channel.topic, message.sequence, message.log_time, message.publish_time)
+                for _, channel, message in reader.iter_messages(log_time_order=False)]
+    assert seen == [
+        ("/mm/connection", 1, 10, 10),
+        ("/mm/robot_to_vision", 1, 11, 11),
+        ("/mm/vision_to_robot", 1, 12, 12),
+        ("/arcs/event", 1, 13, 13),
+        ("/mm/robot_to_vision", 2, 14, 14),
+        ("/mm/connection", 2, 15, 15),
+    ]
+
+
+def test_messages_validate_against_their_registered_schemas(tmp_path: Path) -> None:
+    path = tmp_path / "t.mcap"
+    with TraceWriter(path, METADATA) as writer:
+        _write_sample(writer)
+        writer.frame(1, "response", "601,ü\r".encode(), 16)
+        writer.frame(1, "request", b"10", 17, partial=True)
+        writer.finding("SEQ-001: 102 before 101", 18, level="ERROR", name="SEQ-001", file="t.mcap", line=5)
+    with open(path, "rb") as f:
+        reader = make_reader(f)
+        count = 0
+        for schema, channel, message in reader.iter_messages():
+            assert schema.encoding == "jsonschema" and channel.message_encoding == "json"
+            jsonschema.validate(json.loads(message.data), json.loads(schema.data))
+            assert json.loads(schema.data)["title"] == SCHEMAS[schema.name]["title"]
+            count += 1
+    assert count == 9
+
+
+def test_frame_text_b64_partial_and_annotation(tmp_path: Path) -> None:
+    path = tmp_path / "t.mcap"
+    with TraceWriter(path, METADATA) as writer:
+        writer.frame(1, "response", b"601,0,msg\r", 1)
+        writer.frame(2, "response", b"\xff\xfe\r", 2)
+        writer.frame(2, "request", b"101,1", 3, partial=True)
+    with open(path, "rb") as f:
+        bodies = [json.loads(m.data) for _, _, m in make_reader(f).iter_messages()]
+    assert bodies == [
+        {"conn": 1, "text": "601,0,msg\r", "cmd": 601, "status": None},
+        {"conn": 2, "b64": "//4N", "cmd": None, "status": None},
+        {"conn": 2, "text": "101,1", "partial": True, "cmd": 101, "status": None},
+    ]
+
+
+def test_optional_channels_are_registered_only_when_used(tmp_path: Path) -> None:
+    path = tmp_path / "t.mcap"
+    with TraceWriter(path, METADATA) as writer:
+        writer.frame(1, "request", b"101,1,0,0\r", 1)
+    with open(path, "rb") as f:
+        topics = {c.topic for c in make_reader(f).get_summary().channels.values()}
+    assert topics == {"/mm/robot_to_vision", "/mm/vision_to_robot", "/mm/connection"}
+
+
+def test_flush_writes_the_open_chunk_to_the_file(tmp_path: Path) -> None:
+    # Pins the behaviour of mcap's Writer.flush() that durability rests on.
+    path = tmp_path / "t.mcap"
+    clock = FakeMonotonic()
+    writer = TraceWriter(path, METADATA, monotonic=clock)
+    writer.frame(1, "request", b"101,1,0,0\r", 1)
+    assert _messages_on_disk(path) == []  # still in the open chunk
+    writer.flush()
+    assert [m.log_time for m in _messages_on_disk(path)] == [1]
+    writer.close()
+
+
+def test_a_write_flushes_once_the_interval_has_passed(tmp_path: Path) -> None:
+    path = tmp_path / "t.mcap"
+    clock = FakeMonotonic()
+    writer = TraceWriter(path, METADATA, monotonic=clock, flush_interval_s=1.0)
+    writer.frame(1, "request", b"101,1,0,0\r", 1)
+    clock.now += 0.9
+    writer.frame(1, "response", b"101,1102\r", 2)
+    assert _messages_on_disk(path) == []
+    clock.now += 0.1
+    writer.frame(1, "request", b"102,1\r", 3)  # 1.0 s since the last flush: this write flushes
+    assert [m.log_time for m in _messages_on_disk(path)] == [1, 2, 3]
+    writer.close()
+
+
+def test_flush_if_due_respects_the_interval(tmp_path: Path) -> None:
+    clock = FakeMonotonic()
+    writer = TraceWriter(tmp_path / "t.mcap", METADATA, monotonic=clock, flush_interval_s=0.5)
+    writer.frame(1, "request", b"101,1,0,0\r", 1)
+    assert writer.flush_if_due() is False
+    clock.now += 0.5
+    assert writer.flush_if_due() is True
+    assert len(_messages_on_disk(tmp_path / "t.mcap")) == 1
+    writer.close()
+
+
+def test_connection_close_flushes(tmp_path: Path) -> None:
+    path = tmp_path / "t.mcap"
+    writer = TraceWriter(path, METADATA, monotonic=FakeMonotonic())
+    writer.connection(1, "open", "127.0.0.1:1", 1)
+    writer.frame(1, "request", b"101,1,0,0\r", 2)
+    assert _messages_on_disk(path) == []
+    writer.connection(1, "reset", "127.0.0.1:1", 3)
+    assert len(_messages_on_disk(path)) == 3
+    writer.close()
+
+
+def test_attachments_are_written_in_causal_order_with_spec_media_types(tmp_path: Path) -> None:
+    path = tmp_path / "t.mcap"
+    with TraceWriter(path, METADATA, monotonic=FakeMonotonic()) as writer:
+        writer.frame(1, "request", b"101,1,0,0\r", 1)
+        writer.attach("scene.json", None, b'{"projects": {}}', 2)
+        writer.attach("program.lua", None, b"-- lua\n", 3)
+        writer.attach("capture.pcap", None, b"\xd4\xc3\xb2\xa1", 4)
+        writer.frame(1, "response", b"101,1102\r", 5)
+    top = _top_level_records(path)
+    kinds = [type(r).__name__ for r in top if isinstance(r, (Chunk, Attachment))]
+    assert kinds == ["Chunk", "Attachment", "Attachment", "Attachment", "Chunk"]
+    with open(path, "rb") as f:
+        found = {a.name: a.media_type for a in make_reader(f).iter_attachments()}
+    assert found == {"scene.json": "application/json", "program.lua": "text/x-lua",
+                     "capture.pcap": "application/vnd.tcpdump.pcap"}
+
+
+def test_writes_from_several_threads_keep_contiguous_sequences(tmp_path: Path) -> None:
+    path = tmp_path / "t.mcap"
+    per_thread = 500
+    with TraceWriter(path, METADATA) as writer:
+        def work(conn: int) -> None:
+            for i in range(per_thread):
+                writer.frame(conn, "request", b"102,1\r", i)
+                if i % 50 == 0:
+                    writer.flush()
+        threads = [threading.Thread(target=work, args=(conn,)) for conn in range(1, 5)]
+        for thread in threads:
+            thread.start()
+        for thread in threads:
+            thread.join()
+    with open(path, "rb") as f:
+        sequences = [m.sequence for _, _, m in make_reader(f).iter_messages(log_time_order=False)]
+    assert sequences == list(range(1, 4 * per_thread + 1))
+
+
+def test_writing_to_a_stream_leaves_it_open(tmp_path: Path) -> None:
+    buffer = io.BytesIO()
+    with TraceWriter(buffer, METADATA) as writer:
+        writer.frame(1, "request", b"101,1,0,0\r", 1)
+    assert not buffer.closed
+    buffer.seek(0)
+    assert [m.log_time for _, _, m in make_reader(buffer).iter_messages()] == [1]
+
+
+def test_writing_to_an_unbuffered_file_flushes_everything_on_close(tmp_path: Path) -> None:
+    path = tmp_path / "t.mcap"
+    with open(path, "wb", buffering=0) as raw:
+        with TraceWriter(raw, METADATA) as writer:
+            writer.frame(1, "request", b"101,1,0,0\r", 1)
+        assert not raw.closed
+    with open(path, "rb") as f:
+        assert [m.log_time for _, _, m in make_reader(f).iter_messages()] == [1]
+
+
+def test_write_after_close_is_refused(tmp_path: Path) -> None:
+    writer = TraceWriter(tmp_path / "t.mcap", METADATA)
+    writer.close()
+    writer.close()  # idempotent
+    with pytest.raises(TraceWriterClosed):
+        writer.frame(1, "request", b"101\r", 1)
+
+
+@pytest.mark.parametrize(
+    "call",
+    [
+        lambda w: w.frame(0, "request", b"1\r", 1),
+        lambda w: w.frame(1, "sideways", b"1\r", 1),
+        lambda w: w.connection(1, "opened", "x:1", 1),
+        lambda w: w.program_event({"conn": 1, "kind": "dance", "name": "x"}, 1),
+        lambda w: w.program_event({"conn": 1, "kind": "call", "name": "x", "error": "boom"}, 1),
+        lambda w: w.program_event({"kind": "call", "name": "x"}, 1),
+        lambda w: w.finding("x", 1, level="LOUD"),
+    ],
+)
+def test_invalid_calls_raise_value_error(tmp_path: Path, call) -> None:
+    with TraceWriter(tmp_path / "t.mcap", METADATA) as writer:
+        with pytest.raises(ValueError):
+            call(writer)
+
+
+def test_a_failing_annotator_does_not_lose_the_frame(tmp_path: Path) -> None:
+    def broken(data: bytes, direction: str):
+        raise RuntimeError("codec bug")
+
+    path = tmp_path / "t.mcap"
+    with TraceWriter(path, METADATA, annotate=broken) as writer:
+        writer.frame(1, "request", b"101,1\r", 1)
+    with open(path, "rb") as f:
+        bodies = [json.loads(m.data) for _, _, m in make_reader(f).iter_messages()]
+    assert bodies == [{"conn": 1, "text": "101,1\r", "cmd": None, "status": None}]
+
+
+def test_channels_live_in_the_first_chunk(tmp_path: Path) -> None:
+    # A salvaged file needs its channel records before the first message, in file order.
+    path = tmp_path / "t.mcap"
+    with TraceWriter(path, METADATA) as writer:
+        writer.frame(1, "request", b"101,1\r", 1)
+    with open(path, "rb") as f:
+        first = [type(r).__name__ for r in StreamReader(f).records][:8]
+    assert first == ["Header", "Metadata", "Schema", "Channel", "Channel", "Schema", "Channel", "Message"]
+
+
+def test_auto_flush_writes_a_quiet_trace_without_further_writes(tmp_path: Path) -> None:
+    path = tmp_path / "t.mcap"
+    writer = TraceWriter(path, METADATA, flush_interval_s=0.05, auto_flush=True)
+    try:
+        writer.frame(1, "request", b"101,1,0,0\r", 1)
+        deadline = time.monotonic() + 5
+        while not _messages_on_disk(path) and time.monotonic() < deadline:
+            time.sleep(0.02)
+        assert [m.log_time for m in _messages_on_disk(path)] == [1]
+    finally:
+        writer.close()
+    assert writer.closed
