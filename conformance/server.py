@@ -238,6 +238,15 @@ class ServerThread:
         assert self.address is not None
         return self.address
 
+    def attach_trace(self, trace: TraceSink) -> None:
+        """Start recording (the trace's metadata may need the bound address first)."""
+        def attach() -> None:
+            self.server.trace = trace
+            self.server.start_flusher()
+        done = threading.Event()
+        self._loop.call_soon_threadsafe(lambda: (attach(), done.set()))
+        done.wait(10)
+
     def stop(self) -> None:
         if self._thread.is_alive():
             self._loop.call_soon_threadsafe(self._loop.stop)

@@ -1,0 +1,230 @@
+"""Named TCP client connections behind the simulated ARCS socket API (socketOpen & co).
+
+Every socketOpen goes to the injected target, whatever address the program names (the given
+address is logged), and every frame sent or received is reported to the trace sink as it
+happens. Reads never block; only ``wait_for_reply`` waits, and only for a bounded wall time.
+It knows nothing about the Mech-Mind protocol beyond "a frame ends with \\r".
+"""
+from __future__ import annotations
+
+import logging
+import select
+import socket
+from dataclasses import dataclass, field
+from typing import Callable, Protocol
+
+log = logging.getLogger(__name__)
+
+FRAME_END = b"\r"
+REQUEST = "request"
+RESPONSE = "response"
+
+
+class TraceSink(Protocol):
+    """What the runtime writes to: the lead wires the MCAP TraceWriter in; tests use MemoryTrace."""
+
+    def frame(self, conn: int, direction: str, data: bytes, log_time_ns: int, partial: bool = False) -> None: ...
+
+    def connection(self, conn: int, event: str, peer: str, log_time_ns: int) -> None: ...
+
+    def program_event(self, event: dict, log_time_ns: int) -> None: ...
+
+
+@dataclass(frozen=True)
+class SocketOpen:
+    """One socketOpen as the program asked for it, and where it really went."""
+
+    name: str
+    given_address: str
+    target: str | None
+    conn: int | None
+    ok: bool
+
+
+@dataclass
+class _Connection:
+    conn: int
+    name: str
+    sock: socket.socket
+    peer: str
+    rx: bytearray = field(default_factory=bytearray)  # received, not yet read by the program
+    rx_frame: bytearray = field(default_factory=bytearray)  # received, not yet a whole frame
+    tx_frame: bytearray = field(default_factory=bytearray)  # sent, not yet a whole frame
+    requests: int = 0
+    responses: int = 0
+    peer_closed: bool = False
+    grace_left_s: float = 0.0
+
+    @property
+    def pending(self) -> bool:
+        """A request is out and its reply has not arrived (and still can)."""
+        return self.requests > self.responses and not self.peer_closed
+
+
+class SocketTable:
+    """The runtime's connections by ARCS socket name."""
+
+    def __init__(
+        self,
+        target: tuple[str, int] | None,
+        sink: TraceSink | None,
+        now_ns: Callable[[], int],
+        *,
+        record_wire: bool = True,
+        reply_grace_s: float = 2.0,
+        connect_timeout_s: float = 2.0,
+    ) -> None:
+        self._target = target
+        self._sink = sink if record_wire else None
+        self._conn_sink = sink if record_wire else None
+        self._now_ns = now_ns
+        self._reply_grace_s = reply_grace_s
+        self._connect_timeout_s = connect_timeout_s
+        self._by_name: dict[str, _Connection] = {}
+        self._next_conn = 1
+        self.opens: list[SocketOpen] = []
+        self.last_conn: int | None = None
+
+    # -- ARCS functions ------------------------------------------------------------------------
+    def open(self, address: str, port: int, name: str) -> int:
+        self.close(name)
+        given = f"{address}:{port}"
+        if self._target is None:
+            log.warning("socketOpen(%s) as %r: no target configured", given, name)
+            self.opens.append(SocketOpen(name, given, None, None, False))
+            return -1
+        host, tport = self._target
+        target = _format_hostport(host, tport)
+        try:
+            sock = socket.create_connection((host, tport), timeout=self._connect_timeout_s)
+        except OSError as exc:
+            log.info("socketOpen(%s) as %r -> %s failed: %s", given, name, target, exc)
+            self.opens.append(SocketOpen(name, given, target, None, False))
+            return -1
+        sock.setblocking(False)
+        sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
+        conn = _Connection(self._next_conn, name, sock, target)
+        self._next_conn += 1
+        self._by_name[name] = conn
+        self.last_conn = conn.conn
+        log.info("socketOpen(%s) as %r -> %s (conn %d)", given, name, target, conn.conn)
+        self.opens.append(SocketOpen(name, given, target, conn.conn, True))
+        if self._conn_sink is not None:
+            self._conn_sink.connection(conn.conn, "open", target, self._now_ns())
+        return 0
+
+    def close(self, name: str) -> int:
+        conn = self._by_name.pop(name, None)
+        if conn is None:
+            return 0
+        self.last_conn = conn.conn
+        self._pump(conn)
+        if conn.rx_frame and self._sink is not None:  # a reply cut off by the close
+            self._sink.frame(conn.conn, RESPONSE, bytes(conn.rx_frame), self._now_ns(), partial=True)
+        try:
+            conn.sock.close()
+        finally:
+            if self._conn_sink is not None:
+                self._conn_sink.connection(conn.conn, "close", conn.peer, self._now_ns())
+        return 0
+
+    def send(self, text: str | bytes, name: str) -> int:
+        conn = self._by_name.get(name)
+        if conn is None:
+            return -1
+        self.last_conn = conn.conn
+        data = text.encode("latin-1") if isinstance(text, str) else bytes(text)
+        try:
+            conn.sock.setblocking(True)
+            conn.sock.settimeout(self._connect_timeout_s)
+            conn.sock.sendall(data)
+        except OSError as exc:
+            log.info("socketSendString on conn %d failed: %s", conn.conn, exc)
+            return -1
+        finally:
+            conn.sock.setblocking(False)
+        conn.tx_frame.extend(data)
+        for frame in _split_frames(conn.tx_frame):
+            conn.requests += 1
+            conn.grace_left_s = self._reply_grace_s
+            if self._sink is not None:
+                self._sink.frame(conn.conn, REQUEST, frame, self._now_ns())
+        return 0
+
+    def read(self, name: str) -> str | None:
+        conn = self._by_name.get(name)
+        if conn is None:
+            return None
+        self.last_conn = conn.conn
+        self._pump(conn)
+        if not conn.rx and conn.peer_closed:
+            return None
+        data = bytes(conn.rx)
+        conn.rx.clear()
+        return data.decode("latin-1")
+
+    # -- clock support -------------------------------------------------------------------------
+    def any_pending(self) -> bool:
+        return any(c.pending for c in self._by_name.values())
+
+    def wait_for_reply(self, monotonic: Callable[[], float]) -> None:
+        """Before simulated time jumps: give unanswered requests their remaining wall-time grace."""
+        while True:
+            pending = [c for c in self._by_name.values() if c.pending and c.grace_left_s > 0]
+            if not pending:
+                return
+            budget = min(c.grace_left_s for c in pending)
+            start = monotonic()
+            readable, _, _ = select.select([c.sock for c in pending], [], [], budget)
+            spent = monotonic() - start
+            for c in pending:
+                c.grace_left_s = max(0.0, c.grace_left_s - spent)
+            for c in pending:
+                if c.sock in readable:
+                    self._pump(c)
+
+    def pump_all(self) -> None:
+        for conn in list(self._by_name.values()):
+            self._pump(conn)
+
+    def close_all(self) -> None:
+        for name in list(self._by_name):
+            self.close(name)
+
+    # -- internals -----------------------------------------------------------------------------
+    def _pump(self, conn: _Connection) -> None:
+        """Move whatever the OS holds into the connection's buffer, reporting whole frames."""
+        if conn.peer_closed:
+            return
+        while True:
+            try:
+                chunk = conn.sock.recv(65536)
+            except (BlockingIOError, InterruptedError):
+                return
+            except OSError:
+                conn.peer_closed = True
+                return
+            if not chunk:
+                conn.peer_closed = True
+                return
+            conn.rx.extend(chunk)
+            conn.rx_frame.extend(chunk)
+            for frame in _split_frames(conn.rx_frame):
+                conn.responses += 1
+                if self._sink is not None:
+                    self._sink.frame(conn.conn, RESPONSE, frame, self._now_ns())
+
+
+def _split_frames(buffer: bytearray) -> list[bytes]:
+    """Take every whole frame (with its \\r) off the front of buffer."""
+    frames = []
+    while True:
+        end = buffer.find(FRAME_END)
+        if end < 0:
+            return frames
+        frames.append(bytes(buffer[: end + 1]))
+        del buffer[: end + 1]
+
+
+def _format_hostport(host: str, port: int) -> str:
+    return f"[{host}]:{port}" if ":" in host else f"{host}:{port}"

@@ -1,0 +1,883 @@
+-- mm_arcs.lua: the robot-side Mech-Mind Standard Interface library for AUBO ARCS (Lua 5.3).
+--
+-- It implements every function of protocol.md §8 over the ARCS socket API and nothing else: it
+-- never moves the robot except inside mm_auto_calib, never halts, never raises for a status.
+-- Load it with require("mm_arcs") (it returns a small module table of helpers) or paste it in.
+--
+-- Decisions where protocol.md §8 is silent (docs/mm-library.md explains each):
+--  * Profile: mm_init_socket(ip, port, timeout_s, profile). `profile` is optional; without it the
+--    global MM_PROFILE (a string such as "2.2", set before or after loading) is used, else "2.2".
+--    It decides 106/206 (<= 2.0: no blockNum) and the 8th per-point value (<= 2.0 speed, >= 2.1
+--    tool ID). It is read at every command.
+--  * ARCS socket calls used: socketOpen(ip, port, name) -> 0 ok / nonzero failed;
+--    socketSendString(text, name) -> 0 ok / nonzero failed; socketReadString(name) -> whatever is
+--    buffered right now ("" when nothing, nil when the connection is gone); socketClose(name).
+--    The socket name is "mm_socket". read_buffered() below is the one place to adapt a controller
+--    whose socketReadString differs.
+--  * Receive timeout: the library polls every MM_POLL_S seconds (global, default 0.01) with
+--    sleep() and counts the time it slept; no clock function is needed. The timeout given to
+--    mm_init_socket (default 10 s) bounds every receive.
+--  * g_mm_last_error: nil, or the cause of the last call's local communication failure:
+--    "connect" (open failed, send failed, peer closed, or no connection after mm_close_socket),
+--    "timeout" (no complete reply in time), "echo" (reply echoes another command), "parse"
+--    (unparseable or ill-shaped reply, fetch reply cap reached, or a request value that is not a
+--    finite number). Reset at the start of every mm_* call.
+--  * After mm_close_socket, commands fail with 3099 / "connect" until mm_open_socket is called;
+--    after a failure-induced close, or a close by the vision system noticed before a send, the
+--    next command reconnects by itself.
+--  * One store holds the points of the last mm_get_*_data fetch; every mm_get_pos-family function
+--    reads it. Missing fields read as: label 0, tool_id -1, move_type 0, speed 0, custom {}, plan {}.
+
+local M = { VERSION = "0.1.0" }
+
+local SOCKET_NAME = "mm_socket"
+local DEFAULT_TIMEOUT_S = 10
+local DEFAULT_PROFILE = "2.2"
+local DEFAULT_POLL_S = 0.01
+local BATCH_REPLY_CAP = 50      -- 102 / 105 / 205
+local SINGLE_REPLY_CAP = 1000   -- 110 / 111 / 210, one point per reply
+local CALIB_REPLY_CAP = 1000    -- 701 loop
+
+local ST_COMM_FAILURE = 3099
+local ST_INDEX_RANGE = 3098
+local ST_UNKNOWN_OPTION = 3097
+
+local RAD2DEG = 180.0 / math.pi
+local M2MM = 1000.0
+
+g_mm_status = g_mm_status or 0
+g_mm_last_error = nil
+
+local cfg = { ip = nil, port = nil, timeout_s = DEFAULT_TIMEOUT_S, profile = nil }
+local conn = { open = false, wanted = false }
+local store = { points = {}, vis_index = 0 }
+
+-- Numbers ------------------------------------------------------------------------------------
+
+-- The one float formatter (protocol.md §1 decision): at most six decimals, trailing zeros
+-- trimmed, at least one decimal, -0 -> 0.0, never an exponent. "%.6f" gives correctly rounded
+-- digits; the pattern takes the digits apart so a locale's decimal separator never leaks out.
+-- Returns nil for nan / inf.
+local function format_float(v)
+  v = tonumber(v)
+  if v == nil or v ~= v or v == math.huge or v == -math.huge then
+    return nil
+  end
+  local text = string.format("%.6f", v)
+  local sign, whole, frac = string.match(text, "^(%-?)(%d+)%D+(%d+)$")
+  if whole == nil then
+    return nil
+  end
+  frac = string.gsub(frac, "0+$", "")
+  if frac == "" then
+    frac = "0"
+  end
+  if whole == "0" and frac == "0" then
+    sign = ""
+  end
+  return sign .. whole .. "." .. frac
+end
+
+-- Integer fields: bare digits. A float with an integral value is written as an integer; other
+-- values are rounded half away from zero (an id is never sent with a decimal point).
+local function format_int(v)
+  v = tonumber(v)
+  if v == nil or v ~= v or v == math.huge or v == -math.huge then
+    return nil
+  end
+  local i = math.tointeger(v)
+  if i == nil then
+    if v >= 0 then i = math.floor(v + 0.5) else i = math.ceil(v - 0.5) end
+    i = math.tointeger(i)
+  end
+  if i == nil then
+    return nil
+  end
+  return string.format("%d", i)
+end
+
+local function trim(s)
+  return (string.gsub(s, "^%s+", ""):gsub("%s+$", ""))
+end
+
+-- Tolerant reading (protocol.md §1): spaces around a field, a leading +, -0, "180" for a float.
+local function parse_int(field)
+  if field == nil then return nil end
+  local s = trim(field)
+  if not string.match(s, "^[+-]?%d+$") then
+    return nil
+  end
+  return math.tointeger(tonumber((string.gsub(s, "^%+", ""))))
+end
+
+local function parse_float(field)
+  if field == nil then return nil end
+  local s = trim(field)
+  if not (string.match(s, "^[+-]?%d+%.?%d*$") or string.match(s, "^[+-]?%.%d+$")) then
+    return nil
+  end
+  local v = tonumber((string.gsub(s, "^%+", "")))
+  if v == nil then return nil end
+  v = v + 0.0
+  if v == 0 then v = 0.0 end  -- folds -0.0
+  return v
+end
+
+-- A value field that may be an integer (label, tool ID) or a float (speed): integers stay integers.
+local function parse_number(field)
+  local i = parse_int(field)
+  if i ~= nil then return i end
+  return parse_float(field)
+end
+
+local function profile_number()
+  local p = cfg.profile or MM_PROFILE or DEFAULT_PROFILE
+  local major, minor = string.match(tostring(p), "^(%d+)%.?(%d*)")
+  major = tonumber(major) or 2
+  minor = tonumber(minor) or 0
+  return major * 100 + minor
+end
+
+-- 8th per-point value: speed up to 2.0, tool ID from 2.1.
+local function eighth_is_tool_id()
+  return profile_number() >= 201
+end
+
+-- Units (the one place on the robot side): ARCS m / rad -> Mech-Mind mm / deg. RPY with
+-- R = Rz*Ry*Rx is the same rotation as static X-Y-Z, so the angles carry over unchanged.
+local function current_joints_deg()
+  local q = getJointPositions()
+  local out = {}
+  for i = 1, 6 do out[i] = (q[i] or 0) * RAD2DEG end
+  return out
+end
+
+local function current_flange_mm_deg()
+  local p = getToolPose()
+  local out = {}
+  for i = 1, 3 do out[i] = (p[i] or 0) * M2MM end
+  for i = 4, 6 do out[i] = (p[i] or 0) * RAD2DEG end
+  return out
+end
+
+local function mm_deg_to_arcs(pose)
+  local out = {}
+  for i = 1, 3 do out[i] = pose[i] / M2MM end
+  for i = 4, 6 do out[i] = pose[i] / RAD2DEG end
+  return out
+end
+
+local function zeros6()
+  return { 0.0, 0.0, 0.0, 0.0, 0.0, 0.0 }
+end
+
+local function copy(t)
+  local out = {}
+  for i = 1, #t do out[i] = t[i] end
+  return out
+end
+
+-- Requests -----------------------------------------------------------------------------------
+
+-- A request field list: integers and floats kept apart so each is written by its formatter.
+local function new_request(cmd)
+  return { cmd = cmd, fields = {}, bad = false }
+end
+
+local function add_int(req, v)
+  local s = format_int(v)
+  if s == nil then req.bad = true; s = "0" end
+  req.fields[#req.fields + 1] = s
+end
+
+local function add_floats(req, values, count)
+  for i = 1, count do
+    local s = format_float(values and values[i] or 0.0)
+    if s == nil then req.bad = true; s = "0.0" end
+    req.fields[#req.fields + 1] = s
+  end
+end
+
+local function request_text(req)
+  if #req.fields == 0 then
+    return tostring(req.cmd) .. "\r"
+  end
+  return tostring(req.cmd) .. "," .. table.concat(req.fields, ",") .. "\r"
+end
+
+-- Connection ---------------------------------------------------------------------------------
+
+local function close_connection()
+  if conn.open then
+    socketClose(SOCKET_NAME)
+  end
+  conn.open = false
+end
+
+local function connect()
+  if cfg.ip == nil or cfg.port == nil then
+    return false
+  end
+  local rc = socketOpen(cfg.ip, cfg.port, SOCKET_NAME)
+  conn.open = (rc == 0 or rc == true)
+  return conn.open
+end
+
+-- A local communication failure (protocol.md §8): 3099, the cause, and the connection closed so
+-- that a late reply is never read as the answer to a newer request.
+local function comm_failure(cause)
+  g_mm_status = ST_COMM_FAILURE
+  g_mm_last_error = cause
+  close_connection()
+  return nil
+end
+
+local function read_buffered()
+  return socketReadString(SOCKET_NAME)
+end
+
+-- Drop anything left unread. Returns false when the connection turned out to be gone (the
+-- vision system closed it, e.g. after an idle timeout), so the caller can reconnect first.
+local function discard_unread()
+  for _ = 1, 1000 do
+    local chunk = read_buffered()
+    if chunk == nil then return false end
+    if chunk == "" then return true end
+  end
+  return true
+end
+
+local function poll_interval()
+  local p = tonumber(MM_POLL_S)
+  if p == nil or p <= 0 then p = DEFAULT_POLL_S end
+  return p
+end
+
+-- Wait for one complete frame (up to its \r). Returns the frame text or nil and a cause.
+local function receive_frame()
+  local buffer = ""
+  local waited = 0.0
+  local step = poll_interval()
+  local limit = tonumber(cfg.timeout_s) or DEFAULT_TIMEOUT_S
+  while true do
+    local chunk = read_buffered()
+    if chunk == nil then
+      return nil, "connect"
+    end
+    buffer = buffer .. chunk
+    local cr = string.find(buffer, "\r", 1, true)
+    if cr ~= nil then
+      -- Bytes after the \r (a stray \n, pipelined junk) are left behind on purpose: they are
+      -- dropped by discard_unread() before the next send together with anything still in flight.
+      return string.sub(buffer, 1, cr - 1)
+    end
+    if waited >= limit then
+      return nil, "timeout"
+    end
+    sleep(step)
+    waited = waited + step
+  end
+end
+
+local function split_fields(text)
+  text = string.gsub(text, "^\n+", "")
+  local fields = {}
+  for field in string.gmatch(text .. ",", "([^,]*),") do
+    fields[#fields + 1] = field
+  end
+  -- "102,1100,1,0,0," style trailing separator: one empty last field is not a value.
+  if #fields > 1 and trim(fields[#fields]) == "" then
+    fields[#fields] = nil
+  end
+  return fields
+end
+
+-- Send one request and return the reply's fields (strings) or nil after a local failure.
+-- The echo is checked here; the status field is left to the caller (601 has none).
+local function transact(req)
+  if req.bad then
+    return comm_failure("parse")
+  end
+  if not conn.open then
+    if not conn.wanted or not connect() then
+      return comm_failure("connect")
+    end
+  end
+  if not discard_unread() then
+    close_connection()
+    if not connect() then
+      return comm_failure("connect")
+    end
+  end
+  local rc = socketSendString(request_text(req), SOCKET_NAME)
+  if not (rc == 0 or rc == true) then
+    return comm_failure("connect")
+  end
+  local frame, cause = receive_frame()
+  if frame == nil then
+    return comm_failure(cause)
+  end
+  local fields = split_fields(frame)
+  local echo = parse_int(fields[1])
+  if echo == nil then
+    return comm_failure("parse")
+  end
+  if echo ~= req.cmd then
+    return comm_failure("echo")
+  end
+  return fields
+end
+
+-- Send and read the status. Returns (fields, status) on the success code, nil after an error
+-- status (g_mm_status set) or a local failure (3099 set).
+local function command(req, success_code)
+  local fields = transact(req)
+  if fields == nil then
+    return nil
+  end
+  local status = parse_int(fields[2])
+  if status == nil then
+    return comm_failure("parse")
+  end
+  if status ~= success_code then
+    g_mm_status = status
+    return nil
+  end
+  g_mm_status = status
+  return fields
+end
+
+-- Reply readers --------------------------------------------------------------------------------
+
+-- A cursor over reply fields so layouts read top to bottom like protocol.md §4.
+local function cursor(fields, start)
+  return { f = fields, i = start, ok = true }
+end
+
+local function take_int(c)
+  local v = parse_int(c.f[c.i])
+  if v == nil then c.ok = false; v = 0 end
+  c.i = c.i + 1
+  return v
+end
+
+local function take_number(c)
+  local v = parse_number(c.f[c.i])
+  if v == nil then c.ok = false; v = 0 end
+  c.i = c.i + 1
+  return v
+end
+
+local function take_floats(c, n)
+  local out = {}
+  for k = 1, n do
+    local v = parse_float(c.f[c.i])
+    if v == nil then c.ok = false; v = 0.0 end
+    out[k] = v
+    c.i = c.i + 1
+  end
+  return out
+end
+
+local function take_numbers(c, n)
+  local out = {}
+  for k = 1, n do out[k] = take_number(c) end
+  return out
+end
+
+local function at_end(c)
+  return c.ok and c.f[c.i] == nil
+end
+
+-- Batched point reply (102 / 105 / 205): status, allSent, n, visionMovePos, n x (P6, label, 8th).
+local function read_batch(fields)
+  local c = cursor(fields, 3)
+  local all_sent = take_int(c)
+  local n = take_int(c)
+  local vm_pos = take_int(c)
+  if not c.ok or n < 0 or (all_sent ~= 0 and all_sent ~= 1) then return nil end
+  local points = {}
+  local tool_id_profile = eighth_is_tool_id()
+  for k = 1, n do
+    local pose = take_floats(c, 6)
+    local label = take_int(c)
+    local eighth = take_number(c)
+    local p = { pose = pose, label = label, tool_id = -1, move_type = 0, speed = 0,
+                custom = {}, plan = {} }
+    if tool_id_profile then p.tool_id = eighth else p.speed = eighth end
+    points[k] = p
+  end
+  if not at_end(c) then return nil end
+  return points, all_sent, vm_pos
+end
+
+-- 110: status, allSent, N, P6, label, e1..eN (one point per reply).
+local function read_custom(fields)
+  local c = cursor(fields, 3)
+  local all_sent = take_int(c)
+  local n = take_int(c)
+  if not c.ok or n < 0 or (all_sent ~= 0 and all_sent ~= 1) then return nil end
+  local pose = take_floats(c, 6)
+  local label = take_int(c)
+  local custom = take_numbers(c, n)
+  if not at_end(c) then return nil end
+  return { { pose = pose, label = label, tool_id = -1, move_type = 0, speed = 0,
+             custom = custom, plan = {} } }, all_sent, 0
+end
+
+-- 111 / 210: status, allSent, isVM, P6, moveType, toolId, speed, then when isVM = 1 the plan
+-- data (111 and 210 formats 3/4) and N, e1..eN. A Vision Move waypoint may end after its plan
+-- data (or, for 210 formats 1/2, after speed): N = 0.
+local function read_plan(fields, with_plan)
+  local c = cursor(fields, 3)
+  local all_sent = take_int(c)
+  local is_vm = take_int(c)
+  if not c.ok or (all_sent ~= 0 and all_sent ~= 1) or (is_vm ~= 0 and is_vm ~= 1) then
+    return nil
+  end
+  local p = { pose = take_floats(c, 6), label = 0 }
+  p.move_type = take_int(c)
+  p.tool_id = take_int(c)
+  p.speed = take_number(c)
+  p.plan = {}
+  p.custom = {}
+  if is_vm == 1 then
+    if with_plan then p.plan = take_numbers(c, 21) end
+    if c.ok and c.f[c.i] ~= nil then
+      local n = take_int(c)
+      if n < 0 then return nil end
+      p.custom = take_numbers(c, n)
+    end
+  end
+  if not at_end(c) then return nil end
+  return { p }, all_sent, is_vm
+end
+
+-- Fetch loop (protocol.md §3, §8): repeat the same request while all-sent = 0, store every
+-- point, at most `cap` replies. Returns pose_num, vis_pose_index; 0, 0 after any failure.
+local function fetch(req, success_code, reader, cap, one_per_reply)
+  store.points = {}
+  store.vis_index = 0
+  local points = {}
+  local vis_index = 0
+  for reply = 1, cap do
+    local fields = command(req, success_code)
+    if fields == nil then
+      return 0, 0
+    end
+    local batch, all_sent, vm = reader(fields)
+    if batch == nil then
+      comm_failure("parse")
+      return 0, 0
+    end
+    local offset = #points
+    for k = 1, #batch do points[offset + k] = batch[k] end
+    if one_per_reply then
+      if vm == 1 and vis_index == 0 then vis_index = offset + 1 end
+    elseif vm > 0 and vis_index == 0 then
+      -- The first reply counts over the whole path, later ones over the remaining waypoints.
+      if reply == 1 then vis_index = vm else vis_index = offset + vm end
+    end
+    if all_sent == 1 then
+      store.points = points
+      store.vis_index = vis_index
+      return #points, vis_index
+    end
+  end
+  comm_failure("parse")  -- the reply cap was reached without all-sent = 1
+  return 0, 0
+end
+
+-- Public API: connection -----------------------------------------------------------------------
+
+local function begin_call()
+  g_mm_last_error = nil
+end
+
+local function mm_init_socket(ip, port, timeout_s, profile)
+  begin_call()
+  close_connection()
+  conn.wanted = false
+  cfg.ip = ip
+  cfg.port = port
+  cfg.timeout_s = tonumber(timeout_s) or DEFAULT_TIMEOUT_S
+  cfg.profile = profile
+end
+
+local function mm_open_socket()
+  begin_call()
+  close_connection()
+  conn.wanted = true
+  if not connect() then
+    comm_failure("connect")
+  end
+end
+
+local function mm_close_socket()
+  begin_call()
+  conn.wanted = false
+  close_connection()
+end
+
+-- Public API: Mech-Vision ------------------------------------------------------------------------
+
+local function mm_start_vision(project_id, pos_num_need, send_pose_type, predefined_jps)
+  begin_call()
+  local req = new_request(101)
+  add_int(req, project_id)
+  add_int(req, pos_num_need or 0)
+  local pose_type = tonumber(send_pose_type) or 0
+  add_int(req, pose_type)
+  if pose_type == 1 then
+    add_floats(req, current_joints_deg(), 6)
+    add_floats(req, current_flange_mm_deg(), 6)
+  elseif pose_type == 2 then
+    add_floats(req, current_flange_mm_deg(), 6)
+  elseif pose_type == 3 then
+    add_floats(req, predefined_jps or zeros6(), 6)
+  else
+    add_floats(req, zeros6(), 6)
+  end
+  command(req, 1102)
+end
+
+local function mm_get_vis_data(project_id)
+  begin_call()
+  local req = new_request(102)
+  add_int(req, project_id)
+  local n = fetch(req, 1100, read_batch, BATCH_REPLY_CAP, false)
+  return n
+end
+
+local function mm_get_dy_data(project_id)
+  begin_call()
+  local req = new_request(110)
+  add_int(req, project_id)
+  local n = fetch(req, 1100, read_custom, SINGLE_REPLY_CAP, true)
+  return n
+end
+
+local function mm_get_vis_path(project_id, pose_type)
+  begin_call()
+  local req = new_request(105)
+  add_int(req, project_id)
+  add_int(req, pose_type)
+  return fetch(req, 1103, read_batch, BATCH_REPLY_CAP, false)
+end
+
+local function mm_get_plan_data(project_id, pose_type)
+  begin_call()
+  local pid = tonumber(project_id) or 0
+  if pid == 0 then
+    local req = new_request(210)
+    add_int(req, pose_type)
+    local fmt = tonumber(pose_type) or 0
+    local with_plan = (fmt == 3 or fmt == 4)
+    return fetch(req, 2100, function(f) return read_plan(f, with_plan) end,
+                 SINGLE_REPLY_CAP, true)
+  end
+  local req = new_request(111)
+  add_int(req, pid)
+  add_int(req, pose_type)
+  return fetch(req, 1103, function(f) return read_plan(f, true) end, SINGLE_REPLY_CAP, true)
+end
+
+local function mm_get_viz_data(pose_type)
+  begin_call()
+  local req = new_request(205)
+  add_int(req, pose_type)
+  return fetch(req, 2100, read_batch, BATCH_REPLY_CAP, false)
+end
+
+-- Public API: reading the store --------------------------------------------------------------------
+
+local function stored_point(index)
+  local i = math.tointeger(tonumber(index))
+  local p = i and store.points[i]
+  if p == nil then
+    g_mm_status = ST_INDEX_RANGE
+    return nil
+  end
+  return p
+end
+
+local function mm_get_pos(index)
+  begin_call()
+  local p = stored_point(index)
+  if p == nil then return nil end
+  return copy(p.pose), p.tool_id, p.label
+end
+
+local function mm_get_jps(index)
+  begin_call()
+  local p = stored_point(index)
+  if p == nil then return nil end
+  return copy(p.pose), p.tool_id, p.label
+end
+
+local function mm_get_dypos(index)
+  begin_call()
+  local p = stored_point(index)
+  if p == nil then return nil end
+  return copy(p.pose), p.label, copy(p.custom)
+end
+
+local function mm_get_plan_pos(index)
+  begin_call()
+  local p = stored_point(index)
+  if p == nil then return nil end
+  return copy(p.pose), p.move_type, p.tool_id, p.speed, copy(p.custom), copy(p.plan)
+end
+
+local function mm_get_plan_jps(index)
+  return mm_get_plan_pos(index)
+end
+
+-- Public API: Mech-Viz ---------------------------------------------------------------------------
+
+local function mm_start_viz(send_pose_type, predefined_jps)
+  begin_call()
+  local req = new_request(201)
+  local pose_type = tonumber(send_pose_type) or 0
+  add_int(req, pose_type)
+  if pose_type == 1 then
+    add_floats(req, current_joints_deg(), 6)
+    add_floats(req, current_flange_mm_deg(), 6)
+  elseif pose_type == 2 then
+    add_floats(req, predefined_jps or zeros6(), 6)
+  else
+    add_floats(req, zeros6(), 6)
+  end
+  command(req, 2103)
+end
+
+local function mm_stop_viz()
+  begin_call()
+  command(new_request(202), 2104)
+end
+
+-- Public API: additional functions ---------------------------------------------------------------
+
+local function simple_command(cmd, success_code, ints, floats)
+  local req = new_request(cmd)
+  for _, v in ipairs(ints) do add_int(req, v) end
+  if floats then add_floats(req, floats, #floats) end
+  return command(req, success_code)
+end
+
+local function mm_set_branch(branch_id, branch_port)
+  begin_call()
+  simple_command(203, 2105, { branch_id, branch_port })
+end
+
+local function mm_set_index(skill_num, index_num)
+  begin_call()
+  simple_command(204, 2106, { skill_num, index_num })
+end
+
+local function mm_set_model(project_id, model_id)
+  begin_call()
+  simple_command(103, 1107, { project_id, model_id })
+end
+
+local function mm_set_boxsize(project_id, length, width, height)
+  begin_call()
+  simple_command(501, 1108, { project_id }, { length, width, height })
+end
+
+local function mm_set_property(config_id)
+  begin_call()
+  simple_command(208, 2108, { config_id })
+end
+
+local function mm_get_property(config_id)
+  begin_call()
+  local fields = simple_command(207, 2109, { config_id })
+  if fields == nil then return nil end
+  local value = parse_number(fields[3])
+  if value == nil or fields[4] ~= nil then
+    return comm_failure("parse")
+  end
+  return value
+end
+
+-- 601 carries no status: the message is returned and g_mm_status is left as it was.
+local function mm_get_notify()
+  begin_call()
+  local fields = transact(new_request(601))
+  if fields == nil then return nil end
+  local message = parse_int(fields[2])
+  if message == nil or fields[3] ~= nil then
+    return comm_failure("parse")
+  end
+  return message
+end
+
+local function mm_get_dolist(project_id, block_num)
+  begin_call()
+  local pid = tonumber(project_id) or 0
+  local with_block = profile_number() >= 201
+  local fields
+  if pid == 0 then
+    fields = simple_command(206, 2102, with_block and { block_num or 1 } or {})
+  else
+    fields = simple_command(106, 1106, with_block and { pid, block_num or 1 } or { pid })
+  end
+  if fields == nil then return nil end
+  local c = cursor(fields, 3)
+  local list = {}
+  for k = 1, 64 do list[k] = take_int(c) end
+  if not at_end(c) then
+    return comm_failure("parse")
+  end
+  return list
+end
+
+-- Public API: calibration ------------------------------------------------------------------------
+
+local function calib_request(calib_status)
+  local req = new_request(701)
+  add_int(req, calib_status)
+  add_floats(req, current_flange_mm_deg(), 6)
+  add_floats(req, current_joints_deg(), 6)
+  return req
+end
+
+-- 701 loop: send the current flange pose and joints, move to the point the vision system names
+-- (move_type 1 linear to the flange pose, which assumes a zero TCP offset; 2 joint move), wait,
+-- report 1 (reached) or 2 (failed to reach), until calibState = 1 or an error.
+local function mm_auto_calib(move_type, wait_time_s)
+  begin_call()
+  local wait = tonumber(wait_time_s) or 2
+  local calib_status = 0
+  for _ = 1, CALIB_REPLY_CAP do
+    local fields = command(calib_request(calib_status), 7101)
+    if fields == nil then return end
+    local c = cursor(fields, 3)
+    local state = take_int(c)
+    local flange = take_floats(c, 6)
+    local joints = take_floats(c, 6)
+    if not at_end(c) then
+      comm_failure("parse")
+      return
+    end
+    if state == 1 then return end
+    local rc
+    if tonumber(move_type) == 2 then
+      local q = {}
+      for i = 1, 6 do q[i] = joints[i] / RAD2DEG end
+      rc = moveJoint(q, 1.0, 1.0, 0, 0)
+    else
+      rc = moveLine(mm_deg_to_arcs(flange), 1.2, 0.25, 0, 0)
+    end
+    if rc == nil or rc == 0 then rc = waitForMotionComplete() end
+    if rc == nil or rc == 0 then calib_status = 1 else calib_status = 2 end
+    sleep(wait)
+  end
+  comm_failure("parse")
+end
+
+-- Dispatchers ------------------------------------------------------------------------------------
+
+local data_options = {
+  mm_get_vis_data = mm_get_vis_data,
+  mm_get_dy_data = mm_get_dy_data,
+  mm_get_vis_path = mm_get_vis_path,
+  mm_get_plan_data = mm_get_plan_data,
+  mm_get_viz_data = mm_get_viz_data,
+}
+
+local posjps_options = {
+  mm_get_pos = mm_get_pos,
+  mm_get_jps = mm_get_jps,
+  mm_get_dypos = mm_get_dypos,
+  mm_get_plan_pos = mm_get_plan_pos,
+  mm_get_plan_jps = mm_get_plan_jps,
+}
+
+local additional_options = {
+  mm_set_branch = mm_set_branch,
+  mm_set_index = mm_set_index,
+  mm_set_model = mm_set_model,
+  mm_set_boxsize = mm_set_boxsize,
+  mm_set_property = mm_set_property,
+  mm_get_property = mm_get_property,
+  mm_get_notify = mm_get_notify,
+  mm_get_dolist = mm_get_dolist,
+}
+
+local function dispatch(options, option, ...)
+  begin_call()
+  if option == "none" then
+    return
+  end
+  local fn = options[option]
+  if fn == nil then
+    g_mm_status = ST_UNKNOWN_OPTION
+    return nil
+  end
+  return fn(...)
+end
+
+local function mm_get_data(option, ...) return dispatch(data_options, option, ...) end
+local function mm_get_posjps(option, ...) return dispatch(posjps_options, option, ...) end
+local function mm_additional_function(option, ...)
+  return dispatch(additional_options, option, ...)
+end
+
+-- Globals: full names, then the seed's short names as the same functions -------------------------
+
+-- Assigned through _ENV because a local of the same name is in scope; in this order so a
+-- runtime that watches global definitions sees every full name before its alias.
+local exports = {
+  { "mm_init_socket", mm_init_socket },
+  { "mm_open_socket", mm_open_socket },
+  { "mm_close_socket", mm_close_socket },
+  { "mm_start_vision", mm_start_vision },
+  { "mm_get_data", mm_get_data },
+  { "mm_get_vis_data", mm_get_vis_data },
+  { "mm_get_dy_data", mm_get_dy_data },
+  { "mm_get_vis_path", mm_get_vis_path },
+  { "mm_get_plan_data", mm_get_plan_data },
+  { "mm_get_viz_data", mm_get_viz_data },
+  { "mm_get_posjps", mm_get_posjps },
+  { "mm_get_pos", mm_get_pos },
+  { "mm_get_jps", mm_get_jps },
+  { "mm_get_dypos", mm_get_dypos },
+  { "mm_get_plan_pos", mm_get_plan_pos },
+  { "mm_get_plan_jps", mm_get_plan_jps },
+  { "mm_start_viz", mm_start_viz },
+  { "mm_stop_viz", mm_stop_viz },
+  { "mm_additional_function", mm_additional_function },
+  { "mm_set_branch", mm_set_branch },
+  { "mm_set_index", mm_set_index },
+  { "mm_set_model", mm_set_model },
+  { "mm_set_boxsize", mm_set_boxsize },
+  { "mm_set_property", mm_set_property },
+  { "mm_get_property", mm_get_property },
+  { "mm_get_notify", mm_get_notify },
+  { "mm_get_dolist", mm_get_dolist },
+  { "mm_auto_calib", mm_auto_calib },
+  { "initSocket", mm_init_socket },
+  { "openSkt", mm_open_socket },
+  { "closeSkt", mm_close_socket },
+  { "startVis", mm_start_vision },
+  { "getData", mm_get_data },
+  { "getPosejps", mm_get_posjps },
+  { "startViz", mm_start_viz },
+  { "stopViz", mm_stop_viz },
+  { "addFunc", mm_additional_function },
+  { "autoCalib", mm_auto_calib },
+}
+for _, entry in ipairs(exports) do
+  _ENV[entry[1]] = entry[2]
+end
+
+-- Helpers for programs and tests (not part of protocol.md §8).
+M.format_float = format_float
+M.format_int = format_int
+M.parse_float = parse_float
+M.parse_int = parse_int
+M.mm_deg_to_arcs = mm_deg_to_arcs
+
+return M

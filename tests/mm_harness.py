@@ -1,0 +1,51 @@
+"""Test harness: run a Lua snippet that uses the mm_* library in the simulated ARCS runtime
+against a ScriptedPeer, on a SimulatedClock with short timeouts. No assertions here.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+from arcsmm.conformance.clock import Clock, SimulatedClock
+from arcsmm.generator.arcs_runtime import ArcsRuntime, RunOutcome, to_python
+from arcsmm.generator.arcs_trace import MemoryTrace
+from .scripted_peer import ScriptedPeer
+
+PRELUDE = """
+local mm = require("mm_arcs")
+mm_init_socket("192.168.10.20", 50000, {timeout}{profile_arg})
+mm_open_socket()
+"""
+
+
+@dataclass
+class Run:
+    outcome: RunOutcome
+    trace: MemoryTrace
+    runtime: ArcsRuntime
+    peer: ScriptedPeer
+
+    @property
+    def requests(self) -> list[str]:
+        return list(self.peer.requests)
+
+    def calls(self, name: str | None = None) -> list[dict[str, Any]]:
+        return [e for e in self.outcome.events if e["kind"] == "call" and (name is None or e["name"] == name)]
+
+    def last_call(self, name: str | None = None) -> dict[str, Any]:
+        return self.calls(name)[-1]
+
+    def value(self, expression: str) -> Any:
+        return to_python(self.runtime.lua_eval(expression))
+
+
+def run_mm(peer: ScriptedPeer, body: str, *, timeout: float = 0.2, profile: str | None = None,
+           reply_grace_s: float = 1.0, prelude: bool = True, clock: Clock | None = None,
+           **runtime_kw: Any) -> Run:
+    trace = MemoryTrace()
+    runtime = ArcsRuntime(peer.address, trace=trace, clock=clock or SimulatedClock(),
+                          reply_grace_s=reply_grace_s, **runtime_kw)
+    profile_arg = f', "{profile}"' if profile else ""
+    source = (PRELUDE.format(timeout=timeout, profile_arg=profile_arg) if prelude else "") + body
+    outcome = runtime.run(source)
+    return Run(outcome, trace, runtime, peer)
