@@ -110,6 +110,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-v", "--verbose", action="store_true", help="log every frame")
     p.set_defaults(handler=_cmd_serve)
 
+    # generate / lint own their argument parsers (generator/api.py); listed here for --help.
+    sub.add_parser("generate", add_help=False,
+                   help="render an ARCS Lua program from a job spec: generate JOB.yaml [-o OUT.lua] "
+                        "[--library-mode embed|external]")
+    sub.add_parser("lint", add_help=False,
+                   help="compile a program as Lua 5.3 and lint it with luacheck when installed")
+
     p = sub.add_parser("info", help="connections, frames, commands, status codes and time span of a trace")
     p.add_argument("trace", metavar="TRACE.mcap")
     p.add_argument("--format", choices=("text", "json"), default="text")
@@ -121,7 +128,19 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+# Subcommands whose package parses its own arguments: argv after the name goes there whole.
+_DELEGATED = {
+    "generate": ("arcsmm.generator.api", "generate_main"),
+    "lint": ("arcsmm.generator.api", "lint_main"),
+}
+
+
 def main(argv: Sequence[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if argv and argv[0] in _DELEGATED:
+        import importlib
+        module, func = _DELEGATED[argv[0]]
+        return getattr(importlib.import_module(module), func)(argv[1:])
     parser = build_parser()
     args = parser.parse_args(argv)
     if not getattr(args, "handler", None):

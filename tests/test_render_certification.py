@@ -1,0 +1,97 @@
+"""Every example job, generated and run in the simulated ARCS runtime against the reference vision
+system's `certification` scene: it completes, sends the request sequence its kind prescribes, picks
+at the points received and moves through every waypoint in order."""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import pytest
+
+from arcsmm.conformance.clock import SimulatedClock
+from arcsmm.generator.api import generate
+from arcsmm.generator.arcs_runtime import ArcsRuntime
+from arcsmm.generator.arcs_sockets import REQUEST
+from arcsmm.generator.arcs_trace import MemoryTrace
+from arcsmm.generator.jobspec import as_mapping, load_jobspec, validate_jobspec
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "generator" / "examples"
+
+# Request command codes of one cycle, per example (the certification fixture's counts).
+SEQUENCES = {
+    "vision_pick": ["103", "501", "101", "601"] + ["102"] * 3,
+    "vision_custom": ["101"] + ["110"] * 45,
+    "vision_path": ["101", "105", "106"] * 2,          # cycles: 2
+    "vision_plan": ["101"] + ["111"] * 5,
+    "viz_path": ["208", "207", "201", "204", "203", "205", "205", "206", "202"],
+    "viz_plan": ["202", "201", "601", "203"] + ["210"] * 25,
+    "calibration": None,                               # as many 701s as the scene has points
+}
+
+
+def run_example(serve_scene, stem: str):
+    doc = dict(as_mapping(load_jobspec(EXAMPLES / f"{stem}.yaml")))
+    if doc["cycles"] == 0:
+        doc["cycles"] = 1  # a job that loops forever runs one cycle here
+    host, port = serve_scene("certification", doc["profile"])
+    trace = MemoryTrace()
+    outcome = ArcsRuntime((host, port), trace=trace, clock=SimulatedClock()).run(
+        generate(validate_jobspec(doc)), name=f"{stem}.lua")
+    assert outcome.status == "completed", outcome.message
+    return outcome, trace
+
+
+def calls(outcome, name):
+    return [e for e in outcome.events if e["kind"] == "call" and e["name"] == name]
+
+
+def radians_pose(p):
+    return [p[0] / 1000, p[1] / 1000, p[2] / 1000] + [math.radians(a) for a in p[3:]]
+
+
+def request_codes(trace: MemoryTrace) -> list[str]:
+    return [f.decode("ascii").split(",")[0].strip() for f in trace.frames(REQUEST)]
+
+
+@pytest.mark.parametrize("stem", sorted(SEQUENCES))
+def test_example_runs_against_the_certification_scene(serve_scene, stem):
+    outcome, trace = run_example(serve_scene, stem)
+    messages = [e["args"][0] for e in outcome.events if e["name"] == "textmsg"]
+    assert not any("failed" in m for m in messages), messages
+    assert messages[-1].endswith("cycle(s)")
+    codes = request_codes(trace)
+    if SEQUENCES[stem] is None:
+        assert set(codes) == {"701"} and len(codes) > 1
+    else:
+        assert codes == SEQUENCES[stem]
+
+
+def test_vision_pick_gripper_closes_at_each_of_the_45_points(serve_scene):
+    outcome, _ = run_example(serve_scene, "vision_pick")
+    points = [e["result"][0] for e in calls(outcome, "mm_get_pos")]
+    assert len(points) == 45
+    moves = [e for e in outcome.events if e["kind"] in ("motion", "io")]
+    on = [k for k, e in enumerate(moves) if e["name"] == "setStandardDigitalOutput" and e["args"][1] is True]
+    assert len(on) == 45
+    for point, k in zip(points, on):
+        assert moves[k - 1]["name"] == "moveLine"
+        assert moves[k - 1]["args"][0] == pytest.approx(radians_pose(point), abs=1e-9)
+
+
+@pytest.mark.parametrize("stem,getter,count", [("vision_path", "mm_get_jps", 5), ("viz_path", "mm_get_jps", 25),
+                                               ("vision_plan", "mm_get_plan_pos", 5),
+                                               ("viz_plan", "mm_get_plan_pos", 25)])
+def test_paths_reach_every_waypoint_in_order(serve_scene, stem, getter, count):
+    outcome, _ = run_example(serve_scene, stem)
+    got = [e["result"][0] for e in calls(outcome, getter)]
+    first = got[:count]
+    assert len(first) == count
+    move = "moveJoint" if getter == "mm_get_jps" else "moveLine"
+    motions = [e["args"][0] for e in outcome.events if e["name"] == move]
+    if move == "moveJoint":
+        motions = motions[1:1 + count]  # after the capture move
+        expected = [[math.radians(v) for v in q] for q in first]
+    else:
+        motions = motions[:count]
+        expected = [radians_pose(p) for p in first]
+    assert motions == [pytest.approx(x, abs=1e-9) for x in expected]
