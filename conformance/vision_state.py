@@ -1,0 +1,176 @@
+"""The Mech-Vision cycle, the Mech-Viz run and the 701 calibration loop as transition tables.
+
+Everything that affects cycle state transitions lives in this file. The reference vision
+system (``vision_model``) and the rule checker both drive these tables, so the server and the
+checker cannot disagree about what a state allows. Pure: no scene, no model, no I/O.
+
+A table is ``{state: {event: next_state}}``. An event missing from a state's row is a
+protocol violation by whoever caused it; the model answers it with an error and the checker
+reports it (the row comment names the rule).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from enum import Enum
+from typing import Generic, Mapping, TypeVar
+
+
+class TransitionError(Exception):
+    """An event the current state does not allow."""
+
+    def __init__(self, machine: str, state: Enum, event: Enum) -> None:
+        super().__init__(f"{machine}: event {event.name} is not allowed in state {state.name}")
+        self.state = state
+        self.event = event
+
+
+# ------------------------------------------------------------------------- Mech-Vision
+class VisionState(Enum):
+    IDLE = "idle"                  # the project was never started (a fetch answers 1020)
+    STARTED = "started"            # 101 succeeded, nothing fetched yet
+    FETCHING = "fetching"          # a batch with all-sent 0 was delivered: more remain
+    DELIVERED = "delivered"        # the batch with all-sent 1 was delivered: nothing left (1002)
+    FAILED = "failed"              # the last 101 failed: the cycle has nothing to deliver (1002)
+
+
+class VisionEvent(Enum):
+    START = "start"                # a 101 for the project succeeded
+    START_FAILED = "start_failed"  # a 101 for the project answered an error after it was accepted
+    BATCH = "batch"                # a fetch reply with all-sent 0
+    LAST_BATCH = "last_batch"      # a fetch reply with all-sent 1
+    NO_RESULT = "no_result"        # a fetch answered the no-result code (1020 / 1002)
+
+
+_V = VisionState
+_VE = VisionEvent
+VISION_TRANSITIONS: Mapping[VisionState, Mapping[VisionEvent, VisionState]] = {
+    # A new 101 always opens a new cycle and discards undelivered results (protocol.md §3).
+    _V.IDLE: {_VE.START: _V.STARTED, _VE.START_FAILED: _V.FAILED, _VE.NO_RESULT: _V.IDLE},
+    # NO_RESULT in STARTED: the run produced nothing (project 2 of the fixture answers 1002).
+    _V.STARTED: {_VE.START: _V.STARTED, _VE.START_FAILED: _V.FAILED, _VE.BATCH: _V.FETCHING,
+                 _VE.LAST_BATCH: _V.DELIVERED, _VE.NO_RESULT: _V.STARTED},
+    # No NO_RESULT here: all-sent 0 promised more (IDX-003).
+    _V.FETCHING: {_VE.START: _V.STARTED, _VE.START_FAILED: _V.FAILED, _VE.BATCH: _V.FETCHING,
+                  _VE.LAST_BATCH: _V.DELIVERED},
+    # No BATCH here: after all-sent 1 a repeat gets the no-result code (IDX-003, SEQ-012).
+    _V.DELIVERED: {_VE.START: _V.STARTED, _VE.START_FAILED: _V.FAILED, _VE.NO_RESULT: _V.DELIVERED},
+    _V.FAILED: {_VE.START: _V.STARTED, _VE.START_FAILED: _V.FAILED, _VE.NO_RESULT: _V.FAILED},
+}
+
+# The no-result code a Mech-Vision fetch answers in each state that has nothing to deliver
+# (protocol.md §3 decision: never started 1020, started with nothing left 1002).
+VISION_NO_RESULT_CODE: Mapping[VisionState, int] = {
+    _V.IDLE: 1020, _V.STARTED: 1002, _V.DELIVERED: 1002, _V.FAILED: 1002,
+}
+
+# Fetch families (catalog.Command.fetch) whose completed fetch makes 106 answerable (SEQ-009).
+PATH_FAMILIES = frozenset({"vision_path", "vision_plan"})
+
+
+# ---------------------------------------------------------------------------- Mech-Viz
+class VizState(Enum):
+    IDLE = "idle"                  # not running: never started, after 202, or after a failed 201
+    RUNNING = "running"            # 201 succeeded, nothing fetched yet
+    FETCHING = "fetching"          # a batch with all-sent 0 was delivered
+    PATH_DONE = "path_done"        # the batch with all-sent 1 was delivered; still running until 202
+
+
+class VizEvent(Enum):
+    START = "start"                # 201 succeeded (also while running: it restarts the run)
+    START_FAILED = "start_failed"  # 201 answered an error after it was accepted
+    STOP = "stop"                  # 202 (answers 2104 whatever the state)
+    SET_BRANCH = "set_branch"      # 203 succeeded
+    SET_INDEX = "set_index"        # 204 succeeded
+    BATCH = "batch"
+    LAST_BATCH = "last_batch"
+    NO_RESULT = "no_result"        # a Viz fetch answered 2022
+
+
+_Z = VizState
+_ZE = VizEvent
+_VIZ_ALWAYS = {_ZE.START: _Z.RUNNING, _ZE.START_FAILED: _Z.IDLE, _ZE.STOP: _Z.IDLE}
+VIZ_TRANSITIONS: Mapping[VizState, Mapping[VizEvent, VizState]] = {
+    # No SET_BRANCH / SET_INDEX: 203 → 2019, 204 → 2028 while not running (SEQ-006).
+    _Z.IDLE: {**_VIZ_ALWAYS, _ZE.NO_RESULT: _Z.IDLE},
+    _Z.RUNNING: {**_VIZ_ALWAYS, _ZE.SET_BRANCH: _Z.RUNNING, _ZE.SET_INDEX: _Z.RUNNING,
+                 _ZE.BATCH: _Z.FETCHING, _ZE.LAST_BATCH: _Z.PATH_DONE, _ZE.NO_RESULT: _Z.RUNNING},
+    _Z.FETCHING: {**_VIZ_ALWAYS, _ZE.SET_BRANCH: _Z.FETCHING, _ZE.SET_INDEX: _Z.FETCHING,
+                  _ZE.BATCH: _Z.FETCHING, _ZE.LAST_BATCH: _Z.PATH_DONE},
+    _Z.PATH_DONE: {**_VIZ_ALWAYS, _ZE.SET_BRANCH: _Z.PATH_DONE, _ZE.SET_INDEX: _Z.PATH_DONE,
+                   _ZE.NO_RESULT: _Z.PATH_DONE},
+}
+VIZ_RUNNING_STATES = frozenset({_Z.RUNNING, _Z.FETCHING, _Z.PATH_DONE})
+
+# 206 answers the DO list of the last completed Viz fetch until the next 201, also after 202
+# (protocol.md §4 decision). These events set / clear that availability.
+VIZ_DO_LIST_SET_BY = frozenset({_ZE.LAST_BATCH})
+VIZ_DO_LIST_CLEARED_BY = frozenset({_ZE.START, _ZE.START_FAILED})
+
+
+# --------------------------------------------------------------------- 701 calibration
+class CalibState(Enum):
+    IDLE = "idle"                  # no loop in progress
+    MOVING = "moving"              # a point was handed out (calibState 0); 701,1 or 701,2 expected
+    DONE = "done"                  # calibState 1 was answered
+
+
+class CalibEvent(Enum):
+    START = "start"                # 701,0 (restarts the loop from any state)
+    REACHED_NEXT = "reached_next"  # 701,1 and another point follows
+    REACHED_LAST = "reached_last"  # 701,1 after the last point: calibState 1
+    FAILED_TO_REACH = "failed"     # 701,2: answered 7004, the loop ends
+
+
+_C = CalibState
+_CE = CalibEvent
+CALIB_TRANSITIONS: Mapping[CalibState, Mapping[CalibEvent, CalibState]] = {
+    # No REACHED_* / FAILED_TO_REACH in IDLE or DONE: a continuation outside a loop (SEQ-011).
+    _C.IDLE: {_CE.START: _C.MOVING},
+    _C.MOVING: {_CE.START: _C.MOVING, _CE.REACHED_NEXT: _C.MOVING, _CE.REACHED_LAST: _C.DONE,
+                _CE.FAILED_TO_REACH: _C.IDLE},
+    _C.DONE: {_CE.START: _C.MOVING},
+}
+
+
+# ------------------------------------------------------------------------ the machine
+S = TypeVar("S", bound=Enum)
+E = TypeVar("E", bound=Enum)
+
+
+@dataclass
+class StateMachine(Generic[S, E]):
+    """One instance of a table: its current state, and the only way to change it."""
+    name: str
+    table: Mapping[S, Mapping[E, S]]
+    state: S
+    history_len: int = 0                      # events fired (for snapshots and debugging)
+    last_event: E | None = field(default=None)
+
+    def allows(self, event: E) -> bool:
+        return event in self.table[self.state]
+
+    def fire(self, event: E) -> S:
+        row = self.table[self.state]
+        if event not in row:
+            raise TransitionError(self.name, self.state, event)
+        self.state = row[event]
+        self.history_len += 1
+        self.last_event = event
+        return self.state
+
+
+def vision_cycle(project: int) -> StateMachine[VisionState, VisionEvent]:
+    return StateMachine(f"Mech-Vision project {project}", VISION_TRANSITIONS, VisionState.IDLE)
+
+
+def viz_run() -> StateMachine[VizState, VizEvent]:
+    return StateMachine("Mech-Viz", VIZ_TRANSITIONS, VizState.IDLE)
+
+
+def calibration_loop() -> StateMachine[CalibState, CalibEvent]:
+    return StateMachine("701 calibration", CALIB_TRANSITIONS, CalibState.IDLE)
+
+
+def fetch_event(all_sent: int, event_type: type[E]) -> E:
+    """The event a successful fetch reply fires, from its all-sent flag."""
+    return event_type["LAST_BATCH"] if all_sent == 1 else event_type["BATCH"]

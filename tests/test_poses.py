@@ -1,0 +1,115 @@
+"""Pose conversions: quaternion → wire Euler after the 180° flip about X, canonical form, inverse."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as hs
+from scipy.spatial.transform import Rotation
+
+from arcsmm.conformance import poses
+
+S = math.sqrt(0.5)
+finite = hs.floats(-2000, 2000, allow_nan=False, allow_infinity=False)
+angle = hs.floats(-360, 360, allow_nan=False, allow_infinity=False)
+quat = hs.tuples(*[hs.floats(-1, 1, allow_nan=False)] * 4).filter(lambda q: np.linalg.norm(q) > 0.1)
+
+
+def test_identity_quaternion_becomes_180_0_0_after_the_flip():
+    assert poses.vision_pose_to_wire([10, -20, 30.5, 1, 0, 0, 0]) == (10.0, -20.0, 30.5, 180.0, 0.0, 0.0)
+
+
+def test_identity_without_flip_is_zero_angles():
+    assert poses.vision_pose_to_wire([0, 0, 0, 1, 0, 0, 0], flip=False) == (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+
+
+def test_90_degree_yaw_keeps_yaw_in_c_after_the_flip():
+    x, y, z, a, b, c = poses.vision_pose_to_wire([1, 2, 3, S, 0, 0, S])
+    assert (x, y, z) == (1, 2, 3)
+    assert a == pytest.approx(180.0) and b == pytest.approx(0.0, abs=1e-9) and c == pytest.approx(90.0)
+
+
+def test_flip_is_about_the_pose_own_x_axis_not_the_base_x_axis():
+    # A 90° yaw then the body-X flip: the object's X axis (now base Y) is the flip axis,
+    # so the result is Rz(90)·Rx(180), not Rx(180)·Rz(90) (which would be a yaw of −90).
+    wire = poses.vision_pose_to_wire([0, 0, 0, S, 0, 0, S])
+    expected = Rotation.from_euler("z", 90, degrees=True) * Rotation.from_euler("x", 180, degrees=True)
+    got = Rotation.from_euler("xyz", wire[3:], degrees=True)
+    assert (expected.inv() * got).magnitude() < 1e-9
+
+
+def test_a_non_unit_quaternion_is_normalised_and_a_zero_one_refused():
+    assert poses.vision_pose_to_wire([0, 0, 0, 2, 0, 0, 0]) == (0.0, 0.0, 0.0, 180.0, 0.0, 0.0)
+    with pytest.raises(ValueError):
+        poses.vision_pose_to_wire([0, 0, 0, 0, 0, 0, 0])
+
+
+@settings(max_examples=60, deadline=None)
+@given(finite, finite, finite, quat)
+def test_wire_pose_matches_scipy_rotation_of_flipped_quaternion(x, y, z, q):
+    wire = poses.vision_pose_to_wire([x, y, z, *q])
+    expected = Rotation.from_quat(np.array(q) / np.linalg.norm(q), scalar_first=True) * Rotation.from_euler(
+        "x", 180, degrees=True)
+    got = Rotation.from_euler("xyz", wire[3:], degrees=True)
+    assert math.degrees((expected.inv() * got).magnitude()) < 1e-6
+    assert wire[:3] == (x + 0.0, y + 0.0, z + 0.0)
+
+
+@settings(max_examples=60, deadline=None)
+@given(finite, finite, finite, quat)
+def test_inverse_round_trips_to_the_same_rotation(x, y, z, q):
+    wire = poses.vision_pose_to_wire([x, y, z, *q])
+    back = poses.wire_pose_to_vision(wire)
+    assert back[3] >= 0
+    qn = np.array(q) / np.linalg.norm(q)
+    assert abs(abs(float(np.dot(back[3:], qn))) - 1.0) < 1e-9      # same rotation (q ~ −q)
+    assert back[:3] == pytest.approx((x, y, z))
+
+
+@settings(max_examples=80, deadline=None)
+@given(hs.sampled_from(sorted(poses.CONVENTIONS)), angle, angle, angle)
+def test_canonical_euler_is_in_range_and_the_same_rotation(conv, a, b, c):
+    out = poses.canonical_euler([a, b, c], conv)
+    assert all(-180.0 < v <= 180.0 for v in out)
+    assert poses.same_rotation(out, [a, b, c], 1e-4, conv)
+
+
+@pytest.mark.parametrize("b", [90.0, -90.0])
+def test_sxyz_gimbal_lock_sets_c_to_zero(b):
+    a, bb, c = poses.canonical_euler([30.0, b, 70.0], "sxyz")
+    assert bb == b and c == 0.0
+    assert poses.same_rotation((a, bb, c), (30.0, b, 70.0), 1e-6)
+
+
+def test_gimbal_lock_from_a_quaternion_pose():
+    # Pitch 90° about Y after the flip: b = 90 exactly, c = 0.
+    q = Rotation.from_euler("xyz", [180, 90, 0], degrees=True) * Rotation.from_euler("x", 180, degrees=True).inv()
+    w = q.as_quat(scalar_first=True)
+    _, _, _, a, b, c = poses.vision_pose_to_wire([0, 0, 0, *w])
+    assert (b, c) == (90.0, 0.0)
+    assert poses.same_rotation((a, b, c), (180, 90, 0), 1e-6)
+
+
+def test_rzyz_gimbal_lock_is_at_b_zero():
+    a, b, c = poses.canonical_euler([20, 0, 30], "rzyz")
+    assert (b, c) == (0.0, 0.0) and a == pytest.approx(50.0)
+
+
+def test_minus_180_is_written_as_180():
+    assert poses.canonical_euler([-180.0, 0.0, -179.99999999]) == (180.0, 0.0, 180.0)
+
+
+def test_same_rotation_compares_rotations_not_triples():
+    assert poses.same_rotation((180, 0, 0), (-180, 0, 360), 1e-9)
+    assert poses.same_rotation((0, 90, 30), (-30, 90, 0), 1e-6)
+    assert not poses.same_rotation((180, 0, 0), (179, 0, 0), 0.5)
+
+
+def test_brands_map_to_the_protocol_conventions():
+    assert poses.get_convention("AUBO").seq == "xyz"
+    assert poses.get_convention("kuka").seq == "ZYX"
+    assert poses.get_convention("KAWASAKI").seq == "ZYZ"
+    with pytest.raises(ValueError):
+        poses.get_convention("nope")

@@ -1,0 +1,157 @@
+"""Scenes: the published schema, the built-ins, and errors that name the field."""
+from __future__ import annotations
+
+import json
+
+import jsonschema
+import pytest
+
+from arcsmm.conformance import catalog as cat
+from arcsmm.conformance import poses
+from arcsmm.conformance.scene import SceneError, load_scene, parse_scene, scene_from_document, schema
+from arcsmm.conformance.vision_model import VisionSystem
+
+Z6 = ",".join(["0"] * 6)
+WP = {"joints": [0] * 6, "tcp": [0, 0, 0, 180, 0, 0]}
+
+
+def _walk_objects(node, path="$"):
+    if isinstance(node, dict):
+        if node.get("type") == "object" or "properties" in node:
+            yield path, node
+        for k, v in node.items():
+            yield from _walk_objects(v, f"{path}.{k}")
+    elif isinstance(node, list):
+        for i, v in enumerate(node):
+            yield from _walk_objects(v, f"{path}[{i}]")
+
+
+def test_schema_is_valid_draft_2020_12():
+    s = schema()
+    assert s["$schema"] == "https://json-schema.org/draft/2020-12/schema"
+    jsonschema.Draft202012Validator.check_schema(s)
+
+
+def test_every_schema_property_has_a_description_and_objects_are_closed():
+    for path, node in _walk_objects(schema()):
+        for name, prop in node.get("properties", {}).items():
+            assert prop.get("description"), f"{path}.properties.{name} has no description"
+        if "properties" in node:
+            assert node.get("additionalProperties") is False, f"{path} allows unknown keys"
+
+
+def test_schema_limits_agree_with_the_catalogue_and_poses():
+    s = schema()
+    assert s["properties"]["max_per_reply"]["maximum"] == cat.MAX_PER_REPLY_LIMIT
+    assert set(s["properties"]["euler"]["enum"]) == set(poses.CONVENTIONS)
+    assert s["$defs"]["do_list"]["maxItems"] == cat.DO_LIST_LEN
+    assert s["$defs"]["waypoint"]["properties"]["plan"]["minItems"] == cat.PLAN_DATA_LEN
+
+
+@pytest.mark.parametrize("name", ["demo", "certification"])
+def test_builtin_scenes_load_from_package_data(name, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)            # not read from the source tree's working directory
+    scene = load_scene(name)
+    assert scene.name == name
+    jsonschema.validate(json.loads(scene.to_json()), schema())
+
+
+def test_demo_scene_is_a_small_cell():
+    demo = load_scene("demo")
+    assert len(demo.projects[1].runs[0].objects) == 7 and demo.projects[1].recipes
+    assert len({o.pose[3:] for o in demo.projects[1].runs[0].objects}) > 3     # varied orientations
+    path = demo.viz.runs[0].path
+    assert 5 <= len(path) <= 8 and sum(w.vision_move for w in path) == 1
+    assert demo.viz.branch_steps and demo.viz.index_steps and demo.viz.property_config.reads
+    assert demo.calibration and demo.projects[1].notify
+
+
+def test_scene_loads_from_yaml_and_json_paths(tmp_path):
+    doc = {"name": "x", "projects": {"5": {"output": "vision_points", "results": {"objects": []}}}}
+    (tmp_path / "s.json").write_text(json.dumps(doc))
+    (tmp_path / "s.yaml").write_text("projects:\n  5: {output: vision_points, results: {objects: []}}\n")
+    assert set(load_scene(tmp_path / "s.json").projects) == {5}
+    assert set(load_scene(str(tmp_path / "s.yaml")).projects) == {5}
+
+
+def test_missing_file_is_a_scene_error(tmp_path):
+    with pytest.raises(SceneError, match="cannot read"):
+        load_scene(tmp_path / "nope.yaml")
+
+
+def test_invalid_yaml_is_a_scene_error():
+    with pytest.raises(SceneError, match="not valid YAML"):
+        parse_scene("projects: [1, 2\n")
+
+
+def _err(doc) -> SceneError:
+    with pytest.raises(SceneError) as info:
+        scene_from_document(doc)
+    return info.value
+
+
+@pytest.mark.parametrize("doc,path,words", [
+    ({"bogus": 1}, "", "unknown key"),
+    ({"max_per_reply": 31}, "max_per_reply", "maximum"),
+    ({"projects": {100: {"output": "vision_points", "results": {}}}}, "projects", "not a valid key"),
+    ({"projects": {1: {"output": "vision_points", "recipes": [0], "results": {}}}}, "projects.1.recipes[0]", "minimum"),
+    ({"projects": {1: {"output": "points", "results": {}}}}, "projects.1.output", "is not one of"),
+    ({"projects": {1: {"output": "vision_points", "results": {"objects": [{"pose": [0, 0, 0, 1]}]}}}},
+     "projects.1.results.objects[0].pose", "too short"),
+    ({"projects": {1: {"output": "vision_points", "results": {"objects": [{"pose": [0, 0, 0, 0, 0, 0, 0]}]}}}},
+     "projects.1.results.objects[0].pose", "norm"),
+    ({"projects": {1: {"output": "vision_points"}}}, "projects.1", "needs 'results'"),
+    ({"projects": {1: {"output": "vision_points", "results": {}, "runs": [{}]}}}, "projects.1.runs", "not both"),
+    ({"projects": {1: {"output": "vision_points", "results": {"path": [WP]}}}}, "projects.1.results.path",
+     "no Path Planning"),
+    ({"projects": {1: {"output": "path_planning", "results": {"path": [dict(WP, vision_move=True)] * 2}}}},
+     "projects.1.results.path[1].vision_move", "at most one"),
+    ({"viz": {"results": {"path": [dict(WP, plan=[0] * 21)]}}}, "viz.results.path[0].plan", "Vision Move"),
+    ({"viz": {"results": {"path": [dict(WP, joints=[0, 0, 400, 0, 0, 0])]}}}, "viz.results.path[0].joints[2]", "360"),
+    ({"viz": {"results": {"do_list": [1000]}}}, "viz.results.do_list[0]", "maximum"),
+    ({"viz": {"branch_steps": {"x": 2}}}, "viz.branch_steps", "not a valid key"),
+    ({"viz": {"property_config": "# ok\nwrite,1,3,speed\n"}}, "viz.property_config line 2", "5 fields"),
+    ({"viz": {"property_config": "read,1,3,a\nread,1,3,b\n"}}, "viz.property_config line 2", "unique"),
+    ({"viz": {"property_config": "write,1,3,a,1\nread,1,3,a\n"}}, "viz.property_config line 2", "write ID"),
+    ({"viz": {"property_config": "set,1,3,a,1\n"}}, "viz.property_config line 1", "'write' or 'read'"),
+    ({"errors": [{"command": 601, "status": 3006}]}, "errors[0].command", "never answers"),
+    ({"errors": [{"command": 101, "status": 1102}]}, "errors[0].status", "not an error code"),
+    ({"errors": [{"command": 205, "status": 1023}]}, "errors[0].status", "2001"),
+    ({"errors": [{"command": 205, "project": 1, "status": 2004}]}, "errors[0].project", "no project"),
+    ({"errors": [{"command": 102, "run": 1, "status": 1002}]}, "errors[0].run", "give 'project'"),
+    ({"errors": [{"command": 101}]}, "errors[0]", "'status' is a required property"),
+])
+def test_scene_errors_name_the_field(doc, path, words):
+    err = _err(doc)
+    assert err.path == path, str(err)
+    assert words in str(err), str(err)
+
+
+def test_custom_ports_concatenate_in_alphabetical_order():
+    scene = scene_from_document({"projects": {1: {"output": "vision_points", "results": {"objects": [
+        {"pose": [0, 0, 0, 1, 0, 0, 0], "custom": {"zeta": [1], "alpha": [2, 3], "Mid": [4]}}]}}}})
+    assert scene.projects[1].runs[0].objects[0].custom == (4, 2, 3, 1)    # "Mid" < "alpha" < "zeta"
+
+
+def test_runs_list_gives_each_run_its_result_and_cycles():
+    runs = [{"objects": [{"pose": [0, 0, 0, 1, 0, 0, 0], "label": n}] * n} for n in (1, 2)]
+    vs = VisionSystem(scene_from_document({"projects": {1: {"output": "vision_points", "runs": runs}}}))
+    counts = []
+    for _ in range(3):
+        vs.handle_frame(f"101,1,0,0,{Z6}\r".encode())
+        counts.append(vs.handle_frame(b"102,1\r").split(b",")[3])
+    assert counts == [b"1", b"2", b"1"]
+
+
+def test_empty_scene_has_defaults():
+    scene = scene_from_document({})
+    assert scene.max_per_reply == cat.DEFAULT_MAX_PER_REPLY and scene.euler == "sxyz"
+    assert not scene.viz.auto_load and scene.projects == {} and scene.errors == ()
+
+
+def test_error_rule_nth_defaults_to_once_and_plain_rule_to_every_time():
+    scene = scene_from_document({"errors": [{"command": 901, "status": 3006, "nth": 3},
+                                            {"command": 901, "status": 3006}]})
+    once, always = scene.errors
+    assert [once.fires_on(i) for i in (1, 2, 3, 4)] == [False, False, True, False]
+    assert all(always.fires_on(i) for i in (1, 2, 100))
