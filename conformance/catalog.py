@@ -12,7 +12,7 @@ from typing import Any, Callable, Literal, Union
 
 from . import messages as m
 
-Kind = Literal["int", "float", "num", "text"]
+Kind = Literal["int", "float", "num", "text", "raw"]   # raw: any text, even empty
 
 DEFAULT_PROFILE = "2.2"
 DEFAULT_MAX_PER_REPLY = 20
@@ -269,7 +269,7 @@ COMMANDS: dict[int, Command] = {c.code: c for c in [
     *[_cmd(c, "set poses / global variables (one-shot)", "vision", None, None, None, None, (), one_shot=True)
       for c in (503, 504, 505, 506, 507)],
     # Shared
-    _cmd(601, "get notify", "shared", m.GetNotify, (Rest("ignored", "text"),),
+    _cmd(601, "get notify", "shared", m.GetNotify, (Rest("ignored", "raw"),),
          m.NotifyMessage, (Field("message"),), (), feature="601", status_field=False),
     _cmd(701, "auto calibration", "calibration", m.AutoCalibrate,
          (Field("calib_status"), Vector("flange", P6), Vector("joints", P6)),

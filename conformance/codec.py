@@ -78,6 +78,8 @@ def _read(kind: str, token: str) -> Any:
         return parse_float(token)
     if kind == "num":
         return parse_int(token) if is_int_text(token) else parse_float(token)
+    if kind == "raw":
+        return token
     value = token.strip()
     if not value:
         raise NumberFormatError("empty field")

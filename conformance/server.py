@@ -196,7 +196,7 @@ class VisionServer:
             with self._lock:
                 self._record_frame(conn, "request", frame)
                 self.stats.requests += 1
-                reply = self.handler.handle_frame(frame)
+                reply = self._handle(conn, frame)
                 self._record_frame(conn, "response", reply)
                 self.stats.responses += 1
             if self.verbose:
@@ -204,6 +204,18 @@ class VisionServer:
             writer.write(reply)
         await writer.drain()
         return True
+
+
+    def _handle(self, conn: int, frame: bytes) -> bytes:
+        """The handler's reply; a handler bug answers 3006 (unknown error) instead of killing the
+        connection, and is logged with its traceback."""
+        try:
+            return self.handler.handle_frame(frame)
+        except Exception:  # noqa: BLE001 - one bad request must not take the connection down
+            log.exception("conn %d: internal error answering %r", conn, frame)
+            first = frame.split(b",", 1)[0].strip(b"\r ")
+            echo = int(first) if first.isdigit() else 0
+            return f"{echo},3006\r".encode("ascii")
 
 
 class ServerThread:

@@ -228,3 +228,19 @@ def test_profile_18_speaks_the_older_layouts(serve_scene):
         assert talk(sock, f"101,1,0,0,{ZEROS}\r".encode()) == b"101,1102\r"
         first = codec.parse_response(talk(sock, b"102,1\r"), "1.8")
         assert {p.eighth for p in first.points} == {100}          # speed, not tool ID
+
+
+def test_a_handler_bug_answers_3006_and_keeps_the_connection():
+    from arcsmm.conformance.server import ServerThread
+
+    class Broken:
+        def handle_frame(self, frame: bytes) -> bytes:
+            if frame.startswith(b"102"):
+                raise RuntimeError("model bug")
+            return b"901,9100,1,1,1\r"
+
+    with ServerThread(Broken(), "127.0.0.1", 0) as thread:
+        host, port = thread.address
+        with socket.create_connection((host, port), timeout=5) as sock:
+            assert talk(sock, b"102,1\r") == b"102,3006\r"
+            assert talk(sock, b"901\r") == b"901,9100,1,1,1\r"
