@@ -1,0 +1,194 @@
+"""``arcsmm check``: the thin shell around ``trace_check`` — arguments, parallel runs, output, exit status.
+
+Checks each trace (in worker processes with ``--jobs N``), assembles one report, writes it as
+text / JSON / JUnit, optionally annotates a trace copy and renders HTML. Judging lives in the
+checker; this module only orchestrates and maps outcomes to exit codes (rules.md).
+"""
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import shlex
+import sys
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
+from typing import Any, Sequence
+
+from .findings import ERROR, Finding
+from .report import FORMATS, Report, Run, write_report
+from .rule_catalog import RULES, catalogue_text
+
+EXIT_REFUSED = 2
+
+
+def add_check_arguments(parser: argparse.ArgumentParser) -> None:
+    """Declare ``check``'s arguments (DESIGN.md's command line) on a (sub)parser."""
+    from .catalog import PROFILES
+
+    parser.add_argument("traces", nargs="*", metavar="TRACE.mcap", help="traces to check")
+    parser.add_argument("--profile", choices=list(PROFILES), help="interface version (default: each trace's "
+                        "interface_version metadata)")
+    parser.add_argument("--strict", action="store_true", help="SHOULD violations and truncated traces fail "
+                        "(exit 1)")
+    parser.add_argument("--format", choices=FORMATS, default="text", help="report format (default: %(default)s)")
+    parser.add_argument("-o", "--output", metavar="FILE", help="write the report here (default: stdout)")
+    parser.add_argument("--ignore", action="append", default=[], metavar="RULE",
+                        help="leave out a rule's results and findings (repeatable; comma-separated allowed)")
+    parser.add_argument("--jobs", type=_positive_int, default=1, metavar="N",
+                        help="check N traces in parallel processes (default: 1)")
+    parser.add_argument("--html", metavar="FILE", help="also write an HTML sequence-chart report")
+    parser.add_argument("--annotate", metavar="OUT.mcap", help="write a copy of the (single) trace with the "
+                        "findings on /arcsmm/finding (foxglove.Log)")
+    parser.add_argument("--list-rules", action="store_true", help="print the rule catalogue and exit")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    parser.set_defaults(handler=check_main)
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError("must be at least 1")
+    return value
+
+
+@dataclass
+class _Outcome:
+    """What a worker sends back (picklable): a run, or the one-line reason a trace was refused."""
+    path: str
+    run: dict[str, Any] | None = None
+    profile: str | None = None
+    findings: list[dict[str, Any]] | None = None     # with their record index, for --annotate
+    refused: str | None = None
+
+
+def _check_one(path: str, profile: str | None, strict: bool, ignore: tuple[str, ...], annotate: bool) -> _Outcome:
+    from .trace_check import check_trace
+    from .trace_reader import TraceRefused
+
+    try:
+        checked = check_trace(path, profile=profile, strict=strict, ignore=ignore)
+    except TraceRefused as exc:
+        return _Outcome(path, refused=str(exc))
+    except Exception as exc:  # noqa: BLE001 - the harness failed: an ERROR run, exit 3
+        finding = Finding("TRC-001", ERROR, "MUST", "trace", expected="the checker to read this trace",
+                          observed=f"internal error: {type(exc).__name__}: {exc}")
+        run = Run(path, {"TRC-001": ERROR}, [finding])
+        return _Outcome(path, run.to_dict())
+    findings = None
+    if annotate:
+        findings = [dict(f.to_dict(), index=f.index) for f in checked.findings_by_index]
+    return _Outcome(path, checked.run.to_dict(), checked.profile, findings)
+
+
+def _ignored(values: Sequence[str]) -> tuple[str, ...]:
+    from arcsmm.errors import UsageError
+
+    rules: list[str] = []
+    for value in values:
+        for item in value.split(","):
+            item = item.strip().upper()
+            if not item:
+                continue
+            if item not in RULES:
+                raise UsageError(f"--ignore {item}: not a rule ID (see `arcsmm check --list-rules`)")
+            rules.append(item)
+    return tuple(rules)
+
+
+def _progress(total: int, enabled: bool):
+    """A rich progress bar on stderr, only where a person watches (a TTY) and there is a wait."""
+    if not enabled or total < 2 or not sys.stderr.isatty():
+        return None
+    from rich.console import Console
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+    progress = Progress(TextColumn("checking"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
+                        console=Console(stderr=True), transient=True)
+    return progress
+
+
+def check_main(args: argparse.Namespace) -> int:
+    from arcsmm.errors import UsageError
+
+    if args.list_rules:
+        sys.stdout.write(catalogue_text())
+        return 0
+    if not args.traces:
+        raise UsageError("check needs at least one TRACE.mcap (or --list-rules)")
+    ignore = _ignored(args.ignore)
+    if args.annotate and len(args.traces) != 1:
+        raise UsageError("--annotate takes exactly one trace")
+    jobs = min(args.jobs, len(args.traces))
+    work = [(path, args.profile, args.strict, ignore, bool(args.annotate)) for path in args.traces]
+    outcomes: list[_Outcome] = []
+    progress = _progress(len(work), not getattr(args, "no_progress", False))
+    task = progress.add_task("check", total=len(work)) if progress is not None else None
+    if progress is not None:
+        progress.start()
+    try:
+        if jobs <= 1:
+            for item in work:
+                outcomes.append(_check_one(*item))
+                if progress is not None:
+                    progress.advance(task)
+        else:
+            with ProcessPoolExecutor(max_workers=jobs) as pool:
+                futures = [pool.submit(_check_one, *item) for item in work]
+                for future in futures:
+                    outcomes.append(future.result())
+                    if progress is not None:
+                        progress.advance(task)
+    finally:
+        if progress is not None:
+            progress.stop()
+
+    refused = [o for o in outcomes if o.refused is not None]
+    for outcome in refused:
+        print(f"arcsmm: error: {outcome.refused}", file=sys.stderr)
+    checked = [o for o in outcomes if o.run is not None]
+    runs = [Run.from_dict(o.run) for o in checked]
+    profiles = {o.profile for o in checked if o.profile}
+    report = Report(runs, args.profile or (profiles.pop() if len(profiles) == 1 else None), args.strict,
+                    getattr(args, "command_line", None) or _command_line())
+    if runs or not refused:
+        write_report(report, args.format, args.output)
+    if args.annotate and checked and checked[0].findings is not None:
+        from .trace_annotate import write_annotated
+        findings = [Finding(**{**f}) for f in checked[0].findings]
+        write_annotated(checked[0].path, findings, args.annotate)
+    if args.html:
+        _write_html(report, [o.path for o in checked], args.html)
+    if refused:
+        return EXIT_REFUSED if report.exit_code() != 3 else 3
+    return report.exit_code()
+
+
+def _write_html(report: Report, traces: list[str], path: str) -> None:
+    if importlib.util.find_spec("arcsmm.conformance.html_report") is None:
+        from arcsmm.errors import UsageError
+        raise UsageError("--html: the HTML report is not available in this build")
+    from .html_report import write_html
+    write_html(report.to_dict(), traces, path)
+
+
+def _command_line() -> str:
+    return " ".join(["arcsmm", *(shlex.quote(a) for a in sys.argv[1:])])
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Standalone entry (tests, ``python -m``): parse ``check``'s arguments and run it."""
+    from arcsmm.errors import UsageError
+
+    parser = argparse.ArgumentParser(prog="arcsmm check")
+    add_check_arguments(parser)
+    args = parser.parse_args(argv)
+    if argv is not None:
+        args.command_line = " ".join(["arcsmm", "check", *(shlex.quote(a) for a in argv)])
+    try:
+        return check_main(args)
+    except UsageError as exc:
+        print(f"arcsmm: error: {exc}", file=sys.stderr)
+        return EXIT_REFUSED

@@ -1,0 +1,263 @@
+"""The one streaming rule checker: trace records in file order in, findings out (spec/rules.md).
+
+It pairs requests with responses per connection, keeps the vision system's state across
+connections and calls the ``rules_*`` modules in precedence order. Memory holds per-connection
+and per-project state only, never the trace. Pure: no files, no sockets (see ``check_trace``).
+"""
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass, field
+from typing import Any, Iterable, Iterator
+
+from . import catalog as cat
+from . import messages as m
+from . import rules_framing, rules_index, rules_sequence, rules_status, rules_trace, rules_values
+from .findings import ERROR, FAIL, INAPPLICABLE, NON_STRICT, PASS, TRUNCATED, Finding, worse
+from .observed_program import ObservedProgram
+from .observed_state import ObservedVision
+from .reference_replay import ReferenceReplay
+from .rule_catalog import RULE_IDS, RULES
+from .rules_framing import first_int
+from .trace_reader import ConnectionRecord, FindingRecord, FrameRecord, ProgramEventRecord
+
+
+@dataclass
+class Exchange:
+    """One request and, once it arrives, its response; what every rule reads."""
+    conn: int
+    req: FrameRecord
+    req_index: int
+    fields: list[str]                    # request fields, read tolerantly (FRM-001)
+    cmd: int | None                      # the request's first field when it is an integer
+    request: m.Request | None = None     # None when the request could not be parsed
+    expected: m.Response | None = None   # the reference model's answer (scene known)
+    expected_status: int | None = None
+    resp: FrameRecord | None = None
+    resp_index: int | None = None
+    resp_fields: list[str] = field(default_factory=list)
+    resp_cmd: int | None = None
+    response: m.Response | None = None   # None when the response could not be parsed
+    claimed: set[str] = field(default_factory=set)   # rules already reported for this exchange
+
+    @property
+    def status(self) -> int | None:
+        """The response's status field as sent (None for 601 and when it is not an integer)."""
+        spec = cat.COMMANDS.get(self.resp_cmd) if self.resp_cmd is not None else None
+        if spec is not None and not spec.status_field or len(self.resp_fields) < 2:
+            return None
+        return first_int(self.resp_fields[1:])
+
+
+@dataclass
+class ConnState:
+    """What belongs to a connection: its request/response pairing and its clock (TRC-004)."""
+    pending: deque[Exchange] = field(default_factory=deque)
+    last_log_time: int | None = None
+
+
+class Context:
+    """What rule modules see: profile, limits, shared state, and the one way to report."""
+
+    def __init__(self, profile: cat.Profile, max_per_reply: int, strict: bool,
+                 replay: ReferenceReplay | None) -> None:
+        self.profile = profile
+        self.max_per_reply = max_per_reply
+        self.strict = strict
+        self.replay = replay
+        self.vision = ObservedVision()
+        self.program = ObservedProgram()
+        self.results: dict[str, str] = {rule_id: INAPPLICABLE for rule_id in RULE_IDS}
+        self.counts: dict[str, int] = {}
+        self.out: list[Finding] = []
+        self.index = 0                       # file position of the record being fed
+        self._module_state: dict[str, Any] = {}
+
+    def state(self, key: str, factory: Any) -> Any:
+        """Per-module bookkeeping (e.g. TRC-002's last sequence per channel), made on first use."""
+        value = self._module_state.get(key)
+        if value is None:
+            value = self._module_state[key] = factory()
+        return value
+
+    def judged(self, rule_id: str) -> None:
+        """The rule had something to judge (PASS unless a finding says otherwise)."""
+        if self.results[rule_id] == INAPPLICABLE:
+            self.results[rule_id] = PASS
+
+    def report(self, rule_id: str, record: Any, expected: str | None, observed: str | None, *,
+               side: str | None = None, conn: int | None = None, verdict: str | None = None,
+               index: int | None = None, exchange: Exchange | None = None) -> None:
+        """One finding. ``record`` is the offending frame/event (channel, sequence, log time)."""
+        rule = RULES[rule_id]
+        if verdict is None:
+            verdict = FAIL if rule.level == "MUST" else NON_STRICT
+        if side is None:
+            side = rule.side if rule.side != "both" else _side_of(record)
+        if conn is None:
+            conn = getattr(record, "conn", None)
+        self.results[rule_id] = worse(verdict, self.results[rule_id])
+        self.counts[rule_id] = self.counts.get(rule_id, 0) + 1
+        if exchange is not None:
+            exchange.claimed.add(rule_id)
+        self.out.append(Finding(
+            rule=rule_id, verdict=verdict, level=rule.level, side=side, conn=conn,
+            channel=getattr(record, "channel", None), sequence=getattr(record, "sequence", None),
+            log_time=getattr(record, "log_time", None), expected=expected, observed=observed,
+            index=self.index if index is None else index,
+        ))
+
+
+def _side_of(record: Any) -> str:
+    direction = getattr(record, "direction", None)
+    return "vision" if direction == "response" else "robot"
+
+
+class Checker:
+    """Feed trace records in file order; collect findings; :meth:`finish` once at the end.
+
+    ``scene`` (a :class:`~arcsmm.conformance.scene.Scene`) enables STS-004 / VAL-005 by replaying
+    the requests to the reference vision model. ``strict`` is recorded for reports; it changes
+    no verdict (a SHOULD violation stays NON_STRICT; exit status applies --strict).
+    """
+
+    def __init__(self, profile: str | cat.Profile | None = None, max_per_reply: int = cat.DEFAULT_MAX_PER_REPLY,
+                 scene: Any = None, strict: bool = False) -> None:
+        prof = cat.get_profile(profile)
+        replay = ReferenceReplay(scene, prof, max_per_reply) if scene is not None else None
+        self.ctx = Context(prof, int(max_per_reply), strict, replay)
+        self.conns: dict[int, ConnState] = {}
+        self.frames = 0
+        self.finished = False
+
+    # --- public --------------------------------------------------------------------------------
+    @property
+    def profile(self) -> cat.Profile:
+        return self.ctx.profile
+
+    def feed(self, record: Any) -> list[Finding]:
+        """Judge one record (a trace_reader record); returns the findings it produced."""
+        ctx = self.ctx
+        try:
+            rules_trace.on_record(ctx, record)
+            if isinstance(record, FrameRecord):
+                self.frames += 1
+                self._frame(record)
+            elif isinstance(record, ConnectionRecord):
+                self._connection(record)
+            elif isinstance(record, ProgramEventRecord):
+                self._event(record)
+            elif isinstance(record, FindingRecord):
+                pass  # findings a previous `check --annotate` wrote: not part of the conversation
+        except Exception as exc:  # noqa: BLE001 - a checker bug is an ERROR finding, not a crash
+            self._harness_error(record, exc)
+        ctx.index += 1
+        return self._drain()
+
+    def finish(self, complete: bool, problems: Iterable[Any] = ()) -> list[Finding]:
+        """End of the trace. ``complete`` False (truncated) skips end-of-recording judgements."""
+        if self.finished:
+            return []
+        self.finished = True
+        ctx = self.ctx
+        try:
+            rules_trace.on_problems(ctx, problems)
+            if complete:
+                for conn, state in sorted(self.conns.items()):
+                    for ex in state.pending:
+                        rules_framing.unanswered(ctx, ex, "the trace ended")
+                    state.pending.clear()
+                rules_sequence.on_finish(ctx)
+            rules_trace.on_finish(ctx, complete)
+        except Exception as exc:  # noqa: BLE001
+            self._harness_error(None, exc)
+        return self._drain()
+
+    def rule_results(self) -> dict[str, str]:
+        return dict(self.ctx.results)
+
+    def check(self, records: Iterable[Any], complete: bool = True, problems: Iterable[Any] = ()) -> Iterator[Finding]:
+        for record in records:
+            yield from self.feed(record)
+        yield from self.finish(complete, problems)
+
+    # --- records -------------------------------------------------------------------------------
+    def _conn(self, conn: int) -> ConnState:
+        state = self.conns.get(conn)
+        if state is None:
+            state = self.conns[conn] = ConnState()
+        return state
+
+    def _frame(self, rec: FrameRecord) -> None:
+        ctx = self.ctx
+        fields = rules_framing.read_frame(ctx, rec)
+        state = self._conn(rec.conn)
+        if rec.partial:
+            # A frame cut off by a close is FRM-001 alone (precedence 6): its content is not read.
+            # A cut response still answered its request (FRM-003 is for "nothing at all").
+            if rec.direction == "response" and state.pending:
+                state.pending.popleft()
+            return
+        if rec.direction == "request":
+            ex = Exchange(rec.conn, rec, ctx.index, fields, rules_framing.first_int(fields))
+            rules_framing.on_request(ctx, ex, state.pending)
+            state.pending.append(ex)
+            if ex.request is not None:
+                rules_index.on_request(ctx, ex)
+                rules_values.on_request(ctx, ex)
+                rules_status.on_request(ctx, ex)
+                rules_sequence.on_request(ctx, ex)
+            if ctx.replay is not None:
+                ctx.replay.on_request(ex, rec.log_time)
+            ctx.vision.note_request(ex.request, ex.cmd, rec)
+            return
+        if not state.pending:
+            rules_framing.unsolicited(ctx, rec, fields)
+            return
+        ex = state.pending.popleft()
+        ex.resp, ex.resp_index, ex.resp_fields = rec, ctx.index, fields
+        ex.resp_cmd = rules_framing.first_int(fields)
+        if not rules_framing.on_response(ctx, ex):
+            return  # wrong echo: the pairing itself is broken, nothing more to read here
+        rules_index.on_response_shape(ctx, ex)
+        rules_framing.parse_response(ctx, ex)
+        if ex.response is not None and ex.request is not None:
+            rules_status.on_response(ctx, ex)
+            rules_index.on_response(ctx, ex)
+            rules_values.on_response(ctx, ex)
+        elif ex.response is not None:
+            rules_status.on_response(ctx, ex)
+        ctx.vision.note_response(ex.request, ex.response)
+        if ex.request is not None and ex.response is not None:
+            rules_index.after_response(ctx, ex)
+            ctx.program.note_exchange(ex.request, ex.response, ex.status)
+
+    def _connection(self, rec: ConnectionRecord) -> None:
+        if rec.event == "open":
+            self._conn(rec.conn)
+            return
+        state = self.conns.pop(rec.conn, None)
+        if state is not None:
+            for ex in state.pending:
+                rules_framing.unanswered(self.ctx, ex, f"connection {rec.conn} was {rec.event}")
+
+    def _event(self, rec: ProgramEventRecord) -> None:
+        ctx = self.ctx
+        rules_status.on_event(ctx, rec)
+        rules_index.on_event(ctx, rec)
+        rules_values.on_event(ctx, rec)
+        ctx.program.note_event(rec)
+
+    # --- internals -----------------------------------------------------------------------------
+    def _harness_error(self, record: Any, exc: Exception) -> None:
+        # The rule that crashed is unknown here; TRC-001 stands for "reading the trace" and the
+        # ERROR verdict says the harness, not the implementation, failed.
+        self.ctx.report("TRC-001", record, "the checker to judge this record",
+                        f"internal error: {type(exc).__name__}: {exc}", side="trace", verdict=ERROR)
+
+    def _drain(self) -> list[Finding]:
+        out, self.ctx.out = self.ctx.out, []
+        return out
+
+
+__all__ = ["Checker", "Context", "Exchange", "PASS", "FAIL", "NON_STRICT", "INAPPLICABLE", "TRUNCATED", "ERROR"]

@@ -1,0 +1,65 @@
+"""``check --annotate``: a copy of a trace with its findings on ``/arcsmm/finding`` (foxglove.Log).
+
+Each finding is written right after the record it is about, at that record's log time, so it
+sits on the Foxglove timeline at the offending frame. Frames keep their bytes and annotations;
+sequence numbers are renumbered by the writer. Findings of an earlier annotation are dropped.
+"""
+from __future__ import annotations
+
+import os
+from typing import Iterable
+
+from .findings import ERROR, FAIL, Finding
+from .trace_reader import ConnectionRecord, FindingRecord, FrameRecord, ProgramEventRecord, open_trace
+from .trace_writer import TraceWriter
+
+_LEVEL = {FAIL: "ERROR", ERROR: "FATAL"}
+
+
+def finding_message(f: Finding) -> str:
+    return f"{f.rule} {f.verdict} [{f.side}] expected: {f.expected}; observed: {f.observed}"
+
+
+def write_annotated(source: str | os.PathLike[str], findings: Iterable[Finding],
+                    out: str | os.PathLike[str]) -> int:
+    """Write ``out``; returns how many findings were written."""
+    trace = open_trace(source)
+    by_index: dict[int, list[Finding]] = {}
+    tail: list[Finding] = []
+    for f in findings:
+        (by_index.setdefault(f.index, []) if f.index is not None else tail).append(f)
+    current: dict[str, tuple[int | None, int | None]] = {}
+
+    def keep_annotation(data: bytes, direction: str) -> tuple[int | None, int | None]:
+        return current["frame"]          # the source frame's own cmd / status, even if wrong (TRC-005)
+
+    written = 0
+    last_time = 0
+    with TraceWriter(out, trace.metadata, annotate=keep_annotation) as writer:
+        for attachment in trace.attachments:
+            writer.attach(attachment.name, attachment.media_type, attachment.data, attachment.log_time)
+
+        def emit(items: list[Finding], log_time: int) -> None:
+            nonlocal written
+            for f in items:
+                writer.finding(finding_message(f), f.log_time if f.log_time is not None else log_time,
+                               level=_LEVEL.get(f.verdict, "WARNING"), name=f"arcsmm/{f.rule}", file=f.rule)
+                written += 1
+
+        for index, record in enumerate(trace.records()):
+            last_time = record.log_time
+            if isinstance(record, FrameRecord):
+                current["frame"] = (record.cmd, record.status)
+                writer.frame(record.conn, record.direction, record.data, record.log_time, partial=record.partial)
+            elif isinstance(record, ConnectionRecord):
+                writer.connection(record.conn, record.event, record.peer, record.log_time)
+            elif isinstance(record, ProgramEventRecord):
+                writer.program_event(dict(record.raw, conn=record.conn, kind=record.kind, name=record.name),
+                                     record.log_time)
+            elif isinstance(record, FindingRecord):
+                pass
+            emit(by_index.pop(index, []), record.log_time)
+        for items in by_index.values():      # indexes past the cut (should not happen)
+            emit(items, last_time)
+        emit(tail, last_time)
+    return written
