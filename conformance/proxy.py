@@ -1,0 +1,304 @@
+"""The recording proxy: a transparent asyncio TCP relay between a robot and a vision system.
+
+Forwards every chunk unchanged the moment it arrives (TCP_NODELAY, no buffering of its own) and,
+beside that, splits each direction at ``\\r`` to record frames and connection events in a trace.
+It never parses, answers or alters the protocol; the command-line glue is ``record_command``.
+"""
+from __future__ import annotations
+
+import asyncio
+import contextlib
+import logging
+import socket
+import struct
+import threading
+from dataclasses import dataclass, field
+from typing import Any
+
+from .clock import Clock, WallClock
+from .frame_splitter import FrameSplitter
+from .server import TraceSink, format_address
+
+log = logging.getLogger("arcsmm.record")
+
+# The trace format promises that a SIGKILL loses at most one second: flush twice as often, so
+# the promise holds even when the timer fires late.
+FLUSH_INTERVAL_S = 0.5
+READ_CHUNK = 65536
+CONNECT_TIMEOUT_S = 5.0
+
+
+@dataclass
+class ProxyStats:
+    """Counters tests and logs read; the proxy itself never decides anything from them."""
+    connections: int = 0
+    open_connections: int = 0
+    upstream_failures: int = 0
+    bytes_to_vision: int = 0
+    bytes_to_robot: int = 0
+    endings: dict[str, int] = field(default_factory=dict)
+    record_errors: int = 0
+
+
+@dataclass
+class _Leg:
+    """One direction of one connection: where bytes come from, where they go, how they split."""
+    direction: str            # "request" (robot -> vision) or "response" (vision -> robot)
+    reader: asyncio.StreamReader
+    writer: asyncio.StreamWriter
+    splitter: FrameSplitter = field(default_factory=FrameSplitter)
+
+
+class RecordingProxy:
+    """Listen on ``listen``; relay each connection to ``upstream``; record into ``trace``."""
+
+    def __init__(self, listen_host: str, listen_port: int, upstream_host: str, upstream_port: int,
+                 trace: TraceSink | None = None, clock: Clock | None = None,
+                 connect_timeout: float = CONNECT_TIMEOUT_S) -> None:
+        self.listen_host = listen_host
+        self.listen_port = listen_port
+        self.upstream_host = upstream_host
+        self.upstream_port = upstream_port
+        self.trace = trace
+        self.clock = clock or WallClock()
+        self.connect_timeout = connect_timeout
+        self.stats = ProxyStats()
+        self.bound: tuple[str, int] | None = None
+        self._server: asyncio.base_events.Server | None = None
+        self._next_conn = 1
+        self._tasks: set[asyncio.Task] = set()
+        self._flusher: asyncio.Task | None = None
+
+    @property
+    def upstream(self) -> str:
+        return format_address(self.upstream_host, self.upstream_port)
+
+    # ------------------------------------------------------------------ lifecycle
+    async def start(self) -> tuple[str, int]:
+        self._server = await asyncio.start_server(self._on_connection, self.listen_host, self.listen_port,
+                                                  reuse_address=True)
+        addr = self._server.sockets[0].getsockname()
+        self.bound = (addr[0], addr[1])
+        if self.trace is not None and self._flusher is None:
+            self._flusher = asyncio.get_running_loop().create_task(self._flush_periodically())
+        return self.bound
+
+    async def close(self) -> None:
+        """Stop listening, end every open connection (recording its partial frames and a
+        ``close``), and flush. The caller closes the trace."""
+        if self._server is not None:
+            self._server.close()
+        for task in list(self._tasks):
+            task.cancel()
+        for task in list(self._tasks):
+            with contextlib.suppress(asyncio.CancelledError, Exception):
+                await task
+        if self._server is not None:
+            with contextlib.suppress(Exception):
+                await self._server.wait_closed()
+        if self._flusher is not None:
+            self._flusher.cancel()
+            with contextlib.suppress(asyncio.CancelledError):
+                await self._flusher
+            self._flusher = None
+        if self.trace is not None:
+            self._safely(self.trace.flush)
+
+    async def _flush_periodically(self) -> None:
+        assert self.trace is not None
+        while True:
+            await asyncio.sleep(FLUSH_INTERVAL_S)
+            self._safely(self.trace.flush)
+
+    # ----------------------------------------------------------------- recording
+    def _frame(self, conn: int, direction: str, data: bytes, now: int, partial: bool = False) -> None:
+        if self.trace is not None:
+            self._safely(self.trace.frame, conn, direction, data, now, partial)
+
+    def _event(self, conn: int, event: str, peer: str) -> None:
+        if event != "open":
+            self.stats.endings[event] = self.stats.endings.get(event, 0) + 1
+        if self.trace is not None:
+            self._safely(self.trace.connection, conn, event, peer, self.clock.now_ns())
+            if event != "open":
+                self._safely(self.trace.flush)  # trace-format.md: flush on every connection close
+
+    def _safely(self, write: Any, *args: Any) -> None:
+        """A trace that cannot be written (disk full) must not stop the cell: log it, keep relaying."""
+        try:
+            write(*args)
+        except Exception as exc:  # noqa: BLE001
+            self.stats.record_errors += 1
+            if self.stats.record_errors == 1:
+                log.error("cannot record to the trace (relaying goes on, frames are lost): %s", exc)
+
+    # --------------------------------------------------------------- connections
+    async def _on_connection(self, robot_reader: asyncio.StreamReader, robot_writer: asyncio.StreamWriter) -> None:
+        task = asyncio.current_task()
+        assert task is not None
+        self._tasks.add(task)
+        conn = self._next_conn
+        self._next_conn += 1
+        peername = robot_writer.get_extra_info("peername") or ("?", 0)
+        peer = format_address(peername[0], peername[1])
+        _no_delay(robot_writer)
+        self.stats.connections += 1
+        self.stats.open_connections += 1
+        self._event(conn, "open", peer)
+        log.info("conn %d: open from %s", conn, peer)
+        ending = "close"
+        legs: list[_Leg] = []
+        try:
+            try:
+                up_reader, up_writer = await asyncio.wait_for(
+                    asyncio.open_connection(self.upstream_host, self.upstream_port), self.connect_timeout)
+            except (OSError, asyncio.TimeoutError) as exc:
+                self.stats.upstream_failures += 1
+                reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else (str(exc) or "timed out")
+                log.warning("conn %d: cannot connect to upstream %s: %s; resetting the robot side",
+                            conn, self.upstream, reason)
+                # The robot would have seen the refusal had it connected directly: reset it.
+                _reset(robot_writer)
+                ending = "reset"
+                return
+            _no_delay(up_writer)
+            legs = [_Leg("request", robot_reader, up_writer), _Leg("response", up_reader, robot_writer)]
+            ending = await self._relay(conn, legs)
+        except asyncio.CancelledError:
+            ending = "close"  # shutdown: what passed is recorded below, nothing is lost
+        finally:
+            now = self.clock.now_ns()
+            for leg in legs:
+                pending = leg.splitter.take_pending()
+                if pending:
+                    self._frame(conn, leg.direction, pending, now, partial=True)
+            for leg in legs:
+                if ending == "reset":
+                    _reset(leg.writer)
+                else:
+                    with contextlib.suppress(Exception):
+                        leg.writer.close()
+            if not legs:
+                with contextlib.suppress(Exception):
+                    robot_writer.close()
+            self._event(conn, ending, peer)
+            self.stats.open_connections -= 1
+            log.info("conn %d: %s", conn, ending)
+            self._tasks.discard(task)
+
+    async def _relay(self, conn: int, legs: list[_Leg]) -> str:
+        """Run both directions until both ended; ``reset`` as soon as either side resets."""
+        pumps = [asyncio.ensure_future(self._pump(conn, leg)) for leg in legs]
+        try:
+            pending: set[asyncio.Future] = set(pumps)
+            while pending:
+                done, pending = await asyncio.wait(pending, return_when=asyncio.FIRST_COMPLETED)
+                if any(pump.result() == "reset" for pump in done):
+                    return "reset"
+            return "close"
+        finally:
+            for pump in pumps:
+                pump.cancel()
+            for pump in pumps:
+                with contextlib.suppress(asyncio.CancelledError, Exception):
+                    await pump
+
+    async def _pump(self, conn: int, leg: _Leg) -> str:
+        """Relay one direction: forward each chunk first, then record the frames it completes.
+        Returns ``eof`` (the source half-closed; passed on) or ``reset``."""
+        while True:
+            try:
+                data = await leg.reader.read(READ_CHUNK)
+            except (ConnectionError, OSError):
+                return "reset"
+            if not data:
+                with contextlib.suppress(Exception):
+                    if leg.writer.can_write_eof():
+                        leg.writer.write_eof()  # pass the half-close on, like the peer would see it
+                return "eof"
+            now = self.clock.now_ns()
+            leg.writer.write(data)  # into the socket now; recording comes after, off the data path
+            if leg.direction == "request":
+                self.stats.bytes_to_vision += len(data)
+            else:
+                self.stats.bytes_to_robot += len(data)
+            # No await between the write and the recording: a reply cannot be recorded before
+            # the request that caused it, so file order stays causal order.
+            for frame in leg.splitter.feed(data):
+                self._frame(conn, leg.direction, frame, now)
+            try:
+                await leg.writer.drain()  # back-pressure only; the bytes were already handed over
+            except (ConnectionError, OSError):
+                return "reset"
+
+
+def _no_delay(writer: asyncio.StreamWriter) -> None:
+    sock = writer.get_extra_info("socket")
+    if sock is not None:
+        with contextlib.suppress(OSError):
+            sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
+
+
+def _reset(writer: asyncio.StreamWriter) -> None:
+    """Close with an RST (SO_LINGER 0), so the peer sees a reset, not an orderly close."""
+    sock = writer.get_extra_info("socket")
+    if sock is not None:
+        with contextlib.suppress(OSError):
+            sock.setsockopt(socket.SOL_SOCKET, socket.SO_LINGER, struct.pack("ii", 1, 0))
+    with contextlib.suppress(Exception):
+        writer.transport.abort()
+
+
+class ProxyThread:
+    """A :class:`RecordingProxy` on its own event loop in a daemon thread (tests, in-process use)."""
+
+    def __init__(self, upstream: tuple[str, int], trace: TraceSink | None = None,
+                 listen: tuple[str, int] = ("127.0.0.1", 0), **kwargs: Any) -> None:
+        self.proxy = RecordingProxy(listen[0], listen[1], upstream[0], upstream[1], trace, **kwargs)
+        self._loop = asyncio.new_event_loop()
+        self._thread = threading.Thread(target=self._run, name="arcsmm-proxy", daemon=True)
+        self._ready = threading.Event()
+        self._error: BaseException | None = None
+        self.address: tuple[str, int] | None = None
+
+    def _run(self) -> None:
+        asyncio.set_event_loop(self._loop)
+        try:
+            self.address = self._loop.run_until_complete(self.proxy.start())
+        except BaseException as exc:  # reported to the starting thread
+            self._error = exc
+            self._ready.set()
+            return
+        self._ready.set()
+        self._loop.run_forever()
+        self._loop.run_until_complete(self.proxy.close())
+        self._loop.close()
+
+    def start(self) -> tuple[str, int]:
+        self._thread.start()
+        self._ready.wait(10)
+        if self._error is not None:
+            raise self._error
+        assert self.address is not None
+        return self.address
+
+    def stop(self) -> None:
+        """Close every connection (recorded) and stop; the caller closes the trace."""
+        if self._thread.is_alive():
+            self._loop.call_soon_threadsafe(self._loop.stop)
+            self._thread.join(10)
+
+    def __enter__(self) -> "ProxyThread":
+        self.start()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.stop()
+
+
+if __name__ == "__main__":  # ``python -m arcsmm.conformance.proxy`` = ``arcsmm record``
+    import sys
+
+    from .record_command import main
+
+    sys.exit(main())
