@@ -1,0 +1,250 @@
+"""Vision-side certification: arcsmm plays the robot against ``--target H:P`` set up with the fixture.
+
+Each case runs on fresh connections, feeds every request to a fresh reference model of the fixture
+(so the expected answer is known), bounds every read by ``--timeout`` and every fetch by 50 / 1,000
+replies, and ends as one report ``Run``. Judging lives in ``cert_judge``; this module only drives.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Callable, Iterable
+
+from . import catalog as cat
+from . import codec
+from . import messages as m
+from .cert_catalog import Case, VisionStep
+from .cert_judge import CaseJudge, Exchange, merge
+from .cert_wire import CaseConnection, Reply, TargetUnreachable, WireLog
+from .codec import Framer, Oversized
+from .findings import ERROR, INAPPLICABLE, PASS, Finding, worse
+from .report import Run
+from .scene import Scene, load_scene
+from .vision_model import VisionSystem
+
+DEFAULT_TIMEOUT_S = 10.0
+QUIET_MAX_S = 0.3            # a "no unsolicited message" listen never exceeds this
+
+
+@dataclass(frozen=True)
+class VisionTarget:
+    host: str
+    port: int
+    timeout: float = DEFAULT_TIMEOUT_S
+
+
+def probe(target: VisionTarget) -> None:
+    """Raise TargetUnreachable when nothing accepts a connection at the target."""
+    conn = CaseConnection(target.host, target.port, 0, WireLog(), min(target.timeout, 5.0))
+    conn.close()
+
+
+def run_cases(cases: Iterable[Case], target: VisionTarget, profile: str, without: Iterable[str] = (),
+              progress: Callable[[int, int, Case, Run], None] | None = None) -> list[Run]:
+    scene = load_scene("certification")
+    prof = cat.get_profile(profile)
+    unsupported = set(without)
+    todo = list(cases)
+    runs: list[Run] = []
+    for number, case in enumerate(todo, 1):
+        if case.feature is not None and case.feature in unsupported:
+            run = inapplicable_run(case)
+        else:
+            run = run_case(case, target, prof, scene)
+        runs.append(run)
+        if progress is not None:
+            progress(number, len(todo), case, run)
+    return runs
+
+
+def inapplicable_run(case: Case) -> Run:
+    return Run(case.id, {r: INAPPLICABLE for r in case.rules}, [],
+               f"{case.description} (feature {case.feature} declared unsupported)", rules=list(case.rules),
+               verdict=INAPPLICABLE, wire=[])
+
+
+def run_case(case: Case, target: VisionTarget, profile: cat.Profile, scene: Scene) -> Run:
+    log = WireLog()
+    try:
+        driver = _CaseDriver(case, target, profile, scene, log)
+        driver.run()
+        findings = merge(driver.judge.findings, checker_findings(log, profile, driver.checker_skip, case.id))
+    except TargetUnreachable as exc:
+        # The target accepted the probe but not this case's connection: it stopped answering.
+        findings = [Finding("FRM-003", "FAIL", "MUST", "vision", case=case.id,
+                            expected="a connection for the case", observed=str(exc))]
+    except Exception as exc:  # noqa: BLE001 - a harness bug is this case's ERROR, not a crash of the run
+        findings = [Finding("TRC-001", ERROR, "MUST", "trace", case=case.id, expected="the harness to run the case",
+                            observed=f"internal error: {type(exc).__name__}: {exc}")]
+    return build_run(case, findings, log)
+
+
+def build_run(case: Case, findings: list[Finding], log: WireLog) -> Run:
+    results = {r: PASS for r in case.rules}
+    rules = list(case.rules)
+    for f in findings:
+        if f.rule not in results:
+            results[f.rule] = PASS
+            rules.append(f.rule)
+        results[f.rule] = worse(f.verdict, results[f.rule])
+    frames = sum(1 for e in log.entries)
+    return Run(case.id, results, findings, case.description, frames, False,
+               [e.to_dict() for e in log.entries], rules=rules)
+
+
+@dataclass
+class _CaseDriver:
+    case: Case
+    target: VisionTarget
+    profile: cat.Profile
+    scene: Scene
+    log: WireLog
+    checker_skip: set[int] = field(default_factory=set)
+
+    def __post_init__(self) -> None:
+        self.model = VisionSystem(self.scene, self.profile)
+        self.judge = CaseJudge(self.case.id, self.profile, self.log, self.scene.max_per_reply)
+        self.conn: CaseConnection | None = None
+        self.conn_number = 0
+        self.framer = Framer()
+        self.fetches = 0
+
+    def run(self) -> None:
+        try:
+            for step in self.case.steps:
+                if not self._step(step):
+                    break
+        finally:
+            if self.conn is not None:
+                self.conn.close()
+
+    def _connect(self) -> CaseConnection:
+        if self.conn is not None:
+            self.conn.close()
+        self.conn_number += 1
+        self.conn = CaseConnection(self.target.host, self.target.port, self.conn_number, self.log,
+                                   min(self.target.timeout, 5.0))
+        self.framer = Framer()     # a connection owns only its framing buffer
+        return self.conn
+
+    def _step(self, step: VisionStep) -> bool:
+        conn = self.conn
+        if conn is None or step.new_conn or conn.closed_by_peer:
+            conn = self._connect()
+        if step.kind == "fetch":
+            ok = self._fetch(conn, step)
+        else:
+            ok = self._send(conn, step, step.data, None)
+        if ok and step.quiet > 0:
+            extra = conn.listen(min(step.quiet, QUIET_MAX_S, self.target.timeout))
+            if extra:
+                self.judge.unsolicited(len(self.log.entries) - 1, extra)
+                return False
+        return ok
+
+    def _fetch(self, conn: CaseConnection, step: VisionStep) -> bool:
+        cmd = codec.split_fields(step.data)[0]
+        spec = cat.COMMANDS.get(int(cmd)) if cmd.isdigit() else None
+        cap = cat.SINGLE_FETCH_CAP if spec is not None and spec.per_reply == "single" else cat.BATCH_FETCH_CAP
+        self.fetches += 1
+        for _ in range(cap):
+            replies = self._send_and_collect(conn, step, step.data, self.fetches)
+            if replies is None:
+                return False
+            if not _promises_more(replies[-1], self.profile):
+                return True
+        return True   # bounded: a target that never says all-sent 1 was judged reply by reply
+
+    def _send(self, conn: CaseConnection, step: VisionStep, data: bytes, fetch_id: int | None) -> bool:
+        return self._send_and_collect(conn, step, data, fetch_id) is not None
+
+    def _send_and_collect(self, conn: CaseConnection, step: VisionStep, data: bytes,
+                          fetch_id: int | None) -> list[Reply] | None:
+        """Send, let the reference model answer each frame, read as many replies. None: stop the case."""
+        pieces = self.framer.feed(data)
+        frames = [p for p in pieces if isinstance(p, bytes)]
+        oversized = next((p for p in pieces if isinstance(p, Oversized)), None)
+        start = len(self.log.entries)
+        log_frames = frames + ([data[sum(len(f) for f in frames):]] if oversized is not None else [])
+        if not log_frames:
+            log_frames = [data]
+        if not conn.send(data, log_frames):
+            self.judge.report("FRM-003", start, "the connection open for the request", "send failed: closed by the peer")
+            return None
+        expected: list[tuple[bytes, bytes, int]] = []
+        for offset, frame in enumerate(frames):
+            expected.append((frame, self.model.handle_frame(frame), start + offset))
+        if oversized is not None:
+            index = start + len(frames)
+            self.checker_skip.add(index)
+            expected.append((log_frames[-1], oversized.reply(), index))
+        replies: list[Reply] = []
+        for request, answer, index in expected:
+            reply = conn.read_frame(self.target.timeout)
+            if oversized is not None and request is log_frames[-1] and reply.index is not None:
+                self.checker_skip.add(reply.index)
+            ex = Exchange(step.kind, request, index, answer, reply, step.status, conn.conn, fetch_id,
+                          _model_total(self.model, request, self.profile))
+            self.judge.start_sent(request, reply)
+            if not self.judge.exchange(ex):
+                return None
+            replies.append(reply)
+        return replies
+
+
+def _promises_more(reply: Reply, profile: cat.Profile) -> bool:
+    """A success fetch reply with all-sent 0: the robot repeats the request."""
+    try:
+        parsed = codec.parse_response(reply.data, profile, tolerant=True)
+    except codec.FrameError:
+        fields = codec.split_fields(reply.data, tolerant=True)
+        # An ill-shaped batch still carries its flag in field 3 (judged elsewhere).
+        return len(fields) > 2 and fields[2].strip() == "0" and fields[1].strip() in {"1100", "1103", "2100"}
+    return getattr(parsed, "all_sent", 1) == 0 and not isinstance(parsed, m.ErrorReply)
+
+
+def _model_total(model: VisionSystem, request: bytes, profile: cat.Profile) -> int | None:
+    """Items in the model's current cycle of the request's fetch source (for IDX-004's bound)."""
+    fields = codec.split_fields(request, tolerant=True)
+    if not fields or not fields[0].strip().isdigit():
+        return None
+    cmd = int(fields[0])
+    snapshot = model.state_snapshot()
+    if cmd in cat.VIZ_FETCHES:
+        source = snapshot["viz"]
+    elif cmd in cat.VISION_FETCHES and len(fields) > 1 and fields[1].strip().isdigit():
+        source = snapshot["projects"].get(int(fields[1]))
+    else:
+        return None
+    return None if source is None else source["delivered"] + source["remaining"]
+
+
+# --------------------------------------------------------------------------------- checker
+def checker_findings(log: WireLog, profile: cat.Profile, skip: set[int], case_id: str) -> list[Finding]:
+    """The streaming checker's vision-side findings over the case's wire (generic rules)."""
+    try:
+        from .checker import Checker
+        from .trace_format import TOPIC_REQUEST, TOPIC_RESPONSE
+        from .trace_reader import FrameRecord
+    except ImportError:   # the checker is optional for certification: the fixture judge stands alone
+        return []
+    checker = Checker(profile)
+    out: list[Finding] = []
+    for index, entry in enumerate(log.entries):
+        if index in skip:
+            continue
+        cmd, status = codec.frame_annotation(entry.data, entry.dir)
+        record = FrameRecord(entry.conn, entry.dir, TOPIC_REQUEST if entry.dir == "request" else TOPIC_RESPONSE,
+                             index, entry.log_time, entry.data.decode("latin-1"), entry.data, entry.partial, cmd,
+                             status, {})
+        out.extend(checker.feed(record))
+    out.extend(checker.finish(complete=False))
+    return [_with_case(f, case_id) for f in out if f.side == "vision" and f.verdict != ERROR]
+
+
+def _with_case(f: Finding, case_id: str) -> Finding:
+    return Finding(f.rule, f.verdict, f.level, f.side, f.conn, f.channel, f.sequence, f.log_time, case_id,
+                   f.expected, f.observed)
+
+
+__all__ = ["VisionTarget", "DEFAULT_TIMEOUT_S", "probe", "run_cases", "run_case", "TargetUnreachable"]

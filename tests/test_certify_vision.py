@@ -1,0 +1,194 @@
+"""certify --target: the simulated server passes every case; deliberately broken servers are caught
+with the right rule ID. Broken servers wrap VisionSystem.handle_frame with a byte-level mutator."""
+from __future__ import annotations
+
+import time
+from typing import Callable
+
+import pytest
+
+from arcsmm.conformance import cert_catalog as cc
+from arcsmm.conformance.certify_vision import VisionTarget, run_cases
+from arcsmm.conformance.server import ServerThread
+from arcsmm.conformance.vision_model import VisionSystem
+
+SHORT_TIMEOUT = 0.4
+Mutator = Callable[[bytes, bytes], bytes]      # (request, reference reply) -> reply sent
+
+
+class MutatedVision:
+    """The reference vision system with a byte-level mutator on its replies (and requests)."""
+
+    def __init__(self, profile: str, reply: Mutator | None = None,
+                 request: Callable[[bytes], bytes] | None = None) -> None:
+        self.model = VisionSystem("certification", profile)
+        self.reply = reply
+        self.request = request
+
+    def handle_frame(self, frame: bytes) -> bytes:
+        seen = self.request(frame) if self.request else frame
+        answer = self.model.handle_frame(seen)
+        return self.reply(frame, answer) if self.reply else answer
+
+
+def certify(handler, profile: str = "2.2", cases: list[str] | None = None, timeout: float = SHORT_TIMEOUT):
+    with ServerThread(handler, "127.0.0.1", 0) as server:
+        host, port = server.address
+        selected = cc.select(cc.cases("vision", profile), cases)
+        return run_cases(selected, VisionTarget(host, port, timeout), profile)
+
+
+def failing_rules(runs) -> set[str]:
+    return {f.rule for r in runs for f in r.findings if f.verdict == "FAIL"}
+
+
+@pytest.mark.parametrize("profile", ["1.8", "2.1", "2.2"])
+def test_simulated_server_passes_every_vision_case(profile, capsys):
+    started = time.monotonic()
+    runs = certify(VisionSystem("certification", profile), profile, timeout=2.0)
+    elapsed = time.monotonic() - started
+    with capsys.disabled():
+        print(f"\n[certify --target, profile {profile}: {len(runs)} cases in {elapsed:.2f} s]")
+    not_passing = {r.name: [(f.rule, f.observed) for f in r.findings] for r in runs if r.verdict != "PASS"}
+    assert not_passing == {}
+    assert len(runs) > 120
+    assert elapsed < 10.0
+
+
+def test_every_case_declares_statuses_the_reference_model_gives():
+    """The catalogue's declared statuses and the fixture's model agree (a catalogue self-check)."""
+    from arcsmm.conformance.codec import Framer
+    for profile in ("1.8", "2.2"):
+        for case in cc.cases("vision", profile):
+            model = VisionSystem("certification", profile)
+            framer = Framer()
+            for step in case.steps:
+                if step.new_conn:
+                    framer = Framer()
+                for _ in range(1000 if step.kind == "fetch" else 1):
+                    for frame in framer.feed(step.data):
+                        answer = frame.reply() if not isinstance(frame, bytes) else model.handle_frame(frame)
+                        fields = answer.decode().rstrip("\r").split(",")
+                        status = None if fields[0] == "601" else int(fields[1])
+                        assert step.status is None or status in step.status, (case.id, frame, answer)
+                    if step.kind == "fetch" and fields[2] == "1":
+                        break
+
+
+def _replace_status(cmd: bytes, old: bytes, new: bytes) -> Mutator:
+    def mutate(request: bytes, reply: bytes) -> bytes:
+        if reply.startswith(cmd + b"," + old):
+            return reply.replace(cmd + b"," + old, cmd + b"," + new, 1)
+        return reply
+    return mutate
+
+
+def _fields(reply: bytes) -> list[bytes]:
+    return reply.rstrip(b"\r").split(b",")
+
+
+def _join(fields: list[bytes]) -> bytes:
+    return b",".join(fields) + b"\r"
+
+
+def _batch_over_limit(request: bytes, reply: bytes) -> bytes:
+    f = _fields(reply)
+    if f[:2] == [b"102", b"1100"] and f[3] == b"20":
+        f[3] = b"21"
+        return _join(f + f[-8:])          # one more point (a copy of the last)
+    return reply
+
+
+def _first_batch_says_all_sent(request: bytes, reply: bytes) -> bytes:
+    f = _fields(reply)
+    if f[:2] == [b"102", b"1100"]:
+        f[2] = b"1"
+    return _join(f) if f[0] == b"102" else reply
+
+
+def _wrong_echo(request: bytes, reply: bytes) -> bytes:
+    return reply.replace(b"103,", b"104,", 1) if reply.startswith(b"103,") else reply
+
+
+def _ignore_expected_count(request: bytes) -> bytes:
+    f = request.rstrip(b"\r").split(b",")
+    if f[0] == b"101" and len(f) > 2:
+        f[2] = b"0"
+        return b",".join(f) + b"\r"
+    return request
+
+
+def _do_list_of_63(request: bytes, reply: bytes) -> bytes:
+    f = _fields(reply)
+    return _join(f[:-1]) if f[:2] == [b"106", b"1106"] else reply
+
+
+def _vision_move_out_of_range(request: bytes, reply: bytes) -> bytes:
+    f = _fields(reply)
+    if f[:2] == [b"105", b"1103"]:
+        f[4] = b"9"
+    return _join(f) if f[0] == b"105" else reply
+
+
+def _plan_data_of_20(request: bytes, reply: bytes) -> bytes:
+    f = _fields(reply)
+    if f[:2] == [b"111", b"1103"] and f[3] == b"1":
+        del f[13]                          # drop the first plan value
+        return _join(f)
+    return reply
+
+
+BROKEN = [
+    pytest.param(dict(reply=_replace_status(b"101", b"1102", b"1103")), ["vision/101/start"], "STS-001",
+                 id="wrong-success-code"),
+    pytest.param(dict(reply=_batch_over_limit), ["vision/102/batches"], "IDX-001", id="batch-over-limit"),
+    pytest.param(dict(reply=_first_batch_says_all_sent), ["vision/102/batches"], "IDX-003", id="wrong-all-sent-flag"),
+    pytest.param(dict(reply=lambda q, r: r.rstrip(b"\r") if r.startswith(b"901,") else r),
+                 ["vision/901/status"], "FRM-001", id="missing-terminator"),
+    pytest.param(dict(reply=_wrong_echo), ["vision/103/switch-recipe"], "FRM-004", id="wrong-echo"),
+    pytest.param(dict(request=_ignore_expected_count), ["vision/102/expected-count-10"], "IDX-002",
+                 id="ignored-expected-count"),
+    pytest.param(dict(reply=_do_list_of_63), ["vision/106/do-list"], "IDX-007", id="do-list-of-63"),
+    pytest.param(dict(reply=_vision_move_out_of_range), ["vision/105/path-joints"], "IDX-004",
+                 id="vision-move-out-of-range"),
+    pytest.param(dict(reply=_replace_status(b"101", b"1011", b"1012")), ["vision/errors/unknown-project"], "STS-004",
+                 id="wrong-error-for-unknown-project"),
+    pytest.param(dict(reply=_plan_data_of_20), ["vision/111/plan-joints"], "IDX-008", id="plan-data-of-20"),
+    pytest.param(dict(reply=lambda q, r: b""), ["vision/901/status"], "FRM-003", id="never-answers"),
+    pytest.param(dict(reply=lambda q, r: r.replace(b"2109,50", b"2109,60")), ["vision/207/read-property"], "VAL-005",
+                 id="wrong-property-value"),
+    pytest.param(dict(reply=lambda q, r: r + b"901,9100,1,1,1\r" if r.startswith(b"901,") else r),
+                 ["vision/framing/no-unsolicited"], "FRM-003", id="unsolicited-extra-reply"),
+]
+
+
+@pytest.mark.parametrize("broken, cases, rule", BROKEN)
+def test_broken_server_is_caught_with_the_right_rule(broken, cases, rule):
+    started = time.monotonic()
+    runs = certify(MutatedVision("2.2", **broken), "2.2", cases)
+    assert runs and all(r.verdict == "FAIL" for r in runs)
+    assert rule in failing_rules(runs), [(f.rule, f.observed) for r in runs for f in r.findings]
+    assert time.monotonic() - started < 5.0       # a broken server never hangs the run
+
+
+def test_each_defect_is_reported_once_under_its_most_specific_rule():
+    runs = certify(MutatedVision("2.2", reply=_first_batch_says_all_sent), "2.2", ["vision/102/batches"])
+    (run,) = runs
+    assert [f.rule for f in run.findings] == ["IDX-003"]
+    assert run.rule_results["IDX-003"] == "FAIL" and run.rule_results["IDX-001"] == "PASS"
+
+
+def test_without_feature_makes_its_cases_inapplicable():
+    with ServerThread(VisionSystem("certification", "2.2"), "127.0.0.1", 0) as server:
+        host, port = server.address
+        runs = run_cases(cc.select(cc.cases("vision", "2.2"), ["vision/701", "vision/901"]),
+                         VisionTarget(host, port, 1.0), "2.2", without=["701"])
+    verdicts = {r.name: r.verdict for r in runs}
+    assert verdicts["vision/701/loop"] == "INAPPLICABLE"
+    assert verdicts["vision/901/status"] == "PASS"
+
+
+def test_our_deliberately_bad_requests_never_count_against_the_target():
+    runs = certify(VisionSystem("certification", "2.2"), "2.2", ["vision/errors", "vision/101/fields"])
+    assert runs and all(r.verdict == "PASS" for r in runs)
+    assert all(f.side == "vision" for r in runs for f in r.findings)
