@@ -1,136 +1,77 @@
-"""``arcsmm demo``: the main job on embedded defaults.
+"""``arcsmm demo``: the main job on embedded defaults, the whole pipeline.
 
-Starts the simulated vision system in-process on a free loopback port (scene ``demo``),
-plays one Mech-Vision and one Mech-Viz cycle with the Python robot client, records the
-trace, and prints the conversation. All protocol work is in ``conformance``.
+Generates the sample ``vision_pick`` job's ARCS program, runs it in the simulated ARCS runtime
+against the simulated vision system (scene ``demo``), records and checks the trace, and prints
+the conversation and the run's summary. All the work is in run.py and the packages.
 """
 from __future__ import annotations
 
 import argparse
 import sys
-import time
-from dataclasses import dataclass
+from pathlib import Path
 
-from .conformance import messages as m
 from .conformance import status as st
-from .conformance.client import ClientError, RobotClient
-from .conformance.server import ServerThread, format_address
-from .errors import EXIT_FINDINGS, UsageError
-from .serve import build_vision_system, open_trace
+from .conformance.trace_reader import FrameRecord, open_trace
+from .errors import UsageError
+from .run import execute
+
+DEMO_KIND = "vision_pick"
 
 
-@dataclass(frozen=True)
-class Step:
-    request: bytes
-    response: bytes
-    note: str
+def conversation_rows(trace_path: str) -> list[tuple[int, str, str, str]]:
+    """(conn, request, response, meaning) per exchange, paired per connection in file order."""
+    pending: dict[int, list[bytes]] = {}
+    rows = []
+    for record in open_trace(trace_path).records():
+        if not isinstance(record, FrameRecord):
+            continue
+        if record.direction == "request":
+            pending.setdefault(record.conn, []).append(record.data)
+            continue
+        request = pending.get(record.conn, [b"?"]).pop(0) if pending.get(record.conn) else b"?"
+        if record.status is not None:
+            meaning = f"{record.status}: {st.meaning(record.status)}"
+        else:
+            meaning = "notify" if record.cmd == 601 else ""
+        rows.append((record.conn, _clip(request), _clip(record.data), meaning))
+    return rows
 
 
-def _describe(response: m.Response) -> str:
-    if isinstance(response, m.ErrorReply):
-        return f"error {response.status}: {st.meaning(response.status)}"
-    if isinstance(response, m.VisionPoints):
-        return f"{len(response.points)} vision point(s), all sent = {response.all_sent}"
-    if isinstance(response, m.PathBatch):
-        return (f"{len(response.waypoints)} waypoint(s), Vision Move at {response.vision_move_pos}, "
-                f"all sent = {response.all_sent}")
-    if isinstance(response, m.NotifyMessage):
-        return f"notify message {response.message}" if response.message else "no notify pending"
-    if isinstance(response, m.DoList):
-        on = [d for d in response.entries if d >= 0]
-        return f"DO list: switch on {on}"
-    status = getattr(response, "status", None)
-    if status is None:
-        from .conformance.catalog import success_code
-        status = success_code(m.command_of(response))
-    return f"ok ({status}: {st.meaning(status)})" if status else "ok"
-
-
-def run_conversation(client: RobotClient, scene) -> list[Step]:
-    """The demo's two cycles; stops at the first failing reply (and says so)."""
-    steps: list[Step] = []
-
-    def send(request: m.Request) -> m.Response:
-        ex = client.exchange(request)
-        steps.append(Step(ex.request, ex.response, _describe(ex.parsed)))
-        return ex.parsed
-
-    def fetch(request: m.Request) -> None:
-        for _ in range(50):
-            reply = send(request)
-            if isinstance(reply, m.ErrorReply) or getattr(reply, "all_sent", 1):
-                return
-
-    project = min(p.id for p in scene.projects.values() if not p.path_planning)
-    recipes = scene.projects[project].recipes
-    if recipes:
-        send(m.SwitchRecipe(project, recipes[0]))
-    if isinstance(send(m.StartVision(project, 0, 0)), m.Ack):
-        send(m.GetNotify())
-        fetch(m.GetVisionResult(project))
-
-    viz = scene.viz
-    writes = sorted(viz.property_config.writes)
-    if writes:
-        send(m.SetProperty(writes[0]))
-    if isinstance(send(m.StartViz(0)), m.Ack):
-        if viz.index_steps:
-            step = min(viz.index_steps)
-            send(m.SetIndex(step, 1))
-        if viz.branch_steps:
-            step = min(viz.branch_steps)
-            send(m.SetBranch(step, 1))
-        fetch(m.GetVizPath(1))
-        send(m.GetVizDoList(1 if client.profile.do_list_block else None))
-        send(m.StopViz())
-    return steps
-
-
-def render_table(steps: list[Step]) -> str:
+def render_table(rows: list[tuple[int, str, str, str]]) -> str:
     from rich.console import Console
     from rich.table import Table
 
-    table = Table(title="robot <-> vision system", show_lines=False)
-    table.add_column("#", justify="right")
-    table.add_column("robot -> vision")
-    table.add_column("vision -> robot")
-    table.add_column("meaning")
-    for i, step in enumerate(steps, 1):
-        table.add_row(str(i), _clip(step.request), _clip(step.response), step.note)
-    console = Console(file=None, width=140, record=True, force_terminal=False)
+    table = Table(title="robot <-> vision system (recorded)")
+    for name, justify in (("#", "right"), ("conn", "right"), ("robot -> vision", "left"),
+                          ("vision -> robot", "left"), ("status", "left")):
+        table.add_column(name, justify=justify)
+    for i, (conn, request, response, meaning) in enumerate(rows, 1):
+        table.add_row(str(i), str(conn), request, response, meaning)
+    console = Console(width=150, force_terminal=False)
     with console.capture() as cap:
         console.print(table)
     return cap.get()
 
 
-def _clip(frame: bytes, width: int = 44) -> str:
+def _clip(frame: bytes, width: int = 46) -> str:
     text = frame.decode("ascii", "replace").replace("\r", "\\r")
     return text if len(text) <= width else text[: width - 3] + "..."
 
 
 def demo_main(args: argparse.Namespace) -> int:
-    scene, system = build_vision_system("demo", args.profile)
-    trace = None
-    thread = ServerThread(system, "127.0.0.1", 0)
-    host, port = thread.start()
-    endpoint = format_address(host, port)
+    from .conformance.scene import load_scene
+    from .generator.api import example_spec, generate
+
+    spec = example_spec(DEMO_KIND)
+    program = generate(spec)
     try:
-        trace = open_trace(args.trace, source="server", profile=args.profile, endpoint=endpoint,
-                           max_per_reply=scene.max_per_reply, scene_json=scene.to_json().encode("utf-8"),
-                           log_time_ns=time.time_ns())
-        thread.attach_trace(trace)
-        print(f"simulated vision system (scene demo, profile {args.profile}) on {endpoint}")
-        try:
-            with RobotClient(host, port, timeout=5.0, profile=args.profile) as client:
-                steps = run_conversation(client, scene)
-        except ClientError as exc:
-            raise UsageError(f"demo conversation failed: {exc}") from None
-    finally:
-        thread.stop()
-        if trace is not None:
-            trace.close()
-    sys.stdout.write(render_table(steps))
-    failed = [s for s in steps if s.note.startswith("error")]
-    print(f"{len(steps)} exchanges, {len(failed)} error replies; trace written to {args.trace}")
-    print(f"next: arcsmm info {args.trace}")
-    return EXIT_FINDINGS if failed else 0
+        Path(args.program).write_bytes(program.encode("utf-8"))
+    except OSError as exc:
+        raise UsageError(f"cannot write {args.program}: {exc.strerror or exc}") from None
+    print(f"generated {args.program} from the sample {DEMO_KIND} job '{spec.name}' "
+          f"(profile {spec.profile}); running it against the simulated vision system (scene demo)")
+    result = execute(program, spec, spec.name, spec.profile, scene=load_scene("demo"), trace_path=args.trace)
+    sys.stdout.write(render_table(conversation_rows(args.trace)))
+    sys.stdout.write(result.summary.render())
+    print(f"next: arcsmm info {args.trace}   |   arcsmm run {args.program} --scene certification")
+    return result.exit_code

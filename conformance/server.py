@@ -58,9 +58,9 @@ class ServerStats:
     connections: int = 0
     open_connections: int = 0
     bytes_received: int = 0
+    bytes_sent: int = 0
     requests: int = 0
     responses: int = 0
-    by_peer_received: dict[str, int] = field(default_factory=dict)
 
 
 class VisionServer:
@@ -162,9 +162,9 @@ class VisionServer:
                     break
                 if not data:
                     break
-                self.stats.bytes_received += len(data)
-                self.stats.by_peer_received[peer] = self.stats.by_peer_received.get(peer, 0) + len(data)
-                if not await self._answer(conn, framer, framer.feed(data), writer):
+                keep_open = self._answer(conn, framer, data, writer)
+                await writer.drain()
+                if not keep_open:
                     break
         except (ConnectionResetError, BrokenPipeError):
             ending = "reset"
@@ -182,28 +182,37 @@ class VisionServer:
                 writer.close()
             self._tasks.discard(task)
 
-    async def _answer(self, conn: int, framer: Framer, frames: list, writer: asyncio.StreamWriter) -> bool:
-        """Answer every complete frame in order; False when the connection must close."""
-        for frame in frames:
-            if isinstance(frame, Oversized):
-                reply = frame.reply()
-                log.warning("conn %d: request longer than the line limit, answering %r and closing", conn, reply)
-                with self._lock:
+    def _answer(self, conn: int, framer: Framer, data: bytes, writer: asyncio.StreamWriter) -> bool:
+        """Frame ``data`` and answer every complete frame in order, all under the lock, so a
+        thread asking :meth:`quiescent` never sees bytes counted but not yet answered.
+        False when the connection must close."""
+        with self._lock:
+            self.stats.bytes_received += len(data)
+            for frame in framer.feed(data):
+                if isinstance(frame, Oversized):
+                    reply = frame.reply()
+                    log.warning("conn %d: request longer than the line limit, answering %r and closing", conn, reply)
                     self._record_frame(conn, "response", reply)
-                writer.write(reply)
-                await writer.drain()
-                return False
-            with self._lock:
+                    self.stats.bytes_sent += len(reply)
+                    writer.write(reply)
+                    return False
                 self._record_frame(conn, "request", frame)
                 self.stats.requests += 1
                 reply = self._handle(conn, frame)
                 self._record_frame(conn, "response", reply)
                 self.stats.responses += 1
-            if self.verbose:
-                log.info("conn %d: %r -> %r", conn, frame, reply)
-            writer.write(reply)
-        await writer.drain()
+                self.stats.bytes_sent += len(reply)
+                if self.verbose:
+                    log.info("conn %d: %r -> %r", conn, frame, reply)
+                writer.write(reply)
         return True
+
+    def quiescent(self, peer_sent: int, peer_received: int) -> bool:
+        """True when the server has read all ``peer_sent`` bytes, answered every complete frame,
+        and the peer has received all ``peer_received`` bytes of the replies: from now on the
+        server says nothing more until it is sent something (the in-process "silence" test)."""
+        with self._lock:
+            return self.stats.bytes_received == peer_sent and self.stats.bytes_sent == peer_received
 
 
     def _handle(self, conn: int, frame: bytes) -> bytes:

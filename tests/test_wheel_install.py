@@ -18,7 +18,8 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 # A cross-section that needs package data: scenes and schemas, templates, the Lua library.
-SUITE_FROM_WHEEL = ["test_server.py", "test_codec.py", "strategies.py", "conftest.py", "__init__.py"]
+SUITE_FROM_WHEEL = ["test_server.py", "test_codec.py", "test_run_command.py", "strategies.py", "conftest.py",
+                    "__init__.py"]
 OPTIONAL_FROM_WHEEL = ["test_generate_end_to_end.py"]
 
 

@@ -1,0 +1,232 @@
+"""``arcsmm run``: execute a job (or a program) in the simulated ARCS runtime.
+
+Generates the program when given a job, starts the simulated vision system in-process
+(or uses --target), runs the program on one clock with every frame and program event
+recorded into a trace, checks the trace, and prints a summary. The work is in generator/
+and conformance/; this module wires them and maps outcomes to exit statuses.
+"""
+from __future__ import annotations
+
+import argparse
+import collections
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from .conformance.clock import SimulatedClock, WallClock
+from .conformance.codec import frame_annotation
+from .conformance.server import ServerThread, format_address
+from .errors import EXIT_FINDINGS, EXIT_INTERNAL, EXIT_OK, UsageError
+
+DEFAULT_LOOP_CYCLES = 2
+SETUP_CALLS = frozenset({"mm_init_socket", "mm_open_socket"})
+START_CALLS = frozenset({"mm_start_vision", "mm_start_viz", "mm_auto_calib"})
+
+
+@dataclass
+class CountingSink:
+    """Passes trace records on and counts the bytes the program sent and received, which the
+    in-process server compares with its own counts to know when it has nothing more to say."""
+    inner: Any
+    sent: int = 0
+    received: int = 0
+    statuses: collections.Counter = field(default_factory=collections.Counter)
+
+    def frame(self, conn: int, direction: str, data: bytes, log_time_ns: int, partial: bool = False) -> None:
+        if direction == "request":
+            self.sent += len(data)
+        else:
+            self.received += len(data)
+            _, status = frame_annotation(data, "response")
+            if status is not None and not partial:
+                self.statuses[status] += 1
+        self.inner.frame(conn, direction, data, log_time_ns, partial)
+
+    def connection(self, conn: int, event: str, peer: str, log_time_ns: int) -> None:
+        self.inner.connection(conn, event, peer, log_time_ns)
+
+    def program_event(self, event: dict, log_time_ns: int) -> None:
+        self.inner.program_event(event, log_time_ns)
+
+
+@dataclass
+class CycleLimit:
+    """Stops a job that loops forever once it starts cycle ``limit + 1``: a cycle begins with the
+    program's first mm_* command after the connection setup, so that command repeating marks
+    the next cycle (the very same program runs; nothing is rewritten for the bench)."""
+    limit: int | None
+    marker: str | None = None
+    started: int = 0
+
+    def __call__(self, event: dict) -> bool:
+        if event.get("kind") != "call" or event.get("name") in SETUP_CALLS:
+            return False
+        if self.marker is None:
+            self.marker = event["name"]
+        if event["name"] == self.marker:
+            self.started += 1
+        return self.limit is not None and self.started > self.limit
+
+
+@dataclass
+class Summary:
+    program: str
+    outcome: str
+    message: str | None
+    cycles: int
+    picks: int
+    moves: int
+    statuses: dict[int, int] = field(default_factory=dict)
+    sim_seconds: float = 0.0
+    verdict: str | None = None
+    findings: list[str] = field(default_factory=list)
+    trace: str = ""
+    halted_by_policy: bool = False
+
+    def render(self) -> str:
+        codes = ", ".join(f"{code}×{n}" for code, n in sorted(self.statuses.items())) or "none"
+        per_cycle = f" ({self.sim_seconds / self.cycles:.2f} s per cycle)" if self.cycles else ""
+        lines = [
+            f"program    {self.program}",
+            f"outcome    {self.outcome}" + (f": {self.message}" if self.message else ""),
+            f"cycles     {self.cycles}",
+            f"picks      {self.picks}",
+            f"moves      {self.moves}",
+            f"statuses   {codes}",
+            f"sim time   {self.sim_seconds:.2f} s{per_cycle}",
+            f"trace      {self.trace}",
+            f"verdict    {self.verdict or 'not checked'}",
+        ]
+        lines += [f"  {line}" for line in self.findings]
+        return "\n".join(lines) + "\n"
+
+
+def _load_program(path: str, library_mode: str):
+    """(program text, JobSpec or None, program name)."""
+    from .generator.api import generate
+    from .generator.jobspec import load_jobspec
+    source = Path(path)
+    if source.suffix.lower() == ".lua":
+        try:
+            return source.read_text(encoding="utf-8"), None, source.stem
+        except (OSError, UnicodeDecodeError) as exc:
+            raise UsageError(f"{path}: cannot read: {getattr(exc, 'strerror', None) or exc}") from None
+    spec = load_jobspec(path)
+    return generate(spec, library_mode), spec, spec.name
+
+
+def _scene_for(args: argparse.Namespace, spec):
+    from .conformance.scene import load_scene
+    if args.scene:
+        return load_scene(args.scene)
+    if spec is not None:
+        from .job_scene import scene_for_job
+        return scene_for_job(spec)
+    return load_scene("demo")
+
+
+def count_events(spec, events: list[dict]) -> tuple[int, int, int]:
+    """(cycles started, picks, moves) from the program events."""
+    gripper_do = spec.robot.gripper.do_index if spec is not None and spec.robot is not None and spec.robot.gripper else None
+    cycles = picks = moves = 0
+    for event in events:
+        kind, name = event.get("kind"), event.get("name")
+        if kind == "call" and name in START_CALLS:
+            cycles += 1
+        elif kind == "motion":
+            moves += 1
+        elif kind == "io" and name == "setStandardDigitalOutput" and len(event.get("args", [])) >= 2:
+            index, value = event["args"][0], event["args"][1]
+            if value is True and (gripper_do is None or index == gripper_do):
+                picks += 1
+    return cycles, picks, moves
+
+
+@dataclass
+class RunResult:
+    summary: Summary
+    exit_code: int
+
+
+def execute(program: str, spec, name: str, profile: str, *, scene=None, trace_path: str,
+            target: tuple[str, int] | None = None, realtime: bool = False,
+            cycles: int | None = None, source_label: str | None = None,
+            max_instructions: int | None = None) -> RunResult:
+    """Run ``program`` against ``scene`` (in-process) or ``target``; record, check, summarise."""
+    from .conformance.trace_check import check_trace
+    from .conformance.vision_model import VisionSystem
+    from .generator.arcs_runtime import ArcsRuntime, BudgetExceeded, Budgets, ProgramError
+    from .serve import open_trace
+
+    if spec is None:
+        limit = cycles                                        # a hand-written program: only if asked
+    elif spec.cycles == 0:
+        limit = cycles or DEFAULT_LOOP_CYCLES                 # the job loops forever
+    else:
+        limit = None                                          # the job counts its own cycles
+    realtime = bool(target or realtime)
+    clock = WallClock() if realtime else SimulatedClock()
+    server = None
+    if target:
+        host, port = target
+    else:
+        server = ServerThread(VisionSystem(scene, profile=profile, clock=clock), "127.0.0.1", 0)
+        host, port = server.start()
+    endpoint = format_address(host, port)
+    try:
+        trace = open_trace(trace_path, source="simulator", profile=profile, endpoint=endpoint,
+                           max_per_reply=scene.max_per_reply if scene else 20,
+                           clock="wall" if realtime else "simulated",
+                           scene_json=scene.to_json().encode("utf-8") if scene else None,
+                           log_time_ns=clock.now_ns())
+        trace.attach("program.lua", "text/x-lua", program.encode("utf-8"), clock.now_ns())
+        sink = CountingSink(trace)
+        idle = (lambda: server.server.quiescent(sink.sent, sink.received)) if server else None
+        runtime = ArcsRuntime((host, port), trace=sink, clock=clock, realtime=realtime,
+                              peer_is_idle=idle, stop_when=CycleLimit(limit),
+                              budgets=Budgets(max_instructions=max_instructions) if max_instructions else Budgets())
+        try:
+            outcome = runtime.run(program, name=f"{name}.lua")
+        except ProgramError as exc:
+            trace.close()
+            raise UsageError(f"{source_label or name}: {exc}") from None
+        except BudgetExceeded as exc:
+            trace.close()
+            print(f"arcsmm: error: {name}: stopped: {exc} (trace so far: {trace_path})", file=sys.stderr)
+            return RunResult(Summary(name, "budget exceeded", str(exc), 0, 0, 0, trace=trace_path), EXIT_INTERNAL)
+        trace.close()
+    finally:
+        if server is not None:
+            server.stop()
+
+    started, picks, moves = count_events(spec, outcome.events)
+    done = min(started, limit) if limit is not None else started
+    checked = check_trace(trace_path, profile)
+    failing = [f for f in checked.run.findings if f.verdict in ("FAIL", "ERROR")]
+    if outcome.status == "stopped" and limit is not None:
+        text = f"stopped after {done} cycle(s) (the job loops forever; --cycles {limit})"
+    elif outcome.status == "halted" and spec is not None:
+        text = "halted by the job's on_error policy"   # generated programs halt only so: reported
+    else:
+        text = outcome.status
+    summary = Summary(
+        program=f"{name} ({'job ' + spec.kind if spec else 'Lua program'}, profile {profile})",
+        outcome=text, message=outcome.message if outcome.status in ("halted", "error") else None,
+        cycles=done, picks=picks, moves=moves, statuses=dict(sink.statuses), sim_seconds=outcome.sim_seconds,
+        verdict=checked.run.verdict, trace=trace_path,
+        findings=[f"{f.rule} {f.verdict}: expected {f.expected}; observed {f.observed}" for f in failing[:10]],
+    )
+    unplanned_halt = outcome.status == "error" or (outcome.status == "halted" and spec is None)
+    return RunResult(summary, EXIT_FINDINGS if unplanned_halt or failing else EXIT_OK)
+
+
+def run_main(args: argparse.Namespace) -> int:
+    program, spec, name = _load_program(args.program, args.library_mode)
+    profile = spec.profile if spec is not None else args.profile
+    scene = None if args.target else _scene_for(args, spec)
+    result = execute(program, spec, name, profile, scene=scene, trace_path=args.trace or f"{name}.mcap",
+                     target=args.target, realtime=args.realtime, cycles=args.cycles, source_label=args.program,
+                     max_instructions=args.max_instructions)
+    sys.stdout.write(result.summary.render())
+    return result.exit_code

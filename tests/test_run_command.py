@@ -1,0 +1,114 @@
+"""`arcsmm run` and `arcsmm demo`: a job or program, executed end to end and summarised."""
+from __future__ import annotations
+
+import subprocess
+from importlib import resources
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+from arcsmm.cli import main
+from arcsmm.conformance.trace_check import check_trace
+from arcsmm.conformance.trace_reader import FrameRecord, ProgramEventRecord, open_trace
+
+# Package data, not source paths: this file also runs against the installed wheel.
+EXAMPLES = Path(str(resources.files("arcsmm.generator.examples")))
+DATA = Path(str(resources.files("arcsmm.conformance.data")))
+
+
+def request_codes(path: Path) -> list[int]:
+    return [r.cmd for r in open_trace(path).records() if isinstance(r, FrameRecord) and r.direction == "request"]
+
+
+def test_run_a_job_records_program_events_and_checks_the_trace(tmp_path, capsys):
+    trace = tmp_path / "pick.mcap"
+    assert main(["run", str(EXAMPLES / "vision_pick.yaml"), "--scene", "certification", "--trace", str(trace)]) == 0
+    out = capsys.readouterr().out
+    assert "picks      45" in out and "verdict    PASS" in out
+    assert request_codes(trace) == [103, 501, 101, 601, 102, 102, 102]
+    loaded = open_trace(trace)
+    assert loaded.metadata.source == "simulator" and loaded.metadata.clock == "simulated"
+    assert loaded.attachment("program.lua") is not None and loaded.attachment("scene.json") is not None
+    kinds = {r.kind for r in loaded.records() if isinstance(r, ProgramEventRecord)}
+    assert {"call", "motion", "io", "state"} <= kinds
+    assert check_trace(trace).run.verdict == "PASS"
+
+
+def test_run_stops_a_job_that_loops_forever_after_the_requested_cycles(tmp_path, capsys):
+    trace = tmp_path / "viz.mcap"
+    assert main(["run", str(EXAMPLES / "viz_path.yaml"), "--cycles", "3", "--trace", str(trace)]) == 0
+    out = capsys.readouterr().out
+    assert "stopped after 3 cycle(s)" in out
+    assert request_codes(trace).count(205) == 3          # demo Viz path: one batch per cycle
+
+
+def test_run_derives_a_scene_from_the_job_ids(tmp_path):
+    job = yaml.safe_load((EXAMPLES / "vision_pick.yaml").read_text())
+    job["vision"]["project_id"] = 42
+    job["vision"]["recipe_id"] = 9
+    path = tmp_path / "job.yaml"
+    path.write_text(yaml.safe_dump(job))
+    assert main(["run", str(path), "--trace", str(tmp_path / "t.mcap")]) == 0
+    assert 102 in request_codes(tmp_path / "t.mcap")
+
+
+def test_a_halt_the_job_asks_for_is_reported_not_a_crash(tmp_path, capsys):
+    scene = yaml.safe_load((DATA / "scene_certification.yaml").read_text())
+    scene["errors"] = [{"command": 101, "project": 1, "status": 1023}]
+    scene_path = tmp_path / "scene.yaml"
+    scene_path.write_text(yaml.safe_dump(scene))
+    job = yaml.safe_load((EXAMPLES / "vision_pick.yaml").read_text())
+    job["on_error"] = {"policy": "halt"}
+    job_path = tmp_path / "job.yaml"
+    job_path.write_text(yaml.safe_dump(job))
+    code = main(["run", str(job_path), "--scene", str(scene_path), "--trace", str(tmp_path / "t.mcap")])
+    out = capsys.readouterr().out
+    assert code == 0
+    assert "halted by the job's on_error policy" in out
+    assert 102 not in request_codes(tmp_path / "t.mcap")     # no fetch after the failed start
+
+
+def test_an_unplanned_halt_in_a_program_exits_1(tmp_path, capsys):
+    program = tmp_path / "p.lua"
+    program.write_text('textmsg("about to stop")\nhalt()\n')
+    assert main(["run", str(program), "--trace", str(tmp_path / "t.mcap")]) == 1
+    assert "halted" in capsys.readouterr().out
+
+
+def test_a_runaway_program_is_stopped_with_exit_3(tmp_path, capsys):
+    program = tmp_path / "loop.lua"
+    program.write_text("local n = 0\nwhile true do n = n + 1 end\n")
+    assert main(["run", str(program), "--max-instructions", "200000", "--trace", str(tmp_path / "t.mcap")]) == 3
+    assert "instruction" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("content,needle", [
+    ("arcsmm: 1\nname: bad name\nkind: vision_pick\n", "name"),
+    ("arcsmm: 1\nname: ok\nkind: teleport\n", "kind"),
+    ("[unclosed", "YAML"),
+])
+def test_run_refuses_a_bad_job_in_one_line(tmp_path, capsys, content, needle):
+    path = tmp_path / "job.yaml"
+    path.write_text(content)
+    assert main(["run", str(path), "--trace", str(tmp_path / "t.mcap")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("arcsmm: error:") and needle.lower() in err[0].lower()
+
+
+def test_run_refuses_a_program_that_does_not_compile(tmp_path, capsys):
+    program = tmp_path / "broken.lua"
+    program.write_text("local x = = 1\n")
+    assert main(["run", str(program), "--trace", str(tmp_path / "t.mcap")]) == 2
+    assert "broken" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_demo_is_the_whole_pipeline(tmp_path):
+    proc = subprocess.run([sys.executable, "-m", "arcsmm", "demo"], cwd=tmp_path, capture_output=True,
+                          text=True, timeout=120)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert (tmp_path / "arcsmm-demo.lua").read_text().startswith("-- pick_parts")
+    assert check_trace(tmp_path / "arcsmm-demo.mcap").run.verdict == "PASS"
+    assert "verdict    PASS" in proc.stdout and "robot -> vision" in proc.stdout
