@@ -60,6 +60,17 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     return demo_main(args)
 
 
+def _cmd_run(args: argparse.Namespace) -> int:
+    from .run import run_main
+    return run_main(args)
+
+
+def _positive_int(text: str) -> int:
+    if not text.isdigit() or int(text) < 1:
+        raise argparse.ArgumentTypeError(f"expected a whole number >= 1, got {text!r}")
+    return int(text)
+
+
 def _cmd_info(args: argparse.Namespace) -> int:
     from .conformance.trace_info import info_main
     return info_main(args.trace, args.format)
@@ -84,15 +95,16 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"arcsmm {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
 
-    p = sub.add_parser("demo", help="the main job on embedded defaults: talk to the simulated vision system, "
-                                    "record and summarise the trace",
-                       description="Start the simulated vision system in-process on a free loopback port "
-                                   "(scene `demo`), run one Mech-Vision cycle (103, 101, 601, 102 until "
-                                   "all-sent) and one Mech-Viz cycle (208, 201, 204, 203, 205 until all-sent, "
-                                   "206, 202), print the conversation and write the trace.")
+    p = sub.add_parser("demo", help="the main job on embedded defaults: generate a sample pick program, run it "
+                                    "against the simulated vision system, record and check the trace",
+                       description="Generate the ARCS program of the sample vision_pick job, run it in the "
+                                   "simulated ARCS runtime (real Lua 5.3) against the simulated vision system "
+                                   "(scene `demo`, in-process on a free loopback port), record the trace, check "
+                                   "it against the rules, and print the conversation and a summary.")
     p.add_argument("--trace", default="arcsmm-demo.mcap", metavar="OUT.mcap",
                    help="where to write the trace (default: %(default)s)")
-    p.add_argument("--profile", type=_profile, default="2.2", help="interface version (default: %(default)s)")
+    p.add_argument("--program", default="arcsmm-demo.lua", metavar="OUT.lua",
+                   help="where to write the generated program (default: %(default)s)")
     p.set_defaults(handler=_cmd_demo)
 
     p = sub.add_parser("serve", help="the simulated vision system (loopback by default)",
@@ -116,6 +128,65 @@ def build_parser() -> argparse.ArgumentParser:
                         "[--library-mode embed|external]")
     sub.add_parser("lint", add_help=False,
                    help="compile a program as Lua 5.3 and lint it with luacheck when installed")
+
+    p = sub.add_parser("run", help="execute a job or program in the simulated ARCS runtime against the "
+                                   "simulated vision system, record and check the trace",
+                       description="Generate the program (for a job spec), start the simulated vision system "
+                                   "in-process (or use --target), run the program in a real Lua 5.3 with the "
+                                   "ARCS API simulated on one clock, record every frame and program event, check "
+                                   "the trace and print a summary. Exit 0 when the run completed (or halted by "
+                                   "the job's own on_error policy) and the trace passes; 1 for an unplanned halt "
+                                   "or a failing trace; 2 for bad input; 3 when the program exceeded its budget.")
+    p.add_argument("program", metavar="JOB.yaml|PROGRAM.lua")
+    p.add_argument("--scene", help="built-in scene (demo, certification) or a path (default: the demo scene "
+                                   "under the job's project IDs)")
+    p.add_argument("--trace", metavar="OUT.mcap", help="where to write the trace (default: NAME.mcap)")
+    p.add_argument("--cycles", type=_positive_int, metavar="N",
+                   help="cycles to run when the job loops forever (default: 2)")
+    p.add_argument("--target", type=_host_port, metavar="H:P",
+                   help="talk to this vision system instead of the simulated one (wall clock)")
+    p.add_argument("--realtime", action="store_true", help="use the wall clock against the simulated server")
+    p.add_argument("--profile", type=_profile, default="2.2",
+                   help="interface version for a .lua program (a job names its own; default: %(default)s)")
+    p.add_argument("--library-mode", choices=("embed", "external"), default="embed",
+                   help="how the generated program carries the mm_* library (default: %(default)s)")
+    p.add_argument("--max-instructions", type=_positive_int, metavar="N", default=200_000_000,
+                   help="stop a runaway program after N Lua instructions, exit 3 (default: %(default)s)")
+    p.set_defaults(handler=_cmd_run)
+
+    from .conformance.check_command import add_check_arguments
+    p = sub.add_parser("check", help="check traces against the rule catalogue (spec/rules.md)",
+                       description="Read each trace in file order, pair requests with responses, track the "
+                                   "vision system's state across connections and judge every rule of the "
+                                   "catalogue per the trace's profile. Exit 0 when every run passes, 1 when one "
+                                   "fails, 2 for a trace that cannot be read, 3 for an internal error.")
+    add_check_arguments(p)
+
+    from .conformance.replay_command import add_replay_arguments
+    p = sub.add_parser("replay", help="play a trace's robot side to a vision system (--against) or its vision "
+                                      "side to a robot (--serve) and report where the new conversation differs",
+                       description="--against H:P sends the recorded requests to a live vision system and "
+                                   "compares each answer with the recorded one; --serve H:P answers a robot "
+                                   "client under test with the recorded responses and reports where its requests "
+                                   "diverge. Both check the new conversation against the rules.")
+    add_replay_arguments(p)
+
+    from .conformance.record_command import add_record_arguments, record_main
+    p = sub.add_parser("record", help="a transparent TCP proxy between robot and vision system that records "
+                                      "both directions to MCAP",
+                       description="Listen for the robot, relay every byte unchanged to the vision system and "
+                                   "back, and record each frame and connection event. Prints `listening on "
+                                   "<ip>:<port>` when ready; SIGINT/SIGTERM close the trace and exit 0.")
+    add_record_arguments(p)
+    p.set_defaults(handler=record_main)
+
+    from .conformance.pcap_import import add_import_pcap_arguments, import_pcap_main
+    p = sub.add_parser("import-pcap", help="turn a pcap/pcapng capture into a trace",
+                       description="Reassemble each TCP stream by sequence number, split it into frames on "
+                                   "\\r, assign directions by the vision system's port, keep the capture "
+                                   "times and attach the original capture.")
+    add_import_pcap_arguments(p)
+    p.set_defaults(handler=import_pcap_main)
 
     p = sub.add_parser("info", help="connections, frames, commands, status codes and time span of a trace")
     p.add_argument("trace", metavar="TRACE.mcap")
