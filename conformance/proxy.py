@@ -11,13 +11,13 @@ import contextlib
 import logging
 import socket
 import struct
-import threading
 from dataclasses import dataclass, field
 from typing import Any
 
 from .clock import Clock, WallClock
 from .frame_splitter import FrameSplitter
 from .server import TraceSink, format_address
+from .service_thread import ServiceThread, close_listener
 
 log = logging.getLogger("arcsmm.record")
 
@@ -86,16 +86,7 @@ class RecordingProxy:
     async def close(self) -> None:
         """Stop listening, end every open connection (recording its partial frames and a
         ``close``), and flush. The caller closes the trace."""
-        if self._server is not None:
-            self._server.close()
-        for task in list(self._tasks):
-            task.cancel()
-        for task in list(self._tasks):
-            with contextlib.suppress(asyncio.CancelledError, Exception):
-                await task
-        if self._server is not None:
-            with contextlib.suppress(Exception):
-                await self._server.wait_closed()
+        await close_listener(self._server, self._tasks)
         if self._flusher is not None:
             self._flusher.cancel()
             with contextlib.suppress(asyncio.CancelledError):
@@ -249,51 +240,14 @@ def _reset(writer: asyncio.StreamWriter) -> None:
         writer.transport.abort()
 
 
-class ProxyThread:
-    """A :class:`RecordingProxy` on its own event loop in a daemon thread (tests, in-process use)."""
+class ProxyThread(ServiceThread):
+    """A :class:`RecordingProxy` on its own event loop in a daemon thread (tests, in-process use).
+    ``stop()`` closes every connection (recorded); the caller closes the trace."""
 
     def __init__(self, upstream: tuple[str, int], trace: TraceSink | None = None,
                  listen: tuple[str, int] = ("127.0.0.1", 0), **kwargs: Any) -> None:
         self.proxy = RecordingProxy(listen[0], listen[1], upstream[0], upstream[1], trace, **kwargs)
-        self._loop = asyncio.new_event_loop()
-        self._thread = threading.Thread(target=self._run, name="arcsmm-proxy", daemon=True)
-        self._ready = threading.Event()
-        self._error: BaseException | None = None
-        self.address: tuple[str, int] | None = None
-
-    def _run(self) -> None:
-        asyncio.set_event_loop(self._loop)
-        try:
-            self.address = self._loop.run_until_complete(self.proxy.start())
-        except BaseException as exc:  # reported to the starting thread
-            self._error = exc
-            self._ready.set()
-            return
-        self._ready.set()
-        self._loop.run_forever()
-        self._loop.run_until_complete(self.proxy.close())
-        self._loop.close()
-
-    def start(self) -> tuple[str, int]:
-        self._thread.start()
-        self._ready.wait(10)
-        if self._error is not None:
-            raise self._error
-        assert self.address is not None
-        return self.address
-
-    def stop(self) -> None:
-        """Close every connection (recorded) and stop; the caller closes the trace."""
-        if self._thread.is_alive():
-            self._loop.call_soon_threadsafe(self._loop.stop)
-            self._thread.join(10)
-
-    def __enter__(self) -> "ProxyThread":
-        self.start()
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.stop()
+        super().__init__(self.proxy, "arcsmm-proxy")
 
 
 if __name__ == "__main__":  # ``python -m arcsmm.conformance.proxy`` = ``arcsmm record``

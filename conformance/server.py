@@ -11,11 +11,12 @@ import contextlib
 import ipaddress
 import logging
 import threading
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any, Callable, Protocol
 
 from .clock import Clock, WallClock
 from .codec import Framer, Oversized
+from .service_thread import ServiceThread, close_listener
 
 log = logging.getLogger("arcsmm.server")
 
@@ -101,16 +102,7 @@ class VisionServer:
             self._flusher = asyncio.get_running_loop().create_task(self._flush_periodically())
 
     async def close(self) -> None:
-        if self._server is not None:
-            self._server.close()
-        for task in list(self._tasks):
-            task.cancel()
-        for task in list(self._tasks):
-            with contextlib.suppress(asyncio.CancelledError, Exception):
-                await task
-        if self._server is not None:
-            with contextlib.suppress(Exception):
-                await self._server.wait_closed()
+        await close_listener(self._server, self._tasks)
         if self._flusher is not None:
             self._flusher.cancel()
             with contextlib.suppress(asyncio.CancelledError):
@@ -227,58 +219,19 @@ class VisionServer:
             return f"{echo},3006\r".encode("ascii")
 
 
-class ServerThread:
+class ServerThread(ServiceThread):
     """A :class:`VisionServer` on its own event loop in a daemon thread (demo, tests, run)."""
 
     def __init__(self, handler: FrameHandler, host: str = "127.0.0.1", port: int = 0, **kwargs: Any) -> None:
         self.server = VisionServer(handler, host, port, **kwargs)
-        self._loop = asyncio.new_event_loop()
-        self._thread = threading.Thread(target=self._run, name="arcsmm-server", daemon=True)
-        self._ready = threading.Event()
-        self._error: BaseException | None = None
-        self.address: tuple[str, int] | None = None
-
-    def _run(self) -> None:
-        asyncio.set_event_loop(self._loop)
-        try:
-            self.address = self._loop.run_until_complete(self.server.start())
-        except BaseException as exc:  # reported to the starting thread
-            self._error = exc
-            self._ready.set()
-            return
-        self._ready.set()
-        self._loop.run_forever()
-        self._loop.run_until_complete(self.server.close())
-        self._loop.close()
-
-    def start(self) -> tuple[str, int]:
-        self._thread.start()
-        self._ready.wait(10)
-        if self._error is not None:
-            raise self._error
-        assert self.address is not None
-        return self.address
+        super().__init__(self.server, "arcsmm-server")
 
     def attach_trace(self, trace: TraceSink) -> None:
         """Start recording (the trace's metadata may need the bound address first)."""
         def attach() -> None:
             self.server.trace = trace
             self.server.start_flusher()
-        done = threading.Event()
-        self._loop.call_soon_threadsafe(lambda: (attach(), done.set()))
-        done.wait(10)
-
-    def stop(self) -> None:
-        if self._thread.is_alive():
-            self._loop.call_soon_threadsafe(self._loop.stop)
-            self._thread.join(10)
-
-    def __enter__(self) -> "ServerThread":
-        self.start()
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.stop()
+        self.call(attach)
 
 
 def run_until_signalled(server: VisionServer, on_ready: Callable[[tuple[str, int]], None]) -> None:
