@@ -217,19 +217,3 @@ def import_pcap_main(args: argparse.Namespace) -> int:
     print(f"arcsmm: {result.connections} connection(s), {result.frames} frame(s) from {result.packets} "
           f"packet(s) written to {args.output}", file=sys.stderr)
     return 0
-
-
-def main(argv: list[str] | None = None) -> int:
-    """Stand-alone entry until ``arcsmm import-pcap`` is wired into ``arcsmm.cli``."""
-    parser = argparse.ArgumentParser(prog="arcsmm import-pcap")
-    add_import_pcap_arguments(parser)
-    args = parser.parse_args(argv)
-    try:
-        return import_pcap_main(args)
-    except UsageError as exc:
-        print(f"arcsmm: error: {exc}", file=sys.stderr)
-        return 2
-
-
-if __name__ == "__main__":
-    sys.exit(main())

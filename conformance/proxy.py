@@ -248,11 +248,3 @@ class ProxyThread(ServiceThread):
                  listen: tuple[str, int] = ("127.0.0.1", 0), **kwargs: Any) -> None:
         self.proxy = RecordingProxy(listen[0], listen[1], upstream[0], upstream[1], trace, **kwargs)
         super().__init__(self.proxy, "arcsmm-proxy")
-
-
-if __name__ == "__main__":  # ``python -m arcsmm.conformance.proxy`` = ``arcsmm record``
-    import sys
-
-    from .record_command import main
-
-    sys.exit(main())

@@ -70,21 +70,3 @@ def record_main(args: argparse.Namespace) -> int:
         trace.close()
     print(f"arcsmm: trace written to {args.output} ({proxy.stats.connections} connection(s))", file=sys.stderr)
     return 0
-
-
-def main(argv: list[str] | None = None) -> int:
-    """Stand-alone entry until ``arcsmm record`` is wired into ``arcsmm.cli``."""
-    parser = argparse.ArgumentParser(prog="arcsmm record")
-    add_record_arguments(parser)
-    args = parser.parse_args(argv)
-    logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING, stream=sys.stderr,
-                        format="arcsmm: %(message)s")
-    try:
-        return record_main(args)
-    except UsageError as exc:
-        print(f"arcsmm: error: {exc}", file=sys.stderr)
-        return 2
-
-
-if __name__ == "__main__":
-    sys.exit(main())

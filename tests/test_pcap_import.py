@@ -226,7 +226,7 @@ def test_capture_cut_inside_a_record_header_warns(tmp_path: Path) -> None:
 
 
 def _cli(*args: str) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "arcsmm.conformance.pcap_import", *args],
+    return subprocess.run([sys.executable, "-m", "arcsmm", "import-pcap", *args],
                           capture_output=True, text=True, timeout=60)
 
 

@@ -295,7 +295,7 @@ def test_frame_splitter_loses_no_byte_however_the_stream_is_cut() -> None:
 def _start_cli(tmp_path: Path, upstream: tuple[str, int], *extra: str) -> tuple[subprocess.Popen, tuple[str, int]]:
     out = tmp_path / "cli.mcap"
     proc = subprocess.Popen(
-        [sys.executable, "-m", "arcsmm.conformance.record_command", "--listen", "127.0.0.1:0",
+        [sys.executable, "-m", "arcsmm", "record", "--listen", "127.0.0.1:0",
          "--upstream", f"{upstream[0]}:{upstream[1]}", "-o", str(out), *extra],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     line = proc.stdout.readline()
@@ -365,7 +365,7 @@ def test_cli_sigkill_loses_at_most_the_last_second(server, tmp_path: Path) -> No
 
 
 def test_record_module_entry_refuses_bad_arguments_with_exit_2(tmp_path: Path) -> None:
-    proc = subprocess.run([sys.executable, "-m", "arcsmm.conformance.record_command", "--listen", "nope",
+    proc = subprocess.run([sys.executable, "-m", "arcsmm", "record", "--listen", "nope",
                            "--upstream", "127.0.0.1:1", "-o", str(tmp_path / "x.mcap")],
                           capture_output=True, text=True, timeout=30)
     assert proc.returncode == 2
