@@ -8,6 +8,7 @@ with the status a server answers (3001 / 3002) and the command code it echoes. N
 from __future__ import annotations
 
 import dataclasses
+import re
 from dataclasses import dataclass
 from typing import Any
 
@@ -15,6 +16,9 @@ from . import catalog as cat
 from . import messages as m
 from .catalog import Count, Field, Items, LayoutContext, Profile, Rest, Vector, When, get_profile
 from .numbers import NumberFormatError, format_float, format_int, is_int_text, parse_float, parse_int
+
+CONTROL_CHARACTERS = re.compile("[\x00-\x1f\x7f]")        # C0 controls and DEL (FRM-001)
+CONTROL_BYTES = re.compile(b"[\x00-\x1f\x7f]")
 
 TERMINATOR = b"\r"
 
@@ -62,12 +66,12 @@ def split_fields(data: bytes | str, tolerant: bool = False) -> list[str]:
     text = _text_of(data)
     if text.endswith("\r"):
         text = text[:-1]
-    if any(ord(ch) < 0x20 or ord(ch) == 0x7F for ch in text):
+    if CONTROL_CHARACTERS.search(text):
         if not tolerant:
             first = text.split(",", 1)[0]
             raise MalformedFrame("control character inside the frame",
                                  echo=parse_int(first) if is_int_text(first) else 0)
-        text = "".join(ch for ch in text if 0x20 <= ord(ch) != 0x7F)
+        text = CONTROL_CHARACTERS.sub("", text)
     return text.split(",")
 
 
@@ -306,9 +310,11 @@ def frame_annotation(data: bytes | str, direction: str) -> tuple[int | None, int
     from the text as §1 allows, None where the frame has none; status always None for
     requests and for 601 responses."""
     try:
-        fields = split_fields(data, tolerant=True)
+        text = _text_of(data)
     except FrameError:
         return None, None
+    # Only the first two fields matter: a 20-point reply is not split into its 200 fields.
+    fields = CONTROL_CHARACTERS.sub("", text[:-1] if text.endswith("\r") else text).split(",", 2)
     cmd = parse_int(fields[0]) if is_int_text(fields[0]) else None
     status = None
     if direction == "response" and cmd is not None and cmd != 601 and len(fields) >= 2 and is_int_text(fields[1]):

@@ -6,6 +6,7 @@ beyond what the engine passes in.
 """
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 from typing import Any
 
@@ -13,6 +14,8 @@ from . import catalog as cat
 from . import codec
 from . import messages as m
 from .numbers import is_float_text, is_int_text, parse_int
+
+_WHITESPACE = re.compile(r"\s")    # a cheap test before FRM-008 looks field by field
 
 _INTEGER_WORDS = ("is not an integer", "negative count")
 
@@ -40,13 +43,13 @@ def read_frame(ctx: Any, rec: Any) -> list[str]:
     if rec.partial or not data.endswith(b"\r"):
         # Precedence 6: bytes that arrived without \r are FRM-001 (nothing at all is FRM-003).
         ctx.report("FRM-001", rec, "a message ending with \\r", f"{show(data)} (no terminator)")
-    elif any(b < 0x20 or b == 0x7F for b in body):
+    elif codec.CONTROL_BYTES.search(body):
         ctx.report("FRM-001", rec, "no control characters inside a message", show(data))
-    text = "".join(chr(b) for b in body if 0x20 <= b != 0x7F)   # later rules read it tolerantly
+    text = codec.CONTROL_BYTES.sub(b"", body).decode("latin-1")   # later rules read it tolerantly
     fields = text.split(",")
     cmd = first_int(fields)
     ctx.judged("FRM-008")
-    if any(f != f.strip() for f in fields):
+    if _WHITESPACE.search(text) and any(f != f.strip() for f in fields):
         ctx.report("FRM-008", rec, "no spaces around fields", show(data))
     ctx.judged("FRM-002")
     for position, value in enumerate(fields):
