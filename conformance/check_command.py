@@ -154,16 +154,27 @@ def check_main(args: argparse.Namespace) -> int:
     report = Report(runs, args.profile or (profiles.pop() if len(profiles) == 1 else None), args.strict,
                     getattr(args, "command_line", None) or _command_line())
     if runs or not refused:
-        write_report(report, args.format, args.output)
+        _writing(args.output, write_report, report, args.format, args.output)
     if args.annotate and checked and checked[0].findings is not None:
         from .trace_annotate import write_annotated
         findings = [Finding(**{**f}) for f in checked[0].findings]
-        write_annotated(checked[0].path, findings, args.annotate)
+        _writing(args.annotate, write_annotated, checked[0].path, findings, args.annotate)
     if args.html:
-        _write_html(report, [o.path for o in checked], args.html)
+        _writing(args.html, _write_html, report, [o.path for o in checked], args.html)
     if refused:
         return EXIT_REFUSED if report.exit_code() != 3 else 3
     return report.exit_code()
+
+
+def _writing(path: str | None, write: Any, *args: Any) -> None:
+    """Run a writer; an output path that cannot be written is bad input (exit 2, one line), not exit 3."""
+    from arcsmm.errors import UsageError
+    try:
+        write(*args)
+    except BrokenPipeError:
+        raise                    # stdout closed by the reader (`| head`): cli.main's exit 0
+    except OSError as exc:
+        raise UsageError(f"cannot write {path}: {exc.strerror or exc}") from None
 
 
 def _write_html(report: Report, traces: list[str], path: str) -> None:

@@ -22,7 +22,23 @@ def finding_message(f: Finding) -> str:
 
 def write_annotated(source: str | os.PathLike[str], findings: Iterable[Finding],
                     out: str | os.PathLike[str]) -> int:
-    """Write ``out``; returns how many findings were written."""
+    """Write ``out``; returns how many findings were written.
+
+    The copy is written next to ``out`` and moved into place at the end, so ``out`` may be the
+    source itself (annotate in place) and a failed run leaves no half-written file."""
+    target = os.fspath(out)
+    tmp = f"{target}.tmp{os.getpid()}"
+    try:
+        written = _write(source, findings, tmp)
+        os.replace(tmp, target)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+        raise
+    return written
+
+
+def _write(source: str | os.PathLike[str], findings: Iterable[Finding], out: str) -> int:
     trace = open_trace(source)
     by_index: dict[int, list[Finding]] = {}
     tail: list[Finding] = []
