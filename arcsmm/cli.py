@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 import logging
 import os
+import shlex
 import sys
 import traceback
 from typing import Callable, Sequence
@@ -188,6 +189,19 @@ def build_parser() -> argparse.ArgumentParser:
     add_import_pcap_arguments(p)
     p.set_defaults(handler=import_pcap_main)
 
+    from .conformance.certify_command import add_certify_arguments
+    p = sub.add_parser("certify", help="run the certification catalogue against a vision system (--target) or a "
+                                       "robot-side mm_* library (--library); --merge reports into a matrix",
+                       description="Run the catalogued certification cases (spec/certification.md) against one "
+                                   "side of the interface: --target H:P is a vision system set up with the "
+                                   "certification fixture (arcsmm plays the robot), --library FILE.lua a robot-side "
+                                   "mm_* library in the simulated ARCS runtime (arcsmm plays the vision system). "
+                                   "A progress line per case on stderr, then a table. Exit 0 when no case failed "
+                                   "(with --strict: none NON_STRICT), 1 when one did, 2 for bad arguments or an "
+                                   "unreachable target, 3 for a harness error.",
+                       epilog="How to build the fixture and publish a certificate: docs/certification.md.")
+    add_certify_arguments(p)
+
     p = sub.add_parser("info", help="connections, frames, commands, status codes and time span of a trace")
     p.add_argument("trace", metavar="TRACE.mcap")
     p.add_argument("--format", choices=("text", "json"), default="text")
@@ -214,6 +228,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         return getattr(importlib.import_module(module), func)(argv[1:])
     parser = build_parser()
     args = parser.parse_args(argv)
+    # Reports record how they were made; from argv, so a call from Python records its own words.
+    args.command_line = " ".join(["arcsmm", *(shlex.quote(a) for a in argv)])
     if not getattr(args, "handler", None):
         parser.print_help(sys.stderr)
         return EXIT_USAGE

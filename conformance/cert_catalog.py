@@ -90,12 +90,23 @@ def _available_sides() -> list[str]:
 @lru_cache(maxsize=1)
 def catalogue_version() -> str:
     """``<version>+sha256:<hex>`` over the canonical JSON of every case file and the generator."""
-    docs = {side: _raw(side) for side in _available_sides()}
+    docs = {side: _json_keys(_raw(side)) for side in _available_sides()}
     canonical = json.dumps({"generator": GENERATOR_VERSION, "files": docs}, sort_keys=True,
                            separators=(",", ":"), ensure_ascii=True, default=str)
     digest = hashlib.sha256(canonical.encode("ascii")).hexdigest()
     versions = sorted({str(doc.get("version", "0")) for doc in docs.values()})
     return f"{'/'.join(versions)}+sha256:{digest}"
+
+
+def _json_keys(value: Any) -> Any:
+    """Mapping keys as JSON would write them (YAML gives ints and, for `on:`/`yes:`, booleans), so
+    sort_keys never compares a str with a bool; the canonical text is what json.dumps writes anyway."""
+    if isinstance(value, dict):
+        return {(k if isinstance(k, str) else json.dumps(k) if isinstance(k, (bool, int, float)) or k is None
+                 else str(k)): _json_keys(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_json_keys(v) for v in value]
+    return value
 
 
 # ----------------------------------------------------------------------------- expansion
