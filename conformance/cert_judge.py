@@ -197,7 +197,7 @@ class CaseJudge:
     def _batching(self, ex: Exchange, request: m.Request | None, got: m.Response, expected: m.Response) -> bool:
         """IDX-001 / IDX-002 / IDX-003 / IDX-004 on a fetch reply; True when one was reported."""
         index, data = ex.reply.index, ex.reply.data
-        items = _items(got)
+        items = m.items_in(got)
         if items is None:
             return False
         cmd = m.command_of(got)
@@ -217,7 +217,7 @@ class CaseJudge:
                 return True
         if getattr(got, "all_sent", None) != getattr(expected, "all_sent", None):
             self.report("IDX-003", index, f"all-sent {getattr(expected, 'all_sent', None)} "
-                        f"({_items(expected)} items in this reply per the fixture)", show(data))
+                        f"({m.items_in(expected)} items in this reply per the fixture)", show(data))
             return True
         if isinstance(got, m.PathBatch) and ex.model_total is not None:
             over = ex.model_total - before
@@ -327,16 +327,6 @@ def _defined_error(code: int, spec: cat.Command) -> bool:
         ranges = st.VISION_ERROR_RANGES
     defined = code in st.STATUS_CODES or 6001 <= code <= 6199
     return defined and code not in st.LOCAL_CODES and any(code in r for r in ranges)
-
-
-def _items(response: m.Response) -> int | None:
-    if isinstance(response, m.VisionPoints):
-        return len(response.points)
-    if isinstance(response, m.PathBatch):
-        return len(response.waypoints)
-    if isinstance(response, (m.CustomPoint, m.PlanWaypoint)):
-        return 1
-    return None
 
 
 def _joints_requested(request: m.Request | None) -> bool:

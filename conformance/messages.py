@@ -301,3 +301,15 @@ def command_of(message: Request | Response) -> int:
     if cmd is None:
         cmd = type(message).CMD  # type: ignore[union-attr]
     return int(cmd)
+
+
+def items_in(response: Response) -> int | None:
+    """How many points / waypoints a fetch reply carries (one for the one-per-reply 110 / 111 /
+    210); None for a reply that is not a fetch result."""
+    if isinstance(response, VisionPoints):
+        return len(response.points)
+    if isinstance(response, PathBatch):
+        return len(response.waypoints)
+    if isinstance(response, (CustomPoint, PlanWaypoint)):
+        return 1
+    return None

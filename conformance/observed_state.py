@@ -81,16 +81,6 @@ class Cycle:
         self.set_branch = self.set_index = False
 
 
-def _fetch_items(response: m.Response) -> int:
-    if isinstance(response, m.VisionPoints):
-        return len(response.points)
-    if isinstance(response, m.PathBatch):
-        return len(response.waypoints)
-    if isinstance(response, (m.CustomPoint, m.PlanWaypoint)):
-        return 1
-    return 0
-
-
 class ObservedVision:
     """Mech-Vision projects, the Mech-Viz run, the 701 loop and the last request, as seen."""
 
@@ -203,7 +193,7 @@ class ObservedVision:
         all_sent = getattr(response, "all_sent", 1)
         event = fetch_event(all_sent, events)
         force(cycle.machine, event)
-        items = _fetch_items(response)
+        items = m.items_in(response) or 0
         cycle.delivered += items
         cycle.fetch_delivered += items
         cycle.fetch_replies += 1
