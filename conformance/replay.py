@@ -30,6 +30,10 @@ COMPARISON_RULES = ("FRM-001", "FRM-003", "FRM-004", "STS-004", "IDX-002", "IDX-
 CONTENT_RULES = frozenset({"STS-004", "VAL-005", "IDX-002", "IDX-003"})
 
 
+class TraceUnwritable(Exception):
+    """The new conversation's trace cannot be written where asked (exit 2, one line)."""
+
+
 @dataclass
 class ReplayResult:
     run: Run
@@ -47,8 +51,9 @@ def replay_against(trace: str | os.PathLike[str], options: AgainstOptions, out_t
     script = load_script(trace)
     options.convention = script.metadata.euler
     endpoint = format_address(options.host, options.port)
-    new = _NewTrace(script, endpoint, out_trace)
+    new = _NewTrace(script, out_trace)
     try:
+        new.open(endpoint)
         outcome = AgainstPlayer(script, options, new.writer, sleep=sleep).play()
         new.close()
         what = (f"replay of {os.fspath(trace)} against {endpoint}: {outcome.exchanges} request(s) over "
@@ -66,23 +71,22 @@ def replay_serve(trace: str | os.PathLike[str], options: ServeOptions, out_trace
                  on_ready: Callable[[tuple[str, int]], None] = lambda bound: None,
                  handle_signals: bool = True) -> ReplayResult:
     """Serve ``trace``'s vision side on ``options.host:port`` until the client is done, the idle
-    timeout, or SIGINT/SIGTERM. Raises ``TraceRefused``, or OSError when it cannot listen."""
+    timeout, or SIGINT/SIGTERM. Raises ``TraceRefused``, ``TraceUnwritable`` (checked before it
+    listens), or OSError when it cannot listen."""
     script = load_script(trace)
     options.convention = script.metadata.euler
     player = ServePlayer(script, options, trace=None)
-    new: _NewTrace | None = None
+    new = _NewTrace(script, out_trace)   # the file first: no ready line for a replay that cannot record
 
     def ready(bound: tuple[str, int]) -> None:
         # The trace's vision_endpoint is the real bound address (port 0 picks one), so the trace
         # opens here, before the first connection is accepted.
-        nonlocal new
-        new = _NewTrace(script, format_address(*bound), out_trace)
+        new.open(format_address(*bound))
         player.trace = new.writer
         on_ready(bound)
 
     try:
         outcome = serve_script(player, ready, handle_signals)
-        assert new is not None
         new.close()
         what = (f"replay of {os.fspath(trace)}'s vision side to a client on {format_address(*player.bound)}: "
                 f"{outcome.requests} request(s) over {outcome.connections} connection(s), "
@@ -91,8 +95,7 @@ def replay_serve(trace: str | os.PathLike[str], options: ServeOptions, out_trace
                      description=what, extra_rules=(DIVERGENCE_RULE,) if outcome.requests or
                      outcome.findings else ())
     except BaseException:
-        if new is not None:
-            new.discard()
+        new.discard()
         raise
     return ReplayResult(run, script.profile, new.keep(), _notes(script, outcome.notes))
 
@@ -102,21 +105,35 @@ class _NewTrace:
     """The new conversation's trace: written next to ``out`` (or in a temp dir) and moved into place
     only once closed, so a refused or failed replay leaves no half-written file behind."""
 
-    def __init__(self, script: ReplayScript, endpoint: str, out: str | None) -> None:
-        directory = os.path.dirname(os.path.abspath(out)) if out else None
-        fd, self.path = tempfile.mkstemp(prefix=".arcsmm-replay-", suffix=".mcap", dir=directory)
-        os.close(fd)
+    def __init__(self, script: ReplayScript, out: str | None) -> None:
+        self.script = script
         self.out = out
-        meta = script.metadata
+        self.writer: TraceWriter | None = None
+        directory = os.path.dirname(os.path.abspath(out)) if out else None
+        try:
+            if out and os.path.isdir(out):
+                raise IsADirectoryError(21, "Is a directory")
+            fd, self.path = tempfile.mkstemp(prefix=".arcsmm-replay-", suffix=".mcap", dir=directory)
+        except OSError as exc:
+            raise TraceUnwritable(f"cannot write trace {out or '(temporary file)'}: {exc.strerror or exc}") from None
+        os.close(fd)
+
+    def open(self, endpoint: str) -> None:
+        """Start writing; ``endpoint`` is the vision_endpoint of the new trace."""
+        meta = self.script.metadata
         metadata = TraceMetadata(source="replay", vision_endpoint=endpoint, interface_version=meta.interface_version,
                                  encoding=meta.encoding, robot=meta.robot, euler=meta.euler,
                                  max_per_reply=meta.max_per_reply, clock="wall")
-        self.writer = TraceWriter(self.path, metadata)
-        if script.scene_json is not None:
-            # Lets the checker's reference model judge the new answers (STS-004 / VAL-005) too.
-            self.writer.attach(ATTACHMENT_SCENE, None, script.scene_json, time.time_ns())
+        try:
+            self.writer = TraceWriter(self.path, metadata)
+            if self.script.scene_json is not None:
+                # Lets the checker's reference model judge the new answers (STS-004 / VAL-005) too.
+                self.writer.attach(ATTACHMENT_SCENE, None, self.script.scene_json, time.time_ns())
+        except OSError as exc:
+            raise TraceUnwritable(f"cannot write trace {self.out or self.path}: {exc.strerror or exc}") from None
 
     def close(self) -> None:
+        assert self.writer is not None
         self.writer.close()
 
     def keep(self) -> str | None:
@@ -124,12 +141,17 @@ class _NewTrace:
         if self.out is None:
             self.discard()
             return None
-        os.replace(self.path, self.out)
+        try:
+            os.replace(self.path, self.out)
+        except OSError as exc:
+            self.discard()
+            raise TraceUnwritable(f"cannot write trace {self.out}: {exc.strerror or exc}") from None
         return self.out
 
     def discard(self) -> None:
-        if not self.writer.closed:
-            self.writer.close()
+        if self.writer is not None and not self.writer.closed:
+            with contextlib.suppress(Exception):
+                self.writer.close()
         with contextlib.suppress(OSError):
             os.unlink(self.path)
 
@@ -195,4 +217,4 @@ def _notes(script: ReplayScript, notes: list[str]) -> list[str]:
     return out
 
 
-__all__ = ["AgainstOptions", "ServeOptions", "ReplayResult", "replay_against", "replay_serve"]
+__all__ = ["AgainstOptions", "ServeOptions", "ReplayResult", "TraceUnwritable", "replay_against", "replay_serve"]

@@ -8,6 +8,7 @@ writes reports (replay.py does); every socket read has a timeout.
 from __future__ import annotations
 
 import errno
+import logging
 import socket
 import time
 from dataclasses import dataclass, field
@@ -25,6 +26,8 @@ from .trace_format import TOPIC_REQUEST, TOPIC_RESPONSE
 # between shifts, and no protocol behaviour depends on a pause beyond the 3 s notify lifetime.
 MAX_PAUSE_S = 30.0
 READ_CHUNK = 65536
+
+log = logging.getLogger("arcsmm.replay")
 
 
 class TargetUnreachable(Exception):
@@ -239,6 +242,7 @@ class AgainstPlayer:
     def _finding(self, rule_id: str, conn: int, channel: str, sequence: int, log_time: int,
                  expected: str, observed: str) -> None:
         rule = RULES[rule_id]
+        log.info("conn %s: %s: expected %s, observed %s", conn, rule_id, expected, observed)
         self.outcome.findings.append(Finding(
             rule=rule_id, verdict=FAIL, level=rule.level, side="vision", conn=conn, channel=channel,
             sequence=sequence, log_time=log_time, expected=expected, observed=observed))

@@ -9,11 +9,11 @@ from __future__ import annotations
 import argparse
 import logging
 import math
+import os
 import shlex
 import sys
-from typing import Sequence
 
-from arcsmm.errors import EXIT_USAGE, UsageError
+from arcsmm.errors import UsageError
 
 from .report import FORMATS, Report, write_report
 from .server import format_address, is_loopback
@@ -67,11 +67,11 @@ def add_replay_arguments(parser: argparse.ArgumentParser) -> None:
 
 def replay_main(args: argparse.Namespace) -> int:
     """Run one replay; returns the exit status (raises UsageError for bad input: exit 2)."""
-    from .replay import AgainstOptions, ServeOptions, replay_against, replay_serve
+    _check_combination(args)   # before the imports below (scipy): a usage error is answered at once
+    from .replay import AgainstOptions, ServeOptions, TraceUnwritable, replay_against, replay_serve
     from .replay_against import TargetUnreachable
     from .trace_reader import TraceRefused
 
-    _check_combination(args)
     try:
         if args.against is not None:
             host, port = args.against
@@ -95,9 +95,11 @@ def replay_main(args: argparse.Namespace) -> int:
             except OSError as exc:
                 if bound:
                     raise UsageError(f"cannot write trace {args.trace_out}: {exc.strerror or exc}") from None
-                raise UsageError(f"cannot listen on {target}: {exc.strerror or exc}") from None
+                raise UsageError(f"cannot listen on {target}: {_reason(exc)}") from None
             target = bound[0] if bound else target
     except TraceRefused as exc:
+        raise UsageError(str(exc)) from None
+    except TraceUnwritable as exc:
         raise UsageError(str(exc)) from None
     except TargetUnreachable as exc:
         raise UsageError(str(exc)) from None
@@ -117,6 +119,13 @@ def replay_main(args: argparse.Namespace) -> int:
     return report.exit_code()
 
 
+def _reason(exc: OSError) -> str:
+    """``Address already in use`` rather than asyncio's ``error while attempting to bind ...``."""
+    if exc.errno:
+        return os.strerror(exc.errno)
+    return exc.strerror or str(exc)
+
+
 def _check_combination(args: argparse.Namespace) -> None:
     if args.serve is not None and (args.fast or args.timeout is not None):
         raise UsageError("--fast and --timeout apply to --against only")
@@ -125,25 +134,5 @@ def _check_combination(args: argparse.Namespace) -> None:
 
 
 def _command_line() -> str:
+    """Fallback for a caller that bypassed ``arcsmm.cli`` (which records argv itself)."""
     return " ".join(["arcsmm", *(shlex.quote(a) for a in sys.argv[1:])])
-
-
-def main(argv: Sequence[str] | None = None) -> int:
-    """Standalone entry (tests, ``python -m arcsmm.conformance.replay_command``) until ``arcsmm
-    replay`` is wired into ``arcsmm.cli``."""
-    parser = argparse.ArgumentParser(prog="arcsmm replay")
-    add_replay_arguments(parser)
-    args = parser.parse_args(argv)
-    logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING, stream=sys.stderr,
-                        format="arcsmm: %(message)s")
-    if argv is not None:
-        args.command_line = " ".join(["arcsmm", "replay", *(shlex.quote(a) for a in argv)])
-    try:
-        return replay_main(args)
-    except UsageError as exc:
-        print(f"arcsmm: error: {exc}", file=sys.stderr)
-        return EXIT_USAGE
-
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -1,9 +1,21 @@
 """``replay --serve``: play a script's vision side to a robot client under test, and note divergences.
 
-The k-th connection the client opens is answered with the k-th recorded connection's responses, in
-order, whatever it sends; where its requests differ from the recorded ones (or it stops early, or
-sends more) that is a finding. Built like ``server.VisionServer`` (asyncio, trace sink) but with
-no vision model. It neither checks rules nor writes reports (replay.py does).
+The k-th connection the client opens is answered from the k-th recorded connection, request by
+request; where its requests differ from the recorded ones (or it stops early, or sends more) that
+is a finding (docs/replay.md, "Decisions"):
+
+- same command as recorded, other fields differ: the recorded response all the same (the client
+  goes on, so later divergences show too), and the recorded exchange is used up;
+- another command than recorded: ``<cmd>,3001`` (the recording has no answer to it; the recorded
+  response would carry the wrong echo), and the recorded exchange stays next, so a client that
+  inserted a command is back in step with its next request;
+- a request after the last recorded one of its connection, or a connection beyond the recorded
+  ones: the connection is closed (the recording has nothing more to say).
+
+What the client did not reach is a FAIL when it stopped by itself (close, reset, idle timeout) and
+TRUNCATED when the operator ended the replay (SIGINT/SIGTERM). Built like ``server.VisionServer``
+(asyncio, trace sink) but with no vision model. It neither checks rules nor writes reports
+(replay.py does).
 """
 from __future__ import annotations
 
@@ -14,8 +26,8 @@ import time
 from dataclasses import dataclass, field
 from typing import Callable
 
-from .codec import Framer, Oversized
-from .findings import FAIL, Finding
+from .codec import Framer, Oversized, frame_annotation
+from .findings import FAIL, TRUNCATED, Finding
 from .replay_compare import compare_request, shown
 from .replay_script import RecordedConnection, ReplayScript
 from .server import TraceSink, format_address
@@ -31,6 +43,7 @@ DIVERGENCE_LEVEL = "MUST"
 POLL_S = 0.5          # reads wake up this often to notice the end of the run (bounded waits)
 FLUSH_INTERVAL_S = 0.5
 READ_CHUNK = 65536
+UNRECORDED_STATUS = 3001   # protocol.md §6 "unknown command": the recording knows no such request here
 
 
 @dataclass
@@ -65,7 +78,7 @@ class ServePlayer:
         self.bound: tuple[str, int] | None = None
         self._server: asyncio.base_events.Server | None = None
         self._next_conn = 1
-        self._closed = 0
+        self._closed_recorded = 0   # recorded connections the client opened and closed again
         self._seq = {TOPIC_REQUEST: 0, TOPIC_CONNECTION: 0}
         self._last_activity = time.monotonic()
         self._stop: asyncio.Event | None = None
@@ -96,7 +109,8 @@ class ServePlayer:
             idle = self.options.idle_timeout
             if idle and time.monotonic() - self._last_activity >= idle:
                 self.stop("idle")
-            self.trace.flush()
+            if self.trace is not None:
+                self.trace.flush()
 
     async def close(self) -> None:
         if self._server is not None:
@@ -112,13 +126,25 @@ class ServePlayer:
         if self._server is not None:
             with contextlib.suppress(Exception):
                 await self._server.wait_closed()
+        if self.trace is None:
+            return   # never got as far as opening its trace (e.g. the trace file could not be created)
         never = self.recorded[self._next_conn - 1:]
         if never:
             first = never[0].exchanges[0].request
             self._divergence(None, None, None, f"{len(self.recorded)} connection(s), the next starting "
                              f"with {shown(first)}", f"{self._next_conn - 1} opened before the replay ended "
-                             f"({self.outcome.ended_by or 'stopped'})")
+                             f"({self._why_ended()})", verdict=self._unreached_verdict())
         self.trace.flush()
+
+    def _why_ended(self) -> str:
+        why = self.outcome.ended_by
+        if why == "idle" and self.options.idle_timeout is not None:
+            return f"idle timeout {self.options.idle_timeout:g} s"
+        return {"signal": "stopped by a signal"}.get(why, why or "stopped")
+
+    def _unreached_verdict(self) -> str:
+        """What the client did not reach: its divergence, unless the operator cut the replay short."""
+        return TRUNCATED if self.outcome.ended_by == "signal" else FAIL
 
     # ---------------------------------------------------------------------- connections
     async def _on_connection(self, reader: asyncio.StreamReader, writer: asyncio.StreamWriter) -> None:
@@ -132,32 +158,48 @@ class ServePlayer:
         peer = format_address(peername[0], peername[1])
         self._connection(conn, "open", peer)
         recorded = self.recorded[conn - 1] if conn <= len(self.recorded) else None
-        ending = "close"
+        state = _ConnState()
         try:
             if recorded is None:
                 self._divergence(conn, TOPIC_CONNECTION, self._seq[TOPIC_CONNECTION],
                                  f"{len(self.recorded)} connection(s), as recorded", f"connection {conn}")
             else:
-                ending = await self._serve(conn, recorded, reader, writer)
+                await self._serve(conn, recorded, reader, writer, state)
         except (ConnectionResetError, BrokenPipeError):
-            ending = "reset"
+            state.ending = "reset"
         except asyncio.CancelledError:
-            ending = "close"
+            pass
         finally:
-            self._connection(conn, ending, peer)
+            if state.pending:
+                self._frame(conn, "request", state.pending, partial=True)
+            self._connection(conn, state.ending, peer)
+            if recorded is not None and state.missing:
+                # Where the client stopped short: the close (or reset) event of this connection.
+                how = (f"the replay ended ({self._why_ended()})" if self._stop is not None and self._stop.is_set()
+                       and state.ending == "close" and not state.client_closed else
+                       f"the client {'reset' if state.ending == 'reset' else 'closed'} the connection")
+                self._divergence(conn, TOPIC_CONNECTION, self._seq[TOPIC_CONNECTION],
+                                 f"{state.missing} more request(s), the next {shown(state.next_request)}",
+                                 f"{how} after {state.position} of {state.expected} recorded request(s)",
+                                 verdict=FAIL if state.client_closed or state.ending == "reset"
+                                 else self._unreached_verdict())
             with contextlib.suppress(Exception):
                 writer.close()
             self._tasks.discard(task)
-            self._closed += 1
-            if self._closed >= len(self.recorded) and self._next_conn > len(self.recorded):
+            if recorded is not None:
+                self._closed_recorded += 1
+            # Done once every recorded connection was opened and closed again (an extra connection
+            # closing does not end a recorded one that is still open).
+            if self._closed_recorded >= len(self.recorded):
                 self.stop("done")
 
     async def _serve(self, conn: int, recorded: RecordedConnection, reader: asyncio.StreamReader,
-                     writer: asyncio.StreamWriter) -> str:
-        """Answer one connection from its recording; returns how it ended."""
+                     writer: asyncio.StreamWriter, state: "_ConnState") -> None:
+        """Answer one connection from its recording; ``state`` says how far it got and how it ended."""
         framer = Framer()
-        position = 0
         expected = [ex for ex in recorded.exchanges if not ex.partial]
+        state.expected = len(expected)
+        state.note_position(expected)
         assert self._stop is not None
         while not self._stop.is_set():
             try:
@@ -165,21 +207,34 @@ class ServePlayer:
             except asyncio.TimeoutError:
                 continue
             if not data:
+                state.client_closed = True
                 break
             self._last_activity = time.monotonic()
             for frame in framer.feed(data):
                 if isinstance(frame, Oversized):
-                    self._divergence(conn, TOPIC_REQUEST, self._seq[TOPIC_REQUEST], "a recorded request",
+                    self._divergence(conn, TOPIC_REQUEST, self._seq[TOPIC_REQUEST] + 1, "a recorded request",
                                      "a request longer than the line limit")
-                    return "close"
+                    state.missing = 0      # that divergence says it all; the connection ends here
+                    return
                 seq = self._frame(conn, "request", frame)
                 self.outcome.requests += 1
-                if position >= len(expected):
+                if state.position >= len(expected):
                     self._divergence(conn, TOPIC_REQUEST, seq, f"{len(expected)} request(s) on this "
                                      "connection, as recorded", f"one more: {shown(frame)}")
-                    return "close"   # the recording has no answer to give it
-                ex = expected[position]
-                position += 1
+                    return           # the recording has no answer to give it: close
+                ex = expected[state.position]
+                recorded_cmd = frame_annotation(ex.request, "request")[0]
+                observed_cmd = frame_annotation(frame, "request")[0]
+                if recorded_cmd != observed_cmd:
+                    # Another command than recorded: the recorded answer would echo the wrong one.
+                    reply = self._unrecorded_reply(frame)
+                    self._divergence(conn, TOPIC_REQUEST, seq, f"command {recorded_cmd} ({shown(ex.request)}) "
+                                     "(recorded)", f"command {observed_cmd} ({shown(frame)}); answered {shown(reply)}")
+                    self._frame(conn, "response", reply)
+                    writer.write(reply)
+                    continue         # the recorded exchange stays next
+                state.position += 1
+                state.note_position(expected)
                 diff = compare_request(ex.request, frame, self.script.profile, self.options.tolerance,
                                        self.options.convention)
                 if diff is not None:
@@ -189,14 +244,13 @@ class ServePlayer:
                 self._frame(conn, "response", ex.response)
                 writer.write(ex.response)
             await writer.drain()
-        pending = framer.pending
-        if pending:
-            self._frame(conn, "request", pending, partial=True)
-        if position < len(expected):
-            self._divergence(conn, TOPIC_REQUEST, self._seq[TOPIC_REQUEST] or None,
-                             f"{len(expected) - position} more request(s), the next {shown(expected[position].request)}",
-                             f"the connection ended after {position} request(s)")
-        return "close"
+        state.pending = framer.pending
+
+    @staticmethod
+    def _unrecorded_reply(frame: bytes) -> bytes:
+        """``<cmd>,3001`` (protocol.md §6: unknown command), ``0,3001`` when no command code parses."""
+        cmd = frame_annotation(frame, "request")[0]
+        return f"{cmd if cmd is not None else 0},{UNRECORDED_STATUS}\r".encode("ascii")
 
     # -------------------------------------------------------------------------- helpers
     def _frame(self, conn: int, direction: str, data: bytes, partial: bool = False) -> int:
@@ -211,9 +265,9 @@ class ServePlayer:
         self._seq[TOPIC_CONNECTION] += 1
 
     def _divergence(self, conn: int | None, channel: str | None, sequence: int | None,
-                    expected: str, observed: str) -> None:
+                    expected: str, observed: str, verdict: str = FAIL) -> None:
         self.outcome.findings.append(Finding(
-            rule=DIVERGENCE_RULE, verdict=FAIL, level=DIVERGENCE_LEVEL, side="robot", conn=conn,
+            rule=DIVERGENCE_RULE, verdict=verdict, level=DIVERGENCE_LEVEL, side="robot", conn=conn,
             channel=channel, sequence=sequence, log_time=self.now_ns(), expected=expected, observed=observed))
         log.info("conn %s: diverges: expected %s, observed %s", conn, expected, observed)
 
@@ -225,15 +279,32 @@ def serve_script(player: ServePlayer, on_ready: Callable[[tuple[str, int]], None
 
     async def main() -> None:
         bound = await player.start()
-        on_ready(bound)
         if handle_signals:
+            # Before the ready line: a supervisor may signal as soon as it has read it.
             loop = asyncio.get_running_loop()
             for sig in (signal.SIGINT, signal.SIGTERM):
                 loop.add_signal_handler(sig, player.stop, "signal")
         try:
+            on_ready(bound)
             await player.wait()
         finally:
             await player.close()
 
     asyncio.run(main())
     return player.outcome
+
+
+@dataclass
+class _ConnState:
+    """How far one recorded connection got, for the finding when it ends short."""
+    ending: str = "close"            # the connection event written at its end
+    client_closed: bool = False      # the client closed it (EOF), not the replay
+    expected: int = 0                # recorded complete requests on it
+    position: int = 0                # recorded exchanges used up
+    missing: int = 0
+    next_request: bytes | None = None
+    pending: bytes = b""             # bytes after the last \r when it ended
+
+    def note_position(self, expected: list) -> None:
+        self.missing = len(expected) - self.position
+        self.next_request = expected[self.position].request if self.missing > 0 else None

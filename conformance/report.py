@@ -154,8 +154,12 @@ def to_text(report: Report, width: int = 110) -> str:
                 inapplicable += 1
                 continue
             rule = RULES.get(rule_id)
-            table.add_row(rule_id, rule.level if rule else "", rule.side if rule else "", result,
-                          str(counts.get(rule_id, 0)))
+            if rule is not None:
+                level, side = rule.level, rule.side
+            else:   # a rule of a command's own (replay's RPL-001): its findings say what it is
+                first = next((f for f in run.findings if f.rule == rule_id), None)
+                level, side = (first.level, first.side) if first is not None else ("", "")
+            table.add_row(rule_id, level, side, result, str(counts.get(rule_id, 0)))
         if table.row_count:
             console.print(table)
         console.print(f"  {passed} rules passed, {inapplicable} inapplicable, "
