@@ -290,18 +290,4 @@ def _emit(text: str, output: str | None) -> None:
         sys.stdout.flush()
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    """Standalone entry (tests, ``python -m``): parse ``certify``'s arguments and run it."""
-    parser = argparse.ArgumentParser(prog="arcsmm certify")
-    add_certify_arguments(parser)
-    args = parser.parse_args(argv)
-    if argv is not None:
-        args.command_line = " ".join(["arcsmm", "certify", *(shlex.quote(a) for a in argv)])
-    try:
-        return certify_main(args)
-    except UsageError as exc:
-        print(f"arcsmm: error: {exc}", file=sys.stderr)
-        return EXIT_USAGE
-
-
-__all__ = ["add_certify_arguments", "certify_main", "main", "ProgressLine"]
+__all__ = ["add_certify_arguments", "certify_main", "ProgressLine"]

@@ -186,20 +186,5 @@ def _write_html(report: Report, traces: list[str], path: str) -> None:
 
 
 def _command_line() -> str:
+    """Fallback for a caller that bypassed ``arcsmm.cli`` (which records argv itself)."""
     return " ".join(["arcsmm", *(shlex.quote(a) for a in sys.argv[1:])])
-
-
-def main(argv: Sequence[str] | None = None) -> int:
-    """Standalone entry (tests, ``python -m``): parse ``check``'s arguments and run it."""
-    from arcsmm.errors import UsageError
-
-    parser = argparse.ArgumentParser(prog="arcsmm check")
-    add_check_arguments(parser)
-    args = parser.parse_args(argv)
-    if argv is not None:
-        args.command_line = " ".join(["arcsmm", "check", *(shlex.quote(a) for a in argv)])
-    try:
-        return check_main(args)
-    except UsageError as exc:
-        print(f"arcsmm: error: {exc}", file=sys.stderr)
-        return EXIT_REFUSED

@@ -21,13 +21,18 @@ import pytest
 from arcsmm import __version__
 from arcsmm.conformance import cert_catalog as cc
 from arcsmm.conformance import certify_vision
-from arcsmm.conformance.certify_command import main as certify
+from arcsmm.cli import main as cli_main
 from arcsmm.conformance.report import REPORT_KEYS, RUN_KEYS
 from arcsmm.conformance.server import ServerThread
 from arcsmm.conformance.vision_model import VisionSystem
 
 PROFILE = "2.2"
 BROKEN_CASES = ["vision/101/start", "vision/101/pose-type-1", "vision/errors/unknown-project", "vision/901"]
+
+
+def certify(argv: list[str]) -> int:
+    """`arcsmm certify ARGV` in-process, through the real command line."""
+    return cli_main(["certify", *argv])
 
 
 def arcsmm(*args: str, timeout: float = 60) -> subprocess.CompletedProcess:

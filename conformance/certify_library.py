@@ -1,0 +1,239 @@
+"""Robot-side certification (``certify --library FILE.lua``): arcsmm plays the vision system.
+
+Each case loads the library under test into a fresh simulated ARCS runtime (real Lua 5.3), points
+every socket at a fresh :class:`FixturePeer` (the reference model of the certification fixture plus
+the case's scripted faults, on a loopback port), calls the case's library functions one by one and
+ends as one report ``Run``. Judging lives in ``cert_library_judge``; this module only drives.
+Every case is bounded: a receive timeout in simulated seconds, and instruction / wall / simulated
+time budgets, so a library that loops or waits forever is a finding, not a stalled run.
+"""
+from __future__ import annotations
+
+import math
+import socket
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Callable, Iterable
+
+from lupa import lua53
+
+from ..errors import UsageError
+from ..generator.arcs_kinematics import ToyArm
+from ..generator.arcs_runtime import ArcsRuntime, BudgetExceeded, Budgets, ProgramError, RunOutcome, to_python
+from ..generator.arcs_trace import MemoryTrace
+from . import catalog as cat
+from .cert_catalog import Case, RobotStep
+from .cert_library_judge import StepResult, build_run, judge_case
+from .cert_library_peer import Fault, FixturePeer
+from .certify_vision import inapplicable_run
+from .findings import ERROR, Finding
+from .numbers import format_float
+from .report import Run
+from .scene import Scene, load_scene
+
+DEFAULT_LIBRARY_TIMEOUT_S = 2.0       # the library's receive timeout (simulated seconds)
+GIVEN_ADDRESS = ("192.168.10.20", 50000)   # what the program names; the runtime connects to the peer
+STEP_MARK = "arcsmm-cert-step "
+END_MARK = "arcsmm-cert-end "
+LOAD_MARK = "arcsmm-cert-load "
+CASE_BUDGETS = Budgets(max_instructions=40_000_000, max_memory_bytes=128 * 1024 * 1024,
+                       max_wall_seconds=10.0, max_sim_seconds=600.0)
+REPLY_GRACE_S = 1.0                   # wall time a request may wait before simulated time jumps
+
+
+# ------------------------------------------------------------------------------ loading
+def load_library(path: str | Path) -> str:
+    """The library's source; UsageError (one line) when unreadable or not Lua 5.3."""
+    p = Path(path)
+    try:
+        source = p.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else type(exc).__name__
+        raise UsageError(f"--library {p}: cannot read the file ({reason})") from None
+    problem = compile_problem(source, p.name)
+    if problem is not None:
+        raise UsageError(f"--library {p}: does not compile as Lua 5.3: {problem}")
+    return source
+
+
+def compile_problem(source: str, name: str = "library.lua") -> str | None:
+    """Lua's own message when ``source`` does not compile as Lua 5.3 (None when it does)."""
+    lua = lua53.LuaRuntime(register_eval=False, register_builtins=False)
+    check = lua.eval("function(src, name) local f, err = load(src, '@' .. name, 't'); "
+                     "if f then return nil end; return tostring(err) end")
+    err = check(source, name)
+    return None if err is None else " ".join(str(err).split())
+
+
+# ------------------------------------------------------------------------------ running
+def run_library_cases(cases: Iterable[Case], library_path: str | Path, profile: str, without: Iterable[str] = (),
+                      progress: Callable[[int, int, Case, Run], None] | None = None) -> list[Run]:
+    source = load_library(library_path)
+    prof = cat.get_profile(profile)
+    scene = load_scene("certification")
+    unsupported = set(without)
+    todo = list(cases)
+    runs: list[Run] = []
+    for number, case in enumerate(todo, 1):
+        if case.feature is not None and case.feature in unsupported:
+            run = inapplicable_run(case)
+        else:
+            run = run_library_case(case, source, prof, scene)
+        runs.append(run)
+        if progress is not None:
+            progress(number, len(todo), case, run)
+    return runs
+
+
+def run_library_case(case: Case, source: str, profile: cat.Profile, scene: Scene | None = None) -> Run:
+    trace = _CountingTrace()
+    try:
+        findings = _CaseDriver(case, source, profile, trace, scene or load_scene("certification")).run()
+    except Exception as exc:  # noqa: BLE001 - a harness bug is this case's ERROR, not a crash of the run
+        findings = [Finding("TRC-001", ERROR, "MUST", "trace", case=case.id, expected="the harness to run the case",
+                            observed=f"internal error: {type(exc).__name__}: {exc}")]
+    return build_run(case, findings, _wire(trace))
+
+
+@dataclass
+class _Setup:
+    joints: list[float] | None
+    connect: bool
+    closed_target: bool
+    timeout: float
+    faults: tuple[Fault, ...]
+
+    @classmethod
+    def of(cls, case: Case) -> "_Setup":
+        robot = dict(case.setup.get("robot") or {})
+        joints = robot.get("joints")
+        return cls([float(v) for v in joints] if joints is not None else None, bool(robot.get("connect", True)),
+                   robot.get("target") == "closed", float(case.setup.get("timeout", DEFAULT_LIBRARY_TIMEOUT_S)),
+                   tuple(Fault.from_raw(f) for f in case.setup.get("faults") or ()))
+
+
+class _CountingTrace(MemoryTrace):
+    """The runtime's view of the wire, counting what the peer's idleness is compared with."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.requests_sent = 0
+        self.framed_received = 0
+
+    def frame(self, conn: int, direction: str, data: bytes, log_time_ns: int, partial: bool = False) -> None:
+        super().frame(conn, direction, data, log_time_ns, partial)
+        if direction == "request":
+            self.requests_sent += data.count(b"\r")
+        elif not partial:
+            self.framed_received += len(data)
+
+
+class _CaseDriver:
+    def __init__(self, case: Case, source: str, profile: cat.Profile, trace: _CountingTrace, scene: Scene) -> None:
+        self.case, self.source, self.profile, self.trace, self.scene = case, source, profile, trace, scene
+        self.setup = _Setup.of(case)
+
+    def steps(self) -> list[RobotStep]:
+        host, port = GIVEN_ADDRESS
+        prelude = [] if not self.setup.connect else [
+            RobotStep(f'mm_init_socket("{host}", {port}, {_lua_number(self.setup.timeout)})'),
+            RobotStep("mm_open_socket()")]
+        return prelude + list(self.case.steps)
+
+    def run(self) -> list[Finding]:
+        steps = self.steps()
+        first = len(steps) - len(self.case.steps)
+        with FixturePeer(self.profile.name, self.setup.faults, self.scene) as peer:
+            target = _closed_port() if self.setup.closed_target else peer.address
+            runtime = ArcsRuntime(target, trace=self.trace, budgets=CASE_BUDGETS, reply_grace_s=REPLY_GRACE_S,
+                                  peer_is_idle=lambda: peer.idle(self.trace.requests_sent, self.trace.framed_received),
+                                  library=self.source, initial_joints=self.setup.joints)
+            outcome: RunOutcome | None = None
+            stopped: str | None = None
+            try:
+                outcome = runtime.run(program(steps, self.profile.name), name="certification_case.lua")
+            except BudgetExceeded as exc:
+                stopped = str(exc)
+            except ProgramError as exc:   # the generated program itself: a harness bug
+                raise RuntimeError(f"case program does not compile: {exc}") from exc
+            if outcome is not None and outcome.status in ("halted", "error"):
+                stopped = f"program {outcome.status}: {outcome.message}"
+            results = _step_results(runtime, len(steps))
+            actions = list(peer.actions)
+        load_error = next((e["args"][0][len(LOAD_MARK):] for e in self.trace.events("log")
+                           if e["args"] and str(e["args"][0]).startswith(LOAD_MARK)), None)
+        return judge_case(self.case, self.profile, self.trace.records, results[first:], first, actions,
+                          _expected_values(self.setup.joints), stopped, load_error,
+                          [(steps[i].call, results[i]) for i in range(first)])
+
+
+def program(steps: list[RobotStep], profile: str) -> str:
+    """The Lua program of a case: load the library, then each call in a protected step."""
+    lines = [
+        f'MM_PROFILE = "{profile}"',
+        "__CERT = {}",
+        'local __ok, __err = pcall(require, "mm_arcs")',
+        f'if not __ok then textmsg("{LOAD_MARK}" .. tostring(__err)) end',
+        "local function __cert_step(k, f)",
+        f'  textmsg("{STEP_MARK}" .. k)',
+        "  local before = g_mm_status",
+        "  local r = table.pack(pcall(f))",
+        "  local rec = { ok = r[1], n = r.n - 1, before = before, status = g_mm_status, values = {} }",
+        "  if r[1] then for i = 2, r.n do rec.values[i - 1] = r[i] end else rec.err = tostring(r[2]) end",
+        "  __CERT[k] = rec",
+        f'  textmsg("{END_MARK}" .. k)',
+        "end",
+    ]
+    for k, step in enumerate(steps, 1):
+        lines.append(f"__cert_step({k}, function() return {step.call} end)")
+    return "\n".join(lines) + "\n"
+
+
+def _step_results(runtime: ArcsRuntime, count: int) -> list[StepResult | None]:
+    try:
+        table = runtime.lua_eval("__CERT")
+    except Exception:  # noqa: BLE001 - no Lua state (the run never started)
+        return [None] * count
+    out: list[StepResult | None] = []
+    for k in range(1, count + 1):
+        rec = table[k] if table is not None else None
+        if rec is None:
+            out.append(None)
+            continue
+        n = int(rec["n"] or 0)
+        values = [to_python(rec["values"][i]) for i in range(1, n + 1)] if rec["ok"] else []
+        out.append(StepResult(bool(rec["ok"]), values, to_python(rec["before"]), to_python(rec["status"]),
+                              None if rec["err"] is None else str(rec["err"])))
+    return out
+
+
+def _expected_values(joints: list[float] | None) -> dict[str, str]:
+    """Placeholders of `sends`: the robot's current joints (deg) and flange pose (mm, deg)."""
+    arm = ToyArm()
+    q = list(joints) if joints is not None else list(arm.home)
+    flange = arm.flange_pose(q)
+    joints_deg = [math.degrees(v) for v in q]
+    flange_mm_deg = [v * 1000.0 for v in flange[:3]] + [math.degrees(v) for v in flange[3:]]
+    return {"joints_deg": ",".join(format_float(v) for v in joints_deg),
+            "flange": ",".join(format_float(v) for v in flange_mm_deg)}
+
+
+def _closed_port() -> tuple[str, int]:
+    s = socket.socket()
+    s.bind(("127.0.0.1", 0))
+    port = s.getsockname()[1]
+    s.close()
+    return ("127.0.0.1", port)
+
+
+def _lua_number(value: float) -> str:
+    return repr(float(value)) if not float(value).is_integer() else str(int(value))
+
+
+def _wire(trace: MemoryTrace) -> list[dict[str, Any]]:
+    return [{"dir": r.direction, "conn": r.conn, "text": (r.data or b"").decode("latin-1"), "log_time": r.log_time_ns}
+            for r in trace.records if r.kind == "frame"]
+
+
+__all__ = ["load_library", "compile_problem", "run_library_cases", "run_library_case", "program",
+           "DEFAULT_LIBRARY_TIMEOUT_S"]

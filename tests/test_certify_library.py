@@ -1,0 +1,225 @@
+"""certify --library: the project's mm_arcs.lua passes every robot case; deliberately broken copies of
+it (textual patches, each asserted to apply) are caught with the right rule ID; a file that is not
+Lua is refused. Real Lua 5.3 (lupa) in the simulated ARCS runtime, real loopback sockets."""
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import pytest
+
+from arcsmm.conformance import cert_catalog as cc
+from arcsmm.conformance.certify_library import load_library, run_library_cases
+from arcsmm.errors import UsageError
+from arcsmm.generator.arcs_api import library_source
+
+LIBRARY = library_source()
+
+
+def patched(tmp_path: Path, name: str, old: str, new: str) -> Path:
+    """mm_arcs.lua with one textual patch; fails loudly when the patch does not apply."""
+    assert LIBRARY.count(old) == 1, f"patch {name!r} does not apply to mm_arcs.lua"
+    path = tmp_path / f"{name}.lua"
+    path.write_text(LIBRARY.replace(old, new), encoding="utf-8")
+    return path
+
+
+def reference(tmp_path: Path) -> Path:
+    path = tmp_path / "mm_arcs.lua"
+    path.write_text(LIBRARY, encoding="utf-8")
+    return path
+
+
+def certify(path: Path, profile: str = "2.2", prefixes: list[str] | None = None):
+    return run_library_cases(cc.select(cc.cases("robot", profile), prefixes), path, profile)
+
+
+def failing(runs) -> dict[str, set[str]]:
+    return {r.name: {f.rule for f in r.findings if f.verdict == "FAIL"} for r in runs if r.verdict == "FAIL"}
+
+
+# ------------------------------------------------------------------------------ the reference library
+@pytest.mark.parametrize("profile", ["1.8", "2.1", "2.2"])
+def test_project_library_passes_every_robot_case(profile, tmp_path, capsys):
+    started = time.monotonic()
+    progress: list[tuple[int, int, str]] = []
+    runs = run_library_cases(cc.cases("robot", profile), reference(tmp_path), profile,
+                             progress=lambda n, total, case, run: progress.append((n, total, case.id)))
+    elapsed = time.monotonic() - started
+    with capsys.disabled():
+        print(f"\n[certify --library, profile {profile}: {len(runs)} cases in {elapsed:.2f} s]")
+    not_passing = {r.name: [(f.rule, f.observed) for f in r.findings] for r in runs if r.verdict != "PASS"}
+    assert not_passing == {}
+    assert len(runs) >= 50
+    assert [p[0] for p in progress] == list(range(1, len(runs) + 1)) and progress[-1][1] == len(runs)
+    assert all(r.wire is not None for r in runs)
+    assert elapsed < 20.0
+
+
+def test_catalogue_covers_every_library_function_and_has_stable_ids():
+    robot = cc.cases("robot", "2.2")
+    ids = [c.id for c in robot]
+    assert len(ids) == len(set(ids))
+    assert all(i.startswith("robot/") and i.count("/") == 2 for i in ids)
+    assert "robot/mm_get_pos/out-of-range" in ids and "robot/timeout/late-reply" in ids
+    called = " ".join(step.call for case in robot for step in case.steps)
+    from arcsmm.generator.arcs_api import load_api
+    api = load_api()
+    missing = [name for name in (*api.mm_functions, *api.mm_aliases)
+               if name + "(" not in called and name not in ("mm_init_socket", "mm_open_socket")]
+    assert missing == []
+    # Per profile where the library API differs: pose type 1 / 3 of 101 are not offered in 1.6.
+    assert "robot/mm_start_vision/pose-type-3" not in [c.id for c in cc.cases("robot", "1.6")]
+
+
+def test_without_a_feature_its_cases_are_inapplicable(tmp_path):
+    cases = cc.select(cc.cases("robot", "2.2"), ["robot/mm_auto_calib", "robot/mm_set_model"])
+    runs = run_library_cases(cases, reference(tmp_path), "2.2", without=["701"])
+    verdicts = {r.name: r.verdict for r in runs}
+    assert verdicts == {"robot/mm_auto_calib/loop": "INAPPLICABLE", "robot/mm_set_model/switch": "PASS"}
+
+
+# ------------------------------------------------------------------------------ broken libraries
+def test_off_by_one_transfer_is_idx_006(tmp_path):
+    lib = patched(tmp_path, "index0", "local p = i and store.points[i]\n", "local p = i and store.points[i - 1]\n")
+    runs = certify(lib, prefixes=["robot/mm_get_pos", "robot/mm_get_vis_path/joints", "robot/mm_start_vision"])
+    fails = failing(runs)
+    assert "IDX-006" in fails["robot/mm_get_pos/transfer"]
+    assert "IDX-006" in fails["robot/mm_get_pos/out-of-range"]
+    assert "IDX-006" in fails["robot/mm_get_vis_path/joints"]
+    assert not any(name.startswith("robot/mm_start_vision") for name in fails)   # only what it broke
+
+
+def test_no_loop_on_all_sent_0_is_idx_011(tmp_path):
+    lib = patched(tmp_path, "noloop", "    if all_sent == 1 then\n      store.points = points",
+                  "    if true then\n      store.points = points")
+    runs = certify(lib, prefixes=["robot/mm_get_vis_data/batches", "robot/mm_get_viz_data/batches",
+                                  "robot/mm_get_dy_data", "robot/mm_get_vis_data/expected-count-10"])
+    fails = failing(runs)
+    for name in ("robot/mm_get_vis_data/batches", "robot/mm_get_viz_data/batches", "robot/mm_get_dy_data/custom"):
+        assert "IDX-011" in fails[name], name
+    assert "robot/mm_get_vis_data/expected-count-10" not in fails   # one batch, all-sent 1: nothing to loop on
+
+
+def test_store_kept_after_a_failed_fetch_is_sts_008(tmp_path):
+    lib = patched(tmp_path, "stale", "  store.points = {}\n  store.vis_index = 0\n  local points = {}",
+                  "  local points = {}")
+    fails = failing(certify(lib, prefixes=["robot/mm_get_pos", "robot/timeout/mid-fetch"]))
+    assert "STS-008" in fails["robot/mm_get_pos/after-failed-fetch"]
+    # Without an earlier successful fetch there is nothing stale to hand out.
+    assert "robot/timeout/mid-fetch" not in fails and "robot/mm_get_pos/transfer" not in fails
+
+
+def test_error_status_not_kept_in_g_mm_status_is_sts_007(tmp_path):
+    lib = patched(tmp_path, "nostatus", "  if status ~= success_code then\n    g_mm_status = status\n    return nil",
+                  "  if status ~= success_code then\n    return nil")
+    fails = failing(certify(lib, prefixes=["robot/mm_start_vision/unknown-project", "robot/faults/error-code",
+                                           "robot/mm_get_vis_data/no-result", "robot/mm_start_vision/pose-type-0"]))
+    assert fails.keys() == {"robot/mm_start_vision/unknown-project", "robot/faults/error-code",
+                            "robot/mm_get_vis_data/no-result"}
+    assert all(rules == {"STS-007"} for rules in fails.values())
+
+
+def test_pose_sent_in_m_and_rad_is_val_003(tmp_path):
+    lib = patched(tmp_path, "units",
+                  "  for i = 1, 3 do out[i] = (p[i] or 0) * M2MM end\n  for i = 4, 6 do out[i] = (p[i] or 0) * RAD2DEG end",
+                  "  for i = 1, 3 do out[i] = (p[i] or 0) end\n  for i = 4, 6 do out[i] = (p[i] or 0) end")
+    fails = failing(certify(lib, prefixes=["robot/mm_start_vision", "robot/mm_start_viz"]))
+    assert fails.keys() == {"robot/mm_start_vision/pose-type-1", "robot/mm_start_vision/pose-type-2",
+                            "robot/mm_start_viz/pose-type-1"}
+    assert all("VAL-003" in rules for rules in fails.values())
+
+
+def test_connection_kept_after_a_timeout_is_frm_009(tmp_path):
+    lib = patched(tmp_path, "keepconn", "  g_mm_last_error = cause\n  close_connection()\n  return nil",
+                  "  g_mm_last_error = cause\n  return nil")
+    started = time.monotonic()
+    runs = certify(lib, prefixes=["robot/timeout/late-reply", "robot/timeout/silence", "robot/mm_get_vis_data/batches"])
+    fails = failing(runs)
+    assert "FRM-009" in fails["robot/timeout/late-reply"]
+    assert "FRM-009" in fails["robot/timeout/silence"]
+    assert "robot/mm_get_vis_data/batches" not in fails
+    late = next(r for r in runs if r.name == "robot/timeout/late-reply")
+    assert any(f.rule == "FRM-009" and f.side == "robot" for f in late.findings)
+    assert time.monotonic() - started < 10.0
+
+
+def test_library_that_never_returns_from_a_silent_receive_is_bounded(tmp_path):
+    # A receive loop that ignores the timeout: the case ends on a budget, as a finding.
+    lib = patched(tmp_path, "notimeout", "    if waited >= limit then\n", "    if false then\n")
+    started = time.monotonic()
+    runs = certify(lib, prefixes=["robot/timeout/silence"])
+    assert time.monotonic() - started < 30.0
+    (run,) = runs
+    assert run.verdict == "FAIL" and "STS-007" in {f.rule for f in run.findings}
+
+
+def test_library_raising_a_lua_error_is_a_finding_not_a_crash(tmp_path):
+    lib = patched(tmp_path, "raises", "local function mm_stop_viz()\n  begin_call()\n",
+                  "local function mm_stop_viz()\n  begin_call()\n  error('boom')\n")
+    (run,) = certify(lib, prefixes=["robot/faults/closed-socket"])
+    assert run.verdict == "FAIL"
+    assert any(f.rule == "STS-007" and "boom" in (f.observed or "") for f in run.findings)
+
+
+# ------------------------------------------------------------------------------ refused input
+def test_file_that_is_not_lua_is_a_usage_error(tmp_path):
+    bad = tmp_path / "not_lua.lua"
+    bad.write_text("def mm_open_socket():\n    return None\n", encoding="utf-8")
+    with pytest.raises(UsageError) as info:
+        load_library(bad)
+    message = str(info.value)
+    assert "\n" not in message and "Lua 5.3" in message and "not_lua.lua" in message
+    with pytest.raises(UsageError):
+        run_library_cases(cc.cases("robot", "2.2")[:1], bad, "2.2")
+
+
+def test_unreadable_file_is_a_usage_error(tmp_path):
+    with pytest.raises(UsageError) as info:
+        load_library(tmp_path / "missing.lua")
+    assert "\n" not in str(info.value) and "missing.lua" in str(info.value)
+    binary = tmp_path / "binary.lua"
+    binary.write_bytes(b"\xff\xfe\x00garbage")
+    with pytest.raises(UsageError):
+        load_library(binary)
+
+
+def test_lua_5_4_only_syntax_is_refused(tmp_path):
+    newer = tmp_path / "lua54.lua"
+    newer.write_text("local x <const> = 1\n", encoding="utf-8")
+    with pytest.raises(UsageError):
+        load_library(newer)
+
+
+# ------------------------------------------------------------------------------ more broken duties
+BROKEN = [
+    # (name, old, new, profile, case, rule)
+    ("block-always", "  local with_block = profile_number() >= 201\n", "  local with_block = true\n",
+     "1.8", "robot/mm_get_dolist/vision", "FRM-005"),
+    ("pose-to-arcs", "local function mm_get_pos(index)\n  begin_call()\n  local p = stored_point(index)\n"
+                     "  if p == nil then return nil end\n  return copy(p.pose), p.tool_id, p.label",
+     "local function mm_get_pos(index)\n  begin_call()\n  local p = stored_point(index)\n"
+     "  if p == nil then return nil end\n  return mm_deg_to_arcs(p.pose), p.tool_id, p.label",
+     "2.2", "robot/mm_get_vis_path/tcp", "IDX-006"),
+    ("no-3097", "    g_mm_status = ST_UNKNOWN_OPTION\n", "", "2.2", "robot/mm_get_data/unknown-option", "STS-007"),
+    ("no-alias", '  { "getData", mm_get_data },\n', "", "2.2", "robot/aliases/vision", "STS-007"),
+    ("fixed-timeout", "  local limit = tonumber(cfg.timeout_s) or DEFAULT_TIMEOUT_S\n", "  local limit = 1\n", "2.2",
+     "robot/timeout/given", "STS-007"),
+    ("no-default-timeout", "local DEFAULT_TIMEOUT_S = 10\n", "local DEFAULT_TIMEOUT_S = 5\n", "2.2",
+     "robot/timeout/default-10s", "STS-007"),
+    ("no-cap", "  for reply = 1, cap do\n", "  for reply = 1, cap * 2 do\n", "2.2",
+     "robot/mm_get_vis_data/reply-cap", "IDX-011"),
+]
+
+
+@pytest.mark.parametrize("name,old,new,profile,case_id,rule", BROKEN, ids=[b[0] for b in BROKEN])
+def test_broken_duty_is_caught_with_its_rule(tmp_path, name, old, new, profile, case_id, rule):
+    lib = patched(tmp_path, name, old, new)
+    (run,) = certify(lib, profile, [case_id])
+    assert run.name == case_id and run.verdict == "FAIL"
+    assert rule in {f.rule for f in run.findings if f.verdict == "FAIL"}
+    assert all(f.case == case_id and f.side == "robot" for f in run.findings)
+    assert run.rule_results[rule] == "FAIL"
+    # ... and the reference library passes the same case in the same profile.
+    (good,) = certify(reference(tmp_path), profile, [case_id])
+    assert good.verdict == "PASS"
