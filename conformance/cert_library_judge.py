@@ -16,9 +16,8 @@ from .cert_catalog import Case
 from .cert_library_checker import checker_findings
 from .cert_library_expect import request_problem, returns_problem, show
 from .cert_library_peer import PeerAction
-from .findings import FAIL, NON_STRICT, PASS, Finding, worse
+from .findings import FAIL, NON_STRICT, Finding
 from .observed_program import FETCH_FUNCTIONS, STORE_READERS, resolve
-from .report import Run
 from .rule_catalog import RULES
 
 # When the library misread a late reply (FRM-009), what follows in that step is its consequence.
@@ -216,21 +215,10 @@ def _one_per_observation(findings: list[Finding]) -> list[Finding]:
     return out
 
 
-def build_run(case: Case, findings: list[Finding], wire: list[dict[str, Any]]) -> Run:
-    results = {r: PASS for r in case.rules}
-    rules = list(case.rules)
-    for f in findings:
-        if f.rule not in results:
-            results[f.rule] = PASS
-            rules.append(f.rule)
-        results[f.rule] = worse(f.verdict, results[f.rule])
-    return Run(case.id, results, findings, case.description, len(wire), False, wire, rules=rules)
-
-
 def _fill(text: str, values: dict[str, str]) -> str:
     for key, value in values.items():
         text = text.replace("{" + key + "}", value)
     return text
 
 
-__all__ = ["StepResult", "judge_case", "build_run"]
+__all__ = ["StepResult", "judge_case"]

@@ -13,7 +13,7 @@ import math
 import socket
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable, Iterable
+from typing import Any, Iterable
 
 from lupa import lua53
 
@@ -23,9 +23,9 @@ from ..generator.arcs_runtime import ArcsRuntime, BudgetExceeded, Budgets, Progr
 from ..generator.arcs_trace import MemoryTrace
 from . import catalog as cat
 from .cert_catalog import Case, RobotStep
-from .cert_library_judge import StepResult, build_run, judge_case
+from .cert_library_judge import StepResult, judge_case
 from .cert_library_peer import Fault, FixturePeer
-from .certify_vision import inapplicable_run
+from .cert_run import Progress, case_run, run_catalogue
 from .findings import ERROR, Finding
 from .numbers import format_float
 from .report import Run
@@ -67,22 +67,11 @@ def compile_problem(source: str, name: str = "library.lua") -> str | None:
 
 # ------------------------------------------------------------------------------ running
 def run_library_cases(cases: Iterable[Case], library_path: str | Path, profile: str, without: Iterable[str] = (),
-                      progress: Callable[[int, int, Case, Run], None] | None = None) -> list[Run]:
+                      progress: Progress | None = None) -> list[Run]:
     source = load_library(library_path)
     prof = cat.get_profile(profile)
     scene = load_scene("certification")
-    unsupported = set(without)
-    todo = list(cases)
-    runs: list[Run] = []
-    for number, case in enumerate(todo, 1):
-        if case.feature is not None and case.feature in unsupported:
-            run = inapplicable_run(case)
-        else:
-            run = run_library_case(case, source, prof, scene)
-        runs.append(run)
-        if progress is not None:
-            progress(number, len(todo), case, run)
-    return runs
+    return run_catalogue(cases, lambda case: run_library_case(case, source, prof, scene), without, progress)
 
 
 def run_library_case(case: Case, source: str, profile: cat.Profile, scene: Scene | None = None) -> Run:
@@ -92,7 +81,7 @@ def run_library_case(case: Case, source: str, profile: cat.Profile, scene: Scene
     except Exception as exc:  # noqa: BLE001 - a harness bug is this case's ERROR, not a crash of the run
         findings = [Finding("TRC-001", ERROR, "MUST", "trace", case=case.id, expected="the harness to run the case",
                             observed=f"internal error: {type(exc).__name__}: {exc}")]
-    return build_run(case, findings, _wire(trace))
+    return case_run(case, findings, _wire(trace))
 
 
 @dataclass

@@ -6,18 +6,18 @@ replies, and ends as one report ``Run``. Judging lives in ``cert_judge``; this m
 """
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass, field
-from typing import Callable, Iterable
+from typing import Iterable
 
 from . import catalog as cat
 from . import codec
 from . import messages as m
 from .cert_catalog import Case, VisionStep
 from .cert_judge import CaseJudge, Exchange, merge
+from .cert_run import Progress, case_run, run_catalogue
 from .cert_wire import CaseConnection, Reply, TargetUnreachable, WireLog
 from .codec import Framer, Oversized
-from .findings import ERROR, INAPPLICABLE, PASS, Finding, worse
+from .findings import ERROR, Finding
 from .report import Run
 from .scene import Scene, load_scene
 from .vision_model import VisionSystem
@@ -40,27 +40,10 @@ def probe(target: VisionTarget) -> None:
 
 
 def run_cases(cases: Iterable[Case], target: VisionTarget, profile: str, without: Iterable[str] = (),
-              progress: Callable[[int, int, Case, Run], None] | None = None) -> list[Run]:
+              progress: Progress | None = None) -> list[Run]:
     scene = load_scene("certification")
     prof = cat.get_profile(profile)
-    unsupported = set(without)
-    todo = list(cases)
-    runs: list[Run] = []
-    for number, case in enumerate(todo, 1):
-        if case.feature is not None and case.feature in unsupported:
-            run = inapplicable_run(case)
-        else:
-            run = run_case(case, target, prof, scene)
-        runs.append(run)
-        if progress is not None:
-            progress(number, len(todo), case, run)
-    return runs
-
-
-def inapplicable_run(case: Case) -> Run:
-    return Run(case.id, {r: INAPPLICABLE for r in case.rules}, [],
-               f"{case.description} (feature {case.feature} declared unsupported)", rules=list(case.rules),
-               verdict=INAPPLICABLE, wire=[])
+    return run_catalogue(cases, lambda case: run_case(case, target, prof, scene), without, progress)
 
 
 def run_case(case: Case, target: VisionTarget, profile: cat.Profile, scene: Scene) -> Run:
@@ -76,20 +59,7 @@ def run_case(case: Case, target: VisionTarget, profile: cat.Profile, scene: Scen
     except Exception as exc:  # noqa: BLE001 - a harness bug is this case's ERROR, not a crash of the run
         findings = [Finding("TRC-001", ERROR, "MUST", "trace", case=case.id, expected="the harness to run the case",
                             observed=f"internal error: {type(exc).__name__}: {exc}")]
-    return build_run(case, findings, log)
-
-
-def build_run(case: Case, findings: list[Finding], log: WireLog) -> Run:
-    results = {r: PASS for r in case.rules}
-    rules = list(case.rules)
-    for f in findings:
-        if f.rule not in results:
-            results[f.rule] = PASS
-            rules.append(f.rule)
-        results[f.rule] = worse(f.verdict, results[f.rule])
-    frames = sum(1 for e in log.entries)
-    return Run(case.id, results, findings, case.description, frames, False,
-               [e.to_dict() for e in log.entries], rules=rules)
+    return case_run(case, findings, [e.to_dict() for e in log.entries])
 
 
 @dataclass
