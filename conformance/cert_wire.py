@@ -11,6 +11,8 @@ import time
 from dataclasses import dataclass, field
 from typing import Literal
 
+from .server import format_address
+
 READ_CHUNK = 65536
 
 
@@ -59,7 +61,7 @@ class CaseConnection:
         try:
             self._sock = socket.create_connection((host, port), timeout=connect_timeout)
         except OSError as exc:
-            raise TargetUnreachable(f"cannot connect to {host}:{port}: {exc.strerror or exc}") from None
+            raise TargetUnreachable(f"cannot connect to {format_address(host, port)}: {exc.strerror or exc}") from None
         self._sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
 
     def send(self, data: bytes, frames: list[bytes] | None = None) -> bool:
