@@ -28,7 +28,8 @@ def conversation_rows(trace_path: str) -> list[tuple[int, str, str, str]]:
         if record.direction == "request":
             pending.setdefault(record.conn, []).append(record.data)
             continue
-        request = pending.get(record.conn, [b"?"]).pop(0) if pending.get(record.conn) else b"?"
+        waiting = pending.get(record.conn)
+        request = waiting.pop(0) if waiting else b"?"      # a reply nobody asked for still shows
         if record.status is not None:
             meaning = f"{record.status}: {st.meaning(record.status)}"
         else:

@@ -189,13 +189,12 @@ def execute(program: str, spec, name: str, profile: str, *, scene=None, trace_pa
         try:
             outcome = runtime.run(program, name=f"{name}.lua")
         except ProgramError as exc:
-            trace.close()
             raise UsageError(f"{source_label or name}: {exc}") from None
         except BudgetExceeded as exc:
-            trace.close()
             print(f"arcsmm: error: {name}: stopped: {exc} (trace so far: {trace_path})", file=sys.stderr)
             return RunResult(Summary(name, "budget exceeded", str(exc), 0, 0, 0, trace=trace_path), EXIT_INTERNAL)
-        trace.close()
+        finally:
+            trace.close()
     finally:
         if server is not None:
             server.stop()

@@ -23,6 +23,8 @@ EXIT_REFUSED = 2
 
 def add_check_arguments(parser: argparse.ArgumentParser) -> None:
     """Declare ``check``'s arguments (DESIGN.md's command line) on a (sub)parser."""
+    from arcsmm.cli import _positive_int  # one parser of counts for every command
+
     from .catalog import PROFILES
 
     parser.add_argument("traces", nargs="*", metavar="TRACE.mcap", help="traces to check")
@@ -42,16 +44,6 @@ def add_check_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--list-rules", action="store_true", help="print the rule catalogue and exit")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     parser.set_defaults(handler=check_main)
-
-
-def _positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError("must be at least 1")
-    return value
 
 
 @dataclass
