@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from collections import deque
 from dataclasses import dataclass, field
-from typing import Any, Iterable, Iterator
+from typing import Any, Iterable
 
 from . import catalog as cat
 from . import messages as m
@@ -51,24 +51,20 @@ class Exchange:
 
 @dataclass
 class ConnState:
-    """What belongs to a connection: its request/response pairing and its clock (TRC-004)."""
+    """What belongs to a connection: its request/response pairing."""
     pending: deque[Exchange] = field(default_factory=deque)
-    last_log_time: int | None = None
 
 
 class Context:
     """What rule modules see: profile, limits, shared state, and the one way to report."""
 
-    def __init__(self, profile: cat.Profile, max_per_reply: int, strict: bool,
-                 replay: ReferenceReplay | None) -> None:
+    def __init__(self, profile: cat.Profile, max_per_reply: int, replay: ReferenceReplay | None) -> None:
         self.profile = profile
         self.max_per_reply = max_per_reply
-        self.strict = strict
         self.replay = replay
         self.vision = ObservedVision()
         self.program = ObservedProgram()
         self.results: dict[str, str] = {rule_id: INAPPLICABLE for rule_id in RULE_IDS}
-        self.counts: dict[str, int] = {}
         self.out: list[Finding] = []
         self.index = 0                       # file position of the record being fed
         self._module_state: dict[str, Any] = {}
@@ -97,7 +93,6 @@ class Context:
         if conn is None:
             conn = getattr(record, "conn", None)
         self.results[rule_id] = worse(verdict, self.results[rule_id])
-        self.counts[rule_id] = self.counts.get(rule_id, 0) + 1
         if exchange is not None:
             exchange.claimed.add(rule_id)
         self.out.append(Finding(
@@ -117,24 +112,20 @@ class Checker:
     """Feed trace records in file order; collect findings; :meth:`finish` once at the end.
 
     ``scene`` (a :class:`~arcsmm.conformance.scene.Scene`) enables STS-004 / VAL-005 by replaying
-    the requests to the reference vision model. ``strict`` is recorded for reports; it changes
-    no verdict (a SHOULD violation stays NON_STRICT; exit status applies --strict).
+    the requests to the reference vision model. ``--strict`` changes no verdict here (a SHOULD
+    violation stays NON_STRICT); the exit status applies it.
     """
 
     def __init__(self, profile: str | cat.Profile | None = None, max_per_reply: int = cat.DEFAULT_MAX_PER_REPLY,
-                 scene: Any = None, strict: bool = False) -> None:
+                 scene: Any = None) -> None:
         prof = cat.get_profile(profile)
         replay = ReferenceReplay(scene, prof, max_per_reply) if scene is not None else None
-        self.ctx = Context(prof, int(max_per_reply), strict, replay)
+        self.ctx = Context(prof, int(max_per_reply), replay)
         self.conns: dict[int, ConnState] = {}
         self.frames = 0
         self.finished = False
 
     # --- public --------------------------------------------------------------------------------
-    @property
-    def profile(self) -> cat.Profile:
-        return self.ctx.profile
-
     def feed(self, record: Any) -> list[Finding]:
         """Judge one record (a trace_reader record); returns the findings it produced."""
         ctx = self.ctx
@@ -176,11 +167,6 @@ class Checker:
     def rule_results(self) -> dict[str, str]:
         return dict(self.ctx.results)
 
-    def check(self, records: Iterable[Any], complete: bool = True, problems: Iterable[Any] = ()) -> Iterator[Finding]:
-        for record in records:
-            yield from self.feed(record)
-        yield from self.finish(complete, problems)
-
     # --- records -------------------------------------------------------------------------------
     def _conn(self, conn: int) -> ConnState:
         state = self.conns.get(conn)
@@ -212,7 +198,7 @@ class Checker:
             ctx.vision.note_request(ex.request, ex.cmd, rec)
             return
         if not state.pending:
-            rules_framing.unsolicited(ctx, rec, fields)
+            rules_framing.unsolicited(ctx, rec)
             return
         ex = state.pending.popleft()
         ex.resp, ex.resp_index, ex.resp_fields = rec, ctx.index, fields

@@ -89,11 +89,9 @@ class ObservedProgram:
     sent_since_call: int = 0
     last_status: int | None = None          # last reply status (601 excluded)
     fetch_points: list[StoredPoint] = field(default_factory=list)
-    fetch_replies: int = 0
     fetch_last_all_sent: int | None = None
     fetch_error: bool = False
     # program state
-    events_seen: bool = False
     status: int | None = None               # g_mm_status after the last call event
     store: list[StoredPoint] = field(default_factory=list)
     fetched: bool = False                    # a fetch call has been seen
@@ -117,9 +115,8 @@ class ObservedProgram:
                 self.fetch_points = []
             else:
                 if self.fetch_last_all_sent == 1 or self.fetch_error:
-                    self.fetch_points, self.fetch_replies = [], 0   # a new fetch without a call event between
+                    self.fetch_points = []   # a new fetch without a call event between
                 self.fetch_error = False
-                self.fetch_replies += 1
                 self.fetch_last_all_sent = getattr(response, "all_sent", 1)
                 room = MAX_STORE - len(self.fetch_points)
                 if room > 0:
@@ -129,7 +126,6 @@ class ObservedProgram:
             self.pending_start = (cmd, tuple(request.pose))
 
     def note_event(self, rec: Any) -> None:
-        self.events_seen = True
         if rec.kind == "call":
             call = resolve(rec.name, rec.args, rec.result, rec.g_mm_status, rec.error)
             self._call(call)
@@ -171,7 +167,7 @@ class ObservedProgram:
         self.status = call.g_mm_status
         self.sent_since_call = 0
         self.last_status = None
-        self.fetch_points, self.fetch_replies = [], 0
+        self.fetch_points = []
         self.fetch_last_all_sent = None
         self.fetch_error = False
 

@@ -31,7 +31,6 @@ from .vision_state import (
 )
 
 MAX_TRACKED_PROJECTS = 200     # valid IDs are 1-99; a hostile trace must not grow this without bound
-MAX_PENDING_VM_CHECKS = cat.BATCH_FETCH_CAP
 
 
 def force(machine: StateMachine, event: Enum) -> None:
@@ -67,7 +66,6 @@ class Cycle:
     expected: int = 0                    # expectedCount of the 101 (IDX-002)
     delivered: int = 0                   # points delivered over the cycle
     fetch_delivered: int = 0             # items delivered by the current fetch
-    fetch_replies: int = 0
     vm_checks: list[VmCheck] = field(default_factory=list)
     set_branch: bool = False             # Viz: 203 sent in this cycle (SEQ-007)
     set_index: bool = False
@@ -76,7 +74,7 @@ class Cycle:
     def restart(self) -> None:
         self.family_cmd = None
         self.fetch_open = self.fetch_over = self.path_done = False
-        self.delivered = self.fetch_delivered = self.fetch_replies = 0
+        self.delivered = self.fetch_delivered = 0
         self.vm_checks = []
         self.set_branch = self.set_index = False
 
@@ -88,7 +86,6 @@ class ObservedVision:
         self.projects: dict[int, Cycle] = {}
         self.viz = Cycle(viz_run())
         self.viz_do_list = False          # 206 answerable (protocol.md §4 decision)
-        self.viz_started_ever = False
         self.calib = calibration_loop()
         # SEQ-010: was the last request a start that succeeded?
         self.last_request_cmd: int | None = None
@@ -165,7 +162,6 @@ class ObservedVision:
             force(self.viz.machine, event)
             self.viz.restart()
             self.viz.start_failed = error
-            self.viz_started_ever = self.viz_started_ever or not error
             if event in VIZ_DO_LIST_CLEARED_BY:
                 self.viz_do_list = False
             self.last_start_ok = not error
@@ -187,7 +183,7 @@ class ObservedVision:
                 force(cycle.machine, events.NO_RESULT)
             cycle.fetch_open = False
             cycle.fetch_over = True
-            cycle.fetch_delivered = cycle.fetch_replies = 0
+            cycle.fetch_delivered = 0
             cycle.vm_checks = []
             return
         all_sent = getattr(response, "all_sent", 1)
@@ -196,7 +192,6 @@ class ObservedVision:
         items = m.items_in(response) or 0
         cycle.delivered += items
         cycle.fetch_delivered += items
-        cycle.fetch_replies += 1
         cycle.fetch_open = all_sent != 1
         if all_sent == 1:
             cycle.fetch_over = True
@@ -208,7 +203,7 @@ class ObservedVision:
     def end_fetch(self, cycle: Cycle) -> None:
         """After the last reply of a fetch was judged: the next fetch counts afresh."""
         if not cycle.fetch_open:
-            cycle.fetch_delivered = cycle.fetch_replies = 0
+            cycle.fetch_delivered = 0
             cycle.vm_checks = []
 
     def _calibration(self, request: m.AutoCalibrate, response: m.Response) -> None:

@@ -142,11 +142,6 @@ RULES: dict[str, Rule] = {r.id: r for r in [
 ]}
 
 RULE_IDS: tuple[str, ...] = tuple(RULES)
-PROGRAM_RULES = frozenset(r.id for r in RULES.values() if r.program)
-
-
-def rule(rule_id: str) -> Rule:
-    return RULES[rule_id]
 
 
 def catalogue_text() -> str:

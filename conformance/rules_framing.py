@@ -112,7 +112,7 @@ def on_request(ctx: Any, ex: Any, pending: Any) -> None:
                        f"{ctx.profile.name}", f"{exc}: {show(rec.data)}", exchange=ex)
 
 
-def unsolicited(ctx: Any, rec: Any, fields: list[str]) -> None:
+def unsolicited(ctx: Any, rec: Any) -> None:
     ctx.judged("FRM-003")
     ctx.report("FRM-003", rec, f"no message without a request on connection {rec.conn}",
                f"unsolicited {show(rec.data)}")

@@ -12,7 +12,7 @@ from . import catalog as cat
 from . import messages as m
 from .numbers import is_int_text, parse_int
 from .observed_program import FETCH_FUNCTIONS, STORE_READERS, resolve
-from .observed_state import VisionState, VizState
+from .observed_state import VisionState, VizState, VmCheck
 from .rules_framing import show
 from .vision_state import VisionEvent, VizEvent, fetch_event
 
@@ -154,7 +154,6 @@ def on_response(ctx: Any, ex: Any) -> None:
             ctx.report("IDX-004", rec, "Vision Move position 0 or 1-based", f"{position}: {show(rec.data)}",
                        exchange=ex)
         elif position > 0 and len(cycle.vm_checks) < cat.BATCH_FETCH_CAP:
-            from .observed_state import VmCheck
             cycle.vm_checks.append(VmCheck(position, cycle.fetch_delivered, ex))
 
 

@@ -19,12 +19,7 @@ VAL003_DEG = 0.001
 
 
 # ------------------------------------------------------------------------------ helpers
-def _parts(kind: str, values: Sequence[float]) -> list[tuple[str, Sequence[float]]]:
-    """Split a sent pose into (joints | tcp, values) parts."""
-    return [(kind, values)]
-
-
-def _request_parts(profile: Any, r: m.Request) -> list[tuple[str, tuple[float, ...]]]:
+def _request_parts(r: m.Request) -> list[tuple[str, tuple[float, ...]]]:
     if isinstance(r, m.StartVision):
         if r.pose_type == 1:
             joints = r.pose[:6]
@@ -78,7 +73,7 @@ def _range_problem(parts: list[tuple[str, Sequence[float]]]) -> str | None:
 # ------------------------------------------------------------------------------- requests
 def on_request(ctx: Any, ex: Any) -> None:
     request, rec = ex.request, ex.req
-    parts = _request_parts(ctx.profile, request)
+    parts = _request_parts(request)
     if parts:
         ctx.judged("VAL-001")
         problem = _range_problem(parts)
@@ -100,7 +95,7 @@ def _sent_pose_vs_state(ctx: Any, ex: Any) -> None:
         (isinstance(request, m.StartViz) and request.pose_type == 1)
     if not current:
         return
-    for kind, values in _request_parts(ctx.profile, request):
+    for kind, values in _request_parts(request):
         if kind == "joints" and prog.last_joints is not None:
             ctx.judged("VAL-003")
             state = [math.degrees(v) for v in prog.last_joints]

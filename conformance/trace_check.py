@@ -54,7 +54,7 @@ def check_trace(path: str | os.PathLike[str], profile: str | None = None, strict
     trace = open_trace(path)
     prof = trace_profile(trace, profile)
     scene, scene_problem = _scene(trace) if use_scene else (None, None)
-    checker = Checker(prof, int(trace.metadata.max_per_reply), scene=scene, strict=strict)
+    checker = Checker(prof, int(trace.metadata.max_per_reply), scene=scene)
     kept: list[Finding] = []
     per_rule: dict[str, int] = {}
 
