@@ -12,7 +12,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import shlex
 import sys
 import time
 from typing import Any, Callable, Sequence
@@ -66,12 +65,6 @@ def add_certify_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 # ------------------------------------------------------------------------------ helpers
-def _command_line(args: argparse.Namespace) -> str:
-    given = getattr(args, "command_line", None)
-    if given:
-        return given
-    argv = sys.argv[1:]
-    return " ".join(["arcsmm", *(shlex.quote(a) for a in argv)])
 
 
 def _features(values: Sequence[str]) -> tuple[str, ...]:
@@ -180,7 +173,7 @@ def certify_main(args: argparse.Namespace) -> int:
             return EXIT_USAGE
     with ProgressLine(cases, not args.no_progress) as progress:
         runs = runner(cases, args.profile, without, progress)
-    report = Report(runs, args.profile, args.strict, _command_line(args), target_text, args.name,
+    report = Report(runs, args.profile, args.strict, args.command_line, target_text, args.name,
                     cc.catalogue_version())
     _write_outputs(report, args)
     return report.exit_code()

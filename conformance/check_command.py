@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import argparse
 import importlib.util
-import shlex
 import sys
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
@@ -52,7 +51,7 @@ class _Outcome:
     path: str
     run: dict[str, Any] | None = None
     profile: str | None = None
-    findings: list[dict[str, Any]] | None = None     # with their record index, for --annotate
+    findings: list[Finding] | None = None     # with their record index (which to_dict leaves out), for --annotate
     refused: str | None = None
 
 
@@ -69,10 +68,7 @@ def _check_one(path: str, profile: str | None, strict: bool, ignore: tuple[str, 
                           observed=f"internal error: {type(exc).__name__}: {exc}")
         run = Run(path, {"TRC-001": ERROR}, [finding])
         return _Outcome(path, run.to_dict())
-    findings = None
-    if annotate:
-        findings = [dict(f.to_dict(), index=f.index) for f in checked.findings_by_index]
-    return _Outcome(path, checked.run.to_dict(), checked.profile, findings)
+    return _Outcome(path, checked.run.to_dict(), checked.profile, list(checked.run.findings) if annotate else None)
 
 
 def _ignored(values: Sequence[str]) -> tuple[str, ...]:
@@ -144,13 +140,12 @@ def check_main(args: argparse.Namespace) -> int:
     runs = [Run.from_dict(o.run) for o in checked]
     profiles = {o.profile for o in checked if o.profile}
     report = Report(runs, args.profile or (profiles.pop() if len(profiles) == 1 else None), args.strict,
-                    getattr(args, "command_line", None) or _command_line())
+                    args.command_line)
     if runs or not refused:
         _writing(args.output, write_report, report, args.format, args.output)
     if args.annotate and checked and checked[0].findings is not None:
         from .trace_annotate import write_annotated
-        findings = [Finding(**{**f}) for f in checked[0].findings]
-        _writing(args.annotate, write_annotated, checked[0].path, findings, args.annotate)
+        _writing(args.annotate, write_annotated, checked[0].path, checked[0].findings, args.annotate)
     if args.html:
         _writing(args.html, _write_html, report, [o.path for o in checked], args.html)
     if refused:
@@ -177,6 +172,3 @@ def _write_html(report: Report, traces: list[str], path: str) -> None:
     write_html(report.to_dict(), traces, path)
 
 
-def _command_line() -> str:
-    """Fallback for a caller that bypassed ``arcsmm.cli`` (which records argv itself)."""
-    return " ".join(["arcsmm", *(shlex.quote(a) for a in sys.argv[1:])])

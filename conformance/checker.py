@@ -14,7 +14,7 @@ from . import catalog as cat
 from . import messages as m
 from . import rules_framing, rules_index, rules_sequence, rules_status, rules_trace, rules_values
 from .findings import ERROR, FAIL, INAPPLICABLE, NON_STRICT, PASS, TRUNCATED, Finding, worse
-from .observed_program import ObservedProgram
+from .observed_program import ObservedProgram, resolve
 from .observed_state import ObservedVision
 from .reference_replay import ReferenceReplay
 from .rule_catalog import RULE_IDS, RULES
@@ -207,14 +207,14 @@ class Checker:
             return  # wrong echo: the pairing itself is broken, nothing more to read here
         rules_index.on_response_shape(ctx, ex)
         rules_framing.parse_response(ctx, ex)
-        if ex.response is not None and ex.request is not None:
-            rules_status.on_response(ctx, ex)
+        if ex.response is None:
+            return
+        rules_status.on_response(ctx, ex)
+        if ex.request is not None:
             rules_index.on_response(ctx, ex)
             rules_values.on_response(ctx, ex)
-        elif ex.response is not None:
-            rules_status.on_response(ctx, ex)
         ctx.vision.note_response(ex.request, ex.response)
-        if ex.request is not None and ex.response is not None:
+        if ex.request is not None:
             rules_index.after_response(ctx, ex)
             ctx.program.note_exchange(ex.request, ex.response, ex.status)
 
@@ -229,10 +229,12 @@ class Checker:
 
     def _event(self, rec: ProgramEventRecord) -> None:
         ctx = self.ctx
-        rules_status.on_event(ctx, rec)
-        rules_index.on_event(ctx, rec)
-        rules_values.on_event(ctx, rec)
-        ctx.program.note_event(rec)
+        # An mm_* call is resolved once (aliases, dispatchers) for every rule that reads it.
+        call = resolve(rec.name, rec.args, rec.result, rec.g_mm_status, rec.error) if rec.kind == "call" else None
+        rules_status.on_event(ctx, rec, call)
+        rules_index.on_event(ctx, rec, call)
+        rules_values.on_event(ctx, rec, call)
+        ctx.program.note_event(rec, call)
 
     # --- internals -----------------------------------------------------------------------------
     def _harness_error(self, record: Any, exc: Exception) -> None:

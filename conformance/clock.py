@@ -66,3 +66,8 @@ class SimulatedClock:
     def sleep(self, seconds: float) -> None:
         if seconds > 0:
             self.advance(seconds)
+
+    def advance_to(self, now_ns: int) -> None:
+        """Follow an outside time (a trace's log times while replaying it); never backwards."""
+        with self._lock:
+            self._elapsed_ns = max(self._elapsed_ns, int(now_ns) - self._start_ns)

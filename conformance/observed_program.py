@@ -125,9 +125,9 @@ class ObservedProgram:
                 isinstance(request, m.StartViz) and request.pose_type == 2:
             self.pending_start = (cmd, tuple(request.pose))
 
-    def note_event(self, rec: Any) -> None:
-        if rec.kind == "call":
-            call = resolve(rec.name, rec.args, rec.result, rec.g_mm_status, rec.error)
+    def note_event(self, rec: Any, call: Call | None) -> None:
+        """``call``: the resolved mm_* call of a ``call`` event (see :func:`resolve`), else None."""
+        if call is not None:
             self._call(call)
         elif rec.kind == "state":
             values = _six(rec.result)

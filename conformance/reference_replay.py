@@ -12,31 +12,10 @@ from typing import Any, Sequence
 from . import catalog as cat
 from . import codec
 from . import messages as m
-from .numbers import is_int_text, parse_int
+from .clock import SimulatedClock
 from .poses import rotation_angle_deg
 
 FLOAT_TOLERANCE = 1e-4
-
-
-class TraceClock:
-    """A clock that reads the log time of the record being replayed (notify lifetimes)."""
-
-    simulated = True
-
-    def __init__(self) -> None:
-        self._now = 0
-
-    def set(self, log_time_ns: int) -> None:
-        self._now = max(self._now, int(log_time_ns))
-
-    def now_ns(self) -> int:
-        return self._now
-
-    def monotonic(self) -> float:
-        return self._now / 1e9
-
-    def sleep(self, seconds: float) -> None:
-        self._now += int(seconds * 1e9)
 
 
 class ReferenceReplay:
@@ -45,7 +24,7 @@ class ReferenceReplay:
         from .vision_model import VisionSystem
 
         self.scene = load_scene(scene) if isinstance(scene, str) else scene
-        self.clock = TraceClock()
+        self.clock = SimulatedClock(start_ns=0)   # reads the log time of the record replayed
         self.model = VisionSystem(self.scene, profile, self.clock, max_per_reply)
         self.profile = profile
         # For the certification fixture only what it prescribes is compared: no pose values.
@@ -53,16 +32,13 @@ class ReferenceReplay:
 
     def on_request(self, ex: Any, log_time_ns: int) -> None:
         """Ask the model; store its answer (and status) on the exchange."""
-        self.clock.set(log_time_ns)
+        self.clock.advance_to(log_time_ns)
         if ex.request is not None:
             expected = self.model.handle(ex.request)
             ex.expected = expected
             ex.expected_status = _status(expected, self.profile)
             return
-        reply = self.model.handle_frame(ex.req.data)
-        fields = reply.decode("ascii", "replace").rstrip("\r").split(",")
-        if len(fields) >= 2 and is_int_text(fields[1]) and fields[0].strip() != "601":
-            ex.expected_status = parse_int(fields[1])
+        ex.expected_status = codec.frame_annotation(self.model.handle_frame(ex.req.data), "response")[1]
 
     def difference(self, expected: m.Response, observed: m.Response, request: m.Request) -> tuple[str, str] | None:
         """The first value where the observed response differs from the model's, or None."""
@@ -155,4 +131,4 @@ def _pose_difference(name: str, want: Sequence[float], got: Sequence[float], joi
     return None
 
 
-__all__ = ["ReferenceReplay", "TraceClock", "codec"]
+__all__ = ["ReferenceReplay", "codec"]

@@ -10,7 +10,6 @@ import argparse
 import logging
 import math
 import os
-import shlex
 import sys
 
 from arcsmm.errors import UsageError
@@ -111,7 +110,7 @@ def replay_main(args: argparse.Namespace) -> int:
     if result.trace_path:
         print(f"arcsmm: new conversation written to {result.trace_path}", file=sys.stderr)
     report = Report([result.run], result.profile, args.strict,
-                    getattr(args, "command_line", None) or _command_line(), target=target)
+                    args.command_line, target=target)
     try:
         write_report(report, args.format, args.output)
     except OSError as exc:
@@ -133,6 +132,3 @@ def _check_combination(args: argparse.Namespace) -> None:
         raise UsageError("--idle-timeout applies to --serve only")
 
 
-def _command_line() -> str:
-    """Fallback for a caller that bypassed ``arcsmm.cli`` (which records argv itself)."""
-    return " ".join(["arcsmm", *(shlex.quote(a) for a in sys.argv[1:])])

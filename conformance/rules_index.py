@@ -11,7 +11,7 @@ from typing import Any
 from . import catalog as cat
 from . import messages as m
 from .numbers import is_int_text, parse_int
-from .observed_program import FETCH_FUNCTIONS, STORE_READERS, resolve
+from .observed_program import FETCH_FUNCTIONS, STORE_READERS
 from .observed_state import VisionState, VizState, VmCheck
 from .rules_framing import show
 from .vision_state import VisionEvent, VizEvent, fetch_event
@@ -136,13 +136,13 @@ def on_response(ctx: Any, ex: Any) -> None:
     rec = ex.resp
     _promise(ctx, ex, cycle)
     if isinstance(response, (m.VisionPoints, m.PathBatch)):
-        n = len(response.points) if isinstance(response, m.VisionPoints) else len(response.waypoints)
+        n = m.items_in(response)
         ctx.judged("IDX-001")
         if not 0 < n <= ctx.max_per_reply:
             ctx.report("IDX-001", rec, f"0 < n <= {ctx.max_per_reply} (the batch limit)", f"n={n}: {show(rec.data)}",
                        exchange=ex)
     if isinstance(response, (m.VisionPoints, m.CustomPoint)) and cycle.expected > 0:
-        n = len(response.points) if isinstance(response, m.VisionPoints) else 1
+        n = m.items_in(response)
         ctx.judged("IDX-002")
         if cycle.delivered <= cycle.expected < cycle.delivered + n:
             ctx.report("IDX-002", rec, f"at most {cycle.expected} points over the cycle (expectedCount)",
@@ -205,10 +205,10 @@ def after_response(ctx: Any, ex: Any) -> None:
 
 
 # ------------------------------------------------------------------------- program events
-def on_event(ctx: Any, rec: Any) -> None:
-    if rec.kind != "call":
+def on_event(ctx: Any, rec: Any, call: Any) -> None:
+    """``call``: the resolved mm_* call of a ``call`` event, else None."""
+    if call is None:
         return
-    call = resolve(rec.name, rec.args, rec.result, rec.g_mm_status, rec.error)
     if call.unknown_option or call.none_option:
         return
     if call.name in STORE_READERS:

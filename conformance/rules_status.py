@@ -10,7 +10,7 @@ from typing import Any
 from . import catalog as cat
 from . import messages as m
 from . import status as st
-from .observed_program import STORE_READERS, motion_matches, resolve
+from .observed_program import STORE_READERS, motion_matches
 from .rules_framing import show
 
 _USE_AFTER_FAILED_START = frozenset({102, 105, 110, 111, 106})
@@ -86,14 +86,14 @@ def on_response(ctx: Any, ex: Any) -> None:
 
 
 # ------------------------------------------------------------------------- program events
-def on_event(ctx: Any, rec: Any) -> None:
+def on_event(ctx: Any, rec: Any, call: Any) -> None:
+    """``call``: the resolved mm_* call of a ``call`` event, else None."""
     prog = ctx.program
     if rec.kind == "motion":
         _motion_after_failed_fetch(ctx, rec)
         return
-    if rec.kind != "call":
+    if call is None:
         return
-    call = resolve(rec.name, rec.args, rec.result, rec.g_mm_status, rec.error)
     _g_mm_status(ctx, rec, call)
     if call.name in STORE_READERS and not call.unknown_option and prog.fetched:
         ctx.judged("STS-008")

@@ -9,7 +9,7 @@ import math
 from typing import Any, Sequence
 
 from . import messages as m
-from .observed_program import START_CALLS, _switches_on, motion_matches, resolve
+from .observed_program import START_CALLS, _switches_on, motion_matches
 from .poses import rotation_angle_deg
 from .rules_framing import show
 
@@ -138,10 +138,10 @@ def on_response(ctx: Any, ex: Any) -> None:
 
 
 # ------------------------------------------------------------------------- program events
-def on_event(ctx: Any, rec: Any) -> None:
+def on_event(ctx: Any, rec: Any, call: Any) -> None:
+    """``call``: the resolved mm_* call of a ``call`` event, else None."""
     prog = ctx.program
-    if rec.kind == "call":
-        call = resolve(rec.name, rec.args, rec.result, rec.g_mm_status, rec.error)
+    if call is not None:
         if call.name in START_CALLS and prog.pending_start is not None:
             cmd, sent = prog.pending_start
             position = 3 if call.name == "mm_start_vision" else 1

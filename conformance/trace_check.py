@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import json
 import os
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Iterable
 
 from . import catalog as cat
@@ -25,7 +25,6 @@ MAX_FINDINGS_PER_RULE = 100     # bounded report for a trace where every frame b
 class CheckedTrace:
     run: Run
     profile: str
-    findings_by_index: list[Finding] = field(default_factory=list)   # all kept findings, file order
 
 
 def trace_profile(trace: Trace, override: str | None) -> cat.Profile:
@@ -82,5 +81,4 @@ def check_trace(path: str | os.PathLike[str], profile: str | None = None, strict
     ignored = list(ignore)
     if ignored:
         run = run.without(ignored)
-        kept = [f for f in kept if f.rule not in set(ignored)]
-    return CheckedTrace(run, prof.name, kept)
+    return CheckedTrace(run, prof.name)
