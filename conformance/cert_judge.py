@@ -329,16 +329,9 @@ def _defined_error(code: int, spec: cat.Command) -> bool:
     return defined and code not in st.LOCAL_CODES and any(code in r for r in ranges)
 
 
-def _joints_requested(request: m.Request | None) -> bool:
-    """Whether a path request asked for joint positions (wpPoseType 1; 210 formats 1 and 3)."""
-    if isinstance(request, m.GetVizPlanData):
-        return request.format in (1, 3)
-    return getattr(request, "pose_type", 2) == 1
-
-
 def _poses(response: m.Response, request: m.Request | None) -> Iterable[tuple[bool, tuple[float, ...]]]:
     """(is_joints, pose) pairs; Euler angles are the last three of a Cartesian pose."""
-    joints = _joints_requested(request)
+    joints = m.waypoints_are_joints(request)
     if isinstance(response, m.VisionPoints):
         yield from ((False, p.pose) for p in response.points)
     elif isinstance(response, m.PathBatch):

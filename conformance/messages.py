@@ -133,6 +133,10 @@ class GetVizPlanData:
     format: int
 
 
+VIZ_PLAN_FORMATS = {1: (True, False), 2: (False, False), 3: (True, True), 4: (False, True)}  # joints?, plan?
+JOINT_WAYPOINTS = 1      # wpPoseType of 105 / 111 / 205: 1 joints, 2 TCP
+
+
 @dataclass(frozen=True)
 class GetNotify:
     """601; extra request fields are ignored (protocol.md §4 decision)."""
@@ -313,3 +317,13 @@ def items_in(response: Response) -> int | None:
     if isinstance(response, (CustomPoint, PlanWaypoint)):
         return 1
     return None
+
+
+def waypoints_are_joints(request: Request | None) -> bool:
+    """Whether the waypoints a path or plan request asked for are joint values (deg) rather than
+    TCP poses (mm, deg): wpPoseType 1 of 105 / 111 / 205, formats 1 and 3 of 210."""
+    if isinstance(request, GetVizPlanData):
+        return VIZ_PLAN_FORMATS.get(request.format, (False, False))[0]
+    if isinstance(request, (GetVisionPath, GetVisionPlanPath, GetVizPath)):
+        return request.pose_type == JOINT_WAYPOINTS
+    return False

@@ -66,12 +66,7 @@ class StoredPoint:
 
 
 def _points(request: m.Request, response: m.Response) -> list[StoredPoint]:
-    cmd = m.command_of(request)
-    pose_type = getattr(request, "pose_type", None)
-    if cmd == 210:
-        joints = request.format in (1, 3)
-    else:
-        joints = cmd in (105, 111, 205) and pose_type == 1
+    joints = m.waypoints_are_joints(request)
     if isinstance(response, m.VisionPoints):
         return [StoredPoint(p.pose, p.label, False) for p in response.points]
     if isinstance(response, m.PathBatch):

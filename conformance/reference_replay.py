@@ -44,7 +44,7 @@ class ReferenceReplay:
         """The first value where the observed response differs from the model's, or None."""
         if type(expected) is not type(observed):
             return type(expected).__name__, type(observed).__name__
-        joints = _joints(request)
+        joints = m.waypoints_are_joints(request)
         for name, want, got in _values(expected, observed):
             problem = self._compare(name, want, got, joints)
             if problem is not None:
@@ -80,13 +80,6 @@ def _status(response: m.Response, profile: cat.Profile) -> int | None:
     if status is not None:
         return status
     return spec.success_code(profile) if spec is not None else None
-
-
-def _joints(request: m.Request) -> bool:
-    cmd = m.command_of(request)
-    if cmd == 210:
-        return getattr(request, "format", 2) in (1, 3)
-    return cmd in (105, 111, 205) and getattr(request, "pose_type", 2) == 1
 
 
 def _values(expected: Any, observed: Any):

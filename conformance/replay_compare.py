@@ -42,10 +42,8 @@ def shown(frame: bytes | None) -> str:
 # ------------------------------------------------------------------------- pose kinds
 def _waypoint_kind(request: m.Request | None) -> str:
     """How a path reply's poses read: joints or a TCP pose, from the request that asked."""
-    if isinstance(request, (m.GetVisionPath, m.GetVizPath, m.GetVisionPlanPath)):
-        return "tcp" if request.pose_type == 2 else "joints"
-    if isinstance(request, m.GetVizPlanData):
-        return "tcp" if request.format in (2, 4) else "joints"
+    if isinstance(request, (m.GetVisionPath, m.GetVizPath, m.GetVisionPlanPath, m.GetVizPlanData)):
+        return "joints" if m.waypoints_are_joints(request) else "tcp"
     return "joints"  # unknown: compare plainly, value by value
 
 

@@ -88,7 +88,7 @@ def on_response_shape(ctx: Any, ex: Any) -> None:
         if ex.resp_cmd == 111:
             has_plan = True
         elif isinstance(ex.request, m.GetVizPlanData):
-            has_plan = ex.request.format in (3, 4)
+            has_plan = m.VIZ_PLAN_FORMATS.get(ex.request.format, (False, False))[1]
         else:
             has_plan = len(fields) - 13 >= PLAN
         _vision_move_tail(ctx, ex, fields[13:], has_plan)

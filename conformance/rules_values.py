@@ -39,12 +39,7 @@ def _request_parts(r: m.Request) -> list[tuple[str, tuple[float, ...]]]:
 
 
 def _response_parts(request: m.Request, response: m.Response) -> list[tuple[str, tuple[float, ...]]]:
-    cmd = m.command_of(request)
-    if cmd == 210:
-        joints = getattr(request, "format", 2) in (1, 3)
-    else:
-        joints = getattr(request, "pose_type", 2) == 1 and cmd in (105, 111, 205)
-    kind = "joints" if joints else "tcp"
+    kind = "joints" if m.waypoints_are_joints(request) else "tcp"
     if isinstance(response, m.VisionPoints):
         return [("tcp", p.pose) for p in response.points]
     if isinstance(response, m.PathBatch):

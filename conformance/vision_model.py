@@ -27,7 +27,6 @@ from .vision_state import (
 
 NOTIFY_LIFETIME_S = 3.0          # protocol.md §4: a message is kept 3 s after the Notify step runs
 WAYPOINT_POSE_TYPES = (1, 2)     # 105 / 111 / 205: 1 joints, 2 TCP
-VIZ_PLAN_FORMATS = {1: (True, False), 2: (False, False), 3: (True, True), 4: (False, True)}  # joints?, plan?
 ZEROS6 = (0.0,) * 6
 
 # Errors the reference answers where protocol.md §6 names no code [decisions, docs/scenes.md]:
@@ -257,7 +256,7 @@ class VisionSystem:
         if cmd == 110:
             (obj,) = items
             return m.CustomPoint(all_sent, self._wire_poses(items)[0], obj.label, obj.custom)
-        joints = req.pose_type == 1
+        joints = m.waypoints_are_joints(req)
         if cmd == 105:
             return m.PathBatch(105, all_sent, vision_move_position(vm_index, start),
                                tuple(m.Waypoint(w.pose(joints), w.label, self._eighth(w)) for w in items))
@@ -392,7 +391,7 @@ class VisionSystem:
         cmd = m.command_of(req)
         if cmd == 205 and req.pose_type not in WAYPOINT_POSE_TYPES:
             return m.ErrorReply(205, BAD_VIZ_WAYPOINT_POSE_TYPE)
-        if cmd == 210 and req.format not in VIZ_PLAN_FORMATS:
+        if cmd == 210 and req.format not in m.VIZ_PLAN_FORMATS:
             return m.ErrorReply(210, BAD_VIZ_WAYPOINT_POSE_TYPE)
         cycle = self._viz.cycle
         if cycle.machine.state not in (VizState.RUNNING, VizState.FETCHING) or cycle.cursor >= len(cycle.items):
@@ -405,10 +404,10 @@ class VisionSystem:
         start, all_sent, items = self._batch(cycle, cmd)
         self._viz_fire(fetch_event(all_sent, VizEvent))
         if cmd == 205:
-            joints = req.pose_type == 1
+            joints = m.waypoints_are_joints(req)
             return m.PathBatch(205, all_sent, vision_move_position(vm_index, start),
                                tuple(m.Waypoint(w.pose(joints), w.label, self._eighth(w)) for w in items))
-        joints, with_plan = VIZ_PLAN_FORMATS[req.format]
+        joints, with_plan = m.VIZ_PLAN_FORMATS[req.format]
         (wp,) = items
         return self._plan_waypoint(210, all_sent, wp, joints, with_plan)
 
