@@ -176,7 +176,7 @@ class Checker:
 
     def _frame(self, rec: FrameRecord) -> None:
         ctx = self.ctx
-        fields = rules_framing.read_frame(ctx, rec)
+        fields, cmd = rules_framing.read_frame(ctx, rec)
         state = self._conn(rec.conn)
         if rec.partial:
             # A frame cut off by a close is FRM-001 alone (precedence 6): its content is not read.
@@ -185,7 +185,7 @@ class Checker:
                 state.pending.popleft()
             return
         if rec.direction == "request":
-            ex = Exchange(rec.conn, rec, ctx.index, fields, rules_framing.first_int(fields))
+            ex = Exchange(rec.conn, rec, ctx.index, fields, cmd)
             rules_framing.on_request(ctx, ex, state.pending)
             state.pending.append(ex)
             if ex.request is not None:
@@ -201,8 +201,7 @@ class Checker:
             rules_framing.unsolicited(ctx, rec)
             return
         ex = state.pending.popleft()
-        ex.resp, ex.resp_index, ex.resp_fields = rec, ctx.index, fields
-        ex.resp_cmd = rules_framing.first_int(fields)
+        ex.resp, ex.resp_index, ex.resp_fields, ex.resp_cmd = rec, ctx.index, fields, cmd
         if not rules_framing.on_response(ctx, ex):
             return  # wrong echo: the pairing itself is broken, nothing more to read here
         rules_index.on_response_shape(ctx, ex)

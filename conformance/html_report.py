@@ -231,11 +231,8 @@ def _attach_findings(rows: list[Row], findings: Sequence[Mapping[str, Any]]) -> 
     """Put each finding on the row holding its message; return the ones no row holds."""
     by_message: dict[tuple[str, int], Row] = {}
     for row in rows:
-        for frame in (row.request, row.response):
-            if frame is not None:
-                by_message[(frame.channel, frame.sequence)] = row
-        if row.event is not None and row.event_sequence is not None:
-            by_message[(TOPIC_CONNECTION, row.event_sequence)] = row
+        for key in _row_keys(row):
+            by_message[key] = row
     unplaced = []
     for finding in findings:
         row = by_message.get((str(finding.get("channel")), finding.get("sequence")))  # type: ignore[arg-type]

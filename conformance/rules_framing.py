@@ -35,8 +35,9 @@ def first_int(fields: list[str]) -> int | None:
     return parse_int(fields[0]) if fields and is_int_text(fields[0]) else None
 
 
-def read_frame(ctx: Any, rec: Any) -> list[str]:
-    """FRM-001, FRM-008 and FRM-002's field syntax; returns the fields read tolerantly."""
+def read_frame(ctx: Any, rec: Any) -> tuple[list[str], int | None]:
+    """FRM-001, FRM-008 and FRM-002's field syntax; returns the fields read tolerantly and the
+    command code (None when the first field is not an integer)."""
     data: bytes = rec.data
     body = data[:-1] if data.endswith(b"\r") and not rec.partial else data
     ctx.judged("FRM-001")
@@ -60,7 +61,7 @@ def read_frame(ctx: Any, rec: Any) -> list[str]:
             ctx.report("FRM-002", rec, f"field {position} {kind}", f"{value.strip()!r} in {show(data)}")
             _mark_syntax(ctx)
             break
-    return fields
+    return fields, cmd
 
 
 def _exempt(direction: str, cmd: int | None, fields: list[str], position: int) -> bool:

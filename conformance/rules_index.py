@@ -63,8 +63,11 @@ def _request_range(profile: cat.Profile, r: m.Request) -> str | None:
 
 
 # ------------------------------------------------------------------- response shapes (pre-codec)
+SHAPED_REPLIES = frozenset({106, 206, 110, 111, 210})   # the replies judged on their raw fields
 def on_response_shape(ctx: Any, ex: Any) -> None:
     """IDX-007 / IDX-008 / IDX-010 on the raw fields of a success response."""
+    if ex.resp_cmd not in SHAPED_REPLIES:
+        return
     spec = cat.COMMANDS.get(ex.resp_cmd)
     fields = [f.strip() for f in ex.resp_fields]
     if spec is None or len(fields) < 2 or not is_int_text(fields[1]) or parse_int(fields[1]) not in spec.success:

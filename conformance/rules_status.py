@@ -50,12 +50,10 @@ def _defined_error(code: int, spec: cat.Command | None) -> bool:
 
 
 def on_response(ctx: Any, ex: Any) -> None:
-    spec = cat.COMMANDS.get(ex.resp_cmd)
-    if spec is not None and not spec.status_field:
-        return                     # 601 carries no status
     status = ex.status
     if status is None:
-        return                     # FRM-002 / FRM-006 said why
+        return                     # 601 carries none; otherwise FRM-002 / FRM-006 said why
+    spec = cat.COMMANDS.get(ex.resp_cmd)
     rec = ex.resp
     if st.in_success_range(status):
         expected = spec.success_code(ctx.profile) if spec is not None else None
