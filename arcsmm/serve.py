@@ -9,7 +9,7 @@ import argparse
 import logging
 import sys
 
-from .conformance.server import VisionServer, format_address, is_loopback, run_until_signalled
+from .conformance.server import VisionServer, format_address, is_loopback, listen_error, run_until_signalled
 from .errors import UsageError
 
 log = logging.getLogger("arcsmm.serve")
@@ -61,7 +61,7 @@ def serve_main(args: argparse.Namespace) -> int:
     try:
         run_until_signalled(server, ready)
     except OSError as exc:
-        raise UsageError(f"cannot listen on {format_address(args.host, args.port)}: {exc.strerror or exc}") from None
+        raise UsageError(listen_error(args.host, args.port, exc)) from None
     finally:
         if trace is not None:
             trace.close()

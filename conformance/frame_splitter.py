@@ -6,9 +6,6 @@ concatenate to exactly the bytes that passed. It does no I/O and judges nothing.
 """
 from __future__ import annotations
 
-TERMINATOR = 0x0D  # b"\r"
-
-
 class FrameSplitter:
     """Feed chunks as they arrive; get back every frame they complete, each ending in ``\\r``."""
 

@@ -34,9 +34,6 @@ class ProxyStats:
     connections: int = 0
     open_connections: int = 0
     upstream_failures: int = 0
-    bytes_to_vision: int = 0
-    bytes_to_robot: int = 0
-    endings: dict[str, int] = field(default_factory=dict)
     record_errors: int = 0
 
 
@@ -107,12 +104,9 @@ class RecordingProxy:
             self._safely(self.trace.frame, conn, direction, data, now, partial)
 
     def _event(self, conn: int, event: str, peer: str) -> None:
-        if event != "open":
-            self.stats.endings[event] = self.stats.endings.get(event, 0) + 1
+        # The writer flushes on every close / reset itself (trace-format.md).
         if self.trace is not None:
             self._safely(self.trace.connection, conn, event, peer, self.clock.now_ns())
-            if event != "open":
-                self._safely(self.trace.flush)  # trace-format.md: flush on every connection close
 
     def _safely(self, write: Any, *args: Any) -> None:
         """A trace that cannot be written (disk full) must not stop the cell: log it, keep relaying."""
@@ -209,10 +203,6 @@ class RecordingProxy:
                 return "eof"
             now = self.clock.now_ns()
             leg.writer.write(data)  # into the socket now; recording comes after, off the data path
-            if leg.direction == "request":
-                self.stats.bytes_to_vision += len(data)
-            else:
-                self.stats.bytes_to_robot += len(data)
             # No await between the write and the recording: a reply cannot be recorded before
             # the request that caused it, so file order stays causal order.
             for frame in leg.splitter.feed(data):

@@ -43,7 +43,7 @@ def add_record_arguments(parser: argparse.ArgumentParser) -> None:
 def record_main(args: argparse.Namespace) -> int:
     """Run the proxy until SIGINT/SIGTERM; exit 0 with the trace closed."""
     from .proxy import RecordingProxy
-    from .server import run_until_signalled
+    from .server import listen_error, run_until_signalled
     from .trace_format import TraceMetadata
     from .trace_writer import TraceWriter
 
@@ -64,8 +64,7 @@ def record_main(args: argparse.Namespace) -> int:
     try:
         run_until_signalled(proxy, ready)  # same start/close shape as VisionServer
     except OSError as exc:
-        raise UsageError(f"cannot listen on {format_address(listen_host, listen_port)}: "
-                         f"{exc.strerror or exc}") from None
+        raise UsageError(listen_error(listen_host, listen_port, exc)) from None
     finally:
         trace.close()
     print(f"arcsmm: trace written to {args.output} ({proxy.stats.connections} connection(s))", file=sys.stderr)

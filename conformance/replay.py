@@ -68,8 +68,7 @@ def replay_against(trace: str | os.PathLike[str], options: AgainstOptions, out_t
 
 
 def replay_serve(trace: str | os.PathLike[str], options: ServeOptions, out_trace: str | None = None,
-                 on_ready: Callable[[tuple[str, int]], None] = lambda bound: None,
-                 handle_signals: bool = True) -> ReplayResult:
+                 on_ready: Callable[[tuple[str, int]], None] = lambda bound: None) -> ReplayResult:
     """Serve ``trace``'s vision side on ``options.host:port`` until the client is done, the idle
     timeout, or SIGINT/SIGTERM. Raises ``TraceRefused``, ``TraceUnwritable`` (checked before it
     listens), or OSError when it cannot listen."""
@@ -86,7 +85,7 @@ def replay_serve(trace: str | os.PathLike[str], options: ServeOptions, out_trace
         on_ready(bound)
 
     try:
-        outcome = serve_script(player, ready, handle_signals)
+        outcome = serve_script(player, ready)
         new.close()
         what = (f"replay of {os.fspath(trace)}'s vision side to a client on {format_address(*player.bound)}: "
                 f"{outcome.requests} request(s) over {outcome.connections} connection(s), "

@@ -9,13 +9,12 @@ from __future__ import annotations
 import argparse
 import logging
 import math
-import os
 import sys
 
 from arcsmm.errors import UsageError
 
 from .report import FORMATS, Report, write_report
-from .server import format_address, is_loopback
+from .server import format_address, is_loopback, listen_error
 
 log = logging.getLogger("arcsmm.replay")
 
@@ -94,7 +93,7 @@ def replay_main(args: argparse.Namespace) -> int:
             except OSError as exc:
                 if bound:
                     raise UsageError(f"cannot write trace {args.trace_out}: {exc.strerror or exc}") from None
-                raise UsageError(f"cannot listen on {target}: {_reason(exc)}") from None
+                raise UsageError(listen_error(host, port, exc)) from None
             target = bound[0] if bound else target
     except TraceRefused as exc:
         raise UsageError(str(exc)) from None
@@ -116,13 +115,6 @@ def replay_main(args: argparse.Namespace) -> int:
     except OSError as exc:
         raise UsageError(f"cannot write report {args.output}: {exc.strerror or exc}") from None
     return report.exit_code()
-
-
-def _reason(exc: OSError) -> str:
-    """``Address already in use`` rather than asyncio's ``error while attempting to bind ...``."""
-    if exc.errno:
-        return os.strerror(exc.errno)
-    return exc.strerror or str(exc)
 
 
 def _check_combination(args: argparse.Namespace) -> None:

@@ -29,9 +29,7 @@ class RecordedConnection:
     conn: int
     first_time: int                       # log time of its first record (open event or frame)
     exchanges: list[RecordedExchange] = field(default_factory=list)
-    ending: str | None = None             # "close" | "reset" | None when the trace ends first
-    end_time: int | None = None
-    unsolicited: int = 0                  # responses that answered no request (kept out of the script)
+    end_time: int | None = None           # log time of its close / reset (None: the trace ended first)
 
 
 @dataclass
@@ -50,10 +48,6 @@ class ReplayScript:
     @property
     def exchanges(self) -> int:
         return sum(len(c.exchanges) for c in self.connections)
-
-    @property
-    def start_time(self) -> int:
-        return min((c.first_time for c in self.connections), default=0)
 
 
 def load_script(path: str | os.PathLike[str]) -> ReplayScript:
@@ -82,12 +76,11 @@ def load_script(path: str | os.PathLike[str]) -> ReplayScript:
             elif pending[record.conn]:
                 ex = pending[record.conn].popleft()
                 ex.response, ex.response_time = record.data, record.log_time
-            else:
-                rc.unsolicited += 1
+            # a response that answered no request stays out of the script
         elif isinstance(record, ConnectionRecord):
             rc = connection(record.conn, record.log_time)
             if record.event != "open":
-                rc.ending, rc.end_time = record.event, record.log_time
+                rc.end_time = record.log_time
     scene = trace.attachment(ATTACHMENT_SCENE)
     problems = [p.message for p in trace.problems]
     # dict order is insertion order: the order of each connection's first record in the file

@@ -30,7 +30,8 @@ from .codec import Framer, Oversized, frame_annotation
 from .findings import FAIL, TRUNCATED, Finding
 from .replay_compare import compare_request, shown
 from .replay_script import RecordedConnection, ReplayScript
-from .server import TraceSink, format_address
+from .server import TraceSink, format_address, run_until_signalled
+from .service_thread import close_listener
 from .trace_format import TOPIC_CONNECTION, TOPIC_REQUEST
 
 log = logging.getLogger("arcsmm.replay")
@@ -113,19 +114,8 @@ class ServePlayer:
                 self.trace.flush()
 
     async def close(self) -> None:
-        if self._server is not None:
-            self._server.close()
-        if self._tasks:
-            # Open connections notice the stop within POLL_S and report what they still expected.
-            await asyncio.wait(list(self._tasks), timeout=2 * POLL_S)
-        for task in list(self._tasks):
-            task.cancel()
-        for task in list(self._tasks):
-            with contextlib.suppress(asyncio.CancelledError, Exception):
-                await task
-        if self._server is not None:
-            with contextlib.suppress(Exception):
-                await self._server.wait_closed()
+        # Open connections notice the stop within POLL_S and report what they still expected.
+        await close_listener(self._server, self._tasks, grace=2 * POLL_S)
         if self.trace is None:
             return   # never got as far as opening its trace (e.g. the trace file could not be created)
         never = self.recorded[self._next_conn - 1:]
@@ -272,25 +262,9 @@ class ServePlayer:
         log.info("conn %s: diverges: expected %s, observed %s", conn, expected, observed)
 
 
-def serve_script(player: ServePlayer, on_ready: Callable[[tuple[str, int]], None],
-                 handle_signals: bool = True) -> ServeOutcome:
+def serve_script(player: ServePlayer, on_ready: Callable[[tuple[str, int]], None]) -> ServeOutcome:
     """Run ``player`` to its end (done, idle, SIGINT/SIGTERM). OSError when it cannot listen."""
-    import signal
-
-    async def main() -> None:
-        bound = await player.start()
-        if handle_signals:
-            # Before the ready line: a supervisor may signal as soon as it has read it.
-            loop = asyncio.get_running_loop()
-            for sig in (signal.SIGINT, signal.SIGTERM):
-                loop.add_signal_handler(sig, player.stop, "signal")
-        try:
-            on_ready(bound)
-            await player.wait()
-        finally:
-            await player.close()
-
-    asyncio.run(main())
+    run_until_signalled(player, on_ready, until=player.wait, on_signal=lambda: player.stop("signal"))
     return player.outcome
 
 

@@ -9,10 +9,11 @@ from __future__ import annotations
 import asyncio
 import contextlib
 import ipaddress
+import os
 import logging
 import threading
 from dataclasses import dataclass
-from typing import Any, Callable, Protocol
+from typing import Any, Awaitable, Callable, Protocol
 
 from .clock import Clock, WallClock
 from .codec import Framer, Oversized
@@ -124,9 +125,7 @@ class VisionServer:
 
     def _record_connection(self, conn: int, event: str, peer: str) -> None:
         if self.trace is not None:
-            self.trace.connection(conn, event, peer, self.clock.now_ns())
-            if event != "open":
-                self.trace.flush()   # trace-format.md: flush on every connection close
+            self.trace.connection(conn, event, peer, self.clock.now_ns())   # flushes on close itself
 
     async def _on_connection(self, reader: asyncio.StreamReader, writer: asyncio.StreamWriter) -> None:
         task = asyncio.current_task()
@@ -234,18 +233,39 @@ class ServerThread(ServiceThread):
         self.call(attach)
 
 
-def run_until_signalled(server: VisionServer, on_ready: Callable[[tuple[str, int]], None]) -> None:
-    """Serve until SIGINT/SIGTERM, then close cleanly (the trace is closed by the caller)."""
+def listen_error(host: str, port: int, exc: OSError) -> str:
+    """One line for a bind that failed: ``Address already in use`` rather than asyncio's
+    ``error while attempting to bind on address (...)``."""
+    reason = os.strerror(exc.errno) if exc.errno else exc.strerror or str(exc)
+    return f"cannot listen on {format_address(host, port)}: {reason}"
+
+
+def run_until_signalled(service: Any, on_ready: Callable[[tuple[str, int]], None], *,
+                        until: Callable[[], Awaitable[Any]] | None = None,
+                        on_signal: Callable[[], None] | None = None) -> None:
+    """Run an asyncio service (``async start() -> address``, ``async close()``: the server, the
+    recording proxy, replay's player) until SIGINT/SIGTERM, or until ``until()`` returns (then
+    ``on_signal`` must make it return), and close it cleanly; the caller closes the trace.
+
+    The handlers are in place before ``on_ready`` prints the ready line: a supervisor may signal
+    as soon as it has read it, and that must still close the trace."""
     import signal
 
     async def main() -> None:
-        bound = await server.start()
-        on_ready(bound)
+        bound = await service.start()
         stop = asyncio.Event()
+
+        def signalled() -> None:
+            if on_signal is not None:
+                on_signal()
+            stop.set()
         loop = asyncio.get_running_loop()
         for sig in (signal.SIGINT, signal.SIGTERM):
-            loop.add_signal_handler(sig, stop.set)
-        await stop.wait()
-        await server.close()
+            loop.add_signal_handler(sig, signalled)
+        try:
+            on_ready(bound)
+            await (until() if until is not None else stop.wait())
+        finally:
+            await service.close()
 
     asyncio.run(main())

@@ -9,7 +9,7 @@ from __future__ import annotations
 import asyncio
 import contextlib
 import threading
-from typing import Any, Callable, Iterable
+from typing import Any, Callable, Collection
 
 
 class ServiceThread:
@@ -70,11 +70,15 @@ class ServiceThread:
         self.stop()
 
 
-async def close_listener(server: asyncio.AbstractServer | None, tasks: Iterable[asyncio.Task]) -> None:
-    """Stop accepting, cancel every connection task and wait for each to finish its own cleanup
-    (recording partial frames and the close), whatever exception it ends with."""
+async def close_listener(server: asyncio.AbstractServer | None, tasks: Collection[asyncio.Task],
+                         grace: float = 0.0) -> None:
+    """Stop accepting, give the connection tasks ``grace`` seconds to end by themselves (the set
+    is read again after it: tasks remove themselves), then cancel the rest and wait for each to
+    finish its own cleanup (recording partial frames and the close), whatever it ends with."""
     if server is not None:
         server.close()
+    if grace > 0 and tasks:
+        await asyncio.wait(list(tasks), timeout=grace)
     pending = list(tasks)
     for task in pending:
         task.cancel()
