@@ -26,13 +26,9 @@ def build_vision_system(scene_ref: str, profile: str, clock=None):
 def open_trace(path: str, *, source: str, profile: str, endpoint: str, max_per_reply: int,
                clock: str = "wall", scene_json: bytes | None = None, log_time_ns: int = 0):
     from .conformance.trace_format import TraceMetadata
-    from .conformance.trace_writer import TraceWriter
-    meta = TraceMetadata(source=source, vision_endpoint=endpoint, interface_version=profile,
-                         max_per_reply=str(max_per_reply), clock=clock)
-    try:
-        writer = TraceWriter(path, meta)
-    except OSError as exc:
-        raise UsageError(f"cannot write trace {path}: {exc.strerror or exc}") from None
+    from .conformance.trace_writer import create_trace
+    writer = create_trace(path, TraceMetadata(source=source, vision_endpoint=endpoint, interface_version=profile,
+                                              max_per_reply=str(max_per_reply), clock=clock))
     if scene_json is not None:
         writer.attach("scene.json", "application/json", scene_json, log_time_ns)
     return writer

@@ -21,7 +21,7 @@ from .pcap_file import CaptureError, capture_format, read_packets
 from .server import format_address
 from .tcp_reassembly import Reassembler, StreamEvent
 from .trace_format import ATTACHMENT_CAPTURE, ATTACHMENT_MEDIA_TYPES, TraceMetadata
-from .trace_writer import TraceWriter
+from .trace_writer import TraceWriter, create_trace
 
 log = logging.getLogger("arcsmm.import_pcap")
 
@@ -81,10 +81,7 @@ class _TraceBuilder:
         if self.writer is None:
             meta = TraceMetadata(source="pcap", vision_endpoint=format_address(key.server, key.server_port),
                                  interface_version=self.profile, max_per_reply=str(self.max_per_reply))
-            try:
-                self.writer = TraceWriter(self.output, meta)
-            except OSError as exc:
-                raise UsageError(f"cannot write trace {self.output}: {exc.strerror or exc}") from None
+            self.writer = create_trace(self.output, meta)
         peer = format_address(key.client, key.client_port)
         self.peers[event.conn] = peer
         self.splitters[(event.conn, True)] = FrameSplitter()

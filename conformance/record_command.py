@@ -45,16 +45,13 @@ def record_main(args: argparse.Namespace) -> int:
     from .proxy import RecordingProxy
     from .server import listen_error, run_until_signalled
     from .trace_format import TraceMetadata
-    from .trace_writer import TraceWriter
+    from .trace_writer import create_trace
 
     listen_host, listen_port = args.listen
     upstream_host, upstream_port = args.upstream
     meta = TraceMetadata(source="recorder", vision_endpoint=format_address(upstream_host, upstream_port),
                          interface_version=args.profile, max_per_reply=str(args.max_per_reply))
-    try:
-        trace = TraceWriter(args.output, meta)
-    except OSError as exc:
-        raise UsageError(f"cannot write trace {args.output}: {exc.strerror or exc}") from None
+    trace = create_trace(args.output, meta)
     proxy = RecordingProxy(listen_host, listen_port, upstream_host, upstream_port, trace)
 
     def ready(bound: tuple[str, int]) -> None:

@@ -336,3 +336,12 @@ def _fsync(stream: IO[bytes]) -> None:
     except (AttributeError, OSError, ValueError):
         pass  # not a real file (BytesIO): nothing to sync
 
+
+def create_trace(path: str | os.PathLike[str], metadata: TraceMetadata, **options: Any) -> TraceWriter:
+    """A :class:`TraceWriter` on ``path`` for a command: a file that cannot be created is bad
+    input, one line and exit 2 (``UsageError``), not a traceback."""
+    from arcsmm.errors import UsageError
+    try:
+        return TraceWriter(path, metadata, **options)
+    except OSError as exc:
+        raise UsageError(f"cannot write trace {os.fspath(path)}: {exc.strerror or exc}") from None
