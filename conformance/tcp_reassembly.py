@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from .packet_decode import Segment
+from .packet_decode import ACK, Segment
 
 _MOD = 1 << 32
 
@@ -89,7 +89,7 @@ class Reassembler:
         events: list[StreamEvent] = []
         state = self._live.get(key)
         if state is None or state.done:
-            if state is not None and not (segment.syn and not segment.flags & 0x10):
+            if state is not None and not (segment.syn and not segment.flags & ACK):
                 return []  # stragglers after a close or reset; only a fresh SYN reuses the ports
             state = _Connection(self._next_conn, key)
             self._next_conn += 1
@@ -125,23 +125,13 @@ class Reassembler:
     def _deliver(self, state: _Connection, to_server: bool, ts_ns: int) -> list[StreamEvent]:
         half = state.halves[to_server]
         out = bytearray()
-        progressed = True
-        while progressed:
-            progressed = False
-            for offset in sorted(half.held):
-                data = half.held[offset]
-                end = offset + len(data)
-                if end <= half.delivered:
-                    del half.held[offset]  # wholly covered by what was delivered
-                    continue
-                if offset <= half.delivered:
-                    piece = data[half.delivered - offset:]  # trim the overlap with delivered bytes
-                    out += piece
-                    half.delivered += len(piece)
-                    del half.held[offset]
-                    progressed = True
-                    break
+        for offset in sorted(half.held):     # ascending: each piece can only extend what is delivered
+            if offset > half.delivered:
                 break  # a gap: wait for the segment that fills it
+            # Trim the overlap with delivered bytes (a wholly covered segment gives nothing).
+            piece = half.held.pop(offset)[half.delivered - offset:]
+            out += piece
+            half.delivered += len(piece)
         events: list[StreamEvent] = []
         if out:
             assert half.next_seq is not None
