@@ -95,11 +95,7 @@ def replay_main(args: argparse.Namespace) -> int:
                     raise UsageError(f"cannot write trace {args.trace_out}: {exc.strerror or exc}") from None
                 raise UsageError(listen_error(host, port, exc)) from None
             target = bound[0] if bound else target
-    except TraceRefused as exc:
-        raise UsageError(str(exc)) from None
-    except TraceUnwritable as exc:
-        raise UsageError(str(exc)) from None
-    except TargetUnreachable as exc:
+    except (TraceRefused, TraceUnwritable, TargetUnreachable) as exc:
         raise UsageError(str(exc)) from None
     except OSError as exc:   # the new trace's file (or its directory) cannot be written
         raise UsageError(f"cannot write trace {args.trace_out or '(temporary file)'}: "

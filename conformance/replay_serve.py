@@ -26,6 +26,7 @@ import time
 from dataclasses import dataclass, field
 from typing import Callable
 
+from . import codec
 from .codec import Framer, Oversized, frame_annotation
 from .findings import FAIL, TRUNCATED, Finding
 from .replay_compare import compare_request, shown
@@ -217,7 +218,7 @@ class ServePlayer:
                 observed_cmd = frame_annotation(frame, "request")[0]
                 if recorded_cmd != observed_cmd:
                     # Another command than recorded: the recorded answer would echo the wrong one.
-                    reply = self._unrecorded_reply(frame)
+                    reply = _unrecorded_reply(observed_cmd)
                     self._divergence(conn, TOPIC_REQUEST, seq, f"command {recorded_cmd} ({shown(ex.request)}) "
                                      "(recorded)", f"command {observed_cmd} ({shown(frame)}); answered {shown(reply)}")
                     self._frame(conn, "response", reply)
@@ -235,12 +236,6 @@ class ServePlayer:
                 writer.write(ex.response)
             await writer.drain()
         state.pending = framer.pending
-
-    @staticmethod
-    def _unrecorded_reply(frame: bytes) -> bytes:
-        """``<cmd>,3001`` (protocol.md §6: unknown command), ``0,3001`` when no command code parses."""
-        cmd = frame_annotation(frame, "request")[0]
-        return f"{cmd if cmd is not None else 0},{UNRECORDED_STATUS}\r".encode("ascii")
 
     # -------------------------------------------------------------------------- helpers
     def _frame(self, conn: int, direction: str, data: bytes, partial: bool = False) -> int:
@@ -266,6 +261,11 @@ def serve_script(player: ServePlayer, on_ready: Callable[[tuple[str, int]], None
     """Run ``player`` to its end (done, idle, SIGINT/SIGTERM). OSError when it cannot listen."""
     run_until_signalled(player, on_ready, until=player.wait, on_signal=lambda: player.stop("signal"))
     return player.outcome
+
+
+def _unrecorded_reply(cmd: int | None) -> bytes:
+    """``<cmd>,3001`` (protocol.md §6: unknown command), ``0,3001`` when no command code parses."""
+    return codec.format_response(codec.error_reply(cmd if cmd is not None else 0, UNRECORDED_STATUS))
 
 
 @dataclass
