@@ -7,6 +7,7 @@ is exit 3 (set ARCSMM_DEBUG=1 for the traceback).
 from __future__ import annotations
 
 import argparse
+import importlib
 import logging
 import os
 import shlex
@@ -84,7 +85,46 @@ def _cmd_schema(args: argparse.Namespace) -> int:
 
 
 # ----------------------------------------------------------------------------- parser
-def build_parser() -> argparse.ArgumentParser:
+# Commands whose arguments are declared by their own module: name -> (module, declaring function,
+# handler set here or None when the declaring function sets it, help, description).
+_MODULE_COMMANDS: dict[str, tuple[str, str, str | None, str, str]] = {
+    "check": ("arcsmm.conformance.check_command", "add_check_arguments", None,
+              "check traces against the rule catalogue (spec/rules.md)",
+              "Read each trace in file order, pair requests with responses, track the vision system's state "
+              "across connections and judge every rule of the catalogue per the trace's profile. Exit 0 when "
+              "every run passes, 1 when one fails, 2 for a trace that cannot be read, 3 for an internal error."),
+    "replay": ("arcsmm.conformance.replay_command", "add_replay_arguments", None,
+               "play a trace's robot side to a vision system (--against) or its vision side to a robot "
+               "(--serve) and report where the new conversation differs",
+               "--against H:P sends the recorded requests to a live vision system and compares each answer "
+               "with the recorded one; --serve H:P answers a robot client under test with the recorded responses "
+               "and reports where its requests diverge. Both check the new conversation against the rules."),
+    "record": ("arcsmm.conformance.record_command", "add_record_arguments", "record_main",
+               "a transparent TCP proxy between robot and vision system that records both directions to MCAP",
+               "Listen for the robot, relay every byte unchanged to the vision system and back, and record each "
+               "frame and connection event. Prints `listening on <ip>:<port>` when ready; SIGINT/SIGTERM close "
+               "the trace and exit 0."),
+    "import-pcap": ("arcsmm.conformance.pcap_import", "add_import_pcap_arguments", "import_pcap_main",
+                    "turn a pcap/pcapng capture into a trace",
+                    "Reassemble each TCP stream by sequence number, split it into frames on \\r, assign "
+                    "directions by the vision system's port, keep the capture times and attach the original "
+                    "capture."),
+    "certify": ("arcsmm.conformance.certify_command", "add_certify_arguments", None,
+                "run the certification catalogue against a vision system (--target) or a robot-side mm_* "
+                "library (--library); --merge reports into a matrix",
+                "Run the catalogued certification cases (spec/certification.md) against one side of the "
+                "interface: --target H:P is a vision system set up with the certification fixture (arcsmm plays "
+                "the robot), --library FILE.lua a robot-side mm_* library in the simulated ARCS runtime (arcsmm "
+                "plays the vision system). A progress line per case on stderr, then a table. Exit 0 when no case "
+                "failed (with --strict: none NON_STRICT), 1 when one did, 2 for bad arguments or an unreachable "
+                "target, 3 for a harness error. How to build the fixture and publish a certificate: "
+                "docs/certification.md."),
+}
+
+
+def build_parser(selected: str | None = None) -> argparse.ArgumentParser:
+    """The parser; ``selected`` (the command in argv, "" for none) declares only that command's
+    arguments among those declared by their own modules (None: all of them)."""
     parser = argparse.ArgumentParser(
         prog="arcsmm",
         description="Generate AUBO ARCS robot programs for the Mech-Mind Standard Interface, and record, "
@@ -155,52 +195,15 @@ def build_parser() -> argparse.ArgumentParser:
                    help="stop a runaway program after N Lua instructions, exit 3 (default: %(default)s)")
     p.set_defaults(handler=_cmd_run)
 
-    from .conformance.check_command import add_check_arguments
-    p = sub.add_parser("check", help="check traces against the rule catalogue (spec/rules.md)",
-                       description="Read each trace in file order, pair requests with responses, track the "
-                                   "vision system's state across connections and judge every rule of the "
-                                   "catalogue per the trace's profile. Exit 0 when every run passes, 1 when one "
-                                   "fails, 2 for a trace that cannot be read, 3 for an internal error.")
-    add_check_arguments(p)
-
-    from .conformance.replay_command import add_replay_arguments
-    p = sub.add_parser("replay", help="play a trace's robot side to a vision system (--against) or its vision "
-                                      "side to a robot (--serve) and report where the new conversation differs",
-                       description="--against H:P sends the recorded requests to a live vision system and "
-                                   "compares each answer with the recorded one; --serve H:P answers a robot "
-                                   "client under test with the recorded responses and reports where its requests "
-                                   "diverge. Both check the new conversation against the rules.")
-    add_replay_arguments(p)
-
-    from .conformance.record_command import add_record_arguments, record_main
-    p = sub.add_parser("record", help="a transparent TCP proxy between robot and vision system that records "
-                                      "both directions to MCAP",
-                       description="Listen for the robot, relay every byte unchanged to the vision system and "
-                                   "back, and record each frame and connection event. Prints `listening on "
-                                   "<ip>:<port>` when ready; SIGINT/SIGTERM close the trace and exit 0.")
-    add_record_arguments(p)
-    p.set_defaults(handler=record_main)
-
-    from .conformance.pcap_import import add_import_pcap_arguments, import_pcap_main
-    p = sub.add_parser("import-pcap", help="turn a pcap/pcapng capture into a trace",
-                       description="Reassemble each TCP stream by sequence number, split it into frames on "
-                                   "\\r, assign directions by the vision system's port, keep the capture "
-                                   "times and attach the original capture.")
-    add_import_pcap_arguments(p)
-    p.set_defaults(handler=import_pcap_main)
-
-    from .conformance.certify_command import add_certify_arguments
-    p = sub.add_parser("certify", help="run the certification catalogue against a vision system (--target) or a "
-                                       "robot-side mm_* library (--library); --merge reports into a matrix",
-                       description="Run the catalogued certification cases (spec/certification.md) against one "
-                                   "side of the interface: --target H:P is a vision system set up with the "
-                                   "certification fixture (arcsmm plays the robot), --library FILE.lua a robot-side "
-                                   "mm_* library in the simulated ARCS runtime (arcsmm plays the vision system). "
-                                   "A progress line per case on stderr, then a table. Exit 0 when no case failed "
-                                   "(with --strict: none NON_STRICT), 1 when one did, 2 for bad arguments or an "
-                                   "unreachable target, 3 for a harness error.",
-                       epilog="How to build the fixture and publish a certificate: docs/certification.md.")
-    add_certify_arguments(p)
+    for name, (module, declare, handler, help_text, description) in _MODULE_COMMANDS.items():
+        p = sub.add_parser(name, help=help_text, description=description)
+        # Only the command asked for loads its module (and the checker, mcap, YAML ... behind it):
+        # `arcsmm serve` must not pay for `certify`'s imports at every start.
+        if selected is None or selected == name:
+            mod = importlib.import_module(module)
+            getattr(mod, declare)(p)
+            if handler is not None:
+                p.set_defaults(handler=getattr(mod, handler))
 
     p = sub.add_parser("info", help="connections, frames, commands, status codes and time span of a trace")
     p.add_argument("trace", metavar="TRACE.mcap")
@@ -223,10 +226,9 @@ _DELEGATED = {
 def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if argv and argv[0] in _DELEGATED:
-        import importlib
         module, func = _DELEGATED[argv[0]]
         return getattr(importlib.import_module(module), func)(argv[1:])
-    parser = build_parser()
+    parser = build_parser(next((a for a in argv if not a.startswith("-")), ""))   # "": no command given
     args = parser.parse_args(argv)
     # Reports record how they were made; from argv, so a call from Python records its own words.
     args.command_line = " ".join(["arcsmm", *(shlex.quote(a) for a in argv)])

@@ -12,7 +12,6 @@ import dataclasses
 from typing import TYPE_CHECKING, Any, Sequence
 
 from . import catalog as cat
-from . import codec
 from .cert_catalog import Case
 from .findings import Finding
 
@@ -28,6 +27,7 @@ INJECTED = "injected by arcsmm"     # the `error` a call event gets when arcsmm 
 def checker_findings(case: Case, profile: cat.Profile, records: Sequence[Any], steps: list["_Step"],
                      index_step: dict[int, int]) -> list[Finding]:
     from .checker import Checker
+    from .trace_format import DIRECTION_TOPIC, TOPIC_CONNECTION, TOPIC_PROGRAM_EVENT
     from .trace_reader import ConnectionRecord, FrameRecord, ProgramEventRecord
     checker = Checker(profile)
     injected = {id(s.event) for s in steps if s.event is not None and s.injected_failure()}
@@ -38,15 +38,13 @@ def checker_findings(case: Case, profile: cat.Profile, records: Sequence[Any], s
     for i, r in enumerate(records):
         k = index_step.get(i)
         if r.kind == "frame":
-            channel = "/mm/robot_to_vision" if r.direction == "request" else "/mm/vision_to_robot"
             if r.direction == "request" and k is not None and k not in step_started:
                 step_started.add(k)
                 first_request.add(i)
-            cmd, status = codec.frame_annotation(r.data, r.direction)
-            rec: Any = FrameRecord(r.conn, r.direction, channel, _next(seq, channel), r.log_time_ns,
-                                   r.data.decode("latin-1"), r.data, r.partial, cmd, status, {})
+            rec: Any = FrameRecord.of(r.conn, r.direction, _next(seq, DIRECTION_TOPIC[r.direction]), r.log_time_ns,
+                                      r.data, r.partial)
         elif r.kind == "connection":
-            rec = ConnectionRecord(r.conn, r.event, r.peer or "", "/mm/connection", _next(seq, "c"),
+            rec = ConnectionRecord(r.conn, r.event, r.peer or "", TOPIC_CONNECTION, _next(seq, TOPIC_CONNECTION),
                                    r.log_time_ns, {})
         else:
             e = r.program_event
@@ -54,8 +52,8 @@ def checker_findings(case: Case, profile: cat.Profile, records: Sequence[Any], s
             if id(e) in injected and error is None:
                 error = INJECTED
             rec = ProgramEventRecord(e.get("conn"), e.get("kind"), e.get("name"), list(e.get("args") or []),
-                                     e.get("result"), e.get("g_mm_status"), error, "/arcs/event", _next(seq, "e"),
-                                     r.log_time_ns, {})
+                                     e.get("result"), e.get("g_mm_status"), error, TOPIC_PROGRAM_EVENT,
+                                     _next(seq, TOPIC_PROGRAM_EVENT), r.log_time_ns, {})
         for f in checker.feed(rec):
             out.append((i, f))
     keep: list[Finding] = []

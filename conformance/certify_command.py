@@ -96,10 +96,6 @@ def _catalogue(sides: Sequence[str], profile: str, prefixes: Sequence[str]) -> l
     return cc.select(out, prefixes or None)
 
 
-def _target_text(host: str, port: int) -> str:
-    return f"[{host}]:{port}" if ":" in host else f"{host}:{port}"
-
-
 # ------------------------------------------------------------------------------ progress
 class ProgressLine:
     """One line per case on stderr: a rich redraw on a TTY (cases that did not pass stay printed),
@@ -184,10 +180,11 @@ RunFn = Callable[[list, str, tuple, Any], list]
 
 def _vision_runner(args: argparse.Namespace) -> tuple[RunFn | None, str]:
     from .certify_vision import TargetUnreachable, VisionTarget, probe, run_cases
+    from .server import format_address
 
     host, port = args.target
     target = VisionTarget(host, port, args.timeout)
-    text = _target_text(host, port)
+    text = format_address(host, port)
     try:
         probe(target)
     except TargetUnreachable as exc:

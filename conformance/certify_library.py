@@ -15,18 +15,17 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Iterable
 
-from lupa import lua53
-
 from ..errors import UsageError
 from ..generator.arcs_kinematics import ToyArm
 from ..generator.arcs_runtime import ArcsRuntime, BudgetExceeded, Budgets, ProgramError, RunOutcome, to_python
 from ..generator.arcs_trace import MemoryTrace
+from ..generator.lint import compile_lua
 from . import catalog as cat
 from .cert_catalog import Case, RobotStep
 from .cert_library_judge import StepResult, judge_case
 from .cert_library_peer import Fault, FixturePeer
 from .cert_run import Progress, case_run, run_catalogue
-from .findings import ERROR, Finding
+from .findings import Finding, harness_error
 from .numbers import format_float
 from .report import Run
 from .scene import Scene, load_scene
@@ -50,19 +49,10 @@ def load_library(path: str | Path) -> str:
     except (OSError, UnicodeDecodeError) as exc:
         reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else type(exc).__name__
         raise UsageError(f"--library {p}: cannot read the file ({reason})") from None
-    problem = compile_problem(source, p.name)
+    problem = compile_lua(source, p.name)       # the same Lua 5.3 compile check as `arcsmm lint`
     if problem is not None:
-        raise UsageError(f"--library {p}: does not compile as Lua 5.3: {problem}")
+        raise UsageError(f"--library {p}: does not compile as Lua 5.3: {' '.join(str(problem).split())}")
     return source
-
-
-def compile_problem(source: str, name: str = "library.lua") -> str | None:
-    """Lua's own message when ``source`` does not compile as Lua 5.3 (None when it does)."""
-    lua = lua53.LuaRuntime(register_eval=False, register_builtins=False)
-    check = lua.eval("function(src, name) local f, err = load(src, '@' .. name, 't'); "
-                     "if f then return nil end; return tostring(err) end")
-    err = check(source, name)
-    return None if err is None else " ".join(str(err).split())
 
 
 # ------------------------------------------------------------------------------ running
@@ -79,8 +69,7 @@ def run_library_case(case: Case, source: str, profile: cat.Profile, scene: Scene
     try:
         findings = _CaseDriver(case, source, profile, trace, scene or load_scene("certification")).run()
     except Exception as exc:  # noqa: BLE001 - a harness bug is this case's ERROR, not a crash of the run
-        findings = [Finding("TRC-001", ERROR, "MUST", "trace", case=case.id, expected="the harness to run the case",
-                            observed=f"internal error: {type(exc).__name__}: {exc}")]
+        findings = [harness_error(exc, "the harness to run the case", case.id)]
     return case_run(case, findings, _wire(trace))
 
 
@@ -224,5 +213,5 @@ def _wire(trace: MemoryTrace) -> list[dict[str, Any]]:
             for r in trace.records if r.kind == "frame"]
 
 
-__all__ = ["load_library", "compile_problem", "run_library_cases", "run_library_case", "program",
+__all__ = ["load_library", "run_library_cases", "run_library_case", "program",
            "DEFAULT_LIBRARY_TIMEOUT_S"]

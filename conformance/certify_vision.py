@@ -17,7 +17,7 @@ from .cert_judge import CaseJudge, Exchange, merge
 from .cert_run import Progress, case_run, run_catalogue
 from .cert_wire import CaseConnection, Reply, TargetUnreachable, WireLog
 from .codec import Framer, Oversized
-from .findings import ERROR, Finding
+from .findings import ERROR, Finding, harness_error
 from .report import Run
 from .scene import Scene, load_scene
 from .vision_model import VisionSystem
@@ -57,8 +57,7 @@ def run_case(case: Case, target: VisionTarget, profile: cat.Profile, scene: Scen
         findings = [Finding("FRM-003", "FAIL", "MUST", "vision", case=case.id,
                             expected="a connection for the case", observed=str(exc))]
     except Exception as exc:  # noqa: BLE001 - a harness bug is this case's ERROR, not a crash of the run
-        findings = [Finding("TRC-001", ERROR, "MUST", "trace", case=case.id, expected="the harness to run the case",
-                            observed=f"internal error: {type(exc).__name__}: {exc}")]
+        findings = [harness_error(exc, "the harness to run the case", case.id)]
     return case_run(case, findings, [e.to_dict() for e in log.entries])
 
 
@@ -192,22 +191,15 @@ def _model_total(model: VisionSystem, request: bytes, profile: cat.Profile) -> i
 # --------------------------------------------------------------------------------- checker
 def checker_findings(log: WireLog, profile: cat.Profile, skip: set[int], case_id: str) -> list[Finding]:
     """The streaming checker's vision-side findings over the case's wire (generic rules)."""
-    try:
-        from .checker import Checker
-        from .trace_format import TOPIC_REQUEST, TOPIC_RESPONSE
-        from .trace_reader import FrameRecord
-    except ImportError:   # the checker is optional for certification: the fixture judge stands alone
-        return []
+    from .checker import Checker
+    from .trace_reader import FrameRecord
     checker = Checker(profile)
     out: list[Finding] = []
     for index, entry in enumerate(log.entries):
         if index in skip:
             continue
-        cmd, status = codec.frame_annotation(entry.data, entry.dir)
-        record = FrameRecord(entry.conn, entry.dir, TOPIC_REQUEST if entry.dir == "request" else TOPIC_RESPONSE,
-                             index, entry.log_time, entry.data.decode("latin-1"), entry.data, entry.partial, cmd,
-                             status, {})
-        out.extend(checker.feed(record))
+        out.extend(checker.feed(FrameRecord.of(entry.conn, entry.dir, index, entry.log_time, entry.data,
+                                               entry.partial)))
     out.extend(checker.finish(complete=False))
     return [_with_case(f, case_id) for f in out if f.side == "vision" and f.verdict != ERROR]
 

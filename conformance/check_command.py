@@ -13,7 +13,7 @@ from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from typing import Any, Sequence
 
-from .findings import ERROR, Finding
+from .findings import ERROR, Finding, harness_error
 from .report import FORMATS, Report, Run, write_report
 from .rule_catalog import RULES, catalogue_text
 
@@ -64,9 +64,7 @@ def _check_one(path: str, profile: str | None, strict: bool, ignore: tuple[str, 
     except TraceRefused as exc:
         return _Outcome(path, refused=str(exc))
     except Exception as exc:  # noqa: BLE001 - the harness failed: an ERROR run, exit 3
-        finding = Finding("TRC-001", ERROR, "MUST", "trace", expected="the checker to read this trace",
-                          observed=f"internal error: {type(exc).__name__}: {exc}")
-        run = Run(path, {"TRC-001": ERROR}, [finding])
+        run = Run(path, {"TRC-001": ERROR}, [harness_error(exc, "the checker to read this trace")])
         return _Outcome(path, run.to_dict())
     return _Outcome(path, checked.run.to_dict(), checked.profile, list(checked.run.findings) if annotate else None)
 

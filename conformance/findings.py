@@ -61,3 +61,10 @@ def worse(a: str, b: str) -> str:
     """The more severe of two rule results (for folding several findings into one rule result)."""
     order = (ERROR, FAIL, TRUNCATED, NON_STRICT, PASS, INAPPLICABLE)
     return a if order.index(a) <= order.index(b) else b
+
+
+def harness_error(exc: BaseException, expected: str, case: str | None = None) -> Finding:
+    """arcsmm itself failed, not the implementation: TRC-001 ("reading the trace") with verdict
+    ERROR, so the run says so and the command exits 3 instead of crashing."""
+    return Finding("TRC-001", ERROR, "MUST", "trace", case=case, expected=expected,
+                   observed=f"internal error: {type(exc).__name__}: {exc}")

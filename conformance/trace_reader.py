@@ -38,6 +38,7 @@ from mcap.summary import Summary
 from .trace_format import (
     CHANNEL_BY_TOPIC,
     CONNECTION_EVENTS,
+    DIRECTION_TOPIC,
     LIBRARY_PREFIX,
     MESSAGE_ENCODING,
     METADATA_NAME,
@@ -97,6 +98,16 @@ class FrameRecord:
     status: int | None
     raw: dict[str, Any]
     publish_time: int = 0
+
+    @classmethod
+    def of(cls, conn: int, direction: str, sequence: int, log_time: int, data: bytes,
+           partial: bool = False) -> "FrameRecord":
+        """The record a trace would hold for these bytes (its channel and annotations derived),
+        for feeding the checker a conversation that was never written to a file."""
+        from .codec import frame_annotation
+        cmd, status = frame_annotation(data, direction)
+        return cls(conn, direction, DIRECTION_TOPIC[direction], sequence, log_time, data.decode("latin-1"), data,
+                   partial, cmd, status, {})
 
 
 @dataclass(frozen=True, slots=True)
