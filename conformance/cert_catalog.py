@@ -116,7 +116,8 @@ def _placeholders(profile: cat.Profile) -> dict[str, str]:
             "block": ",1" if profile.do_list_block else ""}
 
 
-def _fill(text: str, values: dict[str, Any]) -> str:
+def fill_placeholders(text: str, values: dict[str, Any]) -> str:
+    """``{name}`` placeholders of case data replaced by ``values``."""
     # Two passes: matrix values may themselves contain profile placeholders ({z6}).
     out = text
     for _ in range(2):
@@ -137,7 +138,7 @@ def _vision_step(raw: dict, values: dict[str, Any], where: str) -> VisionStep:
     if len(kinds) != 1:
         raise CatalogueError(f"{where}: a step needs exactly one of send / fetch / raw")
     kind = kinds[0]
-    text = _fill(str(raw[kind]), values)
+    text = fill_placeholders(str(raw[kind]), values)
     if kind == "raw":
         pad = int(raw.get("pad", 0))
         if pad and len(text) < pad:
@@ -175,16 +176,16 @@ def _expand_entries(side: Side, profile: cat.Profile) -> list[Case]:
     for entry in doc["cases"]:
         for variant in _variants(entry):
             values = {**variant, **fill}
-            case_id = _fill(entry["id"], variant)
+            case_id = fill_placeholders(entry["id"], variant)
             where = f"{CASE_FILES[side]}: {case_id}"
             profiles = _profiles(entry.get("profiles"))
             if side == "vision":
                 steps = tuple(_vision_step(s, values, where) for s in entry["steps"])
             else:
-                steps = tuple(RobotStep(_fill(str(s["call"]), values), _fill_expect(s, values))
+                steps = tuple(RobotStep(fill_placeholders(str(s["call"]), values), _fill_expect(s, values))
                               for s in entry["steps"])
             setup = {k: entry[k] for k in ("faults", "robot", "timeout") if k in entry}
-            out.append(Case(case_id, side, _fill(entry["description"], values),
+            out.append(Case(case_id, side, fill_placeholders(entry["description"], values),
                             _rules(entry.get("rules", ()), where), profiles, entry.get("feature"), steps,
                             False, setup))
     if side == "vision":
@@ -195,7 +196,7 @@ def _expand_entries(side: Side, profile: cat.Profile) -> list[Case]:
 def _fill_expect(step: dict, values: dict[str, Any]) -> dict[str, Any]:
     expect = {k: v for k, v in step.items() if k != "call"}
     if "sends" in expect:
-        expect["sends"] = [_fill(str(s), values) for s in expect["sends"]]
+        expect["sends"] = [fill_placeholders(str(s), values) for s in expect["sends"]]
     return expect
 
 
@@ -207,7 +208,7 @@ def _field_error_cases(requests: dict, fill: dict[str, str]) -> list[Case]:
     out: list[Case] = []
     for cmd in sorted(int(c) for c in requests):
         spec = cat.command(cmd)
-        text = _fill(str(requests[cmd] if cmd in requests else requests[str(cmd)]), fill)
+        text = fill_placeholders(str(requests[cmd] if cmd in requests else requests[str(cmd)]), fill)
         fields = text.split(",")
         for variant in FIELD_ERROR_VARIANTS:
             if variant == "too-few":

@@ -155,15 +155,11 @@ class CaseJudge:
         if isinstance(got, m.DoList) and not _valid_do_list(got.entries):
             self.report("IDX-007", index, "64 DO entries, each -1 or 0-999", f"{len(got.entries)} entries: {show(data)}")
             return
-        if isinstance(got, m.PlanWaypoint) and got.plan is not None and not _labels_integers(fields, got):
+        if isinstance(got, m.PlanWaypoint) and got.plan is not None and not _labels_integers(fields):
             self.report("IDX-008", index, "plan data whose first 10 values (labels) are integers", show(data))
             return
-        if isinstance(expected, m.PlanWaypoint) and expected.plan is not None and got.plan is not None:
-            # A short plan shifts the custom count into the plan: locate the count the fixture prescribes.
-            plan_len = _located_plan_length(fields, len(expected.custom))
-            if plan_len is not None and plan_len != cat.PLAN_DATA_LEN:
-                self.report("IDX-008", index, f"{cat.PLAN_DATA_LEN} plan values", f"{plan_len}: {show(data)}")
-                return
+        if getattr(got, "plan", None) is not None and self._short_plan(ex, fields, expected):
+            return   # a short plan shifts the custom count into the plan: IDX-008, not a content error
         if ex.fetch_id is not None and ex.fetch_id in self._fetch_broken:
             return   # one observation per fetch: its first divergence was reported
         if self._batching(ex, request, got, expected):
@@ -178,13 +174,21 @@ class CaseJudge:
             if ex.fetch_id is not None:
                 self._fetch_broken.add(ex.fetch_id)
 
+    def _short_plan(self, ex: Exchange, fields: list[str], expected: m.Response) -> bool:
+        """IDX-008 when a Vision Move reply the fixture gives plan data carries another number of
+        plan values (located by the custom count the fixture prescribes); True when reported."""
+        if not (isinstance(expected, m.PlanWaypoint) and expected.plan is not None):
+            return False
+        plan_len = _located_plan_length(fields, len(expected.custom))
+        if plan_len is None or plan_len == cat.PLAN_DATA_LEN:
+            return False
+        self.report("IDX-008", ex.reply.index, f"{cat.PLAN_DATA_LEN} plan values", f"{plan_len}: {show(ex.reply.data)}")
+        return True
+
     def _shape(self, ex: Exchange, fields: list[str], expected: m.Response, problem: str) -> None:
         index, data = ex.reply.index, ex.reply.data
-        if isinstance(expected, m.PlanWaypoint) and expected.plan is not None:
-            plan_len = _located_plan_length(fields, len(expected.custom))
-            if plan_len is not None and plan_len != cat.PLAN_DATA_LEN:
-                self.report("IDX-008", index, f"{cat.PLAN_DATA_LEN} plan values", f"{plan_len}: {show(data)}")
-                return
+        if self._short_plan(ex, fields, expected):
+            return
         if "n_custom" in problem:
             self.report("IDX-010", index, "a custom-data count equal to the elements that follow",
                         f"{problem}: {show(data)}")
@@ -359,7 +363,7 @@ def _valid_do_list(entries: tuple[int, ...]) -> bool:
     return len(entries) == cat.DO_LIST_LEN and all(e == -1 or 0 <= e <= 999 for e in entries)
 
 
-def _labels_integers(fields: list[str], got: m.PlanWaypoint) -> bool:
+def _labels_integers(fields: list[str]) -> bool:
     # status, allSent, isVM, P6, moveType, toolId, speed = fields[1..12]; plan starts at 13.
     return all(is_int_text(f) for f in fields[13:13 + 10])
 

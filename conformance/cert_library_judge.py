@@ -12,7 +12,7 @@ from dataclasses import dataclass
 from typing import Any, Sequence
 
 from . import catalog as cat
-from .cert_catalog import Case
+from .cert_catalog import Case, fill_placeholders
 from .cert_library_checker import checker_findings
 from .cert_library_expect import request_problem, returns_problem, show
 from .cert_library_peer import PeerAction
@@ -137,7 +137,7 @@ def _judge_step(case: Case, profile: cat.Profile, step: _Step, values: dict[str,
                          f"raised: {res.error}")]
     out: list[Finding] = []
     if "sends" in expect:
-        out.extend(_sends(case, profile, step, [_fill(s, values) for s in expect["sends"]], rule, fetch))
+        out.extend(_sends(case, profile, step, [fill_placeholders(s, values) for s in expect["sends"]], rule, fetch))
     if "requests" in expect and len(step.requests) != int(expect["requests"]):
         many = len(step.requests) > int(expect["requests"])
         out.append(_finding(rule or ("SEQ-012" if fetch and many else "IDX-011" if fetch else "STS-007"), case, step,
@@ -213,12 +213,6 @@ def _one_per_observation(findings: list[Finding]) -> list[Finding]:
         seen.add(key)
         out.append(f)
     return out
-
-
-def _fill(text: str, values: dict[str, str]) -> str:
-    for key, value in values.items():
-        text = text.replace("{" + key + "}", value)
-    return text
 
 
 __all__ = ["StepResult", "judge_case"]
