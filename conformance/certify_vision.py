@@ -161,6 +161,10 @@ class _CaseDriver:
         return replies
 
 
+# Any fetch success code: a batch answered with another fetch's success code still promises more.
+FETCH_SUCCESS_TEXT = frozenset(str(code) for cmd in cat.FETCH_COMMANDS for code in cat.COMMANDS[cmd].success)
+
+
 def _promises_more(reply: Reply, profile: cat.Profile) -> bool:
     """A success fetch reply with all-sent 0: the robot repeats the request."""
     try:
@@ -168,7 +172,7 @@ def _promises_more(reply: Reply, profile: cat.Profile) -> bool:
     except codec.FrameError:
         fields = codec.split_fields(reply.data, tolerant=True)
         # An ill-shaped batch still carries its flag in field 3 (judged elsewhere).
-        return len(fields) > 2 and fields[2].strip() == "0" and fields[1].strip() in {"1100", "1103", "2100"}
+        return len(fields) > 2 and fields[2].strip() == "0" and fields[1].strip() in FETCH_SUCCESS_TEXT
     return getattr(parsed, "all_sent", 1) == 0 and not isinstance(parsed, m.ErrorReply)
 
 
@@ -178,11 +182,10 @@ def _model_total(model: VisionSystem, request: bytes, profile: cat.Profile) -> i
     if not fields or not fields[0].strip().isdigit():
         return None
     cmd = int(fields[0])
-    snapshot = model.state_snapshot()
     if cmd in cat.VIZ_FETCHES:
-        source = snapshot["viz"]
+        source = model.state_snapshot()["viz"]    # a copy of the whole state: only for fetches
     elif cmd in cat.VISION_FETCHES and len(fields) > 1 and fields[1].strip().isdigit():
-        source = snapshot["projects"].get(int(fields[1]))
+        source = model.state_snapshot()["projects"].get(int(fields[1]))
     else:
         return None
     return None if source is None else source["delivered"] + source["remaining"]
