@@ -11,9 +11,8 @@ import time
 from dataclasses import dataclass, field
 from typing import Literal
 
+from .client import READ_CHUNK
 from .server import format_address
-
-READ_CHUNK = 65536
 
 
 class TargetUnreachable(Exception):
@@ -51,7 +50,10 @@ class WireLog:
 
 
 class CaseConnection:
-    """One TCP connection of a case. ``conn`` numbers connections within the case from 1."""
+    """One TCP connection of a case. ``conn`` numbers connections within the case from 1.
+
+    Not :class:`~arcsmm.conformance.client.FrameSocket`: a case logs the bytes exactly as they
+    arrived (what a quiet listen hears, a stray ``\\n`` of a broken server), which a Framer drops."""
 
     def __init__(self, host: str, port: int, conn: int, log: WireLog, connect_timeout: float) -> None:
         self.conn = conn

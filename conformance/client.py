@@ -6,6 +6,7 @@ the framing buffer and the request/response pairing of one connection.
 """
 from __future__ import annotations
 
+import errno
 import socket
 import time
 from dataclasses import dataclass
@@ -14,6 +15,7 @@ from . import catalog as cat
 from . import codec
 from . import messages as m
 from .codec import Framer, Oversized
+from .server import format_address
 
 
 class ClientError(Exception):
@@ -31,6 +33,72 @@ class Exchange:
     parsed: m.Response
 
 
+READ_CHUNK = 65536
+MAX_REPLY_LINE = 1 << 20       # a reader, not the server: no reply layout comes near it
+
+
+class FrameSocket:
+    """A blocking robot-side TCP connection reading ``\\r`` frames within a deadline; the bytes that
+    arrived without a terminator stay in ``pending`` (FRM-001 rather than silence). The read loop of
+    the Python client and of ``replay --against``. ``OSError`` when it cannot connect."""
+
+    def __init__(self, host: str, port: int, connect_timeout: float, conn: int = 0) -> None:
+        self.conn = conn                         # its number in a trace being written (replay)
+        self.sock = socket.create_connection((host, port), timeout=connect_timeout)
+        self.sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
+        local = self.sock.getsockname()
+        self.local = format_address(local[0], local[1])   # kept: the trace names it after the close
+        self.framer = Framer(max_line=MAX_REPLY_LINE)
+        self.frames: list[bytes] = []
+        self.closed_by_peer: str | None = None   # "close" | "reset"
+        self.error: OSError | None = None        # what ended it, when an error did
+        self.oversized = False                   # a line past MAX_REPLY_LINE arrived (and was dropped)
+
+    @property
+    def pending(self) -> bytes:
+        return self.framer.pending
+
+    def send(self, data: bytes) -> bool:
+        try:
+            self.sock.sendall(data)
+            return True
+        except OSError as exc:
+            self.error = exc
+            self.closed_by_peer = "reset" if exc.errno in (errno.ECONNRESET, errno.EPIPE) else "close"
+            return False
+
+    def read_frame(self, timeout: float) -> bytes | None:
+        """The next frame, or None on timeout / close (``closed_by_peer`` says which)."""
+        deadline = time.monotonic() + timeout
+        while not self.frames and self.closed_by_peer is None:
+            left = deadline - time.monotonic()
+            if left <= 0:
+                return None
+            self.sock.settimeout(left)
+            try:
+                data = self.sock.recv(READ_CHUNK)
+            except socket.timeout:
+                continue
+            except OSError as exc:
+                self.error, self.closed_by_peer = exc, "reset"
+                break
+            if not data:
+                self.closed_by_peer = "close"
+                break
+            for frame in self.framer.feed(data):
+                if isinstance(frame, Oversized):
+                    self.oversized = True
+                else:
+                    self.frames.append(frame)
+        return self.frames.pop(0) if self.frames else None
+
+    def close(self) -> None:
+        try:
+            self.sock.close()
+        except OSError:
+            pass
+
+
 class RobotClient:
     """One robot connection to a vision system. ``per_command`` opens a new connection
     for every request (how older robot libraries talk)."""
@@ -42,28 +110,23 @@ class RobotClient:
         self.timeout = timeout
         self.profile = cat.get_profile(profile)
         self.per_command = per_command
-        self._sock: socket.socket | None = None
-        self._framer = Framer(max_line=1 << 20)
-        self._frames: list[bytes] = []
+        self._link: FrameSocket | None = None
 
     # ---------------------------------------------------------------- connection
     def connect(self) -> None:
-        if self._sock is not None:
+        if self._link is not None:
             return
         try:
-            self._sock = socket.create_connection((self.host, self.port), timeout=self.timeout)
+            self._link = FrameSocket(self.host, self.port, self.timeout)
         except OSError as exc:
             raise ClientError(f"cannot connect to {self.host}:{self.port}: {exc.strerror or exc}", "connect") from None
-        self._sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
-        self._framer = Framer(max_line=1 << 20)
-        self._frames = []
 
     def close(self) -> None:
-        if self._sock is not None:
+        if self._link is not None:
             try:
-                self._sock.close()
+                self._link.close()
             finally:
-                self._sock = None
+                self._link = None
 
     def __enter__(self) -> "RobotClient":
         if not self.per_command:
@@ -76,41 +139,29 @@ class RobotClient:
     # ------------------------------------------------------------------ raw I/O
     def send_raw(self, data: bytes) -> None:
         self.connect()
-        assert self._sock is not None
-        try:
-            self._sock.sendall(data)
-        except OSError as exc:
+        assert self._link is not None
+        if not self._link.send(data):
+            error = self._link.error
             self.close()
-            raise ClientError(f"send failed: {exc}", "closed") from None
+            raise ClientError(f"send failed: {error}", "closed")
 
     def read_frame(self, timeout: float | None = None) -> bytes:
         """The next complete response frame (with its ``\\r``)."""
-        if self._frames:
-            return self._frames.pop(0)
-        if self._sock is None:
+        link = self._link
+        if link is None:
             raise ClientError("not connected", "closed")
-        deadline = time.monotonic() + (self.timeout if timeout is None else timeout)
-        while not self._frames:
-            left = deadline - time.monotonic()
-            if left <= 0:
-                raise ClientError(f"no complete reply within {self.timeout if timeout is None else timeout:g} s",
-                                  "timeout")
-            self._sock.settimeout(left)
-            try:
-                data = self._sock.recv(65536)
-            except socket.timeout:
-                continue
-            except OSError as exc:
-                self.close()
-                raise ClientError(f"connection failed: {exc}", "closed") from None
-            if not data:
-                self.close()
-                raise ClientError("the vision system closed the connection", "closed")
-            for frame in self._framer.feed(data):
-                if isinstance(frame, Oversized):
-                    raise ClientError("reply longer than any layout allows", "parse")
-                self._frames.append(frame)
-        return self._frames.pop(0)
+        wait = self.timeout if timeout is None else timeout
+        frame = link.read_frame(wait)
+        if link.oversized:
+            raise ClientError("reply longer than any layout allows", "parse")
+        if frame is not None:
+            return frame
+        if link.closed_by_peer is not None:
+            error = link.error
+            self.close()
+            raise ClientError(f"connection failed: {error}" if error else "the vision system closed the connection",
+                              "closed")
+        raise ClientError(f"no complete reply within {wait:g} s", "timeout")
 
     # ---------------------------------------------------------------- exchanges
     def exchange(self, request: m.Request | bytes, timeout: float | None = None) -> Exchange:

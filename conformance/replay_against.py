@@ -7,14 +7,12 @@ writes reports (replay.py does); every socket read has a timeout.
 """
 from __future__ import annotations
 
-import errno
 import logging
-import socket
 import time
 from dataclasses import dataclass, field
 from typing import Callable
 
-from .codec import Framer, Oversized
+from .client import FrameSocket
 from .findings import FAIL, Finding
 from .replay_compare import compare_response, shown
 from .replay_script import RecordedConnection, RecordedExchange, ReplayScript
@@ -25,7 +23,6 @@ from .trace_format import TOPIC_REQUEST, TOPIC_RESPONSE
 # A recorded pause longer than this is shortened to it: a field trace may sit idle for an hour
 # between shifts, and no protocol behaviour depends on a pause beyond the 3 s notify lifetime.
 MAX_PAUSE_S = 30.0
-READ_CHUNK = 65536
 
 log = logging.getLogger("arcsmm.replay")
 
@@ -50,64 +47,6 @@ class AgainstOutcome:
     exchanges: int = 0                    # requests sent
     connections: int = 0                  # connections opened
     notes: list[str] = field(default_factory=list)
-
-
-class _Link:
-    """One robot-side TCP connection: send bytes, read one ``\\r`` frame within a deadline.
-
-    Not :class:`~arcsmm.conformance.client.RobotClient`: replay needs the bytes that arrived
-    without a terminator (FRM-001 rather than FRM-003) and the local address for the trace."""
-
-    def __init__(self, host: str, port: int, timeout: float, conn: int) -> None:
-        self.conn = conn                          # its number in the new trace
-        self.sock = socket.create_connection((host, port), timeout=timeout)
-        self.sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
-        local = self.sock.getsockname()
-        self.local = format_address(local[0], local[1])
-        self.framer = Framer(max_line=1 << 20)
-        self.frames: list[bytes] = []
-        self.closed_by_peer: str | None = None   # "close" | "reset"
-
-    def send(self, data: bytes) -> bool:
-        try:
-            self.sock.sendall(data)
-            return True
-        except OSError as exc:
-            self.closed_by_peer = "reset" if exc.errno in (errno.ECONNRESET, errno.EPIPE) else "close"
-            return False
-
-    def read_frame(self, timeout: float) -> bytes | None:
-        """The next frame, or None on timeout / close (then ``pending`` holds any partial bytes)."""
-        deadline = time.monotonic() + timeout
-        while not self.frames and self.closed_by_peer is None:
-            left = deadline - time.monotonic()
-            if left <= 0:
-                return None
-            self.sock.settimeout(left)
-            try:
-                data = self.sock.recv(READ_CHUNK)
-            except socket.timeout:
-                continue
-            except OSError:
-                self.closed_by_peer = "reset"
-                break
-            if not data:
-                self.closed_by_peer = "close"
-                break
-            for frame in self.framer.feed(data):
-                if not isinstance(frame, Oversized):
-                    self.frames.append(frame)
-        return self.frames.pop(0) if self.frames else None
-
-    @property
-    def pending(self) -> bytes:
-        return self.framer.pending
-
-    def close(self) -> None:
-        try:
-            self.sock.close()
-        except OSError:
-            pass
 
 
 class AgainstPlayer:
@@ -140,9 +79,9 @@ class AgainstPlayer:
         return self.outcome
 
     # ------------------------------------------------------------------- connections
-    def _connect(self, first: bool) -> _Link | None:
+    def _connect(self, first: bool) -> FrameSocket | None:
         try:
-            link = _Link(self.options.host, self.options.port, self.options.timeout, self._next_conn)
+            link = FrameSocket(self.options.host, self.options.port, self.options.timeout, self._next_conn)
         except OSError as exc:
             if first:
                 raise TargetUnreachable(f"cannot connect to {format_address(self.options.host, self.options.port)}: "
@@ -153,7 +92,7 @@ class AgainstPlayer:
         self.trace.connection(link.conn, "open", link.local, self.now_ns())
         return link
 
-    def _close(self, link: _Link) -> None:
+    def _close(self, link: FrameSocket) -> None:
         link.close()
         self.trace.connection(link.conn, link.closed_by_peer or "close", link.local, self.now_ns())
 
@@ -183,7 +122,7 @@ class AgainstPlayer:
         return True
 
     # ---------------------------------------------------------------------- exchanges
-    def _exchange(self, link: _Link, ex: RecordedExchange) -> bool:
+    def _exchange(self, link: FrameSocket, ex: RecordedExchange) -> bool:
         """Send one recorded request and judge the answer; False when the link is unusable."""
         conn = link.conn
         sent = link.send(ex.request)
