@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 from typing import Any, Iterable, Mapping, Sequence
 
 from .findings import ERROR, FAIL, INAPPLICABLE, NON_STRICT, PASS, TRUNCATED
-from .report import SUMMARY_KEYS, Report
+from .report import SUMMARY_KEYS, Report, write_text
 
 # Worst first; a group's tally counts cells per verdict.
 _SEVERITY = (ERROR, FAIL, TRUNCATED, NON_STRICT, INAPPLICABLE, PASS)
@@ -417,18 +417,9 @@ def render_html(matrix: Matrix, title: str = "arcsmm certification") -> str:
     return "".join(out)
 
 
-def write_text(text: str, path: str | os.PathLike[str]) -> None:
-    """Write atomically (a half-written report is never left behind)."""
-    target = os.fspath(path)
-    tmp = f"{target}.tmp{os.getpid()}"
-    with open(tmp, "w", encoding="utf-8") as out:
-        out.write(text)
-    os.replace(tmp, target)
-
-
 def write_html(matrix: Matrix, path: str | os.PathLike[str], title: str = "arcsmm certification") -> None:
     write_text(render_html(matrix, title), path)
 
 
 __all__ = ["Matrix", "Column", "CertReportError", "build_matrix", "load_reports", "group_of", "run_table",
-           "matrix_text", "matrix_json", "render_html", "write_html", "write_text", "MISSING"]
+           "matrix_text", "matrix_json", "render_html", "write_html", "MISSING"]

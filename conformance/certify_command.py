@@ -213,7 +213,8 @@ def _library_runner(args: argparse.Namespace) -> tuple[RunFn | None, str]:
 
 
 def _write_outputs(report: Report, args: argparse.Namespace) -> None:
-    from .cert_report import build_matrix, run_table, write_html, write_text
+    from .cert_report import build_matrix, run_table, write_html
+    from .report import write_text
 
     table = run_table(report)
     if args.format == "text":
@@ -272,12 +273,8 @@ def _merge_main(args: argparse.Namespace) -> int:
 
 
 def _emit(text: str, output: str | None) -> None:
-    if output and output != "-":
-        from .cert_report import write_text
-        write_text(text, output)
-    else:
-        sys.stdout.write(text)
-        sys.stdout.flush()
+    from .report import write_text
+    write_text(text, output)
 
 
 __all__ = ["add_certify_arguments", "certify_main", "ProgressLine"]

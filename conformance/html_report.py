@@ -353,10 +353,9 @@ def render_html(report: Mapping[str, Any], trace_paths: Sequence[str]) -> str:
 
 
 def write_html(report: Mapping[str, Any], trace_paths: Sequence[str], path: str | os.PathLike[str]) -> None:
-    """Write the report page to ``path`` (UTF-8)."""
-    text = render_html(report, list(trace_paths))
-    with open(path, "w", encoding="utf-8") as f:
-        f.write(text)
+    """Write the report page to ``path`` (UTF-8, atomically)."""
+    from .report import write_text
+    write_text(render_html(report, list(trace_paths)), path)
 
 
 _CSS = """

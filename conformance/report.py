@@ -218,7 +218,12 @@ def render(report: Report, fmt: str) -> str:
 
 def write_report(report: Report, fmt: str, path: str | os.PathLike[str] | None) -> None:
     """Write the report to ``path`` (atomically) or to stdout when ``path`` is None or ``-``."""
-    text = render(report, fmt)
+    write_text(render(report, fmt), path)
+
+
+def write_text(text: str, path: str | os.PathLike[str] | None) -> None:
+    """Any report output: to ``path`` atomically (a half-written report is never left behind), or
+    to stdout when ``path`` is None or ``-``."""
     if path is None or str(path) == "-":
         sys.stdout.write(text)
         sys.stdout.flush()
@@ -230,4 +235,5 @@ def write_report(report: Report, fmt: str, path: str | os.PathLike[str] | None) 
     os.replace(tmp, target)
 
 
-__all__ = ["Run", "Report", "to_json", "to_text", "to_junit", "render", "write_report", "VERDICTS", "FORMATS"]
+__all__ = ["Run", "Report", "to_json", "to_text", "to_junit", "render", "write_report", "write_text", "VERDICTS",
+           "FORMATS"]
