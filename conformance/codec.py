@@ -223,8 +223,12 @@ def _first_field(fields: list[str]) -> int:
 # -------------------------------------------------------------------------- requests
 def parse_request(data: bytes | str, profile: Profile | str | None = None, tolerant: bool = False) -> m.Request:
     """One request frame (with or without its ``\\r``) → a typed request."""
+    return parse_request_fields(split_fields(data, tolerant), profile)
+
+
+def parse_request_fields(fields: list[str], profile: Profile | str | None = None) -> m.Request:
+    """:func:`parse_request` on a frame already split (the checker reads every frame's fields once)."""
     prof = get_profile(profile)
-    fields = split_fields(data, tolerant)
     cmd = _first_field(fields)
     spec = cat.COMMANDS.get(cmd)
     if spec is None or not prof.defines(cmd):
@@ -250,8 +254,13 @@ def parse_response(data: bytes | str, profile: Profile | str | None = None, requ
                    tolerant: bool = False) -> m.Response:
     """One response frame → a typed response. ``request`` (the one it answers) resolves
     layouts that depend on it (210's format); without it the shape decides."""
+    return parse_response_fields(split_fields(data, tolerant), profile, request)
+
+
+def parse_response_fields(fields: list[str], profile: Profile | str | None = None,
+                          request: m.Request | None = None) -> m.Response:
+    """:func:`parse_response` on a frame already split."""
     prof = get_profile(profile)
-    fields = split_fields(data, tolerant)
     cmd = _first_field(fields)
     spec = cat.COMMANDS.get(cmd)
     if spec is None:

@@ -99,7 +99,7 @@ def on_request(ctx: Any, ex: Any, pending: Any) -> None:
     ctx.judged("FRM-007")
     ctx.judged("FRM-005")
     try:
-        ex.request = codec.parse_request(",".join(ex.fields), ctx.profile, tolerant=True)
+        ex.request = codec.parse_request_fields(ex.fields, ctx.profile)
     except codec.UnknownCommand:
         ctx.report("FRM-007", rec, f"a command profile {ctx.profile.name} defines", show(rec.data), exchange=ex)
     except codec.FrameError as exc:
@@ -142,7 +142,7 @@ def parse_response(ctx: Any, ex: Any) -> None:
     rec = ex.resp
     spec = cat.COMMANDS.get(ex.resp_cmd)
     try:
-        ex.response = codec.parse_response(",".join(ex.resp_fields), ctx.profile, ex.request, tolerant=True)
+        ex.response = codec.parse_response_fields(ex.resp_fields, ctx.profile, ex.request)
     except codec.FrameError as exc:
         text = str(exc)
         if ex.claimed & {"IDX-007", "IDX-008", "IDX-010"}:
