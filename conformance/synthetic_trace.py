@@ -28,7 +28,7 @@ class SyntheticTrace:
                                  interface_version=profile, max_per_reply=str(max_per_reply))
         self._annotation: tuple[int | None, int | None] | None = None
         self.writer = TraceWriter(path, metadata, compress=compress, flush_interval_s=3600.0,
-                                  chunk_size=1024 * 1024, annotate=self._annotate)
+                                  chunk_size=1024 * 1024)
         self.clock = SimulatedClock(start_ns)
         self.step_ns = step_ns
         self.model = None
@@ -63,12 +63,9 @@ class SyntheticTrace:
         """Write the next frame with these cmd / status annotations (TRC-005 cases)."""
         self._annotation = (cmd, status)
 
-    def _annotate(self, data: bytes, direction: str) -> tuple[int | None, int | None]:
-        if self._annotation is not None:
-            value, self._annotation = self._annotation, None
-            return value
-        from .codec import frame_annotation
-        return frame_annotation(data, direction)
+    def _take_annotation(self) -> tuple[int | None, int | None] | None:
+        value, self._annotation = self._annotation, None
+        return value
 
     def skip_sequence(self, direction: str = "request") -> None:
         """Leave a gap in a frame channel's sequence numbers (TRC-002 cases: lost frames)."""
@@ -101,11 +98,13 @@ class SyntheticTrace:
     # --- frames ----------------------------------------------------------------------------------
     def request(self, text: str | bytes, conn: int | None = None, partial: bool = False) -> None:
         data = _bytes(text, not partial)
-        self.writer.frame(self._conn(conn), "request", data, self._now(), partial=partial)
+        self.writer.frame(self._conn(conn), "request", data, self._now(), partial=partial,
+                          annotation=self._take_annotation())
 
     def response(self, text: str | bytes, conn: int | None = None, partial: bool = False) -> None:
         data = _bytes(text, not partial)
-        self.writer.frame(self._conn(conn), "response", data, self._now(), partial=partial)
+        self.writer.frame(self._conn(conn), "response", data, self._now(), partial=partial,
+                          annotation=self._take_annotation())
 
     def ask(self, request: str, response: str | None = None, conn: int | None = None) -> str:
         """Send a request; the model answers unless ``response`` dictates the answer (the model

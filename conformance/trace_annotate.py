@@ -44,14 +44,9 @@ def _write(source: str | os.PathLike[str], findings: Iterable[Finding], out: str
     tail: list[Finding] = []
     for f in findings:
         (by_index.setdefault(f.index, []) if f.index is not None else tail).append(f)
-    current: dict[str, tuple[int | None, int | None]] = {}
-
-    def keep_annotation(data: bytes, direction: str) -> tuple[int | None, int | None]:
-        return current["frame"]          # the source frame's own cmd / status, even if wrong (TRC-005)
-
     written = 0
     last_time = 0
-    with TraceWriter(out, trace.metadata, annotate=keep_annotation) as writer:
+    with TraceWriter(out, trace.metadata) as writer:
         for attachment in trace.attachments:
             writer.attach(attachment.name, attachment.media_type, attachment.data, attachment.log_time)
 
@@ -65,8 +60,9 @@ def _write(source: str | os.PathLike[str], findings: Iterable[Finding], out: str
         for index, record in enumerate(trace.records()):
             last_time = record.log_time
             if isinstance(record, FrameRecord):
-                current["frame"] = (record.cmd, record.status)
-                writer.frame(record.conn, record.direction, record.data, record.log_time, partial=record.partial)
+                # The source frame's own cmd / status, even if wrong (TRC-005 judges the copy alike).
+                writer.frame(record.conn, record.direction, record.data, record.log_time, partial=record.partial,
+                             annotation=(record.cmd, record.status))
             elif isinstance(record, ConnectionRecord):
                 writer.connection(record.conn, record.event, record.peer, record.log_time)
             elif isinstance(record, ProgramEventRecord):

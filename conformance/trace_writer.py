@@ -136,9 +136,12 @@ class TraceWriter:
 
     # --- messages ----------------------------------------------------------------------------
 
-    def frame(self, conn: int, direction: str, data: bytes, log_time_ns: int, partial: bool = False) -> int:
+    def frame(self, conn: int, direction: str, data: bytes, log_time_ns: int, partial: bool = False,
+              annotation: tuple[int | None, int | None] | None = None) -> int:
         """Record one frame (``data`` exactly as on the wire, with its ``\\r`` unless partial).
 
+        ``annotation`` stores this ``(cmd, status)`` instead of the annotator's: a copy keeps its
+        source's annotations, right or wrong (TRC-005), and a test can write a wrong one.
         Returns the message's sequence number on its channel."""
         topic = DIRECTION_TOPIC.get(direction)
         if topic is None:
@@ -146,7 +149,7 @@ class TraceWriter:
         _check_conn(conn)
         data = bytes(data)
         try:
-            cmd, status = self._annotate(data, direction)
+            cmd, status = annotation if annotation is not None else self._annotate(data, direction)
         except Exception:  # noqa: BLE001 - a recorder never drops a frame over its annotation;
             cmd, status = None, None  # TRC-005 reports the disagreement when the trace is checked
         message: dict[str, Any] = {"conn": conn}
