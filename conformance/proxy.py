@@ -17,13 +17,10 @@ from typing import Any
 from .clock import Clock, WallClock
 from .frame_splitter import FrameSplitter
 from .server import TraceSink, format_address
-from .service_thread import ServiceThread, close_listener
+from .service_thread import ServiceThread, TcpService
 
 log = logging.getLogger("arcsmm.record")
 
-# The trace format promises that a SIGKILL loses at most one second: flush twice as often, so
-# the promise holds even when the timer fires late.
-FLUSH_INTERVAL_S = 0.5
 READ_CHUNK = 65536
 CONNECT_TIMEOUT_S = 5.0
 
@@ -46,25 +43,18 @@ class _Leg:
     splitter: FrameSplitter = field(default_factory=FrameSplitter)
 
 
-class RecordingProxy:
+class RecordingProxy(TcpService):
     """Listen on ``listen``; relay each connection to ``upstream``; record into ``trace``."""
 
     def __init__(self, listen_host: str, listen_port: int, upstream_host: str, upstream_port: int,
                  trace: TraceSink | None = None, clock: Clock | None = None,
                  connect_timeout: float = CONNECT_TIMEOUT_S) -> None:
-        self.listen_host = listen_host
-        self.listen_port = listen_port
         self.upstream_host = upstream_host
         self.upstream_port = upstream_port
-        self.trace = trace
+        super().__init__(listen_host, listen_port, trace)
         self.clock = clock or WallClock()
         self.connect_timeout = connect_timeout
         self.stats = ProxyStats()
-        self.bound: tuple[str, int] | None = None
-        self._server: asyncio.base_events.Server | None = None
-        self._next_conn = 1
-        self._tasks: set[asyncio.Task] = set()
-        self._flusher: asyncio.Task | None = None
 
     @property
     def upstream(self) -> str:
@@ -72,31 +62,12 @@ class RecordingProxy:
 
     # ------------------------------------------------------------------ lifecycle
     async def start(self) -> tuple[str, int]:
-        self._server = await asyncio.start_server(self._on_connection, self.listen_host, self.listen_port,
-                                                  reuse_address=True)
-        addr = self._server.sockets[0].getsockname()
-        self.bound = (addr[0], addr[1])
-        if self.trace is not None and self._flusher is None:
-            self._flusher = asyncio.get_running_loop().create_task(self._flush_periodically())
-        return self.bound
+        bound = await super().start()
+        self.start_flusher()
+        return bound
 
-    async def close(self) -> None:
-        """Stop listening, end every open connection (recording its partial frames and a
-        ``close``), and flush. The caller closes the trace."""
-        await close_listener(self._server, self._tasks)
-        if self._flusher is not None:
-            self._flusher.cancel()
-            with contextlib.suppress(asyncio.CancelledError):
-                await self._flusher
-            self._flusher = None
-        if self.trace is not None:
-            self._safely(self.trace.flush)
-
-    async def _flush_periodically(self) -> None:
-        assert self.trace is not None
-        while True:
-            await asyncio.sleep(FLUSH_INTERVAL_S)
-            self._safely(self.trace.flush)
+    def flush_trace(self) -> None:
+        self._safely(self.trace.flush)
 
     # ----------------------------------------------------------------- recording
     def _frame(self, conn: int, direction: str, data: bytes, now: int, partial: bool = False) -> None:
@@ -118,14 +89,8 @@ class RecordingProxy:
                 log.error("cannot record to the trace (relaying goes on, frames are lost): %s", exc)
 
     # --------------------------------------------------------------- connections
-    async def _on_connection(self, robot_reader: asyncio.StreamReader, robot_writer: asyncio.StreamWriter) -> None:
-        task = asyncio.current_task()
-        assert task is not None
-        self._tasks.add(task)
-        conn = self._next_conn
-        self._next_conn += 1
-        peername = robot_writer.get_extra_info("peername") or ("?", 0)
-        peer = format_address(peername[0], peername[1])
+    async def serve_connection(self, conn: int, peer: str, robot_reader: asyncio.StreamReader,
+                               robot_writer: asyncio.StreamWriter) -> None:
         _no_delay(robot_writer)
         self.stats.connections += 1
         self.stats.open_connections += 1
@@ -169,7 +134,6 @@ class RecordingProxy:
             self._event(conn, ending, peer)
             self.stats.open_connections -= 1
             log.info("conn %d: %s", conn, ending)
-            self._tasks.discard(task)
 
     async def _relay(self, conn: int, legs: list[_Leg]) -> str:
         """Run both directions until both ended; ``reset`` as soon as either side resets."""

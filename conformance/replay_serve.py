@@ -31,8 +31,8 @@ from .codec import Framer, Oversized, frame_annotation
 from .findings import FAIL, TRUNCATED, Finding
 from .replay_compare import compare_request, shown
 from .replay_script import RecordedConnection, ReplayScript
-from .server import TraceSink, format_address, run_until_signalled
-from .service_thread import close_listener
+from .server import TraceSink, run_until_signalled
+from .service_thread import TcpService
 from .trace_format import TOPIC_CONNECTION, TOPIC_REQUEST
 
 log = logging.getLogger("arcsmm.replay")
@@ -43,7 +43,6 @@ log = logging.getLogger("arcsmm.replay")
 DIVERGENCE_RULE = "RPL-001"
 DIVERGENCE_LEVEL = "MUST"
 POLL_S = 0.5          # reads wake up this often to notice the end of the run (bounded waits)
-FLUSH_INTERVAL_S = 0.5
 READ_CHUNK = 65536
 UNRECORDED_STATUS = 3001   # protocol.md §6 "unknown command": the recording knows no such request here
 
@@ -66,36 +65,29 @@ class ServeOutcome:
     notes: list[str] = field(default_factory=list)
 
 
-class ServePlayer:
+class ServePlayer(TcpService):
     """Listen, answer from the script, record the new conversation, collect divergences."""
 
     def __init__(self, script: ReplayScript, options: ServeOptions, trace: TraceSink | None,
                  now_ns: Callable[[], int] = time.time_ns) -> None:
+        super().__init__(options.host, options.port, trace)   # trace: may be set once bound (it names the address)
         self.script = script
         self.options = options
-        self.trace = trace          # may be set once bound (the trace names the bound address)
         self.now_ns = now_ns
         self.recorded = [c for c in script.connections if c.exchanges]
         self.outcome = ServeOutcome()
-        self.bound: tuple[str, int] | None = None
-        self._server: asyncio.base_events.Server | None = None
-        self._next_conn = 1
         self._closed_recorded = 0   # recorded connections the client opened and closed again
         self._seq = {TOPIC_REQUEST: 0, TOPIC_CONNECTION: 0}
         self._last_activity = time.monotonic()
         self._stop: asyncio.Event | None = None
-        self._tasks: set[asyncio.Task] = set()
 
     # ------------------------------------------------------------------------ lifecycle
     async def start(self) -> tuple[str, int]:
         self._stop = asyncio.Event()
-        self._server = await asyncio.start_server(self._on_connection, self.options.host, self.options.port,
-                                                  reuse_address=True)
-        addr = self._server.sockets[0].getsockname()
-        self.bound = (addr[0], addr[1])
+        bound = await super().start()
         if not self.recorded:
             self.stop("done")   # a recording without requests: nothing to wait for
-        return self.bound
+        return bound
 
     def stop(self, why: str) -> None:
         if self._stop is not None and not self._stop.is_set():
@@ -105,18 +97,17 @@ class ServePlayer:
     async def wait(self) -> None:
         """Until every recorded connection was opened and closed, the idle timeout, or :meth:`stop`."""
         assert self._stop is not None
+        self.start_flusher()          # the trace is open by now (it named the bound address)
         while not self._stop.is_set():
             with contextlib.suppress(asyncio.TimeoutError):
                 await asyncio.wait_for(self._stop.wait(), POLL_S)
             idle = self.options.idle_timeout
             if idle and time.monotonic() - self._last_activity >= idle:
                 self.stop("idle")
-            if self.trace is not None:
-                self.trace.flush()
 
     async def close(self) -> None:
         # Open connections notice the stop within POLL_S and report what they still expected.
-        await close_listener(self._server, self._tasks, grace=2 * POLL_S)
+        await super().close(grace=2 * POLL_S)     # ... and flushes the trace
         if self.trace is None:
             return   # never got as far as opening its trace (e.g. the trace file could not be created)
         never = self.recorded[self._next_conn - 1:]
@@ -125,7 +116,6 @@ class ServePlayer:
             self._divergence(None, None, None, f"{len(self.recorded)} connection(s), the next starting "
                              f"with {shown(first)}", f"{self._next_conn - 1} opened before the replay ended "
                              f"({self._why_ended()})", verdict=self._unreached_verdict())
-        self.trace.flush()
 
     def _why_ended(self) -> str:
         why = self.outcome.ended_by
@@ -138,15 +128,10 @@ class ServePlayer:
         return TRUNCATED if self.outcome.ended_by == "signal" else FAIL
 
     # ---------------------------------------------------------------------- connections
-    async def _on_connection(self, reader: asyncio.StreamReader, writer: asyncio.StreamWriter) -> None:
-        task = asyncio.current_task()
-        self._tasks.add(task)
-        conn = self._next_conn
-        self._next_conn += 1
+    async def serve_connection(self, conn: int, peer: str, reader: asyncio.StreamReader,
+                               writer: asyncio.StreamWriter) -> None:
         self.outcome.connections += 1
         self._last_activity = time.monotonic()
-        peername = writer.get_extra_info("peername") or ("?", 0)
-        peer = format_address(peername[0], peername[1])
         self._connection(conn, "open", peer)
         recorded = self.recorded[conn - 1] if conn <= len(self.recorded) else None
         state = _ConnState()
@@ -176,7 +161,6 @@ class ServePlayer:
                                  else self._unreached_verdict())
             with contextlib.suppress(Exception):
                 writer.close()
-            self._tasks.discard(task)
             if recorded is not None:
                 self._closed_recorded += 1
             # Done once every recorded connection was opened and closed again (an extra connection

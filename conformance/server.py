@@ -17,11 +17,10 @@ from typing import Any, Awaitable, Callable, Protocol
 
 from .clock import Clock, WallClock
 from .codec import Framer, Oversized
-from .service_thread import ServiceThread, close_listener
+from .service_thread import ServiceThread, TcpService, format_address  # noqa: F401 - re-exported
 
 log = logging.getLogger("arcsmm.server")
 
-FLUSH_INTERVAL_S = 0.5   # the trace format promises at most one second lost on a kill
 READ_CHUNK = 65536
 
 
@@ -33,16 +32,6 @@ class TraceSink(Protocol):
     def frame(self, conn: int, direction: str, data: bytes, log_time_ns: int, partial: bool = False) -> None: ...
     def connection(self, conn: int, event: str, peer: str, log_time_ns: int) -> None: ...
     def flush(self) -> None: ...
-
-
-def format_address(host: str, port: int) -> str:
-    """``ip:port``, or ``[ipv6]:port``."""
-    try:
-        if ipaddress.ip_address(host).version == 6:
-            return f"[{host}]:{port}"
-    except ValueError:
-        pass
-    return f"{host}:{port}"
 
 
 def is_loopback(host: str) -> bool:
@@ -65,58 +54,29 @@ class ServerStats:
     responses: int = 0
 
 
-class VisionServer:
+class VisionServer(TcpService):
     """Serve ``handler`` on ``host:port``; ``port=0`` picks a free one."""
 
     def __init__(self, handler: FrameHandler, host: str = "127.0.0.1", port: int = 50000,
                  trace: TraceSink | None = None, idle_timeout: float | None = None,
                  clock: Clock | None = None, verbose: bool = False) -> None:
+        super().__init__(host, port, trace)
         self.handler = handler
-        self.host = host
-        self.port = port
-        self.trace = trace
         self.idle_timeout = idle_timeout
         self.clock = clock or WallClock()
         self.verbose = verbose
         self.stats = ServerStats()
-        self._server: asyncio.base_events.Server | None = None
-        self._next_conn = 1
-        self._tasks: set[asyncio.Task] = set()
-        self._flusher: asyncio.Task | None = None
         self._lock = threading.Lock()   # trace + handler are shared with other threads
-        self.bound: tuple[str, int] | None = None
 
     # ------------------------------------------------------------------ lifecycle
     async def start(self) -> tuple[str, int]:
-        self._server = await asyncio.start_server(self._on_connection, self.host, self.port,
-                                                  reuse_address=True)
-        sock = self._server.sockets[0]
-        addr = sock.getsockname()
-        self.bound = (addr[0], addr[1])
-        if self.trace is not None:
-            self.start_flusher()
-        return self.bound
+        bound = await super().start()
+        self.start_flusher()
+        return bound
 
-    def start_flusher(self) -> None:
-        """Flush the trace on a timer (call inside the loop; idempotent)."""
-        if self._flusher is None and self.trace is not None:
-            self._flusher = asyncio.get_running_loop().create_task(self._flush_periodically())
-
-    async def close(self) -> None:
-        await close_listener(self._server, self._tasks)
-        if self._flusher is not None:
-            self._flusher.cancel()
-            with contextlib.suppress(asyncio.CancelledError):
-                await self._flusher
-        if self.trace is not None:
-            with self._lock:
-                self.trace.flush()
-
-    async def _flush_periodically(self) -> None:
-        while True:
-            await asyncio.sleep(FLUSH_INTERVAL_S)
-            with self._lock:
-                self.trace.flush()
+    def flush_trace(self) -> None:
+        with self._lock:
+            self.trace.flush()
 
     # ----------------------------------------------------------------- connections
     def _record_frame(self, conn: int, direction: str, data: bytes, partial: bool = False) -> None:
@@ -127,13 +87,8 @@ class VisionServer:
         if self.trace is not None:
             self.trace.connection(conn, event, peer, self.clock.now_ns())   # flushes on close itself
 
-    async def _on_connection(self, reader: asyncio.StreamReader, writer: asyncio.StreamWriter) -> None:
-        task = asyncio.current_task()
-        self._tasks.add(task)
-        conn = self._next_conn
-        self._next_conn += 1
-        peername = writer.get_extra_info("peername") or ("?", 0)
-        peer = format_address(peername[0], peername[1])
+    async def serve_connection(self, conn: int, peer: str, reader: asyncio.StreamReader,
+                               writer: asyncio.StreamWriter) -> None:
         self.stats.connections += 1
         self.stats.open_connections += 1
         with self._lock:
@@ -171,7 +126,6 @@ class VisionServer:
             log.info("conn %d: %s", conn, ending)
             with contextlib.suppress(Exception):
                 writer.close()
-            self._tasks.discard(task)
 
     def _answer(self, conn: int, framer: Framer, data: bytes, writer: asyncio.StreamWriter) -> bool:
         """Frame ``data`` and answer every complete frame in order, all under the lock, so a

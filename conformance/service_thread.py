@@ -1,15 +1,27 @@
-"""Host an asyncio TCP service in-process: its own event loop in a daemon thread.
+"""Asyncio TCP services: what they share (:class:`TcpService`) and how one runs in-process.
 
-The simulated server and the recording proxy both have the shape ``async start() -> (host, port)``
-and ``async close()``; the demo, ``arcsmm run`` and the tests run them beside synchronous code
-(the Lua runtime, a blocking client) through :class:`ServiceThread`.
+The simulated server, the recording proxy and replay's player listen, number their connections,
+handle each in a task of its own and close cleanly; :class:`TcpService` does that once. The demo,
+``arcsmm run`` and the tests run a service beside synchronous code (the Lua runtime, a blocking
+client) through :class:`ServiceThread`.
 """
 from __future__ import annotations
 
 import asyncio
 import contextlib
+import ipaddress
 import threading
 from typing import Any, Callable, Collection
+
+
+def format_address(host: str, port: int) -> str:
+    """``ip:port``, or ``[ipv6]:port``."""
+    try:
+        if ipaddress.ip_address(host).version == 6:
+            return f"[{host}]:{port}"
+    except ValueError:
+        pass
+    return f"{host}:{port}"
 
 
 class ServiceThread:
@@ -88,3 +100,71 @@ async def close_listener(server: asyncio.AbstractServer | None, tasks: Collectio
     if server is not None:
         with contextlib.suppress(Exception):
             await server.wait_closed()
+
+
+# The trace format promises that a SIGKILL loses at most one second: flush twice as often, so
+# the promise holds even when the timer fires late.
+FLUSH_INTERVAL_S = 0.5
+
+
+class TcpService:
+    """A listening socket whose connections are numbered from 1 in accept order, each served by
+    :meth:`serve_connection` in a task of its own, all ended by :meth:`close`; and the trace, when
+    there is one, flushed on a timer (:meth:`start_flusher`) and on close."""
+
+    def __init__(self, host: str, port: int, trace: Any = None) -> None:
+        self._listen = (host, port)
+        self.trace = trace
+        self.bound: tuple[str, int] | None = None
+        self._server: asyncio.AbstractServer | None = None
+        self._tasks: set[asyncio.Task] = set()
+        self._next_conn = 1
+        self._flusher: asyncio.Task | None = None
+
+    async def start(self) -> tuple[str, int]:
+        self._server = await asyncio.start_server(self._accept, *self._listen, reuse_address=True)
+        addr = self._server.sockets[0].getsockname()
+        self.bound = (addr[0], addr[1])
+        return self.bound
+
+    async def close(self, grace: float = 0.0) -> None:
+        """End every connection (each records its own end), stop the timer, flush. The caller
+        closes the trace."""
+        await close_listener(self._server, self._tasks, grace)
+        if self._flusher is not None:
+            self._flusher.cancel()
+            with contextlib.suppress(asyncio.CancelledError):
+                await self._flusher
+            self._flusher = None
+        if self.trace is not None:
+            self.flush_trace()
+
+    def flush_trace(self) -> None:
+        """Flush the trace; a subclass adds its lock or its error policy."""
+        self.trace.flush()
+
+    def start_flusher(self) -> None:
+        """Flush the trace on a timer (call inside the loop; idempotent)."""
+        if self._flusher is None and self.trace is not None:
+            self._flusher = asyncio.get_running_loop().create_task(self._flush_periodically())
+
+    async def _flush_periodically(self) -> None:
+        while True:
+            await asyncio.sleep(FLUSH_INTERVAL_S)
+            self.flush_trace()
+
+    async def serve_connection(self, conn: int, peer: str, reader: asyncio.StreamReader,
+                               writer: asyncio.StreamWriter) -> None:
+        raise NotImplementedError
+
+    async def _accept(self, reader: asyncio.StreamReader, writer: asyncio.StreamWriter) -> None:
+        task = asyncio.current_task()
+        assert task is not None
+        self._tasks.add(task)
+        conn = self._next_conn
+        self._next_conn += 1
+        peername = writer.get_extra_info("peername") or ("?", 0)
+        try:
+            await self.serve_connection(conn, format_address(peername[0], peername[1]), reader, writer)
+        finally:
+            self._tasks.discard(task)
