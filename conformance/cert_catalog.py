@@ -79,18 +79,10 @@ def _raw(side: str) -> dict[str, Any]:
     return doc
 
 
-def _available_sides() -> list[str]:
-    out = []
-    for side, name in CASE_FILES.items():
-        if resources.files(DATA_PACKAGE).joinpath(name).is_file():
-            out.append(side)
-    return out
-
-
 @lru_cache(maxsize=1)
 def catalogue_version() -> str:
     """``<version>+sha256:<hex>`` over the canonical JSON of every case file and the generator."""
-    docs = {side: _json_keys(_raw(side)) for side in _available_sides()}
+    docs = {side: _json_keys(_raw(side)) for side in CASE_FILES}
     canonical = json.dumps({"generator": GENERATOR_VERSION, "files": docs}, sort_keys=True,
                            separators=(",", ":"), ensure_ascii=True, default=str)
     digest = hashlib.sha256(canonical.encode("ascii")).hexdigest()
@@ -239,8 +231,6 @@ def _field_error_cases(requests: dict, fill: dict[str, str]) -> list[Case]:
 def cases(side: Side, profile: str | cat.Profile | None = None) -> list[Case]:
     """Every case of ``side`` that applies to ``profile``, in catalogue order."""
     prof = cat.get_profile(profile)
-    if side not in _available_sides():
-        return []
     return [c for c in _expand_entries(side, prof) if prof.name in c.profiles]
 
 

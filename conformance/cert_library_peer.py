@@ -14,7 +14,7 @@ import time
 from dataclasses import dataclass, field
 from typing import Any
 
-from .scene import Scene, load_scene
+from .scene import Scene
 from .vision_model import VisionSystem
 
 FAULT_KINDS = ("error", "reply", "silence", "late", "close", "short")
@@ -75,13 +75,12 @@ class _Conn:
 @dataclass
 class FixturePeer:
     profile: str
-    faults: tuple[Fault, ...] = ()
-    scene: Scene | None = None          # the certification fixture (loaded once per run by the caller)
+    faults: tuple[Fault, ...]
+    scene: Scene                        # the certification fixture (loaded once per run by the caller)
     actions: list[PeerAction] = field(default_factory=list)
 
     def __post_init__(self) -> None:
-        self.model = VisionSystem(self.scene if self.scene is not None else load_scene("certification"),
-                                  self.profile)
+        self.model = VisionSystem(self.scene, self.profile)
         self._lock = threading.Condition()
         self._counts: dict[int, int] = {}
         self._handled = 0           # request frames fully dealt with

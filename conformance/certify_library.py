@@ -64,10 +64,11 @@ def run_library_cases(cases: Iterable[Case], library_path: str | Path, profile: 
     return run_catalogue(cases, lambda case: run_library_case(case, source, prof, scene), without, progress)
 
 
-def run_library_case(case: Case, source: str, profile: cat.Profile, scene: Scene | None = None) -> Run:
+def run_library_case(case: Case, source: str, profile: cat.Profile, scene: Scene) -> Run:
+    """One case; ``scene`` is the certification fixture, loaded once per run by the caller."""
     trace = _CountingTrace()
     try:
-        findings = _CaseDriver(case, source, profile, trace, scene or load_scene("certification")).run()
+        findings = _CaseDriver(case, source, profile, trace, scene).run()
     except Exception as exc:  # noqa: BLE001 - a harness bug is this case's ERROR, not a crash of the run
         findings = [harness_error(exc, "the harness to run the case", case.id)]
     return case_run(case, findings, _wire(trace))
