@@ -143,6 +143,16 @@ def count_events(spec, events: list[dict]) -> tuple[int, int, int]:
     return cycles, picks, moves
 
 
+def _probe(host: str, port: int, timeout_s: float = 5.0) -> None:
+    """An unreachable --target is bad input (exit 2), said before the program runs, not a halt of
+    the job's own error policy; one connection is opened and closed to know."""
+    import socket
+    try:
+        socket.create_connection((host, port), timeout=timeout_s).close()
+    except OSError as exc:
+        raise UsageError(f"--target {format_address(host, port)}: cannot connect: {exc.strerror or exc}") from None
+
+
 @dataclass
 class RunResult:
     summary: Summary
@@ -170,6 +180,7 @@ def execute(program: str, spec, name: str, profile: str, *, scene=None, trace_pa
     server = None
     if target:
         host, port = target
+        _probe(host, port)
     else:
         server = ServerThread(VisionSystem(scene, profile=profile, clock=clock), "127.0.0.1", 0)
         host, port = server.start()

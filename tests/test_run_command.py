@@ -2,8 +2,8 @@
 from __future__ import annotations
 
 import subprocess
-from importlib import resources
 import sys
+from importlib import resources
 from pathlib import Path
 
 import pytest
@@ -112,3 +112,16 @@ def test_demo_is_the_whole_pipeline(tmp_path):
     assert (tmp_path / "arcsmm-demo.lua").read_text().startswith("-- pick_parts")
     assert check_trace(tmp_path / "arcsmm-demo.mcap").run.verdict == "PASS"
     assert "verdict    PASS" in proc.stdout and "robot -> vision" in proc.stdout
+
+
+def test_an_unreachable_target_is_bad_input_before_the_program_runs(tmp_path, capsys):
+    import socket
+    with socket.socket() as s:          # a port nothing listens on
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    trace = tmp_path / "t.mcap"
+    code = main(["run", str(EXAMPLES / "vision_pick.yaml"), "--target", f"127.0.0.1:{port}", "--trace", str(trace)])
+    err = capsys.readouterr().err
+    assert code == 2
+    assert err.strip().splitlines() == [f"arcsmm: error: --target 127.0.0.1:{port}: cannot connect: Connection refused"]
+    assert not trace.exists()
