@@ -143,16 +143,6 @@ def count_events(spec, events: list[dict]) -> tuple[int, int, int]:
     return cycles, picks, moves
 
 
-def _probe(host: str, port: int, timeout_s: float = 5.0) -> None:
-    """An unreachable --target is bad input (exit 2), said before the program runs, not a halt of
-    the job's own error policy; one connection is opened and closed to know."""
-    import socket
-    try:
-        socket.create_connection((host, port), timeout=timeout_s).close()
-    except OSError as exc:
-        raise UsageError(f"--target {format_address(host, port)}: cannot connect: {exc.strerror or exc}") from None
-
-
 @dataclass
 class RunResult:
     summary: Summary
@@ -180,7 +170,6 @@ def execute(program: str, spec, name: str, profile: str, *, scene=None, trace_pa
     server = None
     if target:
         host, port = target
-        _probe(host, port)
     else:
         server = ServerThread(VisionSystem(scene, profile=profile, clock=clock), "127.0.0.1", 0)
         host, port = server.start()
@@ -210,6 +199,10 @@ def execute(program: str, spec, name: str, profile: str, *, scene=None, trace_pa
         if server is not None:
             server.stop()
 
+    if target and outcome.socket_opens and not any(o.ok for o in outcome.socket_opens):
+        # Never reached: bad input (exit 2), not a halt of the job's own error policy. Not probed
+        # beforehand: a probe would be the first connection `replay --serve` or a real system sees.
+        raise UsageError(f"--target {endpoint}: the program could not connect (trace so far: {trace_path})")
     started, picks, moves = count_events(spec, outcome.events)
     done = min(started, limit) if limit is not None else started
     checked = check_trace(trace_path, profile)
