@@ -373,12 +373,14 @@ def _runs(raw: dict, path: str, allow_objects: bool, allow_path: bool, what: str
 
 
 def parse_property_config(text: str, path: str = "viz.property_config") -> PropertyConfig:
-    """``write,configId,stepId,key,value`` / ``read,configId,stepId,key`` lines; ``#`` comments."""
+    """``write,configId,stepId,key,value`` / ``read,configId,stepId,key`` lines. A line that starts
+    with ``#`` (after leading whitespace) is a comment, as the vendor's page says; a ``#`` anywhere
+    else is part of the line (a value may contain one)."""
     writes: dict[int, list[tuple[int, str, str]]] = {}
     reads: dict[int, tuple[int, str]] = {}
     for lineno, line in enumerate(text.splitlines(), start=1):
-        body = line.split("#", 1)[0].strip()
-        if not body:
+        body = line.strip()
+        if not body or body.startswith("#"):
             continue
         where = f"{path} line {lineno}"
         parts = [p.strip() for p in body.split(",")]

@@ -155,3 +155,11 @@ def test_error_rule_nth_defaults_to_once_and_plain_rule_to_every_time():
     once, always = scene.errors
     assert [once.fires_on(i) for i in (1, 2, 3, 4)] == [False, False, True, False]
     assert all(always.fires_on(i) for i in (1, 2, 100))
+
+
+def test_property_config_comments_are_whole_lines_and_a_hash_inside_a_value_is_kept():
+    # The vendor's page: "lines starting with '#' are comments"; a '#' after the start is data.
+    text = "# a comment\n   # an indented comment\nwrite,1,3,bin,tray#2\nwrite,1,3,speed,50\nread,2,3,speed\n"
+    config = scene_from_document({"viz": {"property_config": text}}).viz.property_config
+    assert [value for _, key, value in config.writes[1] if key == "bin"] == ["tray#2"]
+    assert config.reads == {2: (3, "speed")}

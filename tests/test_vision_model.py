@@ -383,7 +383,7 @@ def test_207_208_property_config(vs22):
 
 
 def test_207_answers_the_value_last_written_for_the_step_and_key():
-    text = "write,1,4,speed,30\nwrite,2,4,speed,80 # fast\nread,3,4,speed\nread,4,5,acc\n"
+    text = "write,1,4,speed,30\n# fast\nwrite,2,4,speed,80\nread,3,4,speed\nread,4,5,acc\n"
     vs = VisionSystem(scene_from_document({"viz": {"property_config": text}}))
     assert ask(vs, "207,3") == "207,2109,80"       # as the file last writes it
     ask(vs, "208,1")
