@@ -30,6 +30,7 @@ class ApiFunction:
     sdk_header: str | None
     lua: bool  # the entry has Lua bindings
     params_listed: bool = True  # False: the catalog gives no parameter list (never arity-checked)
+    min_args: int | None = None  # fewer arguments the catalog's own script shape passes; None: all
 
 
 @dataclass(frozen=True)
@@ -62,7 +63,8 @@ def _functions(section: dict) -> dict[str, ApiFunction]:
     return {name: ApiFunction(name=name, params=tuple(spec["params"]), returns=spec["returns"],
                               catalog=spec["catalog"], module=spec["module"],
                               sdk_header=spec["sdk_header"], lua=spec["lua"],
-                              params_listed=spec.get("params_listed", True))
+                              params_listed=spec.get("params_listed", True),
+                              min_args=spec.get("min_args"))
             for name, spec in sorted(section.items())}
 
 

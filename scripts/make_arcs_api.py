@@ -44,7 +44,7 @@ DESCRIPTION = (
     "environment that sched.select_robot(n) returns. sched: the Scheduler methods, fields of "
     "require('aubo').sched and never globals. aubo: the fields of require('aubo'). math: the Math "
     "methods, fields of require('aubo').math. params are the catalog's parameter names (it gives no "
-    "types and no defaults); params_listed false: the catalog has no parameter list for the entry. "
+    "types and no defaults, so every argument is required); min_args: fewer arguments the catalog's own script shape passes (api-context.ts: sched.select_robot(1)); params_listed false: the catalog has no parameter list for the entry. "
     "module: the object module with the same method (name and parameters), sdk_header its SDK "
     "header where docs/spec/arcs-api.md cites one; lua: the entry has Lua bindings. mm_library: "
     "the globals the mm_* library defines."
@@ -60,6 +60,10 @@ _INTERFACE_RE = re.compile(r'interfaceVersion "(?P<version>[^"]+)"')
 _REPO_RE = re.compile(r"^Source repo : (?P<repo>\S+)", re.M)
 _PATH_RE = re.compile(r"^Source path : (?P<path>\S+)", re.M)
 _NAME_RE = re.compile(r"^[A-Za-z_][A-Za-z_0-9]*$")
+# The header's "api-context.ts script shape" (the script the catalog's own tooling writes) and
+# the calls in it: the only evidence the catalog gives that an argument may be left out.
+_SHAPE_RE = re.compile(r"script shape:(?P<shape>.*?)(?=\n  \*|\n\n|\Z)", re.S)
+_SHAPE_CALL_RE = re.compile(r"(?<![\w.:])(?P<sched>sched\.)?(?P<name>[A-Za-z_]\w*)\((?P<args>[^()]*)\)")
 
 
 class CatalogError(ValueError):
@@ -73,6 +77,9 @@ def parse_catalog(text: str) -> dict:
     missing = [rx.pattern for rx, m in found.items() if m is None]
     if missing:
         raise CatalogError(f"header lacks {missing}")
+    shape = _SHAPE_RE.search(header)
+    if shape is None:
+        raise CatalogError("header lacks the api-context.ts script shape")
     modules: dict[str, dict] = {}
     properties: list[str] = []
     current: str | None = None
@@ -126,7 +133,25 @@ def parse_catalog(text: str) -> dict:
         "interface_version": found[_INTERFACE_RE].group("version"),
         "modules": modules,
         "aubo_properties": properties,
+        "min_args": _shape_min_args(" ".join(shape.group("shape").split()), modules),
     }
+
+
+def _shape_min_args(shape: str, modules: dict[str, dict]) -> dict[tuple[str, str], int]:
+    """(catalog module, method) -> the argument count the script shape calls it with, where that
+    is fewer than its parameters (`sched.select_robot(1)` for select_robot(n, lua_runtime_scope))."""
+    out: dict[tuple[str, str], int] = {}
+    for call in _SHAPE_CALL_RE.finditer(shape):
+        catalog = "Scheduler" if call.group("sched") else "AuboSdk"
+        method = next((m for m in modules[catalog]["methods"] if m["name"] == call.group("name")), None)
+        if method is None:
+            continue  # require('aubo'): not a catalog method
+        count = len([a for a in call.group("args").split(",") if a.strip()])
+        if count > len(method["params"]):
+            raise CatalogError(f"the script shape calls {call.group()} with more arguments than {catalog} lists")
+        if count < len(method["params"]):
+            out[(catalog, method["name"])] = count
+    return out
 
 
 def object_modules(modules: dict[str, dict]) -> list[str]:
@@ -148,7 +173,8 @@ def _module_of(method: dict, own: str, modules: dict[str, dict], objects: list[s
     return None
 
 
-def _entries(catalog: str, modules: dict[str, dict], objects: list[str]) -> dict[str, dict]:
+def _entries(catalog: str, parsed: dict, objects: list[str]) -> dict[str, dict]:
+    modules = parsed["modules"]
     out = {}
     for method in modules[catalog]["methods"]:
         module = _module_of(method, catalog, modules, objects)
@@ -162,6 +188,9 @@ def _entries(catalog: str, modules: dict[str, dict], objects: list[str]) -> dict
         }
         if not method["params_listed"]:
             entry["params_listed"] = False
+        least = parsed["min_args"].get((catalog, method["name"]))
+        if least is not None:
+            entry["min_args"] = least
         out[method["name"]] = entry
     return dict(sorted(out.items()))
 
@@ -178,10 +207,10 @@ def build_document(parsed: dict, mm_library: dict, transcription: str) -> dict:
             "interface_version": parsed["interface_version"],
             "transcription": transcription,
         },
-        "globals": _entries("AuboSdk", modules, objects),
-        "sched": _entries("Scheduler", modules, objects),
-        "aubo": {"properties": parsed["aubo_properties"], "functions": _entries("Aubo", modules, objects)},
-        "math": _entries("Math", modules, objects),
+        "globals": _entries("AuboSdk", parsed, objects),
+        "sched": _entries("Scheduler", parsed, objects),
+        "aubo": {"properties": parsed["aubo_properties"], "functions": _entries("Aubo", parsed, objects)},
+        "math": _entries("Math", parsed, objects),
         "mm_library": mm_library,
     }
 

@@ -99,6 +99,15 @@ def test_documented_prototypes():
     assert api.sched["select_robot"].returns == "RobotEnvironment"
 
 
+def test_only_the_catalogs_own_script_shape_lets_an_argument_be_left_out():
+    # api-context.ts writes `local _ENV = sched.select_robot(1)`: select_robot(n, lua_runtime_scope)
+    api = load_api()
+    assert api.sched["select_robot"].min_args == 1
+    short = [f.name for section in (api.globals, api.sched, api.math, api.aubo_functions)
+             for f in section.values() if f.min_args is not None]
+    assert short == ["select_robot"]
+
+
 def test_an_entry_without_a_parameter_list_says_so():
     halt = load_api().sched["halt"]
     assert halt.params == () and halt.params_listed is False
