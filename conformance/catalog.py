@@ -254,7 +254,7 @@ COMMANDS: dict[int, Command] = {c.code: c for c in [
          (When(_do_list_block, (Field("block_num"),), {"block_num": None}),),
          m.DoList, (Rest("entries", "int"),), (2102,), feature="206"),
     _cmd(207, "read step property", "viz", m.ReadProperty, (Field("config_id"),),
-         m.PropertyValue, (Field("value", "text"),), (2109,)),
+         m.PropertyValue, (Field("value", "num"),), (2109,)),
     _cmd(208, "set step property", "viz", m.SetProperty, (Field("config_id"),), m.Ack, (), (2108,)),
     _cmd(210, "get waypoint with plan/custom data", "viz", m.GetVizPlanData, (Field("format"),),
          m.PlanWaypoint, (Field("all_sent"), Field("is_vision_move"), Vector("pose", P6), Field("move_type"),

@@ -264,7 +264,7 @@ def prescribed(response: m.Response) -> dict[str, Any]:
     if isinstance(response, m.DoList):
         return {"entries": list(response.entries)}
     if isinstance(response, m.PropertyValue):
-        return {"value": _number_or_text(response.value)}
+        return {"value": response.value}
     if isinstance(response, m.NotifyMessage):
         return {"message": response.message}
     if isinstance(response, m.CalibrationStep):
@@ -377,10 +377,3 @@ def _located_plan_length(fields: list[str], custom_count: int) -> int | None:
         return None
     return at
 
-
-def _number_or_text(value: str) -> Any:
-    try:
-        number = float(value)
-    except ValueError:
-        return value.strip()
-    return number if math.isfinite(number) else value.strip()

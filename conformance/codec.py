@@ -15,7 +15,8 @@ from typing import Any
 from . import catalog as cat
 from . import messages as m
 from .catalog import Count, Field, Items, LayoutContext, Profile, Rest, Vector, When, get_profile
-from .numbers import NumberFormatError, format_float, format_int, is_int_text, parse_float, parse_int
+from .numbers import (NumberFormatError, format_float, format_int, format_number, is_int_text, parse_float, parse_int,
+                      parse_number)
 
 CONTROL_CHARACTERS = re.compile("[\x00-\x1f\x7f]")        # C0 controls and DEL (FRM-001)
 CONTROL_BYTES = re.compile(b"[\x00-\x1f\x7f]")
@@ -81,7 +82,7 @@ def _read(kind: str, token: str) -> Any:
     if kind == "float":
         return parse_float(token)
     if kind == "num":
-        return parse_int(token) if is_int_text(token) else parse_float(token)
+        return parse_number(token)
     if kind == "raw":
         return token
     value = token.strip()
@@ -96,7 +97,7 @@ def _write(kind: str, value: Any) -> str:
     if kind == "float":
         return format_float(value)
     if kind == "num":
-        return format_int(value) if isinstance(value, int) and not isinstance(value, bool) else format_float(value)
+        return format_number(value)
     return str(value)
 
 

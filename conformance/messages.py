@@ -256,9 +256,10 @@ class DoList:
 
 @dataclass(frozen=True)
 class PropertyValue:
-    """207: the value of a step property, kept as the text the server sent."""
+    """207: the value of a step property, a number (an int when the text has no decimal point, else
+    a float), as Mech-Mind's own robot libraries return it."""
     CMD: ClassVar[int] = 207
-    value: str
+    value: Num
 
 
 @dataclass(frozen=True)

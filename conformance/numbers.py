@@ -59,6 +59,19 @@ def parse_int(field: str) -> int:
     return int(text)
 
 
+def parse_number(field: str) -> int | float:
+    """Read a field that is a number of either kind (207's value, plan and custom data, a speed):
+    an integer when the text has no decimal point, else a float."""
+    return parse_int(field) if is_int_text(field) else parse_float(field)
+
+
+def format_number(value: int | float) -> str:
+    """Write a number of either kind: an int bare, a float as :func:`format_float` does."""
+    if isinstance(value, int) and not isinstance(value, bool):
+        return format_int(value)
+    return format_float(value)
+
+
 def parse_float(field: str) -> float:
     """Read a pose or dimension field: plain decimal text, no exponent, finite."""
     text = field.strip()

@@ -54,7 +54,7 @@ def read_frame(ctx: Any, rec: Any) -> tuple[list[str], int | None]:
         ctx.report("FRM-008", rec, "no spaces around fields", show(data))
     ctx.judged("FRM-002")
     for position, value in enumerate(fields):
-        if _exempt(rec.direction, cmd, fields, position):
+        if _exempt(rec.direction, cmd, position):
             continue
         if position == 0 and not is_int_text(value) or not is_float_text(value):
             kind = "an integer command code" if position == 0 else "a decimal number"
@@ -64,12 +64,10 @@ def read_frame(ctx: Any, rec: Any) -> tuple[list[str], int | None]:
     return fields, cmd
 
 
-def _exempt(direction: str, cmd: int | None, fields: list[str], position: int) -> bool:
-    # [decision] 601's extra request fields are ignored by the server (protocol.md §4), and
-    # 207's value is the property's text as written in property_config: neither is judged.
-    if direction == "request":
-        return cmd == 601 and position >= 1
-    return cmd == 207 and position >= 2 and len(fields) > 1 and fields[1].strip() == "2109"
+def _exempt(direction: str, cmd: int | None, position: int) -> bool:
+    # [decision] 601's extra request fields are ignored by the server (protocol.md §4): not judged.
+    # (207's value is a number like every other reply field: judged.)
+    return direction == "request" and cmd == 601 and position >= 1
 
 
 @dataclass

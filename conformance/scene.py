@@ -20,6 +20,7 @@ import yaml
 
 from . import catalog as cat
 from . import status as st
+from .numbers import is_float_text, parse_number
 from .poses import DEFAULT_CONVENTION
 
 BUILTIN_SCENES = {"demo": "scene_demo.yaml", "certification": "scene_certification.yaml"}
@@ -116,17 +117,27 @@ class VisionProject:
         return _result_for_run(self.runs, run)
 
 
+PropertyValue = int | float | str
+
+
+def property_value(text: str) -> PropertyValue:
+    """A write line's value: a number when the text is one (an int without a decimal point, else
+    a float: what 207 answers), otherwise the text (a property only 208 sets)."""
+    return parse_number(text) if is_float_text(text) else text
+
+
 @dataclass(frozen=True)
 class PropertyConfig:
-    """The property_config file behind 207/208: write IDs set (step, key) = value, read IDs read one."""
-    writes: Mapping[int, tuple[tuple[int, str, str], ...]] = field(default_factory=lambda: MappingProxyType({}))
+    """The property_config file behind 207/208: write IDs set (step, key) = value, read IDs read one.
+    Every (step, key) a read ID reads is written, if at all, with numbers only (207 answers a number)."""
+    writes: Mapping[int, tuple[tuple[int, str, PropertyValue], ...]] = field(default_factory=lambda: MappingProxyType({}))
     reads: Mapping[int, tuple[int, str]] = field(default_factory=lambda: MappingProxyType({}))
     text: str = ""
 
-    def initial_values(self) -> dict[tuple[int, str], str]:
+    def initial_values(self) -> dict[tuple[int, str], PropertyValue]:
         """Each (step, key) starts at the value of its last write line in the file, so a read
         answers "as written in the file" even before any 208 (certification.md)."""
-        values: dict[tuple[int, str], str] = {}
+        values: dict[tuple[int, str], PropertyValue] = {}
         for lines in self.writes.values():
             for step, key, value in lines:
                 values[(step, key)] = value
@@ -376,8 +387,10 @@ def parse_property_config(text: str, path: str = "viz.property_config") -> Prope
     """``write,configId,stepId,key,value`` / ``read,configId,stepId,key`` lines. A line that starts
     with ``#`` (after leading whitespace) is a comment, as the vendor's page says; a ``#`` anywhere
     else is part of the line (a value may contain one)."""
-    writes: dict[int, list[tuple[int, str, str]]] = {}
+    writes: dict[int, list[tuple[int, str, PropertyValue]]] = {}
     reads: dict[int, tuple[int, str]] = {}
+    read_lines: dict[tuple[int, str], int] = {}        # (step, key) -> the line that reads it
+    text_values: dict[tuple[int, str], tuple[int, str]] = {}   # (step, key) -> a line writing text
     for lineno, line in enumerate(text.splitlines(), start=1):
         body = line.strip()
         if not body or body.startswith("#"):
@@ -402,13 +415,22 @@ def parse_property_config(text: str, path: str = "viz.property_config") -> Prope
                 raise SceneError(where, f"config ID {config_id} is already a read ID")
             if not parts[4]:
                 raise SceneError(where, "empty value")
-            writes.setdefault(config_id, []).append((step, parts[3], parts[4]))
+            value = property_value(parts[4])
+            if isinstance(value, str):
+                text_values.setdefault((step, parts[3]), (lineno, value))
+            writes.setdefault(config_id, []).append((step, parts[3], value))
         else:
             if config_id in reads:
                 raise SceneError(where, f"read IDs are unique; {config_id} is already used")
             if config_id in writes:
                 raise SceneError(where, f"config ID {config_id} is already a write ID")
             reads[config_id] = (step, parts[3])
+            read_lines.setdefault((step, parts[3]), lineno)
+    for target, lineno in read_lines.items():
+        if target in text_values:
+            at, value = text_values[target]
+            raise SceneError(f"{path} line {at}", f"{value!r} is not a decimal number, but read line {lineno} "
+                                                  f"reads step {target[0]} / {target[1]!r}: 207 answers numbers")
     return PropertyConfig(MappingProxyType({k: tuple(v) for k, v in writes.items()}), MappingProxyType(reads), text)
 
 

@@ -188,3 +188,15 @@ def test_frame_annotation():
     assert codec.frame_annotation(b"601,1001\r", "response") == (601, None)
     assert codec.frame_annotation(b"102,1\r", "request") == (102, None)
     assert codec.frame_annotation(b"abc\r", "response") == (None, None)
+
+
+@pytest.mark.parametrize("text,value", [("50", 50), ("12.5", 12.5), ("-3", -3), ("50.0", 50.0)])
+def test_207_value_is_a_number_int_without_a_decimal_point_else_float(text, value):
+    parsed = codec.parse_response(f"207,2109,{text}\r")
+    assert parsed == m.PropertyValue(value) and type(parsed.value) is type(value)
+    assert codec.format_response(parsed) == f"207,2109,{text}\r".encode()
+
+
+def test_207_value_that_is_not_a_number_is_malformed():
+    with pytest.raises(codec.MalformedFrame, match="decimal number"):
+        codec.parse_response(b"207,2109,fast\r")

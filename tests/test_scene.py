@@ -163,3 +163,11 @@ def test_property_config_comments_are_whole_lines_and_a_hash_inside_a_value_is_k
     config = scene_from_document({"viz": {"property_config": text}}).viz.property_config
     assert [value for _, key, value in config.writes[1] if key == "bin"] == ["tray#2"]
     assert config.reads == {2: (3, "speed")}
+
+
+def test_property_config_values_are_numbers_and_a_read_value_must_be_one():
+    text = "write,1,3,speed,50\nwrite,1,3,scale,0.5\nwrite,1,4,mode,fast\nread,2,3,speed\nread,3,3,scale\n"
+    config = scene_from_document({"viz": {"property_config": text}}).viz.property_config
+    assert config.writes[1] == ((3, "speed", 50), (3, "scale", 0.5), (4, "mode", "fast"))   # 208 may set text
+    err = _err({"viz": {"property_config": "write,1,4,mode,fast\nread,2,4,mode\n"}})
+    assert err.path == "viz.property_config line 1" and "207 answers numbers" in str(err), str(err)

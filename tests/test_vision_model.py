@@ -391,6 +391,15 @@ def test_207_answers_the_value_last_written_for_the_step_and_key():
     assert ask(vs, "207,4") == "207,2041"          # nothing writes step 5 / acc
 
 
+def test_207_answers_a_number_an_int_without_a_decimal_point_else_a_float():
+    text = "write,1,4,speed,80\nwrite,2,4,speed,12.5\nread,3,4,speed\n"
+    vs = VisionSystem(scene_from_document({"viz": {"property_config": text}}))
+    assert ask(vs, "207,3") == "207,2109,12.5" and parsed(vs, "207,3") == m.PropertyValue(12.5)
+    ask(vs, "208,1")
+    reply = parsed(vs, "207,3")
+    assert reply == m.PropertyValue(80) and type(reply.value) is int
+
+
 # ------------------------------------------------------------------------------ 601 / 701 / 901
 def test_601_reads_the_notify_of_project_1_once(vs):
     assert ask(vs, "601") == "601,0"

@@ -184,7 +184,7 @@ def test_certification_scene_is_the_fixture():
     assert viz.auto_load and len(vpath) == 25 and [i for i, w in enumerate(vpath) if w.vision_move] == [2]
     assert len(vpath[2].plan) == 21 and len(vpath[2].custom) == 2 and viz.runs[0].do_list == (2, 4)
     assert dict(viz.branch_steps) == {1: 2} and dict(viz.index_steps) == {3: 10} and viz.notify is None
-    assert dict(viz.property_config.writes) == {1: ((3, "speed", "50"),)}
+    assert dict(viz.property_config.writes) == {1: ((3, "speed", 50),)}
     assert dict(viz.property_config.reads) == {2: (3, "speed")}
     assert len(CERT.calibration) == 3 and CERT.errors == ()
     assert (CERT.system_status.vision_open, CERT.system_status.viz_open, CERT.system_status.cameras_ok) == (True,) * 3
