@@ -1,8 +1,14 @@
-"""Checks of a Lua program: compile with a real Lua 5.3 (lupa), then luacheck when installed.
+"""Checks of a Lua program: compile with a real Lua 5.3 (lupa), then check its use of the ARCS API
+(lua_calls.py: argument counts, `sched` fields) and run luacheck when installed.
 
 Compiling never runs the program (`load(src, name, "t")` only). luacheck runs with `--std lua53`,
-the ARCS functions as read-only globals and the mm_* library's globals as settable ones (both
-from templates/arcs_lua/arcs_api.json). This module fixes nothing and prints nothing.
+`--allow-defined` (a global the program defines itself, e.g. `function waitForMotionComplete()`,
+is fine), the ARCS globals as read-only globals and the mm_* library's globals as settable ones
+(both from templates/arcs_lua/arcs_api.json), so any other global is reported. A program binds
+the robot environment with `local _ENV = sched.select_robot(1)`; after such a binding luacheck
+would see every global as a field of a local and report none, so each binding of `_ENV` is
+renamed `_` (same length: lines and columns stay) in the text luacheck gets. The argument check
+is ours and runs without luacheck. This module fixes nothing and prints nothing.
 """
 from __future__ import annotations
 
@@ -13,7 +19,10 @@ from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
 
+from .arcs_api import load_api
+from .lua_calls import check_calls
 from .lua_names import api_names
+from .lua_tokens import LuaTokenError, Token, tokenize
 
 LUACHECK_TIMEOUT_S = 60
 _LUA_ERROR_RE = re.compile(r"^(?P<name>.*?):(?P<line>\d+): (?P<message>.*)$", re.S)
@@ -26,7 +35,7 @@ class Finding:
     line: int
     message: str
     column: int | None = None
-    tool: str = "lua"  # "lua" (compile error) or "luacheck"
+    tool: str = "lua"  # "lua" (compile error), "arcs" (use of the ARCS API) or "luacheck"
 
     def __str__(self) -> str:
         where = f"{self.file}:{self.line}" + (f":{self.column}" if self.column is not None else "")
@@ -83,8 +92,46 @@ def luacheck_args(name: str) -> list[str]:
     api = api_names()
     # Line length is style, not correctness: a long description string must not fail a program.
     return ["--std", "lua53", "--codes", "--no-color", "--no-config", "--formatter", "plain",
-            "--no-max-line-length", "--filename", name,
+            "--no-max-line-length", "--allow-defined", "--filename", name,
             "--globals", *sorted(api.mm), "--read-globals", *sorted(api.arcs), "--", "-"]
+
+
+def _as_bytes(source: bytes | str) -> bytes:
+    return source.encode("utf-8") if isinstance(source, str) else source
+
+
+def _binds(tokens: list[Token], i: int) -> bool:
+    """Whether the name at i is being bound: in a `local` or `for` name list or a parameter list."""
+    j = i - 1
+    while j >= 1 and tokens[j].is_op(",") and tokens[j - 1].kind == "name":
+        j -= 2
+    if j < 0:
+        return False
+    if tokens[j].is_keyword("local", "for"):
+        return True
+    if not tokens[j].is_op("("):
+        return False
+    k = j - 1  # function [a.b:c](params)
+    while k >= 2 and tokens[k].kind == "name" and tokens[k - 1].is_op(".", ":"):
+        k -= 2
+    if k >= 0 and tokens[k].kind == "name":
+        k -= 1
+    return k >= 0 and tokens[k].is_keyword("function")
+
+
+def neutralise_env(source: bytes | str) -> bytes:
+    """The program with every binding of `_ENV` renamed `_   `, for luacheck (see the module doc).
+
+    Uses of `_ENV` (`_ENV[k] = v`) stay: luacheck then takes them as the chunk's environment.
+    """
+    data = _as_bytes(source)
+    text = data.decode("latin-1")  # one character per byte: offsets are byte offsets
+    out = list(text)
+    tokens = tokenize(text)
+    for i, tok in enumerate(tokens):
+        if tok.kind == "name" and tok.text == "_ENV" and _binds(tokens, i):
+            out[tok.start:tok.end] = list("_   ")
+    return "".join(out).encode("latin-1")
 
 
 def run_luacheck(source: bytes | str, name: str) -> tuple[Finding, ...] | None:
@@ -92,7 +139,7 @@ def run_luacheck(source: bytes | str, name: str) -> tuple[Finding, ...] | None:
     exe = luacheck_path()
     if exe is None:
         return None
-    data = source.encode("utf-8") if isinstance(source, str) else source
+    data = neutralise_env(source)
     proc = subprocess.run([exe, *luacheck_args(name)], input=data, capture_output=True,
                           timeout=LUACHECK_TIMEOUT_S, check=False)
     if proc.returncode > 2:  # 3+: luacheck itself failed; say so rather than pass silently
@@ -102,21 +149,48 @@ def run_luacheck(source: bytes | str, name: str) -> tuple[Finding, ...] | None:
     for line in proc.stdout.decode("utf-8", "replace").splitlines():
         m = _LUACHECK_RE.match(line)
         if m:
-            out.append(Finding(name, int(m.group("line")), m.group("message"), int(m.group("col")), "luacheck"))
+            out.append(Finding(name, int(m.group("line")), _explained(m.group("message")),
+                               int(m.group("col")), "luacheck"))
     return tuple(out)
+
+
+_UNDEFINED_RE = re.compile(r"^\(W113\) accessing undefined variable '(?P<name>[A-Za-z_][A-Za-z_0-9]*)'$")
+
+
+def _explained(message: str) -> str:
+    """luacheck's message, plus where the name really is when it is a `sched` field."""
+    m = _UNDEFINED_RE.match(message)
+    if m and m.group("name") in api_names().sched:
+        return f"{message} (it is sched.{m.group('name')}: a field of require('aubo').sched, no global)"
+    return message
+
+
+def check_api_use(source: bytes | str, name: str) -> tuple[Finding, ...]:
+    """The ARCS API checks of lua_calls.py (argument counts, `sched` / `aubo` fields) as findings."""
+    text = _as_bytes(source).decode("latin-1")
+    try:
+        problems = check_calls(text, load_api())
+    except LuaTokenError as exc:  # compiled, yet not tokenizable: say so rather than pass silently
+        return (Finding(name, exc.line, f"cannot check the ARCS API use: {exc}", None, "arcs"),)
+    return tuple(Finding(name, p.line, p.message, None, "arcs") for p in problems)
+
+
+def _in_order(findings: tuple[Finding, ...]) -> tuple[Finding, ...]:
+    return tuple(sorted(findings, key=lambda f: (f.line, f.column or 0)))
 
 
 def lint_source(text: bytes | str, name: str = "program.lua", use_luacheck: bool = True) -> LintResult:
     error = compile_lua(text, name)
     if error is not None:
-        # A file that does not compile gets no luacheck pass: its syntax error says it all.
+        # A file that does not compile gets no other pass: its syntax error says it all.
         return LintResult(name, (error,), compiled=False)
+    api_findings = check_api_use(text, name)
     if not use_luacheck:
-        return LintResult(name, (), notes=("luacheck skipped",))
+        return LintResult(name, api_findings, notes=("luacheck skipped",))
     found = run_luacheck(text, name)
     if found is None:
-        return LintResult(name, (), notes=("luacheck not installed: compiled only",))
-    return LintResult(name, found, luacheck_ran=True)
+        return LintResult(name, api_findings, notes=("luacheck not installed: compiled only",))
+    return LintResult(name, _in_order(api_findings + found), luacheck_ran=True)
 
 
 def lint_file(path: str | Path, use_luacheck: bool = True) -> LintResult:

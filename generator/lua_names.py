@@ -1,8 +1,9 @@
 """Lua identifiers a generated program must not take for its own name, and the globals it may use.
 
 The ARCS API and mm_* names come from `templates/arcs_lua/arcs_api.json` (via arcs_api.py, the
-library side's reader). It decides nothing about programs' structure; it only answers "is this
-name taken" and "which globals exist".
+library side's reader): the ARCS globals (AuboSdk) and the `sched` fields (Scheduler), which
+programs alias as locals (`local sleep = sched.sleep`). It decides nothing about programs'
+structure; it only answers "is this name taken" and "which globals exist".
 """
 from __future__ import annotations
 
@@ -24,6 +25,10 @@ loadfile math next os package pairs pcall print rawequal rawget rawlen rawset re
 setmetatable string table tonumber tostring type utf8 xpcall
 """.split())
 
+# The locals of the documented prologue (docs/spec/arcs-api.md section 1):
+# local aubo = require('aubo'); local sched = sched or aubo.sched; local _ENV = sched.select_robot(1)
+PROLOGUE_LOCALS = frozenset(("aubo", "sched", "_ENV"))
+
 # Chunk-level locals the generated programs declare (templates/arcs_lua/_macros.j2 and
 # _program.j2), plus the program function's own locals (the program function is named after the
 # job, so those would shadow it). A test checks this list against the rendered examples.
@@ -41,10 +46,11 @@ done outcome retries_left empty_retries_left
 
 @dataclass(frozen=True)
 class ApiNames:
-    """The globals a program may read (ARCS) and those the mm_* library sets."""
+    """The globals a program may read (ARCS), those the mm_* library sets, and the `sched` fields."""
 
     arcs: frozenset[str]
     mm: frozenset[str]
+    sched: frozenset[str]
 
 
 @lru_cache(maxsize=1)
@@ -53,10 +59,11 @@ def api_names() -> ApiNames:
     # The embedded library assigns its functions and aliases as globals, so for a program they
     # are settable globals, not read-only ones.
     mm = set(api.mm_functions) | set(api.mm_aliases) | set(api.mm_variables)
-    return ApiNames(frozenset(api.arcs_functions), frozenset(mm))
+    return ApiNames(frozenset(api.globals), frozenset(mm), frozenset(api.sched))
 
 
 def reserved_names() -> frozenset[str]:
-    """Names a job's `name` may not take: it would shadow something the program calls."""
+    """Names a job's `name` may not take: it would shadow something the program calls (an ARCS
+    global, a `sched` field a program aliases, a prologue local, an mm_* name, a Lua name)."""
     api = api_names()
-    return LUA_KEYWORDS | LUA53_GLOBALS | api.arcs | api.mm | PROGRAM_LOCALS
+    return LUA_KEYWORDS | LUA53_GLOBALS | api.arcs | api.sched | api.mm | PROLOGUE_LOCALS | PROGRAM_LOCALS

@@ -2,12 +2,20 @@
 from __future__ import annotations
 
 import io
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
 
+from arcsmm.generator import lint as lint_module
 from arcsmm.generator.api import generate, generate_main, lint_main
-from arcsmm.generator.lint import compile_lua, lint_file, lint_source, luacheck_path
+from arcsmm.generator.arcs_api import load_api
+from arcsmm.generator.jobspec import JobSpecError, parse_jobspec
+from arcsmm.generator.lint import compile_lua, lint_file, lint_source, luacheck_path, neutralise_env
+from arcsmm.generator.lua_calls import check_calls
+from arcsmm.generator.lua_names import reserved_names
+from arcsmm.generator.lua_tokens import tokenize
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "generator" / "examples"
 PICK = EXAMPLES / "vision_pick.yaml"
@@ -53,9 +61,163 @@ def test_arcs_and_mm_globals_are_known_to_luacheck():
     assert not lint_source("moveJoint = nil\n", "g.lua").ok  # ARCS functions are read-only
 
 
+# ------------------------------------------------------------------ the ARCS API (issue 9)
+PROLOGUE = "local aubo = require('aubo')\nlocal sched = aubo.sched\nlocal _ENV = sched.select_robot(1)\n"
+GOOD = PROLOGUE + """
+function waitForMotionComplete()
+  while getQueueSize() > 0 or not isSteady() do
+    sched.sync()
+  end
+end
+
+moveJoint({0, 0, 0, 0, 0, 0}, 1.0, 1.0, 0, 0)
+waitForMotionComplete()
+sched.sleep(0.1)
+socketReadString("v", "s", "", "\\r", false)
+textmsg(getString("v", ""))
+"""
+
+
+def cli_lint(tmp_path, text: str, name: str = "program.lua") -> tuple[int, str, str]:
+    path = tmp_path / name
+    path.write_text(text, encoding="utf-8")
+    proc = subprocess.run([sys.executable, "-m", "arcsmm", "lint", str(path)], capture_output=True,
+                          text=True, timeout=60)
+    return proc.returncode, proc.stdout.replace(str(path), name), proc.stderr
+
+
+@needs_luacheck
+def test_a_correct_program_with_the_prologue_lints_clean_through_the_cli(tmp_path):
+    assert cli_lint(tmp_path, GOOD) == (0, "", "")
+
+
+@needs_luacheck
+@pytest.mark.parametrize("prologue", [PROLOGUE, "local _ENV = require('aubo').sched.select_robot(1)\n"],
+                         ids=["aubo-sched-locals", "one-line"])
+@pytest.mark.parametrize("statement,expected", [
+    ("sleep(1)", "(W113) accessing undefined variable 'sleep'"),
+    ("waitForMotionComplete()", "(W113) accessing undefined variable 'waitForMotionComplete'"),
+    ("halt()", "(W113) accessing undefined variable 'halt'"),
+    ('socketReadString("mm_socket")',
+     "socketReadString takes 5 arguments (variable, socket_name, prefix, suffix, interpret_escape), got 1"),
+    ("teleportRobot(1, 2)", "(W113) accessing undefined variable 'teleportRobot'"),
+], ids=["sleep", "waitForMotionComplete", "halt", "socketReadString", "unknown"])
+def test_each_misuse_is_reported_with_its_line_and_exit_1(tmp_path, prologue, statement, expected):
+    text = prologue + 'textmsg("before")\n' + statement + '\ntextmsg("after")\n'
+    line = prologue.count("\n") + 2
+    code, out, _ = cli_lint(tmp_path, text)
+    assert code == 1
+    assert out.splitlines() and all(f.startswith(f"program.lua:{line}:") for f in out.splitlines()), out
+    assert expected in out
+
+
+@needs_luacheck
+def test_a_sched_name_used_as_a_global_says_where_it_is():
+    out = lint_source(PROLOGUE + "sync()\n", "p.lua").report()
+    assert "sched.sync: a field of require('aubo').sched" in out
+
+
+@needs_luacheck
+def test_globals_after_a_local_ENV_binding_are_still_checked():
+    text = "local function body()\n  local _ENV = require('aubo').sched.select_robot(1)\n  nosuch()\nend\nbody()\n"
+    result = lint_source(text, "p.lua")
+    assert [(f.line, f.message) for f in result.findings] == [(3, "(W113) accessing undefined variable 'nosuch'")]
+
+
+def test_neutralising_ENV_keeps_every_byte_offset_and_renames_only_bindings():
+    text = (PROLOGUE + "local a, _ENV = 1, {}\nfunction f(x, _ENV) return _ENV.y end\n"
+            "for _ENV in pairs({}) do end\n_ENV.z = 1\nlocal s = '_ENV'\n")
+    out = neutralise_env(text).decode("latin-1")
+    assert len(out) == len(text) and out.count("\n") == text.count("\n")
+    assert "local _    = sched.select_robot(1)" in out
+    assert "local a, _    = 1, {}" in out and "function f(x, _   ) return _ENV.y end" in out
+    assert "for _    in pairs" in out and "\n_ENV.z = 1" in out and "'_ENV'" in out
+
+
+@needs_luacheck
+def test_a_global_the_program_defines_itself_is_fine_but_an_arcs_one_is_not_replaced():
+    assert lint_source("function helper() return 1 end\nhelper()\n", "p.lua").ok
+    for text in ("textmsg = print\ntextmsg('x')\n", "function textmsg(m) end\ntextmsg('x')\n"):
+        result = lint_source(text, "p.lua")
+        assert any(f.tool == "arcs" and "textmsg, an ARCS function" in f.message and f.line == 1
+                   for f in result.findings), result.report()
+
+
+def test_the_argument_check_runs_without_luacheck(monkeypatch):
+    monkeypatch.setattr(lint_module, "luacheck_path", lambda: None)
+    result = lint_source(PROLOGUE + 'socketReadString("mm_socket")\n', "p.lua")
+    assert not result.luacheck_ran and result.notes == ("luacheck not installed: compiled only",)
+    assert [str(f) for f in result.findings] == [
+        "p.lua:4: socketReadString takes 5 arguments (variable, socket_name, prefix, suffix, interpret_escape), got 1"]
+    assert lint_source(GOOD, "p.lua").ok
+
+
+def calls(text: str) -> list[tuple[int, str]]:
+    return [(p.line, p.message) for p in check_calls(text, load_api())]
+
+
+@pytest.mark.parametrize("call", [
+    'getString("k", "")', 'getString(...)', 'getString(f())', 'getString("k", f())', 'getString("k", ...)',
+    'getString("k", t:m())', 'getString("k", "", f())', 'getString("k", "", ...)', 'getString("k", f"x")', 'getString("k", g{1})', 'textmsg "x"', "textmsg [[x]]",
+    "textmsg {1, 2}", "sched.sleep(0.1)", "aubo.sched.sleep(1)", "require('aubo').sched.sleep(1)",
+    "sched.halt()", "sched.select_robot(1)", "sched.select_robot(1, 2)", "aubo.math.poseAdd(p, q)",
+    "aubo.deepcopy(t)", "local x = aubo.api", "obj:textmsg(1, 2)", "t.textmsg(1, 2)",
+    "pcall(textmsg, 1, 2)", "local t = {textmsg = 1}", "local textmsg = print; textmsg(1, 2)",
+    "local function getQueueSize(a) end; getQueueSize(1)",
+])
+def test_calls_that_agree_with_the_catalog(call):
+    assert calls(call + "\n") == []
+
+
+@pytest.mark.parametrize("call,message", [
+    ("getQueueSize(1)", "getQueueSize takes no arguments, got 1"),
+    ('getString("k")', "getString takes 2 arguments (key, default_value), got 1"),
+    ('getString("k", "", "")', "getString takes 2 arguments (key, default_value), got 3"),
+    ('getString("k", "", "", f())', "getString takes 2 arguments (key, default_value), got at least 3"),
+    ('getString((f()))', "getString takes 2 arguments (key, default_value), got 1"),
+    ('getString(a .. f())', "getString takes 2 arguments (key, default_value), got 1"),
+    ('getString(function(a, b) local c, d = 1, 2 end)', "getString takes 2 arguments (key, default_value), got 1"),
+    ('getString {1, 2}', "getString takes 2 arguments (key, default_value), got 1"),
+    ("sched.sleep()", "sched.sleep takes 1 argument (time), got 0"),
+    ("aubo.sched.sleep(1, 2)", "aubo.sched.sleep takes 1 argument (time), got 2"),
+    ("sched.select_robot()", "sched.select_robot takes 1 to 2 arguments (n, lua_runtime_scope), got 0"),
+    ("aubo.math.poseAdd(p)", "aubo.math.poseAdd takes 2 arguments (p1, p2), got 1"),
+    ("sched.wait(1)", "sched.wait is not a Scheduler function (arcs_api.json)"),
+    ("local s = sched.sleeep", "sched.sleeep is not a Scheduler function (arcs_api.json)"),
+    ("aubo.nothing()", "aubo.nothing is not a field of require('aubo') (arcs_api.json)"),
+    ("local t = {}\nt[1] = textmsg(1, 2)", "textmsg takes 1 argument (msg), got 2"),
+])
+def test_calls_that_do_not(call, message):
+    assert calls(call + "\n") == [(call.count("\n") + 1, message)]
+
+
+def test_calls_in_strings_and_comments_are_no_calls():
+    text = ("-- textmsg(1, 2)\n--[[ textmsg(1, 2)\n]] local s = 'textmsg(1, 2)' .. \"getString(1)\"\n"
+            "local l = [==[ textmsg(1, 2) ]] ]==] --[=[ sleep(1) ]=]\ngetString(1)\n")
+    assert calls(text) == [(5, "getString takes 2 arguments (key, default_value), got 1")]
+
+
+def test_a_multiline_call_is_reported_on_the_line_of_its_name():
+    assert calls('local x = 1\ntextmsg(\n  "a",\n  "b"\n)\n') == [(2, "textmsg takes 1 argument (msg), got 2")]
+
+
+def test_tokens_keep_lines_across_long_strings_and_escapes():
+    toks = tokenize('a = [[x\ny]] b = "p\\\nq" c = 0x1p4 d = 1e-3 --[==[\n]==] e = ...\n')
+    assert [(t.text, t.line) for t in toks if t.kind == "name"] == [("a", 1), ("b", 2), ("c", 3), ("d", 3), ("e", 4)]
+    assert [t.text for t in toks if t.kind == "number"] == ["0x1p4", "1e-3"]
+
+
+@pytest.mark.parametrize("name", ["socketReadString", "textmsg", "sleep", "select_robot", "sched", "aubo"])
+def test_a_job_named_like_an_arcs_name_is_refused(name):
+    assert name in reserved_names()
+    with pytest.raises(JobSpecError) as exc:
+        parse_jobspec(f"arcsmm: 1\nname: {name}\nkind: vision_pick\nvision_system: {{host: h}}\n")
+    assert exc.value.field == "name"
+
+
 def test_lint_main_exit_codes(tmp_path):
     good = tmp_path / "good.lua"
-    good.write_bytes(generate(PICK).encode())
+    good.write_text(GOOD)  # the rendered programs' cleanliness: tests/test_mm_library_lint.py
     bad = tmp_path / "bad.lua"
     bad.write_text("function (\n")
     assert run(lint_main, [str(good)])[0] == 0
