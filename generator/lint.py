@@ -139,7 +139,10 @@ def run_luacheck(source: bytes | str, name: str) -> tuple[Finding, ...] | None:
     exe = luacheck_path()
     if exe is None:
         return None
-    data = neutralise_env(source)
+    try:
+        data = neutralise_env(source)
+    except LuaTokenError:  # already a finding of check_api_use; luacheck still gets the program
+        data = _as_bytes(source)
     proc = subprocess.run([exe, *luacheck_args(name)], input=data, capture_output=True,
                           timeout=LUACHECK_TIMEOUT_S, check=False)
     if proc.returncode > 2:  # 3+: luacheck itself failed; say so rather than pass silently
