@@ -151,13 +151,21 @@ def run_luacheck(source: bytes | str, name: str) -> tuple[Finding, ...] | None:
     out: list[Finding] = []
     for line in proc.stdout.decode("utf-8", "replace").splitlines():
         m = _LUACHECK_RE.match(line)
-        if m:
+        if m and not _mm_handover(m.group("message")):
             out.append(Finding(name, int(m.group("line")), _explained(m.group("message")),
                                int(m.group("col")), "luacheck"))
     return tuple(out)
 
 
 _UNDEFINED_RE = re.compile(r"^\(W113\) accessing undefined variable '(?P<name>[A-Za-z_][A-Za-z_0-9]*)'$")
+_UNUSED_RE = re.compile(r"^\(W131\) unused global variable '(?P<name>[A-Za-z_][A-Za-z_0-9]*)'$")
+
+
+def _mm_handover(message: str) -> bool:
+    """An mm_* global set and not read here (MM_PROFILE by a program, g_mm_last_error by the
+    library): the other side reads it. --allow-defined would call it unused."""
+    m = _UNUSED_RE.match(message)
+    return m is not None and m.group("name") in api_names().mm
 
 
 def _explained(message: str) -> str:

@@ -143,6 +143,12 @@ def test_a_global_the_program_defines_itself_is_fine_but_an_arcs_one_is_not_repl
                    for f in result.findings), result.report()
 
 
+@needs_luacheck
+def test_an_mm_global_set_for_the_other_side_is_not_unused():
+    assert lint_source('MM_PROFILE = "2.2"\ng_mm_last_error = nil\n', "p.lua").ok
+    assert not lint_source("function helper() end\n", "p.lua").ok  # W131: defined, never used
+
+
 def test_the_argument_check_runs_without_luacheck(monkeypatch):
     monkeypatch.setattr(lint_module, "luacheck_path", lambda: None)
     result = lint_source(PROLOGUE + 'socketReadString("mm_socket")\n', "p.lua")
