@@ -169,7 +169,19 @@ def _extended_status(v: dict, ctx: LayoutContext) -> bool:
     return ctx.status == 9100
 
 
-_POINT_ITEM = (Vector("pose", P6), Field("label"), Field("eighth"))
+def _eighth_is_speed(v: dict, ctx: LayoutContext) -> bool:
+    return ctx.profile.eighth == "speed"
+
+
+def _eighth_is_tool_id(v: dict, ctx: LayoutContext) -> bool:
+    return ctx.profile.eighth == "tool_id"
+
+
+# The 8th per-point value: a speed is a number (a percentage scaled by the global speed, `12.5`),
+# a tool ID an integer (protocol.md §4 "8th").
+_POINT_ITEM = (Vector("pose", P6), Field("label"),
+               When(_eighth_is_speed, (Field("eighth", "num"),)),
+               When(_eighth_is_tool_id, (Field("eighth", "int"),)))
 
 _PLAN_TAIL = (Count("n_custom", of="custom", optional_at_end=True), Rest("custom", "num", count="n_custom"))
 
@@ -231,7 +243,7 @@ COMMANDS: dict[int, Command] = {c.code: c for c in [
     _cmd(111, "get path with Vision Move data", "vision", m.GetVisionPlanPath,
          (Field("project"), Field("pose_type")),
          m.PlanWaypoint, (Field("all_sent"), Field("is_vision_move"), Vector("pose", P6), Field("move_type"),
-                          Field("tool_id"), Field("speed"),
+                          Field("tool_id"), Field("speed", "num"),
                           When(_is_vision_move, (Vector("plan", PLAN_DATA_LEN, "num"),) + _PLAN_TAIL,
                                {"plan": None, "custom": ()})),
          (1103,), fetch="vision_plan", per_reply="single", no_result=(1002, 1020), feature="111"),
@@ -258,7 +270,7 @@ COMMANDS: dict[int, Command] = {c.code: c for c in [
     _cmd(208, "set step property", "viz", m.SetProperty, (Field("config_id"),), m.Ack, (), (2108,)),
     _cmd(210, "get waypoint with plan/custom data", "viz", m.GetVizPlanData, (Field("format"),),
          m.PlanWaypoint, (Field("all_sent"), Field("is_vision_move"), Vector("pose", P6), Field("move_type"),
-                          Field("tool_id"), Field("speed"),
+                          Field("tool_id"), Field("speed", "num"),
                           When(_is_vision_move,
                                (When(_viz_plan_has_plan, (Vector("plan", PLAN_DATA_LEN, "num"),), {"plan": None}),)
                                + _PLAN_TAIL,

@@ -189,10 +189,11 @@ class ErrorReply:
 
 @dataclass(frozen=True)
 class VisionPoint:
-    """One vision point: pose (mm, deg), label, and the 8th value (speed <= 2.0, tool ID >= 2.1)."""
+    """One vision point: pose (mm, deg), label, and the 8th value (speed <= 2.0, a number such as
+    ``12.5``; tool ID >= 2.1, an integer)."""
     pose: Pose
     label: int
-    eighth: int
+    eighth: Num
 
 
 @dataclass(frozen=True)
@@ -206,9 +207,10 @@ class VisionPoints:
 
 @dataclass(frozen=True)
 class Waypoint:
+    """One 105 / 205 waypoint; ``eighth`` as in :class:`VisionPoint`."""
     pose: Pose
     label: int
-    eighth: int
+    eighth: Num
 
 
 @dataclass(frozen=True)
@@ -242,7 +244,7 @@ class PlanWaypoint:
     pose: Pose
     move_type: int
     tool_id: int
-    speed: int
+    speed: Num                       # percent, a number (``12.5``)
     plan: tuple[Num, ...] | None = None
     custom: tuple[Num, ...] = ()
 

@@ -54,7 +54,7 @@ class VisionObject:
     pose: tuple[float, ...]
     label: int = 0
     tool_id: int = 0
-    speed: int = 100
+    speed: Num = 100                  # percent: a number (12.5), not only an integer
     ports: Mapping[str, tuple[Num, ...]] = field(default_factory=lambda: MappingProxyType({}))
 
     @property
@@ -69,7 +69,7 @@ class PathWaypoint:
     tcp: Pose6
     motion_type: int = 1
     tool_id: int = 0
-    speed: int = 100
+    speed: Num = 100                  # percent: a number (12.5), not only an integer
     label: int = 0
     vision_move: bool = False
     plan: tuple[Num, ...] | None = None          # 21 values on the Vision Move waypoint

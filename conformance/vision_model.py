@@ -176,7 +176,7 @@ class VisionSystem:
             self._projects[pid] = _VisionProjectState(_Cycle(vision_cycle(pid)))
         return self._projects[pid]
 
-    def _eighth(self, item: VisionObject | PathWaypoint) -> int:
+    def _eighth(self, item: VisionObject | PathWaypoint) -> int | float:
         return item.tool_id if self.profile.eighth == "tool_id" else item.speed
 
     def _set_notify(self, message: int | None) -> None:

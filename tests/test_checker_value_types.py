@@ -25,3 +25,28 @@ def test_207_value_is_judged_as_a_number(tmp_path: Path) -> None:
     assert _rules(tmp_path / "int.mcap", reads("50")) == []
     assert _rules(tmp_path / "float.mcap", reads("12.5")) == []
     assert _rules(tmp_path / "text.mcap", reads("fast")) == ["FRM-002"]
+
+
+P6 = "800.0,-240.0,120.0,180.0,0.0,45.0"
+
+
+def test_a_speed_of_12_5_is_not_flagged(tmp_path: Path) -> None:
+    def vision_points(t: SyntheticTrace) -> None:         # 1.8: the 8th value is a speed
+        t.ask("101,1,0,0,0,0,0,0,0,0")
+        t.ask("102,1", f"102,1100,1,1,0,{P6},1,12.5")
+
+    def viz_plan(t: SyntheticTrace) -> None:              # 2.2: 210's speed after the tool ID
+        t.ask("201,0,0,0,0,0,0,0")
+        t.ask("210,2", f"210,2100,1,0,{P6},1,0,12.5")
+        t.ask("202")
+
+    assert _rules(tmp_path / "speed18.mcap", vision_points, profile="1.8") == []
+    assert _rules(tmp_path / "speed22.mcap", viz_plan) == []
+
+
+def test_a_tool_id_stays_an_integer(tmp_path: Path) -> None:
+    def vision_points(t: SyntheticTrace) -> None:         # 2.2: the 8th value is a tool ID
+        t.ask("101,1,0,0,0,0,0,0,0,0")
+        t.ask("102,1", f"102,1100,1,1,0,{P6},1,0.5")
+
+    assert _rules(tmp_path / "tool.mcap", vision_points) == ["FRM-002"]

@@ -200,3 +200,43 @@ def test_207_value_is_a_number_int_without_a_decimal_point_else_float(text, valu
 def test_207_value_that_is_not_a_number_is_malformed():
     with pytest.raises(codec.MalformedFrame, match="decimal number"):
         codec.parse_response(b"207,2109,fast\r")
+
+
+P6 = "1.0,2.0,3.0,4.0,5.0,6.0"
+
+
+@pytest.mark.parametrize("profile", ["1.6", "1.8"])
+def test_a_speed_eighth_value_is_a_number(profile):
+    parsed = codec.parse_response(f"102,1100,1,2,0,{P6},1,12.5,{P6},2,100\r", profile)
+    assert [p.eighth for p in parsed.points] == [12.5, 100] and type(parsed.points[1].eighth) is int
+    assert codec.format_response(parsed, profile) == f"102,1100,1,2,0,{P6},1,12.5,{P6},2,100\r".encode()
+    assert codec.parse_response(f"205,2100,1,1,0,{P6},0,12.5\r", profile).waypoints[0].eighth == 12.5
+
+
+@pytest.mark.parametrize("profile", ["2.1", "2.2"])
+def test_a_tool_id_eighth_value_stays_an_integer(profile):
+    assert codec.parse_response(f"102,1100,1,1,0,{P6},1,3\r", profile).points[0].eighth == 3
+    with pytest.raises(codec.MalformedFrame, match="not an integer"):
+        codec.parse_response(f"102,1100,1,1,0,{P6},1,12.5\r", profile)
+
+
+@pytest.mark.parametrize("profile", list(cat.PROFILES))
+def test_111_and_210_speed_is_a_number_and_tool_id_an_integer(profile):
+    assert codec.parse_response(f"111,1103,1,0,{P6},2,-1,12.5\r", profile).speed == 12.5
+    assert codec.parse_response(f"210,2100,1,0,{P6},2,-1,12.5\r", profile, m.GetVizPlanData(2)).speed == 12.5
+    with pytest.raises(codec.MalformedFrame, match="not an integer"):
+        codec.parse_response(f"111,1103,1,0,{P6},2,0.5,12\r", profile)
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.data())
+def test_speed_values_round_trip(data):
+    # The catalogue's own strategy draws ints and 6-decimal floats for every "num" field (speed included).
+    from .strategies import value_of
+    profile = data.draw(st.sampled_from([cat.PROFILES["1.6"], cat.PROFILES["1.8"]]))
+    speed = data.draw(value_of("num"))
+    point = m.VisionPoint((1.0, 2.0, 3.0, 4.0, 5.0, 6.0), 1, speed)
+    reply = m.VisionPoints(1, (point,))
+    assert codec.parse_response(codec.format_response(reply, profile), profile) == reply
+    plan = m.PlanWaypoint(111, 1, 0, (1.0,) * 6, 1, 0, speed)
+    assert codec.parse_response(codec.format_response(plan, profile), profile) == plan

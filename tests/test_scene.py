@@ -171,3 +171,10 @@ def test_property_config_values_are_numbers_and_a_read_value_must_be_one():
     assert config.writes[1] == ((3, "speed", 50), (3, "scale", 0.5), (4, "mode", "fast"))   # 208 may set text
     err = _err({"viz": {"property_config": "write,1,4,mode,fast\nread,2,4,mode\n"}})
     assert err.path == "viz.property_config line 1" and "207 answers numbers" in str(err), str(err)
+
+
+def test_a_speed_may_be_a_number_not_only_an_integer():
+    scene = scene_from_document({"projects": {1: {"output": "vision_points", "results": {"objects": [
+        {"pose": [0, 0, 0, 1, 0, 0, 0], "speed": 12.5}]}}}, "viz": {"results": {"path": [dict(WP, speed=37.5)]}}})
+    assert scene.projects[1].runs[0].objects[0].speed == 12.5 and scene.viz.runs[0].path[0].speed == 37.5
+    assert _err({"viz": {"results": {"path": [dict(WP, speed=100.5)]}}}).path == "viz.results.path[0].speed"

@@ -110,6 +110,25 @@ def test_102_eighth_value_is_speed_up_to_2_0_and_tool_id_from_2_1(vs):
     assert eighth == ({100} if vs.profile.name in ("1.6", "1.8") else {0})
 
 
+def test_a_speed_is_a_number_on_the_wire_and_a_tool_id_an_integer(vs):
+    # A speed is a percentage scaled by the global speed (the vendor's page): 12.5 is a speed.
+    obj = {"pose": [800, 0, 120, 1, 0, 0, 0], "tool_id": 2, "speed": 12.5}
+    wp = {"joints": [0] * 6, "tcp": [400, 0, 500, 180, 0, 180], "tool_id": 2, "speed": 12.5}
+    scene = scene_from_document({"projects": {1: {"output": "vision_points", "results": {"objects": [obj]}},
+                                              3: {"output": "path_planning", "results": {"path": [wp]}}},
+                                 "viz": {"results": {"path": [wp]}}})
+    model = VisionSystem(scene, vs.profile)
+    speed_eighth = vs.profile.eighth == "speed"
+    start(model)
+    assert ask(model, "102,1").endswith(",12.5" if speed_eighth else ",2")
+    start(model, 3)
+    assert ask(model, "111,3,1").endswith(",1,2,12.5")          # moveType, toolId, speed
+    ask(model, f"201,0,{Z6}")
+    assert ask(model, "205,2").endswith(",12.5" if speed_eighth else ",2")
+    ask(model, f"201,0,{Z6}")
+    assert parsed(model, "210,2").speed == 12.5
+
+
 def test_102_poses_are_flipped_quaternions(vs22):
     start(vs22)
     point = parsed(vs22, "102,1").points[0]
