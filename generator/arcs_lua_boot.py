@@ -1,15 +1,180 @@
 """The Lua side of the simulated ARCS runtime's setup, as one chunk of source text.
 
-It installs the instruction-count hook, trims host access, defines the ARCS globals over the
-Python callbacks, makes require("mm_arcs") resolve to the library, and wraps every mm_* global
-when it is defined so each outermost call becomes one `call` event. It runs no user code.
+It builds what a program on an ARCS controller starts with (docs/spec/arcs-api.md §1): the standard
+Lua 5.3 library and ``require``; ``require('aubo')`` returns the ``aubo`` table whose ``sched`` field
+holds sleep / halt / sync / select_robot / ...; ``sched.select_robot(1)`` returns the robot
+environment, where the catalogue's global functions live and the plain globals stay visible behind
+them. Nothing of the ARCS API is a plain global. Every simulated function checks its arguments as a
+binding does (count and type, an error naming the function and the argument, raised at the
+caller's line); every other catalogue name is a function that says it is not simulated.
+
+It also installs the instruction-count hook, trims host access, makes ``require("mm_arcs")``
+resolve to the library, and wraps every mm_* global when it is defined (in the plain globals or in a
+robot environment) so each outermost call becomes one ``call`` event. It runs no user code.
 """
 from __future__ import annotations
 
 BOOT_LUA = r"""
-return function(py, mm_names, mm_aliases, library_source, interval)
+return function(py, cfg)
   local sethook = debug.sethook
-  local count = interval
+  -- Not a security sandbox: just no files, processes or host Python for robot programs.
+  debug = { traceback = debug.traceback, getinfo = debug.getinfo }
+  io = nil
+  os = { time = os.time, clock = os.clock, date = os.date, difftime = os.difftime }
+  loadfile = nil
+  dofile = nil
+  package.loadlib = nil
+  package.cpath = ""
+  package.path = ""
+  python = nil
+  local G = _G
+  local mtype, select, type, error, format, concat = math.type, select, type, error, string.format, table.concat
+
+  -- print goes to the controller's log, not to our stdout.
+  print = function(...)
+    local parts = {}
+    for i = 1, select("#", ...) do parts[i] = tostring((select(i, ...))) end
+    py.log("print", concat(parts, "\t"))
+  end
+
+  -- Argument checks, as a binding makes them ------------------------------------------------------
+  local function is_vector(v)
+    if type(v) ~= "table" then return false end
+    for i = 1, 6 do if type(v[i]) ~= "number" then return false end end
+    return true
+  end
+  local checks = {
+    any = function() return true end,
+    string = function(v) return type(v) == "string" end,
+    number = function(v) return type(v) == "number" end,
+    -- An integral float is accepted where an integer is expected (lua_tointegerx does the same).
+    integer = function(v) return mtype(v) == "integer" or (mtype(v) == "float" and v == math.floor(v)) end,
+    boolean = function(v) return type(v) == "boolean" end,
+    table = function(v) return type(v) == "table" end,
+    vector6 = is_vector,
+  }
+  local wanted = { any = "a value", string = "a string", number = "a number", integer = "an integer",
+                   boolean = "a boolean", table = "a table", vector6 = "a table of 6 numbers" }
+
+  local function checked(entry, impl)
+    local name, params, kinds, optional = entry.label, entry.params, entry.kinds, entry.optional or 0
+    local n = #kinds
+    local least = n - optional
+    local signature = concat(params, ", ")
+    return function(...)
+      local got = select("#", ...)
+      if got < least or got > n then
+        local takes = (optional > 0) and format("%d to %d", least, n) or format("%d", n)
+        error(format("%s takes %s argument%s (%s), got %d", name, takes, n == 1 and "" or "s",
+                     signature, got), 2)
+      end
+      for i = 1, got do
+        local v = select(i, ...)
+        if not checks[kinds[i]](v) then
+          error(format("%s: argument %d (%s) must be %s, got %s", name, i, params[i] or "?",
+                       wanted[kinds[i]], type(v)), 2)
+        end
+      end
+      return impl(...)
+    end
+  end
+
+  -- A simulated function whose failure is a Lua error (a variant's open failure, a move out of
+  -- reach): Python leaves the message with take_error, and the error is raised at the caller.
+  local take_error = py.take_error
+  local function raising(impl)
+    return function(...)
+      local r = table.pack(impl(...))
+      local message = take_error()
+      if message ~= nil then error(message, 2) end
+      return table.unpack(r, 1, r.n)
+    end
+  end
+
+  local function not_simulated(label)
+    return function()
+      error(label .. " is an ARCS function that arcsmm's simulated runtime does not simulate", 2)
+    end
+  end
+
+  local function build(entries)
+    local t = {}
+    for i = 1, #entries do
+      local e = entries[i]
+      local impl = py[e.impl or ""]
+      if impl == nil then
+        t[e.name] = not_simulated(e.label)
+      else
+        local f = impl
+        if e.raises then f = raising(impl) end
+        t[e.name] = checked(e, f)
+      end
+    end
+    return t
+  end
+
+  -- mm_* wrapping: the outermost call emits one event; calls nested inside it (a dispatcher's
+  -- inner function, an alias calling its full name) emit none. ``env`` is where it was defined:
+  -- the status is read there (falling back to the plain globals, like any global read).
+  local full_of = {}
+  for i = 1, #cfg.mm_names do full_of[cfg.mm_names[i]] = cfg.mm_names[i] end
+  for alias, full in pairs(cfg.mm_aliases) do full_of[alias] = full end
+  local wrappers = setmetatable({}, { __mode = "k" })
+  local depth = 0
+  local function wrap(full, fn, env)
+    local function wrapper(...)
+      if depth > 0 then return fn(...) end
+      local args = table.pack(...)
+      depth = 1
+      local res = table.pack(pcall(fn, ...))
+      depth = 0
+      if not res[1] then error(res[2], 0) end
+      py.emit_call(full, args, res, env.g_mm_status, env.g_mm_last_error)
+      return table.unpack(res, 2, res.n)
+    end
+    wrappers[wrapper] = full
+    return wrapper
+  end
+  local function watch(t, k, v)
+    if type(v) == "function" and wrappers[v] == nil and full_of[k] ~= nil then
+      v = wrap(full_of[k], v, t)
+    end
+    rawset(t, k, v)
+  end
+  setmetatable(G, { __newindex = watch })
+
+  -- The robot environment: the catalogue's globals, then the plain globals behind them.
+  local robot_api = setmetatable(build(cfg.globals), { __index = G })
+  local env_mt = { __index = robot_api, __newindex = watch }
+  local shared_env = setmetatable({}, env_mt)
+
+  local handed_out = {}   -- every environment select_robot returned, in order (for lua_eval)
+  local sched = build(cfg.sched)
+  local robot_exists = py.s_select_robot
+  sched.select_robot = checked(cfg.select_robot, function(n, scope)
+    if not robot_exists(n, scope) then
+      error(format("sched.select_robot: no robot %s on this controller", tostring(n)), 2)
+    end
+    local env = shared_env
+    if cfg.fresh_environment then env = setmetatable({}, env_mt) end
+    if handed_out[#handed_out] ~= env then handed_out[#handed_out + 1] = env end
+    return env
+  end)
+
+  -- aubo.api / realtime / variable are object APIs the simulation does not model: empty tables.
+  local aubo = { sched = sched, math = build(cfg.math), api = {}, realtime = {}, variable = {} }
+  for name, f in pairs(build(cfg.aubo_functions)) do aubo[name] = f end
+  aubo.print_globals = not_simulated("aubo.print_globals")
+  package.preload["aubo"] = function() return aubo end
+
+  local library_source = cfg.library_source
+  package.preload[cfg.library_module] = function(...)
+    local chunk = assert(load(library_source, "@" .. cfg.library_module .. ".lua", "t"))
+    return chunk(...)
+  end
+
+  -- The budgets' hook last: the setup above is not the program's.
+  local count = cfg.interval
   local hook
   hook = function()
     local stop = py.on_count()
@@ -36,85 +201,22 @@ return function(py, mm_names, mm_aliases, library_source, interval)
     end
   end
 
-  -- Not a security sandbox: just no files, processes or host Python for robot programs.
-  debug = { traceback = debug.traceback, getinfo = debug.getinfo }
-  io = nil
-  os = { time = os.time, clock = os.clock, date = os.date, difftime = os.difftime }
-  loadfile = nil
-  dofile = nil
-  package.loadlib = nil
-  package.cpath = ""
-  package.path = ""
-  python = nil
-
-  local function as_text(...)
-    local n = select("#", ...)
-    local parts = {}
-    for i = 1, n do parts[i] = tostring((select(i, ...))) end
-    return table.concat(parts, " ")
-  end
-
-  -- Real Lua functions (not Python userdata), so type(moveLine) == "function" as on a controller.
-  local function bind(f) return function(...) return f(...) end end
-  socketOpen = function(address, port, name) return py.socketOpen(tostring(address), port, tostring(name)) end
-  socketClose = function(name) return py.socketClose(tostring(name)) end
-  socketSendString = function(text, name) return py.socketSendString(tostring(text), tostring(name)) end
-  socketReadString = function(name) return py.socketReadString(tostring(name)) end
-  moveJoint = bind(py.moveJoint)
-  moveLine = bind(py.moveLine)
-  moveCircle = bind(py.moveCircle)
-  waitForMotionComplete = bind(py.waitForMotionComplete)
-  getJointPositions = bind(py.getJointPositions)
-  getTcpPose = bind(py.getTcpPose)
-  getToolPose = bind(py.getToolPose)
-  setTcpOffset = bind(py.setTcpOffset)
-  getTcpOffset = bind(py.getTcpOffset)
-  setStandardDigitalOutput = bind(py.setStandardDigitalOutput)
-  getStandardDigitalOutput = bind(py.getStandardDigitalOutput)
-  getStandardDigitalInput = bind(py.getStandardDigitalInput)
-  setToolDigitalOutput = bind(py.setToolDigitalOutput)
-  getToolDigitalOutput = bind(py.getToolDigitalOutput)
-  getToolDigitalInput = bind(py.getToolDigitalInput)
-  sleep = bind(py.sleep)
-  textmsg = function(...) py.textmsg(as_text(...)) end
-  popup = function(...) py.popup(as_text(...)) end
-  halt = bind(py.halt)
-
-  package.preload["mm_arcs"] = function(...)
-    local chunk = assert(load(library_source, "@mm_arcs.lua", "t"))
-    return chunk(...)
-  end
-
-  -- mm_* wrapping: the outermost call emits one event; calls nested inside it (a dispatcher's
-  -- inner function, an alias calling its full name) emit none.
-  local full_of = {}
-  for i = 1, #mm_names do full_of[mm_names[i]] = mm_names[i] end
-  for alias, full in pairs(mm_aliases) do full_of[alias] = full end
-  local wrappers = setmetatable({}, { __mode = "k" })
-  local depth = 0
-  local function wrap(full, fn)
-    local function wrapper(...)
-      if depth > 0 then return fn(...) end
-      local args = table.pack(...)
-      depth = 1
-      local res = table.pack(pcall(fn, ...))
-      depth = 0
-      if not res[1] then error(res[2], 0) end
-      py.emit_call(full, args, res, g_mm_status, g_mm_last_error)
-      return table.unpack(res, 2, res.n)
-    end
-    wrappers[wrapper] = full
-    return wrapper
-  end
-  setmetatable(_G, { __newindex = function(t, k, v)
-    if type(v) == "function" and wrappers[v] == nil and full_of[k] ~= nil then
-      v = wrap(full_of[k], v)
-    end
-    rawset(t, k, v)
-  end })
-
-  return function(source, name)
+  local function loader(source, name)
     return load(source, "@" .. name, "t")
   end
+  -- Diagnostics: evaluate where the program's globals are: in the robot environments handed out
+  -- (the program's own first, as it selects before it loads a library), then the plain globals.
+  local view = setmetatable({}, { __index = function(_, k)
+    for i = 1, #handed_out do
+      local v = rawget(handed_out[i], k)
+      if v ~= nil then return v end
+    end
+    return robot_api[k]
+  end })
+  local function evaluate(expression)
+    local f = assert(load("return " .. expression, "=eval", "t", view))
+    return f()
+  end
+  return loader, evaluate
 end
 """

@@ -1,31 +1,44 @@
-"""The simulated AUBO ARCS runtime: a real Lua 5.3 (lupa.lua53) running a robot program with the
-ARCS API of arcs_api.json backed by Python — real TCP to an injected target, a toy arm, IO, one
-clock — writing frames and program events to an injected trace sink as they happen.
+"""The simulated AUBO ARCS runtime: a real Lua 5.3 (lupa.lua53) running a robot program with exactly
+the ARCS API a controller offers (docs/spec/arcs-api.md), backed by Python — real TCP to an injected
+target, a toy arm with a motion queue, IO, named variables, one clock — writing frames and program
+events to an injected trace sink as they happen.
 
-It judges nothing (the checker does) and never reaches beyond its target: every socketOpen goes
-there, whatever address the program names. Budgets stop runaway programs with BudgetExceeded.
+A program starts with the standard Lua library and ``require`` only; ``require('aubo').sched``
+gives the scheduler and ``sched.select_robot(1)`` the robot environment (arcs_lua_boot.py). What
+the documents leave open is one ``ControllerVariant`` (arcs_variants.py) per run. It judges nothing
+(the checker does) and never reaches beyond its target: every socketOpen goes there, whatever
+address the program names. Budgets stop runaway programs with BudgetExceeded.
 """
 from __future__ import annotations
 
 import logging
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable, Literal, Sequence
 
 from lupa import lua53
 
 from ..conformance.clock import Clock, SimulatedClock, WallClock
-from .arcs_api import load_api, library_source
+from .arcs_api import LIBRARY_FILE, load_api, library_source
+from .arcs_bindings import Entry, global_entries, sched_entries, stub_entries
 from .arcs_kinematics import ToyArm, compose, invert
 from .arcs_lua_boot import BOOT_LUA
+from .arcs_motion import MotionQueue, RobotState
 from .arcs_sockets import SocketOpen, SocketTable, TraceSink
+from .arcs_variants import ControllerVariant, resolve
 
 log = logging.getLogger(__name__)
 
 DEFAULT_JOINT_SPEED = 1.0  # rad/s when a move gives none
 DEFAULT_LINE_SPEED = 0.25  # m/s
+SYNC_TICK_S = 0.004        # what sched.sync() lets pass when no move is under way (one cycle)
+STANDARD_IO = range(16)    # standard digital inputs / outputs 0-15 (AUBO's example)
+TOOL_IO = range(4)         # tool-flange IO pins 0-3
+ROBOTS = (1,)              # one robot per controller
+
+__all__ = ["ArcsRuntime", "Budgets", "BudgetExceeded", "ProgramError", "RunOutcome", "RobotState", "to_python"]
 
 
 class BudgetExceeded(RuntimeError):
@@ -49,18 +62,6 @@ class Budgets:
 
 
 @dataclass
-class RobotState:
-    """The simulated robot, in ARCS units (m, rad)."""
-
-    joints: list[float]
-    tcp_offset: list[float] = field(default_factory=lambda: [0.0] * 6)
-    standard_do: dict[int, bool] = field(default_factory=dict)
-    standard_di: dict[int, bool] = field(default_factory=dict)
-    tool_do: dict[int, bool] = field(default_factory=dict)
-    tool_di: dict[int, bool] = field(default_factory=dict)
-
-
-@dataclass
 class RunOutcome:
     status: Literal["completed", "halted", "stopped", "error"]
     message: str | None
@@ -68,6 +69,7 @@ class RunOutcome:
     sim_seconds: float
     events: list[dict[str, Any]]
     socket_opens: list[SocketOpen]
+    controller: str = "strict"
 
     @property
     def halted(self) -> bool:
@@ -98,7 +100,8 @@ class ArcsRuntime:
     ``target`` is where every socketOpen connects ("host:port" or a tuple). ``trace`` receives
     frames, connection events and program events. ``clock`` defaults to a SimulatedClock
     (``realtime=True``: a WallClock). ``peer_is_idle`` (optional) tells the runtime that the
-    vision peer has nothing more to send, so simulated time may jump at once.
+    vision peer has nothing more to send, so simulated time may jump at once. ``controller`` is
+    the reading of the open points (a ControllerVariant or a preset name; default "strict").
     """
 
     def __init__(
@@ -117,6 +120,7 @@ class ArcsRuntime:
         record_wire: bool = True,
         stop_when: Callable[[dict[str, Any]], bool] | None = None,
         hook_interval: int = 1000,
+        controller: ControllerVariant | str | None = None,
     ) -> None:
         self.target = parse_target(target)
         self.trace = trace
@@ -130,14 +134,23 @@ class ArcsRuntime:
         self.record_wire = record_wire
         self.stop_when = stop_when
         self.hook_interval = hook_interval
+        variants = resolve(controller)
+        if len(variants) != 1:
+            raise ValueError("an ArcsRuntime runs under one controller variant; run it once per variant")
+        self.variant: ControllerVariant = variants[0]
         self._api = load_api()
         self._lua: Any = None
+        self._evaluate: Any = None
         self._sockets: SocketTable | None = None
+        self._motion = MotionQueue(self.robot)
+        self._variables: dict[str, bytes | str] = {}
+        self._pending_error: str | None = None
         self._events: list[dict[str, Any]] = []
         self._abort: _Abort | None = None
         self._instructions = 0
         self._wall_start = 0.0
         self._sim_start = 0.0
+        self._boot_time = self.clock.monotonic()
 
     # -- running -------------------------------------------------------------------------------
     def run_file(self, path: str | Path) -> RunOutcome:
@@ -149,14 +162,17 @@ class ArcsRuntime:
         self._events = []
         self._abort = None
         self._instructions = 0
+        self._variables = {}
+        self._pending_error = None
+        self._motion = MotionQueue(self.robot)
         self._sockets = SocketTable(self.target, self.trace, self.clock.now_ns,
                                     record_wire=self.record_wire, reply_grace_s=self.reply_grace_s)
+        self._wall_start = time.monotonic()
+        self._sim_start = self.clock.monotonic()
         loader = self._boot()
         chunk, err = _two(loader(program, name))
         if chunk is None:
             raise ProgramError(str(err))
-        self._wall_start = time.monotonic()
-        self._sim_start = self.clock.monotonic()
         status: str = "completed"
         message: str | None = None
         try:
@@ -171,6 +187,7 @@ class ArcsRuntime:
                     status, message = "error", str(exc)
         finally:
             self._sockets.close_all()
+            self._finish_motion()
         outcome_events = list(self._events)
         sim_seconds = self.clock.monotonic() - self._sim_start
         if self._abort is not None:
@@ -179,7 +196,7 @@ class ArcsRuntime:
             status = "halted" if self._abort.kind == "halt" else "stopped"
             message = self._abort.message
         return RunOutcome(status, message, self._instructions, sim_seconds,  # type: ignore[arg-type]
-                          outcome_events, list(self._sockets.opens))
+                          outcome_events, list(self._sockets.opens), self.variant.name)
 
     def request_stop(self, reason: str = "stopped by request") -> None:
         """End the running program at its next ARCS call or hook tick (outcome "stopped")."""
@@ -187,8 +204,9 @@ class ArcsRuntime:
             self._abort = _Abort("stop", None, reason)
 
     def lua_eval(self, expression: str) -> Any:
-        """Evaluate a Lua expression in the last run's state (for tests and diagnostics)."""
-        return self._lua.eval(expression)
+        """Evaluate a Lua expression in the last run's state (for tests and diagnostics): in the robot
+        environment the program selected last, else in the plain globals."""
+        return self._evaluate(expression)
 
     # -- setup -----------------------------------------------------------------------------------
     def _boot(self) -> Any:
@@ -199,41 +217,38 @@ class ArcsRuntime:
         lua = lua53.LuaRuntime(**kwargs)
         self._lua = lua
         py = lua.table_from(self._callbacks())
+        globals_ = [e for e in global_entries()
+                    if not (e.name == "socketHasConnected" and self.variant.has_connected == "absent")]
+        sched = [e for e in sched_entries() if e.name != "select_robot"]
+        select_robot = next(e for e in sched_entries() if e.name == "select_robot")
+        cfg = {
+            "interval": self.hook_interval,
+            "globals": [e.as_lua("g_") for e in globals_],
+            "sched": [e.as_lua("s_") for e in sched],
+            "select_robot": select_robot.as_lua("s_"),
+            "fresh_environment": self.variant.select_robot == "fresh",
+            "math": [e.as_lua("") for e in stub_entries(self._api.math, "aubo.math.")],
+            "aubo_functions": [e.as_lua("") for e in stub_entries(self._api.aubo_functions, "aubo.")],
+            "mm_names": list(self._api.mm_functions),
+            "mm_aliases": dict(self._api.mm_aliases),
+            "library_module": LIBRARY_FILE.removesuffix(".lua"),
+            "library_source": self.library_source,
+        }
         boot = lua.execute(BOOT_LUA)
-        return boot(py, lua.table_from(list(self._api.mm_functions)),
-                    lua.table_from(self._api.mm_aliases), self.library_source, self.hook_interval)
+        loader, self._evaluate = boot(py, lua.table_from(cfg, recursive=True))
+        return loader
 
     def _callbacks(self) -> dict[str, Callable[..., Any]]:
         table: dict[str, Callable[..., Any]] = {
             "on_count": self._on_count,
             "emit_call": self._emit_call,
-            "socketOpen": self._socket_open,
-            "socketClose": self._socket_close,
-            "socketSendString": self._socket_send,
-            "socketReadString": self._socket_read,
-            "moveJoint": self._move_joint,
-            "moveLine": self._move_line,
-            "moveCircle": self._move_circle,
-            "waitForMotionComplete": self._wait_motion,
-            "getJointPositions": self._get_joints,
-            "getTcpPose": self._get_tcp_pose,
-            "getToolPose": self._get_tool_pose,
-            "setTcpOffset": self._set_tcp_offset,
-            "getTcpOffset": self._get_tcp_offset,
-            "setStandardDigitalOutput": self._io_setter("setStandardDigitalOutput", "standard_do"),
-            "getStandardDigitalOutput": self._io_getter("standard_do"),
-            "getStandardDigitalInput": self._io_getter("standard_di"),
-            "setToolDigitalOutput": self._io_setter("setToolDigitalOutput", "tool_do"),
-            "getToolDigitalOutput": self._io_getter("tool_do"),
-            "getToolDigitalInput": self._io_getter("tool_di"),
-            "sleep": self._sleep,
-            "textmsg": self._log_callback("textmsg"),
-            "popup": self._log_callback("popup"),
-            "halt": self._halt,
+            "take_error": self._take_error,
+            "log": self._log,
         }
-        missing = set(self._api.arcs_functions) - set(table)
-        if missing:  # arcs_api.json promises them; fail loudly rather than run half an API
-            raise RuntimeError(f"arcs_api.json lists functions the runtime lacks: {sorted(missing)}")
+        for prefix, entries in (("g_", global_entries()), ("s_", sched_entries())):
+            for entry in entries:
+                if entry.binding is not None:
+                    table[prefix + entry.name] = getattr(self, prefix + entry.name)
         return table
 
     # -- budgets, stops, events ------------------------------------------------------------------
@@ -263,6 +278,14 @@ class ArcsRuntime:
             self._abort = _Abort("budget", "sim_time", f"simulated-time budget exceeded: more than {limit} s")
         self._check_abort()
 
+    def _raise(self, message: str) -> None:
+        """Make the current ARCS call a Lua error at the caller's line (see arcs_lua_boot)."""
+        self._pending_error = message
+
+    def _take_error(self) -> str | None:
+        message, self._pending_error = self._pending_error, None
+        return message
+
     def _emit(self, kind: str, name: str, args: list[Any] | None = None, result: Any = None,
               status: Any = None, error: str | None = None) -> None:
         event = {"conn": self._sockets.last_conn if self._sockets else None, "kind": kind, "name": name,
@@ -280,149 +303,301 @@ class ArcsRuntime:
         self._emit("call", name, values, results, to_python(status), error if isinstance(error, str) else None)
         self._check_abort()
 
-    # -- sockets -----------------------------------------------------------------------------------
-    def _socket_open(self, address: str, port: Any, name: str) -> int:
+    def _log(self, name: str, text: str) -> None:
         self._check_abort()
-        return self._sockets.open(address, int(port) if port is not None else 0, name)
+        log.info("%s: %s", name, text)
+        self._emit("log", name, [text])
 
-    def _socket_close(self, name: str) -> int:
-        self._check_abort()
-        return self._sockets.close(name)
+    # -- sockets (arcs-api.md §2; what a failure looks like is the variant's) --------------------
+    def _returns(self, ok: bool) -> int | None:
+        return (0 if ok else -1) if self.variant.returns == "code" else None
 
-    def _socket_send(self, text: str, name: str) -> int:
+    def g_socketOpen(self, address: str, port: Any, name: str) -> int | None:
         self._check_abort()
-        return self._sockets.send(text, name)
+        ok = self._sockets.open(address, int(port), name)
+        if ok:
+            return 0 if self.variant.open_returns_code else None
+        failure = self.variant.open_failure
+        if failure == "error":
+            self._raise(f"socketOpen: cannot connect to {address}:{int(port)}")
+            return None
+        if failure == "code":
+            return -1
+        return 0 if self.variant.returns == "code" else None   # nothing visible
 
-    def _socket_read(self, name: str) -> str | None:
+    def g_socketClose(self, name: str) -> None:
         self._check_abort()
-        return self._sockets.read(name)
+        self._sockets.close(name)
+
+    def g_socketSendString(self, text: str, name: str) -> int | None:
+        self._check_abort()
+        return self._returns(self._sockets.send(_wire_bytes(text), name))
+
+    def _store_read(self, variable: str, data: bytes | None) -> int:
+        if data is not None:
+            self._variables[variable] = data
+        elif self.variant.empty_read == "clear":
+            self._variables[variable] = b""
+        # The number's meaning is not documented: only the "code" reading says how much was read.
+        return len(data or b"") if self.variant.returns == "code" else 0
+
+    def g_socketReadString(self, variable: str, name: str, prefix: str, suffix: str, interpret_escape: bool) -> int:
+        self._check_abort()
+        if interpret_escape:
+            prefix, suffix = _unescape(prefix), _unescape(suffix)
+        data = self._sockets.read(name, _wire_bytes(prefix), _wire_bytes(suffix),
+                                  hold_partial=self.variant.partial_read == "hold")
+        return self._store_read(variable, data)
+
+    def g_socketReadAllString(self, variable: str, name: str) -> int:
+        self._check_abort()
+        return self._store_read(variable, self._sockets.read(name))
+
+    def g_socketHasConnected(self, name: str) -> bool:
+        self._check_abort()
+        if not self._sockets.is_open(name):
+            return False
+        return self.variant.has_connected == "local_only" or not self._sockets.peer_has_closed(name)
+
+    # -- named variables -------------------------------------------------------------------------
+    def g_getString(self, key: str, default_value: str) -> bytes | str:
+        self._check_abort()
+        return self._variables.get(key, default_value)
+
+    def g_setString(self, key: str, value: str) -> None:
+        self._check_abort()
+        self._variables[key] = value
+
+    def g_clearNamedVariable(self, key: str) -> None:
+        self._check_abort()
+        self._variables.pop(key, None)
 
     # -- time --------------------------------------------------------------------------------------
-    def _sleep(self, seconds: Any = 0.0) -> None:
-        self._check_abort()
-        dt = float(seconds) if isinstance(seconds, (int, float)) and seconds > 0 else 0.0
+    def _advance(self, seconds: float) -> None:
+        """Let ``seconds`` pass on the clock; before a simulated jump, real bytes first: a reply on its
+        way must not be overtaken."""
         if self.clock.simulated:
-            # Real bytes first: a reply on its way must not be overtaken by a simulated jump.
             self._sockets.pump_all()
             if self._sockets.any_pending() and not (self.peer_is_idle is not None and self.peer_is_idle()):
                 self._sockets.wait_for_reply(time.monotonic)
-        self.clock.sleep(dt)
+        self.clock.sleep(max(0.0, seconds))
+        self._motion.settle(self.clock.monotonic())
         self._check_sim_budget()
 
-    def _advance_for_motion(self, seconds: float) -> None:
-        if seconds > 0:
-            self.clock.sleep(seconds)
-        self._check_sim_budget()
+    def s_sleep(self, seconds: float) -> None:
+        self._check_abort()
+        self._advance(float(seconds))
+
+    def s_sync(self) -> None:
+        """One interpreter cycle; while a move is under way, up to its end (nothing else happens
+        in between that a program could see)."""
+        self._check_abort()
+        now = self.clock.monotonic()
+        end = self._motion.next_end()
+        self._advance(end - now if end is not None and end > now else SYNC_TICK_S)
+
+    def s_sync_program_point(self) -> None:
+        self.s_sync()
+
+    def s_cancel_point(self) -> None:
+        self._check_abort()
+
+    def s_current_thread_id(self) -> int:
+        self._check_abort()
+        return 0   # the main program thread
+
+    def s_select_robot(self, n: Any, scope: Any = None) -> bool:
+        self._check_abort()
+        return int(n) in ROBOTS
+
+    def s_halt(self) -> None:
+        self._check_abort()
+        self._emit("halt", "halt", [])
+        self._abort = _Abort("halt", None, "program called sched.halt()")
+        raise _AbortSignal("halt")
+
+    def g_getControlSystemTime(self) -> int:
+        self._check_abort()
+        return int(round((self.clock.monotonic() - self._boot_time) * 1e9))
 
     # -- motion and state --------------------------------------------------------------------------
-    def _tcp_pose(self) -> list[float]:
-        return compose(self.arm.flange_pose(self.robot.joints), self.robot.tcp_offset)
+    def _now(self) -> float:
+        return self.clock.monotonic()
 
-    def _joints_for_tcp(self, pose: Sequence[float]) -> list[float] | None:
+    def _finish_motion(self) -> None:
+        end = self._motion.last_end()
+        if end is None:
+            return
+        if self.clock.simulated and end > self._now():
+            self.clock.sleep(end - self._now())
+        self._motion.settle(max(end, self._now()))
+
+    def _tcp_of(self, joints: Sequence[float]) -> list[float]:
+        return compose(self.arm.flange_pose(joints), self.robot.tcp_offset)
+
+    def _joints_for_tcp(self, pose: Sequence[float], near: Sequence[float]) -> list[float] | None:
         flange = compose(pose, invert(self.robot.tcp_offset))
-        return self.arm.joints_for_flange(flange, self.robot.joints)
+        return self.arm.joints_for_flange(flange, near)
 
-    def _move_joint(self, q: Any = None, a: Any = None, v: Any = None, blend: Any = None,
-                    duration: Any = None, *rest: Any) -> int:
+    def _queue(self, name: str, target: list[float], seconds: float, args: list[Any]) -> None:
+        self._motion.add(target, seconds, self._now())
+        self._emit("motion", name, args, [])
+
+    def _blend_ok(self, name: str, blend: float) -> bool:
+        if blend < 0 or not math.isfinite(blend):
+            self._raise(f"{name}: blend_radius must be 0 or positive, got {blend!r}")
+            return False
+        return True
+
+    def g_moveJoint(self, q: Any, a: float, v: float, blend: float, duration: float) -> None:
         self._check_abort()
         target = _six(q)
-        args = [to_python(x) for x in (q, a, v, blend, duration, *rest)]
-        rc = 0
-        if target is None:
-            rc = -1
-        else:
-            distance = max(abs(t - c) for t, c in zip(target, self.robot.joints))
-            seconds = _duration(distance, v, duration, DEFAULT_JOINT_SPEED)
-            self.robot.joints = target
-        self._emit("motion", "moveJoint", _trim_nones(args), [rc])
-        if rc == 0:
-            self._advance_for_motion(seconds)
-        return rc
+        args = [to_python(x) for x in (q, a, v, blend, duration)]
+        if target is None or any(abs(x) > self.arm.joint_limit_rad for x in target):
+            self._raise(f"moveJoint: joint target {to_python(q)} is outside the joint range")
+            return None
+        if not self._blend_ok("moveJoint", blend):
+            return None
+        start = self._motion.planned_joints
+        distance = max(abs(t - c) for t, c in zip(target, start))
+        self._queue("moveJoint", target, _duration(distance, v, duration, DEFAULT_JOINT_SPEED), args)
+        return None
 
-    def _move_cartesian(self, name: str, end: Any, via: Any, v: Any, duration: Any, args: list[Any]) -> int:
+    def _move_cartesian(self, name: str, end: Any, via: Any, v: float, blend: float, duration: float,
+                        args: list[Any]) -> None:
         self._check_abort()
         target = _six(end)
-        joints = self._joints_for_tcp(target) if target is not None else None
-        rc = -1 if joints is None else 0
-        seconds = 0.0
-        if joints is not None and target is not None:
-            start = self._tcp_pose()
-            points = [start] + ([_six(via)] if via is not None and _six(via) else []) + [target]
-            distance = sum(math.dist(p[:3], q[:3]) for p, q in zip(points, points[1:]))
-            seconds = _duration(distance, v, duration, DEFAULT_LINE_SPEED)
-            self.robot.joints = joints
-        self._emit("motion", name, _trim_nones(args), [rc])
-        if rc == 0:
-            self._advance_for_motion(seconds)
-        return rc
+        start_joints = self._motion.planned_joints
+        joints = self._joints_for_tcp(target, start_joints) if target is not None else None
+        if joints is None or target is None:
+            self._raise(f"{name}: the pose {to_python(end)} is out of reach")
+            return None
+        if not self._blend_ok(name, blend):
+            return None
+        start = self._tcp_of(start_joints)
+        points = [start] + ([_six(via)] if via is not None and _six(via) else []) + [target]
+        distance = sum(math.dist(p[:3], q[:3]) for p, q in zip(points, points[1:]))
+        self._queue(name, joints, _duration(distance, v, duration, DEFAULT_LINE_SPEED), args)
+        return None
 
-    def _move_line(self, pose: Any = None, a: Any = None, v: Any = None, blend: Any = None,
-                   duration: Any = None, *rest: Any) -> int:
-        args = [to_python(x) for x in (pose, a, v, blend, duration, *rest)]
-        return self._move_cartesian("moveLine", pose, None, v, duration, args)
+    def g_moveLine(self, pose: Any, a: float, v: float, blend: float, duration: float) -> None:
+        args = [to_python(x) for x in (pose, a, v, blend, duration)]
+        return self._move_cartesian("moveLine", pose, None, v, blend, duration, args)
 
-    def _move_circle(self, via: Any = None, end: Any = None, a: Any = None, v: Any = None,
-                     blend: Any = None, duration: Any = None, *rest: Any) -> int:
-        args = [to_python(x) for x in (via, end, a, v, blend, duration, *rest)]
-        return self._move_cartesian("moveCircle", end, via, v, duration, args)
+    def g_moveCircle(self, via: Any, end: Any, a: float, v: float, blend: float, duration: float) -> None:
+        args = [to_python(x) for x in (via, end, a, v, blend, duration)]
+        return self._move_cartesian("moveCircle", end, via, v, blend, duration, args)
 
-    def _wait_motion(self, *_: Any) -> int:
-        self._check_abort()  # moves complete when issued (docs/arcs-runtime.md)
-        return 0
+    def g_getQueueSize(self) -> int:
+        self._check_abort()
+        return self._motion.size(self._now())
+
+    def g_isSteady(self) -> bool:
+        self._check_abort()
+        return self._motion.size(self._now()) == 0
+
+    def g_getExecId(self) -> int:
+        self._check_abort()
+        # The id of the move under way (moves are numbered from 1 as issued), -1 when steady.
+        size = self._motion.size(self._now())
+        return self._motion.exec_id - size + 1 if size else -1
 
     def _state(self, name: str, values: list[float]) -> Any:
         self._check_abort()
         self._emit("state", name, [], list(values))
         return self._lua.table_from(list(values))
 
-    def _get_joints(self, *_: Any) -> Any:
+    def g_getJointPositions(self) -> Any:
+        self._motion.settle(self._now())
         return self._state("getJointPositions", self.robot.joints)
 
-    def _get_tcp_pose(self, *_: Any) -> Any:
-        return self._state("getTcpPose", self._tcp_pose())
+    def g_getTcpPose(self) -> Any:
+        self._motion.settle(self._now())
+        return self._state("getTcpPose", self._tcp_of(self.robot.joints))
 
-    def _get_tool_pose(self, *_: Any) -> Any:
+    def g_getToolPose(self) -> Any:
+        self._motion.settle(self._now())
         return self._state("getToolPose", self.arm.flange_pose(self.robot.joints))
 
-    def _set_tcp_offset(self, offset: Any = None, *_: Any) -> int:
+    def g_setTcpOffset(self, offset: Any) -> None:
         self._check_abort()
-        values = _six(offset)
-        if values is None:
-            return -1
-        self.robot.tcp_offset = values
-        return 0
+        self.robot.tcp_offset = _six(offset) or list(self.robot.tcp_offset)
 
-    def _get_tcp_offset(self, *_: Any) -> Any:
+    def g_getTcpOffset(self) -> Any:
         self._check_abort()
         return self._lua.table_from(list(self.robot.tcp_offset))
 
-    # -- IO, logging, halt -------------------------------------------------------------------------
-    def _io_setter(self, name: str, bank: str) -> Callable[..., int]:
-        def setter(index: Any = None, value: Any = None, *_: Any) -> int:
-            self._check_abort()
-            getattr(self.robot, bank)[int(index or 0)] = bool(value)
-            self._emit("io", name, [to_python(index), to_python(value)])
-            return 0
-        return setter
-
-    def _io_getter(self, bank: str) -> Callable[..., bool]:
-        def getter(index: Any = None, *_: Any) -> bool:
-            self._check_abort()
-            return bool(getattr(self.robot, bank).get(int(index or 0), False))
-        return getter
-
-    def _log_callback(self, name: str) -> Callable[[str], None]:
-        def logger(text: str = "") -> None:
-            self._check_abort()
-            log.info("%s: %s", name, text)
-            self._emit("log", name, [text])
-        return logger
-
-    def _halt(self, *_: Any) -> None:
+    def g_inverseKinematics(self, qnear: Any, pose: Any) -> tuple[Any, int]:
         self._check_abort()
-        self._emit("halt", "halt", [])
-        self._abort = _Abort("halt", None, "program called halt()")
-        raise _AbortSignal("halt")
+        near, target = _six(qnear), _six(pose)
+        joints = self._joints_for_tcp(target, near) if near is not None and target is not None else None
+        if joints is None:
+            return qnear, -1      # not solved: qnear itself and a non-zero code
+        return self._lua.table_from(joints), 0
+
+    def g_forwardKinematics(self, q: Any) -> tuple[Any, int]:
+        self._check_abort()
+        joints = _six(q)
+        return self._lua.table_from(self._tcp_of(joints or self.robot.joints)), 0
+
+    # -- IO ------------------------------------------------------------------------------------------
+    def _io_index(self, name: str, index: Any, valid: range) -> int | None:
+        i = int(index)
+        if i not in valid:
+            self._raise(f"{name}: index {i} is outside {valid.start}-{valid.stop - 1}")
+            return None
+        return i
+
+    def g_setStandardDigitalOutput(self, index: Any, value: bool) -> None:
+        self._check_abort()
+        i = self._io_index("setStandardDigitalOutput", index, STANDARD_IO)
+        if i is not None:
+            self.robot.standard_do[i] = bool(value)
+            self._emit("io", "setStandardDigitalOutput", [i, bool(value)])
+
+    def g_getStandardDigitalOutput(self, index: Any) -> bool | None:
+        self._check_abort()
+        i = self._io_index("getStandardDigitalOutput", index, STANDARD_IO)
+        return None if i is None else self.robot.standard_do.get(i, False)
+
+    def g_getStandardDigitalInput(self, index: Any) -> bool | None:
+        self._check_abort()
+        i = self._io_index("getStandardDigitalInput", index, STANDARD_IO)
+        return None if i is None else self.robot.standard_di.get(i, False)
+
+    def g_setToolIoInput(self, index: Any, is_input: bool) -> None:
+        self._check_abort()
+        i = self._io_index("setToolIoInput", index, TOOL_IO)
+        if i is not None:
+            self.robot.tool_io_input[i] = bool(is_input)
+
+    def g_setToolDigitalOutput(self, index: Any, value: bool) -> None:
+        self._check_abort()
+        i = self._io_index("setToolDigitalOutput", index, TOOL_IO)
+        if i is None:
+            return
+        if self.robot.tool_io_input.get(i, True):
+            self._raise(f"setToolDigitalOutput: tool IO pin {i} is not an output (setToolIoInput({i}, false) first)")
+            return
+        self.robot.tool_do[i] = bool(value)
+        self._emit("io", "setToolDigitalOutput", [i, bool(value)])
+
+    def g_getToolDigitalOutput(self, index: Any) -> bool | None:
+        self._check_abort()
+        i = self._io_index("getToolDigitalOutput", index, TOOL_IO)
+        return None if i is None else self.robot.tool_do.get(i, False)
+
+    def g_getToolDigitalInput(self, index: Any) -> bool | None:
+        self._check_abort()
+        i = self._io_index("getToolDigitalInput", index, TOOL_IO)
+        return None if i is None else self.robot.tool_di.get(i, False)
+
+    # -- logging ---------------------------------------------------------------------------------------
+    def g_textmsg(self, msg: str) -> None:
+        self._log("textmsg", msg)
+
+    def g_popup(self, level: Any, title: str, msg: str, mode: Any) -> None:
+        self._log("popup", f"{title}: {msg}" if title else msg)
 
 
 # -- helpers -----------------------------------------------------------------------------------------
@@ -470,6 +645,27 @@ def _two(values: Any) -> tuple[Any, Any]:
     if isinstance(values, tuple):
         return (values + (None, None))[:2]
     return values, None
+
+
+def _wire_bytes(text: str | bytes) -> bytes:
+    """A Lua string as the bytes it holds (lupa hands Python UTF-8-decoded text)."""
+    return text if isinstance(text, bytes) else text.encode("utf-8", "surrogateescape")
+
+
+_ESCAPES = {"r": "\r", "n": "\n", "t": "\t", "\\": "\\", "0": "\0"}
+
+
+def _unescape(text: str) -> str:
+    """interpret_escape: ``\\r``, ``\\n``, ``\\t``, ``\\0`` and ``\\\\`` written out in prefix or suffix."""
+    out, i = [], 0
+    while i < len(text):
+        if text[i] == "\\" and i + 1 < len(text) and text[i + 1] in _ESCAPES:
+            out.append(_ESCAPES[text[i + 1]])
+            i += 2
+        else:
+            out.append(text[i])
+            i += 1
+    return "".join(out)
 
 
 def _read_library(library: str | Path | None) -> str:

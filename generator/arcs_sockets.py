@@ -3,7 +3,9 @@
 Every socketOpen goes to the injected target, whatever address the program names (the given
 address is logged), and every frame sent or received is reported to the trace sink as it
 happens. Reads never block; only ``wait_for_reply`` waits, and only for a bounded wall time.
-It knows nothing about the Mech-Mind protocol beyond "a frame ends with \\r".
+It knows nothing about the Mech-Mind protocol beyond "a frame ends with \\r" (for the trace),
+and nothing about what a program sees of a failure: that is the controller variant's, in the
+runtime.
 """
 from __future__ import annotations
 
@@ -86,13 +88,15 @@ class SocketTable:
         self.last_conn: int | None = None
 
     # -- ARCS functions ------------------------------------------------------------------------
-    def open(self, address: str, port: int, name: str) -> int:
+    def open(self, address: str, port: int, name: str) -> bool:
+        """Connect ``name`` to the target; False when that failed (the caller decides what the
+        program sees of it: the controller variant)."""
         self.close(name)
         given = f"{address}:{port}"
         if self._target is None:
             log.warning("socketOpen(%s) as %r: no target configured", given, name)
             self.opens.append(SocketOpen(name, given, None, None, False))
-            return -1
+            return False
         host, tport = self._target
         target = _format_hostport(host, tport)
         try:
@@ -100,7 +104,7 @@ class SocketTable:
         except OSError as exc:
             log.info("socketOpen(%s) as %r -> %s failed: %s", given, name, target, exc)
             self.opens.append(SocketOpen(name, given, target, None, False))
-            return -1
+            return False
         sock.setblocking(False)
         sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
         conn = _Connection(self._next_conn, name, sock, target)
@@ -111,12 +115,12 @@ class SocketTable:
         self.opens.append(SocketOpen(name, given, target, conn.conn, True))
         if self._conn_sink is not None:
             self._conn_sink.connection(conn.conn, "open", target, self._now_ns())
-        return 0
+        return True
 
-    def close(self, name: str) -> int:
+    def close(self, name: str) -> None:
         conn = self._by_name.pop(name, None)
         if conn is None:
-            return 0
+            return
         self.last_conn = conn.conn
         self._pump(conn)
         if conn.rx_frame and self._sink is not None:  # a reply cut off by the close
@@ -126,21 +130,20 @@ class SocketTable:
         finally:
             if self._conn_sink is not None:
                 self._conn_sink.connection(conn.conn, "close", conn.peer, self._now_ns())
-        return 0
 
-    def send(self, text: str | bytes, name: str) -> int:
+    def send(self, data: bytes, name: str) -> bool:
+        """Send the bytes as they are; False when the name is not connected or the send failed."""
         conn = self._by_name.get(name)
         if conn is None:
-            return -1
+            return False
         self.last_conn = conn.conn
-        data = text.encode("latin-1") if isinstance(text, str) else bytes(text)
         try:
             conn.sock.setblocking(True)
             conn.sock.settimeout(self._connect_timeout_s)
             conn.sock.sendall(data)
         except OSError as exc:
             log.info("socketSendString on conn %d failed: %s", conn.conn, exc)
-            return -1
+            return False
         finally:
             conn.sock.setblocking(False)
         conn.tx_frame.extend(data)
@@ -149,19 +152,50 @@ class SocketTable:
             conn.grace_left_s = self._reply_grace_s
             if self._sink is not None:
                 self._sink.frame(conn.conn, REQUEST, frame, self._now_ns())
-        return 0
+        return True
 
-    def read(self, name: str) -> str | None:
+    def read(self, name: str, prefix: bytes = b"", suffix: bytes = b"", hold_partial: bool = False) -> bytes | None:
+        """Take what is pending, never waiting; None when nothing is taken.
+
+        ``prefix``: everything up to and including it is discarded (nothing is taken while it has
+        not arrived). ``suffix``: only up to and including it is taken, the rest stays buffered;
+        without it in the buffer, the partial message is taken — or, with ``hold_partial``, left.
+        """
         conn = self._by_name.get(name)
         if conn is None:
             return None
         self.last_conn = conn.conn
         self._pump(conn)
-        if not conn.rx and conn.peer_closed:
+        buffer = conn.rx
+        if prefix:
+            at = buffer.find(prefix)
+            if at < 0:
+                return None
+            del buffer[: at + len(prefix)]
+        if suffix:
+            end = buffer.find(suffix)
+            if end >= 0:
+                data = bytes(buffer[: end + len(suffix)])
+                del buffer[: end + len(suffix)]
+                return data
+            if hold_partial:
+                return None
+        if not buffer:
             return None
-        data = bytes(conn.rx)
-        conn.rx.clear()
-        return data.decode("latin-1")
+        data = bytes(buffer)
+        buffer.clear()
+        return data
+
+    def is_open(self, name: str) -> bool:
+        """Opened by the program and not closed by it."""
+        return name in self._by_name
+
+    def peer_has_closed(self, name: str) -> bool:
+        conn = self._by_name.get(name)
+        if conn is None:
+            return False
+        self._pump(conn)
+        return conn.peer_closed
 
     # -- clock support -------------------------------------------------------------------------
     def any_pending(self) -> bool:

@@ -6,6 +6,13 @@ import pytest
 from arcsmm.conformance.scene import load_scene
 from arcsmm.conformance.server import ServerThread
 from arcsmm.conformance.vision_model import VisionSystem
+from arcsmm.generator.arcs_variants import PRESETS
+
+
+@pytest.fixture(params=list(PRESETS))
+def controller(request):
+    """Each controller variant of the simulated ARCS runtime (arcs-api.md §3), one test run each."""
+    return PRESETS[request.param]
 
 
 @pytest.fixture

@@ -1,5 +1,7 @@
 """Test harness: run a Lua snippet that uses the mm_* library in the simulated ARCS runtime
-against a ScriptedPeer, on a SimulatedClock with short timeouts. No assertions here.
+against a ScriptedPeer, on a SimulatedClock with short timeouts, under one controller variant
+(``controller=``, default strict). The snippet runs in the robot environment with ``sched`` bound.
+No assertions here.
 """
 from __future__ import annotations
 
@@ -11,7 +13,10 @@ from arcsmm.generator.arcs_runtime import ArcsRuntime, RunOutcome, to_python
 from arcsmm.generator.arcs_trace import MemoryTrace
 from .scripted_peer import ScriptedPeer
 
+# A program as a controller runs it: the robot environment first (arcs-api.md §1), then the library.
 PRELUDE = """
+local sched = require("aubo").sched
+local _ENV = sched.select_robot(1)
 local mm = require("mm_arcs")
 mm_init_socket("192.168.10.20", 50000, {timeout}{profile_arg})
 mm_open_socket()
@@ -49,3 +54,12 @@ def run_mm(peer: ScriptedPeer, body: str, *, timeout: float = 0.2, profile: str 
     source = (PRELUDE.format(timeout=timeout, profile_arg=profile_arg) if prelude else "") + body
     outcome = runtime.run(source)
     return Run(outcome, trace, runtime, peer)
+
+
+def library_module() -> Any:
+    """The table require("mm_arcs") returns, loaded in the strict runtime (its helpers:
+    format_float, parse_int, ...), callable from Python after the run."""
+    runtime = ArcsRuntime()
+    outcome = runtime.run('MM_MODULE = require("mm_arcs")')
+    assert outcome.status == "completed", outcome.message
+    return runtime.lua_eval("MM_MODULE")

@@ -15,10 +15,14 @@ from arcsmm.generator.arcs_trace import MemoryTrace
 from .scripted_peer import ScriptedPeer
 
 
-def run(program: str, **kw):
+# What a standalone ARCS script starts with (arcs-api.md §1).
+PROLOGUE = "local sched = require('aubo').sched\nlocal _ENV = sched.select_robot(1)\n"
+
+
+def run(program: str, *, prologue: bool = True, **kw):
     trace = MemoryTrace()
     rt = ArcsRuntime(trace=trace, clock=kw.pop("clock", SimulatedClock()), **kw)
-    return rt.run(program), trace, rt
+    return rt.run((PROLOGUE if prologue else "") + program), trace, rt
 
 
 # -- budgets ----------------------------------------------------------------------------------------
@@ -43,7 +47,7 @@ def test_memory_budget():
 
 def test_simulated_time_budget():
     with pytest.raises(BudgetExceeded) as info:
-        run("while true do sleep(1) end", budgets=Budgets(max_sim_seconds=30))
+        run("while true do sched.sleep(1) end", budgets=Budgets(max_sim_seconds=30))
     assert info.value.kind == "sim_time"
 
 
@@ -60,13 +64,13 @@ def test_program_within_budget_completes_and_counts_instructions():
 
 # -- halt, errors, stop --------------------------------------------------------------------------------
 def test_halt_is_an_outcome_and_nothing_after_it_runs():
-    outcome, trace, _ = run("textmsg('before')\nhalt()\ntextmsg('after')")
+    outcome, trace, _ = run("textmsg('before')\nsched.halt()\ntextmsg('after')")
     assert outcome.status == "halted" and outcome.halted
     assert [(e["kind"], e["args"]) for e in trace.events()] == [("log", ["before"]), ("halt", [])]
 
 
 def test_halt_cannot_be_swallowed_by_pcall():
-    outcome, trace, _ = run("pcall(halt)\nfor i = 1, 10 do textmsg('still here') end")
+    outcome, trace, _ = run("pcall(sched.halt)\nfor i = 1, 10 do textmsg('still here') end")
     assert outcome.status == "halted"
     assert [e["kind"] for e in trace.events()].count("log") <= 1
 
@@ -77,12 +81,12 @@ def test_syntax_error_is_program_error():
 
 
 def test_runtime_error_is_error_outcome():
-    outcome, _, _ = run("local x = nil\nx.y = 1")
+    outcome, _, _ = run("local x = nil\nx.y = 1", prologue=False)
     assert outcome.status == "error" and "program.lua:2" in outcome.message
 
 
 def test_stop_when_ends_the_run():
-    outcome, trace, _ = run("for i = 1, 100 do textmsg(i) end", stop_when=lambda e: e["args"] == ["3"])
+    outcome, trace, _ = run("for i = 1, 100 do textmsg(tostring(i)) end", stop_when=lambda e: e["args"] == ["3"])
     assert outcome.status == "stopped"
     assert [e["args"][0] for e in trace.events("log")] == ["1", "2", "3"]
 
@@ -96,7 +100,7 @@ def test_host_access_is_removed():
 def test_sleep_advances_the_simulated_clock_and_event_times_come_from_it():
     clock = SimulatedClock()
     t0 = clock.now_ns()
-    outcome, trace, _ = run("textmsg('a')\nsleep(1.5)\ntextmsg('b')", clock=clock)
+    outcome, trace, _ = run("textmsg('a')\nsched.sleep(1.5)\ntextmsg('b')", clock=clock)
     times = [r.log_time_ns - t0 for r in trace.records]
     assert times == [0, 1_500_000_000]
     assert outcome.sim_seconds == pytest.approx(1.5)
@@ -104,23 +108,34 @@ def test_sleep_advances_the_simulated_clock_and_event_times_come_from_it():
 
 def test_wall_clock_really_sleeps():
     started = time.monotonic()
-    outcome, _, _ = run("sleep(0.1)", clock=WallClock())
+    outcome, _, _ = run("sched.sleep(0.1)", clock=WallClock())
     assert time.monotonic() - started >= 0.1 and outcome.status == "completed"
 
 
-def test_motion_duration_advances_the_clock():
-    outcome, _, _ = run("moveJoint({1, 0, 0, math.pi, 0, 0}, 1, 0.5, 0, 0)\n"
-                        "moveJoint({1, 0, 0, math.pi, 0, 0}, 1, 1, 0, 3)")
+WAIT = "while getQueueSize() > 0 or not isSteady() do sched.sync() end\n"
+
+
+def test_moves_are_queued_and_take_their_duration():
+    # Queued: the call returns at once; the robot is still at the start until time passes.
+    outcome, _, rt = run("R = moveJoint({1, 0, 0, math.pi, 0, 0}, 1, 0.5, 0, 0)\n"
+                         "moveJoint({1, 0, 0, math.pi, 0, 0}, 1, 1, 0, 3)\n"
+                         "N = getQueueSize()\nSTEADY = isSteady()\nQ0 = getJointPositions()\n"
+                         "sched.sleep(1)\nQ1 = getJointPositions()\n" + WAIT + "Q2 = getJointPositions()\n"
+                         "T = getControlSystemTime()")
+    assert rt.lua_eval("R") is None and rt.lua_eval("N") == 2 and rt.lua_eval("STEADY") is False
+    assert to_python(rt.lua_eval("Q0"))[0] == 0.0
+    assert to_python(rt.lua_eval("Q1"))[0] == pytest.approx(0.5)      # half way through the first move
+    assert to_python(rt.lua_eval("Q2"))[0] == pytest.approx(1.0)
     assert outcome.sim_seconds == pytest.approx(2.0 + 3.0)
+    assert rt.lua_eval("T") == 5_000_000_000
 
 
-# -- motion and state ------------------------------------------------------------------------------------
 def test_move_line_sets_tcp_pose_and_consistent_joints():
     program = """
     setTcpOffset({0, 0, 0.1, 0, 0, 0})
     local target = {0.5, -0.1, 0.3, math.pi, 0.2, 1.0}
-    assert(moveLine(target, 1.2, 0.25, 0, 0) == 0)
-    waitForMotionComplete()
+    assert(moveLine(target, 1.2, 0.25, 0, 0) == nil)
+    while getQueueSize() > 0 or not isSteady() do sched.sync() end
     TCP = getTcpPose()
     FLANGE = getToolPose()
     Q = getJointPositions()
@@ -138,15 +153,27 @@ def test_move_line_sets_tcp_pose_and_consistent_joints():
     assert [e["name"] for e in trace.events("state")] == ["getTcpPose", "getToolPose", "getJointPositions"]
 
 
-def test_move_line_out_of_reach_returns_error_and_keeps_state():
-    outcome, trace, rt = run("R = moveLine({9, 0, 0.4, math.pi, 0, 0}, 1, 1, 0, 0)\nQ = getJointPositions()")
-    assert rt.lua_eval("R") == -1
-    assert to_python(rt.lua_eval("Q")) == pytest.approx(list(ToyArm().home))
+def test_move_line_out_of_reach_is_an_error_at_its_line_and_keeps_state():
+    outcome, trace, rt = run("textmsg('x')\nmoveLine({9, 0, 0.4, math.pi, 0, 0}, 1, 1, 0, 0)")
+    assert outcome.status == "error" and "program.lua:4: moveLine: the pose" in outcome.message
+    assert rt.robot.joints == pytest.approx(list(ToyArm().home)) and trace.events("motion") == []
+
+
+def test_inverse_kinematics_feeds_move_joint_as_generated_programs_write_it():
+    outcome, _, rt = run("local pose = {0.5, 0.1, 0.3, math.pi, 0, 0.5}\n"
+                         "moveJoint(inverseKinematics(getJointPositions(), pose), 1, 1, 0, 0)\n" + WAIT +
+                         "P = getTcpPose()\nQ, CODE = inverseKinematics(getJointPositions(), {9, 0, 0, 0, 0, 0})\n"
+                         "F, FC = forwardKinematics(getJointPositions())")
+    assert outcome.status == "completed", outcome.message
+    assert to_python(rt.lua_eval("P"))[:3] == pytest.approx([0.5, 0.1, 0.3])
+    # Not solved: a non-zero code and qnear itself.
+    assert rt.lua_eval("CODE") != 0 and to_python(rt.lua_eval("Q")) == pytest.approx(rt.robot.joints)
+    assert to_python(rt.lua_eval("F")) == pytest.approx(to_python(rt.lua_eval("P"))) and rt.lua_eval("FC") == 0
 
 
 def test_move_circle_ends_at_end_pose():
     outcome, _, rt = run("moveCircle({0.45, 0.05, 0.4, math.pi, 0, 0}, {0.5, 0, 0.4, math.pi, 0, 0}, 1, 0.1, 0, 0)\n"
-                         "P = getTcpPose()")
+                         + WAIT + "P = getTcpPose()")
     assert to_python(rt.lua_eval("P"))[:3] == pytest.approx([0.5, 0.0, 0.4])
     assert outcome.sim_seconds == pytest.approx(2 * math.dist((0.4, 0, 0.4), (0.45, 0.05, 0.4)) / 0.1)
 
@@ -165,34 +192,96 @@ def test_digital_io_events_and_inputs():
     trace = MemoryTrace()
     rt = ArcsRuntime(trace=trace, clock=SimulatedClock())
     rt.robot.standard_di[2] = True
-    outcome = rt.run("setStandardDigitalOutput(1, true)\nsetToolDigitalOutput(0, false)\n"
+    outcome = rt.run(PROLOGUE + "setStandardDigitalOutput(1, true)\nsetToolIoInput(0, false)\n"
+                     "setToolDigitalOutput(0, false)\n"
                      "A = getStandardDigitalOutput(1)\nB = getStandardDigitalInput(2)\nC = getStandardDigitalInput(3)")
+    assert outcome.status == "completed", outcome.message
     assert [(e["name"], e["args"]) for e in trace.events("io")] == [
         ("setStandardDigitalOutput", [1, True]), ("setToolDigitalOutput", [0, False])]
     assert (rt.lua_eval("A"), rt.lua_eval("B"), rt.lua_eval("C")) == (True, True, False)
-    assert outcome.status == "completed"
+
+
+@pytest.mark.parametrize("program, message", [
+    ("setStandardDigitalOutput(16, true)", "setStandardDigitalOutput: index 16 is outside 0-15"),
+    ("setToolDigitalOutput(0, true)",
+     "setToolDigitalOutput: tool IO pin 0 is not an output (setToolIoInput(0, false) first)"),
+    ("setStandardDigitalOutput(1, 1)", "setStandardDigitalOutput: argument 2 (value) must be a boolean, got number"),
+])
+def test_io_misuse_is_an_error_naming_the_call(program, message):
+    outcome, _, _ = run(program)
+    assert outcome.status == "error" and f"program.lua:3: {message}" in outcome.message
 
 
 def test_textmsg_and_popup_are_log_events():
-    _, trace, _ = run("textmsg('pose', 1, 2.5)\npopup('check gripper')")
+    _, trace, _ = run("textmsg('pose 1 2.5')\npopup(0, 'gripper', 'check gripper', 0)\nprint('a', 1)")
     assert [(e["name"], e["args"]) for e in trace.events("log")] == [
-        ("textmsg", ["pose 1 2.5"]), ("popup", ["check gripper"])]
+        ("textmsg", ["pose 1 2.5"]), ("popup", ["gripper: check gripper"]), ("print", ["a\t1"])]
 
 
 # -- loading the library and events ---------------------------------------------------------------------
-def test_every_arcs_function_in_arcs_api_json_is_provided():
+# -- exactly the documented API ---------------------------------------------------------------------------
+def test_a_program_starts_with_the_standard_library_and_require_only():
+    outcome, _, rt = run("OK = socketOpen == nil and sleep == nil and halt == nil and sync == nil and "
+                         "textmsg == nil and waitForMotionComplete == nil and type(require) == 'function'",
+                         prologue=False)
+    assert outcome.status == "completed" and rt.lua_eval("OK") is True
+    outcome, _, _ = run("socketOpen('h', 1, 's')", prologue=False)
+    assert outcome.status == "error" and "attempt to call a nil value (global 'socketOpen')" in outcome.message
+
+
+def test_the_robot_environment_has_every_catalogue_global_and_nothing_else():
     api = load_api()
-    checks = " and ".join(f"type({name}) == 'function'" for name in api.arcs_functions)
-    outcome, _, rt = run(f"OK = {checks}")
-    assert rt.lua_eval("OK") is True
-    assert "socketReadString" in api.luacheck_read_globals() and "g_mm_status" in api.luacheck_globals()
+    names = sorted(set(api.globals) - {"socketHasConnected"})
+    program = ("MISSING = {}\nfor _, n in ipairs({" + ", ".join(f'"{n}"' for n in names) + "}) do\n"
+               "  if type(_ENV[n]) ~= 'function' then MISSING[#MISSING + 1] = n end\nend\n"
+               "EXTRA = sleep == nil and halt == nil and sync == nil and waitForMotionComplete == nil\n"
+               "SCHED = type(sched.sleep) == 'function' and type(sched.halt) == 'function' and "
+               "type(sched.sync) == 'function' and sched.waitForMotionComplete == nil")
+    outcome, _, rt = run(program)
+    assert outcome.status == "completed", outcome.message
+    assert to_python(rt.lua_eval("MISSING")) in ([], {})
+    assert rt.lua_eval("EXTRA") is True and rt.lua_eval("SCHED") is True
+
+
+def test_a_catalogue_function_that_is_not_simulated_says_so_at_its_line():
+    outcome, _, _ = run("setSpeedFraction(0.5)")
+    assert outcome.status == "error"
+    assert "program.lua:3: setSpeedFraction is an ARCS function that arcsmm's simulated runtime does not simulate" \
+        in outcome.message
+
+
+@pytest.mark.parametrize("program, message", [
+    ('socketReadString("mm_socket")',
+     "socketReadString takes 5 arguments (variable, socket_name, prefix, suffix, interpret_escape), got 1"),
+    ('socketOpen("h", "50000", "s")', "socketOpen: argument 2 (port) must be an integer, got string"),
+    ("moveJoint({0, 0, 0}, 1, 1, 0, 0)", "moveJoint: argument 1 (q) must be a table of 6 numbers, got table"),
+    ("moveLine({0.4, 0, 0.4, 3.14, 0, 0}, 1, 1)", "moveLine takes 5 arguments"),
+    ("sched.sleep()", "sched.sleep takes 1 argument (time), got 0"),
+    ("textmsg(5)", "textmsg: argument 1 (msg) must be a string, got number"),
+    ("sched.select_robot(2)", "sched.select_robot: no robot 2 on this controller"),
+])
+def test_a_wrong_call_is_a_lua_error_naming_the_function_and_argument(program, message):
+    outcome, _, _ = run(program)
+    assert outcome.status == "error" and f"program.lua:3: {message}" in outcome.message, outcome.message
+
+
+def test_a_required_file_sees_the_plain_globals_not_the_programs_environment(controller):
+    library = "ROBOT = require('aubo').sched.select_robot(1)\nSEEN = socketOpen\nreturn { env = _ENV }"
+    trace = MemoryTrace()
+    rt = ArcsRuntime(trace=trace, clock=SimulatedClock(), library=library, controller=controller)
+    outcome = rt.run(PROLOGUE + "local lib = require('mm_arcs')\nSAME = lib.env == _ENV\nPLAIN = lib.env == _G\n"
+                     "SHARED = ROBOT == _ENV")
+    assert outcome.status == "completed", outcome.message
+    assert rt.lua_eval("SAME") is False and rt.lua_eval("PLAIN") is True and rt.lua_eval("_G.SEEN") is None
+    # One environment per robot, or a new one on every call: the variant decides.
+    assert rt.lua_eval("SHARED") is (controller.select_robot == "shared")
 
 
 def test_embedded_library_copy_produces_the_same_call_events():
     with ScriptedPeer(["101,1102"] * 2) as peer:
         events, marks = [], []
         for program in ('require("mm_arcs")\n', embedded_library("MARK = 1\n" + library_source())):
-            program += 'initSocket("1.2.3.4", 50000, 0.2)\nopenSkt()\nstartVis(1, 0, 0)\n'
+            program = PROLOGUE + program + 'initSocket("1.2.3.4", 50000, 0.2)\nopenSkt()\nstartVis(1, 0, 0)\n'
             trace = MemoryTrace()
             runtime = ArcsRuntime(peer.address, trace=trace, clock=SimulatedClock())
             runtime.run(program)

@@ -23,14 +23,24 @@ def free_port() -> int:
     return port
 
 
-def test_connect_failure_is_3099_connect_and_next_command_retries():
+def test_connect_failure_is_3099_and_next_command_retries(controller):
     trace = MemoryTrace()
-    runtime = ArcsRuntime(f"127.0.0.1:{free_port()}", trace=trace, clock=SimulatedClock())
-    outcome = runtime.run('require("mm_arcs")\nmm_init_socket("10.1.2.3", 50000, 0.2)\nmm_open_socket()\nmm_start_vision(1, 0, 0)')
-    calls = [e for e in outcome.events if e["kind"] == "call"]
-    assert [(c["name"], c["g_mm_status"], c["error"]) for c in calls[1:]] == [
-        ("mm_open_socket", 3099, "connect"), ("mm_start_vision", 3099, "connect")]
-    assert [o.given_address for o in outcome.socket_opens] == ["10.1.2.3:50000"] * 2
+    runtime = ArcsRuntime(f"127.0.0.1:{free_port()}", trace=trace, clock=SimulatedClock(), controller=controller)
+    outcome = runtime.run('require("mm_arcs")\nmm_init_socket("10.1.2.3", 50000, 0.2)\nmm_open_socket()\n'
+                          'mm_start_vision(1, 0, 0)\nmm_start_vision(1, 0, 0)')
+    assert outcome.status == "completed", outcome.message
+    calls = [(c["name"], c["g_mm_status"], c["error"]) for c in outcome.events if c["kind"] == "call"][1:]
+    if controller.open_failure == "silent":
+        # Nothing shows at the open: the first command's receive timeout is the failure, and it
+        # closes, so the next command opens again first.
+        assert calls == [("mm_open_socket", 0, None), ("mm_start_vision", 3099, "timeout"),
+                         ("mm_start_vision", 3099, "timeout")]
+    else:
+        # A -1 or a Lua error at the open: 3099 "connect" at once, and every command tries again.
+        assert calls == [("mm_open_socket", 3099, "connect"), ("mm_start_vision", 3099, "connect"),
+                         ("mm_start_vision", 3099, "connect")]
+    opens = 2 if controller.open_failure == "silent" else 3
+    assert [o.given_address for o in outcome.socket_opens] == ["10.1.2.3:50000"] * opens
     assert not any(o.ok for o in outcome.socket_opens)
     assert trace.frames() == []
 
@@ -87,11 +97,13 @@ def test_garbled_reply_is_3099_parse():
     assert [(c["g_mm_status"], c["error"]) for c in run.calls("mm_start_vision")] == [(3099, "parse")] * 3
 
 
-def test_short_reply_then_close_is_3099_connect_and_partial_frame_is_traced():
+def test_short_reply_then_close_is_3099_and_partial_frame_is_traced(controller):
     with ScriptedPeer([Reply("102,1100,1,1", raw=True, close=True)]) as peer:
-        run = run_mm(peer, "N = mm_get_vis_data(1)")
+        run = run_mm(peer, "N = mm_get_vis_data(1)", controller=controller)
     event = run.last_call()
-    assert (event["g_mm_status"], event["error"], event["result"]) == (3099, "connect", [0])
+    # Where socketHasConnected follows the peer the close is seen at once; elsewhere it is silence.
+    cause = "connect" if controller.has_connected == "tracks_peer" else "timeout"
+    assert (event["g_mm_status"], event["error"], event["result"]) == (3099, cause, [0])
     assert run.trace.frames("response") == [b"102,1100,1,1"]
     assert [r.partial for r in run.trace.records if r.kind == "frame"] == [False, True]
 
@@ -116,7 +128,7 @@ def test_unread_bytes_are_discarded_before_each_send():
     # Two frames in one write: the second must not be taken for the answer to the next request.
     # A wall clock and a real sleep make sure the stray frame has arrived before the next send.
     with ScriptedPeer([Reply(f"101,1102\r{ONE_POINT}\r", raw=True), "102,1100,1,0,0"]) as peer:
-        run = run_mm(peer, "mm_start_vision(1, 0, 0)\nsleep(0.1)\nN = mm_get_vis_data(1)", clock=WallClock(),
+        run = run_mm(peer, "mm_start_vision(1, 0, 0)\nsched.sleep(0.1)\nN = mm_get_vis_data(1)", clock=WallClock(),
                      timeout=2.0)
     assert run.value("N") == 0
     assert run.last_call()["g_mm_status"] == 1100
@@ -134,9 +146,17 @@ def test_last_error_is_reset_by_the_next_call():
     assert run.value("E1") == "echo" and run.value("E2") is None
 
 
-def test_connection_closed_by_the_peer_between_commands_is_reopened_before_sending():
-    with ScriptedPeer([Reply("101,1102", close=True), "102,1100,1,0,0"]) as peer:
-        run = run_mm(peer, "mm_start_vision(1, 0, 0)\nsleep(0.05)\nN = mm_get_vis_data(1)",
-                     clock=WallClock(), timeout=2.0)
-    assert [c["g_mm_status"] for c in run.calls()[2:]] == [1102, 1100]
-    assert peer.request_conns == [1, 2]
+def test_connection_closed_by_the_peer_between_commands_is_reopened(controller):
+    with ScriptedPeer([Reply("101,1102", close=True), "102,1100,1,0,0", "102,1100,1,0,0"]) as peer:
+        run = run_mm(peer, "mm_start_vision(1, 0, 0)\nsched.sleep(0.05)\nN = mm_get_vis_data(1)\n"
+                     "N = mm_get_vis_data(1)", clock=WallClock(), timeout=0.3, controller=controller)
+    statuses = [c["g_mm_status"] for c in run.calls()[2:]]
+    if controller.has_connected == "tracks_peer":
+        # Seen before the send: reopened first, nothing lost.
+        assert statuses == [1102, 1100, 1100]
+        assert peer.request_conns == [1, 2, 2]
+    else:
+        # Unseen: the send goes nowhere and times out; that failure closes, the next command reopens.
+        assert statuses == [1102, 3099, 1100]
+        assert run.calls()[3]["error"] == "timeout"
+        assert peer.request_conns == [1, 2]

@@ -3,6 +3,8 @@ from __future__ import annotations
 
 import pytest
 
+from arcsmm.generator.arcs_runtime import ArcsRuntime, to_python
+
 from .mm_harness import run_mm
 from .scripted_peer import ScriptedPeer
 
@@ -213,17 +215,15 @@ def test_dispatchers_and_none_and_unknown_option():
     assert calls[-1]["args"] == ["mm_set_branch", 1, 2] and calls[-1]["g_mm_status"] == 2105
 
 
-def test_aliases_are_the_same_functions_in_plain_lua():
-    # Outside the runtime (which wraps each global for events) the alias IS the full function.
-    from lupa import lua53
+def test_every_full_name_and_alias_is_published():
+    # The runtime wraps each global for events, so an alias is a function of its own there; what
+    # matters is that every name a program may call exists after require("mm_arcs").
+    from arcsmm.generator.arcs_api import load_api
 
-    from arcsmm.generator.arcs_api import load_api, library_source
-
-    lua = lua53.LuaRuntime()
-    lua.execute(library_source())
     api = load_api()
     assert len(api.mm_aliases) == 10
-    for alias, full in api.mm_aliases.items():
-        assert lua.eval(f"{alias} == {full} and type({full}) == 'function'"), alias
-    for name in api.mm_functions:
-        assert lua.eval(f"type({name})") == "function", name
+    names = list(api.mm_functions) + list(api.mm_aliases)
+    runtime = ArcsRuntime()
+    runtime.run('require("mm_arcs")\nMISSING = {}\nfor _, n in ipairs({' + ", ".join(f'"{n}"' for n in names)
+                + '}) do if type(_G[n]) ~= "function" then MISSING[#MISSING + 1] = n end end')
+    assert to_python(runtime.lua_eval("MISSING")) in ([], {})

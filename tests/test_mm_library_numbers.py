@@ -6,19 +6,17 @@ import math
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from lupa import lua53
 
 from arcsmm.conformance.numbers import format_float
-from arcsmm.generator.arcs_api import library_source
+from arcsmm.generator.arcs_runtime import ArcsRuntime
 
-from .mm_harness import run_mm
+from .mm_harness import library_module, run_mm
 from .scripted_peer import ScriptedPeer
 
 
 @pytest.fixture(scope="module")
 def mm():
-    lua = lua53.LuaRuntime()
-    return lua.execute(library_source())
+    return library_module()
 
 
 @settings(max_examples=300, deadline=None)
@@ -92,8 +90,8 @@ def test_current_position_is_sent_in_degrees_and_mm(joints):
     assert all("e" not in f.lower() for f in fields)
 
 
-def test_mm_deg_to_arcs_helper_converts_one_way(mm):
-    lua = lua53.LuaRuntime()
-    mod = lua.execute(library_source())
-    pose = mod.mm_deg_to_arcs(lua.table_from([412.5, -80.0, 95.0, 180.0, 0.0, 90.0]))
+def test_mm_deg_to_arcs_helper_converts_one_way():
+    runtime = ArcsRuntime()
+    runtime.run('MM = require("mm_arcs")\nPOSE = MM.mm_deg_to_arcs({412.5, -80.0, 95.0, 180.0, 0.0, 90.0})')
+    pose = runtime.lua_eval("POSE")
     assert list(pose.values()) == pytest.approx([0.4125, -0.08, 0.095, math.pi, 0.0, math.pi / 2])

@@ -101,7 +101,8 @@ def test_dolist_request_depends_on_profile(profile, call, expected):
 
 def test_profile_from_global_mm_profile_when_init_has_none():
     with ScriptedPeer([f"106,1106,{DOLIST}"]) as peer:
-        run = run_mm(peer, "MM_PROFILE = '1.8'\nmm_get_dolist(1, 3)")
+        # The plain globals: the program's own robot environment may be a table the library never sees.
+        run = run_mm(peer, "_G.MM_PROFILE = '1.8'\nmm_get_dolist(1, 3)")
     assert run.requests == ["106,1"]
 
 

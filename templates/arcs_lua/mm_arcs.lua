@@ -1,39 +1,58 @@
 -- mm_arcs.lua: the robot-side Mech-Mind Standard Interface library for AUBO ARCS (Lua 5.3).
 --
--- It implements every function of protocol.md §8 over the ARCS socket API and nothing else: it
--- never moves the robot except inside mm_auto_calib, never halts, never raises for a status.
--- Load it with require("mm_arcs") (it returns a small module table of helpers) or paste it in.
+-- It implements every function of protocol.md §8 over the ARCS API of arcs-api.md and nothing
+-- else: it never moves the robot except inside mm_auto_calib, never halts, never raises for a
+-- status. Load it with require("mm_arcs") (it returns a small module table of helpers) or paste
+-- it into a program (docs/mm-library.md shows both).
 --
 -- Decisions where protocol.md §8 is silent (docs/mm-library.md explains each):
+--  * Environment: the robot API is not a plain global (arcs-api.md §1), so the library binds the
+--    robot environment itself. Its functions, g_mm_status and g_mm_last_error are published in the
+--    environment it was loaded in (the plain globals under require, the program's own when pasted)
+--    and in the robot environment, so a program finds them whichever table select_robot gives it.
 --  * Profile: mm_init_socket(ip, port, timeout_s, profile). `profile` is optional; without it the
---    global MM_PROFILE (a string such as "2.2", set before or after loading) is used, else "2.2".
---    It decides 106/206 (<= 2.0: no blockNum) and the 8th per-point value (<= 2.0 speed, >= 2.1
---    tool ID). It is read at every command.
---  * ARCS socket calls used: socketOpen(ip, port, name) -> 0 ok / nonzero failed;
---    socketSendString(text, name) -> 0 ok / nonzero failed; socketReadString(name) -> whatever is
---    buffered right now ("" when nothing, nil when the connection is gone); socketClose(name).
---    The socket name is "mm_socket". read_buffered() below is the one place to adapt a controller
---    whose socketReadString differs.
+--    global MM_PROFILE (a string such as "2.2") is used, else "2.2". It decides 101 pose type 1
+--    (1.6: six joints), 106/206 (<= 2.0: no blockNum) and the 8th per-point value (<= 2.0 speed,
+--    >= 2.1 tool ID). It is read at every command.
+--  * Controller API, only as documented (arcs-api.md §2-3): socketOpen / socketSendString
+--    document no return value, so success is never inferred from one; a -1, a Lua error from
+--    socketOpen, or socketHasConnected() == false (where the controller has it) are failures
+--    seen at once, anything else shows as silence and ends at the receive timeout. Replies are
+--    read with socketReadString into the named variable "mm_reply" (cleared before every read,
+--    suffix "\r") and taken out with getString; partial reads are joined until the "\r".
 --  * Receive timeout: the library polls every MM_POLL_S seconds (global, default 0.01) with
---    sleep() and counts the time it slept; no clock function is needed. The timeout given to
+--    sched.sleep and counts the time it slept; no clock function is needed. The timeout given to
 --    mm_init_socket (default 10 s) bounds every receive.
 --  * g_mm_last_error: nil, or the cause of the last call's local communication failure:
---    "connect" (open failed, send failed, peer closed, or no connection after mm_close_socket),
+--    "connect" (open failed, send failed, peer gone, or no connection after mm_close_socket),
 --    "timeout" (no complete reply in time), "echo" (reply echoes another command), "parse"
 --    (unparseable or ill-shaped reply, fetch reply cap reached, or a request value that is not a
 --    finite number). Reset at the start of every mm_* call.
 --  * After mm_close_socket, commands fail with 3099 / "connect" until mm_open_socket is called;
---    after a failure-induced close, or a close by the vision system noticed before a send, the
+--    after a failure-induced close, or a close by the vision system seen before a send, the
 --    next command reconnects by itself.
 --  * One store holds the points of the last mm_get_*_data fetch; every mm_get_pos-family function
 --    reads it. Missing fields read as: label 0, tool_id -1, move_type 0, speed 0, custom {}, plan {}.
 
-local M = { VERSION = "0.1.0" }
+-- The standard library, taken before the environment changes (it stays reachable either way).
+local string, math, table = string, math, table
+local tonumber, tostring, type, ipairs, pcall = tonumber, tostring, type, ipairs, pcall
+
+-- Where this file runs: the plain globals when required, the program's environment when pasted.
+local G = _ENV
+local sched = G.require("aubo").sched
+local robot = sched.select_robot(1)
+local _ENV = robot
+
+local M = { VERSION = "0.2.0" }
 
 local SOCKET_NAME = "mm_socket"
+local READ_VARIABLE = "mm_reply"
+local FRAME_END = "\r"
 local DEFAULT_TIMEOUT_S = 10
 local DEFAULT_PROFILE = "2.2"
 local DEFAULT_POLL_S = 0.01
+local MAX_FRAME_BYTES = 65536   -- a reply longer than this without its \r is not a reply
 local BATCH_REPLY_CAP = 50      -- 102 / 105 / 205
 local SINGLE_REPLY_CAP = 1000   -- 110 / 111 / 210, one point per reply
 local CALIB_REPLY_CAP = 1000    -- 701 loop
@@ -45,8 +64,30 @@ local ST_UNKNOWN_OPTION = 3097
 local RAD2DEG = 180.0 / math.pi
 local M2MM = 1000.0
 
-g_mm_status = g_mm_status or 0
-g_mm_last_error = nil
+-- Published values: in the loading environment, and in the robot environment when that differs.
+local function publish(name, value)
+  G[name] = value
+  if robot ~= G then robot[name] = value end
+end
+
+-- A setting the program may write (MM_PROFILE, MM_POLL_S): the robot environment first (a program
+-- that selected the same one), then the loading environment.
+local function setting(name)
+  local v = robot[name]
+  if v == nil then v = G[name] end
+  return v
+end
+
+local function set_status(code)
+  publish("g_mm_status", code)
+end
+
+local function set_error(cause)
+  publish("g_mm_last_error", cause)
+end
+
+if G.g_mm_status == nil then set_status(0) end
+set_error(nil)
 
 local cfg = { ip = nil, port = nil, timeout_s = DEFAULT_TIMEOUT_S, profile = nil }
 local conn = { open = false, wanted = false }
@@ -131,7 +172,7 @@ local function parse_number(field)
 end
 
 local function profile_number()
-  local p = cfg.profile or MM_PROFILE or DEFAULT_PROFILE
+  local p = cfg.profile or setting("MM_PROFILE") or DEFAULT_PROFILE
   local major, minor = string.match(tostring(p), "^(%d+)%.?(%d*)")
   major = tonumber(major) or 2
   minor = tonumber(minor) or 0
@@ -207,6 +248,13 @@ end
 
 -- Connection ---------------------------------------------------------------------------------
 
+-- socketHasConnected exists on some controllers only (arcs-api.md §3): nil where it is absent.
+local function peer_connected()
+  local probe = socketHasConnected
+  if probe == nil then return nil end
+  return probe(SOCKET_NAME) == true
+end
+
 local function close_connection()
   if conn.open then
     socketClose(SOCKET_NAME)
@@ -214,41 +262,54 @@ local function close_connection()
   conn.open = false
 end
 
+-- Open the connection. False only where the controller shows the failure (a Lua error, a -1, or
+-- socketHasConnected false); otherwise a failed connect is seen as silence at the first receive.
 local function connect()
-  if cfg.ip == nil or cfg.port == nil then
+  local port = math.tointeger(tonumber(cfg.port))
+  if cfg.ip == nil or port == nil then
     return false
   end
-  local rc = socketOpen(cfg.ip, cfg.port, SOCKET_NAME)
-  conn.open = (rc == 0 or rc == true)
-  return conn.open
+  local ok, rc = pcall(socketOpen, tostring(cfg.ip), port, SOCKET_NAME)
+  if not ok or (type(rc) == "number" and rc < 0) then
+    conn.open = false
+    return false
+  end
+  conn.open = true
+  if peer_connected() == false then
+    close_connection()
+    return false
+  end
+  return true
 end
 
 -- A local communication failure (protocol.md §8): 3099, the cause, and the connection closed so
 -- that a late reply is never read as the answer to a newer request.
 local function comm_failure(cause)
-  g_mm_status = ST_COMM_FAILURE
-  g_mm_last_error = cause
+  set_status(ST_COMM_FAILURE)
+  set_error(cause)
   close_connection()
   return nil
 end
 
-local function read_buffered()
-  return socketReadString(SOCKET_NAME)
+-- What is pending, up to and including the next \r, or "" (never waits). The variable is cleared
+-- first: a controller may leave the old text in it when nothing is pending.
+local function read_pending()
+  setString(READ_VARIABLE, "")
+  socketReadString(READ_VARIABLE, SOCKET_NAME, "", FRAME_END, false)
+  return getString(READ_VARIABLE, "")
 end
 
--- Drop anything left unread. Returns false when the connection turned out to be gone (the
--- vision system closed it, e.g. after an idle timeout), so the caller can reconnect first.
+-- Drop anything left unread (a late reply, a stray \n) before a send.
 local function discard_unread()
   for _ = 1, 1000 do
-    local chunk = read_buffered()
-    if chunk == nil then return false end
-    if chunk == "" then return true end
+    setString(READ_VARIABLE, "")
+    socketReadAllString(READ_VARIABLE, SOCKET_NAME)
+    if getString(READ_VARIABLE, "") == "" then return end
   end
-  return true
 end
 
 local function poll_interval()
-  local p = tonumber(MM_POLL_S)
+  local p = tonumber(setting("MM_POLL_S"))
   if p == nil or p <= 0 then p = DEFAULT_POLL_S end
   return p
 end
@@ -260,21 +321,21 @@ local function receive_frame()
   local step = poll_interval()
   local limit = tonumber(cfg.timeout_s) or DEFAULT_TIMEOUT_S
   while true do
-    local chunk = read_buffered()
-    if chunk == nil then
-      return nil, "connect"
-    end
-    buffer = buffer .. chunk
-    local cr = string.find(buffer, "\r", 1, true)
+    buffer = buffer .. read_pending()
+    local cr = string.find(buffer, FRAME_END, 1, true)
     if cr ~= nil then
-      -- Bytes after the \r (a stray \n, pipelined junk) are left behind on purpose: they are
-      -- dropped by discard_unread() before the next send together with anything still in flight.
       return string.sub(buffer, 1, cr - 1)
+    end
+    if #buffer > MAX_FRAME_BYTES then
+      return nil, "parse"
+    end
+    if peer_connected() == false then
+      return nil, "connect"
     end
     if waited >= limit then
       return nil, "timeout"
     end
-    sleep(step)
+    sched.sleep(step)
     waited = waited + step
   end
 end
@@ -298,19 +359,17 @@ local function transact(req)
   if req.bad then
     return comm_failure("parse")
   end
+  if conn.open and peer_connected() == false then
+    close_connection()   -- the vision system closed it (e.g. an idle timeout): reconnect first
+  end
   if not conn.open then
     if not conn.wanted or not connect() then
       return comm_failure("connect")
     end
   end
-  if not discard_unread() then
-    close_connection()
-    if not connect() then
-      return comm_failure("connect")
-    end
-  end
+  discard_unread()
   local rc = socketSendString(request_text(req), SOCKET_NAME)
-  if not (rc == 0 or rc == true) then
+  if type(rc) == "number" and rc < 0 then
     return comm_failure("connect")
   end
   local frame, cause = receive_frame()
@@ -339,11 +398,10 @@ local function command(req, success_code)
   if status == nil then
     return comm_failure("parse")
   end
+  set_status(status)
   if status ~= success_code then
-    g_mm_status = status
     return nil
   end
-  g_mm_status = status
   return fields
 end
 
@@ -401,10 +459,10 @@ local function read_batch(fields)
   for k = 1, n do
     local pose = take_floats(c, 6)
     local label = take_int(c)
-    local eighth = take_number(c)
     local p = { pose = pose, label = label, tool_id = -1, move_type = 0, speed = 0,
                 custom = {}, plan = {} }
-    if tool_id_profile then p.tool_id = eighth else p.speed = eighth end
+    -- The 8th value: a tool ID (an integer) from 2.1, a speed (a number: 12.5 is valid) before.
+    if tool_id_profile then p.tool_id = take_int(c) else p.speed = take_number(c) end
     points[k] = p
   end
   if not at_end(c) then return nil end
@@ -491,7 +549,7 @@ end
 -- Public API: connection -----------------------------------------------------------------------
 
 local function begin_call()
-  g_mm_last_error = nil
+  set_error(nil)
 end
 
 local function mm_init_socket(ip, port, timeout_s, profile)
@@ -530,7 +588,9 @@ local function mm_start_vision(project_id, pos_num_need, send_pose_type, predefi
   add_int(req, pose_type)
   if pose_type == 1 then
     add_floats(req, current_joints_deg(), 6)
-    add_floats(req, current_flange_mm_deg(), 6)
+    if profile_number() > 106 then   -- 1.6 sends the six joints only
+      add_floats(req, current_flange_mm_deg(), 6)
+    end
   elseif pose_type == 2 then
     add_floats(req, current_flange_mm_deg(), 6)
   elseif pose_type == 3 then
@@ -595,7 +655,7 @@ local function stored_point(index)
   local i = math.tointeger(tonumber(index))
   local p = i and store.points[i]
   if p == nil then
-    g_mm_status = ST_INDEX_RANGE
+    set_status(ST_INDEX_RANGE)
     return nil
   end
   return p
@@ -743,9 +803,81 @@ local function calib_request(calib_status)
   return req
 end
 
+-- Poses (m, rad, R = Rz * Ry * Rx) composed as the controller composes the TCP offset, so a
+-- flange target becomes the TCP target moveLine takes.
+local function rotation(rx, ry, rz)
+  local cx, sx, cy, sy, cz, sz = math.cos(rx), math.sin(rx), math.cos(ry), math.sin(ry), math.cos(rz), math.sin(rz)
+  return {
+    { cz * cy, cz * sy * sx - sz * cx, cz * sy * cx + sz * sx },
+    { sz * cy, sz * sy * sx + cz * cx, sz * sy * cx - cz * sx },
+    { -sy, cy * sx, cy * cx },
+  }
+end
+
+local function compose(a, b)
+  local ra, rb = rotation(a[4], a[5], a[6]), rotation(b[4], b[5], b[6])
+  local r = {}
+  for i = 1, 3 do
+    r[i] = {}
+    for j = 1, 3 do r[i][j] = ra[i][1] * rb[1][j] + ra[i][2] * rb[2][j] + ra[i][3] * rb[3][j] end
+  end
+  local out = {}
+  for i = 1, 3 do out[i] = a[i] + ra[i][1] * b[1] + ra[i][2] * b[2] + ra[i][3] * b[3] end
+  out[5] = math.atan(-r[3][1], math.sqrt(r[1][1] * r[1][1] + r[2][1] * r[2][1]))
+  if math.abs(math.cos(out[5])) < 1e-12 then      -- gimbal lock: fold the roll into the yaw
+    out[4] = 0.0
+    out[6] = math.atan(-r[1][2], r[2][2])
+  else
+    out[4] = math.atan(r[3][2], r[3][3])
+    out[6] = math.atan(r[2][1], r[1][1])
+  end
+  return out
+end
+
+-- The controller queues moves; AUBOScope programs wait like this (waitForMotionComplete is no API).
+local function wait_motion()
+  while getQueueSize() > 0 or not isSteady() do
+    sched.sync()
+  end
+end
+
+local REACHED_MM = 1.0          -- a calibration point counts as reached within 1 mm / 0.1 deg
+local REACHED_DEG = 0.1
+
+local function reached(target, actual, tolerance_pos, tolerance_rot, first_rot)
+  for i = 1, 6 do
+    local tol = (i >= first_rot) and tolerance_rot or tolerance_pos
+    local d = math.abs(target[i] - actual[i])
+    if i >= first_rot then d = math.abs((d + 180.0) % 360.0 - 180.0) end
+    if d > tol then return false end
+  end
+  return true
+end
+
+-- One calibration move: 1 reached, 2 failed to reach (the move was refused, or the robot is not
+-- there afterwards). The 701 pose is the flange: a linear move goes to the TCP pose that puts the
+-- flange there under the current TCP offset.
+local function calib_move(move_type, flange_mm_deg, joints_deg)
+  local ok
+  if tonumber(move_type) == 2 then
+    local q = {}
+    for i = 1, 6 do q[i] = joints_deg[i] / RAD2DEG end
+    ok = pcall(moveJoint, q, 1.0, 1.0, 0.0, 0.0)
+  else
+    local target = compose(mm_deg_to_arcs(flange_mm_deg), getTcpOffset())
+    ok = pcall(moveLine, target, 1.2, 0.25, 0.0, 0.0)
+  end
+  if not ok then return 2 end
+  wait_motion()
+  if tonumber(move_type) == 2 then
+    return reached(joints_deg, current_joints_deg(), REACHED_DEG, REACHED_DEG, 1) and 1 or 2
+  end
+  return reached(flange_mm_deg, current_flange_mm_deg(), REACHED_MM, REACHED_DEG, 4) and 1 or 2
+end
+
 -- 701 loop: send the current flange pose and joints, move to the point the vision system names
--- (move_type 1 linear to the flange pose, which assumes a zero TCP offset; 2 joint move), wait,
--- report 1 (reached) or 2 (failed to reach), until calibState = 1 or an error.
+-- (move_type 1 linear, 2 joint), wait, report 1 (reached) or 2 (failed to reach), until
+-- calibState = 1 (whose poses are the robot's last reported ones: never a target) or an error.
 local function mm_auto_calib(move_type, wait_time_s)
   begin_call()
   local wait = tonumber(wait_time_s) or 2
@@ -762,17 +894,8 @@ local function mm_auto_calib(move_type, wait_time_s)
       return
     end
     if state == 1 then return end
-    local rc
-    if tonumber(move_type) == 2 then
-      local q = {}
-      for i = 1, 6 do q[i] = joints[i] / RAD2DEG end
-      rc = moveJoint(q, 1.0, 1.0, 0, 0)
-    else
-      rc = moveLine(mm_deg_to_arcs(flange), 1.2, 0.25, 0, 0)
-    end
-    if rc == nil or rc == 0 then rc = waitForMotionComplete() end
-    if rc == nil or rc == 0 then calib_status = 1 else calib_status = 2 end
-    sleep(wait)
+    calib_status = calib_move(move_type, flange, joints)
+    sched.sleep(wait)
   end
   comm_failure("parse")
 end
@@ -808,12 +931,13 @@ local additional_options = {
 
 local function dispatch(options, option, ...)
   begin_call()
-  if option == "none" then
+  -- The seed writes the option "None"; any spelling of it does nothing.
+  if type(option) == "string" and string.lower(option) == "none" then
     return
   end
   local fn = options[option]
   if fn == nil then
-    g_mm_status = ST_UNKNOWN_OPTION
+    set_status(ST_UNKNOWN_OPTION)
     return nil
   end
   return fn(...)
@@ -827,8 +951,8 @@ end
 
 -- Globals: full names, then the seed's short names as the same functions -------------------------
 
--- Assigned through _ENV because a local of the same name is in scope; in this order so a
--- runtime that watches global definitions sees every full name before its alias.
+-- Published (see publish) in this order so a runtime that watches global definitions sees every
+-- full name before its alias.
 local exports = {
   { "mm_init_socket", mm_init_socket },
   { "mm_open_socket", mm_open_socket },
@@ -870,7 +994,7 @@ local exports = {
   { "autoCalib", mm_auto_calib },
 }
 for _, entry in ipairs(exports) do
-  _ENV[entry[1]] = entry[2]
+  publish(entry[1], entry[2])
 end
 
 -- Helpers for programs and tests (not part of protocol.md §8).
