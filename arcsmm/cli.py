@@ -1,8 +1,9 @@
 """``arcsmm``: one subcommand per user task (DESIGN.md, "The command line").
 
 This module only parses arguments and maps outcomes to exit statuses; the work lives in
-the packages. Every expected failure is one line on stderr and exit 2; an unexpected one
-is exit 3 (set ARCSMM_DEBUG=1 for the traceback).
+the packages. Every expected failure is one line on stderr and exit 2 (a missing or broken
+dependency among them: the line names the package to install); an unexpected one is exit 3
+(set ARCSMM_DEBUG=1 for the traceback).
 """
 from __future__ import annotations
 
@@ -16,7 +17,7 @@ import traceback
 from typing import Callable, Sequence
 
 from . import __version__
-from .errors import EXIT_INTERNAL, EXIT_USAGE, UsageError
+from .errors import EXIT_INTERNAL, EXIT_USAGE, UsageError, dependency_error
 
 Handler = Callable[[argparse.Namespace], int]
 
@@ -193,6 +194,11 @@ def build_parser(selected: str | None = None) -> argparse.ArgumentParser:
                    help="how the generated program carries the mm_* library (default: %(default)s)")
     p.add_argument("--max-instructions", type=_positive_int, metavar="N", default=200_000_000,
                    help="stop a runaway program after N Lua instructions, exit 3 (default: %(default)s)")
+    p.add_argument("--controller", metavar="VARIANT", default="strict",
+                   help="how the simulated controller answers what AUBO's documents leave open (what "
+                        "socketOpen returns, whether socketHasConnected exists, ...; docs/arcs-runtime.md): "
+                        "strict (default: the strictest reading), codes, raising, NAME:axis=value,... for one "
+                        "reading changed, or all to run once under each (traces NAME.VARIANT.mcap)")
     p.set_defaults(handler=_cmd_run)
 
     for name, (module, declare, handler, help_text, description) in _MODULE_COMMANDS.items():
@@ -224,7 +230,13 @@ _DELEGATED = {
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    argv = list(sys.argv[1:] if argv is None else argv)
+    try:
+        return _main(list(sys.argv[1:] if argv is None else argv))
+    except ImportError as exc:  # loading the command's module (building the parser, a delegated command)
+        return _import_failed(exc)
+
+
+def _main(argv: list[str]) -> int:
     if argv and argv[0] in _DELEGATED:
         module, func = _DELEGATED[argv[0]]
         return getattr(importlib.import_module(module), func)(argv[1:])
@@ -246,6 +258,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 130
     except BrokenPipeError:
         return 0
+    except ImportError as exc:  # a handler's own lazy imports
+        return _import_failed(exc)
     except Exception as exc:  # the last line of defence: one line, exit 3
         known = _known_input_error(exc)
         if known is not None:
@@ -255,6 +269,19 @@ def main(argv: Sequence[str] | None = None) -> int:
         if os.environ.get("ARCSMM_DEBUG"):
             traceback.print_exc()
         return EXIT_INTERNAL
+
+
+def _import_failed(exc: ImportError) -> int:
+    """A missing or broken dependency is the user's to fix: one line naming what to install, exit 2.
+    Any other failed import is arcsmm's own fault: exit 3."""
+    message = dependency_error(exc)
+    if message is not None:
+        print(f"arcsmm: {message}", file=sys.stderr)
+        return EXIT_USAGE
+    print(f"arcsmm: internal error: {type(exc).__name__}: {exc}", file=sys.stderr)
+    if os.environ.get("ARCSMM_DEBUG"):
+        traceback.print_exception(exc)
+    return EXIT_INTERNAL
 
 
 def _known_input_error(exc: Exception) -> str | None:

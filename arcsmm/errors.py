@@ -14,3 +14,55 @@ EXIT_INTERNAL = 3
 
 class UsageError(Exception):
     """Bad input or usage: one line for the user, exit status 2."""
+
+
+# The third-party modules the packages import, by the PyPI distribution that provides them
+# (pyproject.toml's dependencies; tests/test_missing_dependency.py keeps the three in step).
+DEPENDENCY_DISTRIBUTIONS: dict[str, str] = {
+    "jinja2": "jinja2",
+    "jsonschema": "jsonschema",
+    "lupa": "lupa",
+    "lz4": "lz4",
+    "mcap": "mcap",
+    "numpy": "numpy",
+    "rich": "rich",
+    "scipy": "scipy",
+    "yaml": "PyYAML",
+    "zstandard": "zstandard",
+}
+
+
+def dependency_error(exc: ImportError) -> str | None:
+    """The one line for an import that failed because a dependency is missing or broken; None when
+    no dependency is involved (then the failing import is arcsmm's own fault: an internal error)."""
+    module = (exc.name or "").partition(".")[0]
+    if module not in DEPENDENCY_DISTRIBUTIONS:
+        # Failed inside a dependency's own import (its C extension, or one of *its* dependencies):
+        # the outermost traceback frame that runs in a dependency's module names the dependency.
+        module = _outermost_dependency(exc)
+        if module is None:
+            return None
+    elif isinstance(exc, ModuleNotFoundError) and exc.name == module:
+        return (f"missing dependency: {_package(module)} is not installed "
+                f"(pip install {DEPENDENCY_DISTRIBUTIONS[module]})")
+    # Installed but broken, or too old to have what is imported (a submodule, a name).
+    first_line = next((line.strip() for line in str(exc).splitlines() if line.strip()), "")
+    return (f"broken dependency: {_package(module)} is installed but does not import "
+            f"({type(exc).__name__}: {first_line[:200]}) "
+            f"(pip install --upgrade --force-reinstall {DEPENDENCY_DISTRIBUTIONS[module]})")
+
+
+def _outermost_dependency(exc: BaseException) -> str | None:
+    tb = exc.__traceback__
+    while tb is not None:
+        name = str(tb.tb_frame.f_globals.get("__name__", "")).partition(".")[0]
+        if name in DEPENDENCY_DISTRIBUTIONS:
+            return name
+        tb = tb.tb_next
+    return None
+
+
+def _package(module: str) -> str:
+    distribution = DEPENDENCY_DISTRIBUTIONS[module]
+    suffix = "" if distribution.lower() == module else f" (module {module})"
+    return f"the Python package '{distribution}'{suffix}"
