@@ -1,14 +1,19 @@
 """The distribution works from an installed wheel, not only from the source tree.
 
-Builds the wheel, installs it into a fresh virtual environment (dependencies come from
-the outer environment through --system-site-packages, the package itself only from the
-wheel), then runs the main job and a chosen part of the suite from a folder outside the
-source tree.
+Builds the wheel, installs it into a fresh virtual environment, then runs the main job and a
+chosen part of the suite from a folder outside the source tree. The environment is created
+without system site packages; its dependencies are the ones this suite runs with: a .pth file
+lists the running interpreter's site-packages folders as plain paths (so it works in a venv, a
+conda env and the system Python alike, and an editable install of arcsmm there is not activated:
+plain path lines do not run those folders' own .pth files). The package itself comes only from
+the wheel, which the first test asserts.
 """
 from __future__ import annotations
 
+import json
 import os
 import shutil
+import site
 import subprocess
 import sys
 import venv
@@ -21,6 +26,20 @@ ROOT = Path(__file__).resolve().parents[1]
 SUITE_FROM_WHEEL = ["test_server.py", "test_codec.py", "test_run_command.py", "strategies.py", "conftest.py",
                     "__init__.py"]
 OPTIONAL_FROM_WHEEL = ["test_generate_end_to_end.py"]
+# Legitimately long: a wheel build, then a part of the suite in a second interpreter (the module's
+# fixture runs inside the first test's timeout).
+WHEEL_TIMEOUT = 600
+# Run in the wheel's environment: the distributions the installed wheel requires, and those not found.
+REQUIREMENTS = """
+import importlib.metadata as m, json, re
+names = [re.match(r"[A-Za-z0-9._-]+", r).group(0) for r in m.requires("arcsmm") if "extra ==" not in r]
+def found(name):
+    try:
+        return bool(m.distribution(name))
+    except m.PackageNotFoundError:
+        return False
+print(json.dumps({"declared": sorted(n.lower() for n in names), "missing": [n for n in names if not found(n)]}))
+"""
 
 
 @pytest.fixture(scope="module")
@@ -42,7 +61,7 @@ def wheel_env(tmp_path_factory):
     assert build.returncode == 0, build.stdout[-2000:] + build.stderr[-2000:]
     wheel = next(dist.glob("arcsmm-*.whl"))
     env_dir = base / "venv"
-    venv.EnvBuilder(system_site_packages=True, with_pip=False).create(env_dir)
+    venv.EnvBuilder(system_site_packages=False, with_pip=False).create(env_dir)
     python = env_dir / "bin" / "python"
     install = subprocess.run([sys.executable, "-m", "pip", "--python", str(python), "install", "--no-deps",
                               "--quiet", str(wheel)], capture_output=True, text=True, timeout=300)
@@ -51,9 +70,23 @@ def wheel_env(tmp_path_factory):
                                   "--target", str(next((env_dir / "lib").glob("python*")) / "site-packages"),
                                   str(wheel)], capture_output=True, text=True, timeout=300)
     assert install.returncode == 0, install.stderr[-2000:]
+    # Only now the dependencies: pip installed into an environment that held nothing else.
+    purelib = _run(python, ["-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"], base)
+    assert purelib.returncode == 0, purelib.stderr
+    (Path(purelib.stdout.strip()) / "_arcsmm_test_dependencies.pth").write_text(
+        "".join(f"{folder}\n" for folder in _dependency_folders()), encoding="utf-8")
     work = base / "work"
     work.mkdir()
     return python, env_dir, work
+
+
+def _dependency_folders() -> list[str]:
+    """The site-packages folders this interpreter imports the suite's dependencies from, in its
+    own order (a venv's, a conda env's, the system's, the user's), never the source tree."""
+    folders = [*site.getsitepackages(), *([site.getusersitepackages()] if site.ENABLE_USER_SITE else [])]
+    folders = [f for f in sys.path if f in folders] + [f for f in folders if f not in sys.path]
+    return [f for f in dict.fromkeys(folders)
+            if os.path.isdir(f) and not Path(f).resolve().is_relative_to(ROOT)]
 
 
 def _run(python: Path, args: list[str], cwd: Path, timeout: float = 300) -> subprocess.CompletedProcess:
@@ -62,6 +95,7 @@ def _run(python: Path, args: list[str], cwd: Path, timeout: float = 300) -> subp
 
 
 @pytest.mark.slow
+@pytest.mark.timeout(WHEEL_TIMEOUT)
 def test_the_package_imports_from_the_wheel_not_the_source_tree(wheel_env):
     python, env_dir, work = wheel_env
     out = _run(python, ["-c", "import arcsmm.conformance.codec as c; print(c.__file__)"], work)
@@ -70,6 +104,19 @@ def test_the_package_imports_from_the_wheel_not_the_source_tree(wheel_env):
 
 
 @pytest.mark.slow
+@pytest.mark.timeout(WHEEL_TIMEOUT)
+def test_the_wheels_dependencies_are_declared_and_found(wheel_env):
+    python, env_dir, work = wheel_env
+    out = _run(python, ["-c", REQUIREMENTS], work)
+    assert out.returncode == 0, out.stderr
+    requirements = json.loads(out.stdout)
+    # conformance/trace_reader.py imports both itself (mcap treats them as optional).
+    assert {"lz4", "zstandard"} <= set(requirements["declared"]), requirements
+    assert requirements["missing"] == [], requirements
+
+
+@pytest.mark.slow
+@pytest.mark.timeout(WHEEL_TIMEOUT)
 def test_demo_runs_from_the_wheel(wheel_env):
     python, env_dir, work = wheel_env
     out = _run(python, ["-m", "arcsmm", "demo", "--trace", "demo.mcap"], work)
@@ -83,6 +130,7 @@ def test_demo_runs_from_the_wheel(wheel_env):
 
 
 @pytest.mark.slow
+@pytest.mark.timeout(WHEEL_TIMEOUT)
 def test_part_of_the_suite_passes_against_the_wheel(wheel_env):
     python, env_dir, work = wheel_env
     tests = work / "tests"
@@ -90,6 +138,6 @@ def test_part_of_the_suite_passes_against_the_wheel(wheel_env):
     for name in SUITE_FROM_WHEEL + [n for n in OPTIONAL_FROM_WHEEL if (ROOT / "tests" / n).exists()]:
         shutil.copy2(ROOT / "tests" / name, tests / name)
     out = _run(python, ["-m", "pytest", "-q", "-x", "-p", "no:cacheprovider", "-m", "not slow", "tests"], work,
-               timeout=600)
+               timeout=WHEEL_TIMEOUT - 60)
     assert out.returncode == 0, out.stdout[-3000:] + out.stderr[-2000:]
     assert " passed" in out.stdout
