@@ -83,12 +83,14 @@ class Summary:
     findings: list[str] = field(default_factory=list)
     trace: str = ""
     halted_by_policy: bool = False
+    controller: str = "strict"
 
     def render(self) -> str:
         codes = ", ".join(f"{code}×{n}" for code, n in sorted(self.statuses.items())) or "none"
         per_cycle = f" ({self.sim_seconds / self.cycles:.2f} s per cycle)" if self.cycles else ""
         lines = [
             f"program    {self.program}",
+            f"controller {self.controller}",
             f"outcome    {self.outcome}" + (f": {self.message}" if self.message else ""),
             f"cycles     {self.cycles}",
             f"picks      {self.picks}",
@@ -152,7 +154,7 @@ class RunResult:
 def execute(program: str, spec, name: str, profile: str, *, scene=None, trace_path: str,
             target: tuple[str, int] | None = None, realtime: bool = False,
             cycles: int | None = None, source_label: str | None = None,
-            max_instructions: int | None = None) -> RunResult:
+            max_instructions: int | None = None, controller=None) -> RunResult:
     """Run ``program`` against ``scene`` (in-process) or ``target``; record, check, summarise."""
     from .conformance.trace_check import check_trace
     from .conformance.vision_model import VisionSystem
@@ -184,7 +186,7 @@ def execute(program: str, spec, name: str, profile: str, *, scene=None, trace_pa
         sink = CountingSink(trace)
         idle = (lambda: server.server.quiescent(sink.sent, sink.received)) if server else None
         runtime = ArcsRuntime((host, port), trace=sink, clock=clock, realtime=realtime,
-                              peer_is_idle=idle, stop_when=CycleLimit(limit),
+                              peer_is_idle=idle, stop_when=CycleLimit(limit), controller=controller,
                               budgets=Budgets(max_instructions=max_instructions) if max_instructions else Budgets())
         try:
             outcome = runtime.run(program, name=f"{name}.lua")
@@ -192,7 +194,8 @@ def execute(program: str, spec, name: str, profile: str, *, scene=None, trace_pa
             raise UsageError(f"{source_label or name}: {exc}") from None
         except BudgetExceeded as exc:
             print(f"arcsmm: error: {name}: stopped: {exc} (trace so far: {trace_path})", file=sys.stderr)
-            return RunResult(Summary(name, "budget exceeded", str(exc), 0, 0, 0, trace=trace_path), EXIT_INTERNAL)
+            return RunResult(Summary(name, "budget exceeded", str(exc), 0, 0, 0, trace=trace_path,
+                                     controller=runtime.variant.name), EXIT_INTERNAL)
         finally:
             trace.close()
     finally:
@@ -217,19 +220,46 @@ def execute(program: str, spec, name: str, profile: str, *, scene=None, trace_pa
         program=f"{name} ({'job ' + spec.kind if spec else 'Lua program'}, profile {profile})",
         outcome=text, message=outcome.message if outcome.status in ("halted", "error") else None,
         cycles=done, picks=picks, moves=moves, statuses=dict(sink.statuses), sim_seconds=outcome.sim_seconds,
-        verdict=checked.run.verdict, trace=trace_path,
+        verdict=checked.run.verdict, trace=trace_path, controller=outcome.controller,
         findings=[f"{f.rule} {f.verdict}: expected {f.expected}; observed {f.observed}" for f in failing[:10]],
     )
     unplanned_halt = outcome.status == "error" or (outcome.status == "halted" and spec is None)
     return RunResult(summary, EXIT_FINDINGS if unplanned_halt or failing else EXIT_OK)
 
 
+def controller_variants(text: str | None):
+    """--controller's value as variants; a bad name is bad input (exit 2)."""
+    from .generator.arcs_variants import UnknownVariant, resolve
+    try:
+        return resolve(text)
+    except UnknownVariant as exc:
+        raise UsageError(f"--controller: {exc}") from None
+
+
+def _trace_path(given: str | None, name: str, variant: str, several: bool) -> str:
+    """One trace per variant when there are several: NAME.VARIANT.mcap (or OUT.VARIANT.mcap)."""
+    base = given or f"{name}.mcap"
+    if not several:
+        return base
+    path = Path(base)
+    return str(path.with_name(f"{path.stem}.{variant.replace(':', '-').replace(',', '-')}{path.suffix or '.mcap'}"))
+
+
 def run_main(args: argparse.Namespace) -> int:
     program, spec, name = _load_program(args.program, args.library_mode)
     profile = spec.profile if spec is not None else args.profile
-    scene = None if args.target else _scene_for(args, spec)
-    result = execute(program, spec, name, profile, scene=scene, trace_path=args.trace or f"{name}.mcap",
-                     target=args.target, realtime=args.realtime, cycles=args.cycles, source_label=args.program,
-                     max_instructions=args.max_instructions)
-    sys.stdout.write(result.summary.render())
-    return result.exit_code
+    variants = controller_variants(getattr(args, "controller", None))
+    several = len(variants) > 1
+    worst = EXIT_OK
+    for variant in variants:
+        scene = None if args.target else _scene_for(args, spec)   # a fresh scene: no state carried over
+        result = execute(program, spec, name, profile, scene=scene,
+                         trace_path=_trace_path(args.trace, name, variant.name, several),
+                         target=args.target, realtime=args.realtime, cycles=args.cycles, source_label=args.program,
+                         max_instructions=args.max_instructions, controller=variant)
+        if several and variant is not variants[0]:
+            sys.stdout.write("\n")
+        sys.stdout.write(result.summary.render())
+        sys.stdout.flush()
+        worst = max(worst, result.exit_code)
+    return worst

@@ -38,8 +38,8 @@ STATUS_MEANINGS LABEL_NAMES CAPTURE_JPS_DEG PLACE_JPS_DEG PREDEFINED_JPS_DEG TCP
 APPROACH_MM JOINT_SPEED JOINT_ACCEL LINEAR_SPEED LINEAR_ACCEL BLEND GRIPPER_DO GRIPPER_SETTLE_S
 PROJECT_ID DO_BLOCK_NUM OUTCOME_OK OUTCOME_ERROR OUTCOME_EMPTY CALIB_MOVE_TYPE CALIB_WAIT_S
 num_text code_text log status_ok report_status label_text mm_to_m deg_to_rad to_arcs_pose
-to_arcs_joints tool_z_axis offset_along_tool_z moved move_joints_deg move_pose_linear gripper
-set_outputs do_list_outputs wait_motion run_cycle
+to_arcs_joints tool_z_axis offset_along_tool_z move_joints_deg move_pose_linear gripper
+set_outputs do_list_outputs waitForMotionComplete run_cycle aubo sched _ENV q_near
 done outcome retries_left empty_retries_left
 """.split())
 

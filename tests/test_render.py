@@ -15,6 +15,7 @@ from lupa import lua53
 
 from arcsmm import __version__
 from arcsmm.generator.api import generate
+from arcsmm.generator.arcs_runtime import ArcsRuntime
 from arcsmm.generator.jobspec import load_jobspec, validate_jobspec
 from arcsmm.generator.lint import lint_source, luacheck_path
 from arcsmm.generator.lua_names import PROGRAM_LOCALS
@@ -77,8 +78,15 @@ def test_programs_follow_arcs_structure():
     # Before Start runs before the one program function call, which is the last line.
     assert text.rstrip().splitlines()[-1] == "pick_parts()"
     assert init < text.rindex("pick_parts()")
+    # The prologue selects the robot before anything calls the API (arcs-api.md §1).
+    assert text.index('local _ENV = sched.select_robot(1)') < text.index('= require("mm_arcs")') < init
     # capture move and wait come before 101 (the robot pose sent is the one reached)
-    assert text.index("move_joints_deg(CAPTURE_JPS_DEG, 0.0) and wait_motion()") < text.index("mm_start_vision(")
+    assert text.index("move_joints_deg(CAPTURE_JPS_DEG, 0.0)\n  waitForMotionComplete()") < text.index(
+        "mm_start_vision(")
+    # waitForMotionComplete is the program's own, as AUBOScope writes it; sleep and halt are sched's.
+    assert "local function waitForMotionComplete()\n  while getQueueSize() > 0 or not isSteady() do\n" \
+           "    sched.sync()" in text
+    assert not re.search(r"(?<![.\w])(sleep|halt|sync)\(", text)
     # 103 and 501 before 101; 601 right after 101's check; then 102
     order = [text.index(s) for s in ("mm_set_model(", "mm_set_boxsize(", "mm_start_vision(", "mm_get_notify()",
                                      "mm_get_vis_data(")]
@@ -162,17 +170,13 @@ def test_random_valid_specs_generate_programs_that_compile_and_lint_clean(doc):
     assert_clean(text, f"{spec.name}.lua")
 
 
-# Stubs for running a program's start only: capture what reaches mm_init_socket and textmsg,
-# then stop at mm_open_socket. The program's literals are the thing under test.
-_STUB = """
+# A stand-in library for running a program's start only: capture what reaches mm_init_socket, then
+# stop at mm_open_socket. The program's literals are the thing under test.
+_STUB_LIBRARY = """
 captured = {}
-package.preload["mm_arcs"] = function()
-  return { format_int = function(v) return string.format("%d", v) end, format_float = function(v) return "f" end }
-end
 function mm_init_socket(ip, port) captured.host = ip; captured.port = port end
 function mm_open_socket() error("stop here") end
-function textmsg(s) captured.msg = s end
-function setTcpOffset() end
+return { format_int = function(v) return string.format("%d", v) end, format_float = function(v) return "f" end }
 """
 
 
@@ -186,13 +190,13 @@ def test_random_user_strings_reach_the_program_unchanged(host, description, pref
                          "robot": {"capture_jps_deg": [0] * 6, "place_jps_deg": [0] * 6, "gripper": {"do": 0}}})
     text = render_program(validate_jobspec(doc), "external")
     assert lint_source(text, "job.lua", use_luacheck=False).ok
-    lua = bytes_lua()
-    lua.execute(_STUB)
-    ok, _ = lua.execute("return pcall(load(...))", text.encode("utf-8"))
-    assert not ok  # stopped at mm_open_socket, after Before Start and the start message
-    captured = lua.globals().captured
-    assert captured[b"host"] == host.encode("utf-8")
-    assert captured[b"msg"] == (prefix + ": start: " + (description or "x")).encode("utf-8")
+    runtime = ArcsRuntime(library=_STUB_LIBRARY)
+    outcome = runtime.run(text, name="job.lua")
+    assert outcome.status == "error" and "stop here" in outcome.message  # after Before Start and the start line
+    # Lua strings reach Python as UTF-8 text: equal text is equal bytes.
+    assert runtime.lua_eval("_G.captured.host") == host
+    logged = [e["args"][0] for e in outcome.events if e["kind"] == "log"]
+    assert logged == [prefix + ": start: " + (description or "x")]
 
 
 @settings(max_examples=30, deadline=None)

@@ -10,6 +10,7 @@ import pytest
 
 from arcsmm.conformance.clock import SimulatedClock
 from arcsmm.generator.api import generate
+from arcsmm.generator.arcs_kinematics import ToyArm, compose, rpy_to_matrix
 from arcsmm.generator.arcs_runtime import ArcsRuntime
 from arcsmm.generator.arcs_sockets import REQUEST
 from arcsmm.generator.arcs_trace import MemoryTrace
@@ -86,12 +87,22 @@ def test_paths_reach_every_waypoint_in_order(serve_scene, stem, getter, count):
     got = [e["result"][0] for e in calls(outcome, getter)]
     first = got[:count]
     assert len(first) == count
-    move = "moveJoint" if getter == "mm_get_jps" else "moveLine"
-    motions = [e["args"][0] for e in outcome.events if e["name"] == move]
-    if move == "moveJoint":
-        motions = motions[1:1 + count]  # after the capture move
-        expected = [[math.radians(v) for v in q] for q in first]
-    else:
-        motions = motions[:count]
-        expected = [radians_pose(p) for p in first]
-    assert motions == [pytest.approx(x, abs=1e-9) for x in expected]
+    motions = [e for e in outcome.events if e["kind"] == "motion"][1:1 + count]   # after the capture move
+    if getter == "mm_get_jps":
+        assert [m["name"] for m in motions] == ["moveJoint"] * count
+        assert [m["args"][0] for m in motions] == [pytest.approx([math.radians(v) for v in q], abs=1e-9)
+                                                   for q in first]
+        return
+    # Plan waypoints: motion type 1 is a joint move through inverseKinematics, 2 a linear move; the
+    # TCP ends at the waypoint either way.
+    types = [e["result"][1] for e in calls(outcome, getter)][:count]
+    assert [m["name"] for m in motions] == ["moveJoint" if t == 1 else "moveLine" for t in types]
+    arm = ToyArm()
+    offset = radians_pose(load_jobspec(EXAMPLES / f"{stem}.yaml").robot.tcp_offset_mm_deg)
+    for motion, point in zip(motions, first):
+        pose = motion["args"][0]
+        if motion["name"] == "moveJoint":
+            pose = compose(arm.flange_pose(pose), offset)
+        want = radians_pose(point)
+        assert pose[:3] == pytest.approx(want[:3], abs=1e-9)
+        assert sum(rpy_to_matrix(*pose[3:]), []) == pytest.approx(sum(rpy_to_matrix(*want[3:]), []), abs=1e-9)

@@ -72,7 +72,8 @@ def test_a_halt_the_job_asks_for_is_reported_not_a_crash(tmp_path, capsys):
 
 def test_an_unplanned_halt_in_a_program_exits_1(tmp_path, capsys):
     program = tmp_path / "p.lua"
-    program.write_text('textmsg("about to stop")\nhalt()\n')
+    program.write_text('local sched = require("aubo").sched\nlocal _ENV = sched.select_robot(1)\n'
+                       'textmsg("about to stop")\nsched.halt()\n')
     assert main(["run", str(program), "--trace", str(tmp_path / "t.mcap")]) == 1
     assert "halted" in capsys.readouterr().out
 

@@ -40,8 +40,8 @@ local tonumber, tostring, type, ipairs, pcall = tonumber, tostring, type, ipairs
 
 -- Where this file runs: the plain globals when required, the program's environment when pasted.
 local G = _ENV
-local sched = G.require("aubo").sched
-local robot = sched.select_robot(1)
+local scheduler = G.require("aubo").sched
+local robot = scheduler.select_robot(1)
 local _ENV = robot
 
 local M = { VERSION = "0.2.0" }
@@ -335,7 +335,7 @@ local function receive_frame()
     if waited >= limit then
       return nil, "timeout"
     end
-    sched.sleep(step)
+    scheduler.sleep(step)
     waited = waited + step
   end
 end
@@ -837,7 +837,7 @@ end
 -- The controller queues moves; AUBOScope programs wait like this (waitForMotionComplete is no API).
 local function wait_motion()
   while getQueueSize() > 0 or not isSteady() do
-    sched.sync()
+    scheduler.sync()
   end
 end
 
@@ -895,7 +895,7 @@ local function mm_auto_calib(move_type, wait_time_s)
     end
     if state == 1 then return end
     calib_status = calib_move(move_type, flange, joints)
-    sched.sleep(wait)
+    scheduler.sleep(wait)
   end
   comm_failure("parse")
 end
