@@ -39,6 +39,9 @@ CALIB_MOVE_TYPE = {"linear": 1, "joint": 2}
 _IDENTIFIER = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 
 
+MIN_BLEND_MM = 1.0   # docs/spec/arcs-api.md §2: moveLine's blend radius is 0.001-1 m (or 0)
+
+
 class JobSpecError(ValueError):
     """A job spec is not valid; `field` is the JSON path of the offending value."""
 
@@ -444,6 +447,11 @@ def _cross_check(doc: dict) -> None:
             for key in ("place_jps_deg", "gripper"):
                 if key not in robot:
                     raise JobSpecError(f"robot.{key}", f"is required for kind {kind}")
+        blend = robot.get("blend_mm", 0)
+        if 0 < blend < MIN_BLEND_MM:
+            # ARCS documents blend radii of 0.001-1 m; 0 (no blend) is what every program writes.
+            raise JobSpecError("robot.blend_mm", f"must be 0 (no blend) or at least {MIN_BLEND_MM:g} mm, "
+                                                 f"the controller's documented minimum, got {blend:g}")
     labels = [ln["label"] for ln in doc["label_names"]]
     for i, lab in enumerate(labels):
         if lab in labels[:i]:

@@ -37,7 +37,7 @@ def robot_section(draw, kind: str) -> dict:
         robot["speed"] = {"joint_deg_s": draw(decimals(0, 360, exclude_lo=True)),
                           "linear_mm_s": draw(decimals(0, 5000, exclude_lo=True))}
     if draw(st.booleans()):
-        robot["blend_mm"] = draw(decimals(0, 500))
+        robot["blend_mm"] = draw(st.just(0) | decimals(1, 500))   # 0 or the controller's 1 mm minimum
     return robot
 
 

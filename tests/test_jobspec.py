@@ -133,6 +133,7 @@ INVALID = [
     ({"robot__place_jps_deg": None}, "robot.place_jps_deg", "required"),
     ({"robot__gripper": None}, "robot.gripper", "required"),
     ({"robot__gripper__do": 16}, "robot.gripper.do", "at most 15"),
+    ({"robot__blend_mm": 0.5}, "robot.blend_mm", "0 (no blend) or at least 1 mm"),
     ({"vision__send_pose": "predefined_jps"}, "vision.predefined_jps_deg", "required with send_pose predefined_jps"),
     ({"vision__send_pose": "predefined_jps", "vision__predefined_jps_deg": [0, 0, 0, 0, 0]},
      "vision.predefined_jps_deg", "exactly 6 joint values, got 5"),

@@ -106,3 +106,20 @@ def test_paths_reach_every_waypoint_in_order(serve_scene, stem, getter, count):
         want = radians_pose(point)
         assert pose[:3] == pytest.approx(want[:3], abs=1e-9)
         assert sum(rpy_to_matrix(*pose[3:]), []) == pytest.approx(sum(rpy_to_matrix(*want[3:]), []), abs=1e-9)
+
+
+def test_a_do_list_naming_an_output_the_controller_lacks_is_an_error_not_a_switch(serve_scene, tmp_path):
+    # Standard outputs are 0-15: switching output 20 would stop the program on a controller.
+    text = (Path(__file__).resolve().parents[1] / "conformance" / "data" / "scene_certification.yaml").read_text()
+    assert "do_list: [2, 4]" in text
+    scene = tmp_path / "scene.yaml"
+    scene.write_text(text.replace("do_list: [2, 4]", "do_list: [2, 20]"))
+    doc = dict(as_mapping(load_jobspec(EXAMPLES / "viz_path.yaml")))
+    doc.update(cycles=1, on_error={"policy": "skip_cycle", "delay_s": 0.1})
+    host, port = serve_scene(str(scene), doc["profile"])
+    outcome = ArcsRuntime((host, port), clock=SimulatedClock()).run(generate(validate_jobspec(doc)), name="v.lua")
+    assert outcome.status == "completed", outcome.message
+    logs = [e["args"][0] for e in outcome.events if e["kind"] == "log"]
+    assert any("names output 20, outside the standard outputs 0-15" in line for line in logs), logs
+    switched = {e["args"][0] for e in outcome.events if e["kind"] == "io"}
+    assert 20 not in switched and 2 not in switched    # the whole list refused, nothing switched
