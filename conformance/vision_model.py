@@ -27,7 +27,6 @@ from .vision_state import (
 
 NOTIFY_LIFETIME_S = 3.0          # protocol.md §4: a message is kept 3 s after the Notify step runs
 WAYPOINT_POSE_TYPES = (1, 2)     # 105 / 111 / 205: 1 joints, 2 TCP
-ZEROS6 = (0.0,) * 6
 
 # Errors the reference answers where protocol.md §6 names no code [decisions, docs/scenes.md]:
 BAD_VISION_WAYPOINT_POSE_TYPE = 1026   # 105/111 wpPoseType not 1/2: "invalid pose type"
@@ -474,7 +473,9 @@ class VisionSystem:
             self._calib.fire(CalibEvent.REACHED_NEXT)
             return m.CalibrationStep(0, point.flange, point.joints)
         self._calib.fire(CalibEvent.REACHED_LAST)
-        return m.CalibrationStep(1, ZEROS6, ZEROS6)
+        # Finished: the pose this 701,1 reports (where the robot stands, at the last point), not zeros,
+        # so a program that moves to the reply's pose before reading calibState stays put [decision].
+        return m.CalibrationStep(1, req.flange, req.joints)
 
     def _system_status(self, req: m.GetSystemStatus) -> m.Response:
         fault = self._fault(901)

@@ -138,6 +138,13 @@ def _plan_data_of_20(request: bytes, reply: bytes) -> bytes:
     return reply
 
 
+def _calibration_ends_at_zeros(request: bytes, reply: bytes) -> bytes:
+    f = _fields(reply)
+    if f[:3] == [b"701", b"7101", b"1"]:
+        return _join(f[:3] + [b"0.0"] * 12)   # the old reference: drives the robot to the origin
+    return reply
+
+
 BROKEN = [
     pytest.param(dict(reply=_replace_status(b"101", b"1102", b"1103")), ["vision/101/start"], "STS-001",
                  id="wrong-success-code"),
@@ -157,6 +164,8 @@ BROKEN = [
     pytest.param(dict(reply=lambda q, r: b""), ["vision/901/status"], "FRM-003", id="never-answers"),
     pytest.param(dict(reply=lambda q, r: r.replace(b"2109,50", b"2109,60")), ["vision/207/read-property"], "VAL-005",
                  id="wrong-property-value"),
+    pytest.param(dict(reply=_calibration_ends_at_zeros), ["vision/701/loop-last-pose"], "VAL-005",
+                 id="calibration-ends-at-zeros"),
     pytest.param(dict(reply=lambda q, r: r + b"901,9100,1,1,1\r" if r.startswith(b"901,") else r),
                  ["vision/framing/no-unsolicited"], "FRM-003", id="unsolicited-extra-reply"),
 ]
@@ -184,7 +193,7 @@ def test_without_feature_makes_its_cases_inapplicable():
         runs = run_cases(cc.select(cc.cases("vision", "2.2"), ["vision/701", "vision/901"]),
                          VisionTarget(host, port, 1.0), "2.2", without=["701"])
     verdicts = {r.name: r.verdict for r in runs}
-    assert verdicts["vision/701/loop"] == "INAPPLICABLE"
+    assert verdicts["vision/701/loop-last-pose"] == "INAPPLICABLE"
     assert verdicts["vision/901/status"] == "PASS"
 
 

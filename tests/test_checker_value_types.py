@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from arcsmm.conformance.scene import load_scene
 from arcsmm.conformance.synthetic_trace import SyntheticTrace
 from arcsmm.conformance.trace_check import check_trace
 
@@ -50,3 +51,22 @@ def test_a_tool_id_stays_an_integer(tmp_path: Path) -> None:
         t.ask("102,1", f"102,1100,1,1,0,{P6},1,0.5")
 
     assert _rules(tmp_path / "tool.mcap", vision_points) == ["FRM-002"]
+
+
+def test_701_finishing_reply_is_judged_against_the_last_reported_pose(tmp_path: Path) -> None:
+    zeros = ",".join(["0.0"] * 12)
+    points = len(load_scene("demo").calibration)
+
+    def loop(final: str | None):
+        def build(t: SyntheticTrace) -> None:
+            answer = t.ask(f"701,0,{zeros}")
+            for i in range(points):
+                reached = ",".join(answer.split(",")[3:])     # moved there; reports where it is
+                answer = t.ask(f"701,1,{reached}", final if i == points - 1 else None)
+            assert answer.split(",")[2] == "1"
+        return build
+
+    # The full demo scene compares every value, so the finishing pose is judged (VAL-005).
+    assert _rules(tmp_path / "ok.mcap", loop(None), scene="demo", attach_scene=True) == []
+    assert _rules(tmp_path / "zeros.mcap", loop(f"701,7101,1,{zeros}"), scene="demo", attach_scene=True) == \
+        ["VAL-005"]

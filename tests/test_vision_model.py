@@ -454,13 +454,29 @@ def _calib(vs: VisionSystem, status: int) -> str:
     return ask(vs, f"701,{status},{Z12}")
 
 
-def test_701_hands_out_3_points_then_calib_state_1_with_zeros(vs):
+def test_701_hands_out_3_points_then_calib_state_1(vs):
     replies = [_calib(vs, 0)] + [_calib(vs, 1) for _ in range(3)]
     states = [codec.parse_response(r + "\r", vs.profile).calib_state for r in replies]
     assert states == [0, 0, 0, 1]
-    assert replies[-1] == "701,7101,1," + ",".join(["0.0"] * 12)
     assert replies[1] != replies[0]
     assert vs.state_snapshot()["calibration"]["state"] is CalibState.DONE
+
+
+def test_701_finishing_reply_carries_the_pose_the_robot_last_reported_not_zeros(vs):
+    # The robot moves to each point and reports the pose it reached; a program that moves to the
+    # reply's pose before it reads calibState must stay where it is, not be driven to the origin.
+    step = parsed(vs, f"701,0,{Z12}")
+    for _ in range(3):
+        reported = ",".join(codec.format_response(step, vs.profile).decode().rstrip("\r").split(",")[3:])
+        step = parsed(vs, f"701,1,{reported}")
+    last = CERT.calibration[-1]
+    assert step == m.CalibrationStep(1, last.flange, last.joints)
+    flange, joints = (412.5, -80.0, 95.0, 180.0, 0.0, 90.0), (10.0, -20.0, 80.0, 0.0, 90.0, 5.0)
+    parsed(vs, f"701,0,{Z12}")
+    parsed(vs, f"701,1,{Z12}")
+    parsed(vs, f"701,1,{Z12}")
+    text = ",".join(str(v) for v in flange + joints)
+    assert ask(vs, f"701,1,{text}") == "701,7101,1," + text
 
 
 def test_701_failed_to_reach_answers_7004_and_0_restarts(vs22):

@@ -66,7 +66,8 @@ VIZ_START = (f"201,0,{Z6}", "201,2103")
 STOP = ("202", "202,2104")
 CAL0 = (f"701,0,{Z12}", "701,7101,0,*")
 CAL1 = (f"701,1,{Z12}", "701,7101,0,*")
-ZERO_STATE = "701,7101,1," + ",".join(["0.0"] * 12)
+# calibState 1 carries the pose the finishing 701,1 reports: zeros here, because these requests send zeros.
+FINAL_AT_REPORTED = "701,7101,1," + ",".join(["0.0"] * 12)
 
 ROWS = [
     # --- Mech-Vision project 1
@@ -137,9 +138,9 @@ ROWS = [
     Row("property/wrong-kind-3008", S(("207,1", "207,3008"), ("208,2", "208,3008"), ("207,3", "207,3008"),
                                       ("208,3", "208,3008"))),
     # --- calibration
-    Row("calib/3-points-then-1", S(CAL0, CAL1, CAL1, (f"701,1,{Z12}", ZERO_STATE))),
+    Row("calib/3-points-then-1", S(CAL0, CAL1, CAL1, (f"701,1,{Z12}", FINAL_AT_REPORTED))),
     Row("calib/2-is-7004-0-restarts", S(CAL0, CAL1, (f"701,2,{Z12}", "701,7004"), CAL0, CAL1, CAL1,
-                                        (f"701,1,{Z12}", ZERO_STATE))),
+                                        (f"701,1,{Z12}", FINAL_AT_REPORTED))),
     # --- system status
     Row("system/901", S(("901", lambda r, p: isinstance(r, m.SystemStatus) and (
         (r.status, r.vision_open, r.viz_open, r.cameras_ok) == ((1101, None, None, None) if p in ("1.6", "1.8")

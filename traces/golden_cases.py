@@ -149,12 +149,13 @@ def _clean_viz_plan(t: SyntheticTrace) -> None:
     t.close()
 
 
-@case("clean_calibration", None, "calibration: 701,0 then 701,1 after each calibState 0 until calibState 1",
-      attach_scene=True)
+@case("clean_calibration", None, "calibration: 701,0 then 701,1 from each point reached after calibState 0 "
+      "until calibState 1, which carries the last reported pose", attach_scene=True)
 def _clean_calibration(t: SyntheticTrace) -> None:
     answer = t.ask(CAL0)
     while answer.split(",")[2] == "0":
-        answer = t.ask(CAL1)
+        reached = ",".join(answer.split(",")[3:])     # the robot moved there and reports where it is
+        answer = t.ask(f"701,1,{reached}")
     t.close()
 
 

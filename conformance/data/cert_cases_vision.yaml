@@ -568,15 +568,16 @@ cases:
       - {send: "101,2,0,0,{z6}", status: 1102}
       - {send: "601,1,2", status: none}
 
-  - id: vision/701/loop
-    description: "701,0 hands out 3 calibration points (calibState 0), then answers calibState 1 with zeros"
+  # Was vision/701/loop, which expected calibState 1 with zeros: a new ID for the new expectation.
+  - id: vision/701/loop-last-pose
+    description: "701,0 hands out 3 calibration points (calibState 0), then answers calibState 1 with the flange pose and joints of the robot's last 701 request (not zeros)"
     rules: [STS-001, VAL-001, VAL-005]
     feature: "701"
     steps:
       - {send: "701,0,{pose6},{z6}", status: 7101}
-      - {send: "701,1,{pose6},{z6}", status: 7101}
-      - {send: "701,1,{pose6},{z6}", status: 7101}
-      - {send: "701,1,{pose6},{z6}", status: 7101}
+      - {send: "701,1,{pose6},{joints6}", status: 7101}
+      - {send: "701,1,{pose6},{joints6}", status: 7101}
+      - {send: "701,1,{pose6},{joints6}", status: 7101}
 
   - id: vision/701/restart
     description: "701,0 in the middle of a loop restarts it at the first point"
