@@ -2,7 +2,7 @@
 
 It compares exactly what the certification fixture prescribes (statuses, counts, flags, labels, Vision
 Move positions, DO lists, plan/custom counts, values, states — never pose values, which are only
-checked finite), attributes each defect to the most specific rule, and merges the streaming
+checked finite, except 701's finishing pose: the robot's own, compared within 1e-4 and as a rotation), attributes each defect to the most specific rule, and merges the streaming
 checker's generic vision-side findings without repeating an observation. It sends nothing.
 """
 from __future__ import annotations
@@ -18,6 +18,8 @@ from . import status as st
 from .cert_wire import Reply, WireLog
 from .findings import FAIL, NON_STRICT, Finding
 from .numbers import is_int_text, parse_int
+from .poses import rotation_angle_deg
+from .reference_replay import FLOAT_TOLERANCE
 from .rule_catalog import RULES
 from .trace_format import TOPIC_REQUEST, TOPIC_RESPONSE
 
@@ -270,11 +272,34 @@ def prescribed(response: m.Response) -> dict[str, Any]:
     if isinstance(response, m.CalibrationStep):
         view: dict[str, Any] = {"calib_state": response.calib_state}
         if response.calib_state == 1:
-            view["final pose"] = [float(v) for v in response.flange + response.joints]
+            view["final pose"] = _FinalPose(tuple(response.flange), tuple(response.joints))
         return view
     if isinstance(response, m.SystemStatus):
         return {"status": response.status, "flags": [response.vision_open, response.viz_open, response.cameras_ok]}
     return {}
+
+
+@dataclass(frozen=True, eq=False)
+class _FinalPose:
+    """701's finishing pose (the robot's last reported one): equal within FLOAT_TOLERANCE, the
+    orientation compared as a rotation (``-180`` and ``180`` are the same angle), never triple by triple."""
+    flange: tuple[float, ...]
+    joints: tuple[float, ...]
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, _FinalPose):
+            return NotImplemented
+        if len(self.flange) != len(other.flange) or len(self.joints) != len(other.joints):
+            return False
+        values = zip(self.flange[:3] + self.joints, other.flange[:3] + other.joints)
+        if any(abs(a - b) > FLOAT_TOLERANCE for a, b in values):
+            return False
+        return rotation_angle_deg(self.flange[3:6], other.flange[3:6], "sxyz") <= FLOAT_TOLERANCE
+
+    __hash__ = None  # type: ignore[assignment]
+
+    def __repr__(self) -> str:
+        return repr([float(v) for v in self.flange + self.joints])
 
 
 # ------------------------------------------------------------------------------- merging

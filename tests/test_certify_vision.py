@@ -145,6 +145,16 @@ def _calibration_ends_at_zeros(request: bytes, reply: bytes) -> bytes:
     return reply
 
 
+def test_finishing_pose_is_compared_as_a_rotation_not_triple_by_triple():
+    def minus_180(request: bytes, reply: bytes) -> bytes:
+        f = _fields(reply)
+        if f[:3] == [b"701", b"7101", b"1"] and f[6] == b"180.0":
+            f[6] = b"-180.0"                  # a = 180 written as -180: the same orientation
+        return _join(f)
+    runs = certify(MutatedVision("2.2", reply=minus_180), "2.2", ["vision/701/loop-last-pose"])
+    assert [r.verdict for r in runs] == ["PASS"], [(f.rule, f.observed) for r in runs for f in r.findings]
+
+
 BROKEN = [
     pytest.param(dict(reply=_replace_status(b"101", b"1102", b"1103")), ["vision/101/start"], "STS-001",
                  id="wrong-success-code"),
