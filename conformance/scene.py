@@ -20,7 +20,7 @@ import yaml
 
 from . import catalog as cat
 from . import status as st
-from .numbers import is_float_text, parse_number
+from .numbers import NumberFormatError, is_float_text, parse_int, parse_number
 from .poses import DEFAULT_CONVENTION
 
 BUILTIN_SCENES = {"demo": "scene_demo.yaml", "certification": "scene_certification.yaml"}
@@ -405,9 +405,11 @@ def parse_property_config(text: str, path: str = "viz.property_config") -> Prope
             layout = "write,configId,stepId,key,value" if kind == "write" else "read,configId,stepId,key"
             raise SceneError(where, f"expected {layout} ({expected} fields), got {len(parts)}")
         try:
-            config_id, step = int(parts[1]), int(parts[2])
-        except ValueError:
+            config_id, step = parse_int(parts[1]), parse_int(parts[2])
+        except NumberFormatError:
             raise SceneError(where, "configId and stepId are integers") from None
+        if config_id < 1:
+            raise SceneError(where, f"config ID {config_id}: a config ID is a positive integer")
         if not parts[3]:
             raise SceneError(where, "empty property key")
         if kind == "write":

@@ -114,6 +114,8 @@ def _err(doc) -> SceneError:
     ({"viz": {"property_config": "read,1,3,a\nread,1,3,b\n"}}, "viz.property_config line 2", "unique"),
     ({"viz": {"property_config": "write,1,3,a,1\nread,1,3,a\n"}}, "viz.property_config line 2", "write ID"),
     ({"viz": {"property_config": "set,1,3,a,1\n"}}, "viz.property_config line 1", "'write' or 'read'"),
+    ({"viz": {"property_config": "write,0,3,a,1\n"}}, "viz.property_config line 1", "positive integer"),
+    ({"viz": {"property_config": "read,1_0,3,a\n"}}, "viz.property_config line 1", "are integers"),
     ({"errors": [{"command": 601, "status": 3006}]}, "errors[0].command", "never answers"),
     ({"errors": [{"command": 101, "status": 1102}]}, "errors[0].status", "not an error code"),
     ({"errors": [{"command": 205, "status": 1023}]}, "errors[0].status", "2001"),
