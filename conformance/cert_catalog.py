@@ -176,7 +176,7 @@ def _expand_entries(side: Side, profile: cat.Profile) -> list[Case]:
             else:
                 steps = tuple(RobotStep(fill_placeholders(str(s["call"]), values), _fill_expect(s, values))
                               for s in entry["steps"])
-            setup = {k: entry[k] for k in ("faults", "robot", "timeout") if k in entry}
+            setup = {k: entry[k] for k in ("faults", "robot", "timeout", "controllers") if k in entry}
             out.append(Case(case_id, side, fill_placeholders(entry["description"], values),
                             _rules(entry.get("rules", ()), where), profiles, entry.get("feature"), steps,
                             False, setup))

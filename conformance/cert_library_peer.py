@@ -17,7 +17,8 @@ from typing import Any
 from .scene import Scene
 from .vision_model import VisionSystem
 
-FAULT_KINDS = ("error", "reply", "silence", "late", "close", "short")
+FAULT_KINDS = ("error", "reply", "silence", "late", "close", "short", "slow")
+SLOW_DELAY_S = 0.3              # slow: the answer's second half follows after this (well inside the timeout)
 # What the library must make of a fault: a reply it takes at face value, or a local failure (3099).
 COMM_FAULTS = frozenset({"silence", "late", "close", "short", "echo"})
 IDLE_WAIT_S = 1.0            # how long "is the peer idle?" waits for the peer to see a request
@@ -34,6 +35,7 @@ class Fault:
     text: str | None = None         # reply: the exact frame sent (\r added)
     then: str = "silence"           # short: after the cut-off bytes, "silence" or "close"
     local: bool | None = None       # reply: a local failure for the library (a wrong echo, garbage)
+    delay: float = SLOW_DELAY_S     # slow: wall seconds between the two halves of the right answer
 
     @classmethod
     def from_raw(cls, raw: dict[str, Any]) -> "Fault":
@@ -44,7 +46,7 @@ class Fault:
         return cls(int(raw["cmd"]), do, 0 if nth == "all" else int(nth),
                    None if raw.get("code") is None else int(raw["code"]),
                    None if raw.get("text") is None else str(raw["text"]), str(raw.get("then", "silence")),
-                   None if raw.get("local") is None else bool(raw["local"]))
+                   None if raw.get("local") is None else bool(raw["local"]), float(raw.get("delay", SLOW_DELAY_S)))
 
     @property
     def comm_failure(self) -> bool:
@@ -203,6 +205,17 @@ class FixturePeer:
             keep_open = fault.then != "close"
         elif fault.do == "close":
             reply, keep_open = None, False
+        elif fault.do == "slow":
+            # Half the answer now, the rest after the delay: the library must poll, and join the
+            # pieces (a read may deliver a partial message, or hold it until the \r: the variant's).
+            reply = self.model.handle_frame(frame)
+            first = reply[: len(reply) // 2]
+            try:
+                conn.sock.sendall(out + first)
+            except OSError:
+                pass
+            time.sleep(fault.delay)
+            out, reply = b"", reply[len(first):]
         else:                           # silence
             reply = None
         out += reply or b""

@@ -49,6 +49,10 @@ def add_certify_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--without", action="append", default=[], metavar="FEATURE",
                         help="declare an optional feature unsupported; its cases are INAPPLICABLE "
                              f"(repeatable; known: {', '.join(cc.features())})")
+    parser.add_argument("--controller", metavar="VARIANT",
+                        help="robot side: the simulated controller variants each case runs under (what AUBO's "
+                             "documents leave open, docs/arcs-runtime.md): all (default), strict, codes, raising, "
+                             "or NAME:axis=value,...; each case's run is named CASE@VARIANT")
     parser.add_argument("--timeout", type=_positive_float, default=DEFAULT_TIMEOUT_S, metavar="S",
                         help="bound on every read from the target (default: %(default)s s)")
     parser.add_argument("--name", metavar="NAME", help="the implementation's name in the report (product, "
@@ -155,6 +159,8 @@ def certify_main(args: argparse.Namespace) -> int:
         raise UsageError("certify needs --target H:P (vision side) or --library FILE.lua (robot side); "
                          "or --list, or --merge REPORT.json ...")
     # bad arguments first, then the library's engine, then the network (probe)
+    if side == "vision" and args.controller is not None:
+        raise UsageError("--controller is for --library (the robot side runs in the simulated controller)")
     if side == "robot":
         runner, target_text = _library_runner(args)
         if runner is None:
@@ -163,6 +169,13 @@ def certify_main(args: argparse.Namespace) -> int:
     if not cases:
         what = f" matching {', '.join(args.cases)}" if args.cases else ""
         raise UsageError(f"no {side}-side case{what} in profile {args.profile} (see `arcsmm certify --list`)")
+    if side == "robot":
+        from ..generator.arcs_variants import UnknownVariant
+        from .certify_library import for_controllers
+        try:
+            cases = for_controllers(cases, args.controller or "all")
+        except UnknownVariant as exc:
+            raise UsageError(f"--controller: {exc}") from None
     if side == "vision":
         runner, target_text = _vision_runner(args)
         if runner is None:

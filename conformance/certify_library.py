@@ -6,12 +6,18 @@ the case's scripted faults, on a loopback port), calls the case's library functi
 ends as one report ``Run``. Judging lives in ``cert_library_judge``; this module only drives.
 Every case is bounded: a receive timeout in simulated seconds, and instruction / wall / simulated
 time budgets, so a library that loops or waits forever is a finding, not a stalled run.
+
+A library must work on whichever controller it meets, so every case runs once per controller
+variant (generator/arcs_variants.py: each reading of what AUBO's documents leave open); its run is
+named ``CASE@VARIANT``. A case may say it applies only to some readings (``controllers:`` in the
+case data, e.g. a refused connect that the controller shows at once); under the others it is
+INAPPLICABLE.
 """
 from __future__ import annotations
 
 import math
 import socket
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any, Iterable
 
@@ -19,12 +25,13 @@ from ..errors import UsageError
 from ..generator.arcs_kinematics import ToyArm
 from ..generator.arcs_runtime import ArcsRuntime, BudgetExceeded, Budgets, ProgramError, RunOutcome, to_python
 from ..generator.arcs_trace import MemoryTrace
+from ..generator.arcs_variants import PRESETS, ControllerVariant, resolve
 from ..generator.lint import compile_lua
 from . import catalog as cat
 from .cert_catalog import Case, RobotStep
 from .cert_library_judge import StepResult, judge_case
 from .cert_library_peer import Fault, FixturePeer
-from .cert_run import Progress, case_run, run_catalogue
+from .cert_run import Progress, case_run, inapplicable_run, run_catalogue
 from .findings import Finding, harness_error
 from .numbers import format_float
 from .report import Run
@@ -56,19 +63,49 @@ def load_library(path: str | Path) -> str:
 
 
 # ------------------------------------------------------------------------------ running
+CONTROLLER_KEY = "controller"       # the variant a case copy runs under (in Case.setup)
+
+
+def for_controllers(cases: Iterable[Case], controllers: str | Iterable[ControllerVariant] | None = None) -> list[Case]:
+    """One copy of every case per controller variant (all presets by default), named CASE@VARIANT,
+    variant by variant. Cases already given a variant are kept as they are."""
+    variants = resolve(controllers or "all") if controllers is None or isinstance(controllers, str) \
+        else list(controllers)
+    todo = list(cases)
+    if todo and all(CONTROLLER_KEY in c.setup for c in todo):
+        return todo
+    return [replace(case, id=f"{case.id}@{variant.name}",
+                    setup={**case.setup, CONTROLLER_KEY: variant})
+            for variant in variants for case in todo]
+
+
 def run_library_cases(cases: Iterable[Case], library_path: str | Path, profile: str, without: Iterable[str] = (),
-                      progress: Progress | None = None) -> list[Run]:
+                      progress: Progress | None = None,
+                      controllers: str | Iterable[ControllerVariant] | None = None) -> list[Run]:
     source = load_library(library_path)
     prof = cat.get_profile(profile)
     scene = load_scene("certification")
-    return run_catalogue(cases, lambda case: run_library_case(case, source, prof, scene), without, progress)
+    todo = for_controllers(cases, controllers)
+    return run_catalogue(todo, lambda case: run_library_case(case, source, prof, scene), without, progress)
+
+
+def applies_to(case: Case, variant: ControllerVariant) -> bool:
+    """``controllers: {axis: [reading, ...]}``: the readings a case is written for (default: all)."""
+    wanted = case.setup.get("controllers") or {}
+    return all(getattr(variant, axis) in (readings if isinstance(readings, list) else [readings])
+               for axis, readings in wanted.items())
 
 
 def run_library_case(case: Case, source: str, profile: cat.Profile, scene: Scene) -> Run:
     """One case; ``scene`` is the certification fixture, loaded once per run by the caller."""
+    variant = case.setup.get(CONTROLLER_KEY) or PRESETS["strict"]
+    if not applies_to(case, variant):
+        run = inapplicable_run(case)
+        run.description = f"{case.description} (not a case for controller {variant.name})"
+        return run
     trace = _CountingTrace()
     try:
-        findings = _CaseDriver(case, source, profile, trace, scene).run()
+        findings = _CaseDriver(case, source, profile, trace, scene, variant).run()
     except Exception as exc:  # noqa: BLE001 - a harness bug is this case's ERROR, not a crash of the run
         findings = [harness_error(exc, "the harness to run the case", case.id)]
     return case_run(case, findings, _wire(trace))
@@ -108,8 +145,10 @@ class _CountingTrace(MemoryTrace):
 
 
 class _CaseDriver:
-    def __init__(self, case: Case, source: str, profile: cat.Profile, trace: _CountingTrace, scene: Scene) -> None:
+    def __init__(self, case: Case, source: str, profile: cat.Profile, trace: _CountingTrace, scene: Scene,
+                 variant: ControllerVariant) -> None:
         self.case, self.source, self.profile, self.trace, self.scene = case, source, profile, trace, scene
+        self.variant = variant
         self.setup = _Setup.of(case)
 
     def steps(self) -> list[RobotStep]:
@@ -126,7 +165,7 @@ class _CaseDriver:
             target = _closed_port() if self.setup.closed_target else peer.address
             runtime = ArcsRuntime(target, trace=self.trace, budgets=CASE_BUDGETS, reply_grace_s=REPLY_GRACE_S,
                                   peer_is_idle=lambda: peer.idle(self.trace.requests_sent, self.trace.framed_received),
-                                  library=self.source, initial_joints=self.setup.joints)
+                                  library=self.source, initial_joints=self.setup.joints, controller=self.variant)
             outcome: RunOutcome | None = None
             stopped: str | None = None
             try:
@@ -148,19 +187,22 @@ class _CaseDriver:
 
 def program(steps: list[RobotStep], profile: str) -> str:
     """The Lua program of a case: load the library, then each call in a protected step."""
+    # The case program runs in the plain globals (where the library publishes its functions and
+    # reads MM_PROFILE) and logs through the robot environment, the only place textmsg exists.
     lines = [
         f'MM_PROFILE = "{profile}"',
         "__CERT = {}",
+        'local __robot = require("aubo").sched.select_robot(1)',
         'local __ok, __err = pcall(require, "mm_arcs")',
-        f'if not __ok then textmsg("{LOAD_MARK}" .. tostring(__err)) end',
+        f'if not __ok then __robot.textmsg("{LOAD_MARK}" .. tostring(__err)) end',
         "local function __cert_step(k, f)",
-        f'  textmsg("{STEP_MARK}" .. k)',
+        f'  __robot.textmsg("{STEP_MARK}" .. k)',
         "  local before = g_mm_status",
         "  local r = table.pack(pcall(f))",
         "  local rec = { ok = r[1], n = r.n - 1, before = before, status = g_mm_status, values = {} }",
         "  if r[1] then for i = 2, r.n do rec.values[i - 1] = r[i] end else rec.err = tostring(r[2]) end",
         "  __CERT[k] = rec",
-        f'  textmsg("{END_MARK}" .. k)',
+        f'  __robot.textmsg("{END_MARK}" .. k)',
         "end",
     ]
     for k, step in enumerate(steps, 1):
@@ -214,5 +256,5 @@ def _wire(trace: MemoryTrace) -> list[dict[str, Any]]:
             for r in trace.records if r.kind == "frame"]
 
 
-__all__ = ["load_library", "run_library_cases", "run_library_case", "program",
+__all__ = ["load_library", "run_library_cases", "run_library_case", "program", "for_controllers", "applies_to",
            "DEFAULT_LIBRARY_TIMEOUT_S"]

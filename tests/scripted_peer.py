@@ -16,12 +16,14 @@ from typing import Callable, Iterable, Union
 @dataclass(frozen=True)
 class Reply:
     """What the peer does with one request: send ``text`` (``\\r`` added unless ``raw``) after
-    ``delay_s``; ``text=None`` is silence; ``close`` closes the connection afterwards."""
+    ``delay_s``; ``text=None`` is silence; ``close`` closes the connection afterwards; ``split_s``
+    sends the first half, waits that long, then the rest (a reply that arrives in pieces)."""
 
     text: str | None = None
     delay_s: float = 0.0
     close: bool = False
     raw: bool = False
+    split_s: float = 0.0
 
 
 SILENCE = Reply(None)
@@ -110,9 +112,13 @@ class ScriptedPeer:
                     if action.delay_s > 0:
                         time.sleep(action.delay_s)
                     if action.text is not None:
-                        data = action.text if action.raw else action.text + "\r"
+                        data = (action.text if action.raw else action.text + "\r").encode("latin-1")
                         try:
-                            conn.sendall(data.encode("latin-1"))
+                            if action.split_s > 0:
+                                conn.sendall(data[: len(data) // 2])
+                                time.sleep(action.split_s)
+                                data = data[len(data) // 2:]
+                            conn.sendall(data)
                         except OSError:
                             return
                     if action.close:

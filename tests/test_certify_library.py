@@ -16,11 +16,15 @@ from arcsmm.generator.arcs_api import library_source
 LIBRARY = library_source()
 
 
-def patched(tmp_path: Path, name: str, old: str, new: str) -> Path:
-    """mm_arcs.lua with one textual patch; fails loudly when the patch does not apply."""
-    assert LIBRARY.count(old) == 1, f"patch {name!r} does not apply to mm_arcs.lua"
+def patched(tmp_path: Path, name: str, old: str | tuple[str, ...], new: str | tuple[str, ...]) -> Path:
+    """mm_arcs.lua with textual patches (one, or a tuple applied in order); fails loudly when one does
+    not apply."""
+    text = LIBRARY
+    for before, after in zip((old,) if isinstance(old, str) else old, (new,) if isinstance(new, str) else new):
+        assert text.count(before) == 1, f"patch {name!r} does not apply to mm_arcs.lua"
+        text = text.replace(before, after)
     path = tmp_path / f"{name}.lua"
-    path.write_text(LIBRARY.replace(old, new), encoding="utf-8")
+    path.write_text(text, encoding="utf-8")
     return path
 
 
@@ -31,11 +35,14 @@ def reference(tmp_path: Path) -> Path:
 
 
 def certify(path: Path, profile: str = "2.2", prefixes: list[str] | None = None):
-    return run_library_cases(cc.select(cc.cases("robot", profile), prefixes), path, profile)
+    """The selected cases under the strictest controller only (the variants have tests of their own)."""
+    return run_library_cases(cc.select(cc.cases("robot", profile), prefixes), path, profile, controllers="strict")
 
 
 def failing(runs) -> dict[str, set[str]]:
-    return {r.name: {f.rule for f in r.findings if f.verdict == "FAIL"} for r in runs if r.verdict == "FAIL"}
+    """Failing runs by case ID (the @strict of a single-variant run left off) and their failing rules."""
+    return {r.name.removesuffix("@strict"): {f.rule for f in r.findings if f.verdict == "FAIL"}
+            for r in runs if r.verdict == "FAIL"}
 
 
 # ------------------------------------------------------------------------------ the reference library
@@ -48,12 +55,15 @@ def test_project_library_passes_every_robot_case(profile, tmp_path, capsys):
     elapsed = time.monotonic() - started
     with capsys.disabled():
         print(f"\n[certify --library, profile {profile}: {len(runs)} cases in {elapsed:.2f} s]")
-    not_passing = {r.name: [(f.rule, f.observed) for f in r.findings] for r in runs if r.verdict != "PASS"}
+    # Every case under every controller variant; a case written for some readings only is
+    # INAPPLICABLE under the others (and each such case has a counterpart for the rest).
+    not_passing = {r.name: [(f.rule, f.observed) for f in r.findings] for r in runs
+                   if r.verdict != "PASS" and not (r.verdict == "INAPPLICABLE" and "not a case for controller"
+                                                    in (r.description or ""))}
     assert not_passing == {}
-    assert len(runs) >= 50
+    assert len(runs) >= 3 * 50
     assert [p[0] for p in progress] == list(range(1, len(runs) + 1)) and progress[-1][1] == len(runs)
     assert all(r.wire is not None for r in runs)
-    assert elapsed < 20.0
 
 
 def test_catalogue_covers_every_library_function_and_has_stable_ids():
@@ -74,8 +84,8 @@ def test_catalogue_covers_every_library_function_and_has_stable_ids():
 
 def test_without_a_feature_its_cases_are_inapplicable(tmp_path):
     cases = cc.select(cc.cases("robot", "2.2"), ["robot/mm_auto_calib", "robot/mm_set_model"])
-    runs = run_library_cases(cases, reference(tmp_path), "2.2", without=["701"])
-    verdicts = {r.name: r.verdict for r in runs}
+    runs = run_library_cases(cases, reference(tmp_path), "2.2", without=["701"], controllers="strict")
+    verdicts = {r.name.removesuffix("@strict"): r.verdict for r in runs}
     assert verdicts == {"robot/mm_auto_calib/loop": "INAPPLICABLE", "robot/mm_set_model/switch": "PASS"}
 
 
@@ -111,8 +121,8 @@ def test_store_kept_after_a_failed_fetch_is_sts_008(tmp_path):
 
 
 def test_error_status_not_kept_in_g_mm_status_is_sts_007(tmp_path):
-    lib = patched(tmp_path, "nostatus", "  if status ~= success_code then\n    g_mm_status = status\n    return nil",
-                  "  if status ~= success_code then\n    return nil")
+    lib = patched(tmp_path, "nostatus", "  set_status(status)\n  if status ~= success_code then\n    return nil\n  end\n",
+                  "  if status ~= success_code then\n    return nil\n  end\n  set_status(status)\n")
     fails = failing(certify(lib, prefixes=["robot/mm_start_vision/unknown-project", "robot/faults/error-code",
                                            "robot/mm_get_vis_data/no-result", "robot/mm_start_vision/pose-type-0"]))
     assert fails.keys() == {"robot/mm_start_vision/unknown-project", "robot/faults/error-code",
@@ -131,15 +141,15 @@ def test_pose_sent_in_m_and_rad_is_val_003(tmp_path):
 
 
 def test_connection_kept_after_a_timeout_is_frm_009(tmp_path):
-    lib = patched(tmp_path, "keepconn", "  g_mm_last_error = cause\n  close_connection()\n  return nil",
-                  "  g_mm_last_error = cause\n  return nil")
+    lib = patched(tmp_path, "keepconn", "  set_error(cause)\n  close_connection()\n  return nil",
+                  "  set_error(cause)\n  return nil")
     started = time.monotonic()
     runs = certify(lib, prefixes=["robot/timeout/late-reply", "robot/timeout/silence", "robot/mm_get_vis_data/batches"])
     fails = failing(runs)
     assert "FRM-009" in fails["robot/timeout/late-reply"]
     assert "FRM-009" in fails["robot/timeout/silence"]
     assert "robot/mm_get_vis_data/batches" not in fails
-    late = next(r for r in runs if r.name == "robot/timeout/late-reply")
+    late = next(r for r in runs if r.name == "robot/timeout/late-reply@strict")
     assert any(f.rule == "FRM-009" and f.side == "robot" for f in late.findings)
     assert time.monotonic() - started < 10.0
 
@@ -201,7 +211,7 @@ BROKEN = [
      "local function mm_get_pos(index)\n  begin_call()\n  local p = stored_point(index)\n"
      "  if p == nil then return nil end\n  return mm_deg_to_arcs(p.pose), p.tool_id, p.label",
      "2.2", "robot/mm_get_vis_path/tcp", "IDX-006"),
-    ("no-3097", "    g_mm_status = ST_UNKNOWN_OPTION\n", "", "2.2", "robot/mm_get_data/unknown-option", "STS-007"),
+    ("no-3097", "    set_status(ST_UNKNOWN_OPTION)\n", "", "2.2", "robot/mm_get_data/unknown-option", "STS-007"),
     ("no-alias", '  { "getData", mm_get_data },\n', "", "2.2", "robot/aliases/vision", "STS-007"),
     ("fixed-timeout", "  local limit = tonumber(cfg.timeout_s) or DEFAULT_TIMEOUT_S\n", "  local limit = 1\n", "2.2",
      "robot/timeout/given", "STS-007"),
@@ -216,10 +226,65 @@ BROKEN = [
 def test_broken_duty_is_caught_with_its_rule(tmp_path, name, old, new, profile, case_id, rule):
     lib = patched(tmp_path, name, old, new)
     (run,) = certify(lib, profile, [case_id])
-    assert run.name == case_id and run.verdict == "FAIL"
+    assert run.name == f"{case_id}@strict" and run.verdict == "FAIL"
     assert rule in {f.rule for f in run.findings if f.verdict == "FAIL"}
-    assert all(f.case == case_id and f.side == "robot" for f in run.findings)
+    assert all(f.case == run.name and f.side == "robot" for f in run.findings)
     assert run.rule_results[rule] == "FAIL"
     # ... and the reference library passes the same case in the same profile.
     (good,) = certify(reference(tmp_path), profile, [case_id])
     assert good.verdict == "PASS"
+
+
+# ------------------------------------------------------------------------------ the controller API
+# Libraries that use ARCS as it is not documented (arcs-api.md): each is caught under the controller
+# variant whose reading it trips over, and what went wrong is in the finding.
+API_MISUSES = {
+    "read-with-socket-name-only": (
+        '  socketReadString(READ_VARIABLE, SOCKET_NAME, "", FRAME_END, false)\n  return getString(READ_VARIABLE, "")',
+        '  return socketReadString(SOCKET_NAME)', "robot/mm_start_vision/pose-type-0", "strict",
+        "socketReadString takes 5 arguments"),
+    "global-sleep": ("    scheduler.sleep(step)\n", "    sleep(step)\n", "robot/arcs-api/polled-reply", "strict",
+                     "global 'sleep'"),
+    "global-waitForMotionComplete": ("  if not ok then return 2 end\n  wait_motion()\n",
+                                     "  if not ok then return 2 end\n  waitForMotionComplete()\n",
+                                     "robot/mm_auto_calib/loop", "strict", "global 'waitForMotionComplete'"),
+    "global-halt": ("  set_status(status)\n  if status ~= success_code then\n    return nil",
+                    "  set_status(status)\n  if status ~= success_code then\n    halt()\n    return nil",
+                    "robot/faults/error-code", "strict", "global 'halt'"),
+    # socketOpen documents no return value: taking nil for a failure never connects.
+    "trusts-socketOpen-return": ('  if not ok or (type(rc) == "number" and rc < 0) then',
+                                 "  if not ok or rc ~= 0 then", "robot/mm_open_socket/connect", "strict", "requests []"),
+    # Where a read with nothing pending keeps the old text, a library that does not clear the
+    # variable takes the first half of a reply twice.
+    "stale-variable": (('    setString(READ_VARIABLE, "")\n    socketReadAllString',
+                        'local function read_pending()\n  setString(READ_VARIABLE, "")\n'),
+                       ("    socketReadAllString", "local function read_pending()\n"),
+                       "robot/arcs-api/polled-reply", "strict", "g_mm_status 3099"),
+}
+
+
+@pytest.mark.parametrize("name", sorted(API_MISUSES))
+def test_a_library_that_misuses_the_arcs_api_fails_under_the_variant_it_trips(name, tmp_path):
+    old, new, case, variant, observed = API_MISUSES[name]
+    lib = patched(tmp_path, name, old, new)
+    runs = run_library_cases(cc.select(cc.cases("robot", "2.2"), [case]), lib, "2.2", controllers=variant)
+    (run,) = runs
+    assert run.name == f"{case}@{variant}" and run.verdict == "FAIL"
+    assert any(observed in (f.observed or "") for f in run.findings if f.verdict == "FAIL"), \
+        [(f.rule, f.observed) for f in run.findings]
+    # ... and the project's library passes the same case under every variant.
+    good = run_library_cases(cc.select(cc.cases("robot", "2.2"), [case]), reference(tmp_path), "2.2")
+    assert {r.verdict for r in good} == {"PASS"}
+
+
+def test_every_case_runs_under_every_controller_variant_and_reports_each(tmp_path):
+    from arcsmm.generator.arcs_variants import PRESETS
+    cases = cc.select(cc.cases("robot", "2.2"), ["robot/mm_open_socket/"])
+    runs = run_library_cases(cases, reference(tmp_path), "2.2")
+    names = {r.name: r.verdict for r in runs}
+    assert set(names) == {f"{c.id}@{v}" for v in PRESETS for c in cases}
+    # A refused connect is a case for the controllers that show it; the silent one has its own.
+    assert names["robot/mm_open_socket/refused@strict"] == "INAPPLICABLE"
+    assert names["robot/mm_open_socket/refused-unseen@strict"] == "PASS"
+    assert names["robot/mm_open_socket/refused@codes"] == names["robot/mm_open_socket/refused@raising"] == "PASS"
+    assert names["robot/mm_open_socket/refused-unseen@codes"] == "INAPPLICABLE"

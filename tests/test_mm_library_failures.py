@@ -160,3 +160,25 @@ def test_connection_closed_by_the_peer_between_commands_is_reopened(controller):
         assert statuses == [1102, 3099, 1100]
         assert run.calls()[3]["error"] == "timeout"
         assert peer.request_conns == [1, 2]
+
+
+def test_a_reply_arriving_in_pieces_is_joined_under_every_variant(controller):
+    # On the wall clock a read may take half a reply (or, on some controllers, hold it until the \r).
+    with ScriptedPeer([Reply("101,1102", split_s=0.1), Reply("102,1100,1,0,0", split_s=0.1)]) as peer:
+        run = run_mm(peer, "mm_start_vision(1, 0, 0)\nN = mm_get_vis_data(1)", clock=WallClock(), timeout=2.0,
+                     controller=controller)
+    assert [(c["g_mm_status"], c["error"]) for c in run.calls()[2:]] == [(1102, None), (1100, None)]
+
+
+def test_a_library_that_does_not_clear_the_variable_reads_stale_text_where_the_controller_keeps_it():
+    # The reason mm_arcs.lua clears "mm_reply" before every read: arcs-api.md §3.3.
+    from arcsmm.generator.arcs_api import library_source
+    broken = library_source().replace('local function read_pending()\n  setString(READ_VARIABLE, "")\n',
+                                      "local function read_pending()\n")
+    assert broken != library_source()
+    for controller in ("strict", "codes"):   # an empty read keeps the old text / clears it
+        with ScriptedPeer([Reply("101,1102", split_s=0.1)]) as peer:
+            run = run_mm(peer, "mm_start_vision(1, 0, 0)", clock=WallClock(), timeout=1.0, controller=controller,
+                         library=broken)
+        # Kept: the first half is taken again at every empty poll, and the frame is garbage.
+        assert (run.last_call()["g_mm_status"] == 1102) is (controller == "codes"), controller

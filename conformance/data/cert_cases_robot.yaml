@@ -24,9 +24,11 @@
 #                        index out of range on purpose): the generic checker's findings of them are
 #                        not counted against the library
 # Case setup: `faults` (what the vision system does instead of answering; see cert_library_peer.py:
-# {cmd: CMD, do: error|reply|silence|late|close|short, nth: N|all, code:, text:, local:, then:}),
-# `robot` ({joints: [rad x6], connect: false, target: closed}), `timeout` (the library's receive
-# timeout in simulated seconds, default 2).
+# {cmd: CMD, do: error|reply|silence|late|close|short|slow, nth: N|all, code:, text:, local:, then:,
+# delay:}), `robot` ({joints: [rad x6], connect: false, target: closed}), `timeout` (the library's
+# receive timeout in simulated seconds, default 2), `controllers` ({AXIS: [READING, ...]}: the
+# controller variants the case is written for, generator/arcs_variants.py; default all).
+# Every case runs once per controller variant (certify --controller), as CASE@VARIANT.
 version: "1.0"
 
 cases:
@@ -41,13 +43,33 @@ cases:
       - {call: 'mm_start_vision(1, 0, 0)', sends: ["101,1,0,0,{z6}"], status: 1102}
 
   - id: robot/mm_open_socket/refused
-    description: a connect that fails sets 3099; a command without a connection sets 3099 and sends nothing
+    description: a connect the controller reports as failed (-1 or a Lua error) sets 3099 at once; a command without a connection sets 3099 and sends nothing
     rules: [STS-007]
     robot: {connect: false, target: closed}
+    controllers: {open_failure: [code, error]}
     steps:
       - {call: 'mm_init_socket("192.168.10.20", 50000, 2)'}
       - {call: 'mm_open_socket()', status: 3099}
       - {call: 'mm_start_vision(1, 0, 0)', status: 3099, returns: []}
+
+  - id: robot/mm_open_socket/refused-unseen
+    description: a connect that fails where the controller shows nothing leaves g_mm_status alone; the first command reaches nobody and sets 3099 at its timeout
+    rules: [STS-007]
+    robot: {connect: false, target: closed}
+    controllers: {open_failure: [silent]}
+    steps:
+      - {call: 'mm_init_socket("192.168.10.20", 50000, 2)'}
+      - {call: 'mm_open_socket()', status: unchanged}
+      - {call: 'mm_start_vision(1, 0, 0)', sends: [], status: 3099, returns: [], waits: [2, 3]}
+
+  # ------------------------------------------------------------------ the controller API (arcs-api.md)
+  - id: robot/arcs-api/polled-reply
+    description: a reply that is not there at the first read is polled for with sched.sleep and read through the named variable, cleared before every read (a controller may keep the old text)
+    rules: [STS-007]
+    faults: [{cmd: 102, do: slow}]
+    steps:
+      - {call: 'mm_start_vision(1, 0, 0)', sends: ["101,1,0,0,{z6}"], status: 1102}
+      - {call: 'mm_get_vis_data(1)', status: 1100, returns: [any], rule: STS-007}
 
   - id: robot/mm_close_socket/not-undone
     description: after mm_close_socket a command fails with 3099 without sending; mm_open_socket reconnects
