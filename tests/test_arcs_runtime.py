@@ -12,6 +12,7 @@ from arcsmm.generator.arcs_kinematics import ToyArm, compose, invert, matrix_to_
 from arcsmm.generator.arcs_runtime import ArcsRuntime, BudgetExceeded, Budgets, ProgramError, to_python
 from arcsmm.generator.arcs_trace import MemoryTrace
 
+from .scripted_peer import Reply as ScriptedReply
 from .scripted_peer import ScriptedPeer
 
 
@@ -311,3 +312,61 @@ def test_record_wire_false_leaves_frames_to_the_server():
         ArcsRuntime(peer.address, trace=trace, clock=SimulatedClock(), record_wire=False).run(
             'require("mm_arcs")\nmm_init_socket("h", 1, 0.2)\nmm_open_socket()\nmm_start_vision(1, 0, 0)')
     assert trace.frames() == [] and trace.events("call")[-1]["g_mm_status"] == 1102
+
+
+# -- controller variants ---------------------------------------------------------------------------------
+def test_every_reading_of_every_open_point_occurs_in_some_preset():
+    from arcsmm.generator.arcs_variants import PRESETS, ControllerVariant, readings
+    for axis, values in readings().items():
+        assert {getattr(v, axis) for v in PRESETS.values()} == set(values), axis
+    # The default is the strictest reading of arcs-api.md §3.
+    assert PRESETS["strict"] == ControllerVariant("strict")
+    strict = PRESETS["strict"]
+    assert (strict.returns, strict.open_failure, strict.empty_read, strict.has_connected) == \
+        ("nil", "silent", "keep", "absent")
+
+
+def test_controller_variants_are_named_presets_all_or_a_preset_with_readings_changed():
+    from arcsmm.generator.arcs_variants import PRESETS, UnknownVariant, resolve
+    assert [v.name for v in resolve("all")] == list(PRESETS)
+    assert resolve(None) == [PRESETS["strict"]]
+    (custom,) = resolve("codes:empty_read=keep,has_connected=absent")
+    assert (custom.returns, custom.empty_read, custom.has_connected) == ("code", "keep", "absent")
+    for bad, words in (("bogus", "strict, codes, raising, all"), ("strict:colour=red", "AXIS=VALUE"),
+                       ("strict:empty_read=maybe", "keep, clear")):
+        with pytest.raises(UnknownVariant, match=words):
+            resolve(bad)
+
+
+@pytest.mark.parametrize("variant, expect", [
+    ("strict", (None, None, "old", None)),       # nil returns, the stale text kept, no socketHasConnected
+    ("codes", (0, 0, "", True)),                 # 0 / -1 returns, cleared, tracks the peer
+])
+def test_socket_readings_of_a_variant(variant, expect):
+    with ScriptedPeer(["101,1102"]) as peer:
+        outcome, _, rt = run('OPEN = socketOpen("h", 1, "s")\nSENT = socketSendString("101\\r", "s")\n'
+                             'while getString("v", "") == "" do socketReadString("v", "s", "", "\\r", false) '
+                             'sched.sleep(0.01) end\n'
+                             'FIRST = getString("v", "")\nsetString("v", "old")\n'
+                             'socketReadString("v", "s", "", "\\r", false)\nAFTER = getString("v", "?")\n'
+                             'HAS = socketHasConnected and socketHasConnected("s")', controller=variant,
+                             target=peer.address)
+    assert outcome.status == "completed", outcome.message
+    assert rt.lua_eval("FIRST") == "101,1102\r"
+    opened, sent, after, has = expect
+    assert (rt.lua_eval("OPEN"), rt.lua_eval("SENT"), rt.lua_eval("AFTER"), rt.lua_eval("HAS")) == \
+        (opened, sent, after, has)
+
+
+def test_a_read_with_a_suffix_takes_one_message_and_leaves_the_rest():
+    with ScriptedPeer([ScriptedReply("a\rb\rpartial", raw=True)]) as peer:
+        outcome, _, rt = run('socketOpen("h", 1, "s")\nsocketSendString("x\\r", "s")\n'
+                             'while getString("v", "") == "" do socketReadString("v", "s", "", "\\r", false) '
+                             'sched.sleep(0.01) end\nA = getString("v", "")\n'
+                             'socketReadString("v", "s", "", "\\\\r", true)\nB = getString("v", "")\n'
+                             'socketReadString("v", "s", "", "\\r", false)\nC = getString("v", "")\n'
+                             'socketReadAllString("w", "s")\nD = getString("w", "")', target=peer.address)
+    assert outcome.status == "completed", outcome.message
+    # interpret_escape turns the written-out \r of B's suffix into the character; without a \r the
+    # strict controller hands over the partial message; then nothing is left for socketReadAllString.
+    assert [rt.lua_eval(n) for n in "ABCD"] == ["a\r", "b\r", "partial", ""]
