@@ -375,9 +375,17 @@ def test_library_side_runs_through_the_same_command(tmp_path, capsys):
     data = json.loads(path.read_text())
     assert data["target"] == str(library) and data["implementation"] == "mm_arcs"
     assert data["catalogue_version"] == cc.catalogue_version()
-    assert [r["name"] for r in data["runs"]] == [c.id for c in cc.select(robot, chosen)]
+    # Every case under every controller variant, variant by variant (CASE@VARIANT).
+    from arcsmm.generator.arcs_variants import PRESETS
+    assert [r["name"] for r in data["runs"]] == [f"{c.id}@{v}" for v in PRESETS for c in cc.select(robot, chosen)]
     assert code == 0, [(r["name"], r["findings"]) for r in data["runs"] if r["verdict"] != "PASS"]
     assert len([line for line in capsys.readouterr().err.splitlines() if line.startswith("[")]) == len(data["runs"])
+    # One variant on request; --controller means nothing for a vision system.
+    assert certify(["--library", str(library), "--cases", chosen[0], "--controller", "codes", "--format", "json",
+                    "-o", str(path)]) == 0
+    assert [r["name"] for r in json.loads(path.read_text())["runs"]] == [f"{chosen[0]}@codes"]
+    assert certify(["--target", "127.0.0.1:1", "--controller", "strict"]) == 2
+    assert "--controller is for --library" in capsys.readouterr().err
 
 
 def test_json_on_stdout_keeps_stdout_machine_readable(serve_scene, capsys):
