@@ -99,7 +99,11 @@ def generate_main(argv: Sequence[str], stdout: TextIO | None = None, stderr: Tex
 
 
 def lint_parser() -> argparse.ArgumentParser:
-    p = _Parser(prog="arcsmm lint", description="Compile a Lua program as Lua 5.3 and lint it with luacheck.")
+    p = _Parser(prog="arcsmm lint", description="Compile a Lua program as Lua 5.3, check its ARCS calls against "
+                                                "AUBO's API catalogue (names and argument counts), and lint it "
+                                                "with luacheck: any global that is neither an ARCS name, nor "
+                                                "defined by the program, nor standard Lua is reported with its "
+                                                "line. Exit 0 clean, 1 findings, 2 unreadable file.")
     p.add_argument("program", nargs="+", help="Lua file(s)")
     p.add_argument("--no-luacheck", action="store_true", help="compile only")
     return p
