@@ -6,6 +6,7 @@ installed console command in a subprocess. See docs/check.md.
 """
 from __future__ import annotations
 
+import gc
 import importlib.resources
 import json
 import os
@@ -636,14 +637,11 @@ def test_one_refused_trace_does_not_hide_the_others(capsys, golden, tmp_path: Pa
 
 
 # ----------------------------------------------------------------------------- bounded memory
-def test_long_trace_is_checked_with_flat_memory(tmp_path: Path) -> None:
-    """200,000 frames (the issue's bound; about a minute, most of it tracemalloc's own overhead):
-    peak memory must not grow with the trace (no whole-trace lists)."""
-    path = tmp_path / "long.mcap"
+def _write_repeating_trace(path: Path, cycles: int) -> None:
+    """One connection repeating a start-vision / get-vision-data exchange: 4 frames a cycle."""
     metadata = TraceMetadata(source="synthetic", vision_endpoint="127.0.0.1:50000", clock="simulated")
     exchanges = [(b"101,1,0,0,0,0,0,0,0,0\r", b"101,1102\r"),
                  (b"102,1\r", b"102,1100,1,1,0,800.0,-240.0,120.0,180.0,0.0,-45.0,1,0\r")]
-    cycles = 50_000
     with TraceWriter(path, metadata, annotate=frame_annotation) as w:
         t = 1_700_000_000_000_000_000
         w.connection(1, "open", "127.0.0.1:40001", t)
@@ -652,15 +650,35 @@ def test_long_trace_is_checked_with_flat_memory(tmp_path: Path) -> None:
                 w.frame(1, "request", request, t := t + 1000)
                 w.frame(1, "response", response, t := t + 1000)
         w.connection(1, "close", "127.0.0.1:40001", t + 1000)
+
+
+@pytest.mark.timeout(300)  # tracemalloc slows the checker about threefold: ~20 s here, ~80 s on a busy machine
+def test_long_trace_is_checked_with_flat_memory(tmp_path: Path) -> None:
+    """Peak memory must not grow with the trace (no whole-trace lists): checking 4x the frames
+    (8,000 -> 32,000) may cost at most 512 KiB more at its peak, so anything kept per frame from
+    about 20 bytes up (a record, a parsed exchange, a copy of the payload, a timestamp in a list)
+    fails. Both traces fill at least one whole chunk, the unit the reader holds; the peaks are taken
+    in one tracemalloc session after a warm-up, each from the memory in use before its check."""
+    sizes = (2_000, 8_000)
+    for cycles in (100, *sizes):
+        _write_repeating_trace(tmp_path / f"{cycles}.mcap", cycles)
+    peaks = {}
     tracemalloc.start()
     try:
-        checked = check_trace(path)
-        _, peak = tracemalloc.get_traced_memory()
+        check_trace(tmp_path / "100.mcap")   # first-use allocations (free lists, caches) before measuring
+        for cycles in sizes:
+            gc.collect()
+            tracemalloc.reset_peak()
+            before, _ = tracemalloc.get_traced_memory()
+            checked = check_trace(tmp_path / f"{cycles}.mcap")
+            peaks[cycles] = tracemalloc.get_traced_memory()[1] - before
+            assert checked.run.frames == cycles * 4 and checked.run.verdict == "PASS"
     finally:
         tracemalloc.stop()
-    assert checked.run.frames == cycles * 4 and checked.run.verdict == "PASS"
-    # ~0.6 MiB measured; keeping every record read would cost over 100 MiB here.
-    assert peak < 4 * 2**20, f"peak {peak / 2**20:.1f} MiB"
+    small, large = (peaks[c] for c in sizes)
+    # ~0.8 MiB at both sizes measured; keeping every record read would cost tens of MiB here.
+    assert large - small < 512 * 2**10 and large < 4 * 2**20, \
+        f"peak {small / 2**20:.2f} MiB at {sizes[0] * 4} frames, {large / 2**20:.2f} MiB at {sizes[1] * 4}"
 
 
 def test_findings_per_rule_are_capped(tmp_path: Path) -> None:

@@ -1,6 +1,7 @@
 """open_trace: round trip, file order, salvage of cut and damaged files, TRC-001 refusals, memory."""
 from __future__ import annotations
 
+import gc
 import json
 import os
 import struct
@@ -321,20 +322,34 @@ def test_annotations_that_disagree_with_text_are_kept_for_trc_005(tmp_path: Path
 
 # --- memory ----------------------------------------------------------------------------------
 
-def test_200000_frames_are_read_with_flat_memory(tmp_path: Path) -> None:
-    path = tmp_path / "big.mcap"
+def test_reading_4x_the_frames_costs_no_more_memory(tmp_path: Path) -> None:
+    """Reading is streamed: 20,000 frames peak no higher than 5,000 (at most 512 KiB more, so
+    anything kept per frame from about 35 bytes up fails; ~0.5 MiB at both sizes measured, and at
+    200,000). The peaks are taken in one tracemalloc session after a warm-up, each from the memory
+    in use before its read; sized to take seconds on a busy machine (tracemalloc slows reading)."""
     request, response = b"102,1\r", b"102,1100,1,20,1,412.5,-80.0,95.0,180.0,0.0,90.0,0,2\r"
-    with TraceWriter(path, METADATA, annotate=lambda data, direction: (102, 1100 if direction == "response" else None)) as w:
-        w.connection(1, "open", "127.0.0.1:1", T0)
-        for i in range(100_000):
-            w.frame(1, "request", request, T0 + 2 * i)
-            w.frame(1, "response", response, T0 + 2 * i + 1)
+    sizes = (2_500, 10_000)
+    for n in (100, *sizes):
+        with TraceWriter(tmp_path / f"{n}.mcap", METADATA,
+                         annotate=lambda data, direction: (102, 1100 if direction == "response" else None)) as w:
+            w.connection(1, "open", "127.0.0.1:1", T0)
+            for i in range(n):
+                w.frame(1, "request", request, T0 + 2 * i)
+                w.frame(1, "response", response, T0 + 2 * i + 1)
+    peaks = {}
     tracemalloc.start()
     try:
-        summary = summarize(open_trace(path))
-        _, peak = tracemalloc.get_traced_memory()
+        summarize(open_trace(tmp_path / "100.mcap"))   # first-use allocations before measuring
+        for n in sizes:
+            gc.collect()
+            tracemalloc.reset_peak()
+            before, _ = tracemalloc.get_traced_memory()
+            summary = summarize(open_trace(tmp_path / f"{n}.mcap"))
+            peaks[n] = tracemalloc.get_traced_memory()[1] - before
+            assert summary.frames["request"].total == n and summary.frames["response"].total == n
+            assert summary.frames["response"].by_status == {1100: n}
     finally:
         tracemalloc.stop()
-    assert summary.frames["request"].total == 100_000 and summary.frames["response"].total == 100_000
-    assert summary.frames["response"].by_status == {1100: 100_000}
-    assert peak < 30 * 2**20, f"peak {peak / 2**20:.1f} MiB"
+    small, large = (peaks[n] for n in sizes)
+    assert large - small < 512 * 2**10 and large < 30 * 2**20, \
+        f"peak {small / 2**20:.2f} MiB at {sizes[0] * 2} frames, {large / 2**20:.2f} MiB at {sizes[1] * 2}"
