@@ -9,6 +9,7 @@ import pytest
 from lupa import lua53
 
 from arcsmm.generator.arcs_api import library_source, load_api
+from arcsmm.generator.arcs_runtime import ArcsRuntime, to_python
 from arcsmm.generator.jobspec import load_jobspec
 from arcsmm.generator.lint import lint_source, luacheck_path
 from arcsmm.generator.render import LIBRARY_MODES, render_program
@@ -52,21 +53,25 @@ def test_every_rendered_example_uses_only_the_arcs_api(path, mode):
     assert api_findings(result) == []
 
 
-def test_library_defines_no_unlisted_globals():
-    # Plain Lua 5.3 with a stand-in for require('aubo'): the robot environment is its own table
-    # (reading through to the plain globals, as AUBO's does), so both are looked at.
-    lua = lua53.LuaRuntime()
-    lua.execute("""
-      ROBOT_ENV = setmetatable({}, {__index = _G})
-      local sched = {select_robot = function() return ROBOT_ENV end,
-                     sleep = function() end, sync = function() end}
-      package.preload.aubo = function() return {sched = sched} end
-    """)
-    keys = "(function(t) local out = {} for k in pairs(t) do out[#out + 1] = k end return out end)"
-    before = set(lua.eval(f"{keys}(_G)").values())
-    lua.execute(library_source())
-    after = set(lua.eval(f"{keys}(_G)").values()) | set(lua.eval(f"{keys}(ROBOT_ENV)").values())
+@pytest.mark.parametrize("controller", ["strict", "codes"])   # a new environment per select_robot / one
+def test_library_defines_no_unlisted_globals(controller):
+    # In the strict runtime: what require("mm_arcs") adds to the plain globals and to the robot
+    # environment it selects (the same table as the program's under "codes").
+    program = """
+      local function keys(t) local out = {} for k in pairs(t) do out[k] = true end return out end
+      local env = require("aubo").sched.select_robot(1)
+      local before, before_env = keys(_G), keys(env)
+      require("mm_arcs")
+      local added = {}
+      for k in pairs(_G) do if not before[k] then added[#added + 1] = k end end
+      for k in pairs(env) do if not before_env[k] then added[#added + 1] = k end end
+      rawset(_G, "ADDED", added)
+    """
+    runtime = ArcsRuntime(controller=controller)
+    outcome = runtime.run(program)
+    assert outcome.status == "completed", outcome.message
+    added = set(to_python(runtime.lua_eval("ADDED")))
     api = load_api()
     allowed = set(api.mm_functions) | set(api.mm_aliases) | set(api.mm_variables)
-    assert after - before <= allowed
-    assert set(api.mm_functions) | set(api.mm_aliases) <= after
+    assert added - allowed == set()
+    assert set(api.mm_functions) | set(api.mm_aliases) <= added
