@@ -87,7 +87,7 @@ def assert_one_line(proc: subprocess.CompletedProcess, line: str) -> None:
                      "(pip install PyYAML)"),
     ("generate", "jinja2", "arcsmm: missing dependency: the Python package 'jinja2' is not installed "
                            "(pip install jinja2)"),
-])
+], ids=["check-lz4", "info-zstandard", "demo-yaml", "generate-jinja2"])
 def test_a_missing_dependency_is_one_line_naming_the_package_exit_2(tmp_path, trace, job, command, module,
                                                                     line) -> None:
     args = {"check": [trace], "info": [trace], "demo": [], "generate": [job, "-o", "out.lua"]}[command]
