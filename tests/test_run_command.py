@@ -130,7 +130,7 @@ def test_an_unreachable_target_is_bad_input_before_the_program_runs(tmp_path, ca
 
 def test_run_under_every_controller_variant_writes_one_trace_each(tmp_path, capsys):
     from arcsmm.generator.arcs_variants import PRESETS
-    job = Path(__file__).resolve().parents[1] / "generator" / "examples" / "vision_pick.yaml"
+    job = EXAMPLES / "vision_pick.yaml"
     assert main(["run", str(job), "--controller", "all", "--trace", str(tmp_path / "t.mcap")]) == 0
     out = capsys.readouterr().out
     assert [line.split()[1] for line in out.splitlines() if line.startswith("controller")] == list(PRESETS)
@@ -139,7 +139,7 @@ def test_run_under_every_controller_variant_writes_one_trace_each(tmp_path, caps
 
 
 def test_an_unknown_controller_variant_is_one_line_and_exit_2(tmp_path, capsys):
-    job = Path(__file__).resolve().parents[1] / "generator" / "examples" / "vision_pick.yaml"
+    job = EXAMPLES / "vision_pick.yaml"
     assert main(["run", str(job), "--controller", "stirct", "--trace", str(tmp_path / "t.mcap")]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "unknown controller variant 'stirct'" in err and "Traceback" not in err
