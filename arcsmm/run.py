@@ -185,8 +185,18 @@ def execute(program: str, spec, name: str, profile: str, *, scene=None, trace_pa
         trace.attach("program.lua", "text/x-lua", program.encode("utf-8"), clock.now_ns())
         sink = CountingSink(trace)
         idle = (lambda: server.server.quiescent(sink.sent, sink.received)) if server else None
+        cycle_limit = CycleLimit(limit)
+
+        def stop_when(event: dict) -> bool:
+            # Against a real target, stop at the first event after socketOpen failed with no open
+            # ever succeeding: on a controller that shows nothing, every command would otherwise
+            # wait out its receive timeout in wall time before the user hears the target is down.
+            if target and not any(o.ok for o in runtime.socket_opens) and runtime.socket_opens:
+                return True
+            return cycle_limit(event)
+
         runtime = ArcsRuntime((host, port), trace=sink, clock=clock, realtime=realtime,
-                              peer_is_idle=idle, stop_when=CycleLimit(limit), controller=controller,
+                              peer_is_idle=idle, stop_when=stop_when, controller=controller,
                               budgets=Budgets(max_instructions=max_instructions) if max_instructions else Budgets())
         try:
             outcome = runtime.run(program, name=f"{name}.lua")

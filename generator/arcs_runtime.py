@@ -198,6 +198,11 @@ class ArcsRuntime:
         return RunOutcome(status, message, self._instructions, sim_seconds,  # type: ignore[arg-type]
                           outcome_events, list(self._sockets.opens), self.variant.name)
 
+    @property
+    def socket_opens(self) -> list[SocketOpen]:
+        """Every socketOpen of the current (or last) run so far, and where it really went."""
+        return list(self._sockets.opens) if self._sockets is not None else []
+
     def request_stop(self, reason: str = "stopped by request") -> None:
         """End the running program at its next ARCS call or hook tick (outcome "stopped")."""
         if self._abort is None:
