@@ -30,13 +30,13 @@ SEQUENCES = {
 }
 
 
-def run_example(serve_scene, stem: str):
+def run_example(serve_scene, stem: str, controller=None):
     doc = dict(as_mapping(load_jobspec(EXAMPLES / f"{stem}.yaml")))
     if doc["cycles"] == 0:
         doc["cycles"] = 1  # a job that loops forever runs one cycle here
     host, port = serve_scene("certification", doc["profile"])
     trace = MemoryTrace()
-    outcome = ArcsRuntime((host, port), trace=trace, clock=SimulatedClock()).run(
+    outcome = ArcsRuntime((host, port), trace=trace, clock=SimulatedClock(), controller=controller).run(
         generate(validate_jobspec(doc)), name=f"{stem}.lua")
     assert outcome.status == "completed", outcome.message
     return outcome, trace
@@ -55,8 +55,9 @@ def request_codes(trace: MemoryTrace) -> list[str]:
 
 
 @pytest.mark.parametrize("stem", sorted(SEQUENCES))
-def test_example_runs_against_the_certification_scene(serve_scene, stem):
-    outcome, trace = run_example(serve_scene, stem)
+def test_example_runs_against_the_certification_scene(serve_scene, stem, controller):
+    # Under every controller variant: the program must work on whichever controller it meets.
+    outcome, trace = run_example(serve_scene, stem, controller)
     messages = [e["args"][0] for e in outcome.events if e["name"] == "textmsg"]
     assert not any("failed" in m for m in messages), messages
     assert messages[-1].endswith("cycle(s)")
