@@ -168,11 +168,20 @@ def _mm_handover(message: str) -> bool:
     return m is not None and m.group("name") in api_names().mm
 
 
+# Names programs reach for that no controller has, and what AUBOScope programs do instead.
+_NOT_ARCS = {
+    "waitForMotionComplete": "no ARCS function: define it as AUBOScope programs do, "
+                             "while getQueueSize() > 0 or not isSteady() do sched.sync() end",
+}
+
+
 def _explained(message: str) -> str:
     """luacheck's message, plus where the name really is when it is a `sched` field."""
     m = _UNDEFINED_RE.match(message)
     if m and m.group("name") in api_names().sched:
         return f"{message} (it is sched.{m.group('name')}: a field of require('aubo').sched, no global)"
+    if m and m.group("name") in _NOT_ARCS:
+        return f"{message} ({_NOT_ARCS[m.group('name')]})"
     return message
 
 

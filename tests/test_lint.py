@@ -96,7 +96,8 @@ def test_a_correct_program_with_the_prologue_lints_clean_through_the_cli(tmp_pat
                          ids=["aubo-sched-locals", "one-line"])
 @pytest.mark.parametrize("statement,expected", [
     ("sleep(1)", "(W113) accessing undefined variable 'sleep'"),
-    ("waitForMotionComplete()", "(W113) accessing undefined variable 'waitForMotionComplete'"),
+    ("waitForMotionComplete()", "(W113) accessing undefined variable 'waitForMotionComplete' (no ARCS function: "
+                                "define it as AUBOScope programs do"),
     ("halt()", "(W113) accessing undefined variable 'halt'"),
     ('socketReadString("mm_socket")',
      "socketReadString takes 5 arguments (variable, socket_name, prefix, suffix, interpret_escape), got 1"),
