@@ -239,7 +239,8 @@ def main(argv: Sequence[str] | None = None) -> int:
 def _main(argv: list[str]) -> int:
     if argv and argv[0] in _DELEGATED:
         module, func = _DELEGATED[argv[0]]
-        return getattr(importlib.import_module(module), func)(argv[1:])
+        # The same handler as every other command: bad input exit 2, anything unexpected one line.
+        return _guarded(lambda: getattr(importlib.import_module(module), func)(argv[1:]))
     parser = build_parser(next((a for a in argv if not a.startswith("-")), ""))   # "": no command given
     args = parser.parse_args(argv)
     # Reports record how they were made; from argv, so a call from Python records its own words.
@@ -249,8 +250,13 @@ def _main(argv: list[str]) -> int:
         return EXIT_USAGE
     logging.basicConfig(level=logging.INFO if getattr(args, "verbose", False) else logging.WARNING,
                         stream=sys.stderr, format="arcsmm: %(message)s")
+    return _guarded(lambda: args.handler(args))
+
+
+def _guarded(run: Callable[[], int]) -> int:
+    """Run a command: its exit status, or one line on stderr and 2 (bad input) / 3 (our fault)."""
     try:
-        return args.handler(args)
+        return run()
     except UsageError as exc:
         print(f"arcsmm: error: {exc}", file=sys.stderr)
         return EXIT_USAGE

@@ -20,6 +20,7 @@ import yaml
 
 from . import catalog as cat
 from . import status as st
+from .bounded_data import DataLimitError, check_depth, document_validator, load_json, load_yaml
 from .numbers import NumberFormatError, is_float_text, parse_int, parse_number
 from .poses import DEFAULT_CONVENTION
 
@@ -230,9 +231,11 @@ def load_scene(source: str | Path) -> Scene:
 def parse_scene(text: str, source: str = "<scene>", fmt: Literal["yaml", "json"] = "yaml",
                 default_name: str = "scene") -> Scene:
     try:
-        doc = json.loads(text) if fmt == "json" else yaml.safe_load(text)
+        doc = load_json(text) if fmt == "json" else load_yaml(text)
     except (json.JSONDecodeError, yaml.YAMLError) as exc:
         raise SceneError("", f"not valid {fmt.upper()}: {exc}", source) from None
+    except DataLimitError as exc:
+        raise SceneError("", f"refused: {exc}", source) from None
     return scene_from_document(doc, source, default_name)
 
 
@@ -242,8 +245,12 @@ def scene_from_document(doc: Any, source: str = "<scene>", default_name: str = "
         doc = {}
     if not isinstance(doc, dict):
         raise SceneError("", f"a scene is a mapping, got {type(doc).__name__}", source)
+    try:
+        check_depth(doc)    # a scene from a trace attachment has not been through load_json's bounds
+    except DataLimitError as exc:
+        raise SceneError("", f"refused: {exc}", source) from None
     doc = _normalize_keys(doc, source)
-    validator = jsonschema.Draft202012Validator(schema())
+    validator = document_validator(schema())
     errors = sorted(validator.iter_errors(doc), key=lambda e: (list(map(str, e.absolute_path)), e.message))
     if errors:
         err = _most_specific(errors[0])
@@ -259,12 +266,17 @@ def _most_specific(err: jsonschema.ValidationError) -> jsonschema.ValidationErro
     return best
 
 
+_MESSAGE_LIMIT = 300   # jsonschema quotes the whole offending value; a scene's can be megabytes
+
+
 def _message(err: jsonschema.ValidationError) -> str:
     if err.validator == "additionalProperties":
-        return err.message.replace("Additional properties are not allowed", "unknown key(s):")
-    if "propertyNames" in err.absolute_schema_path:
-        return f"{err.instance!r} is not a valid key here: expected {err.schema.get('description', 'another key')}"
-    return err.message
+        text = err.message.replace("Additional properties are not allowed", "unknown key(s):")
+    elif "propertyNames" in err.absolute_schema_path:
+        text = f"{err.instance!r} is not a valid key here: expected {err.schema.get('description', 'another key')}"
+    else:
+        text = err.message
+    return text if len(text) <= _MESSAGE_LIMIT else text[:_MESSAGE_LIMIT] + " ..."
 
 
 def _path(parts) -> str:

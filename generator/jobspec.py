@@ -22,6 +22,7 @@ import jsonschema
 import yaml
 
 from arcsmm.conformance import catalog
+from arcsmm.conformance.bounded_data import DataLimitError, check_depth, document_validator, load_json, load_yaml
 
 from .lua_names import reserved_names
 
@@ -40,6 +41,9 @@ _IDENTIFIER = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 
 
 MIN_BLEND_MM = 1.0   # docs/spec/arcs-api.md §2: moveLine's blend radius is 0.001-1 m (or 0)
+# The program writes numbers with at most 6 decimals (conformance/numbers.py): a duration below
+# 1 ms would reach the controller as something else, so a wait is 0 or at least this.
+MIN_DURATION_S = 0.001
 
 
 class JobSpecError(ValueError):
@@ -236,14 +240,14 @@ def load_jobspec(path: str | Path) -> JobSpec:
 
 def parse_jobspec(text: str, fmt: str = "yaml", source: str = "spec") -> JobSpec:
     try:
-        if fmt == "json":
-            doc = json.loads(text)
-        else:
-            # safe_load: a job spec is data; YAML tags that build objects are refused.
-            doc = yaml.safe_load(text)
+        # A job spec is data: YAML tags that build objects, aliases, deep nesting and huge
+        # integers are refused (conformance/bounded_data.py).
+        doc = load_json(text) if fmt == "json" else load_yaml(text)
     except (yaml.YAMLError, json.JSONDecodeError) as exc:
         where = _parse_error_location(exc)
         raise JobSpecError(source, f"not valid {fmt.upper()}{where}: {_first_line(exc)}") from None
+    except DataLimitError as exc:
+        raise JobSpecError(source, f"refused: {exc}") from None
     return validate_jobspec(doc)
 
 
@@ -251,6 +255,10 @@ def validate_jobspec(doc: Any) -> JobSpec:
     """Validate a parsed document (dict) and build the model; raises JobSpecError."""
     if not isinstance(doc, dict):
         raise JobSpecError("spec", f"must be a mapping of keys, got {_type_name(doc)}")
+    try:
+        check_depth(doc)    # before anything walks it recursively
+    except DataLimitError as exc:
+        raise JobSpecError("spec", f"refused: {exc}") from None
     doc = _normalise(copy.deepcopy(doc))
     _check_plain_data(doc, "")
     _schema_check(doc)
@@ -310,7 +318,7 @@ def _check_plain_data(value: Any, path: str) -> None:
 
 # ---------------------------------------------------------------------------- the schema
 def _schema_check(doc: dict) -> None:
-    validator = jsonschema.Draft202012Validator(job_schema())
+    validator = document_validator(job_schema())
     errors = list(validator.iter_errors(doc))
     if not errors:
         return
@@ -336,6 +344,8 @@ def _describe(err: jsonschema.ValidationError) -> tuple[str, str]:
         return _join(path, key), f"unknown key{tip}"
     field = path or "spec"
     if v == "type":
+        if err.validator_value == "integer" and isinstance(inst, float) and inst.is_integer():
+            return field, f"must be an integer, got {_show(inst)} (write it without the decimal point)"
         return field, f"must be {_article(err.validator_value)}, got {_type_name(inst)}"
     if v == "enum":
         return field, f"must be one of {', '.join(_show(x) for x in err.validator_value)}, got {_show(inst)}"
@@ -452,12 +462,25 @@ def _cross_check(doc: dict) -> None:
             # ARCS documents blend radii of 0.001-1 m; 0 (no blend) is what every program writes.
             raise JobSpecError("robot.blend_mm", f"must be 0 (no blend) or at least {MIN_BLEND_MM:g} mm, "
                                                  f"the controller's documented minimum, got {blend:g}")
+    _check_durations(doc, "")
     labels = [ln["label"] for ln in doc["label_names"]]
     for i, lab in enumerate(labels):
         if lab in labels[:i]:
             raise JobSpecError(f"label_names[{i}].label", f"label {lab} is named twice")
     if doc["on_empty"]["policy"] != "retry" and "retries" in doc["on_empty"]:
         raise JobSpecError("on_empty.retries", "is only used with policy retry")
+
+
+def _check_durations(value: Any, path: str) -> None:
+    """Every duration (a key ending in _s) is 0 or at least MIN_DURATION_S."""
+    if isinstance(value, dict):
+        for key, item in value.items():
+            where = _join(path, key)
+            if key.endswith("_s") and not key.endswith(("deg_s", "mm_s")) and isinstance(item, (int, float)) \
+                    and not isinstance(item, bool) and 0 < item < MIN_DURATION_S:
+                raise JobSpecError(where, f"must be 0 or at least {MIN_DURATION_S:g} s (1 ms), got {item!r}: a "
+                                          "shorter duration does not survive the program's number format")
+            _check_durations(item, where)
 
 
 def _check_start_pose(section: dict, prefix: str, codes: dict[str, int], allowed: frozenset[int], profile: str) -> None:

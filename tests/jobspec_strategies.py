@@ -8,6 +8,11 @@ from __future__ import annotations
 from hypothesis import strategies as st
 
 # Finite floats with at most 6 decimals, as format_float writes them exactly.
+def durations(hi: float) -> st.SearchStrategy[float]:
+    """0, or 1 ms .. hi: what a duration may be (a shorter one does not survive the number format)."""
+    return st.just(0) | decimals(0.001, hi)
+
+
 def decimals(lo: float, hi: float, *, exclude_lo: bool = False) -> st.SearchStrategy[float]:
     lo_i, hi_i = int(round(lo * 10**6)), int(round(hi * 10**6))
     return st.integers(lo_i + (1 if exclude_lo else 0), hi_i).map(lambda n: n / 10**6)
@@ -28,14 +33,14 @@ def robot_section(draw, kind: str) -> dict:
     if pick or draw(st.booleans()):
         robot["gripper"] = {"do": draw(st.integers(0, 15))}
         if draw(st.booleans()):
-            robot["gripper"]["settle_s"] = draw(decimals(0, 60))
+            robot["gripper"]["settle_s"] = draw(durations(60))
     if draw(st.booleans()):
         robot["approach_mm"] = draw(decimals(0, 2000))
     if draw(st.booleans()):
         robot["tcp_offset_mm_deg"] = draw(st.lists(decimals(-10000, 10000), min_size=6, max_size=6))
     if draw(st.booleans()):
-        robot["speed"] = {"joint_deg_s": draw(decimals(0, 360, exclude_lo=True)),
-                          "linear_mm_s": draw(decimals(0, 5000, exclude_lo=True))}
+        robot["speed"] = {"joint_deg_s": draw(decimals(0.001, 360)),
+                          "linear_mm_s": draw(decimals(0.001, 5000))}
     if draw(st.booleans()):
         robot["blend_mm"] = draw(st.just(0) | decimals(1, 500))   # 0 or the controller's 1 mm minimum
     return robot
@@ -49,7 +54,7 @@ def job_specs(draw, text: st.SearchStrategy[str] = free_text) -> dict:
     spec: dict = {"arcsmm": 1, "name": draw(names), "kind": kind, "profile": profile,
                   "cycles": draw(st.integers(0, 5)),
                   "vision_system": {"host": draw(text.filter(bool)), "port": draw(st.integers(1, 65535)),
-                                    "timeout_s": draw(decimals(0, 3600, exclude_lo=True))}}
+                                    "timeout_s": draw(decimals(0.001, 3600))}}
     if draw(st.booleans()):
         spec["description"] = draw(text)
     if draw(st.booleans()):
@@ -94,13 +99,13 @@ def job_specs(draw, text: st.SearchStrategy[str] = free_text) -> dict:
         spec["viz"] = viz
     else:
         spec["calibration"] = {"move_type": draw(st.sampled_from(["linear", "joint"])),
-                               "wait_s": draw(decimals(0, 60))}
+                               "wait_s": draw(durations(60))}
     if kind != "calibration" or draw(st.booleans()):
         spec["robot"] = draw(robot_section(kind))
     spec["on_error"] = {"policy": draw(st.sampled_from(["halt", "retry", "skip_cycle"])),
-                        "retries": draw(st.integers(0, 5)), "delay_s": draw(decimals(0, 10))}
+                        "retries": draw(st.integers(0, 5)), "delay_s": draw(durations(10))}
     empty = draw(st.sampled_from(["end", "retry", "skip_cycle"]))
-    spec["on_empty"] = {"policy": empty, "delay_s": draw(decimals(0, 10))}
+    spec["on_empty"] = {"policy": empty, "delay_s": draw(durations(10))}
     if empty == "retry" and draw(st.booleans()):
         spec["on_empty"]["retries"] = draw(st.integers(1, 5))
     return spec
