@@ -271,10 +271,7 @@ def _guarded(run: Callable[[], int]) -> int:
         if known is not None:
             print(f"arcsmm: error: {known}", file=sys.stderr)
             return EXIT_USAGE
-        print(f"arcsmm: internal error: {type(exc).__name__}: {exc}", file=sys.stderr)
-        if os.environ.get("ARCSMM_DEBUG"):
-            traceback.print_exc()
-        return EXIT_INTERNAL
+        return _internal_error(exc)
 
 
 def _import_failed(exc: ImportError) -> int:
@@ -284,6 +281,11 @@ def _import_failed(exc: ImportError) -> int:
     if message is not None:
         print(f"arcsmm: {message}", file=sys.stderr)
         return EXIT_USAGE
+    return _internal_error(exc)
+
+
+def _internal_error(exc: BaseException) -> int:
+    """arcsmm's own fault: one line, exit 3 (ARCSMM_DEBUG=1 adds the traceback)."""
     print(f"arcsmm: internal error: {type(exc).__name__}: {exc}", file=sys.stderr)
     if os.environ.get("ARCSMM_DEBUG"):
         traceback.print_exception(exc)

@@ -553,6 +553,11 @@ class ArcsRuntime:
             return None
         return i
 
+    def _io_read(self, name: str, index: Any, valid: range, bank: dict[int, bool]) -> bool | None:
+        self._check_abort()
+        i = self._io_index(name, index, valid)
+        return None if i is None else bank.get(i, False)
+
     def g_setStandardDigitalOutput(self, index: Any, value: bool) -> None:
         self._check_abort()
         i = self._io_index("setStandardDigitalOutput", index, STANDARD_IO)
@@ -561,14 +566,10 @@ class ArcsRuntime:
             self._emit("io", "setStandardDigitalOutput", [i, bool(value)])
 
     def g_getStandardDigitalOutput(self, index: Any) -> bool | None:
-        self._check_abort()
-        i = self._io_index("getStandardDigitalOutput", index, STANDARD_IO)
-        return None if i is None else self.robot.standard_do.get(i, False)
+        return self._io_read("getStandardDigitalOutput", index, STANDARD_IO, self.robot.standard_do)
 
     def g_getStandardDigitalInput(self, index: Any) -> bool | None:
-        self._check_abort()
-        i = self._io_index("getStandardDigitalInput", index, STANDARD_IO)
-        return None if i is None else self.robot.standard_di.get(i, False)
+        return self._io_read("getStandardDigitalInput", index, STANDARD_IO, self.robot.standard_di)
 
     def g_setToolIoInput(self, index: Any, is_input: bool) -> None:
         self._check_abort()
@@ -588,14 +589,10 @@ class ArcsRuntime:
         self._emit("io", "setToolDigitalOutput", [i, bool(value)])
 
     def g_getToolDigitalOutput(self, index: Any) -> bool | None:
-        self._check_abort()
-        i = self._io_index("getToolDigitalOutput", index, TOOL_IO)
-        return None if i is None else self.robot.tool_do.get(i, False)
+        return self._io_read("getToolDigitalOutput", index, TOOL_IO, self.robot.tool_do)
 
     def g_getToolDigitalInput(self, index: Any) -> bool | None:
-        self._check_abort()
-        i = self._io_index("getToolDigitalInput", index, TOOL_IO)
-        return None if i is None else self.robot.tool_di.get(i, False)
+        return self._io_read("getToolDigitalInput", index, TOOL_IO, self.robot.tool_di)
 
     # -- logging ---------------------------------------------------------------------------------------
     def g_textmsg(self, msg: str) -> None:
