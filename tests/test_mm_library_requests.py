@@ -159,3 +159,39 @@ def test_error_status_is_stored_and_nothing_is_returned(call, reply, status):
     event = run.last_call()
     assert (event["g_mm_status"], event["error"]) == (status, None)
     assert event["result"] in ([], [None])
+
+
+def test_auto_calib_linear_moves_put_the_flange_at_the_point_whatever_the_tcp_offset():
+    # 701's pose is the flange: with a 150 mm tool the TCP must go 150 mm further along the tool axis.
+    flange = [450.0, 20.0, 380.0, 180.0, 0.0, 90.0]
+    point = ",".join(str(v) for v in flange) + ",0.0,0.0,0.0,0.0,0.0,0.0"
+    with ScriptedPeer([f"701,7101,0,{point}", f"701,7101,1,{point}"]) as peer:
+        run = run_mm(peer, "setTcpOffset({0, 0.02, 0.15, 0, 0, 0.3})\nmm_auto_calib(1, 0.1)")
+    assert run.outcome.status == "completed", run.outcome.message
+    reported = [float(v) for v in run.requests[1].split(",")[2:8]]
+    assert run.requests[1].split(",")[1] == "1"                       # reached
+    assert reported[:3] == pytest.approx(flange[:3], abs=1e-3)
+    assert [math.cos(math.radians(a - b)) for a, b in zip(reported[3:], flange[3:])] == pytest.approx([1, 1, 1])
+    assert run.runtime.robot.tcp_offset == pytest.approx([0, 0.02, 0.15, 0, 0, 0.3])   # the tool is left alone
+
+
+def test_a_plan_speed_is_a_number_and_a_tool_id_an_integer():
+    with ScriptedPeer(["111,1103,1,0,1.0,2.0,3.0,4.0,5.0,6.0,2,3,12.5"]) as peer:
+        run = run_mm(peer, "mm_get_plan_data(1, 2)\nP, MOVE, TOOL, SPEED = mm_get_plan_pos(1)")
+    assert (run.value("MOVE"), run.value("TOOL"), run.value("SPEED")) == (2, 3, 12.5)
+    assert run.runtime.lua_eval("math.type(TOOL)") == "integer"
+
+
+def test_profile_1_6_sends_the_six_current_joints_only_for_pose_type_1():
+    with ScriptedPeer(["101,1102"]) as peer:
+        run = run_mm(peer, "mm_start_vision(1, 0, 1)", profile="1.6", initial_joints=JOINTS)
+    fields = run.requests[0].split(",")
+    assert fields[:4] == ["101", "1", "0", "1"] and len(fields) == 4 + 6
+    assert [float(v) for v in fields[4:]] == pytest.approx([math.degrees(q) for q in JOINTS], abs=1e-5)
+
+
+@pytest.mark.parametrize("option", ["none", "None", "NONE"])
+def test_the_option_none_in_any_spelling_does_nothing(option):
+    with ScriptedPeer([]) as peer:
+        run = run_mm(peer, f'mm_get_data("{option}")\nmm_additional_function("{option}", 1)')
+    assert run.requests == [] and [c["g_mm_status"] for c in run.calls()[2:]] == [0, 0]
