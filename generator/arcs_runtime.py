@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import logging
 import math
+import re
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -37,6 +38,8 @@ SYNC_TICK_S = 0.004        # what sched.sync() lets pass when no move is under w
 STANDARD_IO = range(16)    # standard digital inputs / outputs 0-15 (AUBO's example)
 TOOL_IO = range(4)         # tool-flange IO pins 0-3
 ROBOTS = (1,)              # one robot per controller
+
+_NIL_GLOBAL_RE = re.compile(r"attempt to call a nil value \(global '(?P<name>[A-Za-z_][A-Za-z_0-9]*)'\)")
 
 __all__ = ["ArcsRuntime", "Budgets", "BudgetExceeded", "ProgramError", "RunOutcome", "RobotState", "to_python"]
 
@@ -184,7 +187,7 @@ class ArcsRuntime:
                 if "not enough memory" in str(exc):
                     self._abort = self._memory_abort()
                 else:
-                    status, message = "error", str(exc)
+                    status, message = "error", self._explain(str(exc))
         finally:
             self._sockets.close_all()
             self._finish_motion()
@@ -197,6 +200,22 @@ class ArcsRuntime:
             message = self._abort.message
         return RunOutcome(status, message, self._instructions, sim_seconds,  # type: ignore[arg-type]
                           outcome_events, list(self._sockets.opens), self.variant.name)
+
+    def _explain(self, message: str) -> str:
+        """A Lua error, plus where an ARCS name really lives when the program looked in the wrong place."""
+        m = _NIL_GLOBAL_RE.search(message)
+        if m is None:
+            return message
+        name = m.group("name")
+        first, _, rest = message.partition("\n")
+        if name in self._api.sched:
+            hint = f"{name} is sched.{name}: a field of require('aubo').sched, no global"
+        elif name in self._api.globals:
+            hint = ("ARCS functions live in the robot environment: begin the program with "
+                    "local _ENV = require('aubo').sched.select_robot(1)")
+        else:
+            return message
+        return f"{first} ({hint})" + (f"\n{rest}" if rest else "")
 
     @property
     def socket_opens(self) -> list[SocketOpen]:

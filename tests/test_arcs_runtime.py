@@ -370,3 +370,13 @@ def test_a_read_with_a_suffix_takes_one_message_and_leaves_the_rest():
     # interpret_escape turns the written-out \r of B's suffix into the character; without a \r the
     # strict controller hands over the partial message; then nothing is left for socketReadAllString.
     assert [rt.lua_eval(n) for n in "ABCD"] == ["a\r", "b\r", "partial", ""]
+
+
+@pytest.mark.parametrize("program, hint", [
+    ("textmsg('hi')", "ARCS functions live in the robot environment: begin the program with local _ENV = "
+                      "require('aubo').sched.select_robot(1)"),
+    ("local _ENV = require('aubo').sched.select_robot(1)\nsleep(1)", "sleep is sched.sleep"),
+])
+def test_a_call_of_an_arcs_name_in_the_wrong_place_says_where_it_is(program, hint):
+    outcome, _, _ = run(program, prologue=False)
+    assert outcome.status == "error" and hint in outcome.message.splitlines()[0]
