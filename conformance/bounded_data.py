@@ -1,9 +1,11 @@
 """YAML and JSON documents that a user or a peer hands us (job specs, scenes), read within bounds.
 
 A document is data, so what makes a parser or the code after it explode is refused before it can:
-YAML aliases (an alias bomb of a few hundred bytes expands to billions of nodes for whoever walks
-the result), nesting deeper than MAX_DEPTH (RecursionError in the parser or in the validators), and
-integers longer than MAX_INT_DIGITS (Python refuses to convert 4,300 digits; no field needs 30).
+more than MAX_NODES values once YAML aliases are expanded (an alias bomb of a few hundred bytes
+expands to billions of nodes for whoever walks the result; aliases themselves are fine, `yaml.dump`
+writes them for shared values), nesting deeper than MAX_DEPTH (RecursionError in the parser or in the
+validators), and integers longer than MAX_INT_DIGITS (Python refuses to convert 4,300 digits; no
+field needs 30).
 Each refusal is a DataLimitError with one line saying what and where. It parses only: no files, no
 I/O. ``document_validator`` is the JSON Schema validator for such documents: "integer" there means an
 integer, not JSON Schema's "any number with a zero fraction", since `project_id: 1.0` is not an ID.
@@ -18,6 +20,7 @@ import yaml
 
 MAX_DEPTH = 64
 MAX_INT_DIGITS = 30
+MAX_NODES = 1_000_000   # values after alias expansion: far above any real spec or scene, walked in < 1 s
 
 
 class DataLimitError(ValueError):
@@ -32,14 +35,7 @@ def _bounded_int(text: str) -> int:
 
 
 class _BoundedLoader(yaml.SafeLoader):
-    """safe_load without aliases and with bounded integers (depth is checked on the result)."""
-
-    def compose_node(self, parent: Any, index: Any) -> Any:
-        if self.check_event(yaml.AliasEvent):
-            event = self.peek_event()
-            raise DataLimitError(f"line {event.start_mark.line + 1}: YAML aliases (*{event.anchor}) are not "
-                                 "accepted; write the value out")
-        return super().compose_node(parent, index)
+    """safe_load with bounded integers (size and depth are checked on the result)."""
 
     def construct_yaml_int(self, node: Any) -> int:
         digits = str(node.value).lstrip("+-").replace("_", "")
@@ -52,11 +48,17 @@ class _BoundedLoader(yaml.SafeLoader):
 _BoundedLoader.add_constructor("tag:yaml.org,2002:int", _BoundedLoader.construct_yaml_int)
 
 
-def check_depth(doc: Any, limit: int = MAX_DEPTH) -> None:
-    """Refuse containers nested deeper than ``limit`` (iteratively: no recursion to exhaust)."""
+def check_depth(doc: Any, limit: int = MAX_DEPTH, max_nodes: int = MAX_NODES) -> None:
+    """Refuse containers nested deeper than ``limit``, or more than ``max_nodes`` values counting
+    every alias as the copy a reader walks (iteratively: no recursion to exhaust, and it stops at
+    the limit instead of walking a bomb to its end)."""
     stack: list[tuple[Any, int]] = [(doc, 1)]
+    seen = 0
     while stack:
         value, depth = stack.pop()
+        seen += 1
+        if seen > max_nodes:
+            raise DataLimitError(f"more than {max_nodes} values once YAML aliases are expanded")
         if isinstance(value, dict):
             children = value.values()
         elif isinstance(value, list):

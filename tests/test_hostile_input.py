@@ -1,6 +1,6 @@
 """Job specs and scenes that try to hang or crash a command: refused in one line with exit 2, fast.
 
-The cases of the adversarial probe (issue 13): a YAML alias bomb, nesting far deeper than any spec,
+The cases of the adversarial probe (issue 13): a YAML alias bomb (aliases are fine, their expansion is capped), nesting far deeper than any spec,
 integers of thousands of digits, an integer field written `1.0`, a duration that cannot survive the
 program's number format; and `generate` / `lint` behind the same handler as every other command.
 """
@@ -45,13 +45,21 @@ def test_a_yaml_alias_bomb_is_refused_at_once(job, command, capsys, tmp_path):
     assert len(ALIAS_BOMB) < 2000
     args = [command, job(ALIAS_BOMB)] + (["--trace", str(tmp_path / "t.mcap")] if command == "run" else [])
     assert main(args) == 2
-    assert "YAML aliases (*a0) are not accepted" in one_error_line(capsys)
+    assert "more than 1000000 values once YAML aliases are expanded" in one_error_line(capsys)
+
+
+def test_aliases_of_a_modest_document_are_fine(job, capsys):
+    # yaml.dump writes aliases for shared values; those documents are ordinary job specs.
+    text = (BASE % ("", "1")).replace("place_jps_deg: [0, 0, 0, 0, 0, 0]", "place_jps_deg: *home").replace(
+        "capture_jps_deg: [0, 0, 0, 0, 0, 0]", "capture_jps_deg: &home [0, 0, 0, 0, 0, 0]")
+    assert "*home" in text
+    assert main(["generate", job(text)]) == 0
 
 
 @pytest.mark.timeout(30)
 def test_a_scene_alias_bomb_is_refused_by_serve(job, capsys):
     assert main(["serve", "--scene", job(ALIAS_BOMB.replace("kind: vision_pick\n", ""))]) == 2
-    assert "YAML aliases" in one_error_line(capsys)
+    assert "once YAML aliases are expanded" in one_error_line(capsys)
 
 
 @pytest.mark.parametrize("text, suffix, words", [
