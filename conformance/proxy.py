@@ -10,18 +10,16 @@ import asyncio
 import contextlib
 import logging
 import socket
-import struct
 from dataclasses import dataclass, field
 from typing import Any
 
 from .clock import Clock, WallClock
 from .frame_splitter import FrameSplitter
 from .server import TraceSink, format_address
-from .service_thread import ServiceThread, TcpService
+from .service_thread import FRAMES_PER_TURN, READ_CHUNK, ServiceThread, TcpService, next_turn, peer_gone, reset
 
 log = logging.getLogger("arcsmm.record")
 
-READ_CHUNK = 65536
 CONNECT_TIMEOUT_S = 5.0
 
 
@@ -108,7 +106,7 @@ class RecordingProxy(TcpService):
                 log.warning("conn %d: cannot connect to upstream %s: %s; resetting the robot side",
                             conn, self.upstream, reason)
                 # The robot would have seen the refusal had it connected directly: reset it.
-                _reset(robot_writer)
+                reset(robot_writer)
                 ending = "reset"
                 return
             _no_delay(up_writer)
@@ -124,7 +122,7 @@ class RecordingProxy(TcpService):
                     self._frame(conn, leg.direction, pending, now, partial=True)
             for leg in legs:
                 if ending == "reset":
-                    _reset(leg.writer)
+                    reset(leg.writer)
                 else:
                     with contextlib.suppress(Exception):
                         leg.writer.close()
@@ -153,8 +151,10 @@ class RecordingProxy(TcpService):
                     await pump
 
     async def _pump(self, conn: int, leg: _Leg) -> str:
-        """Relay one direction: forward each chunk first, then record the frames it completes.
-        Returns ``eof`` (the source half-closed; passed on) or ``reset``."""
+        """Relay one direction: forward each piece first, then record the frames it completes.
+        A piece holds at most ``FRAMES_PER_TURN`` frame ends; the other connections get their turn
+        after each. Returns ``eof`` (the source half-closed; passed on) or ``reset`` (either side
+        was reset or lost: what the lost side can no longer take is dropped, not relayed)."""
         while True:
             try:
                 data = await leg.reader.read(READ_CHUNK)
@@ -162,19 +162,36 @@ class RecordingProxy(TcpService):
                 return "reset"
             if not data:
                 with contextlib.suppress(Exception):
-                    if leg.writer.can_write_eof():
+                    if not peer_gone(leg.writer) and leg.writer.can_write_eof():
                         leg.writer.write_eof()  # pass the half-close on, like the peer would see it
                 return "eof"
-            now = self.clock.now_ns()
-            leg.writer.write(data)  # into the socket now; recording comes after, off the data path
-            # No await between the write and the recording: a reply cannot be recorded before
-            # the request that caused it, so file order stays causal order.
-            for frame in leg.splitter.feed(data):
-                self._frame(conn, leg.direction, frame, now)
+            while data:
+                if peer_gone(leg.writer):
+                    return "reset"
+                cut = _turn_length(data)
+                piece, data = data[:cut], data[cut:]
+                now = self.clock.now_ns()
+                leg.writer.write(piece)  # into the socket now; recording comes after, off the data path
+                # No await between the write and the recording: a reply cannot be recorded before
+                # the request that caused it, so file order stays causal order.
+                for frame in leg.splitter.feed(piece):
+                    self._frame(conn, leg.direction, frame, now)
+                await next_turn()
             try:
-                await leg.writer.drain()  # back-pressure only; the bytes were already handed over
+                await leg.writer.drain()  # back-pressure: a side that does not read stops this one
             except (ConnectionError, OSError):
                 return "reset"
+
+
+def _turn_length(data: bytes, frames: int = FRAMES_PER_TURN) -> int:
+    """Length of the longest prefix of ``data`` with at most ``frames`` frame ends (``\\r``)."""
+    end = 0
+    for _ in range(frames):
+        end = data.find(b"\r", end)
+        if end < 0:
+            return len(data)
+        end += 1
+    return end
 
 
 def _no_delay(writer: asyncio.StreamWriter) -> None:
@@ -182,16 +199,6 @@ def _no_delay(writer: asyncio.StreamWriter) -> None:
     if sock is not None:
         with contextlib.suppress(OSError):
             sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
-
-
-def _reset(writer: asyncio.StreamWriter) -> None:
-    """Close with an RST (SO_LINGER 0), so the peer sees a reset, not an orderly close."""
-    sock = writer.get_extra_info("socket")
-    if sock is not None:
-        with contextlib.suppress(OSError):
-            sock.setsockopt(socket.SOL_SOCKET, socket.SO_LINGER, struct.pack("ii", 1, 0))
-    with contextlib.suppress(Exception):
-        writer.transport.abort()
 
 
 class ProxyThread(ServiceThread):

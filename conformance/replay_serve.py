@@ -32,7 +32,8 @@ from .findings import FAIL, TRUNCATED, Finding
 from .replay_compare import compare_request, shown
 from .replay_script import RecordedConnection, ReplayScript
 from .server import TraceSink, run_until_signalled
-from .service_thread import TcpService
+from .service_thread import (FRAMES_PER_TURN, READ_CHUNK, WRITE_BACKLOG_LIMIT, TcpService, allow_backlog, next_turn,
+                             over_backlog, peer_gone)
 from .trace_format import TOPIC_CONNECTION, TOPIC_REQUEST
 
 log = logging.getLogger("arcsmm.replay")
@@ -43,7 +44,6 @@ log = logging.getLogger("arcsmm.replay")
 DIVERGENCE_RULE = "RPL-001"
 DIVERGENCE_LEVEL = "MUST"
 POLL_S = 0.5          # reads wake up this often to notice the end of the run (bounded waits)
-READ_CHUNK = 65536
 UNRECORDED_STATUS = 3001   # protocol.md §6 "unknown command": the recording knows no such request here
 
 
@@ -135,13 +135,14 @@ class ServePlayer(TcpService):
         self._connection(conn, "open", peer)
         recorded = self.recorded[conn - 1] if conn <= len(self.recorded) else None
         state = _ConnState()
+        allow_backlog(writer)
         try:
             if recorded is None:
                 self._divergence(conn, TOPIC_CONNECTION, self._seq[TOPIC_CONNECTION],
                                  f"{len(self.recorded)} connection(s), as recorded", f"connection {conn}")
             else:
                 await self._serve(conn, recorded, reader, writer, state)
-        except (ConnectionResetError, BrokenPipeError):
+        except (ConnectionError, OSError):
             state.ending = "reset"
         except asyncio.CancelledError:
             pass
@@ -185,7 +186,13 @@ class ServePlayer(TcpService):
                 state.client_closed = True
                 break
             self._last_activity = time.monotonic()
-            for frame in framer.feed(data):
+            for index, frame in enumerate(framer.feed(data)):
+                if index and index % FRAMES_PER_TURN == 0:
+                    await next_turn()        # a bounded turn: the other connections go next
+                if peer_gone(writer):
+                    state.ending = "reset"   # lost: the rest of its requests are dropped, not answered
+                    state.pending = b""
+                    return
                 if isinstance(frame, Oversized):
                     self._divergence(conn, TOPIC_REQUEST, self._seq[TOPIC_REQUEST] + 1, "a recorded request",
                                      "a request longer than the line limit")
@@ -218,7 +225,14 @@ class ServePlayer(TcpService):
                     continue         # the recording has no answer either: reproduce the silence
                 self._frame(conn, "response", ex.response)
                 writer.write(ex.response)
+            if over_backlog(writer, conn, log):
+                self._divergence(conn, TOPIC_REQUEST, self._seq[TOPIC_REQUEST], "a client that reads its answers",
+                                 f"more than {WRITE_BACKLOG_LIMIT} bytes of answers left unread; connection reset")
+                state.missing = 0      # that divergence says it all; the connection ends here
+                state.ending = "reset"
+                return
             await writer.drain()
+            await next_turn()
         state.pending = framer.pending
 
     # -------------------------------------------------------------------------- helpers

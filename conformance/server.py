@@ -17,11 +17,19 @@ from typing import Any, Awaitable, Callable, Protocol
 
 from .clock import Clock, WallClock
 from .codec import Framer, Oversized
-from .service_thread import ServiceThread, TcpService, format_address  # noqa: F401 - re-exported
+from .service_thread import (  # noqa: F401 - ServiceThread, TcpService, format_address re-exported
+    FRAMES_PER_TURN,
+    READ_CHUNK,
+    ServiceThread,
+    TcpService,
+    allow_backlog,
+    format_address,
+    next_turn,
+    over_backlog,
+    peer_gone,
+)
 
 log = logging.getLogger("arcsmm.server")
-
-READ_CHUNK = 65536
 
 
 class FrameHandler(Protocol):
@@ -94,6 +102,7 @@ class VisionServer(TcpService):
         with self._lock:
             self._record_connection(conn, "open", peer)
         log.info("conn %d: open from %s", conn, peer)
+        allow_backlog(writer)
         framer = Framer()
         ending = "close"
         try:
@@ -108,11 +117,14 @@ class VisionServer(TcpService):
                     break
                 if not data:
                     break
-                keep_open = self._answer(conn, framer, data, writer)
-                await writer.drain()
-                if not keep_open:
+                outcome = await self._answer(conn, framer, data, writer)
+                if outcome == "gone":
+                    ending = "reset"      # lost, or reset for not reading: its other requests are dropped
                     break
-        except (ConnectionResetError, BrokenPipeError):
+                if outcome == "close":
+                    break
+                await writer.drain()      # raises for a connection lost meanwhile
+        except (ConnectionError, OSError):
             ending = "reset"
         except asyncio.CancelledError:
             ending = "close"
@@ -127,30 +139,47 @@ class VisionServer(TcpService):
             with contextlib.suppress(Exception):
                 writer.close()
 
-    def _answer(self, conn: int, framer: Framer, data: bytes, writer: asyncio.StreamWriter) -> bool:
-        """Frame ``data`` and answer every complete frame in order, all under the lock, so a
-        thread asking :meth:`quiescent` never sees bytes counted but not yet answered.
-        False when the connection must close."""
-        with self._lock:
-            self.stats.bytes_received += len(data)
-            for frame in framer.feed(data):
-                if isinstance(frame, Oversized):
-                    reply = frame.reply()
-                    log.warning("conn %d: request longer than the line limit, answering %r and closing", conn, reply)
+    async def _answer(self, conn: int, framer: Framer, data: bytes, writer: asyncio.StreamWriter) -> str:
+        """Frame ``data`` and answer its complete frames in order, ``FRAMES_PER_TURN`` at a time,
+        giving the other connections their turn in between. ``open`` to go on reading, ``close``
+        after an oversized request, ``gone`` when the connection was lost or reset because its
+        peer does not read (the rest of its requests are dropped, not answered).
+
+        ``bytes_received`` counts ``data`` once its last frame is answered, each turn under the
+        lock, so a thread asking :meth:`quiescent` never sees bytes counted but not yet answered."""
+        frames = framer.feed(data)
+        for start in range(0, len(frames) or 1, FRAMES_PER_TURN):
+            last = start + FRAMES_PER_TURN >= len(frames)
+            with self._lock:
+                for frame in frames[start:start + FRAMES_PER_TURN]:
+                    if peer_gone(writer):
+                        self.stats.bytes_received += len(data)
+                        return "gone"
+                    if isinstance(frame, Oversized):
+                        reply = frame.reply()
+                        log.warning("conn %d: request longer than the line limit, answering %r and closing",
+                                    conn, reply)
+                        self._record_frame(conn, "response", reply)
+                        self.stats.bytes_received += len(data)
+                        self.stats.bytes_sent += len(reply)
+                        writer.write(reply)
+                        return "close"
+                    self._record_frame(conn, "request", frame)
+                    self.stats.requests += 1
+                    reply = self._handle(conn, frame)
                     self._record_frame(conn, "response", reply)
+                    self.stats.responses += 1
                     self.stats.bytes_sent += len(reply)
+                    if self.verbose:
+                        log.info("conn %d: %r -> %r", conn, frame, reply)
                     writer.write(reply)
-                    return False
-                self._record_frame(conn, "request", frame)
-                self.stats.requests += 1
-                reply = self._handle(conn, frame)
-                self._record_frame(conn, "response", reply)
-                self.stats.responses += 1
-                self.stats.bytes_sent += len(reply)
-                if self.verbose:
-                    log.info("conn %d: %r -> %r", conn, frame, reply)
-                writer.write(reply)
-        return True
+                if last:
+                    self.stats.bytes_received += len(data)
+            if over_backlog(writer, conn, log):
+                return "gone"
+            if not last:
+                await next_turn()
+        return "open"
 
     def quiescent(self, peer_sent: int, peer_received: int) -> bool:
         """True when the server has read all ``peer_sent`` bytes, answered every complete frame,

@@ -10,8 +10,63 @@ from __future__ import annotations
 import asyncio
 import contextlib
 import ipaddress
+import logging
+import socket
+import struct
 import threading
 from typing import Any, Callable, Collection
+
+# Fair serving: every service below answers (or relays) at most FRAMES_PER_TURN frames of one
+# connection before the event loop gives the others their turn, reads at most READ_CHUNK bytes
+# at a time, and closes a connection whose peer leaves more than WRITE_BACKLOG_LIMIT bytes of
+# output unread (a robot has one request outstanding at a time, FRM-009: one reply is < 2 KiB).
+FRAMES_PER_TURN = 8
+READ_CHUNK = 1024
+WRITE_BACKLOG_LIMIT = 256 * 1024
+
+
+async def next_turn() -> None:
+    """Let every other ready connection run before this one goes on."""
+    await asyncio.sleep(0)
+
+
+def peer_gone(writer: asyncio.StreamWriter) -> bool:
+    """True once the connection is closing or lost: nothing more is written to it (asyncio would
+    log ``socket.send() raised exception.`` for every write to a lost transport)."""
+    return writer.transport.is_closing()
+
+
+def allow_backlog(writer: asyncio.StreamWriter, limit: int = WRITE_BACKLOG_LIMIT) -> None:
+    """Let ``drain()`` wait only past ``limit``: below it, output is buffered, not throttled."""
+    with contextlib.suppress(Exception):
+        writer.transport.set_write_buffer_limits(high=limit)
+
+
+def over_backlog(writer: asyncio.StreamWriter, conn: int, log: logging.Logger,
+                 limit: int = WRITE_BACKLOG_LIMIT) -> bool:
+    """When the peer left more than ``limit`` bytes unread, log it once and reset the connection
+    (SO_LINGER 0, then abort: what is buffered for it, here and in the kernel, is thrown away).
+    True when it did."""
+    try:
+        backlog = writer.transport.get_write_buffer_size()
+    except Exception:  # noqa: BLE001 - a transport already gone has no backlog to judge
+        return False
+    if backlog <= limit:
+        return False
+    log.warning("conn %d: the peer does not read what it is sent (%d bytes waiting, limit %d): resetting",
+                conn, backlog, limit)
+    reset(writer)
+    return True
+
+
+def reset(writer: asyncio.StreamWriter) -> None:
+    """Close with an RST (SO_LINGER 0), so the peer sees a reset, not an orderly close."""
+    sock = writer.get_extra_info("socket")
+    if sock is not None:
+        with contextlib.suppress(OSError):
+            sock.setsockopt(socket.SOL_SOCKET, socket.SO_LINGER, struct.pack("ii", 1, 0))
+    with contextlib.suppress(Exception):
+        writer.transport.abort()
 
 
 def format_address(host: str, port: int) -> str:

@@ -26,6 +26,8 @@ from arcsmm.conformance.trace_format import TraceMetadata
 from arcsmm.conformance.trace_reader import ConnectionRecord, FrameRecord, open_trace
 from arcsmm.conformance.trace_writer import TraceWriter
 
+from .fairness import FLOOD, FLOOD_P99_S, cycle_latencies, p99, start_flood, stop
+
 REQUESTS = [
     b"901\r",
     b"101,1,0,0,0,0,0,0,0,0\r",
@@ -476,3 +478,37 @@ def test_a_trace_that_cannot_be_written_does_not_stop_the_relay(server, caplog) 
     assert all(r.startswith(b"901,") for r in replies)
     assert proxy.proxy.stats.record_errors > 0
     assert caplog.text.count("cannot record to the trace") == 1
+
+
+# ------------------------------------------------------------------- fairness under a flood
+@pytest.mark.slow
+def test_a_flood_through_the_proxy_does_not_starve_a_well_behaved_robot(tmp_path: Path) -> None:
+    """The issue-13 flood through `arcsmm record` in front of `arcsmm serve` (both processes):
+    the proxy relays each connection a bounded turn at a time, so the good robot's cycle stays
+    fast, a new robot connection is relayed at once, and nothing is written to lost connections."""
+    upstream = subprocess.Popen([sys.executable, "-m", "arcsmm", "serve", "--port", "0", "--scene", "certification"],
+                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        line = upstream.stdout.readline()
+        assert line.startswith("listening on "), line
+        vision = line.split()[-1].rsplit(":", 1)
+        proc, (host, port) = _start_cli(tmp_path, (vision[0], int(vision[1])))
+        try:
+            flood = start_flood(host, port, *FLOOD)
+            try:
+                latencies = cycle_latencies(host, port)
+                started = time.perf_counter()
+                with RobotClient(host, port, timeout=10) as client:   # a new robot connection, mid-flood
+                    client.exchange(b"901\r")
+                connected = time.perf_counter() - started
+            finally:
+                stop(flood, signal.SIGTERM)
+        finally:
+            err = stop(proc, signal.SIGTERM)
+    finally:
+        stop(upstream, signal.SIGTERM)
+    assert p99(latencies) < FLOOD_P99_S, f"p50 {latencies[25] * 1e3:.1f} ms, p99 {p99(latencies) * 1e3:.1f} ms"
+    assert connected < 1.0, connected
+    assert proc.returncode == 0, err
+    assert "socket.send() raised exception" not in err and "cannot connect to upstream" not in err
+    assert not open_trace(tmp_path / "cli.mcap").truncated

@@ -23,6 +23,7 @@ import yaml
 from arcsmm.conformance.client import ClientError, RobotClient
 from arcsmm.conformance.trace_reader import ConnectionRecord, FrameRecord, open_trace
 
+from .fairness import CYCLE, FLOOD_P99_S, cycle_latencies, p99, start_flood, stop
 from .replay_traces import LONG_LIVED, PER_COMMAND, record
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "generator" / "examples"
@@ -57,7 +58,8 @@ def write_job(path: Path, change=None) -> Path:
     job["robot"]["speed"] = {"joint_deg_s": 360, "joint_deg_s2": 3600, "linear_mm_s": 5000, "linear_mm_s2": 50000}
     job["robot"]["gripper"]["settle_s"] = 0
     job["robot"]["approach_mm"] = 0
-    job["robot"]["capture_jps_deg"] = job["robot"]["place_jps_deg"] = [0.0, 0.0, 0.0, 180.0, 0.0, 0.0]  # home
+    home = [0.0, 0.0, 0.0, 180.0, 0.0, 0.0]
+    job["robot"]["capture_jps_deg"], job["robot"]["place_jps_deg"] = home, list(home)  # no YAML alias
     job["on_error"] = {"policy": "halt"}
     if change is not None:
         change(job)
@@ -343,3 +345,54 @@ def test_sigterm_before_any_client_exits_0_or_1_with_strict(bench, tmp_path):
         os.kill(replay.proc.pid, signal.SIGTERM)
         assert replay.finish() == expected, replay.out + replay.err
         assert "0 opened before the replay ended (stopped by a signal)" in replay.out
+
+
+# ------------------------------------------------------------------- fairness under a flood
+def flood_recording(path: Path, pipelined: int = 20_000, cycles: int = 50) -> Path:
+    """Connection 1: ``pipelined`` 901s (what bench/flood.py's pipeliner sends); connection 2: a
+    well-behaved robot's ``cycles`` 101 + 102 cycles, answered by the certification scene."""
+    from arcsmm.conformance.scene import load_scene
+    from arcsmm.conformance.trace_format import TraceMetadata
+    from arcsmm.conformance.trace_writer import TraceWriter
+    from arcsmm.conformance.vision_model import VisionSystem
+    system = VisionSystem(load_scene("certification"), profile="2.2")
+    with TraceWriter(path, TraceMetadata(source="synthetic", vision_endpoint="127.0.0.1:50000")) as writer:
+        t = time.time_ns()
+        writer.connection(1, "open", "127.0.0.1:40001", t)
+        answer = system.handle_frame(b"901\r")
+        for _ in range(pipelined):
+            writer.frame(1, "request", b"901\r", t)
+            writer.frame(1, "response", answer, t)
+        writer.connection(1, "close", "127.0.0.1:40001", t)
+        writer.connection(2, "open", "127.0.0.1:40002", t)
+        for _ in range(cycles):
+            for request in CYCLE:
+                writer.frame(2, "request", request, t)
+                writer.frame(2, "response", system.handle_frame(request), t)
+        writer.connection(2, "close", "127.0.0.1:40002", t)
+    return path
+
+
+@pytest.mark.slow
+def test_a_pipelining_client_does_not_starve_another_one(tmp_path):
+    """The first recorded connection is a client pipelining 20,000 901s and reading slowly; the
+    second a well-behaved robot, whose cycles stay fast because each connection gets a bounded turn."""
+    replay = Replay(flood_recording(tmp_path / "flood.mcap"), "--format", "json", "-o", str(tmp_path / "r.json"))
+    try:
+        flood = start_flood("127.0.0.1", replay.port, "--pipeline", "20000", "--read-rate", "1000000",
+                            "--silent", "0", "--resetters", "0", "--seconds", "5")
+        try:
+            latencies = cycle_latencies("127.0.0.1", replay.port)
+        finally:
+            flood_out = stop(flood)
+    finally:
+        code = replay.finish(timeout=30)
+    shown = f"p50 {latencies[25] * 1e3:.1f} ms, p99 {p99(latencies) * 1e3:.1f} ms, max {latencies[-1] * 1e3:.1f} ms"
+    assert p99(latencies) < FLOOD_P99_S, shown
+    # The pipeliner's 20,000 frames arrive at once: answered in one go they held up one of the
+    # good client's cycles for ~1.9 s (max ~16 ms now).
+    assert latencies[-1] < 0.5, shown
+    assert "socket.send() raised exception" not in replay.err
+    assert code in (0, 1), replay.err      # 1 when the pipeliner did not read every answer within 5 s
+    if code == 1:
+        assert divergences(report(tmp_path / "r.json"))[0]["conn"] == 1, flood_out

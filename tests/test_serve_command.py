@@ -12,6 +12,8 @@ import pytest
 
 from arcsmm.conformance.trace_reader import ConnectionRecord, FrameRecord, open_trace
 
+from .fairness import FLOOD, FLOOD_P99_S, cycle_latencies, p99, start_flood, stop
+
 ZEROS = ",".join(["0.0"] * 6)
 
 
@@ -107,3 +109,27 @@ def test_serve_reports_a_port_in_use(tmp_path):
                               capture_output=True, text=True, timeout=30)
     assert proc.returncode == 2
     assert "cannot listen" in proc.stderr and "Traceback" not in proc.stderr
+
+
+# ------------------------------------------------------------------- fairness under a flood
+@pytest.mark.slow
+def test_a_flood_does_not_starve_a_well_behaved_client(tmp_path):
+    proc, host, port = start_serve("--scene", "certification", "--trace", str(tmp_path / "flood.mcap"))
+    try:
+        flood = start_flood(host, port, *FLOOD)
+        try:
+            latencies = cycle_latencies(host, port)
+        finally:
+            stop(flood, signal.SIGTERM)   # its connections die with unanswered requests
+        # Once the flood is gone the server is idle at once: what dead connections sent is dropped.
+        started = time.perf_counter()
+        cycle_latencies(host, port, cycles=1)
+        after = time.perf_counter() - started
+    finally:
+        err = stop(proc, signal.SIGTERM)
+    assert p99(latencies) < FLOOD_P99_S, f"p50 {latencies[25] * 1e3:.1f} ms, p99 {p99(latencies) * 1e3:.1f} ms"
+    assert after < 1.0, after
+    assert proc.returncode == 0, err
+    # Writing to a lost connection is never attempted, so asyncio never warns once per frame.
+    assert "socket.send() raised exception" not in err
+    assert len(err.splitlines()) < 100, err[-2000:]

@@ -244,3 +244,36 @@ def test_a_handler_bug_answers_3006_and_keeps_the_connection():
         with socket.create_connection((host, port), timeout=5) as sock:
             assert talk(sock, b"102,1\r") == b"102,3006\r"
             assert talk(sock, b"901\r") == b"901,9100,1,1,1\r"
+
+
+def test_a_peer_that_does_not_read_is_closed_once_its_backlog_passes_the_limit(caplog):
+    """Output to a peer that never reads is bounded: past WRITE_BACKLOG_LIMIT bytes waiting, the
+    connection is closed with one log line, and the requests it still sent are not answered."""
+    from arcsmm.conformance.server import ServerThread
+    from arcsmm.conformance.service_thread import WRITE_BACKLOG_LIMIT
+
+    class Verbose:
+        def handle_frame(self, frame: bytes) -> bytes:
+            return b"901," + b"1" * 4000 + b"\r"          # every answer ~4 KB
+
+    sent = 20_000
+    with ServerThread(Verbose(), "127.0.0.1", 0) as thread:
+        host, port = thread.address
+        with socket.create_connection((host, port), timeout=5) as sock:
+            sock.settimeout(10)
+            with pytest.raises(OSError):                  # reset by the server while sending
+                sock.sendall(b"901\r" * sent)
+                deadline = time.monotonic() + 10
+                while time.monotonic() < deadline:     # never reads: waits for the reset
+                    time.sleep(0.05)
+                    if sock.getsockopt(socket.SOL_SOCKET, socket.SO_ERROR):
+                        raise ConnectionResetError
+        deadline = time.monotonic() + 5
+        while thread.server.stats.open_connections and time.monotonic() < deadline:
+            time.sleep(0.01)
+        answered = thread.server.stats.responses
+        with socket.create_connection((host, port), timeout=5) as sock:   # and the server goes on
+            assert talk(sock, b"901\r").startswith(b"901,1")
+    assert answered < sent / 2, answered
+    lines = [r.getMessage() for r in caplog.records if "does not read" in r.getMessage()]
+    assert len(lines) == 1 and f"limit {WRITE_BACKLOG_LIMIT}" in lines[0], lines

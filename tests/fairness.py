@@ -1,0 +1,61 @@
+"""Fairness under a flood (issue 13): bench/flood.py's misbehaving clients beside a well-behaved one
+whose 101 + 102 cycles are timed. Shared by the serve, record and replay --serve tests."""
+from __future__ import annotations
+
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from arcsmm.conformance.client import RobotClient
+
+ZEROS = ",".join(["0.0"] * 6)
+BENCH = Path(__file__).resolve().parents[1] / "bench"
+CYCLE = [f"101,1,0,0,{ZEROS}\r".encode(), b"102,1\r"]
+
+
+def cycle_latencies(host: str, port: int, cycles: int = 50, pause_s: float = 0.02) -> list[float]:
+    """Seconds per 101 + 102 cycle of a well-behaved client (one request outstanding at a time)."""
+    latencies = []
+    with RobotClient(host, port, timeout=30) as client:
+        for _ in range(cycles):
+            started = time.perf_counter()
+            for request in CYCLE:
+                client.exchange(request)
+            latencies.append(time.perf_counter() - started)
+            time.sleep(pause_s)
+    return sorted(latencies)
+
+
+def p99(latencies: list[float]) -> float:
+    return latencies[int(0.99 * (len(latencies) - 1))]
+
+
+def start_flood(host: str, port: int, *args: str) -> subprocess.Popen:
+    """bench/flood.py's misbehaving clients, in a process of their own (no GIL shared with the
+    client being measured); returns once all of them are connected."""
+    proc = subprocess.Popen([sys.executable, str(BENCH / "flood.py"), host, str(port), *args],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    assert proc.stdout.readline().strip() == "flooding", proc.stderr.read() if proc.poll() is not None else ""
+    return proc
+
+
+def stop(proc: subprocess.Popen, sig: int | None = None) -> str:
+    """End ``proc`` (``sig``, then SIGKILL after 20 s) and return its stderr."""
+    if sig is not None:
+        proc.send_signal(sig)
+    try:
+        _, err = proc.communicate(timeout=20)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        _, err = proc.communicate(timeout=10)
+    return err
+
+
+# A scaled-down issue-13 flood: 20,000 pipelined 901s read slowly, 1 MB sent and never read,
+# three clients that send 64 KiB and reset, twenty times each; at most 5 s.
+FLOOD = ("--pipeline", "20000", "--silent", "1000000", "--resetters", "3", "--reset-rounds", "20",
+         "--seconds", "5")
+# Measured on the 2-core machine: p99 ~35 ms under this flood (quiet: ~20 ms); before fair
+# serving the good client got no answer within 30 s. 100 ms leaves 3x for a loaded machine.
+FLOOD_P99_S = 0.100
