@@ -9,6 +9,7 @@ import pytest
 
 from arcsmm.conformance import cert_catalog as cc
 from arcsmm.conformance.certify_vision import VisionTarget, run_cases
+from arcsmm.conformance.scene import load_scene
 from arcsmm.conformance.server import ServerThread
 from arcsmm.conformance.vision_model import VisionSystem
 
@@ -58,9 +59,10 @@ def test_simulated_server_passes_every_vision_case(profile, capsys):
 def test_every_case_declares_statuses_the_reference_model_gives():
     """The catalogue's declared statuses and the fixture's model agree (a catalogue self-check)."""
     from arcsmm.conformance.codec import Framer
+    scene = load_scene("certification")    # parsed and validated once: the model never changes it
     for profile in ("1.8", "2.2"):
         for case in cc.cases("vision", profile):
-            model = VisionSystem("certification", profile)
+            model = VisionSystem(scene, profile)   # a fresh fixture per case, as certify runs it
             framer = Framer()
             for step in case.steps:
                 if step.new_conn:
