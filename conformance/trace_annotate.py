@@ -48,6 +48,8 @@ def _write(source: str | os.PathLike[str], findings: Iterable[Finding], out: str
     last_time = 0
     with TraceWriter(out, trace.metadata) as writer:
         for attachment in trace.attachments:
+            if attachment.damaged:
+                continue   # a fresh CRC would pass the damage off as sound; the TRC-001 finding says it
             writer.attach(attachment.name, attachment.media_type, attachment.data, attachment.log_time)
 
         def emit(items: list[Finding], log_time: int) -> None:

@@ -37,6 +37,7 @@ def trace_profile(trace: Trace, override: str | None) -> cat.Profile:
 
 
 def _scene(trace: Trace) -> tuple[object | None, str | None]:
+    # A damaged scene.json (CRC mismatch) is not returned: its TRC-001 problem is the one finding.
     attachment = trace.attachment(ATTACHMENT_SCENE)
     if attachment is None:
         return None, None
@@ -52,6 +53,7 @@ def check_trace(path: str | os.PathLike[str], profile: str | None = None, strict
     """Check ``path``; ``profile`` overrides the trace's ``interface_version``."""
     trace = open_trace(path)
     prof = trace_profile(trace, profile)
+    trace.attachments  # noqa: B018 - reads them all: every CRC is checked (a mismatch is TRC-001), used or not
     scene, scene_problem = _scene(trace) if use_scene else (None, None)
     checker = Checker(prof, int(trace.metadata.max_per_reply), scene=scene)
     kept: list[Finding] = []

@@ -96,12 +96,13 @@ def summarize(trace: Trace) -> InfoSummary:
             events[record.kind] += 1
         elif isinstance(record, FindingRecord):
             findings += 1
-    # problems and truncated are complete only after the pass above
+    # problems and truncated are complete only after the pass above and the attachments' CRC check
+    attachments = [a.name for a in trace.attachments]
     return InfoSummary(
         path=trace.path, library=trace.library, metadata=trace.metadata.to_dict(),
         truncated=trace.truncated, connections=dict(sorted(connections.items())), frames=frames,
         program_events=events, findings=findings, first_log_time=first, last_log_time=last,
-        attachments=[a.name for a in trace.attachments],
+        attachments=attachments,
         problems=[f"{p.rule}: {p.message}" for p in trace.problems],
     )
 

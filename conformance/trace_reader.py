@@ -10,6 +10,7 @@ import binascii
 import io
 import json
 import os
+import stat
 import struct
 import zlib
 from dataclasses import dataclass, field
@@ -160,6 +161,7 @@ class AttachmentRecord:
     log_time: int
     create_time: int
     data: bytes
+    damaged: bool = False     # its CRC does not match its data (a TRC-001 problem): never used
 
 
 class _ExactReads:
@@ -234,7 +236,7 @@ class Trace:
         are skipped; malformed ones are skipped and reported in ``problems``."""
         state = _StructureState()
         reached_end = False
-        with open(self.path, "rb") as raw:
+        with open_regular(self.path) as raw:
             # Top-level records come from mcap's StreamReader; chunks are opened by _chunk_records.
             stream = StreamReader(_ExactReads(raw), emit_chunks=True, record_size_limit=_size_limit(raw))
             try:
@@ -276,7 +278,9 @@ class Trace:
         return self._attachments
 
     def attachment(self, name: str) -> AttachmentRecord | None:
-        return next((a for a in self.attachments if a.name == name), None)
+        """The first sound attachment named ``name``: a damaged one (CRC mismatch, reported in
+        ``problems``) is never used, as if the trace did not carry it."""
+        return next((a for a in self.attachments if a.name == name and not a.damaged), None)
 
     # --- decoding ------------------------------------------------------------------------------
 
@@ -351,25 +355,67 @@ class Trace:
     # --- attachments ---------------------------------------------------------------------------
 
     def _read_attachments(self) -> Iterator[AttachmentRecord]:
-        with open(self.path, "rb") as raw:
+        with open_regular(self.path) as raw:
+            limit = _size_limit(raw)
             if self._summary is not None:
                 try:
-                    for item in make_reader(raw).iter_attachments():
-                        yield _attachment(item)
-                    return
+                    records = [_attachment_at(raw, index.offset, limit)
+                               for index in self._summary.attachment_indexes]
                 except _DAMAGE as exc:
                     self._add(TraceProblem("TRC-001", f"attachment index broken: {_describe(exc)}"))
-                    raw.seek(0)
-            # No index: stream, leaving chunks compressed (attachments live outside chunks).
-            stream = StreamReader(_ExactReads(raw), emit_chunks=True, record_size_limit=_size_limit(raw))
-            try:
-                for record in stream.records:
-                    if isinstance(record, Attachment):
-                        yield _attachment(record)
-                    elif isinstance(record, (DataEnd, Footer)):
+                else:
+                    yield from (self._crc_checked(record) for record in records)
+                    return
+            # No index: walk the top-level records, skipping chunks unread (attachments live outside them).
+            raw.seek(len(MAGIC))
+            while True:
+                try:
+                    opcode, length = _RECORD_HEAD.unpack(_exactly(raw, _RECORD_HEAD.size))
+                    if opcode in (Opcode.DATA_END, Opcode.FOOTER):
                         return
-            except _DAMAGE:
-                return  # the cut: keep the attachments before it
+                    if length > limit:
+                        return   # a corrupt length: the rest is not readable
+                    if opcode != Opcode.ATTACHMENT:
+                        raw.seek(length, io.SEEK_CUR)
+                        continue
+                    record = _parse_attachment(_exactly(raw, length))
+                except _DAMAGE:
+                    return  # the cut: keep the attachments before it
+                yield self._crc_checked(record)
+
+    def _crc_checked(self, record: AttachmentRecord) -> AttachmentRecord:
+        # MCAP: an attachment's CRC covers every field before it; 0 means "not computed".
+        if record.damaged:
+            self._add(TraceProblem("TRC-001", f"attachment {record.name}: its data does not match its CRC "
+                                   "(damaged); it is not used"))
+        return record
+
+
+def _exactly(raw: IO[bytes], size: int) -> bytes:
+    data = raw.read(size)
+    if len(data) < size:
+        raise EOFError("file ends inside a record")
+    return data
+
+
+def _attachment_at(raw: IO[bytes], offset: int, limit: int) -> AttachmentRecord:
+    """The attachment record at ``offset`` (from the summary's attachment index)."""
+    raw.seek(offset)
+    opcode, length = _RECORD_HEAD.unpack(_exactly(raw, _RECORD_HEAD.size))
+    if opcode != Opcode.ATTACHMENT or length > limit:
+        raise McapError(f"expected an attachment record at offset {offset}, got opcode {opcode:#04x}")
+    return _parse_attachment(_exactly(raw, length))
+
+
+def _parse_attachment(body: bytes) -> AttachmentRecord:
+    """An attachment record's body (MCAP spec: log_time, create_time, name, media_type, data, crc)."""
+    stream = ReadDataStream(io.BytesIO(body))
+    record = Attachment.read(stream)
+    crc_at = stream.count - 4            # the CRC follows the data; it covers everything before it
+    stored = struct.unpack_from("<I", body, crc_at)[0]
+    damaged = stored != 0 and zlib.crc32(body[:crc_at]) != stored
+    return AttachmentRecord(record.name, record.media_type, record.log_time, record.create_time,
+                            bytes(record.data), damaged)
 
 
 class _ChunkDamaged(ValueError):
@@ -507,22 +553,13 @@ def _finding(body: dict[str, Any], topic: str, message: Message) -> FindingRecor
     )
 
 
-def _attachment(record: Attachment) -> AttachmentRecord:
-    return AttachmentRecord(record.name, record.media_type, record.log_time, record.create_time,
-                            bytes(record.data))
-
-
 # --- opening -----------------------------------------------------------------------------------
 
 def open_trace(path: str | os.PathLike[str]) -> Trace:
     """Open a trace for reading. Raises :class:`TraceRefused` (TRC-001) for a file that cannot
     be read, is not MCAP, or has no valid ``arcsmm.trace`` metadata."""
     path = os.fspath(path)
-    try:
-        raw = open(path, "rb")
-    except OSError as exc:
-        raise TraceRefused(f"cannot read {path}: {exc.strerror or exc}") from None
-    with raw:
+    with open_regular(path) as raw:
         try:
             if raw.read(len(MAGIC)) != MAGIC:
                 raise TraceRefused(f"{path} is not an MCAP file")
@@ -541,6 +578,40 @@ def open_trace(path: str | os.PathLike[str]) -> Trace:
     except TraceMetadataError as exc:
         raise TraceRefused(f"{path}: {exc}") from None
     return Trace(path, header, metadata, summary, truncated)
+
+
+_NOT_REGULAR = ((stat.S_ISDIR, "a directory"), (stat.S_ISFIFO, "a FIFO (named pipe)"),
+                (stat.S_ISCHR, "a character device"), (stat.S_ISBLK, "a block device"),
+                (stat.S_ISSOCK, "a socket"))
+
+
+def _kind(mode: int) -> str:
+    return next((what for test, what in _NOT_REGULAR if test(mode)), "not a regular file")
+
+
+def open_regular(path: str) -> IO[bytes]:
+    """Open ``path`` for reading only if it is a regular file (a symlink to one is fine).
+
+    A FIFO would block the open (and every read) for as long as nothing writes to it, a device
+    may never end: ``os.stat`` first, so such a path is refused (TRC-001, naming what it is)
+    without being opened. The open is non-blocking and re-checked with ``fstat``, so a path
+    swapped for a FIFO between the two cannot block either."""
+    try:
+        mode = os.stat(path).st_mode
+        if not stat.S_ISREG(mode):
+            raise TraceRefused(f"{path} is {_kind(mode)}, not a regular file")
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_BINARY", 0))
+    except OSError as exc:
+        raise TraceRefused(f"cannot read {path}: {exc.strerror or exc}") from None
+    try:
+        mode = os.fstat(fd).st_mode
+        if not stat.S_ISREG(mode):
+            raise TraceRefused(f"{path} is {_kind(mode)}, not a regular file")
+        os.set_blocking(fd, True)
+        return os.fdopen(fd, "rb")
+    except BaseException:
+        os.close(fd)
+        raise
 
 
 def _header_and_metadata(raw: IO[bytes], path: str) -> tuple[Header, dict[str, str] | None]:

@@ -623,6 +623,73 @@ def test_a_path_that_is_no_file_is_refused(capsys, tmp_path: Path, what: str) ->
     assert_one_line_error(err, "TRC-001", str(path))
 
 
+@pytest.mark.parametrize("annotate", [False, True], ids=["check", "annotate"])
+def test_a_fifo_is_refused_in_one_line_without_blocking(tmp_path: Path, annotate: bool) -> None:
+    fifo = tmp_path / "pipe.mcap"
+    os.mkfifo(fifo)
+    extra = ["--annotate", str(tmp_path / "copy.mcap")] if annotate else []
+    # A child with a timeout: opening the FIFO used to block until something wrote to it.
+    proc = subprocess.run([sys.executable, "-m", "arcsmm", "check", str(fifo), *extra],
+                          capture_output=True, text=True, timeout=30)
+    assert proc.returncode == 2 and proc.stdout == ""
+    assert_one_line_error(proc.stderr, f"TRC-001: {fifo} is a FIFO (named pipe), not a regular file")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["pipe.mcap"]
+
+
+def test_a_device_is_refused_naming_what_it_is(capsys) -> None:
+    code, out, err = check(capsys, os.devnull)
+    assert code == 2 and out == ""
+    assert_one_line_error(err, f"TRC-001: {os.devnull} is a character device, not a regular file")
+
+
+def _flip_in_file(source: str, target: Path, needle: bytes, at: int = 2) -> Path:
+    """A copy of ``source`` with one bit flipped inside ``needle`` (an attachment's data): its CRC no
+    longer matches."""
+    data = bytearray(Path(source).read_bytes())
+    assert data.count(needle) == 1
+    data[data.index(needle) + at] ^= 0x01
+    target.write_bytes(bytes(data))
+    return target
+
+
+def test_a_damaged_scene_json_is_a_trc001_finding_and_is_not_used(capsys, golden, tmp_path: Path) -> None:
+    # The flipped byte is in the scene's description: the damaged document still validates, so only
+    # the CRC can tell that the reference model must not use it.
+    path = _flip_in_file(golden("STS-004_status_differs_from_model"), tmp_path / "damaged.mcap",
+                         b"The certification fixture")
+    copy = tmp_path / "annotated.mcap"
+    code, out, err = check(capsys, str(path), "--format", "json", "--annotate", str(copy))
+    assert code == 1 and err == ""
+    (run,) = json.loads(out)["runs"]
+    assert [(f["rule"], f["verdict"], f["side"], f["observed"]) for f in run["findings"]] == [
+        ("TRC-001", "FAIL", "trace", "attachment scene.json: its data does not match its CRC (damaged); it is not used")]
+    assert run["rule_results"]["STS-004"] == "INAPPLICABLE" and run["rule_results"]["VAL-005"] == "INAPPLICABLE"
+    # the annotated copy does not pass the damaged scene off as sound under a fresh CRC
+    assert [a.name for a in open_trace(copy).attachments] == []
+    code, out, _ = check(capsys, str(copy), "--format", "json")
+    assert json.loads(out)["runs"][0]["rule_results"]["STS-004"] == "INAPPLICABLE"
+
+
+def test_a_damaged_program_lua_is_a_trc001_finding_naming_it(capsys, tmp_path: Path) -> None:
+    whole = tmp_path / "program.mcap"
+    metadata = TraceMetadata(source="synthetic", vision_endpoint="127.0.0.1:50000", clock="simulated")
+    with TraceWriter(whole, metadata, annotate=frame_annotation) as w:
+        w.attach("program.lua", None, b"local aubo = require('aubo')\nmm_get_status()\n", 500)
+        w.connection(1, "open", "127.0.0.1:40001", 1_000)
+        w.frame(1, "request", b"901\r", 2_000)
+        w.frame(1, "response", b"901,9100,1,1,1\r", 3_000)
+        w.connection(1, "close", "127.0.0.1:40001", 4_000)
+    code, _, _ = check(capsys, str(whole))
+    assert code == 0
+    path = _flip_in_file(str(whole), tmp_path / "damaged.mcap", b"mm_get_status")
+    code, out, err = check(capsys, str(path), "--format", "json")
+    assert code == 1 and err == ""
+    (run,) = json.loads(out)["runs"]
+    assert run["verdict"] == "FAIL"
+    assert [(f["rule"], f["observed"]) for f in run["findings"]] == [
+        ("TRC-001", "attachment program.lua: its data does not match its CRC (damaged); it is not used")]
+
+
 def test_one_refused_trace_does_not_hide_the_others(capsys, golden, tmp_path: Path) -> None:
     bad = tmp_path / "bad.mcap"
     bad.write_bytes(b"not a trace")

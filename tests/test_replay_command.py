@@ -3,6 +3,7 @@ a trace recorded over loopback, the report formats, the new trace, and every ref
 from __future__ import annotations
 
 import json
+import os
 import socket
 import subprocess
 import sys
@@ -189,6 +190,28 @@ def test_a_missing_input_is_refused(tmp_path, certification):
     proc = arcsmm("replay", str(tmp_path / "nope.mcap"), "--against", certification)
     assert proc.returncode == 2
     assert "nope.mcap" in one_error_line(proc)
+
+
+def test_a_fifo_input_is_refused_without_blocking(tmp_path):
+    fifo = tmp_path / "pipe.mcap"
+    os.mkfifo(fifo)
+    proc = arcsmm("replay", str(fifo), "--against", f"127.0.0.1:{free_port()}", "--fast", timeout=30)
+    assert proc.returncode == 2 and proc.stdout == ""
+    assert one_error_line(proc) == f"arcsmm: error: TRC-001: {fifo} is a FIFO (named pipe), not a regular file"
+
+
+def test_a_damaged_scene_json_is_not_carried_into_the_new_trace(recorded, certification, tmp_path):
+    data = bytearray(recorded.read_bytes())
+    data[data.index(b"The certification fixture") + 2] ^= 0x01   # still a valid scene: only its CRC tells
+    damaged, new = tmp_path / "damaged.mcap", tmp_path / "new.mcap"
+    damaged.write_bytes(bytes(data))
+    proc = arcsmm("replay", str(damaged), "--against", certification, "--fast", "--format", "json",
+                  "--trace", str(new))
+    assert proc.returncode == 0, proc.stderr
+    assert ("arcsmm: note: attachment scene.json: its data does not match its CRC (damaged); it is not used"
+            in proc.stderr.splitlines())
+    assert open_trace(new).attachments == ()       # no damaged scene under a fresh CRC
+    assert json.loads(proc.stdout)["runs"][0]["verdict"] == "PASS"   # judged against the recorded answers
 
 
 @pytest.mark.parametrize("args,needle", [

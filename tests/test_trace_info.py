@@ -2,6 +2,9 @@
 from __future__ import annotations
 
 import json
+import os
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -112,3 +115,30 @@ def test_info_main_missing_file_and_bad_format(tmp_path: Path, capsys: pytest.Ca
     _write(path)
     assert info_main(str(path), "yaml") == 2
     assert "unknown format" in capsys.readouterr().err
+
+
+def test_info_names_a_damaged_attachment_as_a_problem(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    path = tmp_path / "t.mcap"
+    _write(path)
+    data = bytearray(path.read_bytes())
+    data[data.index(b"-- program\n") + 4] ^= 0x01     # inside program.lua: its CRC no longer matches
+    path.write_bytes(bytes(data))
+    assert info_main(str(path), "json") == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["attachments"] == ["program.lua"]
+    assert summary["problems"] == ["TRC-001: attachment program.lua: its data does not match its CRC (damaged); "
+                                   "it is not used"]
+
+
+@pytest.mark.parametrize("what", ["FIFO (named pipe)", "character device", "directory"])
+def test_info_refuses_a_path_that_is_not_a_regular_file_without_blocking(tmp_path: Path, what: str) -> None:
+    if what.startswith("FIFO"):
+        path = tmp_path / "pipe.mcap"
+        os.mkfifo(path)
+    else:
+        path = Path(os.devnull) if what == "character device" else tmp_path
+    # A child with a timeout: opening a FIFO used to block until something wrote to it.
+    proc = subprocess.run([sys.executable, "-m", "arcsmm", "info", str(path)], capture_output=True, text=True,
+                          timeout=30)
+    assert proc.returncode == 2 and proc.stdout == ""
+    assert proc.stderr == f"arcsmm: error: TRC-001: {path} is a {what}, not a regular file\n"

@@ -241,6 +241,42 @@ def test_random_byte_damage_never_escapes_as_anything_but_a_refusal(tmp_path: Pa
         assert set(keys) <= set(complete)
 
 
+# --- attachment CRCs -------------------------------------------------------------------------
+
+def _flip_inside(data: bytearray, needle: bytes, at: int = 3) -> None:
+    """Flip one bit of the byte ``at`` inside ``needle``, which occurs once in the file."""
+    assert data.count(needle) == 1
+    data[data.index(needle) + at] ^= 0x01
+
+
+@pytest.mark.parametrize("indexed", [True, False], ids=["summary-index", "no-footer"])
+def test_an_attachment_whose_crc_does_not_match_is_a_trc001_problem_and_never_used(
+        tmp_path: Path, indexed: bool) -> None:
+    path = tmp_path / "t.mcap"
+    writer = _write_sample(path, close=False)
+    writer.attach("program.lua", None, b"-- lua source 42\n", T0 + 20)
+    writer.flush()
+    if indexed:
+        writer.close()
+    data = bytearray(path.read_bytes())          # without close: what a crash would leave (no summary)
+    if not indexed:
+        writer.close()
+    _flip_inside(data, b'{"projects": {"1": {}}}')
+    # program.lua damaged too, but written with CRC 0 ("not computed", MCAP): not judged
+    (_, _, end), = [span for span in _top_level_spans(bytes(data)) if span[0] == 0x09][1:]
+    data[end - 4:end] = bytes(4)
+    _flip_inside(data, b"lua source 42")
+    path.write_bytes(bytes(data))
+    trace = open_trace(path)
+    assert trace.indexed is indexed
+    assert [(a.name, a.damaged) for a in trace.attachments] == [("scene.json", True), ("program.lua", False)]
+    assert trace.attachment("scene.json") is None   # listed (info names it), never handed out for use
+    assert trace.attachment("program.lua").data == b"-- lua!source 42\n"
+    assert [(p.rule, p.message) for p in trace.problems] == [
+        ("TRC-001", "attachment scene.json: its data does not match its CRC (damaged); it is not used")]
+    assert len(list(trace.records())) == 14      # the messages are not affected
+
+
 # --- refusals (TRC-001) ----------------------------------------------------------------------
 
 @pytest.mark.parametrize(
@@ -260,6 +296,27 @@ def test_not_mcap_is_refused_naming_trc_001(tmp_path: Path, content: bytes) -> N
 def test_missing_file_is_refused(tmp_path: Path) -> None:
     with pytest.raises(TraceRefused, match="TRC-001: cannot read"):
         open_trace(tmp_path / "nope.mcap")
+
+
+@pytest.mark.parametrize("what", ["directory", "character device"])
+def test_a_path_that_is_not_a_regular_file_is_refused_naming_what_it_is(tmp_path: Path, what: str) -> None:
+    path = tmp_path if what == "directory" else Path(os.devnull)
+    with pytest.raises(TraceRefused) as info:
+        open_trace(path)
+    assert str(info.value) == f"TRC-001: {path} is a {what}, not a regular file"
+
+
+def test_a_fifo_is_refused_without_being_opened(tmp_path: Path) -> None:
+    # Run in a child with a timeout: before the check, opening the FIFO blocked forever.
+    import subprocess
+    import sys
+
+    fifo = tmp_path / "pipe.mcap"
+    os.mkfifo(fifo)
+    code = ("import sys; from arcsmm.conformance.trace_reader import TraceRefused, open_trace\n"
+            "try:\n    open_trace(sys.argv[1])\nexcept TraceRefused as exc:\n    print(exc)\n")
+    proc = subprocess.run([sys.executable, "-c", code, str(fifo)], capture_output=True, text=True, timeout=30)
+    assert proc.stdout == f"TRC-001: {fifo} is a FIFO (named pipe), not a regular file\n", proc.stderr
 
 
 def _foreign_mcap(path: Path, metadata: dict[str, str] | None = None) -> None:
