@@ -94,10 +94,20 @@ class CaseJudge:
         body = data[:-1]
         if any(b < 0x20 or b == 0x7F for b in body):
             self.report("FRM-001", reply.index, "no control characters inside a message", show(data))
-        fields = codec.split_fields(data, tolerant=True)
+        if not data.isascii():
+            # The target's defect, never ours: reported, then read tolerantly (rules.md precedence 1).
+            self.report("FRM-002", reply.index, "ASCII fields: comma-separated decimal numbers",
+                        f"a byte that is not ASCII: {show(data)}")
+        fields = codec.split_fields(readable(data), tolerant=True)
         want = codec.split_fields(ex.expected, tolerant=True)
         request_cmd = _first_int(codec.split_fields(ex.request, tolerant=True))
         echo = _first_int(fields)
+        if request_cmd is not None and echo is None:
+            # Garbage where the echo belongs: field 0 is no integer (FRM-002, as the checker says it);
+            # which request it answers cannot be told, so the conversation stops here.
+            self.report("FRM-002", reply.index, f"field 0 an integer command code (echoing {_first_int(want)})",
+                        show(data))
+            return False
         if request_cmd is not None and echo != _first_int(want):
             self.report("FRM-004", reply.index, f"a response echoing {_first_int(want)}", show(data))
             return False
@@ -148,7 +158,7 @@ class CaseJudge:
         request = _parse_request(ex.request, self.profile)
         expected = codec.parse_response(ex.expected, self.profile, request)
         try:
-            got = codec.parse_response(data, self.profile, request, tolerant=True)
+            got = codec.parse_response(readable(data), self.profile, request, tolerant=True)
         except codec.FrameError as exc:
             self._shape(ex, fields, expected, str(exc))
             return
@@ -330,6 +340,13 @@ def merge(own: list[Finding], checker: list[Finding]) -> list[Finding]:
 
 
 # ------------------------------------------------------------------------------- helpers
+def readable(data: bytes) -> str:
+    """A reply as text for the tolerant reading: a byte that is not ASCII stays one character (its
+    latin-1 one), so a field holding it is simply no number (FRM-002) and the codec never raises
+    on the bytes themselves. What the target sent is the target's defect, never a harness error."""
+    return data.decode("latin-1")
+
+
 def show(data: bytes) -> str:
     if data.endswith(b"\r"):
         data = data[:-1]

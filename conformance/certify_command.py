@@ -192,7 +192,7 @@ RunFn = Callable[[list, str, tuple, Any], list]
 
 
 def _vision_runner(args: argparse.Namespace) -> tuple[RunFn | None, str]:
-    from .certify_vision import TargetUnreachable, VisionTarget, probe, run_cases
+    from .certify_vision import TargetSilent, TargetUnreachable, VisionTarget, probe, run_cases
     from .server import format_address
 
     host, port = args.target
@@ -205,7 +205,10 @@ def _vision_runner(args: argparse.Namespace) -> tuple[RunFn | None, str]:
         return None, text
 
     def run(cases, profile, without, progress):
-        return run_cases(cases, target, profile, without=without, progress=progress)
+        try:
+            return run_cases(cases, target, profile, without=without, progress=progress)
+        except TargetSilent as exc:   # a target that answers nothing is not certifiable: bad input, exit 2
+            raise UsageError(str(exc)) from None
     return run, text
 
 

@@ -13,7 +13,7 @@ from . import catalog as cat
 from . import codec
 from . import messages as m
 from .cert_catalog import Case, VisionStep
-from .cert_judge import CaseJudge, Exchange, merge
+from .cert_judge import CaseJudge, Exchange, merge, readable
 from .cert_run import Progress, case_run, run_catalogue
 from .cert_wire import CaseConnection, Reply, TargetUnreachable, WireLog
 from .codec import Framer, Oversized
@@ -24,6 +24,22 @@ from .vision_model import VisionSystem
 
 DEFAULT_TIMEOUT_S = 10.0
 QUIET_MAX_S = 0.3            # a "no unsolicited message" listen never exceeds this
+# [decision] When the first SILENT_CASES cases run got nothing back at all (no byte, no close: every
+# request unanswered at its timeout), the run ends (exit 2) instead of waiting out every case's
+# timeout: 3 x 10 s by default, where 137 timeouts were 23 minutes. docs/certification.md.
+SILENT_CASES = 3
+
+
+class TargetSilent(Exception):
+    """The target accepts connections but answered nothing in the first ``SILENT_CASES`` cases."""
+
+    def __init__(self, target: "VisionTarget", requests: int, cases: int) -> None:
+        from .server import format_address
+        super().__init__(f"target {format_address(target.host, target.port)} accepts connections but answers "
+                         f"nothing after {requests} requests (no byte within {target.timeout:g} s to any "
+                         f"request of the first {cases} cases); is it the vision system's Standard "
+                         "Interface port?")
+        self.requests = requests
 
 
 @dataclass(frozen=True)
@@ -41,24 +57,70 @@ def probe(target: VisionTarget) -> None:
 
 def run_cases(cases: Iterable[Case], target: VisionTarget, profile: str, without: Iterable[str] = (),
               progress: Progress | None = None) -> list[Run]:
+    """Every case's run. Raises :class:`TargetSilent` once the first ``SILENT_CASES`` cases run were
+    all met with silence (after their progress lines)."""
     scene = load_scene("certification")
     prof = cat.get_profile(profile)
-    return run_catalogue(cases, lambda case: run_case(case, target, prof, scene), without, progress)
+    silence = _Silence()
+
+    def one(case: Case) -> Run:
+        run, unanswered = _run_case(case, target, prof, scene)
+        silence.note(unanswered)
+        return run
+
+    def reported(number: int, total: int, case: Case, run: Run) -> None:
+        if progress is not None:
+            progress(number, total, case, run)
+        if silence.ended:
+            raise TargetSilent(target, silence.requests, silence.cases)
+
+    return run_catalogue(cases, one, without, reported)
+
+
+@dataclass
+class _Silence:
+    """Whether every case run so far was met with silence, counted from the first one run."""
+    cases: int = 0
+    requests: int = 0
+    heard: bool = False
+
+    def note(self, unanswered: int | None) -> None:
+        """``unanswered``: the case's requests when it got nothing back at all, else None."""
+        if self.heard:
+            return
+        if unanswered is None:
+            self.heard = True      # the target said something: silence later is a case's FRM-003
+            return
+        self.cases += 1
+        self.requests += unanswered
+
+    @property
+    def ended(self) -> bool:
+        return not self.heard and self.cases >= SILENT_CASES
 
 
 def run_case(case: Case, target: VisionTarget, profile: cat.Profile, scene: Scene) -> Run:
+    return _run_case(case, target, profile, scene)[0]
+
+
+def _run_case(case: Case, target: VisionTarget, profile: cat.Profile, scene: Scene) -> tuple[Run, int | None]:
+    """The case's run, and how many requests it sent when the target sent nothing back at all
+    (no byte, no close on any of its connections; None otherwise)."""
     log = WireLog()
+    unanswered: int | None = None
     try:
         driver = _CaseDriver(case, target, profile, scene, log)
         driver.run()
         findings = merge(driver.judge.findings, checker_findings(log, profile, driver.checker_skip, case.id))
+        if driver.silent_reads and not driver.heard:
+            unanswered = driver.silent_reads
     except TargetUnreachable as exc:
         # The target accepted the probe but not this case's connection: it stopped answering.
         findings = [Finding("FRM-003", "FAIL", "MUST", "vision", case=case.id,
                             expected="a connection for the case", observed=str(exc))]
     except Exception as exc:  # noqa: BLE001 - a harness bug is this case's ERROR, not a crash of the run
         findings = [harness_error(exc, "the harness to run the case", case.id)]
-    return case_run(case, findings, [e.to_dict() for e in log.entries])
+    return case_run(case, findings, [e.to_dict() for e in log.entries]), unanswered
 
 
 @dataclass
@@ -77,6 +139,8 @@ class _CaseDriver:
         self.conn_number = 0
         self.framer = Framer()
         self.fetches = 0
+        self.silent_reads = 0      # reads that timed out with nothing at all
+        self.heard = False         # any byte or close from the target
 
     def run(self) -> None:
         try:
@@ -107,6 +171,7 @@ class _CaseDriver:
         if ok and step.quiet > 0:
             extra = conn.listen(min(step.quiet, QUIET_MAX_S, self.target.timeout))
             if extra:
+                self.heard = True
                 self.judge.unsolicited(len(self.log.entries) - 1, extra)
                 return False
         return ok
@@ -138,6 +203,7 @@ class _CaseDriver:
         if not log_frames:
             log_frames = [data]
         if not conn.send(data, log_frames):
+            self.heard = True
             self.judge.report("FRM-003", start, "the connection open for the request", "send failed: closed by the peer")
             return None
         expected: list[tuple[bytes, bytes, int]] = []
@@ -150,6 +216,10 @@ class _CaseDriver:
         replies: list[Reply] = []
         for request, answer, index in expected:
             reply = conn.read_frame(self.target.timeout)
+            if reply.kind == "silent":
+                self.silent_reads += 1
+            else:
+                self.heard = True
             if oversized is not None and request is log_frames[-1] and reply.index is not None:
                 self.checker_skip.add(reply.index)
             ex = Exchange(step.kind, request, index, answer, reply, step.status, conn.conn, fetch_id,
@@ -167,10 +237,11 @@ FETCH_SUCCESS_TEXT = frozenset(str(code) for cmd in cat.FETCH_COMMANDS for code 
 
 def _promises_more(reply: Reply, profile: cat.Profile) -> bool:
     """A success fetch reply with all-sent 0: the robot repeats the request."""
+    text = readable(reply.data)     # any bytes the target sent: judged elsewhere, never a crash here
     try:
-        parsed = codec.parse_response(reply.data, profile, tolerant=True)
+        parsed = codec.parse_response(text, profile, tolerant=True)
     except codec.FrameError:
-        fields = codec.split_fields(reply.data, tolerant=True)
+        fields = codec.split_fields(text, tolerant=True)
         # An ill-shaped batch still carries its flag in field 3 (judged elsewhere).
         return len(fields) > 2 and fields[2].strip() == "0" and fields[1].strip() in FETCH_SUCCESS_TEXT
     return getattr(parsed, "all_sent", 1) == 0 and not isinstance(parsed, m.ErrorReply)
@@ -212,4 +283,5 @@ def _with_case(f: Finding, case_id: str) -> Finding:
                    f.expected, f.observed)
 
 
-__all__ = ["VisionTarget", "DEFAULT_TIMEOUT_S", "probe", "run_cases", "run_case", "TargetUnreachable"]
+__all__ = ["VisionTarget", "DEFAULT_TIMEOUT_S", "SILENT_CASES", "probe", "run_cases", "run_case",
+           "TargetSilent", "TargetUnreachable"]

@@ -12,6 +12,7 @@ import re
 import socket
 import subprocess
 import sys
+import time
 from html.parser import HTMLParser
 from pathlib import Path
 from xml.etree import ElementTree as ET
@@ -200,6 +201,39 @@ def test_an_unreachable_target_exits_2_with_one_line():
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and "Traceback" not in proc.stderr
     assert "unreachable" in lines[0] and str(port) in lines[0]
+
+
+def test_a_target_that_answers_nothing_exits_2_with_one_line_within_seconds():
+    from .test_certify_vision import SilentTarget
+
+    with SilentTarget() as target:
+        host, port = target.address
+        started = time.monotonic()
+        proc = arcsmm("certify", "--target", f"{host}:{port}", "--timeout", "0.2", "--no-progress", timeout=120)
+        elapsed = time.monotonic() - started
+    assert proc.returncode == 2, proc.stderr
+    assert proc.stdout == "" and "Traceback" not in proc.stderr
+    (line,) = proc.stderr.strip().splitlines()
+    assert line.startswith(f"arcsmm: error: target {host}:{port} accepts connections but answers nothing "
+                           "after 3 requests")
+    assert elapsed < 15, elapsed          # the first 3 cases' timeouts, not 137 of them
+
+
+def test_a_target_that_sends_non_ascii_fails_exit_1_naming_frm_002(tmp_path, capsys):
+    class NonAscii(Broken):
+        def handle_frame(self, frame: bytes) -> bytes:
+            return self.model.handle_frame(frame).replace(b",", b",\xe9", 1)   # 901,\xe99100,...
+
+    path = tmp_path / "r.json"
+    with ServerThread(NonAscii(), "127.0.0.1", 0) as server:
+        host, port = server.address
+        code = certify(["--target", f"{host}:{port}", "--cases", "vision/901", "--cases", "vision/101/start",
+                        "--timeout", "1", "--format", "json", "-o", str(path), "--no-progress"])
+    assert code == 1, capsys.readouterr().err
+    runs = json.loads(path.read_text())["runs"]
+    assert runs and {r["verdict"] for r in runs} == {"FAIL"}
+    assert {(f["rule"], f["side"]) for r in runs for f in r["findings"]} == {("FRM-002", "vision")}
+    assert all(f["observed"].startswith("a byte that is not ASCII: ") for r in runs for f in r["findings"])
 
 
 def test_an_unknown_without_feature_exits_2_before_connecting():

@@ -2,6 +2,9 @@
 with the right rule ID. Broken servers wrap VisionSystem.handle_frame with a byte-level mutator."""
 from __future__ import annotations
 
+import random
+import socket
+import threading
 import time
 from typing import Callable
 
@@ -180,6 +183,14 @@ BROKEN = [
                  id="calibration-ends-at-zeros"),
     pytest.param(dict(reply=lambda q, r: r + b"901,9100,1,1,1\r" if r.startswith(b"901,") else r),
                  ["vision/framing/no-unsolicited"], "FRM-003", id="unsolicited-extra-reply"),
+    pytest.param(dict(reply=lambda q, r: r.replace(b",", b",\xe9", 1) if r.startswith(b"901,") else r),
+                 ["vision/901/status"], "FRM-002", id="non-ascii-status"),
+    pytest.param(dict(reply=lambda q, r: r.replace(b".0,", b".\xb0,", 1) if r.startswith(b"102,1100") else r),
+                 ["vision/102/batches"], "FRM-002", id="non-ascii-in-a-batch"),
+    pytest.param(dict(reply=lambda q, r: b"\xff\xfe\x80 garbage\r"), ["vision/101/start"], "FRM-002",
+                 id="non-ascii-garbage"),
+    pytest.param(dict(reply=lambda q, r: b"garbage,1102\r"), ["vision/101/start"], "FRM-002",
+                 id="no-integer-echo"),
 ]
 
 
@@ -213,3 +224,114 @@ def test_our_deliberately_bad_requests_never_count_against_the_target():
     runs = certify(VisionSystem("certification", "2.2"), "2.2", ["vision/errors", "vision/101/fields"])
     assert runs and all(r.verdict == "PASS" for r in runs)
     assert all(f.side == "vision" for r in runs for f in r.findings)
+
+
+# --------------------------------------------------------------- garbled and silent targets
+def _garble(seed: int) -> Mutator:
+    """Now and then (seeded) a reply damaged the way a broken target damages it: a stray or replaced
+    byte (often not ASCII), random bytes, shuffled fields, a field replaced by junk."""
+    rng = random.Random(seed)
+    junk = [b"", b"-", b"1e5", b"nan", b"\xc3\xa9", b"99999999999999999999", b"1.5", b" 1 ", b"\x80"]
+
+    def mutate(request: bytes, reply: bytes) -> bytes:
+        if not reply or rng.random() < 0.5:
+            return reply
+        data, kind = bytearray(reply), rng.randrange(6)
+        if kind == 0:
+            data.insert(rng.randrange(len(data)), rng.randrange(256))
+        elif kind == 1:
+            data[rng.randrange(len(data))] = rng.randrange(256)
+        elif kind == 2:
+            return bytes(rng.randrange(256) for _ in range(rng.randrange(1, 40))) + b"\r"
+        elif kind == 3:
+            at = rng.randrange(len(data))
+            data[at:at] = bytes(rng.randrange(0x80, 256) for _ in range(3))
+        else:
+            fields = _fields(reply)
+            if kind == 4:
+                rng.shuffle(fields)
+            else:
+                fields[rng.randrange(len(fields))] = rng.choice(junk)
+            return _join(fields)
+        return bytes(data)
+    return mutate
+
+
+@pytest.mark.parametrize("seed", [1, 2])
+def test_garbled_replies_are_findings_of_the_target_never_a_harness_error(seed):
+    runs = certify(MutatedVision("2.2", reply=_garble(seed)), "2.2", timeout=0.2)
+    assert len(runs) > 120
+    errors = [(r.name, f.observed) for r in runs for f in r.findings if f.verdict == "ERROR"]
+    assert errors == []
+    non_ascii = [r for r in runs if any(e["dir"] == "response" and not e["text"].isascii() for e in r.wire)]
+    assert non_ascii and all(r.verdict == "FAIL" for r in non_ascii)
+    assert all("FRM-002" in failing_rules([r]) or failing_rules([r]) & {"FRM-001", "FRM-004", "FRM-003"}
+               for r in non_ascii)
+
+
+class SilentTarget:
+    """A TCP server on 127.0.0.1 that accepts every connection and never sends a byte (the kernel
+    buffers the few bytes a case sends). Bounded: the accept loop polls a stop flag."""
+
+    def __init__(self) -> None:
+        self.sock = socket.create_server(("127.0.0.1", 0))
+        self.sock.settimeout(0.05)
+        self.address = self.sock.getsockname()[:2]
+        self._stop = threading.Event()
+        self._conns: list[socket.socket] = []
+        self._thread = threading.Thread(target=self._serve, daemon=True)
+
+    def __enter__(self) -> "SilentTarget":
+        self._thread.start()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self._stop.set()
+        self._thread.join(5)
+        for conn in self._conns:
+            conn.close()
+        self.sock.close()
+
+    def _serve(self) -> None:
+        while not self._stop.is_set():
+            try:
+                conn, _ = self.sock.accept()
+            except socket.timeout:
+                continue
+            except OSError:
+                return
+            self._conns.append(conn)
+
+
+def test_a_target_that_answers_nothing_ends_the_run_after_the_first_cases():
+    from arcsmm.conformance.certify_vision import DEFAULT_TIMEOUT_S, SILENT_CASES, TargetSilent
+
+    seen = []
+    started = time.monotonic()
+    with SilentTarget() as target, pytest.raises(TargetSilent) as raised:
+        host, port = target.address
+        run_cases(cc.cases("vision", "2.2"), VisionTarget(host, port, 0.2), "2.2",
+                  progress=lambda number, total, case, run: seen.append(run))
+    elapsed = time.monotonic() - started
+    assert SILENT_CASES == 3 and raised.value.requests == 3
+    assert f"127.0.0.1:{port} accepts connections but answers nothing after 3 requests" in str(raised.value)
+    # the cases it ran are reported (progress) as what they were: FRM-003, the target's failure
+    assert [(r.verdict, failing_rules([r])) for r in seen] == [("FAIL", {"FRM-003"})] * SILENT_CASES
+    assert elapsed < 3.0, elapsed                          # 3 timeouts of 0.2 s, not 137
+    assert SILENT_CASES * DEFAULT_TIMEOUT_S + 10 < 60      # by default: within a minute
+
+
+def test_a_target_that_falls_silent_after_answering_fails_case_by_case():
+    from arcsmm.conformance.certify_vision import SILENT_CASES
+
+    answered = []
+
+    def first_frame_only(request: bytes, reply: bytes) -> bytes:
+        answered.append(request)
+        return reply if len(answered) == 1 else b""
+    selected = cc.cases("vision", "2.2")[:SILENT_CASES + 2]
+    with ServerThread(MutatedVision("2.2", reply=first_frame_only), "127.0.0.1", 0) as server:
+        host, port = server.address
+        runs = run_cases(selected, VisionTarget(host, port, 0.2), "2.2")
+    assert len(runs) == len(selected)                      # no early end: it did answer
+    assert all(failing_rules([r]) == {"FRM-003"} for r in runs[1:])
