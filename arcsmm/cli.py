@@ -126,6 +126,7 @@ _MODULE_COMMANDS: dict[str, tuple[str, str, str | None, str, str]] = {
 def build_parser(selected: str | None = None) -> argparse.ArgumentParser:
     """The parser; ``selected`` (the command in argv, "" for none) declares only that command's
     arguments among those declared by their own modules (None: all of them)."""
+    from .conformance.trace_split import add_split_arguments   # light: parsing only, no mcap
     parser = argparse.ArgumentParser(
         prog="arcsmm",
         description="Generate AUBO ARCS robot programs for the Mech-Mind Standard Interface, and record, "
@@ -159,6 +160,7 @@ def build_parser(selected: str | None = None) -> argparse.ArgumentParser:
     p.add_argument("--port", type=int, default=50000, help="port; 0 picks a free one (default: %(default)s)")
     p.add_argument("--profile", type=_profile, default="2.2", help="interface version (default: %(default)s)")
     p.add_argument("--trace", metavar="OUT.mcap", help="record every frame and connection event to this MCAP file")
+    add_split_arguments(p, "--trace")
     p.add_argument("--idle-timeout", type=_positive_float, metavar="S",
                    help="close a connection idle for S seconds (default: never, like a real vision system)")
     p.add_argument("-v", "--verbose", action="store_true", help="log every frame")
@@ -183,6 +185,7 @@ def build_parser(selected: str | None = None) -> argparse.ArgumentParser:
     p.add_argument("--scene", help="built-in scene (demo, certification) or a path (default: the demo scene "
                                    "under the job's project IDs)")
     p.add_argument("--trace", metavar="OUT.mcap", help="where to write the trace (default: NAME.mcap)")
+    add_split_arguments(p)
     p.add_argument("--cycles", type=_positive_int, metavar="N",
                    help="cycles to run when the job loops forever (default: 2)")
     p.add_argument("--target", type=_host_port, metavar="H:P",

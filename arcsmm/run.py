@@ -16,6 +16,7 @@ from typing import Any
 
 from .conformance.clock import SimulatedClock, WallClock
 from .conformance.codec import frame_annotation
+from .conformance.findings import run_verdict
 from .conformance.server import ServerThread, format_address
 from .errors import EXIT_FINDINGS, EXIT_INTERNAL, EXIT_OK, UsageError
 
@@ -154,9 +155,12 @@ class RunResult:
 def execute(program: str, spec, name: str, profile: str, *, scene=None, trace_path: str,
             target: tuple[str, int] | None = None, realtime: bool = False,
             cycles: int | None = None, source_label: str | None = None,
-            max_instructions: int | None = None, controller=None) -> RunResult:
-    """Run ``program`` against ``scene`` (in-process) or ``target``; record, check, summarise."""
+            max_instructions: int | None = None, controller=None,
+            split_size: int | None = None, split_every_s: float | None = None) -> RunResult:
+    """Run ``program`` against ``scene`` (in-process) or ``target``; record, check, summarise.
+    With ``split_size`` / ``split_every_s`` the trace is a series of parts, each checked."""
     from .conformance.trace_check import check_trace
+    from .conformance.trace_split import describe_paths, written_paths
     from .conformance.vision_model import VisionSystem
     from .generator.arcs_runtime import ArcsRuntime, BudgetExceeded, Budgets, ProgramError
     from .serve import open_trace
@@ -181,7 +185,8 @@ def execute(program: str, spec, name: str, profile: str, *, scene=None, trace_pa
                            max_per_reply=scene.max_per_reply if scene else 20,
                            clock="wall" if realtime else "simulated",
                            scene_json=scene.to_json().encode("utf-8") if scene else None,
-                           log_time_ns=clock.now_ns())
+                           log_time_ns=clock.now_ns(), split_size=split_size, split_every_s=split_every_s,
+                           auto_flush=realtime)   # on the wall clock, a quiet program's last records too
         trace.attach("program.lua", "text/x-lua", program.encode("utf-8"), clock.now_ns())
         sink = CountingSink(trace)
         idle = (lambda: server.server.quiescent(sink.sent, sink.received)) if server else None
@@ -203,8 +208,10 @@ def execute(program: str, spec, name: str, profile: str, *, scene=None, trace_pa
         except ProgramError as exc:
             raise UsageError(f"{source_label or name}: {exc}") from None
         except BudgetExceeded as exc:
-            print(f"arcsmm: error: {name}: stopped: {exc} (trace so far: {trace_path})", file=sys.stderr)
-            return RunResult(Summary(name, "budget exceeded", str(exc), 0, 0, 0, trace=trace_path,
+            trace.close()
+            written = describe_paths(written_paths(trace, trace_path))
+            print(f"arcsmm: error: {name}: stopped: {exc} (trace so far: {written})", file=sys.stderr)
+            return RunResult(Summary(name, "budget exceeded", str(exc), 0, 0, 0, trace=written,
                                      controller=runtime.variant.name), EXIT_INTERNAL)
         finally:
             trace.close()
@@ -212,14 +219,17 @@ def execute(program: str, spec, name: str, profile: str, *, scene=None, trace_pa
         if server is not None:
             server.stop()
 
+    paths = written_paths(trace, trace_path)
     if target and outcome.socket_opens and not any(o.ok for o in outcome.socket_opens):
         # Never reached: bad input (exit 2), not a halt of the job's own error policy. Not probed
         # beforehand: a probe would be the first connection `replay --serve` or a real system sees.
-        raise UsageError(f"--target {endpoint}: the program could not connect (trace so far: {trace_path})")
+        raise UsageError(f"--target {endpoint}: the program could not connect (trace so far: "
+                         f"{describe_paths(paths)})")
     started, picks, moves = count_events(spec, outcome.events)
     done = min(started, limit) if limit is not None else started
-    checked = check_trace(trace_path, profile)
-    failing = [f for f in checked.run.findings if f.verdict in ("FAIL", "ERROR")]
+    runs = [check_trace(path, profile).run for path in paths]
+    verdict = run_verdict([r.verdict for r in runs])
+    failing = [f for r in runs for f in r.findings if f.verdict in ("FAIL", "ERROR")]
     if outcome.status == "stopped" and limit is not None:
         text = f"stopped after {done} cycle(s) (the job loops forever; --cycles {limit})"
     elif outcome.status == "halted" and spec is not None:
@@ -230,7 +240,7 @@ def execute(program: str, spec, name: str, profile: str, *, scene=None, trace_pa
         program=f"{name} ({'job ' + spec.kind if spec else 'Lua program'}, profile {profile})",
         outcome=text, message=outcome.message if outcome.status in ("halted", "error") else None,
         cycles=done, picks=picks, moves=moves, statuses=dict(sink.statuses), sim_seconds=outcome.sim_seconds,
-        verdict=checked.run.verdict, trace=trace_path, controller=outcome.controller,
+        verdict=verdict, trace=describe_paths(paths), controller=outcome.controller,
         findings=[f"{f.rule} {f.verdict}: expected {f.expected}; observed {f.observed}" for f in failing[:10]],
     )
     unplanned_halt = outcome.status == "error" or (outcome.status == "halted" and spec is None)
@@ -266,7 +276,9 @@ def run_main(args: argparse.Namespace) -> int:
         result = execute(program, spec, name, profile, scene=scene,
                          trace_path=_trace_path(args.trace, name, variant.name, several),
                          target=args.target, realtime=args.realtime, cycles=args.cycles, source_label=args.program,
-                         max_instructions=args.max_instructions, controller=variant)
+                         max_instructions=args.max_instructions, controller=variant,
+                         split_size=getattr(args, "split_size", None),
+                         split_every_s=getattr(args, "split_every", None))
         if several and variant is not variants[0]:
             sys.stdout.write("\n")
         sys.stdout.write(result.summary.render())

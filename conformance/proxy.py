@@ -73,7 +73,7 @@ class RecordingProxy(TcpService):
             self._safely(self.trace.frame, conn, direction, data, now, partial)
 
     def _event(self, conn: int, event: str, peer: str) -> None:
-        # The writer flushes on every close / reset itself (trace-format.md).
+        # A close is written by the next timed flush (<= 0.5 s): flushes are coalesced (trace-format.md).
         if self.trace is not None:
             self._safely(self.trace.connection, conn, event, peer, self.clock.now_ns())
 

@@ -37,6 +37,8 @@ def add_record_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--max-per-reply", type=max_per_reply_type, default=20, metavar="N",
                         help="the vision system's batch limit (1-30), for the trace metadata "
                              "(default: %(default)s)")
+    from .trace_split import add_split_arguments
+    add_split_arguments(parser)
     parser.add_argument("-v", "--verbose", action="store_true", help="log every connection")
 
 
@@ -45,13 +47,13 @@ def record_main(args: argparse.Namespace) -> int:
     from .proxy import RecordingProxy
     from .server import listen_error, run_until_signalled
     from .trace_format import TraceMetadata
-    from .trace_writer import create_trace
+    from .trace_split import describe_paths, open_recording, written_paths
 
     listen_host, listen_port = args.listen
     upstream_host, upstream_port = args.upstream
     meta = TraceMetadata(source="recorder", vision_endpoint=format_address(upstream_host, upstream_port),
                          interface_version=args.profile, max_per_reply=str(args.max_per_reply))
-    trace = create_trace(args.output, meta)
+    trace = open_recording(args.output, meta, split_size=args.split_size, split_every_s=args.split_every)
     proxy = RecordingProxy(listen_host, listen_port, upstream_host, upstream_port, trace)
 
     def ready(bound: tuple[str, int]) -> None:
@@ -64,5 +66,6 @@ def record_main(args: argparse.Namespace) -> int:
         raise UsageError(listen_error(listen_host, listen_port, exc)) from None
     finally:
         trace.close()
-    print(f"arcsmm: trace written to {args.output} ({proxy.stats.connections} connection(s))", file=sys.stderr)
+    print(f"arcsmm: trace written to {describe_paths(written_paths(trace, args.output))} "
+          f"({proxy.stats.connections} connection(s))", file=sys.stderr)
     return 0

@@ -93,7 +93,7 @@ class VisionServer(TcpService):
 
     def _record_connection(self, conn: int, event: str, peer: str) -> None:
         if self.trace is not None:
-            self.trace.connection(conn, event, peer, self.clock.now_ns())   # flushes on close itself
+            self.trace.connection(conn, event, peer, self.clock.now_ns())   # the timer flushes it
 
     async def serve_connection(self, conn: int, peer: str, reader: asyncio.StreamReader,
                                writer: asyncio.StreamWriter) -> None:

@@ -53,6 +53,9 @@ DEFAULT_FLUSH_INTERVAL_S = 0.5
 # Chunks also close when this big (uncompressed), which bounds the writer's memory on bursts.
 DEFAULT_CHUNK_SIZE = 256 * 1024
 
+# A Message record's bytes besides its data (opcode, length, channel, sequence, two times).
+MESSAGE_RECORD_OVERHEAD = 1 + 8 + 2 + 4 + 8 + 8
+
 Annotator = Callable[[bytes, str], "tuple[int | None, int | None]"]
 
 
@@ -64,8 +67,11 @@ class TraceWriter:
     """One MCAP trace: header, ``arcsmm.trace`` metadata, then chunks of messages, then summary.
 
     Every message lands in a chunk. A chunk is closed and handed to the OS (``write(2)``) by
-    :meth:`flush`, by any write when ``flush_interval_s`` passed since the last flush, on every
-    connection close/reset, before an attachment, and when it outgrows ``chunk_size``.
+    :meth:`flush`, by any write when ``flush_interval_s`` passed since the last flush, before an
+    attachment, and when it outgrows ``chunk_size``. A connection close or reset does not flush by
+    itself: flushes are coalesced (trace-format.md), so a thousand short connections in a second make
+    a couple of chunks, not a thousand (the writer keeps every chunk's index in memory for the
+    summary). The caller's timer (:meth:`flush` every 0.5 s, or ``auto_flush``) writes the close.
     """
 
     def __init__(
@@ -103,6 +109,7 @@ class TraceWriter:
         self._monotonic = monotonic
         self._annotate = annotate or frame_annotation
         self._closed = False
+        self._unflushed = 0   # bytes of messages in the open chunk (uncompressed)
         self._sequences: dict[int, int] = {}
         self._channel_ids: dict[str, int] = {}
         self._schema_ids: dict[str, int] = {}
@@ -164,14 +171,12 @@ class TraceWriter:
         return self._write(topic, message, log_time_ns)
 
     def connection(self, conn: int, event: str, peer: str, log_time_ns: int) -> int:
-        """Record a connection opened, closed or reset; close and reset also flush."""
+        """Record a connection opened, closed or reset. Like any write, it flushes only when
+        ``flush_interval_s`` passed since the last flush (coalesced; the timer does the rest)."""
         _check_conn(conn)
         if event not in CONNECTION_EVENTS:
             raise ValueError(f"connection event must be one of {CONNECTION_EVENTS}, got {event!r}")
-        sequence = self._write(TOPIC_CONNECTION, {"conn": conn, "event": event, "peer": str(peer)}, log_time_ns)
-        if event != "open":
-            self.flush()  # spec: a recorder flushes on every connection close
-        return sequence
+        return self._write(TOPIC_CONNECTION, {"conn": conn, "event": event, "peer": str(peer)}, log_time_ns)
 
     def program_event(self, event: Mapping[str, Any], log_time_ns: int) -> int:
         """Record a robot program event (``conn``, ``kind``, ``name`` required; see trace-format.md)."""
@@ -276,6 +281,20 @@ class TraceWriter:
     def closed(self) -> bool:
         return self._closed
 
+    @property
+    def size(self) -> int:
+        """About how big the file is: the bytes handed to the output, plus the open chunk's messages
+        uncompressed (an overestimate by at most ``chunk_size``). The stream's part is 0 for an
+        output that cannot tell its position."""
+        with self._lock:
+            return self._position() + self._unflushed
+
+    def _position(self) -> int:
+        try:
+            return self._stream.tell()
+        except (OSError, ValueError, AttributeError):
+            return 0
+
     # --- internals ---------------------------------------------------------------------------
 
     def _flush_loop(self) -> None:
@@ -290,10 +309,14 @@ class TraceWriter:
             channel_id = self._channel_id(topic)
             sequence = self._sequences[channel_id] + 1
             self._sequences[channel_id] = sequence
+            before = self._position()
             self._writer.add_message(
                 channel_id=channel_id, log_time=log_time_ns, data=payload,
                 publish_time=log_time_ns, sequence=sequence,
             )
+            if self._position() != before:
+                self._unflushed = 0   # the chunk outgrew chunk_size and was written
+            self._unflushed += len(payload) + MESSAGE_RECORD_OVERHEAD
             if self._monotonic() - self._last_flush >= self._flush_interval_s:
                 self._flush_locked()
             return sequence
@@ -322,6 +345,7 @@ class TraceWriter:
         if self._fsync:
             _fsync(self._stream)
         self._last_flush = self._monotonic()
+        self._unflushed = 0
 
     def _check_open(self) -> None:
         if self._closed:

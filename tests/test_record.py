@@ -512,3 +512,42 @@ def test_a_flood_through_the_proxy_does_not_starve_a_well_behaved_robot(tmp_path
     assert proc.returncode == 0, err
     assert "socket.send() raised exception" not in err and "cannot connect to upstream" not in err
     assert not open_trace(tmp_path / "cli.mcap").truncated
+
+
+@pytest.mark.slow
+def test_cli_split_every_writes_complete_parts_of_whole_connections(server, tmp_path: Path) -> None:
+    thread, _, _ = server
+    proc, (host, port) = _start_cli(tmp_path, thread.address, "--split-every", "1s")
+    sent = b""
+    try:
+        deadline = time.monotonic() + 2.6
+        while time.monotonic() < deadline:          # a robot that reconnects every cycle
+            with RobotClient(host, port, timeout=5) as client:
+                sent += client.exchange(b"901\r").request
+            time.sleep(0.05)
+        time.sleep(0.1)
+        proc.send_signal(signal.SIGTERM)
+        _, stderr = proc.communicate(timeout=10)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 0, stderr
+    parts = sorted(tmp_path.glob("cli_*.mcap"))
+    assert len(parts) >= 2 and not (tmp_path / "cli.mcap").exists()
+    assert f"trace written to {parts[0]} ... {parts[-1]} ({len(parts)} files)" in stderr
+    requests = b""
+    for part in parts:
+        trace = open_trace(part)
+        assert not trace.truncated and trace.metadata.source == "recorder"
+        streams, events, _ = _per_conn(part)
+        assert all(e == ["open", "close"] for e in events.values())     # split between connections
+        requests += b"".join(streams[conn]["request"] for conn in sorted(streams))
+    assert requests == sent
+
+
+def test_cli_refuses_a_bad_split_size_in_one_line(tmp_path: Path) -> None:
+    proc = subprocess.run([sys.executable, "-m", "arcsmm", "record", "--listen", "127.0.0.1:0",
+                           "--upstream", "127.0.0.1:1", "-o", str(tmp_path / "x.mcap"), "--split-size", "12"],
+                          capture_output=True, text=True, timeout=30)
+    assert proc.returncode == 2 and "--split-size" in proc.stderr and "Traceback" not in proc.stderr
+    assert not list(tmp_path.iterdir())

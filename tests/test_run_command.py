@@ -143,3 +143,20 @@ def test_an_unknown_controller_variant_is_one_line_and_exit_2(tmp_path, capsys):
     assert main(["run", str(job), "--controller", "stirct", "--trace", str(tmp_path / "t.mcap")]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "unknown controller variant 'stirct'" in err and "Traceback" not in err
+
+
+def test_run_split_every_writes_parts_that_each_check(tmp_path, capsys):
+    trace = tmp_path / "viz.mcap"
+    # 6 cycles of ~4.6 s simulated time, a part every 10 s of it: 3 parts, each begins with a cycle.
+    assert main(["run", str(EXAMPLES / "viz_path.yaml"), "--cycles", "6", "--trace", str(trace),
+                 "--split-every", "10s"]) == 0
+    out = capsys.readouterr().out
+    parts = [tmp_path / f"viz_{i:04d}.mcap" for i in range(3)]
+    assert f"trace      {parts[0]} ... {parts[-1]} (3 files)" in out and "verdict    PASS" in out
+    assert not trace.exists() and not (tmp_path / "viz_0003.mcap").exists()
+    codes = []
+    for part in parts:
+        assert open_trace(part).attachment("program.lua") is not None
+        assert check_trace(part).run.verdict == "PASS"
+        codes += request_codes(part)
+    assert codes.count(205) == 6

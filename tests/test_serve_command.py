@@ -133,3 +133,31 @@ def test_a_flood_does_not_starve_a_well_behaved_client(tmp_path):
     # Writing to a lost connection is never attempted, so asyncio never warns once per frame.
     assert "socket.send() raised exception" not in err
     assert len(err.splitlines()) < 100, err[-2000:]
+
+
+@pytest.mark.slow
+def test_serve_split_every_writes_parts_that_each_check(tmp_path):
+    proc, host, port = start_serve("--scene", "certification", "--trace", str(tmp_path / "cell.mcap"),
+                                   "--split-every", "1s")
+    try:
+        deadline = time.monotonic() + 2.6
+        while time.monotonic() < deadline:          # one connection per cycle
+            exchange(host, port, [f"101,1,0,0,{ZEROS}\r".encode(), b"102,1\r"])
+            time.sleep(0.05)
+        time.sleep(0.1)
+    finally:
+        err = stop(proc, signal.SIGTERM)
+    assert proc.returncode == 0, err
+    parts = sorted(tmp_path.glob("cell_*.mcap"))
+    assert len(parts) >= 2 and f"trace written to {parts[0]} ... {parts[-1]}" in err
+    for part in parts:
+        check = subprocess.run([sys.executable, "-m", "arcsmm", "check", str(part)], capture_output=True,
+                               text=True, timeout=60)
+        assert check.returncode == 0, check.stdout + check.stderr
+        assert open_trace(part).attachment("scene.json") is not None
+
+
+def test_serve_split_without_a_trace_is_a_usage_error():
+    proc = subprocess.run([sys.executable, "-m", "arcsmm", "serve", "--port", "0", "--split-every", "1h"],
+                          capture_output=True, text=True, timeout=30)
+    assert proc.returncode == 2 and "--trace" in proc.stderr and "Traceback" not in proc.stderr

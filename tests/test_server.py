@@ -277,3 +277,42 @@ def test_a_peer_that_does_not_read_is_closed_once_its_backlog_passes_the_limit(c
     assert answered < sent / 2, answered
     lines = [r.getMessage() for r in caplog.records if "does not read" in r.getMessage()]
     assert len(lines) == 1 and f"limit {WRITE_BACKLOG_LIMIT}" in lines[0], lines
+
+
+def test_memory_stays_flat_over_many_short_connections_with_a_trace(tmp_path):
+    """A robot that reconnects every cycle makes ~86,000 connections a day: with a trace, memory
+    must not grow per connection (it did by ~0.6 KB: a chunk, and its index, per close)."""
+    import gc
+    import tracemalloc
+
+    from arcsmm.conformance.scene import load_scene
+    from arcsmm.conformance.server import ServerThread
+    from arcsmm.conformance.trace_format import TraceMetadata
+    from arcsmm.conformance.trace_writer import TraceWriter
+    from arcsmm.conformance.vision_model import VisionSystem
+
+    writer = TraceWriter(tmp_path / "many.mcap", TraceMetadata(source="server", vision_endpoint="127.0.0.1:1"))
+    thread = ServerThread(VisionSystem(load_scene("certification"), profile="2.2"), "127.0.0.1", 0, trace=writer)
+    host, port = thread.start()
+
+    def connections(count: int) -> int:
+        for _ in range(count):
+            with socket.create_connection((host, port), timeout=5) as sock:
+                assert talk(sock, b"901\r").startswith(b"901,")
+        deadline = time.monotonic() + 5
+        while thread.server.stats.open_connections and time.monotonic() < deadline:
+            time.sleep(0.01)
+        writer.flush()     # the open chunk's buffer is not what is measured
+        gc.collect()
+        return tracemalloc.get_traced_memory()[0]
+
+    tracemalloc.start()
+    try:
+        before = connections(300)
+        after = connections(1000)
+    finally:
+        tracemalloc.stop()
+        thread.stop()
+        writer.close()
+    # < 1 MB over 20,000 connections is 50 bytes each; measured ~5 (chunks: at most a few a second).
+    assert (after - before) / 1000 < 50, f"{(after - before) / 1000:.0f} bytes per connection"

@@ -178,15 +178,36 @@ def test_flush_if_due_respects_the_interval(tmp_path: Path) -> None:
     writer.close()
 
 
-def test_connection_close_flushes(tmp_path: Path) -> None:
+def test_a_connection_close_waits_for_the_timed_flush(tmp_path: Path) -> None:
+    # Flushes are coalesced (trace-format.md): a close is written by the next timed flush, which
+    # the services run every 0.5 s, or by the next write once the interval has passed.
     path = tmp_path / "t.mcap"
-    writer = TraceWriter(path, METADATA, monotonic=FakeMonotonic())
+    clock = FakeMonotonic()
+    writer = TraceWriter(path, METADATA, monotonic=clock, flush_interval_s=0.5)
     writer.connection(1, "open", "127.0.0.1:1", 1)
     writer.frame(1, "request", b"101,1,0,0\r", 2)
-    assert _messages_on_disk(path) == []
     writer.connection(1, "reset", "127.0.0.1:1", 3)
-    assert len(_messages_on_disk(path)) == 3
+    assert _messages_on_disk(path) == []
+    clock.now += 0.5
+    writer.connection(2, "open", "127.0.0.1:2", 4)
+    assert len(_messages_on_disk(path)) == 4
     writer.close()
+
+
+def test_many_short_connections_make_one_chunk_per_flush(tmp_path: Path) -> None:
+    # A chunk per close kept ~0.7 KB of chunk index in memory per connection until the summary.
+    path = tmp_path / "t.mcap"
+    with TraceWriter(path, METADATA, monotonic=FakeMonotonic()) as writer:
+        for conn in range(1, 501):
+            writer.connection(conn, "open", f"127.0.0.1:{conn}", conn * 10)
+            writer.frame(conn, "request", b"901\r", conn * 10 + 1)
+            writer.frame(conn, "response", b"901,9100,1,1,1\r", conn * 10 + 2)
+            writer.connection(conn, "close", f"127.0.0.1:{conn}", conn * 10 + 3)
+        writer.flush()
+    with open(path, "rb") as f:
+        summary = make_reader(f).get_summary()
+    assert summary.statistics.message_count == 2000
+    assert len(summary.chunk_indexes) == 1
 
 
 def test_attachments_are_written_in_causal_order_with_spec_media_types(tmp_path: Path) -> None:
@@ -304,3 +325,119 @@ def test_auto_flush_writes_a_quiet_trace_without_further_writes(tmp_path: Path) 
     finally:
         writer.close()
     assert writer.closed
+
+
+# ----------------------------------------------------------------------- split recordings
+SECOND = 1_000_000_000
+START = f"101,1,0,0,{','.join(['0.0'] * 6)}\r".encode()
+
+
+def _certification():
+    from arcsmm.conformance.scene import load_scene
+    from arcsmm.conformance.vision_model import VisionSystem
+    scene = load_scene("certification")
+    return scene, VisionSystem(scene, profile="2.2")
+
+
+def _cycle(writer, system, conn: int, t: int) -> list[bytes]:
+    """One 101 + 102 exchange pair on ``conn`` at log time ``t``; the frames written."""
+    written = []
+    for request in (START, b"102,1\r"):
+        reply = system.handle_frame(request)
+        writer.frame(conn, "request", request, t)
+        writer.frame(conn, "response", reply, t)
+        written += [request, reply]
+    return written
+
+
+def _parts(writer) -> list:
+    from arcsmm.conformance.trace_reader import open_trace
+    return [open_trace(path) for path in writer.paths]
+
+
+def test_split_by_size_writes_complete_parts_named_out_0000(tmp_path: Path) -> None:
+    from arcsmm.conformance.trace_reader import ConnectionRecord
+    from arcsmm.conformance.trace_split import SplitTraceWriter
+    scene, system = _certification()
+    written = []
+    clock = FakeMonotonic()     # a flush per connection: the size counts what reached the file
+    with SplitTraceWriter(tmp_path / "cell.mcap", METADATA, split_size=64 * 1024, compress=False,
+                          monotonic=clock) as writer:
+        writer.attach("scene.json", None, scene.to_json().encode(), 1)
+        for conn in range(1, 121):                    # a robot that reconnects every cycle
+            clock.now += 0.5
+            writer.connection(conn, "open", f"127.0.0.1:{40000 + conn}", conn * SECOND)
+            written += _cycle(writer, system, conn, conn * SECOND)
+            writer.connection(conn, "close", f"127.0.0.1:{40000 + conn}", conn * SECOND)
+    assert writer.paths == [str(tmp_path / f"cell_{i:04d}.mcap") for i in range(len(writer.paths))]
+    assert len(writer.paths) >= 3 and not (tmp_path / "cell.mcap").exists()
+    frames = []
+    for trace in _parts(writer):
+        assert not trace.truncated and trace.metadata == METADATA
+        assert trace.attachment("scene.json") is not None
+        records = list(trace.records())
+        # Each part begins with a new connection and holds whole connections (open ... close).
+        assert isinstance(records[0], ConnectionRecord) and records[0].event == "open"
+        events = [(r.conn, r.event) for r in records if isinstance(r, ConnectionRecord)]
+        assert events == [(c, e) for c in sorted({c for c, _ in events}) for e in ("open", "close")]
+        assert {r.sequence for r in records if r.channel == "/mm/connection" and r.sequence == 1} == {1}
+        frames += [f.data for f in trace.frames()]
+        assert Path(trace.path).stat().st_size < 64 * 1024 + 16 * 1024   # at most about a connection over
+    assert frames == written
+
+
+def test_split_every_reopens_a_long_lived_connection_and_begins_parts_with_a_cycle(tmp_path: Path) -> None:
+    from arcsmm.conformance.trace_check import check_trace
+    from arcsmm.conformance.trace_reader import ConnectionRecord, FrameRecord
+    from arcsmm.conformance.trace_split import SplitTraceWriter
+    scene, system = _certification()
+    written = []
+    with SplitTraceWriter(tmp_path / "cell.mcap", METADATA, split_every_s=5) as writer:
+        writer.attach("scene.json", None, scene.to_json().encode(), 0)
+        writer.connection(1, "open", "127.0.0.1:40001", 0)
+        for second in range(16):                      # one cycle a second on one connection
+            written += _cycle(writer, system, 1, second * SECOND)
+        writer.connection(1, "close", "127.0.0.1:40001", 16 * SECOND)
+    parts = _parts(writer)
+    assert len(parts) == 4                            # 0-4 s, 5-9 s, 10-14 s, 15-16 s
+    for index, trace in enumerate(parts):
+        records = list(trace.records())
+        frames = [r for r in records if isinstance(r, FrameRecord)]
+        events = [r.event for r in records if isinstance(r, ConnectionRecord)]
+        assert events == ["open", "close"] if index == len(parts) - 1 else ["open"] if index else ["open"]
+        if index:   # reopened at the split, then the new cycle's first request
+            assert isinstance(records[0], ConnectionRecord) and records[0].conn == 1
+            assert frames[0].data == START and records[0].log_time == frames[0].log_time
+        assert sum(f.direction == "request" for f in frames) == sum(f.direction == "response" for f in frames)
+        run = check_trace(trace.path).run
+        assert [f for f in run.findings if f.verdict == "FAIL"] == [], trace.path
+    assert [f.data for trace in parts for f in trace.frames()] == written
+
+
+def test_a_request_never_answered_does_not_stop_the_splitting(tmp_path: Path) -> None:
+    from arcsmm.conformance.trace_split import SPLIT_ANYWAY_S, SplitTraceWriter
+    with SplitTraceWriter(tmp_path / "hung.mcap", METADATA, split_every_s=5) as writer:
+        writer.connection(1, "open", "127.0.0.1:40001", 0)
+        for second in range(int(SPLIT_ANYWAY_S) + 10):
+            writer.frame(1, "request", b"102,1\r", second * SECOND)    # a vision system that hangs
+    assert len(writer.paths) == 2
+    first, second = _parts(writer)
+    assert max(f.log_time for f in first.frames()) == (5 + int(SPLIT_ANYWAY_S)) * SECOND
+
+
+def test_split_sizes_and_periods_parse_and_bad_ones_are_refused() -> None:
+    import argparse
+
+    from arcsmm.conformance.trace_split import parse_duration, parse_size, part_path
+    assert parse_size("100M") == parse_size("100MiB") == parse_size("100mb") == 100 << 20
+    assert parse_size("1.5G") == 3 << 29 and parse_size("65536") == 64 << 10
+    assert parse_duration("1h") == 3600 and parse_duration("1h30m") == 5400 and parse_duration("90") == 90
+    assert parse_duration("1d") == 86400 and parse_duration("500ms") == 0.5
+    for bad in ("", "12", "1X", "-1M"):
+        with pytest.raises(argparse.ArgumentTypeError):
+            parse_size(bad)
+    for bad in ("", "0", "-5", "1h30", "soon", "nan", "inf"):
+        with pytest.raises(argparse.ArgumentTypeError):
+            parse_duration(bad)
+    assert part_path("/data/cell.mcap", 0) == "/data/cell_0000.mcap"
+    assert part_path("cell.rec", 3) == "cell.rec_0003.mcap" and part_path("c.mcap", 12345) == "c_12345.mcap"
