@@ -20,7 +20,7 @@ from typing import Any, Callable, Collection
 # connection before the event loop gives the others their turn, reads at most READ_CHUNK bytes
 # at a time, and closes a connection whose peer leaves more than WRITE_BACKLOG_LIMIT bytes of
 # output unread (a robot has one request outstanding at a time, FRM-009: one reply is < 2 KiB).
-FRAMES_PER_TURN = 8
+FRAMES_PER_TURN = 4
 READ_CHUNK = 1024
 WRITE_BACKLOG_LIMIT = 256 * 1024
 

@@ -56,6 +56,6 @@ def stop(proc: subprocess.Popen, sig: int | None = None) -> str:
 # three clients that send 64 KiB and reset, twenty times each; at most 5 s.
 FLOOD = ("--pipeline", "20000", "--silent", "1000000", "--resetters", "3", "--reset-rounds", "20",
          "--seconds", "5")
-# Measured on the 2-core machine: p99 ~35 ms under this flood (quiet: ~20 ms); before fair
-# serving the good client got no answer within 30 s. 100 ms leaves 3x for a loaded machine.
+# Measured on the 2-core machine: p99 ~25-35 ms under this flood (quiet: ~15-20 ms), through
+# `record` too; before fair serving the good client got no answer within 30 s. 100 ms leaves 3x.
 FLOOD_P99_S = 0.100
