@@ -4,8 +4,8 @@
 
 Runs, each in a thread of this process, until all are done or ``--seconds`` passed:
 
-- a **pipeliner**: sends ``901\\r`` x N in one go and reads the answers slowly (``--read-rate``
-  bytes per second);
+- ``--pipeliners`` **pipeliners** (default 1): each sends ``901\\r`` x N in one go and reads the
+  answers at ``--read-rate`` bytes per second;
 - a **silent** client: sends BYTES of ``901\\r`` and never reads an answer;
 - K **resetters**: each, ``--reset-rounds`` times, connects, sends ``--reset-bytes`` of ``901\\r``
   and resets the connection (RST) without reading.
@@ -29,7 +29,7 @@ REQUEST = b"901\r"
 ANSWER = len(b"901,9100,1,1,1\r")   # what the reference vision system answers (profile 2.x)
 
 
-def pipeliner(host: str, port: int, count: int, read_rate: int, deadline: float, out: dict,
+def pipeliner(index: int, host: str, port: int, count: int, read_rate: int, deadline: float, out: dict,
               connected: threading.Barrier) -> None:
     sent = received = 0
     try:
@@ -55,7 +55,7 @@ def pipeliner(host: str, port: int, count: int, read_rate: int, deadline: float,
                 time.sleep(0.01)
     except (OSError, threading.BrokenBarrierError):
         pass
-    out["pipeliner"] = {"sent": sent, "received": received}
+    out[f"pipeliner{index}" if index else "pipeliner"] = {"sent": sent, "received": received}
 
 
 def silent(host: str, port: int, size: int, deadline: float, out: dict, connected: threading.Barrier) -> None:
@@ -119,7 +119,8 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("host")
     parser.add_argument("port", type=int)
-    parser.add_argument("--pipeline", type=int, default=20_000, help="901s the pipeliner sends")
+    parser.add_argument("--pipeline", type=int, default=20_000, help="901s each pipeliner sends")
+    parser.add_argument("--pipeliners", type=int, default=1, help="pipelining clients (0 for none)")
     parser.add_argument("--read-rate", type=int, default=100_000, help="bytes/s the pipeliner reads")
     parser.add_argument("--silent", type=int, default=1_000_000, help="bytes the silent client sends")
     parser.add_argument("--resetters", type=int, default=3)
@@ -129,11 +130,12 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     deadline = time.monotonic() + args.seconds
     out: dict = {}
-    clients = (1 if args.pipeline else 0) + (1 if args.silent else 0) + args.resetters
+    pipeliners = args.pipeliners if args.pipeline else 0
+    clients = pipeliners + (1 if args.silent else 0) + args.resetters
     connected = threading.Barrier(clients + 1)
     threads = []
-    if args.pipeline:
-        threads.append(threading.Thread(target=pipeliner, args=(args.host, args.port, args.pipeline,
+    for i in range(pipeliners):
+        threads.append(threading.Thread(target=pipeliner, args=(i, args.host, args.port, args.pipeline,
                                                                 args.read_rate, deadline, out, connected)))
     if args.silent:
         threads.append(threading.Thread(target=silent, args=(args.host, args.port, args.silent, deadline, out,
