@@ -208,8 +208,8 @@ def test_upstream_refusing_resets_the_robot_and_the_proxy_keeps_serving(tmp_path
     port = _free_port()  # nothing listens there yet: a cell where the proxy starts first
     proxy, writer = _proxy(("127.0.0.1", port), tmp_path / "rec.mcap")
     host, proxy_port = proxy.start()
-    with RobotClient(host, proxy_port, timeout=5) as client:
-        with pytest.raises(ClientError):
+    with pytest.raises(ClientError):    # the reset may come before the client is done connecting
+        with RobotClient(host, proxy_port, timeout=5) as client:
             client.exchange(b"901\r")
     _wait(lambda: proxy.proxy.stats.upstream_failures == 1 and proxy.proxy.stats.open_connections == 0)
     with ServerThread(_vision_system(), port=port):
