@@ -176,9 +176,12 @@ class VisionServer(TcpService):
                 if last:
                     self.stats.bytes_received += len(data)
             if over_backlog(writer, conn, log):
+                if not last:
+                    self.stats.bytes_received += len(data)
                 return "gone"
-            if not last:
-                await next_turn()
+            # After every turn, the last of a read too: the next read may return at once from the
+            # reader's buffer, so a client of big frames (one per read) would otherwise never yield.
+            await next_turn()
         return "open"
 
     def quiescent(self, peer_sent: int, peer_received: int) -> bool:

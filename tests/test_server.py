@@ -316,3 +316,44 @@ def test_memory_stays_flat_over_many_short_connections_with_a_trace(tmp_path):
         writer.close()
     # < 1 MB over 20,000 connections is 50 bytes each; measured ~5 (chunks: at most a few a second).
     assert (after - before) / 1000 < 50, f"{(after - before) / 1000:.0f} bytes per connection"
+
+
+def test_a_client_pipelining_big_frames_yields_after_every_turn():
+    """A read holds at most one 4 KB frame: the connection must still yield after every turn, not
+    only between the turns of one read (the reader's buffer answers the next read at once, and
+    holds 16 such frames). Counted: flood frames answered after the other client's request was
+    sent and before it was answered."""
+    from arcsmm.conformance.server import FRAMES_PER_TURN, ServerThread
+
+    handled: list[tuple[float, bool]] = []
+
+    class Slow:
+        def handle_frame(self, frame: bytes) -> bytes:
+            handled.append((time.monotonic(), frame == b"901\r"))
+            time.sleep(0.005)                      # a costly request: the flood is 10 s of work
+            return b"901,1\r"
+
+    with ServerThread(Slow(), "127.0.0.1", 0) as thread:
+        host, port = thread.address
+        flood = socket.create_connection((host, port), timeout=5)
+        try:
+            sender = threading.Thread(target=_send_quietly, args=(flood, (b"9" * 3990 + b"\r") * 2000))
+            sender.start()
+            time.sleep(0.3)
+            with socket.create_connection((host, port), timeout=5) as sock:
+                sent = time.monotonic()
+                assert talk(sock, b"901\r") == b"901,1\r"
+        finally:
+            flood.setsockopt(socket.SOL_SOCKET, socket.SO_LINGER, b"\x01\x00\x00\x00\x00\x00\x00\x00")
+            flood.close()
+            sender.join(10)
+    good = next(t for t, mine in handled if mine)
+    ahead = sum(1 for t, mine in handled if not mine and sent < t < good)
+    assert ahead <= 2 * FRAMES_PER_TURN, ahead
+
+
+def _send_quietly(sock: socket.socket, data: bytes) -> None:
+    try:
+        sock.sendall(data)
+    except OSError:
+        pass
