@@ -123,8 +123,12 @@ def test_recorded_pauses_are_kept_unless_fast(tmp_path):
         thread.stop()
 
 
-def test_a_truncated_trace_replays_what_was_salvaged_and_says_so(recorded, tmp_path):
-    last_request = [r for r in open_trace(recorded).frames() if r.direction == "request"][-1]
+def test_a_truncated_trace_replays_what_was_salvaged_and_says_so(tmp_path):
+    # A pause longer than the recorder's flush interval before the last long-lived request: the
+    # trace then has (at least) two chunks, and the cut below loses only what came after it.
+    recorded = record(tmp_path / "paused.mcap", pause_before={len(LONG_LIVED) - 1: 0.8})
+    frames = list(open_trace(recorded).frames())
+    last_request = [r for r in frames if r.direction == "request"][-1]
     with open(recorded, "rb") as raw:
         chunks = make_reader(raw).get_summary().chunk_indexes
     holding = max((c for c in chunks if c.message_start_time <= last_request.log_time),
@@ -137,7 +141,10 @@ def test_a_truncated_trace_replays_what_was_salvaged_and_says_so(recorded, tmp_p
     assert run.truncated and run.verdict == TRUNCATED
     assert run.findings[0].rule == "TRC-003" and "salvaged" in run.findings[0].observed
     assert any("truncated" in note for note in result.notes)
-    salvaged = len(LONG_LIVED) + len(PER_COMMAND) - 1
+    # What survives: the exchanges whose answer lies in the chunks before the cut one (flushes are
+    # coalesced, so a chunk may hold several connections' exchanges).
+    salvaged = sum(1 for r in frames if r.direction == "response" and r.log_time < holding.message_start_time)
+    assert 0 < salvaged < len(LONG_LIVED) + len(PER_COMMAND)
     assert run.frames == 2 * salvaged and f"the {salvaged} exchange(s)" in run.findings[0].observed
 
 

@@ -42,7 +42,8 @@ def _write_sample(path: Path, *, close: bool = True) -> TraceWriter:
     writer.program_event({"conn": 1, "kind": "call", "name": "mm_get_vis_data", "args": [1], "result": [1],
                           "g_mm_status": 1100, "error": None}, T0 + 6)
     writer.frame(1, "response", "601,caf\u00e9\r".encode(), T0 + 7)
-    writer.connection(1, "close", "127.0.0.1:43122", T0 + 8)  # flushes
+    writer.connection(1, "close", "127.0.0.1:43122", T0 + 8)
+    writer.flush()   # a close no longer flushes by itself (coalesced into the timed flush)
     writer.connection(2, "open", "127.0.0.1:43123", T0 + 9)
     writer.frame(2, "request", b"901\r", T0 + 10)
     writer.frame(2, "response", b"901,9100,2.2\r", T0 + 11)
