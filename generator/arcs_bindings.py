@@ -19,7 +19,6 @@ from .arcs_api import ApiFunction, load_api
 class Binding:
     kinds: tuple[str, ...]      # per parameter: string number integer boolean table vector6 any
     raises: bool = False        # a failure the program sees as a Lua error (see the runtime)
-    optional: int = 0           # trailing parameters a caller may leave out (select_robot only)
 
 
 # Robot-environment globals (catalogue module AuboSdk).
@@ -63,8 +62,8 @@ SCHED: dict[str, Binding] = {
     "sleep": Binding(("number",)),
     "halt": Binding(()),
     "sync": Binding(()),
-    # AUBO's example_startup.lua calls select_robot(1): the scope argument may be left out.
-    "select_robot": Binding(("integer", "any"), raises=True, optional=1),
+    # The scope may be left out: arcs_api.json's min_args (AUBO's own script shape calls select_robot(1)).
+    "select_robot": Binding(("integer", "any"), raises=True),
     "current_thread_id": Binding(()),
     "cancel_point": Binding(()),
     "sync_program_point": Binding(()),
@@ -79,12 +78,13 @@ class Entry:
     label: str                  # as error messages name it: socketOpen, sched.sleep
     params: tuple[str, ...]
     binding: Binding | None     # None: not simulated
+    optional: int = 0           # trailing parameters a caller may leave out (the catalogue's min_args)
 
     def as_lua(self, impl_prefix: str) -> dict:
         out: dict = {"name": self.name, "label": self.label, "params": list(self.params)}
         if self.binding is not None:
             out.update(kinds=list(self.binding.kinds), impl=impl_prefix + self.name,
-                       raises=self.binding.raises, optional=self.binding.optional)
+                       raises=self.binding.raises, optional=self.optional)
         return out
 
 
@@ -98,7 +98,8 @@ def _entries(catalogue: dict[str, ApiFunction], simulated: dict[str, Binding], l
         if binding is not None and fn.params_listed and len(binding.kinds) != len(fn.params):
             raise RuntimeError(f"{label_prefix}{name}: the runtime checks {len(binding.kinds)} arguments, "
                                f"the catalogue lists {len(fn.params)}")
-        out.append(Entry(name, label_prefix + name, fn.params, binding))
+        optional = len(fn.params) - fn.min_args if fn.min_args is not None else 0
+        out.append(Entry(name, label_prefix + name, fn.params, binding, optional))
     return out
 
 
