@@ -59,3 +59,21 @@ FLOOD = ("--pipeline", "20000", "--silent", "1000000", "--resetters", "3", "--re
 # Measured on the 2-core machine: p99 ~25-35 ms under this flood (quiet: ~15-20 ms), through
 # `record` too; before fair serving the good client got no answer within 30 s. 100 ms leaves 3x.
 FLOOD_P99_S = 0.100
+# What _probe() takes on that machine when nothing else runs.
+REFERENCE_PROBE_S = 0.06
+
+
+def _probe() -> float:
+    started = time.perf_counter()
+    total = 0
+    for i in range(1_000_000):
+        total += i
+    return time.perf_counter() - started
+
+
+def flood_p99_bound() -> float:
+    """FLOOD_P99_S, scaled by how much slower this machine runs Python right now than the unloaded
+    2-core machine it was measured on (never less): a machine at a quarter of the speed, or pinned to
+    one core beside a busy process, is no failure (issue 8), while the old starvation (seconds) still
+    is. Call it before the flood starts."""
+    return FLOOD_P99_S * max(1.0, min(_probe() for _ in range(3)) / REFERENCE_PROBE_S)

@@ -26,7 +26,7 @@ from arcsmm.conformance.trace_format import TraceMetadata
 from arcsmm.conformance.trace_reader import ConnectionRecord, FrameRecord, open_trace
 from arcsmm.conformance.trace_writer import TraceWriter
 
-from .fairness import FLOOD, FLOOD_P99_S, cycle_latencies, p99, start_flood, stop
+from .fairness import FLOOD, cycle_latencies, flood_p99_bound, p99, start_flood, stop
 
 REQUESTS = [
     b"901\r",
@@ -486,6 +486,7 @@ def test_a_flood_through_the_proxy_does_not_starve_a_well_behaved_robot(tmp_path
     """The issue-13 flood through `arcsmm record` in front of `arcsmm serve` (both processes):
     the proxy relays each connection a bounded turn at a time, so the good robot's cycle stays
     fast, a new robot connection is relayed at once, and nothing is written to lost connections."""
+    bound = flood_p99_bound()
     upstream = subprocess.Popen([sys.executable, "-m", "arcsmm", "serve", "--port", "0", "--scene", "certification"],
                                 stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
@@ -507,7 +508,7 @@ def test_a_flood_through_the_proxy_does_not_starve_a_well_behaved_robot(tmp_path
             err = stop(proc, signal.SIGTERM)
     finally:
         stop(upstream, signal.SIGTERM)
-    assert p99(latencies) < FLOOD_P99_S, f"p50 {latencies[25] * 1e3:.1f} ms, p99 {p99(latencies) * 1e3:.1f} ms"
+    assert p99(latencies) < bound, f"p50 {latencies[25] * 1e3:.1f} ms, p99 {p99(latencies) * 1e3:.1f} ms"
     assert connected < 1.0, connected
     assert proc.returncode == 0, err
     assert "socket.send() raised exception" not in err and "cannot connect to upstream" not in err

@@ -23,7 +23,7 @@ import yaml
 from arcsmm.conformance.client import ClientError, RobotClient
 from arcsmm.conformance.trace_reader import ConnectionRecord, FrameRecord, open_trace
 
-from .fairness import CYCLE, FLOOD_P99_S, cycle_latencies, p99, start_flood, stop
+from .fairness import CYCLE, cycle_latencies, flood_p99_bound, p99, start_flood, stop
 from .replay_traces import LONG_LIVED, PER_COMMAND, record
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "generator" / "examples"
@@ -377,6 +377,7 @@ def flood_recording(path: Path, pipelined: int = 20_000, cycles: int = 50) -> Pa
 def test_a_pipelining_client_does_not_starve_another_one(tmp_path):
     """The first recorded connection is a client pipelining 20,000 901s and reading slowly; the
     second a well-behaved robot, whose cycles stay fast because each connection gets a bounded turn."""
+    bound = flood_p99_bound()
     replay = Replay(flood_recording(tmp_path / "flood.mcap"), "--format", "json", "-o", str(tmp_path / "r.json"))
     try:
         flood = start_flood("127.0.0.1", replay.port, "--pipeline", "20000", "--read-rate", "1000000",
@@ -388,7 +389,7 @@ def test_a_pipelining_client_does_not_starve_another_one(tmp_path):
     finally:
         code = replay.finish(timeout=30)
     shown = f"p50 {latencies[25] * 1e3:.1f} ms, p99 {p99(latencies) * 1e3:.1f} ms, max {latencies[-1] * 1e3:.1f} ms"
-    assert p99(latencies) < FLOOD_P99_S, shown
+    assert p99(latencies) < bound, shown
     # The pipeliner's 20,000 frames arrive at once: answered in one go they held up one of the
     # good client's cycles for ~1.9 s (max ~16 ms now).
     assert latencies[-1] < 0.5, shown

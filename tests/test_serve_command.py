@@ -12,7 +12,7 @@ import pytest
 
 from arcsmm.conformance.trace_reader import ConnectionRecord, FrameRecord, open_trace
 
-from .fairness import FLOOD, FLOOD_P99_S, cycle_latencies, p99, start_flood, stop
+from .fairness import FLOOD, cycle_latencies, flood_p99_bound, p99, start_flood, stop
 
 ZEROS = ",".join(["0.0"] * 6)
 
@@ -114,6 +114,7 @@ def test_serve_reports_a_port_in_use(tmp_path):
 # ------------------------------------------------------------------- fairness under a flood
 @pytest.mark.slow
 def test_a_flood_does_not_starve_a_well_behaved_client(tmp_path):
+    bound = flood_p99_bound()
     proc, host, port = start_serve("--scene", "certification", "--trace", str(tmp_path / "flood.mcap"))
     try:
         flood = start_flood(host, port, *FLOOD)
@@ -127,7 +128,7 @@ def test_a_flood_does_not_starve_a_well_behaved_client(tmp_path):
         after = time.perf_counter() - started
     finally:
         err = stop(proc, signal.SIGTERM)
-    assert p99(latencies) < FLOOD_P99_S, f"p50 {latencies[25] * 1e3:.1f} ms, p99 {p99(latencies) * 1e3:.1f} ms"
+    assert p99(latencies) < bound, f"p50 {latencies[25] * 1e3:.1f} ms, p99 {p99(latencies) * 1e3:.1f} ms"
     assert after < 1.0, after
     assert proc.returncode == 0, err
     # Writing to a lost connection is never attempted, so asyncio never warns once per frame.
