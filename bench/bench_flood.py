@@ -31,7 +31,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from arcsmm.conformance.client import RobotClient
+from arcsmm.conformance.client import RobotClient, timed_cycles
 
 HERE = Path(__file__).resolve().parent
 
@@ -68,15 +68,7 @@ def stop(proc: subprocess.Popen, sig: int = signal.SIGTERM) -> str:
 
 
 def cycles(host: str, port: int, count: int, pause_s: float = 0.02) -> list[float]:
-    out = []
-    with RobotClient(host, port, timeout=300) as client:
-        for _ in range(count):
-            started = time.perf_counter()
-            for request in CYCLE:
-                client.exchange(request)
-            out.append(time.perf_counter() - started)
-            time.sleep(pause_s)
-    return sorted(out)
+    return timed_cycles(host, port, CYCLE, count, pause_s=pause_s, timeout=300)
 
 
 def percentile(values: list[float], q: float) -> float:

@@ -198,3 +198,18 @@ class RobotClient:
             if getattr(reply, "all_sent", 1) != 0:
                 return replies
         raise ClientError(f"fetch {spec.code} did not finish within {cap} replies", "parse")
+
+
+def timed_cycles(host: str, port: int, requests: list[bytes], count: int, *, pause_s: float = 0.02,
+                 timeout: float = 30.0) -> list[float]:
+    """Seconds per cycle of a well-behaved robot (one request outstanding at a time), sorted: the
+    yardstick of the fairness tests and the flood benchmark."""
+    latencies = []
+    with RobotClient(host, port, timeout=timeout) as client:
+        for _ in range(count):
+            started = time.perf_counter()
+            for request in requests:
+                client.exchange(request)
+            latencies.append(time.perf_counter() - started)
+            time.sleep(pause_s)
+    return sorted(latencies)

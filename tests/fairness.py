@@ -7,7 +7,7 @@ import sys
 import time
 from pathlib import Path
 
-from arcsmm.conformance.client import RobotClient
+from arcsmm.conformance.client import timed_cycles
 
 ZEROS = ",".join(["0.0"] * 6)
 BENCH = Path(__file__).resolve().parents[1] / "bench"
@@ -16,15 +16,7 @@ CYCLE = [f"101,1,0,0,{ZEROS}\r".encode(), b"102,1\r"]
 
 def cycle_latencies(host: str, port: int, cycles: int = 50, pause_s: float = 0.02) -> list[float]:
     """Seconds per 101 + 102 cycle of a well-behaved client (one request outstanding at a time)."""
-    latencies = []
-    with RobotClient(host, port, timeout=30) as client:
-        for _ in range(cycles):
-            started = time.perf_counter()
-            for request in CYCLE:
-                client.exchange(request)
-            latencies.append(time.perf_counter() - started)
-            time.sleep(pause_s)
-    return sorted(latencies)
+    return timed_cycles(host, port, CYCLE, cycles, pause_s=pause_s, timeout=30)
 
 
 def p99(latencies: list[float]) -> float:
