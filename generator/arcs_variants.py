@@ -10,7 +10,7 @@ every reading of every point occurs in at least one of them (a test checks it).
 from __future__ import annotations
 
 from dataclasses import dataclass, fields, replace
-from typing import Literal
+from typing import Literal, get_args, get_type_hints
 
 DEFAULT_VARIANT = "strict"
 ALL = "all"
@@ -100,10 +100,7 @@ def resolve(spec: str | ControllerVariant | None) -> list[ControllerVariant]:
 
 
 def _readings(axis: str) -> tuple[str, ...]:
-    hint = ControllerVariant.__dataclass_fields__[axis].type
-    # The annotations are strings (from __future__ import annotations): Literal["a", "b"].
-    inner = str(hint)[len('Literal['):-1]
-    return tuple(part.strip().strip("'\"") for part in inner.split(","))
+    return get_args(get_type_hints(ControllerVariant)[axis])   # the Literal's values
 
 
 def readings() -> dict[str, tuple[str, ...]]:
