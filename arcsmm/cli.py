@@ -46,7 +46,7 @@ def _positive_float(text: str) -> float:
 
 
 def _profile(text: str) -> str:
-    from .conformance.catalog import PROFILES
+    from .conformance.protocol.catalog import PROFILES
     if text not in PROFILES:
         raise argparse.ArgumentTypeError(f"unknown profile {text!r} (known: {', '.join(PROFILES)})")
     return text
@@ -54,17 +54,17 @@ def _profile(text: str) -> str:
 
 # --------------------------------------------------------------------------- handlers
 def _cmd_serve(args: argparse.Namespace) -> int:
-    from .serve import serve_main
+    from .commands.serve import serve_main
     return serve_main(args)
 
 
 def _cmd_demo(args: argparse.Namespace) -> int:
-    from .demo import demo_main
+    from .commands.demo import demo_main
     return demo_main(args)
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
-    from .run import run_main
+    from .commands.run import run_main
     return run_main(args)
 
 
@@ -75,12 +75,12 @@ def _positive_int(text: str) -> int:
 
 
 def _cmd_info(args: argparse.Namespace) -> int:
-    from .conformance.trace_info import info_main
+    from .conformance.trace.info import info_main
     return info_main(args.trace, args.format)
 
 
 def _cmd_schema(args: argparse.Namespace) -> int:
-    from .schemas import schema_text
+    from .commands.schema import schema_text
     sys.stdout.write(schema_text(args.which))
     return 0
 
@@ -89,28 +89,28 @@ def _cmd_schema(args: argparse.Namespace) -> int:
 # Commands whose arguments are declared by their own module: name -> (module, declaring function,
 # handler set here or None when the declaring function sets it, help, description).
 _MODULE_COMMANDS: dict[str, tuple[str, str, str | None, str, str]] = {
-    "check": ("arcsmm.conformance.check_command", "add_check_arguments", None,
+    "check": ("arcsmm.commands.check", "add_check_arguments", None,
               "check traces against the rule catalogue (spec/rules.md)",
               "Read each trace in file order, pair requests with responses, track the vision system's state "
               "across connections and judge every rule of the catalogue per the trace's profile. Exit 0 when "
               "every run passes, 1 when one fails, 2 for a trace that cannot be read, 3 for an internal error."),
-    "replay": ("arcsmm.conformance.replay_command", "add_replay_arguments", None,
+    "replay": ("arcsmm.commands.replay", "add_replay_arguments", None,
                "play a trace's robot side to a vision system (--against) or its vision side to a robot "
                "(--serve) and report where the new conversation differs",
                "--against H:P sends the recorded requests to a live vision system and compares each answer "
                "with the recorded one; --serve H:P answers a robot client under test with the recorded responses "
                "and reports where its requests diverge. Both check the new conversation against the rules."),
-    "record": ("arcsmm.conformance.record_command", "add_record_arguments", "record_main",
+    "record": ("arcsmm.commands.record", "add_record_arguments", "record_main",
                "a transparent TCP proxy between robot and vision system that records both directions to MCAP",
                "Listen for the robot, relay every byte unchanged to the vision system and back, and record each "
                "frame and connection event. Prints `listening on <ip>:<port>` when ready; SIGINT/SIGTERM close "
                "the trace and exit 0."),
-    "import-pcap": ("arcsmm.conformance.pcap_import", "add_import_pcap_arguments", "import_pcap_main",
+    "import-pcap": ("arcsmm.conformance.capture.pcap_import", "add_import_pcap_arguments", "import_pcap_main",
                     "turn a pcap/pcapng capture into a trace",
                     "Reassemble each TCP stream by sequence number, split it into frames on \\r, assign "
                     "directions by the vision system's port, keep the capture times and attach the original "
                     "capture."),
-    "certify": ("arcsmm.conformance.certify_command", "add_certify_arguments", None,
+    "certify": ("arcsmm.commands.certify", "add_certify_arguments", None,
                 "run the certification catalogue against a vision system (--target) or a robot-side mm_* "
                 "library (--library); --merge reports into a matrix",
                 "Run the catalogued certification cases (spec/certification.md) against one side of the "
@@ -126,7 +126,7 @@ _MODULE_COMMANDS: dict[str, tuple[str, str, str | None, str, str]] = {
 def build_parser(selected: str | None = None) -> argparse.ArgumentParser:
     """The parser; ``selected`` (the command in argv, "" for none) declares only that command's
     arguments among those declared by their own modules (None: all of them)."""
-    from .conformance.trace_split import add_split_arguments   # light: parsing only, no mcap
+    from .conformance.trace.split import add_split_arguments   # light: parsing only, no mcap
     parser = argparse.ArgumentParser(
         prog="arcsmm",
         description="Generate AUBO ARCS robot programs for the Mech-Mind Standard Interface, and record, "
@@ -166,7 +166,7 @@ def build_parser(selected: str | None = None) -> argparse.ArgumentParser:
     p.add_argument("-v", "--verbose", action="store_true", help="log every frame")
     p.set_defaults(handler=_cmd_serve)
 
-    # generate / lint own their argument parsers (generator/api.py); listed here for --help.
+    # generate / lint own their argument parsers (arcsmm/commands/generate.py); listed here for --help.
     sub.add_parser("generate", add_help=False,
                    help="render an ARCS Lua program from a job spec: generate JOB.yaml [-o OUT.lua] "
                         "[--library-mode embed|external]")
@@ -227,8 +227,8 @@ def build_parser(selected: str | None = None) -> argparse.ArgumentParser:
 
 # Subcommands whose package parses its own arguments: argv after the name goes there whole.
 _DELEGATED = {
-    "generate": ("arcsmm.generator.api", "generate_main"),
-    "lint": ("arcsmm.generator.api", "lint_main"),
+    "generate": ("arcsmm.commands.generate", "generate_main"),
+    "lint": ("arcsmm.commands.generate", "lint_main"),
 }
 
 

@@ -18,9 +18,9 @@ from pathlib import Path
 
 from mcap.reader import make_reader
 
-from arcsmm.conformance.synthetic_trace import SyntheticTrace
-from arcsmm.conformance.trace_check import check_trace
-from arcsmm.conformance.trace_reader import open_trace
+from arcsmm.conformance.trace.synthetic import SyntheticTrace
+from arcsmm.conformance.trace.checking import check_trace
+from arcsmm.conformance.trace.reader import open_trace
 
 Z6 = "0,0,0,0,0,0"
 

@@ -9,8 +9,8 @@ from __future__ import annotations
 import statistics
 import time
 
-from arcsmm.conformance import codec
-from arcsmm.conformance import messages as m
+from arcsmm.conformance.protocol import codec
+from arcsmm.conformance.protocol import messages as m
 
 POINTS = tuple(m.VisionPoint((412.5 + i, -80.25, 95.0, 180.0, 0.0, 90.0 - i), i + 1, 0) for i in range(20))
 FRAMES = {

@@ -31,7 +31,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from arcsmm.conformance.client import RobotClient, timed_cycles
+from arcsmm.conformance.net.client import RobotClient, timed_cycles
 
 HERE = Path(__file__).resolve().parent
 

@@ -21,8 +21,14 @@ from typing import Any, Mapping
 import jsonschema
 import yaml
 
-from arcsmm.conformance import catalog
-from arcsmm.conformance.bounded_data import DataLimitError, check_depth, document_validator, load_json, load_yaml
+from arcsmm.conformance.protocol import catalog
+from arcsmm.conformance.protocol.bounded_data import (
+    DataLimitError,
+    check_depth,
+    document_validator,
+    load_json,
+    load_yaml,
+)
 
 from .lua_names import reserved_names
 
@@ -41,7 +47,7 @@ _IDENTIFIER = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 
 
 MIN_BLEND_MM = 1.0   # docs/spec/arcs-api.md §2: moveLine's blend radius is 0.001-1 m (or 0)
-# The program writes numbers with at most 6 decimals (conformance/numbers.py): a duration below
+# The program writes numbers with at most 6 decimals (conformance/protocol/numbers.py): a duration below
 # 1 ms would reach the controller as something else, so a wait is 0 or at least this.
 MIN_DURATION_S = 0.001
 
@@ -241,7 +247,7 @@ def load_jobspec(path: str | Path) -> JobSpec:
 def parse_jobspec(text: str, fmt: str = "yaml", source: str = "spec") -> JobSpec:
     try:
         # A job spec is data: YAML tags that build objects, aliases, deep nesting and huge
-        # integers are refused (conformance/bounded_data.py).
+        # integers are refused (conformance/protocol/bounded_data.py).
         doc = load_json(text) if fmt == "json" else load_yaml(text)
     except (yaml.YAMLError, json.JSONDecodeError) as exc:
         where = _parse_error_location(exc)

@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
 
-from .arcs_api import load_api
+from ..conformance.arcs.api import load_api
 from .lua_calls import check_calls
 from .lua_names import api_names
 from .lua_tokens import LuaTokenError, Token, tokenize

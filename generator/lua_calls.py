@@ -21,7 +21,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .arcs_api import ApiFunction, ArcsApi
+from ..conformance.arcs.api import ApiFunction, ArcsApi
 from .lua_tokens import Token, tokenize
 
 _BLOCK_OPEN = ("function", "if", "do", "repeat")

@@ -10,7 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from functools import lru_cache
 
-from .arcs_api import load_api
+from ..conformance.arcs.api import load_api
 
 LUA_KEYWORDS = frozenset("""
 and break do else elseif end false for function goto if in local nil not or repeat return then

@@ -16,8 +16,8 @@ from typing import Any
 import jinja2
 
 from arcsmm import __version__
-from arcsmm.conformance import catalog, status
-from arcsmm.conformance.numbers import format_float
+from arcsmm.conformance.protocol import catalog, status
+from arcsmm.conformance.protocol.numbers import format_float
 
 from .jobspec import PATH_KINDS, PICK_KINDS, VISION_KINDS, VIZ_KINDS, JobSpec
 
@@ -163,7 +163,7 @@ def _features(spec: JobSpec) -> Features:
 
 
 def status_meanings() -> list[tuple[int, str]]:
-    """Code → meaning rows for the program's textmsg table, from conformance/status.py."""
+    """Code → meaning rows for the program's textmsg table, from conformance/protocol/status.py."""
     return sorted((code, sc.meaning) for code, sc in status.STATUS_CODES.items())
 
 

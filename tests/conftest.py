@@ -3,10 +3,10 @@ from __future__ import annotations
 
 import pytest
 
-from arcsmm.conformance.scene import load_scene
-from arcsmm.conformance.server import ServerThread
-from arcsmm.conformance.vision_model import VisionSystem
-from arcsmm.generator.arcs_variants import PRESETS
+from arcsmm.conformance.vision.scene import load_scene
+from arcsmm.conformance.net.server import ServerThread
+from arcsmm.conformance.vision.system import VisionSystem
+from arcsmm.conformance.arcs.variants import PRESETS
 
 
 @pytest.fixture(params=list(PRESETS))

@@ -7,7 +7,7 @@ import sys
 import time
 from pathlib import Path
 
-from arcsmm.conformance.client import timed_cycles
+from arcsmm.conformance.net.client import timed_cycles
 
 ZEROS = ",".join(["0.0"] * 6)
 BENCH = Path(__file__).resolve().parents[1] / "bench"

@@ -8,9 +8,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-from arcsmm.conformance.clock import Clock, SimulatedClock
-from arcsmm.generator.arcs_runtime import ArcsRuntime, RunOutcome, to_python
-from arcsmm.generator.arcs_trace import MemoryTrace
+from arcsmm.conformance.protocol.clock import Clock, SimulatedClock
+from arcsmm.conformance.arcs.runtime import ArcsRuntime, RunOutcome, to_python
+from arcsmm.conformance.arcs.trace import MemoryTrace
 from .scripted_peer import ScriptedPeer
 
 # A program as a controller runs it: the robot environment first (arcs-api.md §1), then the library.

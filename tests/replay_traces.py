@@ -8,12 +8,12 @@ import time
 from pathlib import Path
 from typing import Callable, Iterator
 
-from arcsmm.conformance.client import RobotClient
-from arcsmm.conformance.scene import Scene, load_scene, scene_from_document
-from arcsmm.conformance.server import ServerThread, format_address
-from arcsmm.conformance.trace_format import TraceMetadata
-from arcsmm.conformance.trace_writer import TraceWriter
-from arcsmm.conformance.vision_model import VisionSystem
+from arcsmm.conformance.net.client import RobotClient
+from arcsmm.conformance.vision.scene import Scene, load_scene, scene_from_document
+from arcsmm.conformance.net.server import ServerThread, format_address
+from arcsmm.conformance.trace.format import TraceMetadata
+from arcsmm.conformance.trace.writer import TraceWriter
+from arcsmm.conformance.vision.system import VisionSystem
 
 ZEROS = ",".join(["0"] * 6)
 
@@ -111,7 +111,7 @@ def _settle(thread: ServerThread) -> None:
 
 
 def requests_of(path: Path) -> Iterator[tuple[int, bytes]]:
-    from arcsmm.conformance.trace_reader import FrameRecord, open_trace
+    from arcsmm.conformance.trace.reader import FrameRecord, open_trace
     for record in open_trace(path).records():
         if isinstance(record, FrameRecord) and record.direction == "request":
             yield record.conn, record.data

@@ -9,9 +9,9 @@ import dataclasses
 
 from hypothesis import strategies as st
 
-from arcsmm.conformance import catalog as cat
-from arcsmm.conformance import messages as m
-from arcsmm.conformance.catalog import Count, Field, Items, LayoutContext, Rest, Vector, When
+from arcsmm.conformance.protocol import catalog as cat
+from arcsmm.conformance.protocol import messages as m
+from arcsmm.conformance.protocol.catalog import Count, Field, Items, LayoutContext, Rest, Vector, When
 
 wire_floats = st.integers(-10**11, 10**11).map(lambda n: n / 10**6)   # exactly 6 decimals
 wire_ints = st.integers(-1000, 100000)

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from arcsmm.generator.arcs_api import ApiFunction, load_api, parse_api
+from arcsmm.conformance.arcs.api import ApiFunction, load_api, parse_api
 
 ROOT = Path(__file__).resolve().parents[1]
 SCRIPT = ROOT / "scripts" / "make_arcs_api.py"

@@ -6,11 +6,11 @@ import time
 
 import pytest
 
-from arcsmm.conformance.clock import SimulatedClock, WallClock
-from arcsmm.generator.arcs_api import embedded_library, library_source, load_api
-from arcsmm.generator.arcs_kinematics import ToyArm, compose, invert, matrix_to_rpy, rpy_to_matrix
-from arcsmm.generator.arcs_runtime import ArcsRuntime, BudgetExceeded, Budgets, ProgramError, to_python
-from arcsmm.generator.arcs_trace import MemoryTrace
+from arcsmm.conformance.protocol.clock import SimulatedClock, WallClock
+from arcsmm.conformance.arcs.api import embedded_library, library_source, load_api
+from arcsmm.conformance.arcs.kinematics import ToyArm, compose, invert, matrix_to_rpy, rpy_to_matrix
+from arcsmm.conformance.arcs.runtime import ArcsRuntime, BudgetExceeded, Budgets, ProgramError, to_python
+from arcsmm.conformance.arcs.trace import MemoryTrace
 
 from .scripted_peer import Reply as ScriptedReply
 from .scripted_peer import ScriptedPeer
@@ -316,7 +316,7 @@ def test_record_wire_false_leaves_frames_to_the_server():
 
 # -- controller variants ---------------------------------------------------------------------------------
 def test_every_reading_of_every_open_point_occurs_in_some_preset():
-    from arcsmm.generator.arcs_variants import PRESETS, ControllerVariant, readings
+    from arcsmm.conformance.arcs.variants import PRESETS, ControllerVariant, readings
     for axis, values in readings().items():
         assert {getattr(v, axis) for v in PRESETS.values()} == set(values), axis
     # The default is the strictest reading of arcs-api.md §3.
@@ -327,7 +327,7 @@ def test_every_reading_of_every_open_point_occurs_in_some_preset():
 
 
 def test_controller_variants_are_named_presets_all_or_a_preset_with_readings_changed():
-    from arcsmm.generator.arcs_variants import PRESETS, UnknownVariant, resolve
+    from arcsmm.conformance.arcs.variants import PRESETS, UnknownVariant, resolve
     assert [v.name for v in resolve("all")] == list(PRESETS)
     assert resolve(None) == [PRESETS["strict"]]
     (custom,) = resolve("codes:empty_read=keep,has_connected=absent")

@@ -2,11 +2,11 @@
 vision system, recorded by the MCAP TraceWriter and read back."""
 from __future__ import annotations
 
-from arcsmm.conformance.clock import SimulatedClock
-from arcsmm.conformance.trace_format import TraceMetadata
-from arcsmm.conformance.trace_reader import ConnectionRecord, FrameRecord, ProgramEventRecord, open_trace
-from arcsmm.conformance.trace_writer import TraceWriter
-from arcsmm.generator.arcs_runtime import ArcsRuntime
+from arcsmm.conformance.protocol.clock import SimulatedClock
+from arcsmm.conformance.trace.format import TraceMetadata
+from arcsmm.conformance.trace.reader import ConnectionRecord, FrameRecord, ProgramEventRecord, open_trace
+from arcsmm.conformance.trace.writer import TraceWriter
+from arcsmm.conformance.arcs.runtime import ArcsRuntime
 
 PROGRAM = """
 require("mm_arcs")

@@ -20,12 +20,12 @@ from xml.etree import ElementTree as ET
 import pytest
 
 from arcsmm import __version__
-from arcsmm.conformance import cert_catalog as cc
-from arcsmm.conformance import certify_vision
+from arcsmm.conformance.certify import catalog as cc
+from arcsmm.conformance.certify.vision import run as certify_vision
 from arcsmm.cli import main as cli_main
-from arcsmm.conformance.report import REPORT_KEYS, RUN_KEYS
-from arcsmm.conformance.server import ServerThread
-from arcsmm.conformance.vision_model import VisionSystem
+from arcsmm.conformance.report.formats import REPORT_KEYS, RUN_KEYS
+from arcsmm.conformance.net.server import ServerThread
+from arcsmm.conformance.vision.system import VisionSystem
 
 PROFILE = "2.2"
 BROKEN_CASES = ["vision/101/start", "vision/101/pose-type-1", "vision/errors/unknown-project", "vision/901"]
@@ -258,7 +258,7 @@ def test_bad_arguments_exit_2_with_one_line(argv, words, capsys):
 def test_library_without_the_robot_side_engine_says_so_in_one_line(tmp_path):
     library = tmp_path / "mm.lua"
     library.write_text("-- an mm_* library\n")
-    code = ("import sys; sys.modules['arcsmm.conformance.certify_library'] = None\n"
+    code = ("import sys; sys.modules['arcsmm.conformance.certify.library.run'] = None\n"
             "from arcsmm.cli import main; sys.exit(main(sys.argv[1:]))")
     proc = subprocess.run([sys.executable, "-c", code, "certify", "--library", str(library)],
                           capture_output=True, text=True, timeout=60)
@@ -397,7 +397,7 @@ def test_help_lists_the_options():
 def test_library_side_runs_through_the_same_command(tmp_path, capsys):
     """With the robot-side engine installed, --library runs its cases like --target (the engine's own
     judging is tested in test_certify_library.py; this is the command around it)."""
-    pytest.importorskip("arcsmm.conformance.certify_library")
+    pytest.importorskip("arcsmm.conformance.certify.library.run")
     robot = cc.cases("robot", PROFILE)
     if not robot:
         pytest.skip("no robot-side catalogue installed")
@@ -410,7 +410,7 @@ def test_library_side_runs_through_the_same_command(tmp_path, capsys):
     assert data["target"] == str(library) and data["implementation"] == "mm_arcs"
     assert data["catalogue_version"] == cc.catalogue_version()
     # Every case under every controller variant, variant by variant (CASE@VARIANT).
-    from arcsmm.generator.arcs_variants import PRESETS
+    from arcsmm.conformance.arcs.variants import PRESETS
     assert [r["name"] for r in data["runs"]] == [f"{c.id}@{v}" for v in PRESETS for c in cc.select(robot, chosen)]
     assert code == 0, [(r["name"], r["findings"]) for r in data["runs"] if r["verdict"] != "PASS"]
     assert len([line for line in capsys.readouterr().err.splitlines() if line.startswith("[")]) == len(data["runs"])

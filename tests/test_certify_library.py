@@ -8,10 +8,10 @@ from pathlib import Path
 
 import pytest
 
-from arcsmm.conformance import cert_catalog as cc
-from arcsmm.conformance.certify_library import load_library, run_library_cases
+from arcsmm.conformance.certify import catalog as cc
+from arcsmm.conformance.certify.library.run import load_library, run_library_cases
 from arcsmm.errors import UsageError
-from arcsmm.generator.arcs_api import library_source
+from arcsmm.conformance.arcs.api import library_source
 
 LIBRARY = library_source()
 
@@ -73,7 +73,7 @@ def test_catalogue_covers_every_library_function_and_has_stable_ids():
     assert all(i.startswith("robot/") and i.count("/") == 2 for i in ids)
     assert "robot/mm_get_pos/out-of-range" in ids and "robot/timeout/late-reply" in ids
     called = " ".join(step.call for case in robot for step in case.steps)
-    from arcsmm.generator.arcs_api import load_api
+    from arcsmm.conformance.arcs.api import load_api
     api = load_api()
     missing = [name for name in (*api.mm_functions, *api.mm_aliases)
                if name + "(" not in called and name not in ("mm_init_socket", "mm_open_socket")]
@@ -278,7 +278,7 @@ def test_a_library_that_misuses_the_arcs_api_fails_under_the_variant_it_trips(na
 
 
 def test_every_case_runs_under_every_controller_variant_and_reports_each(tmp_path):
-    from arcsmm.generator.arcs_variants import PRESETS
+    from arcsmm.conformance.arcs.variants import PRESETS
     cases = cc.select(cc.cases("robot", "2.2"), ["robot/mm_open_socket/"])
     runs = run_library_cases(cases, reference(tmp_path), "2.2")
     names = {r.name: r.verdict for r in runs}

@@ -10,11 +10,11 @@ from typing import Callable
 
 import pytest
 
-from arcsmm.conformance import cert_catalog as cc
-from arcsmm.conformance.certify_vision import VisionTarget, run_cases
-from arcsmm.conformance.scene import load_scene
-from arcsmm.conformance.server import ServerThread
-from arcsmm.conformance.vision_model import VisionSystem
+from arcsmm.conformance.certify import catalog as cc
+from arcsmm.conformance.certify.vision.run import VisionTarget, run_cases
+from arcsmm.conformance.vision.scene import load_scene
+from arcsmm.conformance.net.server import ServerThread
+from arcsmm.conformance.vision.system import VisionSystem
 
 SHORT_TIMEOUT = 0.4
 Mutator = Callable[[bytes, bytes], bytes]      # (request, reference reply) -> reply sent
@@ -61,7 +61,7 @@ def test_simulated_server_passes_every_vision_case(profile, capsys):
 
 def test_every_case_declares_statuses_the_reference_model_gives():
     """The catalogue's declared statuses and the fixture's model agree (a catalogue self-check)."""
-    from arcsmm.conformance.codec import Framer
+    from arcsmm.conformance.protocol.codec import Framer
     scene = load_scene("certification")    # parsed and validated once: the model never changes it
     for profile in ("1.8", "2.2"):
         for case in cc.cases("vision", profile):
@@ -304,7 +304,7 @@ class SilentTarget:
 
 
 def test_a_target_that_answers_nothing_ends_the_run_after_the_first_cases():
-    from arcsmm.conformance.certify_vision import DEFAULT_TIMEOUT_S, SILENT_CASES, TargetSilent
+    from arcsmm.conformance.certify.vision.run import DEFAULT_TIMEOUT_S, SILENT_CASES, TargetSilent
 
     seen = []
     started = time.monotonic()
@@ -322,7 +322,7 @@ def test_a_target_that_answers_nothing_ends_the_run_after_the_first_cases():
 
 
 def test_a_target_that_falls_silent_after_answering_fails_case_by_case():
-    from arcsmm.conformance.certify_vision import SILENT_CASES
+    from arcsmm.conformance.certify.vision.run import SILENT_CASES
 
     answered = []
 

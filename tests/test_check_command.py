@@ -26,18 +26,18 @@ from mcap.reader import make_reader
 from mcap.writer import Writer
 
 from arcsmm import cli
-from arcsmm.conformance.codec import frame_annotation
-from arcsmm.conformance.synthetic_trace import SyntheticTrace
-from arcsmm.conformance.trace_check import MAX_FINDINGS_PER_RULE, check_trace
-from arcsmm.conformance.trace_format import TOPIC_FINDING, TraceMetadata
-from arcsmm.conformance.trace_reader import (
+from arcsmm.conformance.protocol.codec import frame_annotation
+from arcsmm.conformance.trace.synthetic import SyntheticTrace
+from arcsmm.conformance.trace.checking import MAX_FINDINGS_PER_RULE, check_trace
+from arcsmm.conformance.trace.format import TOPIC_FINDING, TraceMetadata
+from arcsmm.conformance.trace.reader import (
     ConnectionRecord,
     FindingRecord,
     FrameRecord,
     ProgramEventRecord,
     open_trace,
 )
-from arcsmm.conformance.trace_writer import TraceWriter
+from arcsmm.conformance.trace.writer import TraceWriter
 
 GOLDEN = importlib.resources.files("arcsmm.traces")
 RULES_MD = Path(__file__).resolve().parent.parent / "docs" / "spec" / "rules.md"
@@ -210,7 +210,7 @@ def test_exit_status_follows_the_run_verdicts(capsys, golden, name: str, plain: 
 
 
 def test_a_checker_crash_is_an_error_run_with_exit_3(capsys, golden, monkeypatch) -> None:
-    from arcsmm.conformance import rules_framing
+    from arcsmm.conformance.check.rules import framing as rules_framing
 
     def broken(ctx, record):
         raise RuntimeError("boom")
@@ -426,7 +426,7 @@ def test_list_rules_lists_every_rule_of_the_spec(capsys) -> None:
 
 def test_catalogue_is_the_spec_table(capsys) -> None:
     """rule_catalog (what check, reports and --list-rules use) says what rules.md says, rule for rule."""
-    from arcsmm.conformance.rule_catalog import RULES
+    from arcsmm.conformance.check.rules.catalog import RULES
 
     rows = re.findall(r"^\| ([A-Z]{3}-\d{3}) \| (MUST|SHOULD) \| (\w+) \| (.*) \|$",
                       RULES_MD.read_text(encoding="utf-8"), flags=re.M)

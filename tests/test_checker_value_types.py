@@ -4,9 +4,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from arcsmm.conformance.scene import load_scene
-from arcsmm.conformance.synthetic_trace import SyntheticTrace
-from arcsmm.conformance.trace_check import check_trace
+from arcsmm.conformance.vision.scene import load_scene
+from arcsmm.conformance.trace.synthetic import SyntheticTrace
+from arcsmm.conformance.trace.checking import check_trace
 
 
 def _rules(path: Path, build, **options) -> list[str]:

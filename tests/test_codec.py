@@ -5,10 +5,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from arcsmm.conformance import catalog as cat
-from arcsmm.conformance import codec
-from arcsmm.conformance import messages as m
-from arcsmm.conformance.numbers import format_float, parse_float
+from arcsmm.conformance.protocol import catalog as cat
+from arcsmm.conformance.protocol import codec
+from arcsmm.conformance.protocol import messages as m
+from arcsmm.conformance.protocol.numbers import format_float, parse_float
 
 from .strategies import error_replies, profiles, requests, responses
 

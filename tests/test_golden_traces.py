@@ -16,10 +16,10 @@ from pathlib import Path
 
 import pytest
 
-from arcsmm.conformance.findings import FAIL, INAPPLICABLE, NON_STRICT, PASS, TRUNCATED
-from arcsmm.conformance.report import Run
-from arcsmm.conformance.rule_catalog import RULES
-from arcsmm.conformance.trace_check import check_trace
+from arcsmm.conformance.check.findings import FAIL, INAPPLICABLE, NON_STRICT, PASS, TRUNCATED
+from arcsmm.conformance.report.formats import Run
+from arcsmm.conformance.check.rules.catalog import RULES
+from arcsmm.conformance.trace.checking import check_trace
 from arcsmm.traces.golden_cases import CASES, build_case
 
 GOLDEN = importlib.resources.files("arcsmm.traces")

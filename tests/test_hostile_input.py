@@ -86,7 +86,7 @@ def test_a_deep_scene_is_bad_input_for_serve(job, capsys):
 @pytest.mark.parametrize("command", ["generate", "lint"])
 def test_generate_and_lint_fail_like_every_command_when_something_unexpected_breaks(command, monkeypatch, job,
                                                                                    capsys):
-    import arcsmm.generator.api as api
+    import arcsmm.commands.generate as api
 
     def broken(argv):
         raise RuntimeError("something arcsmm did not expect")

@@ -13,9 +13,9 @@ from pathlib import Path
 
 import pytest
 
-from arcsmm.conformance.html_report import render_html, write_html
-from arcsmm.conformance.trace_format import TraceMetadata
-from arcsmm.conformance.trace_writer import TraceWriter
+from arcsmm.conformance.report.html import render_html, write_html
+from arcsmm.conformance.trace.format import TraceMetadata
+from arcsmm.conformance.trace.writer import TraceWriter
 
 T0 = 1_700_000_000_000_000_000
 REQ = "/mm/robot_to_vision"
@@ -201,7 +201,7 @@ def test_report_in_headless_chromium_shows_every_exchange_and_highlights_failure
 
 
 def test_rows_past_the_cap_are_left_out_unless_a_finding_points_at_them(tmp_path: Path, monkeypatch) -> None:
-    from arcsmm.conformance import html_report
+    from arcsmm.conformance.report import html as html_report
     monkeypatch.setattr(html_report, "MAX_ROWS_PER_RUN", 3)
     path = tmp_path / "long.mcap"
     _trace(path, [(1, b"901\r", b"901,9100,1,1,1\r")] * 8)

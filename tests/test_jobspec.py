@@ -9,9 +9,15 @@ import pytest
 import yaml
 from hypothesis import given, settings
 
-from arcsmm.conformance import catalog
-from arcsmm.generator.jobspec import (KINDS, JobSpecError, job_schema, load_jobspec, parse_jobspec,
-                                      validate_jobspec)
+from arcsmm.conformance.protocol import catalog
+from arcsmm.generator.jobspec import (
+    KINDS,
+    JobSpecError,
+    job_schema,
+    load_jobspec,
+    parse_jobspec,
+    validate_jobspec,
+)
 
 from .jobspec_strategies import job_specs
 

@@ -9,8 +9,8 @@ from pathlib import Path
 import pytest
 
 from arcsmm.generator import lint as lint_module
-from arcsmm.generator.api import generate, generate_main, lint_main
-from arcsmm.generator.arcs_api import load_api
+from arcsmm.commands.generate import generate, generate_main, lint_main
+from arcsmm.conformance.arcs.api import load_api
 from arcsmm.generator.jobspec import JobSpecError, parse_jobspec
 from arcsmm.generator.lint import compile_lua, lint_file, lint_source, luacheck_path, neutralise_env
 from arcsmm.generator.lua_calls import check_calls
@@ -269,7 +269,7 @@ def test_generate_main_usage_errors_are_exit_2():
 
 
 def test_examples_ship_as_package_data_for_every_kind():
-    from arcsmm.generator.api import example_spec
+    from arcsmm.commands.generate import example_spec
     from arcsmm.generator.jobspec import KINDS, load_jobspec
 
     for kind in KINDS:

@@ -19,9 +19,9 @@ import pytest
 from mcap.records import Channel, Message
 from mcap.stream_reader import StreamReader
 
-from arcsmm.conformance.trace_format import METADATA_NAME, TraceMetadata
-from arcsmm.conformance.trace_reader import open_trace
-from arcsmm.conformance.trace_writer import TraceWriter
+from arcsmm.conformance.trace.format import METADATA_NAME, TraceMetadata
+from arcsmm.conformance.trace.reader import open_trace
+from arcsmm.conformance.trace.writer import TraceWriter
 
 NODE_DIR = Path(__file__).parent / "node"
 T0 = 1_700_000_000_000_000_000
@@ -132,12 +132,12 @@ def test_every_record_kind_the_writer_makes(ts_reader: Path, tmp_path: Path) -> 
 
 
 def test_a_recorded_trace_and_an_imported_capture(ts_reader: Path, tmp_path: Path) -> None:
-    from arcsmm.conformance.client import RobotClient
-    from arcsmm.conformance.pcap_import import import_capture
-    from arcsmm.conformance.proxy import ProxyThread
-    from arcsmm.conformance.scene import load_scene
-    from arcsmm.conformance.server import ServerThread
-    from arcsmm.conformance.vision_model import VisionSystem
+    from arcsmm.conformance.net.client import RobotClient
+    from arcsmm.conformance.capture.pcap_import import import_capture
+    from arcsmm.conformance.capture.proxy import ProxyThread
+    from arcsmm.conformance.vision.scene import load_scene
+    from arcsmm.conformance.net.server import ServerThread
+    from arcsmm.conformance.vision.system import VisionSystem
 
     from .captures import Conversation, pcap_file
 

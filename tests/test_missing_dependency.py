@@ -102,7 +102,7 @@ def test_a_dependency_that_fails_to_import_is_one_line_naming_the_package_exit_2
 
 
 def test_a_missing_module_of_arcsmm_itself_is_an_internal_error(tmp_path, trace) -> None:
-    proc = run_without(tmp_path, "missing", "arcsmm.conformance.trace_reader", "check", trace)
+    proc = run_without(tmp_path, "missing", "arcsmm.conformance.trace.reader", "check", trace)
     assert proc.returncode == 3, proc.stderr
     assert "Traceback" not in proc.stderr and len(proc.stderr.splitlines()) == 1, proc.stderr
     assert proc.stderr.startswith("arcsmm: internal error: ModuleNotFoundError: "), proc.stderr

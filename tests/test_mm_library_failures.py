@@ -4,9 +4,9 @@ from __future__ import annotations
 import socket
 import time
 
-from arcsmm.conformance.clock import SimulatedClock, WallClock
-from arcsmm.generator.arcs_runtime import ArcsRuntime
-from arcsmm.generator.arcs_trace import MemoryTrace
+from arcsmm.conformance.protocol.clock import SimulatedClock, WallClock
+from arcsmm.conformance.arcs.runtime import ArcsRuntime
+from arcsmm.conformance.arcs.trace import MemoryTrace
 
 from .mm_harness import run_mm
 from .scripted_peer import CLOSE, SILENCE, Reply, ScriptedPeer
@@ -172,7 +172,7 @@ def test_a_reply_arriving_in_pieces_is_joined_under_every_variant(controller):
 
 def test_a_library_that_does_not_clear_the_variable_reads_stale_text_where_the_controller_keeps_it():
     # The reason mm_arcs.lua clears "mm_reply" before every read: arcs-api.md §3.3.
-    from arcsmm.generator.arcs_api import library_source
+    from arcsmm.conformance.arcs.api import library_source
     broken = library_source().replace('local function read_pending()\n  setString(READ_VARIABLE, "")\n',
                                       "local function read_pending()\n")
     assert broken != library_source()

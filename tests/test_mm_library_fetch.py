@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import pytest
 
-from arcsmm.generator.arcs_runtime import ArcsRuntime, to_python
+from arcsmm.conformance.arcs.runtime import ArcsRuntime, to_python
 
 from .mm_harness import run_mm
 from .scripted_peer import ScriptedPeer
@@ -218,7 +218,7 @@ def test_dispatchers_and_none_and_unknown_option():
 def test_every_full_name_and_alias_is_published():
     # The runtime wraps each global for events, so an alias is a function of its own there; what
     # matters is that every name a program may call exists after require("mm_arcs").
-    from arcsmm.generator.arcs_api import load_api
+    from arcsmm.conformance.arcs.api import load_api
 
     api = load_api()
     assert len(api.mm_aliases) == 10

@@ -8,8 +8,8 @@ from pathlib import Path
 import pytest
 from lupa import lua53
 
-from arcsmm.generator.arcs_api import library_source, load_api
-from arcsmm.generator.arcs_runtime import ArcsRuntime, to_python
+from arcsmm.conformance.arcs.api import library_source, load_api
+from arcsmm.conformance.arcs.runtime import ArcsRuntime, to_python
 from arcsmm.generator.jobspec import load_jobspec
 from arcsmm.generator.lint import lint_source, luacheck_path
 from arcsmm.generator.render import LIBRARY_MODES, render_program

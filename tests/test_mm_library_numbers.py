@@ -7,8 +7,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from arcsmm.conformance.numbers import format_float
-from arcsmm.generator.arcs_runtime import ArcsRuntime
+from arcsmm.conformance.protocol.numbers import format_float
+from arcsmm.conformance.arcs.runtime import ArcsRuntime
 
 from .mm_harness import library_module, run_mm
 from .scripted_peer import ScriptedPeer

@@ -5,7 +5,7 @@ import math
 
 import pytest
 
-from arcsmm.conformance.numbers import format_float as ff
+from arcsmm.conformance.protocol.numbers import format_float as ff
 from .mm_harness import run_mm
 from .scripted_peer import ScriptedPeer
 

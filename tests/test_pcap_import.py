@@ -13,8 +13,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from arcsmm.conformance.pcap_import import import_capture
-from arcsmm.conformance.trace_reader import ConnectionRecord, FrameRecord, open_trace
+from arcsmm.conformance.capture.pcap_import import import_capture
+from arcsmm.conformance.trace.reader import ConnectionRecord, FrameRecord, open_trace
 from arcsmm.errors import UsageError
 
 from .captures import ACK, PSH, Conversation, pcap_file, pcapng_file
@@ -265,8 +265,8 @@ def test_cli_converts_and_refuses_bad_input_with_one_line_and_exit_2(tmp_path: P
 def test_any_segmentation_order_and_duplication_reassembles_the_stream(data, cuts, isn, order, dups) -> None:
     """Property: split a stream anywhere, shuffle, retransmit some pieces (also overlapping ones):
     the delivered bytes are the stream, exactly once, in order; the FIN closes it."""
-    from arcsmm.conformance.packet_decode import ACK, FIN, SYN, Segment
-    from arcsmm.conformance.tcp_reassembly import Reassembler
+    from arcsmm.conformance.capture.packets import ACK, FIN, SYN, Segment
+    from arcsmm.conformance.capture.tcp_reassembly import Reassembler
 
     bounds = sorted({0, len(data), *[c for c in cuts if c < len(data)]})
     pieces = [(bounds[i], data[bounds[i]:bounds[i + 1]]) for i in range(len(bounds) - 1)]

@@ -9,7 +9,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as hs
 from scipy.spatial.transform import Rotation
 
-from arcsmm.conformance import poses
+from arcsmm.conformance.protocol import poses
 
 S = math.sqrt(0.5)
 finite = hs.floats(-2000, 2000, allow_nan=False, allow_infinity=False)

@@ -18,13 +18,13 @@ from pathlib import Path
 
 import pytest
 
-from arcsmm.conformance.client import ClientError, RobotClient
-from arcsmm.conformance.frame_splitter import FrameSplitter
-from arcsmm.conformance.proxy import ProxyThread
-from arcsmm.conformance.server import ServerThread
-from arcsmm.conformance.trace_format import TraceMetadata
-from arcsmm.conformance.trace_reader import ConnectionRecord, FrameRecord, open_trace
-from arcsmm.conformance.trace_writer import TraceWriter
+from arcsmm.conformance.net.client import ClientError, RobotClient
+from arcsmm.conformance.protocol.framing import FrameSplitter
+from arcsmm.conformance.capture.proxy import ProxyThread
+from arcsmm.conformance.net.server import ServerThread
+from arcsmm.conformance.trace.format import TraceMetadata
+from arcsmm.conformance.trace.reader import ConnectionRecord, FrameRecord, open_trace
+from arcsmm.conformance.trace.writer import TraceWriter
 
 from .fairness import FLOOD, cycle_latencies, flood_p99_bound, p99, start_flood, stop
 
@@ -44,8 +44,8 @@ def _vision_system():
     """The reference vision system once it exists; a stand-in that answers `<cmd>,1102` until then
     (the proxy is judged on bytes, not on what the answers mean)."""
     try:
-        from arcsmm.conformance.scene import load_scene
-        from arcsmm.conformance.vision_model import VisionSystem
+        from arcsmm.conformance.vision.scene import load_scene
+        from arcsmm.conformance.vision.system import VisionSystem
         return VisionSystem(load_scene("certification"), profile="2.2")
     except ImportError:
         class Echo:
@@ -431,9 +431,9 @@ def test_relaying_adds_no_noticeable_latency(server, tmp_path: Path) -> None:
 def test_generated_program_in_the_simulated_arcs_runtime_through_the_proxy(server, tmp_path: Path) -> None:
     """A generated vision_pick program talks through the proxy: the recorder's trace equals, frame for
     frame, both the runtime's own trace (what the robot sent and got) and the server's."""
-    from arcsmm.conformance.clock import SimulatedClock
-    from arcsmm.generator.api import generate
-    from arcsmm.generator.arcs_runtime import ArcsRuntime
+    from arcsmm.conformance.protocol.clock import SimulatedClock
+    from arcsmm.commands.generate import generate
+    from arcsmm.conformance.arcs.runtime import ArcsRuntime
 
     thread, server_path, server_writer = server
     examples = Path(__file__).resolve().parents[1] / "generator" / "examples"

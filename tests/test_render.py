@@ -14,8 +14,8 @@ from hypothesis import strategies as st
 from lupa import lua53
 
 from arcsmm import __version__
-from arcsmm.generator.api import generate
-from arcsmm.generator.arcs_runtime import ArcsRuntime
+from arcsmm.commands.generate import generate
+from arcsmm.conformance.arcs.runtime import ArcsRuntime
 from arcsmm.generator.jobspec import load_jobspec, validate_jobspec
 from arcsmm.generator.lint import lint_source, luacheck_path
 from arcsmm.generator.lua_names import PROGRAM_LOCALS

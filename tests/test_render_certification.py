@@ -8,12 +8,12 @@ from pathlib import Path
 
 import pytest
 
-from arcsmm.conformance.clock import SimulatedClock
-from arcsmm.generator.api import generate
-from arcsmm.generator.arcs_kinematics import ToyArm, compose, rpy_to_matrix
-from arcsmm.generator.arcs_runtime import ArcsRuntime
-from arcsmm.generator.arcs_sockets import REQUEST
-from arcsmm.generator.arcs_trace import MemoryTrace
+from arcsmm.conformance.protocol.clock import SimulatedClock
+from arcsmm.commands.generate import generate
+from arcsmm.conformance.arcs.kinematics import ToyArm, compose, rpy_to_matrix
+from arcsmm.conformance.arcs.runtime import ArcsRuntime
+from arcsmm.conformance.arcs.sockets import REQUEST
+from arcsmm.conformance.arcs.trace import MemoryTrace
 from arcsmm.generator.jobspec import as_mapping, load_jobspec, validate_jobspec
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "generator" / "examples"

@@ -11,10 +11,10 @@ from pathlib import Path
 import pytest
 from scipy.spatial.transform import Rotation
 
-from arcsmm.conformance.clock import SimulatedClock
-from arcsmm.generator.api import generate
-from arcsmm.generator.arcs_runtime import ArcsRuntime
-from arcsmm.generator.arcs_trace import MemoryTrace
+from arcsmm.conformance.protocol.clock import SimulatedClock
+from arcsmm.commands.generate import generate
+from arcsmm.conformance.arcs.runtime import ArcsRuntime
+from arcsmm.conformance.arcs.trace import MemoryTrace
 from arcsmm.generator.jobspec import load_jobspec, validate_jobspec, as_mapping
 
 from .scripted_peer import ScriptedPeer

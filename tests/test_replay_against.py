@@ -9,15 +9,25 @@ from pathlib import Path
 import pytest
 from mcap.reader import make_reader
 
-from arcsmm.conformance.findings import FAIL, PASS, TRUNCATED
-from arcsmm.conformance.replay import AgainstOptions, replay_against
-from arcsmm.conformance.replay_against import TargetUnreachable
-from arcsmm.conformance.trace_reader import ConnectionRecord, FrameRecord, TraceRefused, open_trace
-from arcsmm.conformance.vision_model import VisionSystem
-from arcsmm.conformance.scene import load_scene
+from arcsmm.conformance.check.findings import FAIL, PASS, TRUNCATED
+from arcsmm.conformance.replay.session import AgainstOptions, replay_against
+from arcsmm.conformance.replay.against import TargetUnreachable
+from arcsmm.conformance.trace.reader import ConnectionRecord, FrameRecord, TraceRefused, open_trace
+from arcsmm.conformance.vision.system import VisionSystem
+from arcsmm.conformance.vision.scene import load_scene
 
-from .replay_traces import (LONG_LIVED, PER_COMMAND, SilentOn, first_point_nudged, only_recipe_1, record,
-                            requests_of, serve, thirty_points, variant)
+from .replay_traces import (
+    LONG_LIVED,
+    PER_COMMAND,
+    SilentOn,
+    first_point_nudged,
+    only_recipe_1,
+    record,
+    requests_of,
+    serve,
+    thirty_points,
+    variant,
+)
 
 
 @pytest.fixture(scope="module")

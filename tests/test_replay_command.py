@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from arcsmm.conformance.trace_reader import FrameRecord, open_trace
+from arcsmm.conformance.trace.reader import FrameRecord, open_trace
 
 from .replay_traces import LONG_LIVED, PER_COMMAND, record
 

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import pytest
 
-from arcsmm.conformance.replay_compare import compare_request, compare_response
+from arcsmm.conformance.replay.compare import compare_request, compare_response
 
 P = "2.2"
 BATCH_0 = b"102,1100,0,2,0,800.0,-240.0,120.0,180.0,0.0,-45.0,1,0,800.0,-180.0,120.0,180.0,0.0,-37.0,2,0\r"

@@ -10,8 +10,8 @@ import pytest
 import yaml
 
 from arcsmm.cli import main
-from arcsmm.conformance.trace_check import check_trace
-from arcsmm.conformance.trace_reader import FrameRecord, ProgramEventRecord, open_trace
+from arcsmm.conformance.trace.checking import check_trace
+from arcsmm.conformance.trace.reader import FrameRecord, ProgramEventRecord, open_trace
 
 # Package data, not source paths: this file also runs against the installed wheel.
 EXAMPLES = Path(str(resources.files("arcsmm.generator.examples")))
@@ -129,7 +129,7 @@ def test_an_unreachable_target_is_bad_input_before_the_program_runs(tmp_path, ca
 
 
 def test_run_under_every_controller_variant_writes_one_trace_each(tmp_path, capsys):
-    from arcsmm.generator.arcs_variants import PRESETS
+    from arcsmm.conformance.arcs.variants import PRESETS
     job = EXAMPLES / "vision_pick.yaml"
     assert main(["run", str(job), "--controller", "all", "--trace", str(tmp_path / "t.mcap")]) == 0
     out = capsys.readouterr().out

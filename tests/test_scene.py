@@ -6,10 +6,10 @@ import json
 import jsonschema
 import pytest
 
-from arcsmm.conformance import catalog as cat
-from arcsmm.conformance import poses
-from arcsmm.conformance.scene import SceneError, load_scene, parse_scene, scene_from_document, schema
-from arcsmm.conformance.vision_model import VisionSystem
+from arcsmm.conformance.protocol import catalog as cat
+from arcsmm.conformance.protocol import poses
+from arcsmm.conformance.vision.scene import SceneError, load_scene, parse_scene, scene_from_document, schema
+from arcsmm.conformance.vision.system import VisionSystem
 
 Z6 = ",".join(["0"] * 6)
 WP = {"joints": [0] * 6, "tcp": [0, 0, 0, 180, 0, 0]}

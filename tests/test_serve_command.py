@@ -10,7 +10,7 @@ import time
 
 import pytest
 
-from arcsmm.conformance.trace_reader import ConnectionRecord, FrameRecord, open_trace
+from arcsmm.conformance.trace.reader import ConnectionRecord, FrameRecord, open_trace
 
 from .fairness import FLOOD, cycle_latencies, flood_p99_bound, p99, start_flood, stop
 

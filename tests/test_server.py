@@ -9,9 +9,9 @@ import time
 
 import pytest
 
-from arcsmm.conformance import codec
-from arcsmm.conformance import messages as m
-from arcsmm.conformance.client import RobotClient
+from arcsmm.conformance.protocol import codec
+from arcsmm.conformance.protocol import messages as m
+from arcsmm.conformance.net.client import RobotClient
 
 ZEROS = ",".join(["0.0"] * 6)
 
@@ -231,7 +231,7 @@ def test_profile_18_speaks_the_older_layouts(serve_scene):
 
 
 def test_a_handler_bug_answers_3006_and_keeps_the_connection():
-    from arcsmm.conformance.server import ServerThread
+    from arcsmm.conformance.net.server import ServerThread
 
     class Broken:
         def handle_frame(self, frame: bytes) -> bytes:
@@ -249,8 +249,8 @@ def test_a_handler_bug_answers_3006_and_keeps_the_connection():
 def test_a_peer_that_does_not_read_is_closed_once_its_backlog_passes_the_limit(caplog):
     """Output to a peer that never reads is bounded: past WRITE_BACKLOG_LIMIT bytes waiting, the
     connection is closed with one log line, and the requests it still sent are not answered."""
-    from arcsmm.conformance.server import ServerThread
-    from arcsmm.conformance.service_thread import WRITE_BACKLOG_LIMIT
+    from arcsmm.conformance.net.server import ServerThread
+    from arcsmm.conformance.net.tcp_service import WRITE_BACKLOG_LIMIT
 
     class Verbose:
         def handle_frame(self, frame: bytes) -> bytes:
@@ -285,11 +285,11 @@ def test_memory_stays_flat_over_many_short_connections_with_a_trace(tmp_path):
     import gc
     import tracemalloc
 
-    from arcsmm.conformance.scene import load_scene
-    from arcsmm.conformance.server import ServerThread
-    from arcsmm.conformance.trace_format import TraceMetadata
-    from arcsmm.conformance.trace_writer import TraceWriter
-    from arcsmm.conformance.vision_model import VisionSystem
+    from arcsmm.conformance.vision.scene import load_scene
+    from arcsmm.conformance.net.server import ServerThread
+    from arcsmm.conformance.trace.format import TraceMetadata
+    from arcsmm.conformance.trace.writer import TraceWriter
+    from arcsmm.conformance.vision.system import VisionSystem
 
     writer = TraceWriter(tmp_path / "many.mcap", TraceMetadata(source="server", vision_endpoint="127.0.0.1:1"))
     thread = ServerThread(VisionSystem(load_scene("certification"), profile="2.2"), "127.0.0.1", 0, trace=writer)
@@ -323,7 +323,7 @@ def test_a_client_pipelining_big_frames_yields_after_every_turn():
     only between the turns of one read (the reader's buffer answers the next read at once, and
     holds 16 such frames). Counted: flood frames answered after the other client's request was
     sent and before it was answered."""
-    from arcsmm.conformance.server import FRAMES_PER_TURN, ServerThread
+    from arcsmm.conformance.net.server import FRAMES_PER_TURN, ServerThread
 
     handled: list[tuple[float, bool]] = []
 

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from arcsmm.conformance.trace_reader import open_trace
+from arcsmm.conformance.trace.reader import open_trace
 
 pytestmark = pytest.mark.skipif(sys.platform == "win32", reason="SIGKILL is POSIX")
 
@@ -20,8 +20,8 @@ T0 = 1_700_000_000_000_000_000
 # what had been written when. time.monotonic() is CLOCK_MONOTONIC: one clock for both processes.
 CHILD = """
 import sys, time
-from arcsmm.conformance.trace_format import TraceMetadata
-from arcsmm.conformance.trace_writer import TraceWriter
+from arcsmm.conformance.trace.format import TraceMetadata
+from arcsmm.conformance.trace.writer import TraceWriter
 path, interval = sys.argv[1], float(sys.argv[2])
 writer = TraceWriter(path, TraceMetadata(source="synthetic", vision_endpoint="127.0.0.1:50000"),
                      flush_interval_s=interval, chunk_size=1 << 30)

@@ -6,7 +6,7 @@ import json
 import jsonschema
 import pytest
 
-from arcsmm.conformance.trace_format import (
+from arcsmm.conformance.trace.format import (
     CHANNELS,
     LOG_SCHEMA,
     METADATA_KEYS,

@@ -9,10 +9,10 @@ from pathlib import Path
 
 import pytest
 
-from arcsmm.conformance.trace_format import TraceMetadata
-from arcsmm.conformance.trace_info import info_main, render_text, summarize, to_json
-from arcsmm.conformance.trace_reader import open_trace
-from arcsmm.conformance.trace_writer import TraceWriter
+from arcsmm.conformance.trace.format import TraceMetadata
+from arcsmm.conformance.trace.info import info_main, render_text, summarize, to_json
+from arcsmm.conformance.trace.reader import open_trace
+from arcsmm.conformance.trace.writer import TraceWriter
 
 METADATA = TraceMetadata(source="server", vision_endpoint="127.0.0.1:50000")
 T0 = 1_700_000_000_000_000_000

@@ -11,9 +11,9 @@ from pathlib import Path
 import pytest
 from mcap.writer import Writer
 
-from arcsmm.conformance.trace_format import TraceMetadata
-from arcsmm.conformance.trace_info import summarize
-from arcsmm.conformance.trace_reader import (
+from arcsmm.conformance.trace.format import TraceMetadata
+from arcsmm.conformance.trace.info import summarize
+from arcsmm.conformance.trace.reader import (
     ConnectionRecord,
     FindingRecord,
     FrameRecord,
@@ -21,7 +21,7 @@ from arcsmm.conformance.trace_reader import (
     TraceRefused,
     open_trace,
 )
-from arcsmm.conformance.trace_writer import TraceWriter
+from arcsmm.conformance.trace.writer import TraceWriter
 
 METADATA = TraceMetadata(source="synthetic", vision_endpoint="127.0.0.1:50000", clock="simulated")
 T0 = 1_700_000_000_000_000_000
@@ -314,7 +314,7 @@ def test_a_fifo_is_refused_without_being_opened(tmp_path: Path) -> None:
 
     fifo = tmp_path / "pipe.mcap"
     os.mkfifo(fifo)
-    code = ("import sys; from arcsmm.conformance.trace_reader import TraceRefused, open_trace\n"
+    code = ("import sys; from arcsmm.conformance.trace.reader import TraceRefused, open_trace\n"
             "try:\n    open_trace(sys.argv[1])\nexcept TraceRefused as exc:\n    print(exc)\n")
     proc = subprocess.run([sys.executable, "-c", code, str(fifo)], capture_output=True, text=True, timeout=30)
     assert proc.stdout == f"TRC-001: {fifo} is a FIFO (named pipe), not a regular file\n", proc.stderr

@@ -14,8 +14,8 @@ from mcap.records import Attachment, Chunk, Header, Message, Metadata
 from mcap.stream_reader import StreamReader
 
 from arcsmm import __version__
-from arcsmm.conformance.trace_format import SCHEMAS, TraceMetadata
-from arcsmm.conformance.trace_writer import TraceWriter, TraceWriterClosed
+from arcsmm.conformance.trace.format import SCHEMAS, TraceMetadata
+from arcsmm.conformance.trace.writer import TraceWriter, TraceWriterClosed
 
 METADATA = TraceMetadata(source="synthetic", vision_endpoint="127.0.0.1:50000")
 
@@ -333,8 +333,8 @@ START = f"101,1,0,0,{','.join(['0.0'] * 6)}\r".encode()
 
 
 def _certification():
-    from arcsmm.conformance.scene import load_scene
-    from arcsmm.conformance.vision_model import VisionSystem
+    from arcsmm.conformance.vision.scene import load_scene
+    from arcsmm.conformance.vision.system import VisionSystem
     scene = load_scene("certification")
     return scene, VisionSystem(scene, profile="2.2")
 
@@ -351,13 +351,13 @@ def _cycle(writer, system, conn: int, t: int) -> list[bytes]:
 
 
 def _parts(writer) -> list:
-    from arcsmm.conformance.trace_reader import open_trace
+    from arcsmm.conformance.trace.reader import open_trace
     return [open_trace(path) for path in writer.paths]
 
 
 def test_split_by_size_writes_complete_parts_named_out_0000(tmp_path: Path) -> None:
-    from arcsmm.conformance.trace_reader import ConnectionRecord
-    from arcsmm.conformance.trace_split import SplitTraceWriter
+    from arcsmm.conformance.trace.reader import ConnectionRecord
+    from arcsmm.conformance.trace.split import SplitTraceWriter
     scene, system = _certification()
     written = []
     clock = FakeMonotonic()     # a flush per connection: the size counts what reached the file
@@ -387,9 +387,9 @@ def test_split_by_size_writes_complete_parts_named_out_0000(tmp_path: Path) -> N
 
 
 def test_split_every_reopens_a_long_lived_connection_and_begins_parts_with_a_cycle(tmp_path: Path) -> None:
-    from arcsmm.conformance.trace_check import check_trace
-    from arcsmm.conformance.trace_reader import ConnectionRecord, FrameRecord
-    from arcsmm.conformance.trace_split import SplitTraceWriter
+    from arcsmm.conformance.trace.checking import check_trace
+    from arcsmm.conformance.trace.reader import ConnectionRecord, FrameRecord
+    from arcsmm.conformance.trace.split import SplitTraceWriter
     scene, system = _certification()
     written = []
     with SplitTraceWriter(tmp_path / "cell.mcap", METADATA, split_every_s=5) as writer:
@@ -415,7 +415,7 @@ def test_split_every_reopens_a_long_lived_connection_and_begins_parts_with_a_cyc
 
 
 def test_a_request_never_answered_does_not_stop_the_splitting(tmp_path: Path) -> None:
-    from arcsmm.conformance.trace_split import SPLIT_ANYWAY_S, SplitTraceWriter
+    from arcsmm.conformance.trace.split import SPLIT_ANYWAY_S, SplitTraceWriter
     with SplitTraceWriter(tmp_path / "hung.mcap", METADATA, split_every_s=5) as writer:
         writer.connection(1, "open", "127.0.0.1:40001", 0)
         for second in range(int(SPLIT_ANYWAY_S) + 10):
@@ -428,7 +428,7 @@ def test_a_request_never_answered_does_not_stop_the_splitting(tmp_path: Path) ->
 def test_split_sizes_and_periods_parse_and_bad_ones_are_refused() -> None:
     import argparse
 
-    from arcsmm.conformance.trace_split import parse_duration, parse_size, part_path
+    from arcsmm.conformance.trace.split import parse_duration, parse_size, part_path
     assert parse_size("100M") == parse_size("100MiB") == parse_size("100mb") == 100 << 20
     assert parse_size("1.5G") == 3 << 29 and parse_size("65536") == 64 << 10
     assert parse_duration("1h") == 3600 and parse_duration("1h30m") == 5400 and parse_duration("90") == 90

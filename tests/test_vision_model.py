@@ -6,12 +6,12 @@ import threading
 
 import pytest
 
-from arcsmm.conformance import codec
-from arcsmm.conformance import messages as m
-from arcsmm.conformance.clock import SimulatedClock
-from arcsmm.conformance.scene import load_scene, scene_from_document
-from arcsmm.conformance.vision_model import VisionSystem, vision_move_position
-from arcsmm.conformance.vision_state import CalibState, VisionState, VizState
+from arcsmm.conformance.protocol import codec
+from arcsmm.conformance.protocol import messages as m
+from arcsmm.conformance.protocol.clock import SimulatedClock
+from arcsmm.conformance.vision.scene import load_scene, scene_from_document
+from arcsmm.conformance.vision.system import VisionSystem, vision_move_position
+from arcsmm.conformance.vision.state import CalibState, VisionState, VizState
 
 Z6 = ",".join(["0"] * 6)
 Z12 = ",".join(["0"] * 12)

@@ -12,11 +12,11 @@ from typing import Callable, Union
 
 import pytest
 
-from arcsmm.conformance import codec
-from arcsmm.conformance import messages as m
-from arcsmm.conformance.clock import SimulatedClock
-from arcsmm.conformance.scene import load_scene
-from arcsmm.conformance.vision_model import VisionSystem
+from arcsmm.conformance.protocol import codec
+from arcsmm.conformance.protocol import messages as m
+from arcsmm.conformance.protocol.clock import SimulatedClock
+from arcsmm.conformance.vision.scene import load_scene
+from arcsmm.conformance.vision.system import VisionSystem
 
 Z6 = ",".join(["0"] * 6)
 Z12 = ",".join(["0"] * 12)

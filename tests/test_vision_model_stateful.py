@@ -12,13 +12,13 @@ from hypothesis import HealthCheck, settings
 from hypothesis import strategies as hs
 from hypothesis.stateful import RuleBasedStateMachine, initialize, invariant, rule
 
-from arcsmm.conformance import catalog as cat
-from arcsmm.conformance import codec
-from arcsmm.conformance import messages as m
-from arcsmm.conformance import status as st
-from arcsmm.conformance.clock import SimulatedClock
-from arcsmm.conformance.scene import load_scene
-from arcsmm.conformance.vision_model import VisionSystem
+from arcsmm.conformance.protocol import catalog as cat
+from arcsmm.conformance.protocol import codec
+from arcsmm.conformance.protocol import messages as m
+from arcsmm.conformance.protocol import status as st
+from arcsmm.conformance.protocol.clock import SimulatedClock
+from arcsmm.conformance.vision.scene import load_scene
+from arcsmm.conformance.vision.system import VisionSystem
 
 CERT = load_scene("certification")
 Z6 = ",".join(["0"] * 6)

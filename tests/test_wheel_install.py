@@ -98,7 +98,7 @@ def _run(python: Path, args: list[str], cwd: Path, timeout: float = 300) -> subp
 @pytest.mark.timeout(WHEEL_TIMEOUT)
 def test_the_package_imports_from_the_wheel_not_the_source_tree(wheel_env):
     python, env_dir, work = wheel_env
-    out = _run(python, ["-c", "import arcsmm.conformance.codec as c; print(c.__file__)"], work)
+    out = _run(python, ["-c", "import arcsmm.conformance.protocol.codec as c; print(c.__file__)"], work)
     assert out.returncode == 0, out.stderr
     assert str(env_dir) in out.stdout and str(ROOT) not in out.stdout
 
@@ -110,7 +110,7 @@ def test_the_wheels_dependencies_are_declared_and_found(wheel_env):
     out = _run(python, ["-c", REQUIREMENTS], work)
     assert out.returncode == 0, out.stderr
     requirements = json.loads(out.stdout)
-    # conformance/trace_reader.py imports both itself (mcap treats them as optional).
+    # conformance/trace/reader.py imports both itself (mcap treats them as optional).
     assert {"lz4", "zstandard"} <= set(requirements["declared"]), requirements
     assert requirements["missing"] == [], requirements
 

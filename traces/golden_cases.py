@@ -1,6 +1,6 @@
 """Recipes of the golden traces: clean conversations per job kind and one violation per rule.
 
-Each case scripts a :class:`~arcsmm.conformance.synthetic_trace.SyntheticTrace` (fixed log times;
+Each case scripts a :class:`~arcsmm.conformance.trace.synthetic.SyntheticTrace` (fixed log times;
 responses from the reference vision system on the ``certification`` scene unless the script
 dictates one). ``scripts/make_golden_traces.py`` writes them; tests rebuild and check them.
 """
@@ -11,7 +11,7 @@ import os
 from dataclasses import dataclass
 from typing import Callable
 
-from arcsmm.conformance.synthetic_trace import SyntheticTrace
+from arcsmm.conformance.trace.synthetic import SyntheticTrace
 
 Z6 = "0,0,0,0,0,0"
 START1 = f"101,1,0,0,{Z6}"

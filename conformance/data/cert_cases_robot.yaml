@@ -27,7 +27,7 @@
 # {cmd: CMD, do: error|reply|silence|late|close|short|slow, nth: N|all, code:, text:, local:, then:,
 # delay:}), `robot` ({joints: [rad x6], connect: false, target: closed}), `timeout` (the library's
 # receive timeout in simulated seconds, default 2), `controllers` ({AXIS: [READING, ...]}: the
-# controller variants the case is written for, generator/arcs_variants.py; default all).
+# controller variants the case is written for, conformance/arcs/variants.py; default all).
 # Every case runs once per controller variant (certify --controller), as CASE@VARIANT.
 version: "1.0"
 

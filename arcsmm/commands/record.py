@@ -1,0 +1,71 @@
+"""``arcsmm record``: the recording proxy as a long-running process (arguments, trace, signals).
+
+Opens the trace with the metadata the wire cannot tell (profile, batch limit), prints exactly
+one ready line on stdout, serves until SIGINT/SIGTERM and then closes the trace: nothing lost.
+"""
+from __future__ import annotations
+
+import argparse
+import logging
+import sys
+
+from arcsmm.errors import UsageError
+
+from ..conformance.net.server import format_address
+from ..conformance.trace.format import MAX_PER_REPLY_RANGE
+
+log = logging.getLogger("arcsmm.record")
+
+
+def max_per_reply_type(text: str) -> int:
+    low, high = MAX_PER_REPLY_RANGE
+    if not text.isdigit() or not low <= int(text) <= high:
+        raise argparse.ArgumentTypeError(f"expected an integer {low}-{high}, got {text!r}")
+    return int(text)
+
+
+def add_record_arguments(parser: argparse.ArgumentParser) -> None:
+    """The arguments of ``arcsmm record`` (DESIGN.md's command-line contract)."""
+    from arcsmm.cli import _host_port, _profile  # one parser of H:P and profiles for every command
+    parser.add_argument("--listen", type=_host_port, required=True, metavar="H:P",
+                        help="address the robot connects to (port 0 picks a free one)")
+    parser.add_argument("--upstream", type=_host_port, required=True, metavar="H:P",
+                        help="the vision system to relay to")
+    parser.add_argument("-o", "--output", required=True, metavar="OUT.mcap", help="trace to write")
+    parser.add_argument("--profile", type=_profile, default="2.2",
+                        help="interface version of the cell, for the trace metadata (default: %(default)s)")
+    parser.add_argument("--max-per-reply", type=max_per_reply_type, default=20, metavar="N",
+                        help="the vision system's batch limit (1-30), for the trace metadata "
+                             "(default: %(default)s)")
+    from ..conformance.trace.split import add_split_arguments
+    add_split_arguments(parser)
+    parser.add_argument("-v", "--verbose", action="store_true", help="log every connection")
+
+
+def record_main(args: argparse.Namespace) -> int:
+    """Run the proxy until SIGINT/SIGTERM; exit 0 with the trace closed."""
+    from ..conformance.capture.proxy import RecordingProxy
+    from ..conformance.net.server import listen_error, run_until_signalled
+    from ..conformance.trace.format import TraceMetadata
+    from ..conformance.trace.split import describe_paths, open_recording, written_paths
+
+    listen_host, listen_port = args.listen
+    upstream_host, upstream_port = args.upstream
+    meta = TraceMetadata(source="recorder", vision_endpoint=format_address(upstream_host, upstream_port),
+                         interface_version=args.profile, max_per_reply=str(args.max_per_reply))
+    trace = open_recording(args.output, meta, split_size=args.split_size, split_every_s=args.split_every)
+    proxy = RecordingProxy(listen_host, listen_port, upstream_host, upstream_port, trace)
+
+    def ready(bound: tuple[str, int]) -> None:
+        print(f"listening on {format_address(*bound)}", flush=True)
+        log.info("relaying to %s, recording to %s", proxy.upstream, args.output)
+
+    try:
+        run_until_signalled(proxy, ready)  # same start/close shape as VisionServer
+    except OSError as exc:
+        raise UsageError(listen_error(listen_host, listen_port, exc)) from None
+    finally:
+        trace.close()
+    print(f"arcsmm: trace written to {describe_paths(written_paths(trace, args.output))} "
+          f"({proxy.stats.connections} connection(s))", file=sys.stderr)
+    return 0

@@ -1,0 +1,287 @@
+"""``arcsmm run``: execute a job (or a program) in the simulated ARCS runtime.
+
+Generates the program when given a job, starts the simulated vision system in-process
+(or uses --target), runs the program on one clock with every frame and program event
+recorded into a trace, checks the trace, and prints a summary. The work is in generator/
+and conformance/; this module wires them and maps outcomes to exit statuses.
+"""
+from __future__ import annotations
+
+import argparse
+import collections
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from ..conformance.protocol.clock import SimulatedClock, WallClock
+from ..conformance.protocol.codec import frame_annotation
+from ..conformance.check.findings import run_verdict
+from ..conformance.net.server import ServerThread, format_address
+from ..errors import EXIT_FINDINGS, EXIT_INTERNAL, EXIT_OK, UsageError
+
+DEFAULT_LOOP_CYCLES = 2
+SETUP_CALLS = frozenset({"mm_init_socket", "mm_open_socket"})
+START_CALLS = frozenset({"mm_start_vision", "mm_start_viz", "mm_auto_calib"})
+
+
+@dataclass
+class CountingSink:
+    """Passes trace records on and counts the bytes the program sent and received, which the
+    in-process server compares with its own counts to know when it has nothing more to say."""
+    inner: Any
+    sent: int = 0
+    received: int = 0
+    statuses: collections.Counter = field(default_factory=collections.Counter)
+
+    def frame(self, conn: int, direction: str, data: bytes, log_time_ns: int, partial: bool = False) -> None:
+        if direction == "request":
+            self.sent += len(data)
+        else:
+            self.received += len(data)
+            _, status = frame_annotation(data, "response")
+            if status is not None and not partial:
+                self.statuses[status] += 1
+        self.inner.frame(conn, direction, data, log_time_ns, partial)
+
+    def connection(self, conn: int, event: str, peer: str, log_time_ns: int) -> None:
+        self.inner.connection(conn, event, peer, log_time_ns)
+
+    def program_event(self, event: dict, log_time_ns: int) -> None:
+        self.inner.program_event(event, log_time_ns)
+
+
+@dataclass
+class CycleLimit:
+    """Stops a job that loops forever once it starts cycle ``limit + 1``: a cycle begins with the
+    program's first mm_* command after the connection setup, so that command repeating marks
+    the next cycle (the very same program runs; nothing is rewritten for the bench)."""
+    limit: int | None
+    marker: str | None = None
+    started: int = 0
+
+    def __call__(self, event: dict) -> bool:
+        if event.get("kind") != "call" or event.get("name") in SETUP_CALLS:
+            return False
+        if self.marker is None:
+            self.marker = event["name"]
+        if event["name"] == self.marker:
+            self.started += 1
+        return self.limit is not None and self.started > self.limit
+
+
+@dataclass
+class Summary:
+    program: str
+    outcome: str
+    message: str | None
+    cycles: int
+    picks: int
+    moves: int
+    statuses: dict[int, int] = field(default_factory=dict)
+    sim_seconds: float = 0.0
+    verdict: str | None = None
+    findings: list[str] = field(default_factory=list)
+    trace: str = ""
+    halted_by_policy: bool = False
+    controller: str = "strict"
+
+    def render(self) -> str:
+        codes = ", ".join(f"{code}×{n}" for code, n in sorted(self.statuses.items())) or "none"
+        per_cycle = f" ({self.sim_seconds / self.cycles:.2f} s per cycle)" if self.cycles else ""
+        lines = [
+            f"program    {self.program}",
+            f"controller {self.controller}",
+            f"outcome    {self.outcome}" + (f": {self.message}" if self.message else ""),
+            f"cycles     {self.cycles}",
+            f"picks      {self.picks}",
+            f"moves      {self.moves}",
+            f"statuses   {codes}",
+            f"sim time   {self.sim_seconds:.2f} s{per_cycle}",
+            f"trace      {self.trace}",
+            f"verdict    {self.verdict or 'not checked'}",
+        ]
+        lines += [f"  {line}" for line in self.findings]
+        return "\n".join(lines) + "\n"
+
+
+def _load_program(path: str, library_mode: str):
+    """(program text, JobSpec or None, program name)."""
+    from .generate import generate
+    from ..generator.jobspec import load_jobspec
+    source = Path(path)
+    if source.suffix.lower() == ".lua":
+        try:
+            return source.read_text(encoding="utf-8"), None, source.stem
+        except (OSError, UnicodeDecodeError) as exc:
+            raise UsageError(f"{path}: cannot read: {getattr(exc, 'strerror', None) or exc}") from None
+    spec = load_jobspec(path)
+    return generate(spec, library_mode), spec, spec.name
+
+
+def _scene_for(args: argparse.Namespace, spec):
+    from ..conformance.vision.scene import load_scene
+    if args.scene:
+        return load_scene(args.scene)
+    if spec is not None:
+        from .job_scene import scene_for_job
+        return scene_for_job(spec)
+    return load_scene("demo")
+
+
+def count_events(spec, events: list[dict]) -> tuple[int, int, int]:
+    """(cycles started, picks, moves) from the program events."""
+    gripper_do = spec.robot.gripper.do_index if spec is not None and spec.robot is not None and spec.robot.gripper else None
+    cycles = picks = moves = 0
+    for event in events:
+        kind, name = event.get("kind"), event.get("name")
+        if kind == "call" and name in START_CALLS:
+            cycles += 1
+        elif kind == "motion":
+            moves += 1
+        elif kind == "io" and name == "setStandardDigitalOutput" and len(event.get("args", [])) >= 2:
+            index, value = event["args"][0], event["args"][1]
+            if value is True and (gripper_do is None or index == gripper_do):
+                picks += 1
+    return cycles, picks, moves
+
+
+@dataclass
+class RunResult:
+    summary: Summary
+    exit_code: int
+
+
+def execute(program: str, spec, name: str, profile: str, *, scene=None, trace_path: str,
+            target: tuple[str, int] | None = None, realtime: bool = False,
+            cycles: int | None = None, source_label: str | None = None,
+            max_instructions: int | None = None, controller=None,
+            split_size: int | None = None, split_every_s: float | None = None) -> RunResult:
+    """Run ``program`` against ``scene`` (in-process) or ``target``; record, check, summarise.
+    With ``split_size`` / ``split_every_s`` the trace is a series of parts, each checked."""
+    from ..conformance.trace.checking import check_trace
+    from ..conformance.trace.split import describe_paths, written_paths
+    from ..conformance.vision.system import VisionSystem
+    from ..conformance.arcs.runtime import ArcsRuntime, BudgetExceeded, Budgets, ProgramError
+    from .serve import open_trace
+
+    if spec is None:
+        limit = cycles                                        # a hand-written program: only if asked
+    elif spec.cycles == 0:
+        limit = cycles or DEFAULT_LOOP_CYCLES                 # the job loops forever
+    else:
+        limit = None                                          # the job counts its own cycles
+    realtime = bool(target or realtime)
+    clock = WallClock() if realtime else SimulatedClock()
+    server = None
+    if target:
+        host, port = target
+    else:
+        server = ServerThread(VisionSystem(scene, profile=profile, clock=clock), "127.0.0.1", 0)
+        host, port = server.start()
+    endpoint = format_address(host, port)
+    try:
+        trace = open_trace(trace_path, source="simulator", profile=profile, endpoint=endpoint,
+                           max_per_reply=scene.max_per_reply if scene else 20,
+                           clock="wall" if realtime else "simulated",
+                           scene_json=scene.to_json().encode("utf-8") if scene else None,
+                           log_time_ns=clock.now_ns(), split_size=split_size, split_every_s=split_every_s,
+                           auto_flush=realtime)   # on the wall clock, a quiet program's last records too
+        trace.attach("program.lua", "text/x-lua", program.encode("utf-8"), clock.now_ns())
+        sink = CountingSink(trace)
+        idle = (lambda: server.server.quiescent(sink.sent, sink.received)) if server else None
+        cycle_limit = CycleLimit(limit)
+
+        def stop_when(event: dict) -> bool:
+            # Against a real target, stop at the first event after socketOpen failed with no open
+            # ever succeeding: on a controller that shows nothing, every command would otherwise
+            # wait out its receive timeout in wall time before the user hears the target is down.
+            if target and not any(o.ok for o in runtime.socket_opens) and runtime.socket_opens:
+                return True
+            return cycle_limit(event)
+
+        runtime = ArcsRuntime((host, port), trace=sink, clock=clock, realtime=realtime,
+                              peer_is_idle=idle, stop_when=stop_when, controller=controller,
+                              budgets=Budgets(max_instructions=max_instructions) if max_instructions else Budgets())
+        try:
+            outcome = runtime.run(program, name=f"{name}.lua")
+        except ProgramError as exc:
+            raise UsageError(f"{source_label or name}: {exc}") from None
+        except BudgetExceeded as exc:
+            trace.close()
+            written = describe_paths(written_paths(trace, trace_path))
+            print(f"arcsmm: error: {name}: stopped: {exc} (trace so far: {written})", file=sys.stderr)
+            return RunResult(Summary(name, "budget exceeded", str(exc), 0, 0, 0, trace=written,
+                                     controller=runtime.variant.name), EXIT_INTERNAL)
+        finally:
+            trace.close()
+    finally:
+        if server is not None:
+            server.stop()
+
+    paths = written_paths(trace, trace_path)
+    if target and outcome.socket_opens and not any(o.ok for o in outcome.socket_opens):
+        # Never reached: bad input (exit 2), not a halt of the job's own error policy. Not probed
+        # beforehand: a probe would be the first connection `replay --serve` or a real system sees.
+        raise UsageError(f"--target {endpoint}: the program could not connect (trace so far: "
+                         f"{describe_paths(paths)})")
+    started, picks, moves = count_events(spec, outcome.events)
+    done = min(started, limit) if limit is not None else started
+    runs = [check_trace(path, profile).run for path in paths]
+    verdict = run_verdict([r.verdict for r in runs])
+    failing = [f for r in runs for f in r.findings if f.verdict in ("FAIL", "ERROR")]
+    if outcome.status == "stopped" and limit is not None:
+        text = f"stopped after {done} cycle(s) (the job loops forever; --cycles {limit})"
+    elif outcome.status == "halted" and spec is not None:
+        text = "halted by the job's on_error policy"   # generated programs halt only so: reported
+    else:
+        text = outcome.status
+    summary = Summary(
+        program=f"{name} ({'job ' + spec.kind if spec else 'Lua program'}, profile {profile})",
+        outcome=text, message=outcome.message if outcome.status in ("halted", "error") else None,
+        cycles=done, picks=picks, moves=moves, statuses=dict(sink.statuses), sim_seconds=outcome.sim_seconds,
+        verdict=verdict, trace=describe_paths(paths), controller=outcome.controller,
+        findings=[f"{f.rule} {f.verdict}: expected {f.expected}; observed {f.observed}" for f in failing[:10]],
+    )
+    unplanned_halt = outcome.status == "error" or (outcome.status == "halted" and spec is None)
+    return RunResult(summary, EXIT_FINDINGS if unplanned_halt or failing else EXIT_OK)
+
+
+def controller_variants(text: str | None):
+    """--controller's value as variants; a bad name is bad input (exit 2)."""
+    from ..conformance.arcs.variants import UnknownVariant, resolve
+    try:
+        return resolve(text)
+    except UnknownVariant as exc:
+        raise UsageError(f"--controller: {exc}") from None
+
+
+def _trace_path(given: str | None, name: str, variant: str, several: bool) -> str:
+    """One trace per variant when there are several: NAME.VARIANT.mcap (or OUT.VARIANT.mcap)."""
+    base = given or f"{name}.mcap"
+    if not several:
+        return base
+    path = Path(base)
+    return str(path.with_name(f"{path.stem}.{variant.replace(':', '-').replace(',', '-')}{path.suffix or '.mcap'}"))
+
+
+def run_main(args: argparse.Namespace) -> int:
+    program, spec, name = _load_program(args.program, args.library_mode)
+    profile = spec.profile if spec is not None else args.profile
+    variants = controller_variants(getattr(args, "controller", None))
+    several = len(variants) > 1
+    worst = EXIT_OK
+    for variant in variants:
+        scene = None if args.target else _scene_for(args, spec)   # a fresh scene: no state carried over
+        result = execute(program, spec, name, profile, scene=scene,
+                         trace_path=_trace_path(args.trace, name, variant.name, several),
+                         target=args.target, realtime=args.realtime, cycles=args.cycles, source_label=args.program,
+                         max_instructions=args.max_instructions, controller=variant,
+                         split_size=getattr(args, "split_size", None),
+                         split_every_s=getattr(args, "split_every", None))
+        if several and variant is not variants[0]:
+            sys.stdout.write("\n")
+        sys.stdout.write(result.summary.render())
+        sys.stdout.flush()
+        worst = max(worst, result.exit_code)
+    return worst

@@ -1,0 +1,1 @@
+"""arcsmm.conformance.arcs."""

@@ -1,0 +1,697 @@
+"""The simulated AUBO ARCS runtime: a real Lua 5.3 (lupa.lua53) running a robot program with exactly
+the ARCS API a controller offers (docs/spec/arcs-api.md), backed by Python — real TCP to an injected
+target, a toy arm with a motion queue, IO, named variables, one clock — writing frames and program
+events to an injected trace sink as they happen.
+
+A program starts with the standard Lua library and ``require`` only; ``require('aubo').sched``
+gives the scheduler and ``sched.select_robot(1)`` the robot environment (arcs_lua_boot.py). What
+the documents leave open is one ``ControllerVariant`` (arcs_variants.py) per run. It judges nothing
+(the checker does) and never reaches beyond its target: every socketOpen goes there, whatever
+address the program names. Budgets stop runaway programs with BudgetExceeded.
+"""
+from __future__ import annotations
+
+import logging
+import math
+import re
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Callable, Literal, Sequence
+
+from lupa import lua53
+
+from ..protocol.clock import Clock, SimulatedClock, WallClock
+from .api import LIBRARY_FILE, load_api, library_source
+from .bindings import Entry, global_entries, sched_entries, stub_entries
+from .kinematics import ToyArm, compose, invert
+from .lua_boot import BOOT_LUA
+from .motion import MotionQueue, RobotState
+from .sockets import SocketOpen, SocketTable, TraceSink
+from .variants import ControllerVariant, resolve
+
+log = logging.getLogger(__name__)
+
+DEFAULT_JOINT_SPEED = 1.0  # rad/s when a move gives none
+DEFAULT_LINE_SPEED = 0.25  # m/s
+SYNC_TICK_S = 0.004        # what sched.sync() lets pass when no move is under way (one cycle)
+STANDARD_IO = range(16)    # standard digital inputs / outputs 0-15 (AUBO's example)
+TOOL_IO = range(4)         # tool-flange IO pins 0-3
+ROBOTS = (1,)              # one robot per controller
+
+_NIL_GLOBAL_RE = re.compile(r"attempt to call a nil value \(global '(?P<name>[A-Za-z_][A-Za-z_0-9]*)'\)")
+
+__all__ = ["ArcsRuntime", "Budgets", "BudgetExceeded", "ProgramError", "RunOutcome", "RobotState", "to_python"]
+
+
+class BudgetExceeded(RuntimeError):
+    """The program ran past its instruction, memory, wall-time or simulated-time budget."""
+
+    def __init__(self, kind: str, message: str) -> None:
+        super().__init__(message)
+        self.kind = kind
+
+
+class ProgramError(ValueError):
+    """The program does not compile as Lua 5.3."""
+
+
+@dataclass(frozen=True)
+class Budgets:
+    max_instructions: int | None = 200_000_000
+    max_memory_bytes: int | None = 256 * 1024 * 1024
+    max_wall_seconds: float | None = None
+    max_sim_seconds: float | None = None
+
+
+@dataclass
+class RunOutcome:
+    status: Literal["completed", "halted", "stopped", "error"]
+    message: str | None
+    instructions: int
+    sim_seconds: float
+    events: list[dict[str, Any]]
+    socket_opens: list[SocketOpen]
+    controller: str = "strict"
+
+    @property
+    def halted(self) -> bool:
+        return self.status == "halted"
+
+
+@dataclass(frozen=True)
+class _Abort:
+    kind: Literal["halt", "stop", "budget"]
+    budget: str | None
+    message: str
+
+
+class _AbortSignal(Exception):
+    """Raised from a Python callback to unwind the Lua stack after halt / stop / budget."""
+
+
+def parse_target(target: str | tuple[str, int] | None) -> tuple[str, int] | None:
+    if target is None or isinstance(target, tuple):
+        return target
+    host, _, port = target.rpartition(":")
+    return host.strip("[]"), int(port)
+
+
+class ArcsRuntime:
+    """Runs ARCS programs. One instance may run several programs; the robot state carries over.
+
+    ``target`` is where every socketOpen connects ("host:port" or a tuple). ``trace`` receives
+    frames, connection events and program events. ``clock`` defaults to a SimulatedClock
+    (``realtime=True``: a WallClock). ``peer_is_idle`` (optional) tells the runtime that the
+    vision peer has nothing more to send, so simulated time may jump at once. ``controller`` is
+    the reading of the open points (a ControllerVariant or a preset name; default "strict").
+    """
+
+    def __init__(
+        self,
+        target: str | tuple[str, int] | None = None,
+        *,
+        trace: TraceSink | None = None,
+        clock: Clock | None = None,
+        realtime: bool = False,
+        budgets: Budgets = Budgets(),
+        reply_grace_s: float = 2.0,
+        peer_is_idle: Callable[[], bool] | None = None,
+        library: str | Path | None = None,
+        arm: ToyArm = ToyArm(),
+        initial_joints: Sequence[float] | None = None,
+        record_wire: bool = True,
+        stop_when: Callable[[dict[str, Any]], bool] | None = None,
+        hook_interval: int = 1000,
+        controller: ControllerVariant | str | None = None,
+    ) -> None:
+        self.target = parse_target(target)
+        self.trace = trace
+        self.clock: Clock = clock if clock is not None else (WallClock() if realtime else SimulatedClock())
+        self.budgets = budgets
+        self.reply_grace_s = reply_grace_s
+        self.peer_is_idle = peer_is_idle
+        self.library_source = _read_library(library)
+        self.arm = arm
+        self.robot = RobotState(list(initial_joints if initial_joints is not None else arm.home))
+        self.record_wire = record_wire
+        self.stop_when = stop_when
+        self.hook_interval = hook_interval
+        variants = resolve(controller)
+        if len(variants) != 1:
+            raise ValueError("an ArcsRuntime runs under one controller variant; run it once per variant")
+        self.variant: ControllerVariant = variants[0]
+        self._api = load_api()
+        self._lua: Any = None
+        self._evaluate: Any = None
+        self._sockets: SocketTable | None = None
+        self._motion = MotionQueue(self.robot)
+        self._variables: dict[str, bytes | str] = {}
+        self._pending_error: str | None = None
+        self._events: list[dict[str, Any]] = []
+        self._abort: _Abort | None = None
+        self._instructions = 0
+        self._wall_start = 0.0
+        self._sim_start = 0.0
+        self._boot_time = self.clock.monotonic()
+
+    # -- running -------------------------------------------------------------------------------
+    def run_file(self, path: str | Path) -> RunOutcome:
+        path = Path(path)
+        return self.run(path.read_text(encoding="utf-8"), name=path.name)
+
+    def run(self, program: str, *, name: str = "program.lua") -> RunOutcome:
+        """Compile and execute ``program``; raises ProgramError or BudgetExceeded."""
+        self._events = []
+        self._abort = None
+        self._instructions = 0
+        self._variables = {}
+        self._pending_error = None
+        self._motion = MotionQueue(self.robot)
+        self._sockets = SocketTable(self.target, self.trace, self.clock.now_ns,
+                                    record_wire=self.record_wire, reply_grace_s=self.reply_grace_s)
+        self._wall_start = time.monotonic()
+        self._sim_start = self.clock.monotonic()
+        loader = self._boot()
+        chunk, err = _two(loader(program, name))
+        if chunk is None:
+            raise ProgramError(str(err))
+        status: str = "completed"
+        message: str | None = None
+        try:
+            chunk()
+        except lua53.LuaMemoryError:
+            self._abort = self._abort or self._memory_abort()
+        except Exception as exc:  # noqa: BLE001 - a Lua error of any kind ends the run
+            if self._abort is None:
+                if "not enough memory" in str(exc):
+                    self._abort = self._memory_abort()
+                else:
+                    status, message = "error", self._explain(str(exc))
+        finally:
+            self._sockets.close_all()
+            self._finish_motion()
+        outcome_events = list(self._events)
+        sim_seconds = self.clock.monotonic() - self._sim_start
+        if self._abort is not None:
+            if self._abort.kind == "budget":
+                raise BudgetExceeded(self._abort.budget or "?", self._abort.message)
+            status = "halted" if self._abort.kind == "halt" else "stopped"
+            message = self._abort.message
+        return RunOutcome(status, message, self._instructions, sim_seconds,  # type: ignore[arg-type]
+                          outcome_events, list(self._sockets.opens), self.variant.name)
+
+    def _explain(self, message: str) -> str:
+        """A Lua error, plus where an ARCS name really lives when the program looked in the wrong place."""
+        m = _NIL_GLOBAL_RE.search(message)
+        if m is None:
+            return message
+        name = m.group("name")
+        first, _, rest = message.partition("\n")
+        if name in self._api.sched:
+            hint = f"{name} is sched.{name}: a field of require('aubo').sched, no global"
+        elif name in self._api.globals:
+            hint = ("ARCS functions live in the robot environment: begin the program with "
+                    "local _ENV = require('aubo').sched.select_robot(1)")
+        else:
+            return message
+        return f"{first} ({hint})" + (f"\n{rest}" if rest else "")
+
+    @property
+    def socket_opens(self) -> list[SocketOpen]:
+        """Every socketOpen of the current (or last) run so far, and where it really went."""
+        return list(self._sockets.opens) if self._sockets is not None else []
+
+    def request_stop(self, reason: str = "stopped by request") -> None:
+        """End the running program at its next ARCS call or hook tick (outcome "stopped")."""
+        if self._abort is None:
+            self._abort = _Abort("stop", None, reason)
+
+    def lua_eval(self, expression: str) -> Any:
+        """Evaluate a Lua expression in the last run's state (for tests and diagnostics): in the robot
+        environment the program selected last, else in the plain globals."""
+        return self._evaluate(expression)
+
+    # -- setup -----------------------------------------------------------------------------------
+    def _boot(self) -> Any:
+        kwargs: dict[str, Any] = dict(unpack_returned_tuples=True, register_eval=False,
+                                      register_builtins=False)
+        if self.budgets.max_memory_bytes is not None:
+            kwargs["max_memory"] = self.budgets.max_memory_bytes
+        lua = lua53.LuaRuntime(**kwargs)
+        self._lua = lua
+        py = lua.table_from(self._callbacks())
+        globals_ = [e for e in global_entries()
+                    if not (e.name == "socketHasConnected" and self.variant.has_connected == "absent")]
+        sched = [e for e in sched_entries() if e.name != "select_robot"]
+        select_robot = next(e for e in sched_entries() if e.name == "select_robot")
+        cfg = {
+            "interval": self.hook_interval,
+            "globals": [e.as_lua("g_") for e in globals_],
+            "sched": [e.as_lua("s_") for e in sched],
+            "select_robot": select_robot.as_lua("s_"),
+            "fresh_environment": self.variant.select_robot == "fresh",
+            "math": [e.as_lua("") for e in stub_entries(self._api.math, "aubo.math.")],
+            "aubo_functions": [e.as_lua("") for e in stub_entries(self._api.aubo_functions, "aubo.")],
+            "mm_names": list(self._api.mm_functions),
+            "mm_aliases": dict(self._api.mm_aliases),
+            "library_module": LIBRARY_FILE.removesuffix(".lua"),
+            "library_source": self.library_source,
+        }
+        boot = lua.execute(BOOT_LUA)
+        loader, self._evaluate = boot(py, lua.table_from(cfg, recursive=True))
+        return loader
+
+    def _callbacks(self) -> dict[str, Callable[..., Any]]:
+        table: dict[str, Callable[..., Any]] = {
+            "on_count": self._on_count,
+            "emit_call": self._emit_call,
+            "take_error": self._take_error,
+            "log": self._log,
+        }
+        for prefix, entries in (("g_", global_entries()), ("s_", sched_entries())):
+            for entry in entries:
+                if entry.binding is not None:
+                    table[prefix + entry.name] = getattr(self, prefix + entry.name)
+        return table
+
+    # -- budgets, stops, events ------------------------------------------------------------------
+    def _on_count(self) -> str | None:
+        self._instructions += self.hook_interval
+        b = self.budgets
+        if self._abort is None and b.max_instructions is not None and self._instructions > b.max_instructions:
+            self._abort = _Abort("budget", "instructions",
+                                 f"instruction budget exceeded: more than {b.max_instructions} Lua instructions")
+        if (self._abort is None and b.max_wall_seconds is not None
+                and time.monotonic() - self._wall_start > b.max_wall_seconds):
+            self._abort = _Abort("budget", "wall_time",
+                                 f"wall-time budget exceeded: more than {b.max_wall_seconds} s")
+        return self._abort.message if self._abort is not None else None
+
+    def _memory_abort(self) -> _Abort:
+        return _Abort("budget", "memory",
+                      f"memory budget exceeded: more than {self.budgets.max_memory_bytes} bytes of Lua memory")
+
+    def _check_abort(self) -> None:
+        if self._abort is not None:
+            raise _AbortSignal(self._abort.message)
+
+    def _check_sim_budget(self) -> None:
+        limit = self.budgets.max_sim_seconds
+        if limit is not None and self._abort is None and self.clock.monotonic() - self._sim_start > limit:
+            self._abort = _Abort("budget", "sim_time", f"simulated-time budget exceeded: more than {limit} s")
+        self._check_abort()
+
+    def _raise(self, message: str) -> None:
+        """Make the current ARCS call a Lua error at the caller's line (see arcs_lua_boot)."""
+        self._pending_error = message
+
+    def _take_error(self) -> str | None:
+        message, self._pending_error = self._pending_error, None
+        return message
+
+    def _emit(self, kind: str, name: str, args: list[Any] | None = None, result: Any = None,
+              status: Any = None, error: str | None = None) -> None:
+        event = {"conn": self._sockets.last_conn if self._sockets else None, "kind": kind, "name": name,
+                 "args": args if args is not None else [], "result": result,
+                 "g_mm_status": status, "error": error}
+        self._events.append(event)
+        if self.trace is not None:
+            self.trace.program_event(event, self.clock.now_ns())
+        if self.stop_when is not None and self._abort is None and self.stop_when(event):
+            self._abort = _Abort("stop", None, f"stop condition met after {kind} {name}")
+
+    def _emit_call(self, name: str, args: Any, res: Any, status: Any, error: Any) -> None:
+        values = [to_python(args[i]) for i in range(1, int(args["n"]) + 1)]
+        results = [to_python(res[i]) for i in range(2, int(res["n"]) + 1)]
+        self._emit("call", name, values, results, to_python(status), error if isinstance(error, str) else None)
+        self._check_abort()
+
+    def _log(self, name: str, text: str) -> None:
+        self._check_abort()
+        log.info("%s: %s", name, text)
+        self._emit("log", name, [text])
+
+    # -- sockets (arcs-api.md §2; what a failure looks like is the variant's) --------------------
+    def _returns(self, ok: bool) -> int | None:
+        return (0 if ok else -1) if self.variant.returns == "code" else None
+
+    def g_socketOpen(self, address: str, port: Any, name: str) -> int | None:
+        self._check_abort()
+        ok = self._sockets.open(address, int(port), name)
+        if ok:
+            return 0 if self.variant.open_returns_code else None
+        failure = self.variant.open_failure
+        if failure == "error":
+            self._raise(f"socketOpen: cannot connect to {address}:{int(port)}")
+            return None
+        if failure == "code":
+            return -1
+        return 0 if self.variant.returns == "code" else None   # nothing visible
+
+    def g_socketClose(self, name: str) -> None:
+        self._check_abort()
+        self._sockets.close(name)
+
+    def g_socketSendString(self, text: str, name: str) -> int | None:
+        self._check_abort()
+        return self._returns(self._sockets.send(_wire_bytes(text), name))
+
+    def _store_read(self, variable: str, data: bytes | None) -> int:
+        if data is not None:
+            self._variables[variable] = data
+        elif self.variant.empty_read == "clear":
+            self._variables[variable] = b""
+        # The number's meaning is not documented: only the "code" reading says how much was read.
+        return len(data or b"") if self.variant.returns == "code" else 0
+
+    def g_socketReadString(self, variable: str, name: str, prefix: str, suffix: str, interpret_escape: bool) -> int:
+        self._check_abort()
+        if interpret_escape:
+            prefix, suffix = _unescape(prefix), _unescape(suffix)
+        data = self._sockets.read(name, _wire_bytes(prefix), _wire_bytes(suffix),
+                                  hold_partial=self.variant.partial_read == "hold")
+        return self._store_read(variable, data)
+
+    def g_socketReadAllString(self, variable: str, name: str) -> int:
+        self._check_abort()
+        return self._store_read(variable, self._sockets.read(name))
+
+    def g_socketHasConnected(self, name: str) -> bool:
+        self._check_abort()
+        if not self._sockets.is_open(name):
+            return False
+        return self.variant.has_connected == "local_only" or not self._sockets.peer_has_closed(name)
+
+    # -- named variables -------------------------------------------------------------------------
+    def g_getString(self, key: str, default_value: str) -> bytes | str:
+        self._check_abort()
+        return self._variables.get(key, default_value)
+
+    def g_setString(self, key: str, value: str) -> None:
+        self._check_abort()
+        self._variables[key] = value
+
+    def g_clearNamedVariable(self, key: str) -> None:
+        self._check_abort()
+        self._variables.pop(key, None)
+
+    # -- time --------------------------------------------------------------------------------------
+    def _advance(self, seconds: float) -> None:
+        """Let ``seconds`` pass on the clock; before a simulated jump, real bytes first: a reply on its
+        way must not be overtaken."""
+        if self.clock.simulated:
+            self._sockets.pump_all()
+            if self._sockets.any_pending() and not (self.peer_is_idle is not None and self.peer_is_idle()):
+                self._sockets.wait_for_reply(time.monotonic)
+        self.clock.sleep(max(0.0, seconds))
+        self._motion.settle(self.clock.monotonic())
+        self._check_sim_budget()
+
+    def s_sleep(self, seconds: float) -> None:
+        self._check_abort()
+        self._advance(float(seconds))
+
+    def s_sync(self) -> None:
+        """One interpreter cycle; while a move is under way, up to its end (nothing else happens
+        in between that a program could see)."""
+        self._check_abort()
+        now = self.clock.monotonic()
+        end = self._motion.next_end()
+        self._advance(end - now if end is not None and end > now else SYNC_TICK_S)
+
+    def s_sync_program_point(self) -> None:
+        self.s_sync()
+
+    def s_cancel_point(self) -> None:
+        self._check_abort()
+
+    def s_current_thread_id(self) -> int:
+        self._check_abort()
+        return 0   # the main program thread
+
+    def s_select_robot(self, n: Any, scope: Any = None) -> bool:
+        self._check_abort()
+        return int(n) in ROBOTS
+
+    def s_halt(self) -> None:
+        self._check_abort()
+        self._emit("halt", "halt", [])
+        self._abort = _Abort("halt", None, "program called sched.halt()")
+        raise _AbortSignal("halt")
+
+    def g_getControlSystemTime(self) -> int:
+        self._check_abort()
+        return int(round((self.clock.monotonic() - self._boot_time) * 1e9))
+
+    # -- motion and state --------------------------------------------------------------------------
+    def _now(self) -> float:
+        return self.clock.monotonic()
+
+    def _finish_motion(self) -> None:
+        end = self._motion.last_end()
+        if end is None:
+            return
+        if self.clock.simulated and end > self._now():
+            self.clock.sleep(end - self._now())
+        self._motion.settle(max(end, self._now()))
+
+    def _tcp_of(self, joints: Sequence[float]) -> list[float]:
+        return compose(self.arm.flange_pose(joints), self.robot.tcp_offset)
+
+    def _joints_for_tcp(self, pose: Sequence[float], near: Sequence[float]) -> list[float] | None:
+        flange = compose(pose, invert(self.robot.tcp_offset))
+        return self.arm.joints_for_flange(flange, near)
+
+    def _queue(self, name: str, target: list[float], seconds: float, args: list[Any]) -> None:
+        self._motion.add(target, seconds, self._now())
+        self._emit("motion", name, args, [])
+
+    def _blend_ok(self, name: str, blend: float) -> bool:
+        if blend < 0 or not math.isfinite(blend):
+            self._raise(f"{name}: blend_radius must be 0 or positive, got {blend!r}")
+            return False
+        return True
+
+    def g_moveJoint(self, q: Any, a: float, v: float, blend: float, duration: float) -> None:
+        self._check_abort()
+        target = _six(q)
+        args = [to_python(x) for x in (q, a, v, blend, duration)]
+        if target is None or any(abs(x) > self.arm.joint_limit_rad for x in target):
+            self._raise(f"moveJoint: joint target {to_python(q)} is outside the joint range")
+            return None
+        if not self._blend_ok("moveJoint", blend):
+            return None
+        start = self._motion.planned_joints
+        distance = max(abs(t - c) for t, c in zip(target, start))
+        self._queue("moveJoint", target, _duration(distance, v, duration, DEFAULT_JOINT_SPEED), args)
+        return None
+
+    def _move_cartesian(self, name: str, end: Any, via: Any, v: float, blend: float, duration: float,
+                        args: list[Any]) -> None:
+        self._check_abort()
+        target = _six(end)
+        start_joints = self._motion.planned_joints
+        joints = self._joints_for_tcp(target, start_joints) if target is not None else None
+        if joints is None or target is None:
+            self._raise(f"{name}: the pose {to_python(end)} is out of reach")
+            return None
+        if not self._blend_ok(name, blend):
+            return None
+        start = self._tcp_of(start_joints)
+        points = [start] + ([_six(via)] if via is not None and _six(via) else []) + [target]
+        distance = sum(math.dist(p[:3], q[:3]) for p, q in zip(points, points[1:]))
+        self._queue(name, joints, _duration(distance, v, duration, DEFAULT_LINE_SPEED), args)
+        return None
+
+    def g_moveLine(self, pose: Any, a: float, v: float, blend: float, duration: float) -> None:
+        args = [to_python(x) for x in (pose, a, v, blend, duration)]
+        return self._move_cartesian("moveLine", pose, None, v, blend, duration, args)
+
+    def g_moveCircle(self, via: Any, end: Any, a: float, v: float, blend: float, duration: float) -> None:
+        args = [to_python(x) for x in (via, end, a, v, blend, duration)]
+        return self._move_cartesian("moveCircle", end, via, v, blend, duration, args)
+
+    def g_getQueueSize(self) -> int:
+        self._check_abort()
+        return self._motion.size(self._now())
+
+    def g_isSteady(self) -> bool:
+        self._check_abort()
+        return self._motion.size(self._now()) == 0
+
+    def g_getExecId(self) -> int:
+        self._check_abort()
+        # The id of the move under way (moves are numbered from 1 as issued), -1 when steady.
+        size = self._motion.size(self._now())
+        return self._motion.exec_id - size + 1 if size else -1
+
+    def _state(self, name: str, values: list[float]) -> Any:
+        self._check_abort()
+        self._emit("state", name, [], list(values))
+        return self._lua.table_from(list(values))
+
+    def g_getJointPositions(self) -> Any:
+        self._motion.settle(self._now())
+        return self._state("getJointPositions", self.robot.joints)
+
+    def g_getTcpPose(self) -> Any:
+        self._motion.settle(self._now())
+        return self._state("getTcpPose", self._tcp_of(self.robot.joints))
+
+    def g_getToolPose(self) -> Any:
+        self._motion.settle(self._now())
+        return self._state("getToolPose", self.arm.flange_pose(self.robot.joints))
+
+    def g_setTcpOffset(self, offset: Any) -> None:
+        self._check_abort()
+        self.robot.tcp_offset = _six(offset) or list(self.robot.tcp_offset)
+
+    def g_getTcpOffset(self) -> Any:
+        self._check_abort()
+        return self._lua.table_from(list(self.robot.tcp_offset))
+
+    def g_inverseKinematics(self, qnear: Any, pose: Any) -> tuple[Any, int]:
+        self._check_abort()
+        near, target = _six(qnear), _six(pose)
+        joints = self._joints_for_tcp(target, near) if near is not None and target is not None else None
+        if joints is None:
+            return qnear, -1      # not solved: qnear itself and a non-zero code
+        return self._lua.table_from(joints), 0
+
+    def g_forwardKinematics(self, q: Any) -> tuple[Any, int]:
+        self._check_abort()
+        joints = _six(q)
+        return self._lua.table_from(self._tcp_of(joints or self.robot.joints)), 0
+
+    # -- IO ------------------------------------------------------------------------------------------
+    def _io_index(self, name: str, index: Any, valid: range) -> int | None:
+        i = int(index)
+        if i not in valid:
+            self._raise(f"{name}: index {i} is outside {valid.start}-{valid.stop - 1}")
+            return None
+        return i
+
+    def _io_read(self, name: str, index: Any, valid: range, bank: dict[int, bool]) -> bool | None:
+        self._check_abort()
+        i = self._io_index(name, index, valid)
+        return None if i is None else bank.get(i, False)
+
+    def g_setStandardDigitalOutput(self, index: Any, value: bool) -> None:
+        self._check_abort()
+        i = self._io_index("setStandardDigitalOutput", index, STANDARD_IO)
+        if i is not None:
+            self.robot.standard_do[i] = bool(value)
+            self._emit("io", "setStandardDigitalOutput", [i, bool(value)])
+
+    def g_getStandardDigitalOutput(self, index: Any) -> bool | None:
+        return self._io_read("getStandardDigitalOutput", index, STANDARD_IO, self.robot.standard_do)
+
+    def g_getStandardDigitalInput(self, index: Any) -> bool | None:
+        return self._io_read("getStandardDigitalInput", index, STANDARD_IO, self.robot.standard_di)
+
+    def g_setToolIoInput(self, index: Any, is_input: bool) -> None:
+        self._check_abort()
+        i = self._io_index("setToolIoInput", index, TOOL_IO)
+        if i is not None:
+            self.robot.tool_io_input[i] = bool(is_input)
+
+    def g_setToolDigitalOutput(self, index: Any, value: bool) -> None:
+        self._check_abort()
+        i = self._io_index("setToolDigitalOutput", index, TOOL_IO)
+        if i is None:
+            return
+        if self.robot.tool_io_input.get(i, True):
+            self._raise(f"setToolDigitalOutput: tool IO pin {i} is not an output (setToolIoInput({i}, false) first)")
+            return
+        self.robot.tool_do[i] = bool(value)
+        self._emit("io", "setToolDigitalOutput", [i, bool(value)])
+
+    def g_getToolDigitalOutput(self, index: Any) -> bool | None:
+        return self._io_read("getToolDigitalOutput", index, TOOL_IO, self.robot.tool_do)
+
+    def g_getToolDigitalInput(self, index: Any) -> bool | None:
+        return self._io_read("getToolDigitalInput", index, TOOL_IO, self.robot.tool_di)
+
+    # -- logging ---------------------------------------------------------------------------------------
+    def g_textmsg(self, msg: str) -> None:
+        self._log("textmsg", msg)
+
+    def g_popup(self, level: Any, title: str, msg: str, mode: Any) -> None:
+        self._log("popup", f"{title}: {msg}" if title else msg)
+
+
+# -- helpers -----------------------------------------------------------------------------------------
+def to_python(value: Any, _depth: int = 0) -> Any:
+    """A Lua value as JSON-ready Python: sequences → lists, other tables → dicts with str keys."""
+    if lua53.lua_type(value) == "table":
+        if _depth > 32:
+            return "<table nested too deep>"
+        items = list(value.items())
+        keys = [k for k, _ in items]
+        if all(isinstance(k, int) and not isinstance(k, bool) for k in keys) and sorted(keys) == list(
+                range(1, len(keys) + 1)):
+            return [to_python(v, _depth + 1) for _, v in sorted(items)]
+        return {str(k): to_python(v, _depth + 1) for k, v in items}
+    if lua53.lua_type(value) in ("function", "userdata", "thread"):
+        return f"<{lua53.lua_type(value)}>"
+    return value
+
+
+def _six(value: Any) -> list[float] | None:
+    seq = to_python(value)
+    if not isinstance(seq, list) or len(seq) < 6:
+        return None
+    try:
+        out = [float(x) for x in seq[:6]]
+    except (TypeError, ValueError):
+        return None
+    return out if all(math.isfinite(x) for x in out) else None
+
+
+def _duration(distance: float, speed: Any, duration: Any, default_speed: float) -> float:
+    if isinstance(duration, (int, float)) and duration > 0:
+        return float(duration)
+    v = float(speed) if isinstance(speed, (int, float)) and speed > 0 else default_speed
+    return distance / v
+
+
+def _trim_nones(args: list[Any]) -> list[Any]:
+    while args and args[-1] is None:
+        args.pop()
+    return args
+
+
+def _two(values: Any) -> tuple[Any, Any]:
+    if isinstance(values, tuple):
+        return (values + (None, None))[:2]
+    return values, None
+
+
+def _wire_bytes(text: str | bytes) -> bytes:
+    """A Lua string as the bytes it holds (lupa hands Python UTF-8-decoded text)."""
+    return text if isinstance(text, bytes) else text.encode("utf-8", "surrogateescape")
+
+
+_ESCAPES = {"r": "\r", "n": "\n", "t": "\t", "\\": "\\", "0": "\0"}
+
+
+def _unescape(text: str) -> str:
+    """interpret_escape: ``\\r``, ``\\n``, ``\\t``, ``\\0`` and ``\\\\`` written out in prefix or suffix."""
+    out, i = [], 0
+    while i < len(text):
+        if text[i] == "\\" and i + 1 < len(text) and text[i + 1] in _ESCAPES:
+            out.append(_ESCAPES[text[i + 1]])
+            i += 2
+        else:
+            out.append(text[i])
+            i += 1
+    return "".join(out)
+
+
+def _read_library(library: str | Path | None) -> str:
+    if library is None:
+        return library_source()
+    if isinstance(library, Path):
+        return library.read_text(encoding="utf-8")
+    return library

@@ -1,0 +1,260 @@
+"""Robot-side certification (``certify --library FILE.lua``): arcsmm plays the vision system.
+
+Each case loads the library under test into a fresh simulated ARCS runtime (real Lua 5.3), points
+every socket at a fresh :class:`FixturePeer` (the reference model of the certification fixture plus
+the case's scripted faults, on a loopback port), calls the case's library functions one by one and
+ends as one report ``Run``. Judging lives in ``cert_library_judge``; this module only drives.
+Every case is bounded: a receive timeout in simulated seconds, and instruction / wall / simulated
+time budgets, so a library that loops or waits forever is a finding, not a stalled run.
+
+A library must work on whichever controller it meets, so every case runs once per controller
+variant (conformance/arcs/variants.py: each reading of what AUBO's documents leave open); its run is
+named ``CASE@VARIANT``. A case may say it applies only to some readings (``controllers:`` in the
+case data, e.g. a refused connect that the controller shows at once); under the others it is
+INAPPLICABLE.
+"""
+from __future__ import annotations
+
+import math
+import socket
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Any, Iterable
+
+from ....errors import UsageError
+from ...arcs.kinematics import ToyArm
+from ...arcs.runtime import ArcsRuntime, BudgetExceeded, Budgets, ProgramError, RunOutcome, to_python
+from ...arcs.trace import MemoryTrace
+from ...arcs.variants import PRESETS, ControllerVariant, resolve
+from ....generator.lint import compile_lua
+from ...protocol import catalog as cat
+from ..catalog import Case, RobotStep
+from .judge import StepResult, judge_case
+from .peer import Fault, FixturePeer
+from ..cases import Progress, case_run, inapplicable_run, run_catalogue
+from ...check.findings import Finding, harness_error
+from ...protocol.numbers import format_float
+from ...report.formats import Run
+from ...vision.scene import Scene, load_scene
+
+DEFAULT_LIBRARY_TIMEOUT_S = 2.0       # the library's receive timeout (simulated seconds)
+GIVEN_ADDRESS = ("192.168.10.20", 50000)   # what the program names; the runtime connects to the peer
+STEP_MARK = "arcsmm-cert-step "
+END_MARK = "arcsmm-cert-end "
+LOAD_MARK = "arcsmm-cert-load "
+CASE_BUDGETS = Budgets(max_instructions=40_000_000, max_memory_bytes=128 * 1024 * 1024,
+                       max_wall_seconds=10.0, max_sim_seconds=600.0)
+REPLY_GRACE_S = 1.0                   # wall time a request may wait before simulated time jumps
+
+
+# ------------------------------------------------------------------------------ loading
+def load_library(path: str | Path) -> str:
+    """The library's source; UsageError (one line) when unreadable or not Lua 5.3."""
+    p = Path(path)
+    try:
+        source = p.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else type(exc).__name__
+        raise UsageError(f"--library {p}: cannot read the file ({reason})") from None
+    problem = compile_lua(source, p.name)       # the same Lua 5.3 compile check as `arcsmm lint`
+    if problem is not None:
+        raise UsageError(f"--library {p}: does not compile as Lua 5.3: {' '.join(str(problem).split())}")
+    return source
+
+
+# ------------------------------------------------------------------------------ running
+CONTROLLER_KEY = "controller"       # the variant a case copy runs under (in Case.setup)
+
+
+def for_controllers(cases: Iterable[Case], controllers: str | Iterable[ControllerVariant] | None = None) -> list[Case]:
+    """One copy of every case per controller variant (all presets by default), named CASE@VARIANT,
+    variant by variant. Cases already given a variant are kept as they are."""
+    variants = resolve(controllers or "all") if controllers is None or isinstance(controllers, str) \
+        else list(controllers)
+    todo = list(cases)
+    if todo and all(CONTROLLER_KEY in c.setup for c in todo):
+        return todo
+    return [replace(case, id=f"{case.id}@{variant.name}",
+                    setup={**case.setup, CONTROLLER_KEY: variant})
+            for variant in variants for case in todo]
+
+
+def run_library_cases(cases: Iterable[Case], library_path: str | Path, profile: str, without: Iterable[str] = (),
+                      progress: Progress | None = None,
+                      controllers: str | Iterable[ControllerVariant] | None = None) -> list[Run]:
+    source = load_library(library_path)
+    prof = cat.get_profile(profile)
+    scene = load_scene("certification")
+    todo = for_controllers(cases, controllers)
+    return run_catalogue(todo, lambda case: run_library_case(case, source, prof, scene), without, progress)
+
+
+def applies_to(case: Case, variant: ControllerVariant) -> bool:
+    """``controllers: {axis: [reading, ...]}``: the readings a case is written for (default: all)."""
+    wanted = case.setup.get("controllers") or {}
+    return all(getattr(variant, axis) in (readings if isinstance(readings, list) else [readings])
+               for axis, readings in wanted.items())
+
+
+def run_library_case(case: Case, source: str, profile: cat.Profile, scene: Scene) -> Run:
+    """One case; ``scene`` is the certification fixture, loaded once per run by the caller."""
+    variant = case.setup.get(CONTROLLER_KEY) or PRESETS["strict"]
+    if not applies_to(case, variant):
+        run = inapplicable_run(case)
+        run.description = f"{case.description} (not a case for controller {variant.name})"
+        return run
+    trace = _CountingTrace()
+    try:
+        findings = _CaseDriver(case, source, profile, trace, scene, variant).run()
+    except Exception as exc:  # noqa: BLE001 - a harness bug is this case's ERROR, not a crash of the run
+        findings = [harness_error(exc, "the harness to run the case", case.id)]
+    return case_run(case, findings, _wire(trace))
+
+
+@dataclass
+class _Setup:
+    joints: list[float] | None
+    connect: bool
+    closed_target: bool
+    timeout: float
+    faults: tuple[Fault, ...]
+
+    @classmethod
+    def of(cls, case: Case) -> "_Setup":
+        robot = dict(case.setup.get("robot") or {})
+        joints = robot.get("joints")
+        return cls([float(v) for v in joints] if joints is not None else None, bool(robot.get("connect", True)),
+                   robot.get("target") == "closed", float(case.setup.get("timeout", DEFAULT_LIBRARY_TIMEOUT_S)),
+                   tuple(Fault.from_raw(f) for f in case.setup.get("faults") or ()))
+
+
+class _CountingTrace(MemoryTrace):
+    """The runtime's view of the wire, counting what the peer's idleness is compared with."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.requests_sent = 0
+        self.framed_received = 0
+
+    def frame(self, conn: int, direction: str, data: bytes, log_time_ns: int, partial: bool = False) -> None:
+        super().frame(conn, direction, data, log_time_ns, partial)
+        if direction == "request":
+            self.requests_sent += data.count(b"\r")
+        elif not partial:
+            self.framed_received += len(data)
+
+
+class _CaseDriver:
+    def __init__(self, case: Case, source: str, profile: cat.Profile, trace: _CountingTrace, scene: Scene,
+                 variant: ControllerVariant) -> None:
+        self.case, self.source, self.profile, self.trace, self.scene = case, source, profile, trace, scene
+        self.variant = variant
+        self.setup = _Setup.of(case)
+
+    def steps(self) -> list[RobotStep]:
+        host, port = GIVEN_ADDRESS
+        prelude = [] if not self.setup.connect else [
+            RobotStep(f'mm_init_socket("{host}", {port}, {_lua_number(self.setup.timeout)})'),
+            RobotStep("mm_open_socket()")]
+        return prelude + list(self.case.steps)
+
+    def run(self) -> list[Finding]:
+        steps = self.steps()
+        first = len(steps) - len(self.case.steps)
+        with FixturePeer(self.profile.name, self.setup.faults, self.scene) as peer:
+            target = _closed_port() if self.setup.closed_target else peer.address
+            runtime = ArcsRuntime(target, trace=self.trace, budgets=CASE_BUDGETS, reply_grace_s=REPLY_GRACE_S,
+                                  peer_is_idle=lambda: peer.idle(self.trace.requests_sent, self.trace.framed_received),
+                                  library=self.source, initial_joints=self.setup.joints, controller=self.variant)
+            outcome: RunOutcome | None = None
+            stopped: str | None = None
+            try:
+                outcome = runtime.run(program(steps, self.profile.name), name="certification_case.lua")
+            except BudgetExceeded as exc:
+                stopped = str(exc)
+            except ProgramError as exc:   # the generated program itself: a harness bug
+                raise RuntimeError(f"case program does not compile: {exc}") from exc
+            if outcome is not None and outcome.status in ("halted", "error"):
+                stopped = f"program {outcome.status}: {outcome.message}"
+            results = _step_results(runtime, len(steps))
+            actions = list(peer.actions)
+        load_error = next((e["args"][0][len(LOAD_MARK):] for e in self.trace.events("log")
+                           if e["args"] and str(e["args"][0]).startswith(LOAD_MARK)), None)
+        return judge_case(self.case, self.profile, self.trace.records, results[first:], first, actions,
+                          _expected_values(self.setup.joints), stopped, load_error,
+                          [(steps[i].call, results[i]) for i in range(first)])
+
+
+def program(steps: list[RobotStep], profile: str) -> str:
+    """The Lua program of a case: load the library, then each call in a protected step."""
+    # The case program runs in the plain globals (where the library publishes its functions and
+    # reads MM_PROFILE) and logs through the robot environment, the only place textmsg exists.
+    lines = [
+        f'MM_PROFILE = "{profile}"',
+        "__CERT = {}",
+        'local __robot = require("aubo").sched.select_robot(1)',
+        'local __ok, __err = pcall(require, "mm_arcs")',
+        f'if not __ok then __robot.textmsg("{LOAD_MARK}" .. tostring(__err)) end',
+        "local function __cert_step(k, f)",
+        f'  __robot.textmsg("{STEP_MARK}" .. k)',
+        "  local before = g_mm_status",
+        "  local r = table.pack(pcall(f))",
+        "  local rec = { ok = r[1], n = r.n - 1, before = before, status = g_mm_status, values = {} }",
+        "  if r[1] then for i = 2, r.n do rec.values[i - 1] = r[i] end else rec.err = tostring(r[2]) end",
+        "  __CERT[k] = rec",
+        f'  __robot.textmsg("{END_MARK}" .. k)',
+        "end",
+    ]
+    for k, step in enumerate(steps, 1):
+        lines.append(f"__cert_step({k}, function() return {step.call} end)")
+    return "\n".join(lines) + "\n"
+
+
+def _step_results(runtime: ArcsRuntime, count: int) -> list[StepResult | None]:
+    try:
+        table = runtime.lua_eval("__CERT")
+    except Exception:  # noqa: BLE001 - no Lua state (the run never started)
+        return [None] * count
+    out: list[StepResult | None] = []
+    for k in range(1, count + 1):
+        rec = table[k] if table is not None else None
+        if rec is None:
+            out.append(None)
+            continue
+        n = int(rec["n"] or 0)
+        values = [to_python(rec["values"][i]) for i in range(1, n + 1)] if rec["ok"] else []
+        out.append(StepResult(bool(rec["ok"]), values, to_python(rec["before"]), to_python(rec["status"]),
+                              None if rec["err"] is None else str(rec["err"])))
+    return out
+
+
+def _expected_values(joints: list[float] | None) -> dict[str, str]:
+    """Placeholders of `sends`: the robot's current joints (deg) and flange pose (mm, deg)."""
+    arm = ToyArm()
+    q = list(joints) if joints is not None else list(arm.home)
+    flange = arm.flange_pose(q)
+    joints_deg = [math.degrees(v) for v in q]
+    flange_mm_deg = [v * 1000.0 for v in flange[:3]] + [math.degrees(v) for v in flange[3:]]
+    return {"joints_deg": ",".join(format_float(v) for v in joints_deg),
+            "flange": ",".join(format_float(v) for v in flange_mm_deg)}
+
+
+def _closed_port() -> tuple[str, int]:
+    s = socket.socket()
+    s.bind(("127.0.0.1", 0))
+    port = s.getsockname()[1]
+    s.close()
+    return ("127.0.0.1", port)
+
+
+def _lua_number(value: float) -> str:
+    return repr(float(value)) if not float(value).is_integer() else str(int(value))
+
+
+def _wire(trace: MemoryTrace) -> list[dict[str, Any]]:
+    return [{"dir": r.direction, "conn": r.conn, "text": (r.data or b"").decode("latin-1"), "log_time": r.log_time_ns}
+            for r in trace.records if r.kind == "frame"]
+
+
+__all__ = ["load_library", "run_library_cases", "run_library_case", "program", "for_controllers", "applies_to",
+           "DEFAULT_LIBRARY_TIMEOUT_S"]

@@ -1,0 +1,257 @@
+"""The one streaming rule checker: trace records in file order in, findings out (spec/rules.md).
+
+It pairs requests with responses per connection, keeps the vision system's state across
+connections and calls the ``rules_*`` modules in precedence order. Memory holds per-connection
+and per-project state only, never the trace. Pure: no files, no sockets (see ``check_trace``).
+"""
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass, field
+from typing import Any, Iterable
+
+from ..protocol import catalog as cat
+from ..protocol import messages as m
+from .rules import (
+    framing as rules_framing,
+    index as rules_index,
+    sequence as rules_sequence,
+    status as rules_status,
+    trace as rules_trace,
+    values as rules_values,
+)
+from .findings import ERROR, FAIL, INAPPLICABLE, NON_STRICT, PASS, TRUNCATED, Finding, worse
+from .observed_program import ObservedProgram, resolve
+from .observed_vision import ObservedVision
+from .reference_replay import ReferenceReplay
+from .rules.catalog import RULE_IDS, RULES
+from .rules.framing import first_int
+from ..trace.reader import ConnectionRecord, FindingRecord, FrameRecord, ProgramEventRecord
+
+
+@dataclass
+class Exchange:
+    """One request and, once it arrives, its response; what every rule reads."""
+    conn: int
+    req: FrameRecord
+    req_index: int
+    fields: list[str]                    # request fields, read tolerantly (FRM-001)
+    cmd: int | None                      # the request's first field when it is an integer
+    request: m.Request | None = None     # None when the request could not be parsed
+    expected: m.Response | None = None   # the reference model's answer (scene known)
+    expected_status: int | None = None
+    resp: FrameRecord | None = None
+    resp_index: int | None = None
+    resp_fields: list[str] = field(default_factory=list)
+    resp_cmd: int | None = None
+    response: m.Response | None = None   # None when the response could not be parsed
+    claimed: set[str] = field(default_factory=set)   # rules already reported for this exchange
+
+    @property
+    def status(self) -> int | None:
+        """The response's status field as sent (None for 601 and when it is not an integer)."""
+        spec = cat.COMMANDS.get(self.resp_cmd) if self.resp_cmd is not None else None
+        if spec is not None and not spec.status_field or len(self.resp_fields) < 2:
+            return None
+        return first_int(self.resp_fields[1:])
+
+
+@dataclass
+class ConnState:
+    """What belongs to a connection: its request/response pairing."""
+    pending: deque[Exchange] = field(default_factory=deque)
+
+
+class Context:
+    """What rule modules see: profile, limits, shared state, and the one way to report."""
+
+    def __init__(self, profile: cat.Profile, max_per_reply: int, replay: ReferenceReplay | None) -> None:
+        self.profile = profile
+        self.max_per_reply = max_per_reply
+        self.replay = replay
+        self.vision = ObservedVision()
+        self.program = ObservedProgram()
+        self.results: dict[str, str] = {rule_id: INAPPLICABLE for rule_id in RULE_IDS}
+        self.out: list[Finding] = []
+        self.index = 0                       # file position of the record being fed
+        self._module_state: dict[str, Any] = {}
+
+    def state(self, key: str, factory: Any) -> Any:
+        """Per-module bookkeeping (e.g. TRC-002's last sequence per channel), made on first use."""
+        value = self._module_state.get(key)
+        if value is None:
+            value = self._module_state[key] = factory()
+        return value
+
+    def judged(self, rule_id: str) -> None:
+        """The rule had something to judge (PASS unless a finding says otherwise)."""
+        if self.results[rule_id] == INAPPLICABLE:
+            self.results[rule_id] = PASS
+
+    def report(self, rule_id: str, record: Any, expected: str | None, observed: str | None, *,
+               side: str | None = None, conn: int | None = None, verdict: str | None = None,
+               index: int | None = None, exchange: Exchange | None = None) -> None:
+        """One finding. ``record`` is the offending frame/event (channel, sequence, log time)."""
+        rule = RULES[rule_id]
+        if verdict is None:
+            verdict = FAIL if rule.level == "MUST" else NON_STRICT
+        if side is None:
+            side = rule.side if rule.side != "both" else _side_of(record)
+        if conn is None:
+            conn = getattr(record, "conn", None)
+        self.results[rule_id] = worse(verdict, self.results[rule_id])
+        if exchange is not None:
+            exchange.claimed.add(rule_id)
+        self.out.append(Finding(
+            rule=rule_id, verdict=verdict, level=rule.level, side=side, conn=conn,
+            channel=getattr(record, "channel", None), sequence=getattr(record, "sequence", None),
+            log_time=getattr(record, "log_time", None), expected=expected, observed=observed,
+            index=self.index if index is None else index,
+        ))
+
+
+def _side_of(record: Any) -> str:
+    direction = getattr(record, "direction", None)
+    return "vision" if direction == "response" else "robot"
+
+
+class Checker:
+    """Feed trace records in file order; collect findings; :meth:`finish` once at the end.
+
+    ``scene`` (a :class:`~arcsmm.conformance.vision.scene.Scene`) enables STS-004 / VAL-005 by replaying
+    the requests to the reference vision model. ``--strict`` changes no verdict here (a SHOULD
+    violation stays NON_STRICT); the exit status applies it.
+    """
+
+    def __init__(self, profile: str | cat.Profile | None = None, max_per_reply: int = cat.DEFAULT_MAX_PER_REPLY,
+                 scene: Any = None) -> None:
+        prof = cat.get_profile(profile)
+        replay = ReferenceReplay(scene, prof, max_per_reply) if scene is not None else None
+        self.ctx = Context(prof, int(max_per_reply), replay)
+        self.conns: dict[int, ConnState] = {}
+        self.frames = 0
+        self.finished = False
+
+    # --- public --------------------------------------------------------------------------------
+    def feed(self, record: Any) -> list[Finding]:
+        """Judge one record (a trace_reader record); returns the findings it produced."""
+        ctx = self.ctx
+        try:
+            rules_trace.on_record(ctx, record)
+            if isinstance(record, FrameRecord):
+                self.frames += 1
+                self._frame(record)
+            elif isinstance(record, ConnectionRecord):
+                self._connection(record)
+            elif isinstance(record, ProgramEventRecord):
+                self._event(record)
+            elif isinstance(record, FindingRecord):
+                pass  # findings a previous `check --annotate` wrote: not part of the conversation
+        except Exception as exc:  # noqa: BLE001 - a checker bug is an ERROR finding, not a crash
+            self._harness_error(record, exc)
+        ctx.index += 1
+        return self._drain()
+
+    def finish(self, complete: bool, problems: Iterable[Any] = ()) -> list[Finding]:
+        """End of the trace. ``complete`` False (truncated) skips end-of-recording judgements."""
+        if self.finished:
+            return []
+        self.finished = True
+        ctx = self.ctx
+        try:
+            rules_trace.on_problems(ctx, problems)
+            if complete:
+                for conn, state in sorted(self.conns.items()):
+                    for ex in state.pending:
+                        rules_framing.unanswered(ctx, ex, "the trace ended")
+                    state.pending.clear()
+                rules_sequence.on_finish(ctx)
+            rules_trace.on_finish(ctx, complete)
+        except Exception as exc:  # noqa: BLE001
+            self._harness_error(None, exc)
+        return self._drain()
+
+    def rule_results(self) -> dict[str, str]:
+        return dict(self.ctx.results)
+
+    # --- records -------------------------------------------------------------------------------
+    def _conn(self, conn: int) -> ConnState:
+        state = self.conns.get(conn)
+        if state is None:
+            state = self.conns[conn] = ConnState()
+        return state
+
+    def _frame(self, rec: FrameRecord) -> None:
+        ctx = self.ctx
+        fields, cmd = rules_framing.read_frame(ctx, rec)
+        state = self._conn(rec.conn)
+        if rec.partial:
+            # A frame cut off by a close is FRM-001 alone (precedence 6): its content is not read.
+            # A cut response still answered its request (FRM-003 is for "nothing at all").
+            if rec.direction == "response" and state.pending:
+                state.pending.popleft()
+            return
+        if rec.direction == "request":
+            ex = Exchange(rec.conn, rec, ctx.index, fields, cmd)
+            rules_framing.on_request(ctx, ex, state.pending)
+            state.pending.append(ex)
+            if ex.request is not None:
+                rules_index.on_request(ctx, ex)
+                rules_values.on_request(ctx, ex)
+                rules_status.on_request(ctx, ex)
+                rules_sequence.on_request(ctx, ex)
+            if ctx.replay is not None:
+                ctx.replay.on_request(ex, rec.log_time)
+            ctx.vision.note_request(ex.request, ex.cmd, rec)
+            return
+        if not state.pending:
+            rules_framing.unsolicited(ctx, rec)
+            return
+        ex = state.pending.popleft()
+        ex.resp, ex.resp_index, ex.resp_fields, ex.resp_cmd = rec, ctx.index, fields, cmd
+        if not rules_framing.on_response(ctx, ex):
+            return  # wrong echo: the pairing itself is broken, nothing more to read here
+        rules_index.on_response_shape(ctx, ex)
+        rules_framing.parse_response(ctx, ex)
+        if ex.response is None:
+            return
+        rules_status.on_response(ctx, ex)
+        if ex.request is not None:
+            rules_index.on_response(ctx, ex)
+            rules_values.on_response(ctx, ex)
+        ctx.vision.note_response(ex.request, ex.response)
+        if ex.request is not None:
+            rules_index.after_response(ctx, ex)
+            ctx.program.note_exchange(ex.request, ex.response, ex.status)
+
+    def _connection(self, rec: ConnectionRecord) -> None:
+        if rec.event == "open":
+            self._conn(rec.conn)
+            return
+        state = self.conns.pop(rec.conn, None)
+        if state is not None:
+            for ex in state.pending:
+                rules_framing.unanswered(self.ctx, ex, f"connection {rec.conn} was {rec.event}")
+
+    def _event(self, rec: ProgramEventRecord) -> None:
+        ctx = self.ctx
+        # An mm_* call is resolved once (aliases, dispatchers) for every rule that reads it.
+        call = resolve(rec.name, rec.args, rec.result, rec.g_mm_status, rec.error) if rec.kind == "call" else None
+        rules_status.on_event(ctx, rec, call)
+        rules_index.on_event(ctx, rec, call)
+        rules_values.on_event(ctx, rec, call)
+        ctx.program.note_event(rec, call)
+
+    # --- internals -----------------------------------------------------------------------------
+    def _harness_error(self, record: Any, exc: Exception) -> None:
+        # The rule that crashed is unknown here; TRC-001 stands for "reading the trace" and the
+        # ERROR verdict says the harness, not the implementation, failed.
+        self.ctx.report("TRC-001", record, "the checker to judge this record",
+                        f"internal error: {type(exc).__name__}: {exc}", side="trace", verdict=ERROR)
+
+    def _drain(self) -> list[Finding]:
+        out, self.ctx.out = self.ctx.out, []
+        return out
+
+
+__all__ = ["Checker", "Context", "Exchange", "PASS", "FAIL", "NON_STRICT", "INAPPLICABLE", "TRUNCATED", "ERROR"]

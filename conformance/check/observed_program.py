@@ -1,0 +1,207 @@
+"""The robot program as the checker observes it: its mm_* calls, the store, state reads, motions.
+
+Fed with program events (``/arcs/event``) and with the exchanges the library made between two
+call events; the program-event rules (STS-007/008, IDX-006/011, VAL-003/004) read it. It judges
+nothing. Bounded: the store holds one fetch (at most the library's reply cap of points).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+from ..protocol import catalog as cat
+from ..protocol import messages as m
+
+SHORT_NAMES = {
+    "initSocket": "mm_init_socket", "openSkt": "mm_open_socket", "closeSkt": "mm_close_socket",
+    "startVis": "mm_start_vision", "getData": "mm_get_data", "getPosejps": "mm_get_posjps",
+    "startViz": "mm_start_viz", "stopViz": "mm_stop_viz", "addFunc": "mm_additional_function",
+    "autoCalib": "mm_auto_calib",
+}
+FETCH_FUNCTIONS = frozenset({"mm_get_vis_data", "mm_get_dy_data", "mm_get_vis_path", "mm_get_plan_data",
+                             "mm_get_viz_data"})
+STORE_READERS = frozenset({"mm_get_pos", "mm_get_jps", "mm_get_dypos", "mm_get_plan_pos", "mm_get_plan_jps"})
+JOINT_READERS = frozenset({"mm_get_jps", "mm_get_plan_jps"})
+ADDITIONAL = frozenset({"mm_set_branch", "mm_set_index", "mm_set_model", "mm_set_boxsize", "mm_set_property",
+                        "mm_get_property", "mm_get_notify", "mm_get_dolist"})
+DISPATCHERS: dict[str, frozenset[str]] = {
+    "mm_get_data": FETCH_FUNCTIONS, "mm_get_posjps": STORE_READERS, "mm_additional_function": ADDITIONAL,
+}
+START_CALLS = {"mm_start_vision": 101, "mm_start_viz": 201}
+MAX_STORE = cat.BATCH_FETCH_CAP * cat.MAX_PER_REPLY_LIMIT     # the most one fetch can deliver
+
+
+@dataclass(frozen=True)
+class Call:
+    """A ``call`` event with the dispatcher resolved: ``name`` is the function that ran."""
+    name: str
+    args: list[Any]
+    result: list[Any]
+    g_mm_status: int | None
+    error: str | None
+    dispatcher: str | None = None
+    unknown_option: bool = False
+    none_option: bool = False
+
+
+def resolve(name: str, args: list[Any], result: Any, g_mm_status: int | None, error: str | None) -> Call:
+    name = SHORT_NAMES.get(name, name)
+    res = result if isinstance(result, list) else ([] if result is None else [result])
+    options = DISPATCHERS.get(name)
+    if options is None:
+        return Call(name, list(args), res, g_mm_status, error)
+    option = SHORT_NAMES.get(args[0], args[0]) if args and isinstance(args[0], str) else None
+    if option == "none":
+        return Call(name, list(args[1:]), res, g_mm_status, error, name, none_option=True)
+    if option not in options:
+        return Call(name, list(args[1:]), res, g_mm_status, error, name, unknown_option=True)
+    return Call(option, list(args[1:]), res, g_mm_status, error, name)
+
+
+@dataclass(frozen=True)
+class StoredPoint:
+    pose: tuple[float, ...]
+    label: int | None
+    joints: bool                         # joint values (deg) rather than a TCP pose (mm, deg)
+
+
+def _points(request: m.Request, response: m.Response) -> list[StoredPoint]:
+    joints = m.waypoints_are_joints(request)
+    if isinstance(response, m.VisionPoints):
+        return [StoredPoint(p.pose, p.label, False) for p in response.points]
+    if isinstance(response, m.PathBatch):
+        return [StoredPoint(w.pose, w.label, joints) for w in response.waypoints]
+    if isinstance(response, m.CustomPoint):
+        return [StoredPoint(response.pose, response.label, False)]
+    if isinstance(response, m.PlanWaypoint):
+        return [StoredPoint(response.pose, None, joints)]
+    return []
+
+
+@dataclass
+class ObservedProgram:
+    # since the last call event
+    sent_since_call: int = 0
+    last_status: int | None = None          # last reply status (601 excluded)
+    fetch_points: list[StoredPoint] = field(default_factory=list)
+    fetch_last_all_sent: int | None = None
+    fetch_error: bool = False
+    # program state
+    status: int | None = None               # g_mm_status after the last call event
+    store: list[StoredPoint] = field(default_factory=list)
+    fetched: bool = False                    # a fetch call has been seen
+    store_failed: bool = False               # the last fetch failed (STS-008)
+    last_joints: tuple[float, ...] | None = None      # getJointPositions (rad)
+    last_tool_pose: tuple[float, ...] | None = None   # getToolPose (m, rad)
+    pending_start: tuple[int, tuple[float, ...]] | None = None   # VAL-003: predefined joints sent
+    point: StoredPoint | None = None         # the last point a store reader returned (VAL-004)
+    stale_point: StoredPoint | None = None   # a point from before a failed fetch (STS-008)
+    motion: tuple[str, list[Any]] | None = None   # the last motion since that point
+
+    def note_exchange(self, request: m.Request, response: m.Response, status: int | None) -> None:
+        """A request the library sent and the reply it got (between two call events)."""
+        cmd = m.command_of(request)
+        self.sent_since_call += 1
+        if cmd != 601:
+            self.last_status = status
+        if cmd in cat.FETCH_COMMANDS:
+            if isinstance(response, m.ErrorReply):
+                self.fetch_error = True
+                self.fetch_points = []
+            else:
+                if self.fetch_last_all_sent == 1 or self.fetch_error:
+                    self.fetch_points = []   # a new fetch without a call event between
+                self.fetch_error = False
+                self.fetch_last_all_sent = getattr(response, "all_sent", 1)
+                room = MAX_STORE - len(self.fetch_points)
+                if room > 0:
+                    self.fetch_points.extend(_points(request, response)[:room])
+        if isinstance(request, m.StartVision) and request.pose_type == 3 or \
+                isinstance(request, m.StartViz) and request.pose_type == 2:
+            self.pending_start = (cmd, tuple(request.pose))
+
+    def note_event(self, rec: Any, call: Call | None) -> None:
+        """``call``: the resolved mm_* call of a ``call`` event (see :func:`resolve`), else None."""
+        if call is not None:
+            self._call(call)
+        elif rec.kind == "state":
+            values = _six(rec.result)
+            if values is not None and rec.name == "getJointPositions":
+                self.last_joints = values
+            elif values is not None and rec.name == "getToolPose":
+                self.last_tool_pose = values
+        elif rec.kind == "motion":
+            if self.point is not None or self.stale_point is not None:
+                self.motion = (rec.name, list(rec.args))
+        elif rec.kind == "io" and _switches_on(rec.args):
+            self.point = None
+            self.motion = None
+
+    def _call(self, call: Call) -> None:
+        if call.name in FETCH_FUNCTIONS:
+            self.fetched = True
+            ok = call.error is None and not self.fetch_error and self.fetch_last_all_sent == 1
+            if ok:
+                self.store = self.fetch_points
+                self.store_failed = False
+                self.stale_point = None
+            else:
+                self.store = []
+                self.store_failed = True
+                if self.point is not None:
+                    self.stale_point = self.point
+                self.point = None
+        elif call.name in STORE_READERS and not call.unknown_option:
+            pose = _six(call.result[0]) if call.result else None
+            if pose is not None:
+                joints = call.name in JOINT_READERS
+                self.point = StoredPoint(pose, None, joints)
+                self.motion = None
+        if call.name in START_CALLS:
+            self.pending_start = None
+        self.status = call.g_mm_status
+        self.sent_since_call = 0
+        self.last_status = None
+        self.fetch_points = []
+        self.fetch_last_all_sent = None
+        self.fetch_error = False
+
+
+def _six(value: Any) -> tuple[float, ...] | None:
+    if isinstance(value, list) and len(value) >= 1 and isinstance(value[0], list):
+        value = value[0]     # a reader returning (pose, ...) as a list of results
+    if isinstance(value, (list, tuple)) and len(value) == 6 and all(
+            isinstance(v, (int, float)) and not isinstance(v, bool) for v in value):
+        return tuple(float(v) for v in value)
+    return None
+
+
+def _switches_on(args: list[Any]) -> bool:
+    """An IO event that switches an output on (the gripper, VAL-004): last argument truthy."""
+    if not args:
+        return False
+    value = args[-1]
+    return value is True or (isinstance(value, (int, float)) and not isinstance(value, bool) and value != 0)
+
+
+POSITION_TOLERANCE_MM = 0.001        # VAL-004
+ANGLE_TOLERANCE_DEG = 0.0001
+
+
+def motion_matches(point: StoredPoint, name: str, args: list[Any]) -> bool | None:
+    """Whether a motion (ARCS units, m / rad) goes to ``point`` (mm / deg); None when the two
+    cannot be compared without kinematics (a joint move to a TCP pose, or the reverse)."""
+    import math
+
+    from ..protocol.poses import rotation_angle_deg
+
+    target = _six(args[0]) if args else None
+    if target is None:
+        return None
+    if point.joints and name == "moveJoint":
+        return all(abs(math.degrees(t) - p) <= ANGLE_TOLERANCE_DEG for t, p in zip(target, point.pose))
+    if not point.joints and name in ("moveLine", "moveCircle"):
+        position_ok = all(abs(t * 1000.0 - p) <= POSITION_TOLERANCE_MM for t, p in zip(target[:3], point.pose[:3]))
+        angle = rotation_angle_deg([math.degrees(v) for v in target[3:]], point.pose[3:], "sxyz")
+        return position_ok and angle <= ANGLE_TOLERANCE_DEG
+    return None

@@ -1,0 +1,228 @@
+"""The vision system's state as the checker observes it on the wire, shared by all connections.
+
+Cycle transitions are driven by ``vision_state``'s tables (the ones the reference vision system
+uses); this module only adds the bookkeeping rules need (fetch family, counts, DO-list
+availability). It judges nothing and emits no findings; bounded: a few values per project.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from enum import Enum
+from typing import Any
+
+from ..protocol import catalog as cat
+from ..protocol import messages as m
+from ..vision.state import (
+    PATH_FAMILIES,
+    VIZ_DO_LIST_CLEARED_BY,
+    VIZ_DO_LIST_SET_BY,
+    VIZ_RUNNING_STATES,
+    CalibEvent,
+    CalibState,
+    StateMachine,
+    VisionEvent,
+    VisionState,
+    VizEvent,
+    VizState,
+    calibration_loop,
+    fetch_event,
+    vision_cycle,
+    viz_run,
+)
+
+MAX_TRACKED_PROJECTS = 200     # valid IDs are 1-99; a hostile trace must not grow this without bound
+
+
+def force(machine: StateMachine, event: Enum) -> None:
+    """Fire ``event``; when the table forbids it (the peer broke a rule, already reported),
+    move to where the event leads from any state that allows it, so checking can go on."""
+    if machine.allows(event):
+        machine.fire(event)
+        return
+    for row in machine.table.values():
+        if event in row:
+            machine.state = row[event]
+            machine.last_event = event
+            return
+
+
+@dataclass
+class VmCheck:
+    """IDX-004: a Vision Move position to judge once the fetch's total is known."""
+    position: int
+    before: int                  # waypoints delivered by earlier replies of the fetch
+    ref: Any                     # the Exchange of the reply
+
+
+@dataclass
+class Cycle:
+    """Bookkeeping of one source's current cycle (a Mech-Vision project or the Mech-Viz run)."""
+    machine: StateMachine
+    start_failed: bool = False           # the last start failed (STS-005 / STS-006)
+    family_cmd: int | None = None        # the fetch command the robot chose in this cycle
+    fetch_open: bool = False             # the last fetch reply had all-sent 0
+    fetch_over: bool = False             # the cycle's fetch ended (all-sent 1 or an error)
+    path_done: bool = False              # a path fetch completed in this cycle (106, SEQ-009)
+    expected: int = 0                    # expectedCount of the 101 (IDX-002)
+    delivered: int = 0                   # points delivered over the cycle
+    fetch_delivered: int = 0             # items delivered by the current fetch
+    vm_checks: list[VmCheck] = field(default_factory=list)
+    set_branch: bool = False             # Viz: 203 sent in this cycle (SEQ-007)
+    set_index: bool = False
+    last_fetch: Any = None               # the last fetch request's record (end-of-trace findings)
+
+    def restart(self) -> None:
+        self.family_cmd = None
+        self.fetch_open = self.fetch_over = self.path_done = False
+        self.delivered = self.fetch_delivered = 0
+        self.vm_checks = []
+        self.set_branch = self.set_index = False
+
+
+class ObservedVision:
+    """Mech-Vision projects, the Mech-Viz run, the 701 loop and the last request, as seen."""
+
+    def __init__(self) -> None:
+        self.projects: dict[int, Cycle] = {}
+        self.viz = Cycle(viz_run())
+        self.viz_do_list = False          # 206 answerable (protocol.md §4 decision)
+        self.calib = calibration_loop()
+        # SEQ-010: was the last request a start that succeeded?
+        self.last_request_cmd: int | None = None
+        self.last_start_ok = False
+        self.calib_ref: Any = None        # the last 701 request's record
+
+    # --- lookups -------------------------------------------------------------------------------
+    def project(self, pid: int) -> Cycle:
+        cycle = self.projects.get(pid)
+        if cycle is None:
+            cycle = Cycle(vision_cycle(pid))
+            if len(self.projects) < MAX_TRACKED_PROJECTS:
+                self.projects[pid] = cycle
+        return cycle
+
+    def cycle_of(self, request: m.Request) -> Cycle | None:
+        cmd = m.command_of(request)
+        if cmd in cat.VIZ_FETCHES or cmd in (201, 202, 203, 204, 206):
+            return self.viz
+        project = getattr(request, "project", None)
+        return self.project(project) if isinstance(project, int) else None
+
+    @property
+    def viz_running(self) -> bool:
+        return self.viz.machine.state in VIZ_RUNNING_STATES
+
+    @property
+    def calib_moving(self) -> bool:
+        return self.calib.state is CalibState.MOVING
+
+    # --- updates -------------------------------------------------------------------------------
+    def note_request(self, request: m.Request | None, cmd: int | None, ref: Any = None) -> None:
+        """Request-side bookkeeping (the robot's choices), after the request rules ran."""
+        self.last_request_cmd = cmd
+        self.last_start_ok = False
+        if request is None:
+            return
+        if cmd == 701:
+            self.calib_ref = ref
+        cycle = self.cycle_of(request)
+        if cycle is None:
+            return
+        if cmd in cat.FETCH_COMMANDS:
+            cycle.last_fetch = ref
+            if cycle.family_cmd is None:
+                cycle.family_cmd = cmd
+        if cmd == 203:
+            cycle.set_branch = True
+        elif cmd == 204:
+            cycle.set_index = True
+
+    def note_response(self, request: m.Request | None, response: m.Response | None) -> None:
+        """Fire the tables with what the vision system answered."""
+        if request is None or response is None:
+            return
+        cmd = m.command_of(request)
+        error = isinstance(response, m.ErrorReply)
+        if cmd == 101:
+            cycle = self.project(request.project)
+            if error:
+                force(cycle.machine, VisionEvent.START_FAILED)
+                cycle.restart()
+                cycle.start_failed = True
+            else:
+                force(cycle.machine, VisionEvent.START)
+                cycle.restart()
+                cycle.start_failed = False
+                cycle.expected = request.expected
+                self.last_start_ok = True
+        elif cmd in cat.VISION_FETCHES:
+            self._fetch_reply(self.project(request.project), cmd, response, VisionEvent, PATH_FAMILIES)
+        elif cmd == 201:
+            event = VizEvent.START_FAILED if error else VizEvent.START
+            force(self.viz.machine, event)
+            self.viz.restart()
+            self.viz.start_failed = error
+            if event in VIZ_DO_LIST_CLEARED_BY:
+                self.viz_do_list = False
+            self.last_start_ok = not error
+        elif cmd == 202 and not error:
+            force(self.viz.machine, VizEvent.STOP)
+            self.viz.fetch_open = False
+        elif cmd in (203, 204) and not error:
+            force(self.viz.machine, VizEvent.SET_BRANCH if cmd == 203 else VizEvent.SET_INDEX)
+        elif cmd in cat.VIZ_FETCHES:
+            self._fetch_reply(self.viz, cmd, response, VizEvent, frozenset({"viz_path", "viz_plan"}))
+        elif cmd == 701:
+            self._calibration(request, response)
+
+    def _fetch_reply(self, cycle: Cycle, cmd: int, response: m.Response, events: type,
+                     path_families: frozenset[str]) -> None:
+        spec = cat.COMMANDS[cmd]
+        if isinstance(response, m.ErrorReply):
+            if response.status in spec.no_result:
+                force(cycle.machine, events.NO_RESULT)
+            cycle.fetch_open = False
+            cycle.fetch_over = True
+            cycle.fetch_delivered = 0
+            cycle.vm_checks = []
+            return
+        all_sent = getattr(response, "all_sent", 1)
+        event = fetch_event(all_sent, events)
+        force(cycle.machine, event)
+        items = m.items_in(response) or 0
+        cycle.delivered += items
+        cycle.fetch_delivered += items
+        cycle.fetch_open = all_sent != 1
+        if all_sent == 1:
+            cycle.fetch_over = True
+            if spec.fetch in path_families:
+                cycle.path_done = True
+                if cycle is self.viz and event in VIZ_DO_LIST_SET_BY:
+                    self.viz_do_list = True
+
+    def end_fetch(self, cycle: Cycle) -> None:
+        """After the last reply of a fetch was judged: the next fetch counts afresh."""
+        if not cycle.fetch_open:
+            cycle.fetch_delivered = 0
+            cycle.vm_checks = []
+
+    def _calibration(self, request: m.AutoCalibrate, response: m.Response) -> None:
+        status = request.calib_status
+        if isinstance(response, m.ErrorReply):
+            # Any error ends a loop in progress (701,2 answers 7004 and the loop ends).
+            if self.calib.state is CalibState.MOVING:
+                force(self.calib, CalibEvent.FAILED_TO_REACH)
+            return
+        if not isinstance(response, m.CalibrationStep):
+            return
+        if status == 0:
+            force(self.calib, CalibEvent.START)
+            if response.calib_state == 1:
+                force(self.calib, CalibEvent.REACHED_LAST)
+        elif status == 1:
+            force(self.calib, CalibEvent.REACHED_LAST if response.calib_state == 1 else CalibEvent.REACHED_NEXT)
+        elif status == 2:
+            force(self.calib, CalibEvent.FAILED_TO_REACH)
+
+
+__all__ = ["ObservedVision", "Cycle", "VmCheck", "force", "VisionState", "VizState", "CalibState"]

@@ -1,0 +1,162 @@
+"""FRM rules: framing, field syntax, pairing and field counts (protocol.md §1, rules.md FRM-001..009).
+
+Also where frames become typed requests/responses (through the codec), so that each framing
+observation is reported once and later rules read a tolerant, parsed view. No state of its own
+beyond what the engine passes in.
+"""
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from typing import Any
+
+from ...protocol import catalog as cat
+from ...protocol import codec
+from ...protocol import messages as m
+from ...protocol.numbers import is_float_text, is_int_text, parse_int
+
+_WHITESPACE = re.compile(r"\s")    # a cheap test before FRM-008 looks field by field
+
+_INTEGER_WORDS = ("is not an integer", "negative count")
+
+
+def show(data: bytes | str | None) -> str:
+    """A frame as findings show it: the text without its terminator, control bytes escaped."""
+    if data is None:
+        return ""
+    if isinstance(data, str):
+        data = data.encode("latin-1", "replace")
+    if data.endswith(b"\r"):
+        data = data[:-1]
+    return "".join(chr(b) if 0x20 <= b < 0x7F else f"\\x{b:02x}" for b in data)
+
+
+def first_int(fields: list[str]) -> int | None:
+    return parse_int(fields[0]) if fields and is_int_text(fields[0]) else None
+
+
+def read_frame(ctx: Any, rec: Any) -> tuple[list[str], int | None]:
+    """FRM-001, FRM-008 and FRM-002's field syntax; returns the fields read tolerantly and the
+    command code (None when the first field is not an integer)."""
+    data: bytes = rec.data
+    body = data[:-1] if data.endswith(b"\r") and not rec.partial else data
+    ctx.judged("FRM-001")
+    if rec.partial or not data.endswith(b"\r"):
+        # Precedence 6: bytes that arrived without \r are FRM-001 (nothing at all is FRM-003).
+        ctx.report("FRM-001", rec, "a message ending with \\r", f"{show(data)} (no terminator)")
+    elif codec.CONTROL_BYTES.search(body):
+        ctx.report("FRM-001", rec, "no control characters inside a message", show(data))
+    text = codec.CONTROL_BYTES.sub(b"", body).decode("latin-1")   # later rules read it tolerantly
+    fields = text.split(",")
+    cmd = first_int(fields)
+    ctx.judged("FRM-008")
+    if _WHITESPACE.search(text) and any(f != f.strip() for f in fields):
+        ctx.report("FRM-008", rec, "no spaces around fields", show(data))
+    ctx.judged("FRM-002")
+    for position, value in enumerate(fields):
+        if _exempt(rec.direction, cmd, position):
+            continue
+        if position == 0 and not is_int_text(value) or not is_float_text(value):
+            kind = "an integer command code" if position == 0 else "a decimal number"
+            ctx.report("FRM-002", rec, f"field {position} {kind}", f"{value.strip()!r} in {show(data)}")
+            _mark_syntax(ctx)
+            break
+    return fields, cmd
+
+
+def _exempt(direction: str, cmd: int | None, position: int) -> bool:
+    # [decision] 601's extra request fields are ignored by the server (protocol.md §4): not judged.
+    # (207's value is a number like every other reply field: judged.)
+    return direction == "request" and cmd == 601 and position >= 1
+
+
+@dataclass
+class _FramingState:
+    syntax_bad_at: int = -1      # file index of the last frame FRM-002 already reported
+
+
+def _mark_syntax(ctx: Any) -> None:
+    # FRM-002 already reported for this frame: the codec's error on the same field is not new.
+    ctx.state("framing", _FramingState).syntax_bad_at = ctx.index
+
+
+def _syntax_reported(ctx: Any) -> bool:
+    return ctx.state("framing", _FramingState).syntax_bad_at == ctx.index
+
+
+def on_request(ctx: Any, ex: Any, pending: Any) -> None:
+    """FRM-009 (pipelining), FRM-007, FRM-005 / FRM-002 via the codec; sets ``ex.request``."""
+    rec = ex.req
+    ctx.judged("FRM-009")
+    if pending:
+        earlier = pending[-1]
+        ctx.report("FRM-009", rec, f"no request while {show(earlier.req.data)} is unanswered on "
+                   f"connection {ex.conn}", show(rec.data), exchange=ex)
+    if ex.cmd is None:
+        return   # FRM-002 said it: a first field that is not an integer (the echo is 0)
+    ctx.judged("FRM-007")
+    ctx.judged("FRM-005")
+    try:
+        ex.request = codec.parse_request_fields(ex.fields, ctx.profile)
+    except codec.UnknownCommand:
+        ctx.report("FRM-007", rec, f"a command profile {ctx.profile.name} defines", show(rec.data), exchange=ex)
+    except codec.FrameError as exc:
+        if any(word in str(exc) for word in _INTEGER_WORDS) or "decimal number" in str(exc):
+            if not _syntax_reported(ctx):
+                ctx.report("FRM-002", rec, "integer fields without decimal point or exponent",
+                           f"{exc} in {show(rec.data)}", exchange=ex)
+        else:
+            layout = cat.COMMANDS[ex.cmd].name
+            ctx.report("FRM-005", rec, f"the field count of the {ex.cmd} ({layout}) layout for profile "
+                       f"{ctx.profile.name}", f"{exc}: {show(rec.data)}", exchange=ex)
+
+
+def unsolicited(ctx: Any, rec: Any) -> None:
+    ctx.judged("FRM-003")
+    ctx.report("FRM-003", rec, f"no message without a request on connection {rec.conn}",
+               f"unsolicited {show(rec.data)}")
+
+
+def unanswered(ctx: Any, ex: Any, why: str) -> None:
+    ctx.judged("FRM-003")
+    ctx.report("FRM-003", ex.req, f"one response to {show(ex.req.data)}", f"none before {why}",
+               side="vision", index=ex.req_index, exchange=ex)
+
+
+def on_response(ctx: Any, ex: Any) -> bool:
+    """FRM-003 (pairing) and FRM-004 (echo). False when the echo is wrong."""
+    ctx.judged("FRM-003")
+    if ex.cmd is None:
+        return ex.resp_cmd is not None   # not judged: the echo of a garbage request is 0
+    ctx.judged("FRM-004")
+    if ex.resp_cmd is not None and ex.resp_cmd != ex.cmd:
+        ctx.report("FRM-004", ex.resp, f"a response echoing {ex.cmd}", show(ex.resp.data), exchange=ex)
+        return False
+    return ex.resp_cmd is not None
+
+
+def parse_response(ctx: Any, ex: Any) -> None:
+    """The response as a typed event; FRM-006 for a success response of the wrong shape."""
+    rec = ex.resp
+    spec = cat.COMMANDS.get(ex.resp_cmd)
+    try:
+        ex.response = codec.parse_response_fields(ex.resp_fields, ctx.profile, ex.request)
+    except codec.FrameError as exc:
+        text = str(exc)
+        if ex.claimed & {"IDX-007", "IDX-008", "IDX-010"}:
+            return   # precedence 3: the count rule already said it; the codec stumbles on the same fields
+        if any(word in text for word in _INTEGER_WORDS) or "decimal number" in text or "status:" in text:
+            if not _syntax_reported(ctx) and "FRM-002" not in ex.claimed:
+                ctx.report("FRM-002", rec, "integer fields without decimal point or exponent",
+                           f"{exc} in {show(rec.data)}", exchange=ex)
+            return
+        if spec is not None and spec.status_field and len(ex.resp_fields) < 2:
+            ctx.report("FRM-006", rec, f"{ex.resp_cmd},<status>...", show(rec.data), exchange=ex)
+            return
+        ctx.judged("FRM-006")
+        ctx.report("FRM-006", rec, f"the field count of the {ex.resp_cmd} success layout", f"{exc}: "
+                   f"{show(rec.data)}", exchange=ex)
+        return
+    if isinstance(ex.response, m.ErrorReply) or isinstance(ex.response, m.OtherResponse):
+        return
+    ctx.judged("FRM-006")

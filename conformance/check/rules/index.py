@@ -1,0 +1,260 @@
+"""IDX rules: indexes, counts and batching (protocol.md §2-§4, rules.md IDX-001..011).
+
+Request values the robot sends, reply counts and all-sent promises the vision system keeps
+(judged against ``vision_state``'s tables), and the program's store indexes. The count rules
+IDX-007/008/010 run before the codec so they take precedence over FRM-006 (precedence 3).
+"""
+from __future__ import annotations
+
+from typing import Any
+
+from ...protocol import catalog as cat
+from ...protocol import messages as m
+from ...protocol.numbers import is_int_text, parse_int
+from ..observed_program import FETCH_FUNCTIONS, STORE_READERS
+from ..observed_vision import VisionState, VizState, VmCheck
+from .framing import show
+from ...vision.state import VisionEvent, VizEvent, fetch_event
+
+_RANGE_RULES = ("project", "recipe")
+PLAN = cat.PLAN_DATA_LEN
+
+
+# ------------------------------------------------------------------------------- requests
+def on_request(ctx: Any, ex: Any) -> None:
+    request, rec = ex.request, ex.req
+    if isinstance(request, (m.SetBranch, m.SetIndex)):
+        ctx.judged("IDX-005")
+        value = request.exit if isinstance(request, m.SetBranch) else request.index
+        if value < 1:
+            what = "exit" if isinstance(request, m.SetBranch) else "index"
+            ctx.report("IDX-005", rec, f"{ex.cmd}'s {what} N >= 1 (it selects N-1)", show(rec.data), exchange=ex)
+    problem = _request_range(ctx.profile, request)
+    if problem is not None or _judged_by_idx009(request):
+        ctx.judged("IDX-009")
+    if problem is not None:
+        ctx.report("IDX-009", rec, problem, show(rec.data), exchange=ex)
+
+
+def _judged_by_idx009(request: m.Request) -> bool:
+    return hasattr(request, "project") or isinstance(request, (m.StartViz, m.GetVizPath, m.GetVizPlanData))
+
+
+def _request_range(profile: cat.Profile, r: m.Request) -> str | None:
+    project = getattr(r, "project", None)
+    if isinstance(project, int) and not 1 <= project <= 99:
+        return "project ID 1-99"
+    if isinstance(r, m.SwitchRecipe) and not 1 <= r.recipe <= 99:
+        return "recipe ID 1-99"
+    if isinstance(r, m.StartVision):
+        if r.pose_type not in profile.vision_pose_types:
+            return f"101 pose type in {sorted(profile.vision_pose_types)} (profile {profile.name})"
+        if r.expected < 0:
+            return "expectedCount >= 0"
+    if isinstance(r, m.StartViz) and r.pose_type not in profile.viz_pose_types:
+        return f"201 pose type in {sorted(profile.viz_pose_types)} (profile {profile.name})"
+    if isinstance(r, (m.GetVisionPath, m.GetVisionPlanPath, m.GetVizPath)) and r.pose_type not in (1, 2):
+        return "wpPoseType 1-2"
+    if isinstance(r, m.GetVizPlanData) and r.format not in (1, 2, 3, 4):
+        return "210 format 1-4"
+    if isinstance(r, m.SetBoxSize) and min(r.length, r.width, r.height) <= 0:
+        return "box dimensions > 0"
+    return None
+
+
+# ------------------------------------------------------------------- response shapes (pre-codec)
+SHAPED_REPLIES = frozenset({106, 206, 110, 111, 210})   # the replies judged on their raw fields
+def on_response_shape(ctx: Any, ex: Any) -> None:
+    """IDX-007 / IDX-008 / IDX-010 on the raw fields of a success response."""
+    if ex.resp_cmd not in SHAPED_REPLIES:
+        return
+    spec = cat.COMMANDS.get(ex.resp_cmd)
+    fields = [f.strip() for f in ex.resp_fields]
+    if spec is None or len(fields) < 2 or not is_int_text(fields[1]) or parse_int(fields[1]) not in spec.success:
+        return
+    rec = ex.resp
+    if ex.resp_cmd in (106, 206):
+        ctx.judged("IDX-007")
+        entries = fields[2:]
+        bad = [e for e in entries if is_int_text(e) and not (parse_int(e) == -1 or 0 <= parse_int(e) <= 999)]
+        if len(entries) != cat.DO_LIST_LEN or bad:
+            why = f"{len(entries)} entries" if len(entries) != cat.DO_LIST_LEN else f"entries {bad[:5]}"
+            ctx.report("IDX-007", rec, "exactly 64 DO entries, each -1 or 0-999", f"{why}: {show(rec.data)}",
+                       exchange=ex)
+    elif ex.resp_cmd == 110 and len(fields) >= 11 and is_int_text(fields[3]):
+        ctx.judged("IDX-010")
+        n, follow = parse_int(fields[3]), len(fields) - 11
+        if n != follow:
+            ctx.report("IDX-010", rec, f"custom-data count N = the {follow} elements that follow",
+                       f"N={n}: {show(rec.data)}", exchange=ex)
+    elif ex.resp_cmd in (111, 210) and len(fields) >= 13 and fields[3] == "1":
+        if ex.resp_cmd == 111:
+            has_plan = True
+        elif isinstance(ex.request, m.GetVizPlanData):
+            has_plan = m.VIZ_PLAN_FORMATS.get(ex.request.format, (False, False))[1]
+        else:
+            has_plan = len(fields) - 13 >= PLAN
+        _vision_move_tail(ctx, ex, fields[13:], has_plan)
+
+
+def _vision_move_tail(ctx: Any, ex: Any, tail: list[str], has_plan: bool) -> None:
+    rec = ex.resp
+    if not has_plan:
+        ctx.judged("IDX-010")
+        if tail and not (is_int_text(tail[0]) and parse_int(tail[0]) == len(tail) - 1):
+            ctx.report("IDX-010", rec, f"custom-data count N = the {len(tail) - 1} elements that follow",
+                       show(rec.data), exchange=ex)
+        return
+    ctx.judged("IDX-008")
+    consistent = len(tail) == PLAN or (len(tail) > PLAN and is_int_text(tail[PLAN])
+                                        and parse_int(tail[PLAN]) == len(tail) - PLAN - 1)
+    if consistent:
+        ctx.judged("IDX-010")
+        labels = [v for v in tail[:10] if not is_int_text(v)]
+        if labels:
+            ctx.report("IDX-008", rec, "plan data whose first 10 values (labels) are integers",
+                       f"labels {labels}: {show(rec.data)}", exchange=ex)
+        return
+    # Which plan length would make N consistent? That tells a short/long plan from a wrong N.
+    k = next((k for k in range(len(tail)) if k != PLAN and is_int_text(tail[k])
+              and parse_int(tail[k]) == len(tail) - k - 1), None)
+    if k is not None or len(tail) < PLAN:
+        values = k if k is not None else len(tail)
+        ctx.report("IDX-008", rec, "exactly 21 plan values", f"{values} plan values: {show(rec.data)}",
+                   exchange=ex)
+    else:
+        ctx.judged("IDX-010")
+        ctx.report("IDX-010", rec, f"custom-data count N = the {len(tail) - PLAN - 1} elements that follow",
+                   f"N={tail[PLAN]}: {show(rec.data)}", exchange=ex)
+
+
+# ------------------------------------------------------------------------------ responses
+def on_response(ctx: Any, ex: Any) -> None:
+    cmd, response, request = ex.cmd, ex.response, ex.request
+    if cmd not in cat.FETCH_COMMANDS:
+        return
+    cycle = ctx.vision.cycle_of(request)
+    if cycle is None:
+        return
+    rec = ex.resp
+    _promise(ctx, ex, cycle)
+    if isinstance(response, (m.VisionPoints, m.PathBatch)):
+        n = m.items_in(response)
+        ctx.judged("IDX-001")
+        if not 0 < n <= ctx.max_per_reply:
+            ctx.report("IDX-001", rec, f"0 < n <= {ctx.max_per_reply} (the batch limit)", f"n={n}: {show(rec.data)}",
+                       exchange=ex)
+    if isinstance(response, (m.VisionPoints, m.CustomPoint)) and cycle.expected > 0:
+        n = m.items_in(response)
+        ctx.judged("IDX-002")
+        if cycle.delivered <= cycle.expected < cycle.delivered + n:
+            ctx.report("IDX-002", rec, f"at most {cycle.expected} points over the cycle (expectedCount)",
+                       f"{cycle.delivered + n} points after {show(rec.data)[:40]}...", exchange=ex)
+    if isinstance(response, m.PathBatch):
+        ctx.judged("IDX-004")
+        position = response.vision_move_pos
+        if position < 0:
+            ctx.report("IDX-004", rec, "Vision Move position 0 or 1-based", f"{position}: {show(rec.data)}",
+                       exchange=ex)
+        elif position > 0 and len(cycle.vm_checks) < cat.BATCH_FETCH_CAP:
+            cycle.vm_checks.append(VmCheck(position, cycle.fetch_delivered, ex))
+
+
+def _promise(ctx: Any, ex: Any, cycle: Any) -> None:
+    """IDX-003: all-sent 0 promises more; after all-sent 1 a repeat gets the no-result code."""
+    if ex.cmd != cycle.family_cmd:
+        return          # a mixed family is the robot's SEQ-003 / SEQ-008
+    viz = ex.cmd in cat.VIZ_FETCHES
+    events = VizEvent if viz else VisionEvent
+    state = cycle.machine.state
+    promised = state in ((VizState.FETCHING, VizState.PATH_DONE) if viz else
+                         (VisionState.FETCHING, VisionState.DELIVERED))
+    if not promised:
+        return
+    spec = cat.COMMANDS[ex.cmd]
+    response = ex.response
+    if isinstance(response, m.ErrorReply):
+        if response.status not in spec.no_result:
+            ctx.judged("IDX-003")
+            return
+        event = events.NO_RESULT
+    else:
+        event = fetch_event(getattr(response, "all_sent", 1), events)
+    ctx.judged("IDX-003")
+    if not cycle.machine.allows(event):
+        if event is events.NO_RESULT:
+            expected = "a further batch (all-sent 0 promised more)"
+        else:
+            expected = f"the no-result code {'/'.join(map(str, spec.no_result))} (all-sent 1 was sent)"
+        ctx.report("IDX-003", ex.resp, expected, show(ex.resp.data), exchange=ex)
+
+
+def after_response(ctx: Any, ex: Any) -> None:
+    """When a path fetch completed: judge its Vision Move positions (IDX-004)."""
+    if ex.cmd not in cat.FETCH_COMMANDS:
+        return
+    cycle = ctx.vision.cycle_of(ex.request)
+    if cycle is None or cycle.fetch_open:
+        return
+    total = cycle.fetch_delivered
+    for check in cycle.vm_checks:
+        limit = total - check.before
+        if check.position > limit:
+            ref = check.ref
+            ctx.report("IDX-004", ref.resp, f"Vision Move position 0 or within 1..{limit} (the waypoints it "
+                       "counts over)", f"{check.position}: {show(ref.resp.data)}", index=ref.resp_index,
+                       exchange=ref)
+    ctx.vision.end_fetch(cycle)
+
+
+# ------------------------------------------------------------------------- program events
+def on_event(ctx: Any, rec: Any, call: Any) -> None:
+    """``call``: the resolved mm_* call of a ``call`` event, else None."""
+    if call is None:
+        return
+    if call.unknown_option or call.none_option:
+        return
+    if call.name in STORE_READERS:
+        _store_read(ctx, rec, call)
+    elif call.name in FETCH_FUNCTIONS:
+        _fetch_call(ctx, rec, call)
+
+
+def _store_read(ctx: Any, rec: Any, call: Any) -> None:
+    """IDX-006: indexes within 1..pose_num, and index i yields the i-th point delivered."""
+    prog = ctx.program
+    if prog.store_failed:
+        return                      # STS-008 (use after a failed fetch)
+    ctx.judged("IDX-006")
+    index = call.args[0] if call.args else None
+    store = prog.store
+    if not (isinstance(index, int) and not isinstance(index, bool) and 1 <= index <= len(store)):
+        ctx.report("IDX-006", rec, f"an index within 1..{len(store)} (pose_num of the last fetch)",
+                   f"{rec.name}({', '.join(map(repr, rec.args))})", side="robot")
+        return
+    point = store[index - 1]
+    got = call.result[0] if call.result else None
+    if not isinstance(got, list) or len(got) != 6 or any(
+            not isinstance(v, (int, float)) or abs(float(v) - p) > 1e-6 for v, p in zip(got, point.pose)):
+        ctx.report("IDX-006", rec, f"point {index} as delivered: {list(point.pose)}",
+                   f"{rec.name}({index}) returned {got!r}", side="robot")
+
+
+def _fetch_call(ctx: Any, rec: Any, call: Any) -> None:
+    """IDX-011: fetch until all-sent 1 or an error; return the count delivered, or 0 after an error."""
+    prog = ctx.program
+    if call.error is not None or prog.fetch_error:
+        expected = 0
+    elif prog.fetch_last_all_sent == 1:
+        expected = len(prog.fetch_points)
+    elif prog.fetch_last_all_sent == 0:
+        ctx.judged("IDX-011")
+        ctx.report("IDX-011", rec, "the fetch repeated until all-sent 1 or an error",
+                   f"{rec.name} returned after a batch with all-sent 0", side="robot")
+        return
+    else:
+        return                      # no fetch reply since the last call: nothing to compare
+    ctx.judged("IDX-011")
+    got = call.result[0] if call.result else None
+    if got != expected:
+        ctx.report("IDX-011", rec, f"{rec.name} returns {expected}", f"returned {call.result!r}", side="robot")

@@ -1,0 +1,138 @@
+"""STS rules: status codes on the wire and in the program (protocol.md §6, rules.md STS-001..008).
+
+Reads the exchange, the observed vision state (failed starts) and the observed program; the
+reference replay supplies the expected status for STS-004. Emits findings only through ``ctx``.
+"""
+from __future__ import annotations
+
+from typing import Any
+
+from ...protocol import catalog as cat
+from ...protocol import messages as m
+from ...protocol import status as st
+from ..observed_program import STORE_READERS, motion_matches
+from .framing import show
+
+_USE_AFTER_FAILED_START = frozenset({102, 105, 110, 111, 106})
+_VIZ_AFTER_FAILED_START = frozenset({203, 204, 205, 206, 210})
+_COMM_ONLY = (range(3001, 3097),)
+
+
+# ------------------------------------------------------------------------------- requests
+def on_request(ctx: Any, ex: Any) -> None:
+    cmd, request = ex.cmd, ex.request
+    if cmd in _USE_AFTER_FAILED_START:
+        cycle = ctx.vision.project(request.project)
+        ctx.judged("STS-005")
+        if cycle.start_failed:
+            ctx.report("STS-005", ex.req, f"no {cmd} for project {request.project} until a 101 for it succeeds",
+                       f"{show(ex.req.data)} after a failed 101", exchange=ex)
+    elif cmd in _VIZ_AFTER_FAILED_START:
+        ctx.judged("STS-006")
+        if ctx.vision.viz.start_failed:
+            ctx.report("STS-006", ex.req, f"no {cmd} until a 201 succeeds",
+                       f"{show(ex.req.data)} after a failed 201", exchange=ex)
+
+
+# ------------------------------------------------------------------------------ responses
+def _error_ranges(spec: cat.Command | None) -> tuple[range, ...]:
+    if spec is None or spec.system == "shared":
+        return _COMM_ONLY          # [decision] unknown commands and 601 may only use 3001-3096
+    return {"vision": st.VISION_ERROR_RANGES, "viz": st.VIZ_ERROR_RANGES,
+            "calibration": st.CALIB_ERROR_RANGES}.get(spec.system, st.VISION_ERROR_RANGES)
+
+
+def _defined_error(code: int, spec: cat.Command | None) -> bool:
+    known = st.STATUS_CODES.get(code)
+    if known is not None:
+        return not known.success and known.on_wire
+    return 6001 <= code <= 6199 and spec is not None and spec.system == "vision"
+
+
+def on_response(ctx: Any, ex: Any) -> None:
+    status = ex.status
+    if status is None:
+        return                     # 601 carries none; otherwise FRM-002 / FRM-006 said why
+    spec = cat.COMMANDS.get(ex.resp_cmd)
+    rec = ex.resp
+    if st.in_success_range(status):
+        expected = spec.success_code(ctx.profile) if spec is not None else None
+        if expected is not None:
+            ctx.judged("STS-001")
+            if status != expected:
+                ctx.report("STS-001", rec, f"{ex.resp_cmd},{expected}... (the success code of {ex.resp_cmd} "
+                           f"in profile {ctx.profile.name})", show(rec.data), exchange=ex)
+    else:
+        ctx.judged("STS-002")
+        ranges = _error_ranges(spec)
+        if status in st.LOCAL_CODES:
+            ctx.report("STS-002", rec, "an error code the vision system sends (3097-3099 are robot-local)",
+                       show(rec.data), exchange=ex)
+        elif not _defined_error(status, spec) or not any(status in r for r in ranges):
+            allowed = ", ".join(f"{r.start}-{r.stop - 1}" for r in ranges)
+            ctx.report("STS-002", rec, f"a defined error code of {allowed}", show(rec.data), exchange=ex)
+        if isinstance(ex.response, m.ErrorReply):
+            ctx.judged("STS-003")
+            if ex.response.extra:
+                ctx.report("STS-003", rec, f"exactly {ex.resp_cmd},{status}", show(rec.data), exchange=ex)
+    if ex.expected_status is not None and not ex.claimed & {"STS-001", "STS-002"}:
+        # Precedence 4: STS-001 over STS-004.
+        ctx.judged("STS-004")
+        if status != ex.expected_status:
+            ctx.report("STS-004", rec, f"status {ex.expected_status} (reference model)", show(rec.data),
+                       exchange=ex)
+
+
+# ------------------------------------------------------------------------- program events
+def on_event(ctx: Any, rec: Any, call: Any) -> None:
+    """``call``: the resolved mm_* call of a ``call`` event, else None."""
+    prog = ctx.program
+    if rec.kind == "motion":
+        _motion_after_failed_fetch(ctx, rec)
+        return
+    if call is None:
+        return
+    _g_mm_status(ctx, rec, call)
+    if call.name in STORE_READERS and not call.unknown_option and prog.fetched:
+        ctx.judged("STS-008")
+        if prog.store_failed:
+            ctx.report("STS-008", rec, "no mm_get_pos-family call until a fetch succeeds",
+                       f"{rec.name}({', '.join(map(repr, rec.args))}) after a failed fetch", side="robot")
+
+
+def _g_mm_status(ctx: Any, rec: Any, call: Any) -> None:
+    """STS-007: what g_mm_status must hold when the call returns."""
+    prog = ctx.program
+    unchanged = prog.status
+    if call.none_option:
+        expected, why = unchanged, "unchanged (option none)"
+    elif call.unknown_option:
+        expected, why = st.UNKNOWN_OPTION, "3097 (unknown dispatcher option)"
+    elif call.error is not None:
+        expected, why = st.COMM_FAILURE, f"3099 (local communication failure: {call.error})"
+    elif call.name in STORE_READERS:
+        index = call.args[0] if call.args else None
+        if isinstance(index, int) and not isinstance(index, bool) and 1 <= index <= len(prog.store):
+            expected, why = unchanged, "unchanged (index within 1..pose_num)"
+        else:
+            expected, why = st.INDEX_OUT_OF_RANGE, f"3098 (index {index!r} outside 1..{len(prog.store)})"
+    elif prog.sent_since_call and prog.last_status is not None:
+        expected, why = prog.last_status, f"{prog.last_status} (the status of the last reply)"
+    else:
+        expected, why = unchanged, "unchanged"
+    if expected is None:
+        return     # "unchanged" before any earlier call event: nothing to compare with
+    ctx.judged("STS-007")
+    if rec.g_mm_status != expected:
+        ctx.report("STS-007", rec, f"g_mm_status {why}", f"{rec.name} left g_mm_status={rec.g_mm_status}",
+                   side="robot")
+
+
+def _motion_after_failed_fetch(ctx: Any, rec: Any) -> None:
+    stale = ctx.program.stale_point
+    if stale is None:
+        return
+    ctx.judged("STS-008")
+    if motion_matches(stale, rec.name, list(rec.args)):
+        ctx.report("STS-008", rec, "no motion to a point of a failed fetch's store",
+                   f"{rec.name} to {list(stale.pose)} after the fetch failed", side="robot")

@@ -1,0 +1,100 @@
+"""TRC rules: the recording itself (spec/trace-format.md) — structure, sequences, times, annotations.
+
+TRC-001 comes from the reader's structural problems (a refused file never gets here: the reader
+raises TraceRefused); TRC-003 from whether the file was complete. Judges no protocol content.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Iterable
+
+from ...protocol.codec import frame_annotation
+from ..findings import TRUNCATED
+from ...trace.reader import ConnectionRecord, FrameRecord
+
+
+@dataclass
+class _TraceState:
+    last_sequence: dict[str, int] = field(default_factory=dict)   # per channel (TRC-002)
+    last_time: dict[int, int] = field(default_factory=dict)       # per open connection (TRC-004)
+    last_record: Any = None
+
+
+def _state(ctx: Any) -> _TraceState:
+    return ctx.state("trace", _TraceState)
+
+
+def on_record(ctx: Any, record: Any) -> None:
+    st = _state(ctx)
+    st.last_record = record
+    _sequence(ctx, st, record)
+    conn = getattr(record, "conn", None)
+    if isinstance(record, (FrameRecord, ConnectionRecord)) and conn is not None:
+        _log_time(ctx, st, record, conn)
+    if isinstance(record, FrameRecord):
+        _annotation(ctx, record)
+
+
+def _sequence(ctx: Any, st: _TraceState, record: Any) -> None:
+    # TRC-002: per channel, starting at 1, increasing by 1 (a gap means lost frames).
+    channel, sequence = record.channel, record.sequence
+    ctx.judged("TRC-002")
+    previous = st.last_sequence.get(channel, 0)
+    if sequence != previous + 1:
+        what = "lost frames" if sequence > previous + 1 else "a repeated or reordered sequence number"
+        ctx.report("TRC-002", record, f"sequence {previous + 1} on {channel}",
+                   f"sequence {sequence} ({what})", side="trace")
+    st.last_sequence[channel] = sequence
+
+
+def _log_time(ctx: Any, st: _TraceState, record: Any, conn: int) -> None:
+    # TRC-004: log times do not go backwards within a connection (ties are fine).
+    ctx.judged("TRC-004")
+    previous = st.last_time.get(conn)
+    if previous is not None and record.log_time < previous:
+        ctx.report("TRC-004", record, f"log time >= {previous} on connection {conn}",
+                   f"log time {record.log_time} ({(previous - record.log_time) / 1e6:.3f} ms earlier)",
+                   side="trace")
+    st.last_time[conn] = max(record.log_time, previous or record.log_time)
+    if isinstance(record, ConnectionRecord) and record.event != "open":
+        st.last_time.pop(conn, None)   # connection numbers are unique; keep memory flat
+
+
+def _annotation(ctx: Any, rec: FrameRecord) -> None:
+    # TRC-005: cmd / status annotations agree with the text parsed as §1 allows.
+    ctx.judged("TRC-005")
+    cmd, status = frame_annotation(rec.data, rec.direction)
+    if (rec.cmd, rec.status) != (cmd, status):
+        ctx.report("TRC-005", rec, f"cmd={_null(cmd)} status={_null(status)}",
+                   f"cmd={_null(rec.cmd)} status={_null(rec.status)} for {rec.data!r}", side="trace")
+
+
+def _null(value: int | None) -> str:
+    return "null" if value is None else str(value)
+
+
+def on_problems(ctx: Any, problems: Iterable[Any]) -> None:
+    # TRC-001: a missing schema or channel, a malformed message, a broken record: FAIL findings.
+    ctx.judged("TRC-001")
+    for problem in problems:
+        record = _ProblemRef(problem.channel, problem.sequence, problem.log_time)
+        ctx.report("TRC-001", record, "a well-formed arcsmm trace (trace-format.md)", problem.message,
+                   side="trace", conn=None, index=None)
+
+
+@dataclass(frozen=True)
+class _ProblemRef:
+    channel: str | None
+    sequence: int | None
+    log_time: int | None
+    conn: None = None
+
+
+def on_finish(ctx: Any, complete: bool) -> None:
+    # TRC-003: the recording is complete (footer present); a truncated one is salvaged.
+    ctx.judged("TRC-003")
+    if not complete:
+        last = _state(ctx).last_record
+        ctx.report("TRC-003", last, "a complete recording (footer present)",
+                   "the file ends without its footer; findings are reported up to the cut",
+                   side="trace", conn=None, verdict=TRUNCATED)

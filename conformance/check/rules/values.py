@@ -1,0 +1,161 @@
+"""VAL rules: pose values on the wire and in the program (protocol.md §2, rules.md VAL-001..005).
+
+Ranges and zero poses of requests and replies, the sent pose against the program's state reads,
+the motion to a fetched point, and (last, precedence 5) the reference model's values.
+"""
+from __future__ import annotations
+
+import math
+from typing import Any, Sequence
+
+from ...protocol import messages as m
+from ..observed_program import START_CALLS, _switches_on, motion_matches
+from ...protocol.poses import rotation_angle_deg
+from .framing import show
+
+ANGLE_LIMIT = 360.0
+VAL003_MM = 0.01
+VAL003_DEG = 0.001
+
+
+# ------------------------------------------------------------------------------ helpers
+def _request_parts(r: m.Request) -> list[tuple[str, tuple[float, ...]]]:
+    if isinstance(r, m.StartVision):
+        if r.pose_type == 1:
+            joints = r.pose[:6]
+            return [("joints", joints)] + ([("tcp", r.pose[6:12])] if len(r.pose) >= 12 else [])
+        if r.pose_type == 2:
+            return [("tcp", r.pose[:6])]
+        if r.pose_type == 3:
+            return [("joints", r.pose[:6])]
+    if isinstance(r, m.StartViz):
+        if r.pose_type == 1:
+            return [("joints", r.pose[:6]), ("tcp", r.pose[6:12])]
+        if r.pose_type == 2:
+            return [("joints", r.pose[:6])]
+    if isinstance(r, m.AutoCalibrate):
+        return [("tcp", r.flange), ("joints", r.joints)]
+    return []
+
+
+def _response_parts(request: m.Request, response: m.Response) -> list[tuple[str, tuple[float, ...]]]:
+    kind = "joints" if m.waypoints_are_joints(request) else "tcp"
+    if isinstance(response, m.VisionPoints):
+        return [("tcp", p.pose) for p in response.points]
+    if isinstance(response, m.PathBatch):
+        return [(kind, w.pose) for w in response.waypoints]
+    if isinstance(response, m.CustomPoint):
+        return [("tcp", response.pose)]
+    if isinstance(response, m.PlanWaypoint):
+        return [(kind, response.pose)]
+    if isinstance(response, m.CalibrationStep):
+        return [("tcp", response.flange), ("joints", response.joints)]
+    return []
+
+
+def _range_problem(parts: list[tuple[str, Sequence[float]]]) -> str | None:
+    for kind, values in parts:
+        if any(not math.isfinite(v) for v in values):
+            return f"non-finite value in {list(values)}"
+        angles = values if kind == "joints" else values[3:6]
+        bad = [v for v in angles if abs(v) > ANGLE_LIMIT]
+        if bad:
+            what = "joint values" if kind == "joints" else "Euler angles"
+            return f"{what} {bad} outside ±360°"
+    return None
+
+
+# ------------------------------------------------------------------------------- requests
+def on_request(ctx: Any, ex: Any) -> None:
+    request, rec = ex.request, ex.req
+    parts = _request_parts(request)
+    if parts:
+        ctx.judged("VAL-001")
+        problem = _range_problem(parts)
+        if problem is not None:
+            ctx.report("VAL-001", rec, "finite pose values, joints and Euler angles within ±360°",
+                       f"{problem}: {show(rec.data)}", exchange=ex)
+    if isinstance(request, (m.StartVision, m.StartViz)):
+        if request.pose_type == 0:
+            ctx.judged("VAL-002")
+            if any(v != 0 for v in request.pose) or len(request.pose) != 6:
+                ctx.report("VAL-002", rec, "six zeros for pose type 0", show(rec.data), exchange=ex)
+        _sent_pose_vs_state(ctx, ex)
+
+
+def _sent_pose_vs_state(ctx: Any, ex: Any) -> None:
+    """VAL-003 (current position / flange pose) against the last state reads before the request."""
+    request, prog = ex.request, ctx.program
+    current = (isinstance(request, m.StartVision) and request.pose_type in (1, 2)) or \
+        (isinstance(request, m.StartViz) and request.pose_type == 1)
+    if not current:
+        return
+    for kind, values in _request_parts(request):
+        if kind == "joints" and prog.last_joints is not None:
+            ctx.judged("VAL-003")
+            state = [math.degrees(v) for v in prog.last_joints]
+            if any(abs(a - b) > VAL003_DEG for a, b in zip(values, state)):
+                ctx.report("VAL-003", ex.req, f"joints {_fmt(state)} (getJointPositions, deg)",
+                           show(ex.req.data), exchange=ex)
+                return
+        elif kind == "tcp" and prog.last_tool_pose is not None:
+            ctx.judged("VAL-003")
+            tool = prog.last_tool_pose
+            state = [v * 1000.0 for v in tool[:3]] + [math.degrees(v) for v in tool[3:]]
+            far = any(abs(a - b) > VAL003_MM for a, b in zip(values[:3], state[:3]))
+            if far or rotation_angle_deg(values[3:6], state[3:], "sxyz") > VAL003_DEG:
+                ctx.report("VAL-003", ex.req, f"flange pose {_fmt(state)} (getToolPose, mm/deg)",
+                           show(ex.req.data), exchange=ex)
+                return
+
+
+def _fmt(values: Sequence[float]) -> str:
+    return "[" + ", ".join(f"{v:.4f}" for v in values) + "]"
+
+
+# ------------------------------------------------------------------------------ responses
+def on_response(ctx: Any, ex: Any) -> None:
+    parts = _response_parts(ex.request, ex.response)
+    if parts:
+        ctx.judged("VAL-001")
+        problem = _range_problem(parts)
+        if problem is not None:
+            ctx.report("VAL-001", ex.resp, "finite pose values, joints and Euler angles within ±360°",
+                       f"{problem}: {show(ex.resp.data)[:120]}", exchange=ex)
+    if ctx.replay is not None and ex.expected is not None:
+        if ex.claimed:
+            return        # precedence 5: VAL-005 only for what no other rule covers
+        ctx.judged("VAL-005")
+        difference = ctx.replay.difference(ex.expected, ex.response, ex.request)
+        if difference is not None:
+            ctx.report("VAL-005", ex.resp, f"{difference[0]} (reference model)", f"{difference[1]} in "
+                       f"{show(ex.resp.data)[:120]}", exchange=ex)
+
+
+# ------------------------------------------------------------------------- program events
+def on_event(ctx: Any, rec: Any, call: Any) -> None:
+    """``call``: the resolved mm_* call of a ``call`` event, else None."""
+    prog = ctx.program
+    if call is not None:
+        if call.name in START_CALLS and prog.pending_start is not None:
+            cmd, sent = prog.pending_start
+            position = 3 if call.name == "mm_start_vision" else 1
+            given = call.args[position] if len(call.args) > position else None
+            if isinstance(given, list) and len(given) == 6:
+                ctx.judged("VAL-003")
+                if any(not isinstance(g, (int, float)) or abs(g - s) > VAL003_DEG for g, s in zip(given, sent)):
+                    ctx.report("VAL-003", rec, f"the joints passed to {call.name}: {given}",
+                               f"{cmd} sent {list(sent)}", side="robot")
+    elif rec.kind == "io" and _switches_on(list(rec.args)):
+        # VAL-004, concretely: the move that precedes the gripper switching on equals the point.
+        if prog.point is None or prog.motion is None:
+            return
+        name, args = prog.motion
+        match = motion_matches(prog.point, name, args)
+        if match is None:
+            return
+        ctx.judged("VAL-004")
+        if not match:
+            unit = "joints (deg)" if prog.point.joints else "pose (mm, deg)"
+            ctx.report("VAL-004", rec, f"{name} to the fetched {unit} {list(prog.point.pose)}",
+                       f"{name}({args[0] if args else None!r}) before {rec.name}({rec.args})", side="robot")

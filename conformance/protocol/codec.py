@@ -1,0 +1,406 @@
+"""Bytes <-> typed protocol events, driven by the layouts in ``catalog.py``.
+
+Parsing is tolerant where protocol.md §1 allows (spaces around fields, ``+``, ``-0``, an
+integer where a float is expected); formatting is strict and always goes through
+``numbers``. Malformed input raises :class:`FrameError` saying what is wrong and where,
+with the status a server answers (3001 / 3002) and the command code it echoes. No I/O.
+"""
+from __future__ import annotations
+
+import dataclasses
+import re
+from dataclasses import dataclass
+from typing import Any
+
+from . import catalog as cat
+from . import messages as m
+from .catalog import Count, Field, Items, LayoutContext, Profile, Rest, Vector, When, get_profile
+from .numbers import (
+    NumberFormatError,
+    format_float,
+    format_int,
+    format_number,
+    is_int_text,
+    parse_float,
+    parse_int,
+    parse_number,
+)
+
+CONTROL_CHARACTERS = re.compile("[\x00-\x1f\x7f]")        # C0 controls and DEL (FRM-001)
+CONTROL_BYTES = re.compile(b"[\x00-\x1f\x7f]")
+
+TERMINATOR = b"\r"
+
+
+class FrameError(ValueError):
+    """A frame the codec cannot turn into an event. ``code`` is what a server answers."""
+
+    code = 3002
+
+    def __init__(self, message: str, echo: int = 0, position: int | None = None) -> None:
+        where = f" (field {position})" if position is not None else ""
+        super().__init__(f"{message}{where}")
+        self.echo = echo
+        self.position = position
+
+    def reply(self) -> bytes:
+        """The error response a server sends for this frame: ``<cmd or 0>,<code>\\r``."""
+        return f"{self.echo},{self.code}\r".encode("ascii")
+
+
+class MalformedFrame(FrameError):
+    code = 3002
+
+
+class UnknownCommand(FrameError):
+    code = 3001
+
+
+# --------------------------------------------------------------------------- fields
+def _text_of(data: bytes | str) -> str:
+    if isinstance(data, str):
+        return data
+    try:
+        return data.decode("ascii")
+    except UnicodeDecodeError:
+        raise MalformedFrame("frame is not ASCII") from None
+
+
+def split_fields(data: bytes | str, tolerant: bool = False) -> list[str]:
+    """Split one frame into fields. The terminator, if present, is removed.
+
+    ``tolerant`` drops other control characters (how later rules read a frame that broke
+    FRM-001); otherwise they make the frame malformed.
+    """
+    text = _text_of(data)
+    if text.endswith("\r"):
+        text = text[:-1]
+    if CONTROL_CHARACTERS.search(text):
+        if not tolerant:
+            first = text.split(",", 1)[0]
+            raise MalformedFrame("control character inside the frame",
+                                 echo=parse_int(first) if is_int_text(first) else 0)
+        text = CONTROL_CHARACTERS.sub("", text)
+    return text.split(",")
+
+
+def _read(kind: str, token: str) -> Any:
+    if kind == "int":
+        return parse_int(token)
+    if kind == "float":
+        return parse_float(token)
+    if kind == "num":
+        return parse_number(token)
+    if kind == "raw":
+        return token
+    value = token.strip()
+    if not value:
+        raise NumberFormatError("empty field")
+    return value
+
+
+def _write(kind: str, value: Any) -> str:
+    if kind == "int":
+        return format_int(value)
+    if kind == "float":
+        return format_float(value)
+    if kind == "num":
+        return format_number(value)
+    return str(value)
+
+
+# ---------------------------------------------------------------------- layout reader
+@dataclass
+class _Cursor:
+    tokens: list[str]
+    pos: int
+    offset: int      # field number of tokens[0] within the frame (for messages)
+    echo: int
+    what: str
+
+    @property
+    def remaining(self) -> int:
+        return len(self.tokens) - self.pos
+
+    def take(self, kind: str, name: str) -> Any:
+        if self.pos >= len(self.tokens):
+            raise MalformedFrame(f"{self.what}: too few fields, {name} missing", self.echo, self.offset + self.pos)
+        token = self.tokens[self.pos]
+        try:
+            value = _read(kind, token)
+        except NumberFormatError as exc:
+            raise MalformedFrame(f"{self.what}: {name}: {exc}", self.echo, self.offset + self.pos) from None
+        self.pos += 1
+        return value
+
+
+def _parse_elements(elements: tuple, cur: _Cursor, values: dict, attrs: dict, ctx: LayoutContext) -> None:
+    for el in elements:
+        if isinstance(el, (Field, Count)):
+            if el.optional_at_end and cur.remaining == 0:
+                value = getattr(el, "default", None) if isinstance(el, Field) else 0
+            else:
+                value = cur.take(el.kind if isinstance(el, Field) else "int", el.name)
+            values[el.name] = value
+            if isinstance(el, Field):
+                attrs[el.name] = value
+        elif isinstance(el, Vector):
+            length = el.length(values, _live(ctx, cur)) if callable(el.length) else el.length
+            if length is None:
+                length = cur.remaining
+            attrs[el.name] = values[el.name] = tuple(cur.take(el.kind, f"{el.name}[{i}]") for i in range(length))
+        elif isinstance(el, Items):
+            count = values[el.count]
+            if count < 0:
+                raise MalformedFrame(f"{cur.what}: negative count {el.count}={count}", cur.echo)
+            items = []
+            for i in range(count):
+                item_values: dict = {}
+                item_attrs: dict = {}
+                sub = _Cursor(cur.tokens, cur.pos, cur.offset, cur.echo, f"{cur.what} {el.name}[{i}]")
+                _parse_elements(el.item, sub, item_values, item_attrs, ctx)
+                cur.pos = sub.pos
+                items.append(el.factory(**item_attrs))
+            attrs[el.name] = values[el.name] = tuple(items)
+        elif isinstance(el, Rest):
+            count = cur.remaining if el.count is None else values[el.count]
+            if count < 0:
+                raise MalformedFrame(f"{cur.what}: negative count {el.count}={count}", cur.echo)
+            if el.count is not None and count != cur.remaining:
+                raise MalformedFrame(f"{cur.what}: {el.count}={count} but {cur.remaining} values follow",
+                                     cur.echo, cur.offset + cur.pos)
+            attrs[el.name] = values[el.name] = tuple(cur.take(el.kind, f"{el.name}[{i}]") for i in range(count))
+        elif isinstance(el, When):
+            if el.test(values, _live(ctx, cur)):
+                _parse_elements(el.body, cur, values, attrs, ctx)
+            else:
+                attrs.update(el.otherwise)
+        else:  # pragma: no cover - a catalogue bug
+            raise TypeError(f"unknown layout element {el!r}")
+
+
+def _live(ctx: LayoutContext, cur: _Cursor) -> LayoutContext:
+    """The context as a conditional element sees it while parsing: with the tokens left."""
+    return dataclasses.replace(ctx, remaining=cur.remaining)
+
+
+def _parse_layout(layout: tuple, tokens: list[str], ctx: LayoutContext, echo: int, what: str) -> dict:
+    cur = _Cursor(tokens, 0, 1 if what.endswith("request") else 2, echo, what)
+    values: dict = {}
+    attrs: dict = {}
+    _parse_elements(layout, cur, values, attrs, ctx)
+    if cur.remaining:
+        raise MalformedFrame(f"{what}: {cur.remaining} field(s) too many", echo, cur.offset + cur.pos)
+    return attrs
+
+
+def _format_elements(elements: tuple, attrs: dict, ctx: LayoutContext, out: list[str]) -> None:
+    for el in elements:
+        if isinstance(el, Field):
+            value = attrs.get(el.name, el.default)
+            if value is None and el.optional_at_end:
+                continue
+            out.append(_write(el.kind, value))
+        elif isinstance(el, Count):
+            out.append(format_int(len(attrs[el.of])))
+        elif isinstance(el, Vector):
+            values = tuple(attrs[el.name])
+            if not callable(el.length) and len(values) != el.length:
+                raise ValueError(f"{el.name} needs {el.length} values, got {len(values)}")
+            out.extend(_write(el.kind, v) for v in values)
+        elif isinstance(el, Items):
+            for item in attrs[el.name]:
+                _format_elements(el.item, _shallow(item), ctx, out)
+        elif isinstance(el, Rest):
+            out.extend(_write(el.kind, v) for v in attrs[el.name])
+        elif isinstance(el, When):
+            if el.test(attrs, ctx):
+                _format_elements(el.body, attrs, ctx, out)
+
+
+def _shallow(obj: Any) -> dict:
+    return {f.name: getattr(obj, f.name) for f in dataclasses.fields(obj)}
+
+
+def _first_field(fields: list[str]) -> int:
+    """The command code a frame starts with; a non-integer first field is echoed as 0."""
+    if not is_int_text(fields[0]):
+        raise MalformedFrame(f"command code {fields[0].strip()!r} is not an integer", 0, 0)
+    return parse_int(fields[0])
+
+
+# -------------------------------------------------------------------------- requests
+def parse_request(data: bytes | str, profile: Profile | str | None = None, tolerant: bool = False) -> m.Request:
+    """One request frame (with or without its ``\\r``) → a typed request."""
+    return parse_request_fields(split_fields(data, tolerant), profile)
+
+
+def parse_request_fields(fields: list[str], profile: Profile | str | None = None) -> m.Request:
+    """:func:`parse_request` on a frame already split (the checker reads every frame's fields once)."""
+    prof = get_profile(profile)
+    cmd = _first_field(fields)
+    spec = cat.COMMANDS.get(cmd)
+    if spec is None or not prof.defines(cmd):
+        raise UnknownCommand(f"command {cmd} is not defined in profile {prof.name}", cmd, 0)
+    if not spec.modelled:
+        return m.OtherRequest(cmd, tuple(f.strip() for f in fields[1:]))
+    attrs = _parse_layout(spec.request_layout, fields[1:], LayoutContext(prof), cmd, f"{cmd} request")
+    return spec.request(**attrs)
+
+
+def format_request(request: m.Request, profile: Profile | str | None = None) -> bytes:
+    prof = get_profile(profile)
+    cmd = m.command_of(request)
+    if isinstance(request, m.OtherRequest):
+        return (",".join([str(cmd), *request.fields]) + "\r").encode("ascii")
+    out = [format_int(cmd)]
+    _format_elements(cat.COMMANDS[cmd].request_layout, _shallow(request), LayoutContext(prof), out)
+    return (",".join(out) + "\r").encode("ascii")
+
+
+# ------------------------------------------------------------------------- responses
+def parse_response(data: bytes | str, profile: Profile | str | None = None, request: m.Request | None = None,
+                   tolerant: bool = False) -> m.Response:
+    """One response frame → a typed response. ``request`` (the one it answers) resolves
+    layouts that depend on it (210's format); without it the shape decides."""
+    return parse_response_fields(split_fields(data, tolerant), profile, request)
+
+
+def parse_response_fields(fields: list[str], profile: Profile | str | None = None,
+                          request: m.Request | None = None) -> m.Response:
+    """:func:`parse_response` on a frame already split."""
+    prof = get_profile(profile)
+    cmd = _first_field(fields)
+    spec = cat.COMMANDS.get(cmd)
+    if spec is None:
+        return m.OtherResponse(cmd, tuple(f.strip() for f in fields[1:]))
+    if not spec.status_field:
+        attrs = _parse_layout(spec.response_layout, fields[1:], LayoutContext(prof, request), cmd, f"{cmd} response")
+        return spec.response(**attrs)
+    if len(fields) < 2:
+        raise MalformedFrame(f"{cmd} response has no status field", cmd, 1)
+    try:
+        status = parse_int(fields[1])
+    except NumberFormatError as exc:
+        raise MalformedFrame(f"{cmd} response: status: {exc}", cmd, 1) from None
+    if status not in spec.success:
+        return m.ErrorReply(cmd, status, tuple(f.strip() for f in fields[2:]))
+    if not spec.modelled:
+        return m.OtherResponse(cmd, tuple(f.strip() for f in fields[1:]))
+    ctx = LayoutContext(prof, request, status)
+    attrs = _parse_layout(spec.response_layout, fields[2:], ctx, cmd, f"{cmd} response")
+    names = {f.name for f in dataclasses.fields(spec.response)}
+    if "cmd" in names:
+        attrs["cmd"] = cmd
+    if "status" in names:
+        attrs["status"] = status
+    return spec.response(**attrs)
+
+
+def format_response(response: m.Response, profile: Profile | str | None = None,
+                    request: m.Request | None = None) -> bytes:
+    prof = get_profile(profile)
+    cmd = m.command_of(response)
+    if isinstance(response, m.ErrorReply):
+        out = [format_int(cmd), format_int(response.status), *response.extra]
+    elif isinstance(response, m.OtherResponse):
+        out = [format_int(cmd), *response.fields]
+    else:
+        spec = cat.COMMANDS[cmd]
+        attrs = _shallow(response)
+        out = [format_int(cmd)]
+        status = None
+        if spec.status_field:
+            status = attrs.pop("status", None) or spec.success_code(prof)
+            out.append(format_int(status))
+        attrs.pop("cmd", None)
+        _format_elements(spec.response_layout, attrs, LayoutContext(prof, request, status), out)
+    return (",".join(out) + "\r").encode("ascii")
+
+
+def error_reply(cmd: int, code: int) -> m.ErrorReply:
+    return m.ErrorReply(cmd, code)
+
+
+# ------------------------------------------------------------------------ annotations
+def frame_annotation(data: bytes | str, direction: str) -> tuple[int | None, int | None]:
+    """``cmd`` / ``status`` of a frame as trace-format.md defines them (TRC-005): parsed
+    from the text as §1 allows, None where the frame has none; status always None for
+    requests and for 601 responses."""
+    try:
+        text = _text_of(data)
+    except FrameError:
+        return None, None
+    # Only the first two fields matter: a 20-point reply is not split into its 200 fields.
+    fields = CONTROL_CHARACTERS.sub("", text[:-1] if text.endswith("\r") else text).split(",", 2)
+    cmd = parse_int(fields[0]) if is_int_text(fields[0]) else None
+    status = None
+    if direction == "response" and cmd is not None and cmd != 601 and len(fields) >= 2 and is_int_text(fields[1]):
+        status = parse_int(fields[1])
+    return cmd, status
+
+
+# ---------------------------------------------------------------------------- framing
+@dataclass(frozen=True)
+class Oversized:
+    """More than MAX_LINE_BYTES arrived without a terminator; ``echo`` is what to answer with."""
+    echo: int
+
+    def reply(self) -> bytes:
+        return f"{self.echo},3002\r".encode("ascii")
+
+
+class Framer:
+    """Splits one connection's byte stream into frames at ``\\r`` (protocol.md §1).
+
+    A ``\\n`` right after a ``\\r`` and empty frames are dropped. Each frame is returned
+    with its terminator, exactly as it arrived. After an :class:`Oversized` marker the
+    connection must be closed; the framer returns nothing more.
+    """
+
+    def __init__(self, max_line: int = cat.MAX_LINE_BYTES) -> None:
+        self._buffer = bytearray()
+        self._max_line = max_line
+        self._after_cr = False
+        self._dead = False
+
+    @property
+    def pending(self) -> bytes:
+        """Bytes received since the last terminator (a partial frame)."""
+        return bytes(self._buffer)
+
+    def feed(self, data: bytes) -> list[bytes | Oversized]:
+        out: list[bytes | Oversized] = []
+        if self._dead:
+            return out
+        start = 0
+        if self._after_cr and data[:1] == b"\n":
+            start = 1
+        self._after_cr = False
+        while start < len(data):
+            end = data.find(b"\r", start)
+            if end < 0:
+                self._buffer += data[start:]
+                break
+            self._buffer += data[start:end]
+            frame = bytes(self._buffer)
+            self._buffer.clear()
+            if len(frame) > self._max_line:
+                out.append(self._oversized(frame))
+                return out
+            if frame:
+                out.append(frame + b"\r")
+            start = end + 1
+            if data[start:start + 1] == b"\n":
+                start += 1
+            elif start == len(data):
+                self._after_cr = True
+        if len(self._buffer) > self._max_line:
+            out.append(self._oversized(bytes(self._buffer)))
+        return out
+
+    def _oversized(self, frame: bytes) -> Oversized:
+        self._dead = True
+        self._buffer.clear()
+        first = frame.split(b",", 1)[0][:32].decode("ascii", "replace")
+        return Oversized(parse_int(first) if is_int_text(first) else 0)

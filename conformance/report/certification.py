@@ -1,0 +1,425 @@
+"""Certification reports beyond the shared JSON: the per-case table, and the cases x implementations matrix.
+
+``certify`` writes one implementation's runs with ``report.py`` (DESIGN.md's JSON is the source of
+truth); this module renders what a reader of one or several such reports wants to see: the final
+table of a run (case, verdict, rules), and — for ``--merge A.json B.json ...`` and ``--html`` — an
+Autobahn|Testsuite-style matrix: rows are cases grouped by ID prefix, columns are implementations,
+each cell coloured by the case's verdict and linking to that case's findings and wire log.
+It judges nothing: verdicts and findings are the reports' own.
+"""
+from __future__ import annotations
+
+import html
+import io
+import json
+import os
+from dataclasses import dataclass, field
+from typing import Any, Iterable, Mapping, Sequence
+
+from ..check.findings import ERROR, FAIL, INAPPLICABLE, NON_STRICT, PASS, TRUNCATED
+from .formats import SUMMARY_KEYS, Report, write_text
+
+# Worst first; a group's tally counts cells per verdict.
+_SEVERITY = (ERROR, FAIL, TRUNCATED, NON_STRICT, INAPPLICABLE, PASS)
+MISSING = "—"                        # the case was not run for that implementation
+
+
+class CertReportError(ValueError):
+    """A file given to ``--merge`` that is not a certify JSON report (exit 2)."""
+
+
+# ------------------------------------------------------------------------------- model
+@dataclass
+class Column:
+    """One implementation: one certify report."""
+    label: str
+    report: dict[str, Any]
+    source: str | None = None                      # the JSON file it came from (--merge)
+    runs: dict[str, dict[str, Any]] = field(default_factory=dict)
+
+    @property
+    def facts(self) -> list[tuple[str, str]]:
+        r = self.report
+        out = [("target", r.get("target")), ("arcsmm", r.get("version")), ("profile", r.get("profile")),
+               ("strict", "yes" if r.get("strict") else "no"), ("catalogue", r.get("catalogue_version")),
+               ("command line", r.get("command_line")), ("report", self.source)]
+        return [(k, str(v)) for k, v in out if v not in (None, "")]
+
+
+@dataclass
+class Matrix:
+    columns: list[Column]
+    cases: list[str]                                # union of case IDs, in first-seen order
+    descriptions: dict[str, str]
+
+    def groups(self) -> list[tuple[str, list[str]]]:
+        out: dict[str, list[str]] = {}
+        for case in self.cases:
+            out.setdefault(group_of(case), []).append(case)
+        return list(out.items())
+
+    def verdict(self, column: Column, case: str) -> str:
+        run = column.runs.get(case)
+        return run["verdict"] if run is not None else MISSING
+
+    def warnings(self) -> list[str]:
+        """Columns that are not comparable cell by cell (different catalogue or profile)."""
+        out = []
+        for key, what in (("catalogue_version", "catalogue versions"), ("profile", "profiles"),
+                          ("version", "arcsmm versions")):
+            values = {str(c.report.get(key)) for c in self.columns}
+            if len(values) > 1:
+                out.append(f"the reports were made with different {what}: {', '.join(sorted(values))}")
+        return out
+
+
+def group_of(case_id: str) -> str:
+    """``vision/102/batches`` → ``vision/102``; ``robot/timeout/late-reply`` → ``robot/timeout``."""
+    parts = case_id.split("/")
+    return "/".join(parts[:2]) if len(parts) > 2 else parts[0]
+
+
+def column_label(report: Mapping[str, Any], source: str | None = None) -> str:
+    for value in (report.get("implementation"), report.get("target")):
+        if value:
+            return str(value)
+    if source:
+        return os.path.splitext(os.path.basename(source))[0]
+    return "implementation"
+
+
+def build_matrix(reports: Sequence[tuple[Mapping[str, Any], str | None]],
+                 prefixes: Sequence[str] | None = None) -> Matrix:
+    """``reports``: (report dict, source path or None) per implementation, in column order;
+    ``prefixes``: keep only the cases ``--cases`` selects (cert_catalog.select's matching)."""
+    wanted = [p.rstrip("/") for p in (prefixes or []) if p]
+    columns: list[Column] = []
+    cases: dict[str, None] = {}
+    descriptions: dict[str, str] = {}
+    seen: dict[str, int] = {}
+    for report, source in reports:
+        label = column_label(report, source)
+        seen[label] = seen.get(label, 0) + 1
+        if seen[label] > 1:
+            label = f"{label} ({seen[label]})"
+        column = Column(label, dict(report), source)
+        for run in report.get("runs", []):
+            if wanted and not any(run["name"] == p or run["name"].startswith(p) for p in wanted):
+                continue
+            column.runs[run["name"]] = run
+            cases.setdefault(run["name"], None)
+            if run.get("description") and run["name"] not in descriptions:
+                descriptions[run["name"]] = str(run["description"])
+        columns.append(column)
+    return Matrix(columns, list(cases), descriptions)
+
+
+def load_reports(paths: Iterable[str]) -> list[tuple[dict[str, Any], str]]:
+    """Read certify JSON reports; a file that is not one raises CertReportError (one line)."""
+    out = []
+    for path in paths:
+        try:
+            with open(path, encoding="utf-8") as handle:
+                data = json.load(handle)
+        except OSError as exc:
+            raise CertReportError(f"--merge {path}: cannot read: {exc.strerror or exc}") from None
+        except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+            raise CertReportError(f"--merge {path}: not a JSON report ({exc})") from None
+        if not isinstance(data, dict) or not isinstance(data.get("runs"), list) \
+                or not all(isinstance(r, dict) and "name" in r and "verdict" in r for r in data["runs"]):
+            raise CertReportError(f"--merge {path}: not an arcsmm JSON report (no runs)")
+        if not data.get("catalogue_version"):
+            raise CertReportError(f"--merge {path}: not a certify report (no catalogue_version)")
+        out.append((data, path))
+    return out
+
+
+# ------------------------------------------------------------------------------- text
+def _stripped(text: str) -> str:
+    return "\n".join(line.rstrip() for line in text.splitlines()) + "\n"
+
+
+def _plain(*cells: str) -> list:
+    """Table cells as plain text (case IDs and labels are never rich markup)."""
+    from rich.text import Text
+    return [Text(str(c)) for c in cells]
+
+
+def _console(buffer: io.StringIO, width: int):
+    from rich.console import Console
+    return Console(file=buffer, width=width, no_color=True, highlight=False, emoji=False,
+                   force_terminal=False, legacy_windows=False)
+
+
+def _rules_cell(run: Mapping[str, Any]) -> str:
+    results = run.get("rule_results", {})
+    out = []
+    for rule in run.get("rules") or list(results):
+        result = results.get(rule, INAPPLICABLE)
+        out.append(rule if result in (PASS, INAPPLICABLE) or run.get("verdict") == INAPPLICABLE
+                   else f"{rule} {result}")
+    return ", ".join(out)
+
+
+def _finding_line(f: Mapping[str, Any]) -> str:
+    where = ", ".join(p for p in (
+        f"conn {f['conn']}" if f.get("conn") is not None else "",
+        f"{f.get('channel')} #{f.get('sequence')}" if f.get("channel") and f.get("sequence") is not None else "",
+    ) if p)
+    where = f" ({where})" if where else ""
+    return (f"{f['rule']} {f['verdict']} [{f.get('side')}]{where}\n"
+            f"    expected: {f.get('expected')}\n    observed: {f.get('observed')}")
+
+
+def run_table(report: Report | Mapping[str, Any], width: int = 120) -> str:
+    """The final table of a certify run: one row per case (case, verdict, rules), then the findings of
+    every case that did not pass, then the summary and what identifies the run."""
+    from rich import box
+    from rich.table import Table
+
+    data = report.to_dict() if isinstance(report, Report) else dict(report)
+    buffer = io.StringIO()
+    console = _console(buffer, width)
+    table = Table(box=box.SIMPLE, show_edge=False, pad_edge=False)
+    table.add_column("case", no_wrap=True)
+    table.add_column("verdict", no_wrap=True)
+    table.add_column("rules")
+    for run in data["runs"]:
+        table.add_row(*_plain(run["name"], run["verdict"], _rules_cell(run)))
+    console.print(table)
+    failing = [r for r in data["runs"] if r["verdict"] not in (PASS, INAPPLICABLE) and r.get("findings")]
+    if failing:
+        console.print("findings:", markup=False)
+    for run in failing:
+        console.print(f"{run['name']}: {run['verdict']} — {run.get('description') or ''}", markup=False)
+        for f in run["findings"]:
+            console.print("  " + _finding_line(f).replace("\n", "\n  "), markup=False, soft_wrap=True)
+    summary = data.get("summary") or {}
+    total = len(data["runs"])
+    console.print("summary: " + ", ".join(f"{k} {summary.get(k, 0)}" for k in SUMMARY_KEYS if summary.get(k))
+                  + f" ({total} case{'s' if total != 1 else ''})", markup=False)
+    who = data.get("implementation") or "(unnamed: --name)"
+    console.print(f"implementation {who}; target {data.get('target')}; profile {data.get('profile')}"
+                  f"{' (strict)' if data.get('strict') else ''}; arcsmm {data.get('version')}; "
+                  f"catalogue {data.get('catalogue_version')}", markup=False, soft_wrap=True)
+    return _stripped(buffer.getvalue())
+
+
+def matrix_text(matrix: Matrix, width: int = 160) -> str:
+    """Cases x implementations as a plain table (``--merge`` on stdout)."""
+    from rich import box
+    from rich.table import Table
+
+    buffer = io.StringIO()
+    console = _console(buffer, width)
+    table = Table(box=box.SIMPLE, show_edge=False, pad_edge=False)
+    table.add_column("case", no_wrap=True)
+    for column in matrix.columns:
+        table.add_column(_plain(column.label)[0], no_wrap=True)
+    for group, cases in matrix.groups():
+        table.add_row(*_plain(f"[{group}]", *["" for _ in matrix.columns]))
+        for case in cases:
+            table.add_row(*_plain(case, *[matrix.verdict(c, case) for c in matrix.columns]))
+    table.add_row("", *["" for _ in matrix.columns])
+    for verdict in SUMMARY_KEYS:
+        counts = [sum(1 for case in matrix.cases if matrix.verdict(c, case) == verdict) for c in matrix.columns]
+        if any(counts):
+            table.add_row(*_plain(verdict, *[str(n) for n in counts]))
+    missing = [sum(1 for case in matrix.cases if matrix.verdict(c, case) == MISSING) for c in matrix.columns]
+    if any(missing):
+        table.add_row(*_plain("not run", *[str(n) for n in missing]))
+    console.print(table)
+    for column in matrix.columns:
+        console.print(f"{column.label}: " + "; ".join(f"{k} {v}" for k, v in column.facts), markup=False,
+                      soft_wrap=True)
+    for warning in matrix.warnings():
+        console.print(f"warning: {warning}", markup=False)
+    return _stripped(buffer.getvalue())
+
+
+def matrix_json(matrix: Matrix) -> str:
+    """The matrix as data: implementations (what identifies each report) and per case its verdicts."""
+    from arcsmm import __version__
+    doc = {
+        "tool": "arcsmm", "version": __version__, "kind": "certify-matrix",
+        "implementations": [{
+            "label": c.label, "source": c.source,
+            **{k: c.report.get(k) for k in ("implementation", "target", "version", "profile", "strict",
+                                            "catalogue_version", "command_line", "summary")},
+        } for c in matrix.columns],
+        "cases": [{"id": case, "group": group_of(case), "description": matrix.descriptions.get(case),
+                   "verdicts": {c.label: (None if matrix.verdict(c, case) == MISSING else matrix.verdict(c, case))
+                                for c in matrix.columns}} for case in matrix.cases],
+        "warnings": matrix.warnings(),
+    }
+    return json.dumps(doc, indent=2) + "\n"
+
+
+# ------------------------------------------------------------------------------- HTML
+_CSS = """
+:root{--fail:#c62828;--failbg:#f8d7d4;--warn:#8a5300;--warnbg:#ffe9c2;--ok:#1b5e20;--okbg:#cdebd0;
+--na:#555;--nabg:#e6e8eb;--grey:#666;font-family:system-ui,-apple-system,"Segoe UI",sans-serif;font-size:14px}
+body{margin:0;background:#f6f7f9;color:#1d232a}
+header{padding:12px 20px;background:#fff;border-bottom:1px solid #dde1e6}
+h1{font-size:20px;margin:0 0 6px}h2{font-size:16px;margin:18px 0 8px}
+main{padding:12px 20px}
+.impls{display:flex;flex-wrap:wrap;gap:10px}
+.impl{background:#fff;border:1px solid #dde1e6;border-radius:6px;padding:6px 10px;font-size:12px}
+.impl b{font-size:14px}.impl dl{margin:4px 0;display:grid;grid-template-columns:auto 1fr;gap:0 8px}
+.impl dt{color:var(--grey)}.impl dd{margin:0;word-break:break-all}
+.warning{background:var(--warnbg);color:var(--warn);padding:4px 8px;border-radius:4px;margin:6px 0}
+table.matrix{border-collapse:collapse;background:#fff}
+table.matrix th,table.matrix td{border:1px solid #dde1e6;padding:2px 8px;font-size:13px}
+table.matrix th.impl-head{writing-mode:horizontal-tb;max-width:14em}
+table.matrix tr.group th{background:#eef1f4;text-align:left}
+table.matrix td.case{font-family:ui-monospace,Menlo,Consolas,monospace;font-size:12px;white-space:nowrap}
+td.cell{text-align:center;min-width:6em}td.cell a{color:inherit;text-decoration:none;display:block}
+.v-PASS{background:var(--okbg);color:var(--ok)}
+.v-FAIL,.v-ERROR{background:var(--failbg);color:var(--fail);font-weight:600}
+.v-NON_STRICT,.v-TRUNCATED{background:var(--warnbg);color:var(--warn)}
+.v-INAPPLICABLE{background:var(--nabg);color:var(--na)}
+.v-missing{background:#fff;color:#aaa}
+.tally{font-weight:400;color:var(--grey);font-size:12px}
+table.matrix tr.group th.tally{text-align:center}
+table.matrix tr.group th.v-FAIL,table.matrix tr.group th.v-ERROR{background:var(--failbg);color:var(--fail)}
+table.matrix tr.group th.v-NON_STRICT,table.matrix tr.group th.v-TRUNCATED{background:var(--warnbg);color:var(--warn)}
+details.run{background:#fff;border:1px solid #dde1e6;border-radius:6px;margin:0 0 6px;padding:4px 10px}
+details.run>summary{cursor:pointer}details.run:target{outline:2px solid #1565c0}
+.badge{display:inline-block;padding:0 6px;border-radius:10px;font-size:12px}
+ul.findings{margin:4px 0;padding-left:18px}ul.findings li{margin:3px 0}
+.exp,.obs{display:block;padding-left:8px;font-family:ui-monospace,Menlo,Consolas,monospace;font-size:12px}
+table.wire{border-collapse:collapse;font-family:ui-monospace,Menlo,Consolas,monospace;font-size:12px;margin:4px 0}
+table.wire td{padding:0 6px;vertical-align:top}table.wire tr.request td.text{color:#1565c0}
+table.wire tr.response td.text{color:#6a1b9a}table.wire td.text{white-space:pre-wrap;word-break:break-all}
+.rules .badge{margin:1px}
+"""
+
+_JS = """
+function openTarget(){var id=decodeURIComponent(location.hash.slice(1));var e=id&&document.getElementById(id);
+if(e&&e.tagName==='DETAILS'){e.open=true;e.scrollIntoView({block:'start'});}}
+window.addEventListener('hashchange',openTarget);document.addEventListener('DOMContentLoaded',openTarget);
+"""
+
+
+def _e(value: Any) -> str:
+    return html.escape("" if value is None else str(value), quote=True)
+
+
+def _show(text: str) -> str:
+    """Wire text with control characters and non-ASCII visible (``\\r``, ``\\x00``), HTML-escaped."""
+    out = []
+    for ch in text:
+        if ch == "\r":
+            out.append("\\r")
+        elif ch == "\n":
+            out.append("\\n")
+        elif ch == "\t":
+            out.append("\\t")
+        elif ord(ch) < 0x20 or ord(ch) >= 0x7f:
+            out.append(f"\\x{ord(ch):02x}")
+        else:
+            out.append(ch)
+    return html.escape("".join(out))
+
+
+def _anchor(col: int, row: int) -> str:
+    return f"c{col}-r{row}"
+
+
+def _verdict_class(verdict: str) -> str:
+    return "v-missing" if verdict == MISSING else f"v-{verdict}"
+
+
+def _wire_html(wire: list[Mapping[str, Any]] | None) -> str:
+    if not wire:
+        return "<p class=\"tally\">no frames</p>"
+    start = wire[0].get("log_time") or 0
+    rows = []
+    for index, entry in enumerate(wire, 1):
+        direction = entry.get("dir")
+        arrow = "robot → vision" if direction == "request" else "vision → robot"
+        offset = ((entry.get("log_time") or start) - start) / 1e6
+        rows.append(f"<tr class=\"{_e(direction)}\"><td>{index}</td><td>conn {_e(entry.get('conn'))}</td>"
+                    f"<td>+{offset:.1f} ms</td><td>{arrow}</td><td class=\"text\">{_show(entry.get('text', ''))}</td></tr>")
+    return "<table class=\"wire\">" + "".join(rows) + "</table>"
+
+
+def _run_html(col: int, row: int, column: Column, case: str, run: Mapping[str, Any]) -> str:
+    verdict = run["verdict"]
+    results = run.get("rule_results", {})
+    chips = " ".join(f"<span class=\"badge {_verdict_class(results.get(r, INAPPLICABLE))}\" "
+                     f"title=\"{_e(results.get(r, INAPPLICABLE))}\">{_e(r)}</span>"
+                     for r in run.get("rules") or list(results))
+    findings = "".join(
+        f"<li><b>{_e(f.get('rule'))}</b> <span class=\"badge {_verdict_class(str(f.get('verdict')))}\">"
+        f"{_e(f.get('verdict'))}</span> [{_e(f.get('side'))}]"
+        f"{' conn ' + _e(f.get('conn')) if f.get('conn') is not None else ''}"
+        f"<span class=\"exp\">expected: {_e(f.get('expected'))}</span>"
+        f"<span class=\"obs\">observed: {_e(f.get('observed'))}</span></li>"
+        for f in run.get("findings") or [])
+    open_attr = " open" if verdict in (FAIL, ERROR, NON_STRICT, TRUNCATED) and len(run.get("wire") or []) <= 60 else ""
+    return (f"<details class=\"run\" id=\"{_anchor(col, row)}\" data-case=\"{_e(case)}\" "
+            f"data-impl=\"{_e(column.label)}\"{open_attr}><summary><span class=\"badge {_verdict_class(verdict)}\">"
+            f"{_e(verdict)}</span> <code>{_e(case)}</code> — {_e(column.label)}</summary>"
+            f"<p>{_e(run.get('description'))}</p><div class=\"rules\">rules: {chips}</div>"
+            + (f"<ul class=\"findings\">{findings}</ul>" if findings else "<p class=\"tally\">no findings</p>")
+            + f"<div>wire log ({len(run.get('wire') or [])} frames):</div>{_wire_html(run.get('wire'))}</details>")
+
+
+def render_html(matrix: Matrix, title: str = "arcsmm certification") -> str:
+    from arcsmm import __version__
+    out = ["<!DOCTYPE html><html lang=\"en\"><head><meta charset=\"utf-8\">",
+           f"<title>{_e(title)}</title><style>{_CSS}</style><script>{_JS}</script></head><body>",
+           f"<header><h1>{_e(title)}</h1><div class=\"tally\">arcsmm {_e(__version__)} — "
+           f"{len(matrix.cases)} cases × {len(matrix.columns)} implementation"
+           f"{'s' if len(matrix.columns) != 1 else ''}; click a cell for the case's findings and wire log"
+           f"</div><div class=\"impls\">"]
+    for column in matrix.columns:
+        summary = column.report.get("summary") or {}
+        counts = ", ".join(f"{k} {v}" for k, v in summary.items() if v)
+        facts = "".join(f"<dt>{_e(k)}</dt><dd>{_e(v)}</dd>" for k, v in column.facts)
+        out.append(f"<div class=\"impl\"><b>{_e(column.label)}</b> <span class=\"tally\">{_e(counts)}</span>"
+                   f"<dl>{facts}</dl></div>")
+    out.append("</div>")
+    out.extend(f"<div class=\"warning\">{_e(w)}</div>" for w in matrix.warnings())
+    out.append("</header><main><h2>Matrix</h2><table class=\"matrix\"><thead><tr><th>case</th>")
+    out.extend(f"<th class=\"impl-head\" data-impl=\"{_e(c.label)}\">{_e(c.label)}</th>" for c in matrix.columns)
+    out.append("</tr></thead><tbody>")
+    rows = {case: index for index, case in enumerate(matrix.cases)}
+    for group, cases in matrix.groups():
+        tallies = []
+        for column in matrix.columns:
+            passed = sum(1 for case in cases if matrix.verdict(column, case) in (PASS, INAPPLICABLE))
+            ran = sum(1 for case in cases if matrix.verdict(column, case) != MISSING)
+            worst = next((v for v in _SEVERITY if any(matrix.verdict(column, c) == v for c in cases)), MISSING)
+            tallies.append(f"<th class=\"tally {_verdict_class(worst)}\">{passed}/{ran}</th>")
+        out.append(f"<tr class=\"group\"><th>{_e(group)}</th>{''.join(tallies)}</tr>")
+        for case in cases:
+            row = rows[case]
+            cells = []
+            for col, column in enumerate(matrix.columns):
+                verdict = matrix.verdict(column, case)
+                attrs = f"class=\"cell {_verdict_class(verdict)}\" data-case=\"{_e(case)}\" data-impl=\"{_e(column.label)}\""
+                if verdict == MISSING:
+                    cells.append(f"<td {attrs} title=\"not run\">{MISSING}</td>")
+                else:
+                    cells.append(f"<td {attrs}><a href=\"#{_anchor(col, row)}\">{_e(verdict)}</a></td>")
+            out.append(f"<tr><td class=\"case\" title=\"{_e(matrix.descriptions.get(case))}\">{_e(case)}</td>"
+                       f"{''.join(cells)}</tr>")
+    out.append("</tbody></table>")
+    for col, column in enumerate(matrix.columns):
+        out.append(f"<h2>{_e(column.label)}: cases</h2>")
+        for case in matrix.cases:
+            run = column.runs.get(case)
+            if run is not None:
+                out.append(_run_html(col, rows[case], column, case, run))
+    out.append("</main></body></html>\n")
+    return "".join(out)
+
+
+def write_html(matrix: Matrix, path: str | os.PathLike[str], title: str = "arcsmm certification") -> None:
+    write_text(render_html(matrix, title), path)
+
+
+__all__ = ["Matrix", "Column", "CertReportError", "build_matrix", "load_reports", "group_of", "run_table",
+           "matrix_text", "matrix_json", "render_html", "write_html", "MISSING"]

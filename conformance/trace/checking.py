@@ -1,0 +1,86 @@
+"""Check one trace file: open it, configure a Checker from its metadata and attachments, stream it.
+
+The glue between ``trace_reader`` and the pure ``checker``; returns a report ``Run`` (plus the
+findings in file order for ``--annotate``). Raises ``TraceRefused`` for a file it cannot read;
+prints nothing.
+"""
+from __future__ import annotations
+
+import json
+import os
+from dataclasses import dataclass
+from typing import Iterable
+
+from ..protocol import catalog as cat
+from ..check.engine import Checker
+from ..check.findings import Finding
+from ..report.formats import Run
+from .format import ATTACHMENT_SCENE
+from .reader import Trace, TraceRefused, open_trace
+
+MAX_FINDINGS_PER_RULE = 100     # bounded report for a trace where every frame breaks a rule
+
+
+@dataclass
+class CheckedTrace:
+    run: Run
+    profile: str
+
+
+def trace_profile(trace: Trace, override: str | None) -> cat.Profile:
+    name = override or trace.metadata.interface_version
+    try:
+        return cat.get_profile(name)
+    except ValueError:
+        raise TraceRefused(f"{trace.path}: interface_version {name!r} is not a known profile "
+                           f"({', '.join(cat.PROFILES)}); pass --profile") from None
+
+
+def _scene(trace: Trace) -> tuple[object | None, str | None]:
+    # A damaged scene.json (CRC mismatch) is not returned: its TRC-001 problem is the one finding.
+    attachment = trace.attachment(ATTACHMENT_SCENE)
+    if attachment is None:
+        return None, None
+    try:
+        from ..vision.scene import scene_from_document
+        return scene_from_document(json.loads(attachment.data), ATTACHMENT_SCENE), None
+    except Exception as exc:  # noqa: BLE001 - SceneError, JSON errors: the attachment is unusable
+        return None, f"{ATTACHMENT_SCENE} attachment is not a usable scene: {exc}"
+
+
+def check_trace(path: str | os.PathLike[str], profile: str | None = None, strict: bool = False,
+                ignore: Iterable[str] = (), name: str | None = None, use_scene: bool = True) -> CheckedTrace:
+    """Check ``path``; ``profile`` overrides the trace's ``interface_version``."""
+    trace = open_trace(path)
+    prof = trace_profile(trace, profile)
+    trace.attachments  # noqa: B018 - reads them all: every CRC is checked (a mismatch is TRC-001), used or not
+    scene, scene_problem = _scene(trace) if use_scene else (None, None)
+    checker = Checker(prof, int(trace.metadata.max_per_reply), scene=scene)
+    kept: list[Finding] = []
+    per_rule: dict[str, int] = {}
+
+    def keep(findings: Iterable[Finding]) -> None:
+        for finding in findings:
+            count = per_rule[finding.rule] = per_rule.get(finding.rule, 0) + 1
+            if count <= MAX_FINDINGS_PER_RULE:
+                kept.append(finding)
+
+    for record in trace.records():
+        keep(checker.feed(record))
+    problems = list(trace.problems)
+    if scene_problem is not None:
+        from .reader import TraceProblem
+        problems.append(TraceProblem("TRC-001", scene_problem))
+    keep(checker.finish(complete=not trace.truncated, problems=problems))
+    for rule_id, count in per_rule.items():
+        if count > MAX_FINDINGS_PER_RULE:
+            first = next(f for f in kept if f.rule == rule_id)
+            kept.append(Finding(rule_id, first.verdict, first.level, first.side, expected=first.expected,
+                                observed=f"{count - MAX_FINDINGS_PER_RULE} more findings of {rule_id} not listed",
+                                index=None))
+    results = checker.rule_results()
+    run = Run(name or os.fspath(path), results, kept, frames=checker.frames, truncated=trace.truncated)
+    ignored = list(ignore)
+    if ignored:
+        run = run.without(ignored)
+    return CheckedTrace(run, prof.name)

@@ -1,0 +1,374 @@
+"""Write one trace (spec/trace-format.md) as an MCAP file, durably: a killed writer loses < 1 s.
+
+Thread-safe; callers pass log times (from their clock) and bytes exactly as seen on the wire.
+It does not parse protocol semantics (the codec annotates cmd/status) and never reads files.
+"""
+from __future__ import annotations
+
+import base64
+import io
+import json
+import os
+import threading
+import time
+from typing import IO, Any, Callable, Mapping
+
+from mcap.writer import CompressionType, Writer
+
+from arcsmm import __version__
+
+from ..protocol.codec import frame_annotation
+from .format import (
+    ATTACHMENT_MEDIA_TYPES,
+    CHANNEL_BY_TOPIC,
+    CHANNELS,
+    CONNECTION_EVENTS,
+    DIRECTION_TOPIC,
+    LIBRARY_PREFIX,
+    LOG_LEVELS,
+    MESSAGE_ENCODING,
+    METADATA_NAME,
+    PROFILE,
+    PROGRAM_EVENT_ERRORS,
+    PROGRAM_EVENT_KINDS,
+    SCHEMA_ENCODING,
+    TOPIC_CONNECTION,
+    TOPIC_FINDING,
+    TOPIC_PROGRAM_EVENT,
+    TraceMetadata,
+    schema_bytes,
+)
+
+LIBRARY = f"{LIBRARY_PREFIX}{__version__}"
+
+# Durability rests on mcap's public ``Writer.flush()`` (finish the open chunk, write it, flush the
+# stream). Older mcap releases lack it; fail at import with a clear reason rather than silently
+# keeping a whole chunk in memory. tests/test_trace_writer.py pins the behaviour we rely on.
+if not callable(getattr(Writer, "flush", None)):  # pragma: no cover - depends on the installed mcap
+    raise ImportError("arcsmm traces need mcap with Writer.flush() (mcap >= 1.6)")
+
+# Flush at least this often on writes. Half the spec's one second, so that "frames older than
+# 1 s survive a SIGKILL" holds even when the next write comes late or the 1 s timer jitters.
+DEFAULT_FLUSH_INTERVAL_S = 0.5
+# Chunks also close when this big (uncompressed), which bounds the writer's memory on bursts.
+DEFAULT_CHUNK_SIZE = 256 * 1024
+
+# A Message record's bytes besides its data (opcode, length, channel, sequence, two times).
+MESSAGE_RECORD_OVERHEAD = 1 + 8 + 2 + 4 + 8 + 8
+
+Annotator = Callable[[bytes, str], "tuple[int | None, int | None]"]
+
+
+class TraceWriterClosed(RuntimeError):
+    """A write after :meth:`TraceWriter.close`."""
+
+
+class TraceWriter:
+    """One MCAP trace: header, ``arcsmm.trace`` metadata, then chunks of messages, then summary.
+
+    Every message lands in a chunk. A chunk is closed and handed to the OS (``write(2)``) by
+    :meth:`flush`, by any write when ``flush_interval_s`` passed since the last flush, before an
+    attachment, and when it outgrows ``chunk_size``. A connection close or reset does not flush by
+    itself: flushes are coalesced (trace-format.md), so a thousand short connections in a second make
+    a couple of chunks, not a thousand (the writer keeps every chunk's index in memory for the
+    summary). The caller's timer (:meth:`flush` every 0.5 s, or ``auto_flush``) writes the close.
+    """
+
+    def __init__(
+        self,
+        output: str | os.PathLike[str] | IO[bytes],
+        metadata: TraceMetadata,
+        *,
+        flush_interval_s: float = DEFAULT_FLUSH_INTERVAL_S,
+        chunk_size: int = DEFAULT_CHUNK_SIZE,
+        compress: bool = True,
+        fsync: bool = False,
+        monotonic: Callable[[], float] = time.monotonic,
+        annotate: Annotator | None = None,
+        auto_flush: bool = False,
+    ) -> None:
+        """``fsync`` also survives power loss (a SIGKILL needs only the write); ``monotonic`` is the
+        real-time source of the flush rule, injectable for tests; ``annotate`` replaces the codec;
+        ``auto_flush`` starts a daemon thread that flushes every ``flush_interval_s``, for callers
+        that have no timer of their own (the write rule alone cannot flush a trace gone quiet)."""
+        self._wrapped = False
+        if isinstance(output, (str, os.PathLike)):
+            self._stream: IO[bytes] = open(output, "wb")
+            self._owns_stream = True
+        else:
+            self._owns_stream = False
+            if isinstance(output, io.RawIOBase):
+                # Wrap it ourselves (mcap would, out of our reach) so close() can flush the buffer.
+                self._stream = io.BufferedWriter(output)
+                self._wrapped = True
+            else:
+                self._stream = output
+        self._lock = threading.Lock()
+        self._flush_interval_s = flush_interval_s
+        self._fsync = fsync
+        self._monotonic = monotonic
+        self._annotate = annotate or frame_annotation
+        self._closed = False
+        self._unflushed = 0   # bytes of messages in the open chunk (uncompressed)
+        self._sequences: dict[int, int] = {}
+        self._channel_ids: dict[str, int] = {}
+        self._schema_ids: dict[str, int] = {}
+        self.metadata = metadata
+        self._writer = Writer(
+            self._stream,
+            chunk_size=chunk_size,
+            compression=CompressionType.ZSTD if compress else CompressionType.NONE,
+        )
+        self._writer.start(profile=PROFILE, library=LIBRARY)
+        # Right after the header and before any message: a file cut short still carries it.
+        self._writer.add_metadata(METADATA_NAME, metadata.to_dict())
+        for spec in CHANNELS:
+            if spec.required:
+                self._channel_id(spec.topic)
+        # Header and metadata reach the OS now; schemas/channels wait in the first chunk.
+        self._flush_locked()
+        self._stop = threading.Event()
+        self._flusher: threading.Thread | None = None
+        if auto_flush:
+            self._flusher = threading.Thread(target=self._flush_loop, name="trace-flush", daemon=True)
+            self._flusher.start()
+
+    # --- context manager ---------------------------------------------------------------------
+
+    def __enter__(self) -> "TraceWriter":
+        return self
+
+    def __exit__(self, *exc_info: object) -> None:
+        self.close()
+
+    # --- messages ----------------------------------------------------------------------------
+
+    def frame(self, conn: int, direction: str, data: bytes, log_time_ns: int, partial: bool = False,
+              annotation: tuple[int | None, int | None] | None = None) -> int:
+        """Record one frame (``data`` exactly as on the wire, with its ``\\r`` unless partial).
+
+        ``annotation`` stores this ``(cmd, status)`` instead of the annotator's: a copy keeps its
+        source's annotations, right or wrong (TRC-005), and a test can write a wrong one.
+        Returns the message's sequence number on its channel."""
+        topic = DIRECTION_TOPIC.get(direction)
+        if topic is None:
+            raise ValueError(f"direction must be 'request' or 'response', got {direction!r}")
+        _check_conn(conn)
+        data = bytes(data)
+        try:
+            cmd, status = annotation if annotation is not None else self._annotate(data, direction)
+        except Exception:  # noqa: BLE001 - a recorder never drops a frame over its annotation;
+            cmd, status = None, None  # TRC-005 reports the disagreement when the trace is checked
+        message: dict[str, Any] = {"conn": conn}
+        if data.isascii():
+            message["text"] = data.decode("ascii")
+        else:
+            message["b64"] = base64.b64encode(data).decode("ascii")
+        if partial:
+            message["partial"] = True
+        message["cmd"] = cmd
+        message["status"] = status
+        return self._write(topic, message, log_time_ns)
+
+    def connection(self, conn: int, event: str, peer: str, log_time_ns: int) -> int:
+        """Record a connection opened, closed or reset. Like any write, it flushes only when
+        ``flush_interval_s`` passed since the last flush (coalesced; the timer does the rest)."""
+        _check_conn(conn)
+        if event not in CONNECTION_EVENTS:
+            raise ValueError(f"connection event must be one of {CONNECTION_EVENTS}, got {event!r}")
+        return self._write(TOPIC_CONNECTION, {"conn": conn, "event": event, "peer": str(peer)}, log_time_ns)
+
+    def program_event(self, event: Mapping[str, Any], log_time_ns: int) -> int:
+        """Record a robot program event (``conn``, ``kind``, ``name`` required; see trace-format.md)."""
+        for key in ("conn", "kind", "name"):
+            if key not in event:
+                raise ValueError(f"program event lacks {key!r}")
+        if event["conn"] is not None:
+            _check_conn(event["conn"])
+        if event["kind"] not in PROGRAM_EVENT_KINDS:
+            raise ValueError(f"program event kind must be one of {PROGRAM_EVENT_KINDS}, got {event['kind']!r}")
+        if event.get("error") not in (None, *PROGRAM_EVENT_ERRORS):
+            raise ValueError(f"program event error must be one of {PROGRAM_EVENT_ERRORS} or None")
+        message = {
+            "conn": event["conn"],
+            "kind": event["kind"],
+            "name": str(event["name"]),
+            "args": list(event.get("args", [])),
+            "result": event.get("result"),
+            "g_mm_status": event.get("g_mm_status"),
+            "error": event.get("error"),
+        }
+        return self._write(TOPIC_PROGRAM_EVENT, message, log_time_ns)
+
+    def finding(
+        self,
+        message: str,
+        log_time_ns: int,
+        *,
+        level: int | str = "WARNING",
+        name: str = "arcsmm",
+        file: str = "",
+        line: int = 0,
+    ) -> int:
+        """Record a conformance finding as a ``foxglove.Log`` (for ``check --annotate``)."""
+        level_value = LOG_LEVELS.get(level) if isinstance(level, str) else level
+        if level_value not in LOG_LEVELS.values():
+            raise ValueError(f"level must be one of {list(LOG_LEVELS)} or 0-5, got {level!r}")
+        sec, nsec = divmod(int(log_time_ns), 1_000_000_000)
+        log = {
+            "timestamp": {"sec": sec, "nsec": nsec},
+            "level": level_value,
+            "message": str(message),
+            "name": str(name),
+            "file": str(file),
+            "line": int(line),
+        }
+        return self._write(TOPIC_FINDING, log, log_time_ns)
+
+    def attach(self, name: str, media_type: str | None, data: bytes, log_time_ns: int) -> None:
+        """Add an attachment (``scene.json``, ``program.lua``, ``capture.pcap``, ...).
+
+        ``media_type`` None takes the spec's type for a known name. The open chunk is written
+        first so that file order stays causal order."""
+        if media_type is None:
+            media_type = ATTACHMENT_MEDIA_TYPES.get(name, "application/octet-stream")
+        with self._lock:
+            self._check_open()
+            self._writer.flush()
+            self._writer.add_attachment(
+                create_time=int(log_time_ns), log_time=int(log_time_ns),
+                name=name, media_type=media_type, data=bytes(data),
+            )
+            self._flush_locked()
+
+    # --- durability --------------------------------------------------------------------------
+
+    def flush(self) -> None:
+        """End the open chunk (if it holds a message) and hand everything to the OS.
+
+        Cheap when nothing is pending, so a 1 s timer may call it unconditionally."""
+        with self._lock:
+            if not self._closed:
+                self._flush_locked()
+
+    def flush_if_due(self) -> bool:
+        """Flush when ``flush_interval_s`` passed since the last flush; True when it flushed."""
+        with self._lock:
+            if self._closed or self._monotonic() - self._last_flush < self._flush_interval_s:
+                return False
+            self._flush_locked()
+            return True
+
+    def close(self) -> None:
+        """Write the last chunk, the summary and the footer; close the file if we opened it."""
+        self._stop.set()
+        if self._flusher is not None and self._flusher is not threading.current_thread():
+            self._flusher.join()
+        with self._lock:
+            if self._closed:
+                return
+            self._closed = True
+            self._writer.finish()
+            self._stream.flush()
+            if self._fsync:
+                _fsync(self._stream)
+            if self._owns_stream:
+                self._stream.close()
+            elif self._wrapped:
+                self._stream.detach()  # type: ignore[attr-defined]  # leave the caller's raw file open
+
+    @property
+    def closed(self) -> bool:
+        return self._closed
+
+    @property
+    def size(self) -> int:
+        """About how big the file is: the bytes handed to the output, plus the open chunk's messages
+        uncompressed (an overestimate by at most ``chunk_size``). The stream's part is 0 for an
+        output that cannot tell its position."""
+        with self._lock:
+            return self._position() + self._unflushed
+
+    def _position(self) -> int:
+        try:
+            return self._stream.tell()
+        except (OSError, ValueError, AttributeError):
+            return 0
+
+    # --- internals ---------------------------------------------------------------------------
+
+    def _flush_loop(self) -> None:
+        while not self._stop.wait(self._flush_interval_s):
+            self.flush()
+
+    def _write(self, topic: str, message: Mapping[str, Any], log_time_ns: int) -> int:
+        payload = json.dumps(message, separators=(",", ":"), ensure_ascii=True).encode("ascii")
+        log_time_ns = int(log_time_ns)
+        with self._lock:
+            self._check_open()
+            channel_id = self._channel_id(topic)
+            sequence = self._sequences[channel_id] + 1
+            self._sequences[channel_id] = sequence
+            before = self._position()
+            self._writer.add_message(
+                channel_id=channel_id, log_time=log_time_ns, data=payload,
+                publish_time=log_time_ns, sequence=sequence,
+            )
+            if self._position() != before:
+                self._unflushed = 0   # the chunk outgrew chunk_size and was written
+            self._unflushed += len(payload) + MESSAGE_RECORD_OVERHEAD
+            if self._monotonic() - self._last_flush >= self._flush_interval_s:
+                self._flush_locked()
+            return sequence
+
+    def _channel_id(self, topic: str) -> int:
+        """The channel for a topic, registered (with its schema) on first use. Caller holds the lock
+        or is the constructor. Optional channels appear only in traces that use them."""
+        channel_id = self._channel_ids.get(topic)
+        if channel_id is None:
+            spec = CHANNEL_BY_TOPIC[topic]
+            schema_id = self._schema_ids.get(spec.schema_name)
+            if schema_id is None:
+                schema_id = self._writer.register_schema(
+                    name=spec.schema_name, encoding=SCHEMA_ENCODING, data=schema_bytes(spec.schema_name)
+                )
+                self._schema_ids[spec.schema_name] = schema_id
+            channel_id = self._writer.register_channel(
+                topic=topic, message_encoding=MESSAGE_ENCODING, schema_id=schema_id
+            )
+            self._channel_ids[topic] = channel_id
+            self._sequences[channel_id] = 0
+        return channel_id
+
+    def _flush_locked(self) -> None:
+        self._writer.flush()  # ends the open chunk, writes it, flushes the stream to the OS
+        if self._fsync:
+            _fsync(self._stream)
+        self._last_flush = self._monotonic()
+        self._unflushed = 0
+
+    def _check_open(self) -> None:
+        if self._closed:
+            raise TraceWriterClosed("trace writer is closed")
+
+
+def _check_conn(conn: object) -> None:
+    if isinstance(conn, bool) or not isinstance(conn, int) or conn < 1:
+        raise ValueError(f"conn must be an integer >= 1, got {conn!r}")
+
+
+def _fsync(stream: IO[bytes]) -> None:
+    try:
+        os.fsync(stream.fileno())
+    except (AttributeError, OSError, ValueError):
+        pass  # not a real file (BytesIO): nothing to sync
+
+
+def create_trace(path: str | os.PathLike[str], metadata: TraceMetadata, **options: Any) -> TraceWriter:
+    """A :class:`TraceWriter` on ``path`` for a command: a file that cannot be created is bad
+    input, one line and exit 2 (``UsageError``), not a traceback."""
+    from arcsmm.errors import UsageError
+    try:
+        return TraceWriter(path, metadata, **options)
+    except OSError as exc:
+        raise UsageError(f"cannot write trace {os.fspath(path)}: {exc.strerror or exc}") from None

@@ -1,0 +1,513 @@
+"""Scenes: the simulated vision system's world, loaded from YAML/JSON and validated.
+
+A scene is checked against the published JSON Schema (``data/scene_schema.json``) and then
+against the rules a schema cannot say (one Vision Move per path, output kind vs results,
+property_config syntax, error rules a command may use); every error names the field as a
+path. Only :func:`load_scene` reads files; the rest is pure and knows nothing of the protocol state.
+"""
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from types import MappingProxyType
+from typing import Any, Literal, Mapping
+
+import jsonschema
+import yaml
+
+from ..protocol import catalog as cat
+from ..protocol import status as st
+from ..protocol.bounded_data import DataLimitError, check_depth, document_validator, load_json, load_yaml
+from ..protocol.numbers import NumberFormatError, is_float_text, parse_int, parse_number
+from ..protocol.poses import DEFAULT_CONVENTION
+
+BUILTIN_SCENES = {"demo": "scene_demo.yaml", "certification": "scene_certification.yaml"}
+SCHEMA_FILE = "scene_schema.json"
+DATA_PACKAGE = "arcsmm.conformance.data"
+QUATERNION_NORM_TOLERANCE = 0.01     # hand-typed quaternions (0.7071) are close to unit, typos are not
+
+Num = int | float
+Pose6 = tuple[float, float, float, float, float, float]
+
+
+class SceneError(ValueError):
+    """A scene that cannot be used; the message names the field (``projects.1.recipes[0]``)."""
+
+    def __init__(self, path: str, problem: str, source: str | None = None) -> None:
+        where = f"{source}: " if source else ""
+        super().__init__(f"{where}{path or '(top level)'}: {problem}")
+        self.path = path
+        self.problem = problem
+
+
+# ------------------------------------------------------------------------------ values
+def concat_ports(ports: Mapping[str, tuple[Num, ...]]) -> tuple[Num, ...]:
+    """Custom ports concatenated in alphabetical order of port name (protocol.md §4)."""
+    return tuple(v for name in sorted(ports) for v in ports[name])
+
+
+@dataclass(frozen=True)
+class VisionObject:
+    """A vision point as Mech-Vision holds it: quaternion pose ``[x, y, z, qw, qx, qy, qz]`` (mm)."""
+    pose: tuple[float, ...]
+    label: int = 0
+    tool_id: int = 0
+    speed: Num = 100                  # percent: a number (12.5), not only an integer
+    ports: Mapping[str, tuple[Num, ...]] = field(default_factory=lambda: MappingProxyType({}))
+
+    @property
+    def custom(self) -> tuple[Num, ...]:
+        return concat_ports(self.ports)
+
+
+@dataclass(frozen=True)
+class PathWaypoint:
+    """A planned waypoint: a robot pose in both forms (joints, TCP), no flip."""
+    joints: Pose6
+    tcp: Pose6
+    motion_type: int = 1
+    tool_id: int = 0
+    speed: Num = 100                  # percent: a number (12.5), not only an integer
+    label: int = 0
+    vision_move: bool = False
+    plan: tuple[Num, ...] | None = None          # 21 values on the Vision Move waypoint
+    ports: Mapping[str, tuple[Num, ...]] = field(default_factory=lambda: MappingProxyType({}))
+
+    @property
+    def custom(self) -> tuple[Num, ...]:
+        return concat_ports(self.ports)
+
+    def pose(self, joints: bool) -> Pose6:
+        return self.joints if joints else self.tcp
+
+
+@dataclass(frozen=True)
+class RunResult:
+    """What one run produces: vision points or a path, and a DO list (≤ 64 entries)."""
+    objects: tuple[VisionObject, ...] = ()
+    path: tuple[PathWaypoint, ...] = ()
+    do_list: tuple[int, ...] = ()
+
+    def do_list_64(self) -> tuple[int, ...]:
+        return self.do_list + (-1,) * (cat.DO_LIST_LEN - len(self.do_list))
+
+
+def _result_for_run(runs: tuple[RunResult, ...], run: int) -> RunResult:
+    return runs[(run - 1) % len(runs)] if runs else RunResult()
+
+
+@dataclass(frozen=True)
+class VisionProject:
+    id: int
+    output: Literal["vision_points", "path_planning"]
+    runs: tuple[RunResult, ...]
+    name: str = ""
+    recipes: tuple[int, ...] = ()
+    read_object_dimensions: bool = False
+    notify: int | None = None
+
+    @property
+    def path_planning(self) -> bool:
+        return self.output == "path_planning"
+
+    def result_for_run(self, run: int) -> RunResult:
+        """Run ``run`` (1-based) uses entry (run − 1) modulo the number of runs listed."""
+        return _result_for_run(self.runs, run)
+
+
+PropertyValue = int | float | str
+
+
+def property_value(text: str) -> PropertyValue:
+    """A write line's value: a number when the text is one (an int without a decimal point, else
+    a float: what 207 answers), otherwise the text (a property only 208 sets)."""
+    return parse_number(text) if is_float_text(text) else text
+
+
+@dataclass(frozen=True)
+class PropertyConfig:
+    """The property_config file behind 207/208: write IDs set (step, key) = value, read IDs read one.
+    Every (step, key) a read ID reads is written, if at all, with numbers only (207 answers a number)."""
+    writes: Mapping[int, tuple[tuple[int, str, PropertyValue], ...]] = field(default_factory=lambda: MappingProxyType({}))
+    reads: Mapping[int, tuple[int, str]] = field(default_factory=lambda: MappingProxyType({}))
+    text: str = ""
+
+    def initial_values(self) -> dict[tuple[int, str], PropertyValue]:
+        """Each (step, key) starts at the value of its last write line in the file, so a read
+        answers "as written in the file" even before any 208 (certification.md)."""
+        values: dict[tuple[int, str], PropertyValue] = {}
+        for lines in self.writes.values():
+            for step, key, value in lines:
+                values[(step, key)] = value
+        return values
+
+
+@dataclass(frozen=True)
+class VizProject:
+    auto_load: bool = False
+    runs: tuple[RunResult, ...] = ()
+    branch_steps: Mapping[int, int] = field(default_factory=lambda: MappingProxyType({}))
+    index_steps: Mapping[int, int] = field(default_factory=lambda: MappingProxyType({}))
+    property_config: PropertyConfig = field(default_factory=PropertyConfig)
+    notify: int | None = None
+
+    def result_for_run(self, run: int) -> RunResult:
+        return _result_for_run(self.runs, run)
+
+
+@dataclass(frozen=True)
+class CalibrationPoint:
+    flange: Pose6
+    joints: Pose6
+
+
+@dataclass(frozen=True)
+class SystemStatusFlags:
+    vision_open: bool = True
+    viz_open: bool = True
+    cameras_ok: bool = True
+
+
+@dataclass(frozen=True)
+class ErrorRule:
+    """Answer ``<command>,<status>`` on matching requests (see docs/scenes.md, "Error injection")."""
+    command: int
+    status: int
+    project: int | None = None
+    run: int | None = None
+    nth: int = 1
+    times: int | None = None         # None = unlimited
+    description: str = ""
+
+    def fires_on(self, match_number: int) -> bool:
+        """Whether the ``match_number``-th (1-based) matching request gets the error."""
+        if match_number < self.nth:
+            return False
+        return self.times is None or match_number < self.nth + self.times
+
+
+@dataclass(frozen=True)
+class Scene:
+    name: str
+    max_per_reply: int
+    projects: Mapping[int, VisionProject]
+    viz: VizProject
+    calibration: tuple[CalibrationPoint, ...]
+    system_status: SystemStatusFlags
+    errors: tuple[ErrorRule, ...]
+    euler: str = DEFAULT_CONVENTION
+    description: str = ""
+    document: Mapping[str, Any] = field(default_factory=lambda: MappingProxyType({}), compare=False)
+
+    def to_json(self) -> str:
+        """The validated document as JSON (the trace's ``scene.json`` attachment)."""
+        return json.dumps(_thaw(self.document), indent=2, sort_keys=True)
+
+
+# ---------------------------------------------------------------------------- loading
+def schema() -> dict:
+    """The published scene JSON Schema (draft 2020-12)."""
+    return json.loads(resources.files(DATA_PACKAGE).joinpath(SCHEMA_FILE).read_text(encoding="utf-8"))
+
+
+def load_scene(source: str | Path) -> Scene:
+    """A built-in name (``demo``, ``certification``) or a path to a ``.yaml``/``.yml``/``.json`` file."""
+    text_source = str(source)
+    if text_source in BUILTIN_SCENES:
+        text = resources.files(DATA_PACKAGE).joinpath(BUILTIN_SCENES[text_source]).read_text(encoding="utf-8")
+        return parse_scene(text, text_source, fmt="yaml", default_name=text_source)
+    path = Path(source)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise SceneError("", f"cannot read scene file: {exc.strerror or exc}", text_source) from None
+    fmt = "json" if path.suffix.lower() == ".json" else "yaml"
+    return parse_scene(text, text_source, fmt=fmt, default_name=path.stem)
+
+
+def parse_scene(text: str, source: str = "<scene>", fmt: Literal["yaml", "json"] = "yaml",
+                default_name: str = "scene") -> Scene:
+    try:
+        doc = load_json(text) if fmt == "json" else load_yaml(text)
+    except (json.JSONDecodeError, yaml.YAMLError) as exc:
+        raise SceneError("", f"not valid {fmt.upper()}: {exc}", source) from None
+    except DataLimitError as exc:
+        raise SceneError("", f"refused: {exc}", source) from None
+    return scene_from_document(doc, source, default_name)
+
+
+def scene_from_document(doc: Any, source: str = "<scene>", default_name: str = "scene") -> Scene:
+    """A parsed document (dict) → a validated :class:`Scene`."""
+    if doc is None:
+        doc = {}
+    if not isinstance(doc, dict):
+        raise SceneError("", f"a scene is a mapping, got {type(doc).__name__}", source)
+    try:
+        check_depth(doc)    # a scene from a trace attachment has not been through load_json's bounds
+    except DataLimitError as exc:
+        raise SceneError("", f"refused: {exc}", source) from None
+    doc = _normalize_keys(doc, source)
+    validator = document_validator(schema())
+    errors = sorted(validator.iter_errors(doc), key=lambda e: (list(map(str, e.absolute_path)), e.message))
+    if errors:
+        err = _most_specific(errors[0])
+        raise SceneError(_path(err.absolute_path), _message(err), source)
+    try:
+        return _build(doc, default_name)
+    except SceneError as exc:
+        raise SceneError(exc.path, exc.problem, source) from None
+
+
+def _most_specific(err: jsonschema.ValidationError) -> jsonschema.ValidationError:
+    best = jsonschema.exceptions.best_match([err, *err.context]) if err.context else err
+    return best
+
+
+_MESSAGE_LIMIT = 300   # jsonschema quotes the whole offending value; a scene's can be megabytes
+
+
+def _message(err: jsonschema.ValidationError) -> str:
+    if err.validator == "additionalProperties":
+        text = err.message.replace("Additional properties are not allowed", "unknown key(s):")
+    elif "propertyNames" in err.absolute_schema_path:
+        text = f"{err.instance!r} is not a valid key here: expected {err.schema.get('description', 'another key')}"
+    else:
+        text = err.message
+    return text if len(text) <= _MESSAGE_LIMIT else text[:_MESSAGE_LIMIT] + " ..."
+
+
+def _path(parts) -> str:
+    out = ""
+    for part in parts:
+        out += f"[{part}]" if isinstance(part, int) else (f".{part}" if out else str(part))
+    return out
+
+
+_INT_KEYED = ("projects",)
+_VIZ_INT_KEYED = ("branch_steps", "index_steps")
+
+
+def _normalize_keys(doc: dict, source: str) -> dict:
+    """YAML lets integer keys through as ints; JSON Schema validates object keys as strings."""
+    doc = dict(doc)
+
+    def stringify(mapping: Any, path: str) -> Any:
+        if not isinstance(mapping, dict):
+            return mapping
+        out = {}
+        for k, v in mapping.items():
+            if isinstance(k, bool) or not isinstance(k, (int, str)):
+                raise SceneError(f"{path}.{k}", "keys must be integer IDs", source)
+            out[str(k)] = v
+        return out
+
+    for key in _INT_KEYED:
+        if key in doc:
+            doc[key] = stringify(doc[key], key)
+    if isinstance(doc.get("viz"), dict):
+        viz = dict(doc["viz"])
+        for key in _VIZ_INT_KEYED:
+            if key in viz:
+                viz[key] = stringify(viz[key], f"viz.{key}")
+        doc["viz"] = viz
+    return doc
+
+
+# ------------------------------------------------------------------------- building
+def _ports(raw: Mapping[str, list] | None) -> Mapping[str, tuple[Num, ...]]:
+    return MappingProxyType({k: tuple(v) for k, v in (raw or {}).items()})
+
+
+def _finite(values: list, path: str) -> tuple:
+    for i, v in enumerate(values):
+        if not math.isfinite(v):
+            raise SceneError(f"{path}[{i}]", f"{v!r} is not a finite number")
+    return tuple(values)
+
+
+def _object(raw: dict, path: str) -> VisionObject:
+    pose = _finite(raw["pose"], f"{path}.pose")
+    norm = math.sqrt(sum(float(v) ** 2 for v in pose[3:]))
+    if abs(norm - 1.0) > QUATERNION_NORM_TOLERANCE:
+        raise SceneError(f"{path}.pose", f"quaternion (qw, qx, qy, qz) = {pose[3:]} has norm {norm:.4f}, "
+                                         "expected unit length (is qw first?)")
+    for name, values in (raw.get("custom") or {}).items():
+        _finite(values, f"{path}.custom.{name}")
+    return VisionObject(tuple(float(v) for v in pose), raw.get("label", 0), raw.get("tool_id", 0),
+                        raw.get("speed", 100), _ports(raw.get("custom")))
+
+
+def _waypoint(raw: dict, path: str) -> PathWaypoint:
+    joints = _finite(raw["joints"], f"{path}.joints")
+    tcp = _finite(raw["tcp"], f"{path}.tcp")
+    for i, v in enumerate(joints):
+        if abs(v) > 360:
+            raise SceneError(f"{path}.joints[{i}]", f"{v} is outside ±360° (VAL-001)")
+    for i, v in enumerate(tcp[3:], start=3):
+        if abs(v) > 360:
+            raise SceneError(f"{path}.tcp[{i}]", f"{v} is outside ±360° (VAL-001)")
+    vm = bool(raw.get("vision_move", False))
+    plan = raw.get("plan")
+    if plan is not None and not vm:
+        raise SceneError(f"{path}.plan", "plan data belongs to the Vision Move waypoint only (set vision_move: true)")
+    if vm:
+        plan = tuple(plan) if plan is not None else (0,) * cat.PLAN_DATA_LEN
+        _finite(list(plan), f"{path}.plan")
+        for i, v in enumerate(plan[:10]):
+            if not float(v).is_integer():
+                raise SceneError(f"{path}.plan[{i}]", f"{v} must be an integer (the first 10 plan values are labels)")
+        plan = tuple(int(v) if i < 10 else v for i, v in enumerate(plan))
+    for name, values in (raw.get("custom") or {}).items():
+        _finite(values, f"{path}.custom.{name}")
+    return PathWaypoint(tuple(float(v) for v in joints), tuple(float(v) for v in tcp), raw.get("motion_type", 1),
+                        raw.get("tool_id", 0), raw.get("speed", 100), raw.get("label", 0), vm, plan,
+                        _ports(raw.get("custom")))
+
+
+def _result(raw: dict, path: str, allow_objects: bool, allow_path: bool, what: str) -> RunResult:
+    if raw.get("objects") and not allow_objects:
+        raise SceneError(f"{path}.objects", f"{what} has no vision-point output; give 'path' instead")
+    if raw.get("path") and not allow_path:
+        raise SceneError(f"{path}.path", f"{what} has no Path Planning step (output: vision_points); give 'objects'")
+    objects = tuple(_object(o, f"{path}.objects[{i}]") for i, o in enumerate(raw.get("objects") or ()))
+    waypoints = tuple(_waypoint(w, f"{path}.path[{i}]") for i, w in enumerate(raw.get("path") or ()))
+    vms = [i for i, w in enumerate(waypoints) if w.vision_move]
+    if len(vms) > 1:
+        raise SceneError(f"{path}.path[{vms[1]}].vision_move", f"a path has at most one Vision Move waypoint "
+                                                               f"(already at path[{vms[0]}])")
+    return RunResult(objects, waypoints, tuple(raw.get("do_list") or ()))
+
+
+def _runs(raw: dict, path: str, allow_objects: bool, allow_path: bool, what: str,
+          required: bool = True) -> tuple[RunResult, ...]:
+    if "results" in raw and "runs" in raw:
+        raise SceneError(f"{path}.runs", "give either 'results' (every run) or 'runs' (one per run), not both")
+    if "results" in raw:
+        return (_result(raw["results"], f"{path}.results", allow_objects, allow_path, what),)
+    if "runs" in raw:
+        return tuple(_result(r, f"{path}.runs[{i}]", allow_objects, allow_path, what)
+                     for i, r in enumerate(raw["runs"]))
+    if required:
+        raise SceneError(path, f"{what} needs 'results' (every run) or 'runs' (one per run)")
+    return ()
+
+
+def parse_property_config(text: str, path: str = "viz.property_config") -> PropertyConfig:
+    """``write,configId,stepId,key,value`` / ``read,configId,stepId,key`` lines. A line that starts
+    with ``#`` (after leading whitespace) is a comment, as the vendor's page says; a ``#`` anywhere
+    else is part of the line (a value may contain one)."""
+    writes: dict[int, list[tuple[int, str, PropertyValue]]] = {}
+    reads: dict[int, tuple[int, str]] = {}
+    read_lines: dict[tuple[int, str], int] = {}        # (step, key) -> the line that reads it
+    text_values: dict[tuple[int, str], tuple[int, str]] = {}   # (step, key) -> a line writing text
+    for lineno, line in enumerate(text.splitlines(), start=1):
+        body = line.strip()
+        if not body or body.startswith("#"):
+            continue
+        where = f"{path} line {lineno}"
+        parts = [p.strip() for p in body.split(",")]
+        kind = parts[0].lower()
+        expected = {"write": 5, "read": 4}.get(kind)
+        if expected is None:
+            raise SceneError(where, f"{parts[0]!r}: a line starts with 'write' or 'read'")
+        if len(parts) != expected:
+            layout = "write,configId,stepId,key,value" if kind == "write" else "read,configId,stepId,key"
+            raise SceneError(where, f"expected {layout} ({expected} fields), got {len(parts)}")
+        try:
+            config_id, step = parse_int(parts[1]), parse_int(parts[2])
+        except NumberFormatError:
+            raise SceneError(where, "configId and stepId are integers") from None
+        if config_id < 1:
+            raise SceneError(where, f"config ID {config_id}: a config ID is a positive integer")
+        if not parts[3]:
+            raise SceneError(where, "empty property key")
+        if kind == "write":
+            if config_id in reads:
+                raise SceneError(where, f"config ID {config_id} is already a read ID")
+            if not parts[4]:
+                raise SceneError(where, "empty value")
+            value = property_value(parts[4])
+            if isinstance(value, str):
+                text_values.setdefault((step, parts[3]), (lineno, value))
+            writes.setdefault(config_id, []).append((step, parts[3], value))
+        else:
+            if config_id in reads:
+                raise SceneError(where, f"read IDs are unique; {config_id} is already used")
+            if config_id in writes:
+                raise SceneError(where, f"config ID {config_id} is already a write ID")
+            reads[config_id] = (step, parts[3])
+            read_lines.setdefault((step, parts[3]), lineno)
+    for target, lineno in read_lines.items():
+        if target in text_values:
+            at, value = text_values[target]
+            raise SceneError(f"{path} line {at}", f"{value!r} is not a decimal number, but read line {lineno} "
+                                                  f"reads step {target[0]} / {target[1]!r}: 207 answers numbers")
+    return PropertyConfig(MappingProxyType({k: tuple(v) for k, v in writes.items()}), MappingProxyType(reads), text)
+
+
+_VISION_PROJECT_COMMANDS = frozenset({101, 102, 103, 105, 106, 110, 111, 501})
+
+
+def _error_rule(raw: dict, path: str) -> ErrorRule:
+    cmd = raw["command"]
+    spec = cat.COMMANDS.get(cmd)
+    if spec is None:
+        raise SceneError(f"{path}.command", f"{cmd} is not a catalogued command")
+    if cmd == 601:
+        raise SceneError(f"{path}.command", "601 never answers an error (protocol.md §4)")
+    code = raw["status"]
+    ranges = {"vision": st.VISION_ERROR_RANGES, "viz": st.VIZ_ERROR_RANGES,
+              "calibration": st.CALIB_ERROR_RANGES}.get(spec.system, (range(3001, 3097),))
+    if st.in_success_range(code) or not any(code in r for r in ranges):
+        allowed = ", ".join(f"{r.start}–{r.stop - 1}" for r in ranges)
+        raise SceneError(f"{path}.status", f"{code} is not an error code {cmd} may answer (allowed: {allowed})")
+    if "project" in raw and cmd not in _VISION_PROJECT_COMMANDS:
+        raise SceneError(f"{path}.project", f"{cmd} carries no project ID")
+    if "run" in raw and spec.system not in ("vision", "viz"):
+        raise SceneError(f"{path}.run", f"{cmd} belongs to no Mech-Vision / Mech-Viz run")
+    if "run" in raw and spec.system == "vision" and "project" not in raw:
+        raise SceneError(f"{path}.run", "a Mech-Vision run is counted per project; give 'project' too")
+    nth = raw.get("nth", 1)
+    times = raw.get("times", 1 if "nth" in raw else None)
+    return ErrorRule(cmd, code, raw.get("project"), raw.get("run"), nth, times, raw.get("description", ""))
+
+
+def _build(doc: dict, default_name: str) -> Scene:
+    projects: dict[int, VisionProject] = {}
+    for key, raw in (doc.get("projects") or {}).items():
+        pid = int(key)
+        path = f"projects.{key}"
+        pp = raw["output"] == "path_planning"
+        projects[pid] = VisionProject(
+            pid, raw["output"], _runs(raw, path, not pp, pp, f"project {pid}"), raw.get("name", ""),
+            tuple(raw.get("recipes") or ()), bool(raw.get("read_object_dimensions", False)), raw.get("notify"))
+    if "viz" in doc:
+        raw = doc["viz"]
+        viz = VizProject(
+            bool(raw.get("auto_load", True)), _runs(raw, "viz", False, True, "the Mech-Viz project", required=False),
+            MappingProxyType({int(k): v for k, v in (raw.get("branch_steps") or {}).items()}),
+            MappingProxyType({int(k): v for k, v in (raw.get("index_steps") or {}).items()}),
+            parse_property_config(raw.get("property_config", "")), raw.get("notify"))
+    else:
+        viz = VizProject()
+    calib = tuple(CalibrationPoint(tuple(map(float, _finite(p["flange"], f"calibration.points[{i}].flange"))),
+                                   tuple(map(float, _finite(p["joints"], f"calibration.points[{i}].joints"))))
+                  for i, p in enumerate((doc.get("calibration") or {}).get("points") or ()))
+    flags = doc.get("system_status") or {}
+    system = SystemStatusFlags(flags.get("vision_open", True), flags.get("viz_open", True), flags.get("cameras_ok", True))
+    errors = tuple(_error_rule(r, f"errors[{i}]") for i, r in enumerate(doc.get("errors") or ()))
+    return Scene(doc.get("name", default_name), doc.get("max_per_reply", cat.DEFAULT_MAX_PER_REPLY),
+                 MappingProxyType(projects), viz, calib, system, errors, doc.get("euler", DEFAULT_CONVENTION),
+                 doc.get("description", ""), MappingProxyType(doc))
+
+
+def _thaw(obj: Any) -> Any:
+    if isinstance(obj, Mapping):
+        return {str(k): _thaw(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_thaw(v) for v in obj]
+    return obj
+
