@@ -19,7 +19,7 @@ from pathlib import Path
 from mcap.reader import make_reader
 
 from arcsmm.conformance.trace.synthetic import SyntheticTrace
-from arcsmm.conformance.trace.checking import check_trace
+from arcsmm.conformance.report.checking import check_trace
 from arcsmm.conformance.trace.reader import open_trace
 
 Z6 = "0,0,0,0,0,0"

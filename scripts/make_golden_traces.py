@@ -13,7 +13,7 @@ import json
 import sys
 from pathlib import Path
 
-from arcsmm.conformance.trace.checking import check_trace
+from arcsmm.conformance.report.checking import check_trace
 from arcsmm.traces.golden_cases import CASES, build_case
 
 ROOT = Path(__file__).resolve().parent.parent

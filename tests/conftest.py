@@ -3,10 +3,11 @@ from __future__ import annotations
 
 import pytest
 
-from arcsmm.conformance.vision.scene import load_scene
+from arcsmm.conformance.scene_files import load_scene
 from arcsmm.conformance.net.server import ServerThread
 from arcsmm.conformance.vision.system import VisionSystem
 from arcsmm.conformance.arcs.variants import PRESETS
+from arcsmm.conformance.protocol.clock import WallClock
 
 
 @pytest.fixture(params=list(PRESETS))
@@ -17,11 +18,11 @@ def controller(request):
 
 @pytest.fixture
 def serve_scene():
-    """Start ``VisionSystem(scene, profile)`` on 127.0.0.1:<free port>; returns (host, port)."""
+    """Start ``VisionSystem(scene, profile, clock=WallClock())`` on 127.0.0.1:<free port>; returns (host, port)."""
     threads: list[ServerThread] = []
 
     def start(scene: str = "certification", profile: str = "2.2", **kwargs):
-        thread = ServerThread(VisionSystem(load_scene(scene), profile=profile), "127.0.0.1", 0, **kwargs)
+        thread = ServerThread(VisionSystem(load_scene(scene), profile=profile, clock=WallClock()), "127.0.0.1", 0, **kwargs)
         threads.append(thread)
         return thread.start()
 

@@ -9,11 +9,13 @@ from pathlib import Path
 from typing import Callable, Iterator
 
 from arcsmm.conformance.net.client import RobotClient
-from arcsmm.conformance.vision.scene import Scene, load_scene, scene_from_document
+from arcsmm.conformance.vision.scene import Scene, scene_from_document
+from arcsmm.conformance.scene_files import load_scene
 from arcsmm.conformance.net.server import ServerThread, format_address
 from arcsmm.conformance.trace.format import TraceMetadata
 from arcsmm.conformance.trace.writer import TraceWriter
 from arcsmm.conformance.vision.system import VisionSystem
+from arcsmm.conformance.protocol.clock import WallClock
 
 ZEROS = ",".join(["0"] * 6)
 
@@ -82,7 +84,7 @@ def record(path: Path, scene: Scene | str = "certification", long_lived: list[by
     """Record a conversation with the Python robot client against the reference vision system
     (the server writes the trace, with scene.json attached, as `arcsmm serve --trace` does)."""
     scene = load_scene(scene) if isinstance(scene, str) else scene
-    thread = serve(VisionSystem(scene))
+    thread = serve(VisionSystem(scene, clock=WallClock()))
     host, port = thread.address
     writer = TraceWriter(path, TraceMetadata(source="server", vision_endpoint=format_address(host, port)))
     writer.attach("scene.json", None, scene.to_json().encode("utf-8"), time.time_ns())
@@ -111,7 +113,8 @@ def _settle(thread: ServerThread) -> None:
 
 
 def requests_of(path: Path) -> Iterator[tuple[int, bytes]]:
-    from arcsmm.conformance.trace.reader import FrameRecord, open_trace
+    from arcsmm.conformance.trace.reader import open_trace
+    from arcsmm.conformance.trace.records import FrameRecord
     for record in open_trace(path).records():
         if isinstance(record, FrameRecord) and record.direction == "request":
             yield record.conn, record.data

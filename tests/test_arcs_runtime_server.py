@@ -4,7 +4,8 @@ from __future__ import annotations
 
 from arcsmm.conformance.protocol.clock import SimulatedClock
 from arcsmm.conformance.trace.format import TraceMetadata
-from arcsmm.conformance.trace.reader import ConnectionRecord, FrameRecord, ProgramEventRecord, open_trace
+from arcsmm.conformance.trace.reader import open_trace
+from arcsmm.conformance.trace.records import ConnectionRecord, FrameRecord, ProgramEventRecord
 from arcsmm.conformance.trace.writer import TraceWriter
 from arcsmm.conformance.arcs.runtime import ArcsRuntime
 

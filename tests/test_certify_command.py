@@ -26,6 +26,7 @@ from arcsmm.cli import main as cli_main
 from arcsmm.conformance.report.formats import REPORT_KEYS, RUN_KEYS
 from arcsmm.conformance.net.server import ServerThread
 from arcsmm.conformance.vision.system import VisionSystem
+from arcsmm.conformance.protocol.clock import WallClock
 
 PROFILE = "2.2"
 BROKEN_CASES = ["vision/101/start", "vision/101/pose-type-1", "vision/errors/unknown-project", "vision/901"]
@@ -46,7 +47,7 @@ class Broken:
     reply carries an extra field (STS-003, a SHOULD: NON_STRICT)."""
 
     def __init__(self, profile: str = PROFILE) -> None:
-        self.model = VisionSystem("certification", profile)
+        self.model = VisionSystem("certification", profile, clock=WallClock())
 
     def handle_frame(self, frame: bytes) -> bytes:
         reply = self.model.handle_frame(frame)

@@ -12,9 +12,10 @@ import pytest
 
 from arcsmm.conformance.certify import catalog as cc
 from arcsmm.conformance.certify.vision.run import VisionTarget, run_cases
-from arcsmm.conformance.vision.scene import load_scene
+from arcsmm.conformance.scene_files import load_scene
 from arcsmm.conformance.net.server import ServerThread
 from arcsmm.conformance.vision.system import VisionSystem
+from arcsmm.conformance.protocol.clock import WallClock
 
 SHORT_TIMEOUT = 0.4
 Mutator = Callable[[bytes, bytes], bytes]      # (request, reference reply) -> reply sent
@@ -25,7 +26,7 @@ class MutatedVision:
 
     def __init__(self, profile: str, reply: Mutator | None = None,
                  request: Callable[[bytes], bytes] | None = None) -> None:
-        self.model = VisionSystem("certification", profile)
+        self.model = VisionSystem("certification", profile, clock=WallClock())
         self.reply = reply
         self.request = request
 
@@ -49,7 +50,7 @@ def failing_rules(runs) -> set[str]:
 @pytest.mark.parametrize("profile", ["1.8", "2.1", "2.2"])
 def test_simulated_server_passes_every_vision_case(profile, capsys):
     started = time.monotonic()
-    runs = certify(VisionSystem("certification", profile), profile, timeout=2.0)
+    runs = certify(VisionSystem("certification", profile, clock=WallClock()), profile, timeout=2.0)
     elapsed = time.monotonic() - started
     with capsys.disabled():
         print(f"\n[certify --target, profile {profile}: {len(runs)} cases in {elapsed:.2f} s]")
@@ -65,7 +66,7 @@ def test_every_case_declares_statuses_the_reference_model_gives():
     scene = load_scene("certification")    # parsed and validated once: the model never changes it
     for profile in ("1.8", "2.2"):
         for case in cc.cases("vision", profile):
-            model = VisionSystem(scene, profile)   # a fresh fixture per case, as certify runs it
+            model = VisionSystem(scene, profile, clock=WallClock())   # a fresh fixture per case, as certify runs it
             framer = Framer()
             for step in case.steps:
                 if step.new_conn:
@@ -211,7 +212,7 @@ def test_each_defect_is_reported_once_under_its_most_specific_rule():
 
 
 def test_without_feature_makes_its_cases_inapplicable():
-    with ServerThread(VisionSystem("certification", "2.2"), "127.0.0.1", 0) as server:
+    with ServerThread(VisionSystem("certification", "2.2", clock=WallClock()), "127.0.0.1", 0) as server:
         host, port = server.address
         runs = run_cases(cc.select(cc.cases("vision", "2.2"), ["vision/701", "vision/901"]),
                          VisionTarget(host, port, 1.0), "2.2", without=["701"])
@@ -221,7 +222,7 @@ def test_without_feature_makes_its_cases_inapplicable():
 
 
 def test_our_deliberately_bad_requests_never_count_against_the_target():
-    runs = certify(VisionSystem("certification", "2.2"), "2.2", ["vision/errors", "vision/101/fields"])
+    runs = certify(VisionSystem("certification", "2.2", clock=WallClock()), "2.2", ["vision/errors", "vision/101/fields"])
     assert runs and all(r.verdict == "PASS" for r in runs)
     assert all(f.side == "vision" for r in runs for f in r.findings)
 

@@ -28,15 +28,10 @@ from mcap.writer import Writer
 from arcsmm import cli
 from arcsmm.conformance.protocol.codec import frame_annotation
 from arcsmm.conformance.trace.synthetic import SyntheticTrace
-from arcsmm.conformance.trace.checking import MAX_FINDINGS_PER_RULE, check_trace
+from arcsmm.conformance.report.checking import MAX_FINDINGS_PER_RULE, check_trace
 from arcsmm.conformance.trace.format import TOPIC_FINDING, TraceMetadata
-from arcsmm.conformance.trace.reader import (
-    ConnectionRecord,
-    FindingRecord,
-    FrameRecord,
-    ProgramEventRecord,
-    open_trace,
-)
+from arcsmm.conformance.trace.reader import open_trace
+from arcsmm.conformance.trace.records import ConnectionRecord, FindingRecord, FrameRecord, ProgramEventRecord
 from arcsmm.conformance.trace.writer import TraceWriter
 
 GOLDEN = importlib.resources.files("arcsmm.traces")

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from arcsmm.conformance.vision.scene import load_scene
+from arcsmm.conformance.scene_files import load_scene
 from arcsmm.conformance.trace.synthetic import SyntheticTrace
-from arcsmm.conformance.trace.checking import check_trace
+from arcsmm.conformance.report.checking import check_trace
 
 
 def _rules(path: Path, build, **options) -> list[str]:

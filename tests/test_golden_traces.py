@@ -19,7 +19,7 @@ import pytest
 from arcsmm.conformance.check.findings import FAIL, INAPPLICABLE, NON_STRICT, PASS, TRUNCATED
 from arcsmm.conformance.report.formats import Run
 from arcsmm.conformance.check.rules.catalog import RULES
-from arcsmm.conformance.trace.checking import check_trace
+from arcsmm.conformance.report.checking import check_trace
 from arcsmm.traces.golden_cases import CASES, build_case
 
 GOLDEN = importlib.resources.files("arcsmm.traces")

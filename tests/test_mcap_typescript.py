@@ -22,6 +22,7 @@ from mcap.stream_reader import StreamReader
 from arcsmm.conformance.trace.format import METADATA_NAME, TraceMetadata
 from arcsmm.conformance.trace.reader import open_trace
 from arcsmm.conformance.trace.writer import TraceWriter
+from arcsmm.conformance.protocol.clock import WallClock
 
 NODE_DIR = Path(__file__).parent / "node"
 T0 = 1_700_000_000_000_000_000
@@ -135,14 +136,14 @@ def test_a_recorded_trace_and_an_imported_capture(ts_reader: Path, tmp_path: Pat
     from arcsmm.conformance.net.client import RobotClient
     from arcsmm.conformance.capture.pcap_import import import_capture
     from arcsmm.conformance.capture.proxy import ProxyThread
-    from arcsmm.conformance.vision.scene import load_scene
+    from arcsmm.conformance.scene_files import load_scene
     from arcsmm.conformance.net.server import ServerThread
     from arcsmm.conformance.vision.system import VisionSystem
 
     from .captures import Conversation, pcap_file
 
     recorded = tmp_path / "recorded.mcap"
-    with ServerThread(VisionSystem(load_scene("certification"), profile="2.2")) as server:
+    with ServerThread(VisionSystem(load_scene("certification"), profile="2.2", clock=WallClock())) as server:
         writer = TraceWriter(recorded, TraceMetadata(source="recorder", vision_endpoint="127.0.0.1:50000"))
         with ProxyThread(server.address, writer) as proxy:
             with RobotClient(*proxy.address, timeout=5) as client:

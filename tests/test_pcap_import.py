@@ -14,7 +14,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from arcsmm.conformance.capture.pcap_import import import_capture
-from arcsmm.conformance.trace.reader import ConnectionRecord, FrameRecord, open_trace
+from arcsmm.conformance.trace.reader import open_trace
+from arcsmm.conformance.trace.records import ConnectionRecord, FrameRecord
 from arcsmm.errors import UsageError
 
 from .captures import ACK, PSH, Conversation, pcap_file, pcapng_file

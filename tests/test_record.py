@@ -23,8 +23,10 @@ from arcsmm.conformance.protocol.framing import FrameSplitter
 from arcsmm.conformance.capture.proxy import ProxyThread
 from arcsmm.conformance.net.server import ServerThread
 from arcsmm.conformance.trace.format import TraceMetadata
-from arcsmm.conformance.trace.reader import ConnectionRecord, FrameRecord, open_trace
+from arcsmm.conformance.trace.reader import open_trace
+from arcsmm.conformance.trace.records import ConnectionRecord, FrameRecord
 from arcsmm.conformance.trace.writer import TraceWriter
+from arcsmm.conformance.protocol.clock import WallClock
 
 from .fairness import FLOOD, cycle_latencies, flood_p99_bound, p99, start_flood, stop
 
@@ -44,9 +46,9 @@ def _vision_system():
     """The reference vision system once it exists; a stand-in that answers `<cmd>,1102` until then
     (the proxy is judged on bytes, not on what the answers mean)."""
     try:
-        from arcsmm.conformance.vision.scene import load_scene
+        from arcsmm.conformance.scene_files import load_scene
         from arcsmm.conformance.vision.system import VisionSystem
-        return VisionSystem(load_scene("certification"), profile="2.2")
+        return VisionSystem(load_scene("certification"), profile="2.2", clock=WallClock())
     except ImportError:
         class Echo:
             def handle_frame(self, frame: bytes) -> bytes:

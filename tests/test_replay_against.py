@@ -12,9 +12,11 @@ from mcap.reader import make_reader
 from arcsmm.conformance.check.findings import FAIL, PASS, TRUNCATED
 from arcsmm.conformance.replay.session import AgainstOptions, replay_against
 from arcsmm.conformance.replay.against import TargetUnreachable
-from arcsmm.conformance.trace.reader import ConnectionRecord, FrameRecord, TraceRefused, open_trace
+from arcsmm.conformance.trace.reader import TraceRefused, open_trace
+from arcsmm.conformance.trace.records import ConnectionRecord, FrameRecord
 from arcsmm.conformance.vision.system import VisionSystem
-from arcsmm.conformance.vision.scene import load_scene
+from arcsmm.conformance.scene_files import load_scene
+from arcsmm.conformance.protocol.clock import WallClock
 
 from .replay_traces import (
     LONG_LIVED,
@@ -36,7 +38,7 @@ def recorded(tmp_path_factory) -> Path:
 
 
 def _against(path: Path, scene, out: str | None = None, fast: bool = True, **options):
-    thread = serve(VisionSystem(scene))
+    thread = serve(VisionSystem(scene, clock=WallClock()))
     try:
         host, port = thread.address
         return replay_against(path, AgainstOptions(host, port, fast=fast, **options), out)
@@ -89,7 +91,7 @@ def test_a_nudged_point_fails_exactly_and_passes_within_a_tolerance(recorded):
 
 
 def test_a_vision_system_that_never_answers_a_fetch_fails_frm_003_and_the_replay_goes_on(recorded):
-    thread = serve(SilentOn(VisionSystem(load_scene("certification")), b"105"))
+    thread = serve(SilentOn(VisionSystem(load_scene("certification"), clock=WallClock()), b"105"))
     try:
         host, port = thread.address
         run = replay_against(recorded, AgainstOptions(host, port, fast=True, timeout=0.3)).run
@@ -120,7 +122,7 @@ def test_the_new_trace_keeps_the_connection_pattern_and_the_scene(recorded, tmp_
 
 def test_recorded_pauses_are_kept_unless_fast(tmp_path):
     path = record(tmp_path / "paused.mcap", pause_before={4: 0.3})
-    thread = serve(VisionSystem(load_scene("certification")))
+    thread = serve(VisionSystem(load_scene("certification"), clock=WallClock()))
     try:
         host, port = thread.address
         pauses: list[float] = []

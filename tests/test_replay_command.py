@@ -11,7 +11,9 @@ from pathlib import Path
 
 import pytest
 
-from arcsmm.conformance.trace.reader import FrameRecord, open_trace
+from arcsmm.conformance.trace.reader import open_trace
+
+from arcsmm.conformance.trace.records import FrameRecord
 
 from .replay_traces import LONG_LIVED, PER_COMMAND, record
 

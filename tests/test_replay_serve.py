@@ -21,7 +21,9 @@ import pytest
 import yaml
 
 from arcsmm.conformance.net.client import ClientError, RobotClient
-from arcsmm.conformance.trace.reader import ConnectionRecord, FrameRecord, open_trace
+from arcsmm.conformance.trace.reader import open_trace
+from arcsmm.conformance.trace.records import ConnectionRecord, FrameRecord
+from arcsmm.conformance.protocol.clock import WallClock
 
 from .fairness import CYCLE, cycle_latencies, flood_p99_bound, p99, start_flood, stop
 from .replay_traces import LONG_LIVED, PER_COMMAND, record
@@ -351,11 +353,11 @@ def test_sigterm_before_any_client_exits_0_or_1_with_strict(bench, tmp_path):
 def flood_recording(path: Path, pipelined: int = 20_000, cycles: int = 50) -> Path:
     """Connection 1: ``pipelined`` 901s (what bench/flood.py's pipeliner sends); connection 2: a
     well-behaved robot's ``cycles`` 101 + 102 cycles, answered by the certification scene."""
-    from arcsmm.conformance.vision.scene import load_scene
+    from arcsmm.conformance.scene_files import load_scene
     from arcsmm.conformance.trace.format import TraceMetadata
     from arcsmm.conformance.trace.writer import TraceWriter
     from arcsmm.conformance.vision.system import VisionSystem
-    system = VisionSystem(load_scene("certification"), profile="2.2")
+    system = VisionSystem(load_scene("certification"), profile="2.2", clock=WallClock())
     with TraceWriter(path, TraceMetadata(source="synthetic", vision_endpoint="127.0.0.1:50000")) as writer:
         t = time.time_ns()
         writer.connection(1, "open", "127.0.0.1:40001", t)

@@ -10,8 +10,9 @@ import pytest
 import yaml
 
 from arcsmm.cli import main
-from arcsmm.conformance.trace.checking import check_trace
-from arcsmm.conformance.trace.reader import FrameRecord, ProgramEventRecord, open_trace
+from arcsmm.conformance.report.checking import check_trace
+from arcsmm.conformance.trace.reader import open_trace
+from arcsmm.conformance.trace.records import FrameRecord, ProgramEventRecord
 
 # Package data, not source paths: this file also runs against the installed wheel.
 EXAMPLES = Path(str(resources.files("arcsmm.generator.examples")))

@@ -8,8 +8,10 @@ import pytest
 
 from arcsmm.conformance.protocol import catalog as cat
 from arcsmm.conformance.protocol import poses
-from arcsmm.conformance.vision.scene import SceneError, load_scene, parse_scene, scene_from_document, schema
+from arcsmm.conformance.vision.scene import SceneError, parse_scene, scene_from_document, schema
+from arcsmm.conformance.scene_files import load_scene
 from arcsmm.conformance.vision.system import VisionSystem
+from arcsmm.conformance.protocol.clock import WallClock
 
 Z6 = ",".join(["0"] * 6)
 WP = {"joints": [0] * 6, "tcp": [0, 0, 0, 180, 0, 0]}
@@ -137,7 +139,7 @@ def test_custom_ports_concatenate_in_alphabetical_order():
 
 def test_runs_list_gives_each_run_its_result_and_cycles():
     runs = [{"objects": [{"pose": [0, 0, 0, 1, 0, 0, 0], "label": n}] * n} for n in (1, 2)]
-    vs = VisionSystem(scene_from_document({"projects": {1: {"output": "vision_points", "runs": runs}}}))
+    vs = VisionSystem(scene_from_document({"projects": {1: {"output": "vision_points", "runs": runs}}}), clock=WallClock())
     counts = []
     for _ in range(3):
         vs.handle_frame(f"101,1,0,0,{Z6}\r".encode())

@@ -10,7 +10,9 @@ import time
 
 import pytest
 
-from arcsmm.conformance.trace.reader import ConnectionRecord, FrameRecord, open_trace
+from arcsmm.conformance.trace.reader import open_trace
+
+from arcsmm.conformance.trace.records import ConnectionRecord, FrameRecord
 
 from .fairness import FLOOD, cycle_latencies, flood_p99_bound, p99, start_flood, stop
 

@@ -12,6 +12,7 @@ import pytest
 from arcsmm.conformance.protocol import codec
 from arcsmm.conformance.protocol import messages as m
 from arcsmm.conformance.net.client import RobotClient
+from arcsmm.conformance.protocol.clock import WallClock
 
 ZEROS = ",".join(["0.0"] * 6)
 
@@ -285,14 +286,14 @@ def test_memory_stays_flat_over_many_short_connections_with_a_trace(tmp_path):
     import gc
     import tracemalloc
 
-    from arcsmm.conformance.vision.scene import load_scene
+    from arcsmm.conformance.scene_files import load_scene
     from arcsmm.conformance.net.server import ServerThread
     from arcsmm.conformance.trace.format import TraceMetadata
     from arcsmm.conformance.trace.writer import TraceWriter
     from arcsmm.conformance.vision.system import VisionSystem
 
     writer = TraceWriter(tmp_path / "many.mcap", TraceMetadata(source="server", vision_endpoint="127.0.0.1:1"))
-    thread = ServerThread(VisionSystem(load_scene("certification"), profile="2.2"), "127.0.0.1", 0, trace=writer)
+    thread = ServerThread(VisionSystem(load_scene("certification"), profile="2.2", clock=WallClock()), "127.0.0.1", 0, trace=writer)
     host, port = thread.start()
 
     def connections(count: int) -> int:

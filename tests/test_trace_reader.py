@@ -13,14 +13,8 @@ from mcap.writer import Writer
 
 from arcsmm.conformance.trace.format import TraceMetadata
 from arcsmm.conformance.trace.info import summarize
-from arcsmm.conformance.trace.reader import (
-    ConnectionRecord,
-    FindingRecord,
-    FrameRecord,
-    ProgramEventRecord,
-    TraceRefused,
-    open_trace,
-)
+from arcsmm.conformance.trace.reader import TraceRefused, open_trace
+from arcsmm.conformance.trace.records import ConnectionRecord, FindingRecord, FrameRecord, ProgramEventRecord
 from arcsmm.conformance.trace.writer import TraceWriter
 
 METADATA = TraceMetadata(source="synthetic", vision_endpoint="127.0.0.1:50000", clock="simulated")

@@ -16,6 +16,7 @@ from mcap.stream_reader import StreamReader
 from arcsmm import __version__
 from arcsmm.conformance.trace.format import SCHEMAS, TraceMetadata
 from arcsmm.conformance.trace.writer import TraceWriter, TraceWriterClosed
+from arcsmm.conformance.protocol.clock import WallClock
 
 METADATA = TraceMetadata(source="synthetic", vision_endpoint="127.0.0.1:50000")
 
@@ -333,10 +334,10 @@ START = f"101,1,0,0,{','.join(['0.0'] * 6)}\r".encode()
 
 
 def _certification():
-    from arcsmm.conformance.vision.scene import load_scene
+    from arcsmm.conformance.scene_files import load_scene
     from arcsmm.conformance.vision.system import VisionSystem
     scene = load_scene("certification")
-    return scene, VisionSystem(scene, profile="2.2")
+    return scene, VisionSystem(scene, profile="2.2", clock=WallClock())
 
 
 def _cycle(writer, system, conn: int, t: int) -> list[bytes]:
@@ -356,7 +357,7 @@ def _parts(writer) -> list:
 
 
 def test_split_by_size_writes_complete_parts_named_out_0000(tmp_path: Path) -> None:
-    from arcsmm.conformance.trace.reader import ConnectionRecord
+    from arcsmm.conformance.trace.records import ConnectionRecord
     from arcsmm.conformance.trace.split import SplitTraceWriter
     scene, system = _certification()
     written = []
@@ -387,8 +388,8 @@ def test_split_by_size_writes_complete_parts_named_out_0000(tmp_path: Path) -> N
 
 
 def test_split_every_reopens_a_long_lived_connection_and_begins_parts_with_a_cycle(tmp_path: Path) -> None:
-    from arcsmm.conformance.trace.checking import check_trace
-    from arcsmm.conformance.trace.reader import ConnectionRecord, FrameRecord
+    from arcsmm.conformance.report.checking import check_trace
+    from arcsmm.conformance.trace.records import ConnectionRecord, FrameRecord
     from arcsmm.conformance.trace.split import SplitTraceWriter
     scene, system = _certification()
     written = []

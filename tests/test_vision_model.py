@@ -9,9 +9,11 @@ import pytest
 from arcsmm.conformance.protocol import codec
 from arcsmm.conformance.protocol import messages as m
 from arcsmm.conformance.protocol.clock import SimulatedClock
-from arcsmm.conformance.vision.scene import load_scene, scene_from_document
+from arcsmm.conformance.vision.scene import scene_from_document
+from arcsmm.conformance.scene_files import load_scene
 from arcsmm.conformance.vision.system import VisionSystem, vision_move_position
 from arcsmm.conformance.vision.state import CalibState, VisionState, VizState
+from arcsmm.conformance.protocol.clock import WallClock
 
 Z6 = ",".join(["0"] * 6)
 Z12 = ",".join(["0"] * 12)
@@ -117,7 +119,7 @@ def test_a_speed_is_a_number_on_the_wire_and_a_tool_id_an_integer(vs):
     scene = scene_from_document({"projects": {1: {"output": "vision_points", "results": {"objects": [obj]}},
                                               3: {"output": "path_planning", "results": {"path": [wp]}}},
                                  "viz": {"results": {"path": [wp]}}})
-    model = VisionSystem(scene, vs.profile)
+    model = VisionSystem(scene, vs.profile, clock=WallClock())
     speed_eighth = vs.profile.eighth == "speed"
     start(model)
     assert ask(model, "102,1").endswith(",12.5" if speed_eighth else ",2")
@@ -175,7 +177,7 @@ def test_a_new_101_discards_undelivered_results(vs22):
 
 
 def test_max_per_reply_30_batches_45_as_30_15():
-    vs = VisionSystem(CERT, max_per_reply=30)
+    vs = VisionSystem(CERT, max_per_reply=30, clock=WallClock())
     start(vs)
     assert ask(vs, "102,1").startswith("102,1100,0,30,0,")
     assert ask(vs, "102,1").startswith("102,1100,1,15,0,")
@@ -300,7 +302,7 @@ def test_201_while_running_restarts_the_run(vs22):
 
 
 def test_201_without_auto_load_project_answers_2014():
-    vs = VisionSystem(scene_from_document({"viz": {"auto_load": False}}))
+    vs = VisionSystem(scene_from_document({"viz": {"auto_load": False}}), clock=WallClock())
     assert ask(vs, f"201,0,{Z6}") == "201,2014"
 
 
@@ -323,7 +325,7 @@ def test_vision_move_position_in_a_later_batch_counts_over_the_remaining_waypoin
     wp = {"joints": [0] * 6, "tcp": [0, 0, 0, 180, 0, 0]}
     path = [dict(wp) for _ in range(25)]
     path[21] = dict(wp, vision_move=True)
-    vs = VisionSystem(scene_from_document({"viz": {"results": {"path": path}}}))
+    vs = VisionSystem(scene_from_document({"viz": {"results": {"path": path}}}), clock=WallClock())
     ask(vs, f"201,0,{Z6}")
     a, b = parsed(vs, "205,2"), parsed(vs, "205,2")
     assert (a.vision_move_pos, b.vision_move_pos) == (22, 2)
@@ -403,7 +405,7 @@ def test_207_208_property_config(vs22):
 
 def test_207_answers_the_value_last_written_for_the_step_and_key():
     text = "write,1,4,speed,30\n# fast\nwrite,2,4,speed,80\nread,3,4,speed\nread,4,5,acc\n"
-    vs = VisionSystem(scene_from_document({"viz": {"property_config": text}}))
+    vs = VisionSystem(scene_from_document({"viz": {"property_config": text}}), clock=WallClock())
     assert ask(vs, "207,3") == "207,2109,80"       # as the file last writes it
     ask(vs, "208,1")
     assert ask(vs, "207,3") == "207,2109,30"
@@ -412,7 +414,7 @@ def test_207_answers_the_value_last_written_for_the_step_and_key():
 
 def test_207_answers_a_number_an_int_without_a_decimal_point_else_a_float():
     text = "write,1,4,speed,80\nwrite,2,4,speed,12.5\nread,3,4,speed\n"
-    vs = VisionSystem(scene_from_document({"viz": {"property_config": text}}))
+    vs = VisionSystem(scene_from_document({"viz": {"property_config": text}}), clock=WallClock())
     assert ask(vs, "207,3") == "207,2109,12.5" and parsed(vs, "207,3") == m.PropertyValue(12.5)
     ask(vs, "208,1")
     reply = parsed(vs, "207,3")
@@ -498,7 +500,7 @@ def test_901_per_profile(vs):
 
 
 def test_901_reports_scene_flags():
-    vs = VisionSystem(scene_from_document({"system_status": {"cameras_ok": False}}), profile="2.1")
+    vs = VisionSystem(scene_from_document({"system_status": {"cameras_ok": False}}), profile="2.1", clock=WallClock())
     assert ask(vs, "901") == "901,9100,1,1,0"
 
 
@@ -507,7 +509,7 @@ def test_901_reports_scene_flags():
 def test_one_shot_2x_commands_answer_3001(text):
     for profile in PROFILES:
         cmd = text.split(",")[0]
-        assert ask(VisionSystem(CERT, profile=profile), text) == f"{cmd},3001"
+        assert ask(VisionSystem(CERT, profile=profile, clock=WallClock()), text) == f"{cmd},3001"
 
 
 def test_502_answers_3001_in_every_profile(vs):
@@ -531,7 +533,7 @@ def test_handle_takes_typed_requests(vs22):
 def _with_errors(rules: list[dict]) -> VisionSystem:
     doc = dict(CERT.document)
     doc["errors"] = rules
-    return VisionSystem(scene_from_document(doc))
+    return VisionSystem(scene_from_document(doc), clock=WallClock())
 
 
 def test_injected_error_on_the_2nd_run_of_project_1():
@@ -581,7 +583,7 @@ def test_injected_201_failure_stops_viz():
 
 # ------------------------------------------------------------------------------ shared state
 def test_one_instance_is_safe_across_threads():
-    vs = VisionSystem(CERT)
+    vs = VisionSystem(CERT, clock=WallClock())
     start(vs)
     got: list[m.Response] = []
     lock = threading.Lock()

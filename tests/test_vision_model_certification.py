@@ -15,7 +15,7 @@ import pytest
 from arcsmm.conformance.protocol import codec
 from arcsmm.conformance.protocol import messages as m
 from arcsmm.conformance.protocol.clock import SimulatedClock
-from arcsmm.conformance.vision.scene import load_scene
+from arcsmm.conformance.scene_files import load_scene
 from arcsmm.conformance.vision.system import VisionSystem
 
 Z6 = ",".join(["0"] * 6)

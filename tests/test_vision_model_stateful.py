@@ -17,7 +17,7 @@ from arcsmm.conformance.protocol import codec
 from arcsmm.conformance.protocol import messages as m
 from arcsmm.conformance.protocol import status as st
 from arcsmm.conformance.protocol.clock import SimulatedClock
-from arcsmm.conformance.vision.scene import load_scene
+from arcsmm.conformance.scene_files import load_scene
 from arcsmm.conformance.vision.system import VisionSystem
 
 CERT = load_scene("certification")

@@ -56,7 +56,7 @@ class _Outcome:
 
 
 def _check_one(path: str, profile: str | None, strict: bool, ignore: tuple[str, ...], annotate: bool) -> _Outcome:
-    from ..conformance.trace.checking import check_trace
+    from ..conformance.report.checking import check_trace
     from ..conformance.trace.reader import TraceRefused
 
     try:
@@ -142,7 +142,7 @@ def check_main(args: argparse.Namespace) -> int:
     if runs or not refused:
         _writing(args.output, write_report, report, args.format, args.output)
     if args.annotate and checked and checked[0].findings is not None:
-        from ..conformance.trace.annotate import write_annotated
+        from ..conformance.report.annotate import write_annotated
         _writing(args.annotate, write_annotated, checked[0].path, checked[0].findings, args.annotate)
     if args.html:
         _writing(args.html, _write_html, report, [o.path for o in checked], args.html)

@@ -11,7 +11,8 @@ import sys
 from pathlib import Path
 
 from ..conformance.protocol import status as st
-from ..conformance.trace.reader import FrameRecord, open_trace
+from ..conformance.trace.reader import open_trace
+from ..conformance.trace.records import FrameRecord
 from ..errors import UsageError
 from .run import execute
 

@@ -159,7 +159,7 @@ def execute(program: str, spec, name: str, profile: str, *, scene=None, trace_pa
             split_size: int | None = None, split_every_s: float | None = None) -> RunResult:
     """Run ``program`` against ``scene`` (in-process) or ``target``; record, check, summarise.
     With ``split_size`` / ``split_every_s`` the trace is a series of parts, each checked."""
-    from ..conformance.trace.checking import check_trace
+    from ..conformance.report.checking import check_trace
     from ..conformance.trace.split import describe_paths, written_paths
     from ..conformance.vision.system import VisionSystem
     from ..conformance.arcs.runtime import ArcsRuntime, BudgetExceeded, Budgets, ProgramError

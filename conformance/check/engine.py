@@ -26,7 +26,7 @@ from .observed_vision import ObservedVision
 from .reference_replay import ReferenceReplay
 from .rules.catalog import RULE_IDS, RULES
 from .rules.framing import first_int
-from ..trace.reader import ConnectionRecord, FindingRecord, FrameRecord, ProgramEventRecord
+from ..trace.records import ConnectionRecord, FindingRecord, FrameRecord, ProgramEventRecord
 
 
 @dataclass

@@ -14,18 +14,17 @@ from ..protocol import codec
 from ..protocol import messages as m
 from ..protocol.clock import SimulatedClock
 from ..protocol.poses import rotation_angle_deg
+from ..vision.scene import Scene
+from ..vision.system import VisionSystem
 
 FLOAT_TOLERANCE = 1e-4
 
 
 class ReferenceReplay:
-    def __init__(self, scene: Any, profile: cat.Profile, max_per_reply: int) -> None:
-        from ..vision.scene import load_scene
-        from ..vision.system import VisionSystem
-
-        self.scene = load_scene(scene) if isinstance(scene, str) else scene
+    def __init__(self, scene: Scene, profile: cat.Profile, max_per_reply: int) -> None:
+        self.scene = scene
         self.clock = SimulatedClock(start_ns=0)   # reads the log time of the record replayed
-        self.model = VisionSystem(self.scene, profile, self.clock, max_per_reply)
+        self.model = VisionSystem(self.scene, profile, clock=self.clock, max_per_reply=max_per_reply)
         self.profile = profile
         # For the certification fixture only what it prescribes is compared: no pose values.
         self.fixture_only = getattr(self.scene, "name", "") == "certification"

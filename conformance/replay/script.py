@@ -11,7 +11,8 @@ from collections import deque
 from dataclasses import dataclass, field
 
 from ..trace.format import ATTACHMENT_SCENE, TraceMetadata
-from ..trace.reader import ConnectionRecord, FrameRecord, open_trace
+from ..trace.reader import open_trace
+from ..trace.records import ConnectionRecord, FrameRecord
 
 
 @dataclass

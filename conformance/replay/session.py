@@ -22,7 +22,7 @@ from .player import DIVERGENCE_RULE, ServeOptions, ServePlayer, serve_script
 from ..report.formats import Run
 from ..check.rules.catalog import RULES
 from ..net.server import format_address
-from ..trace.checking import check_trace
+from ..report.checking import check_trace
 from ..trace.format import ATTACHMENT_SCENE, TraceMetadata
 from ..trace.writer import TraceWriter
 

@@ -89,7 +89,8 @@ def _rows_from_records(records: Iterable[tuple[str, Any]]) -> Iterator[Row]:
 
 
 def _trace_records(path: str) -> Iterator[tuple[str, Any]]:
-    from ..trace.reader import ConnectionRecord, FrameRecord, open_trace
+    from ..trace.reader import open_trace
+    from ..trace.records import ConnectionRecord, FrameRecord
     trace = open_trace(path)
     for record in trace.records():
         if isinstance(record, FrameRecord):

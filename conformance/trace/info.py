@@ -16,15 +16,8 @@ from rich import box
 from rich.console import Console
 from rich.table import Table
 
-from .reader import (
-    ConnectionRecord,
-    FindingRecord,
-    FrameRecord,
-    ProgramEventRecord,
-    Trace,
-    TraceRefused,
-    open_trace,
-)
+from .reader import Trace, TraceRefused, open_trace
+from .records import ConnectionRecord, FindingRecord, FrameRecord, ProgramEventRecord
 
 
 @dataclass

@@ -36,6 +36,15 @@ from mcap.records import (
 from mcap.stream_reader import StreamReader
 from mcap.summary import Summary
 
+from .records import (
+    AttachmentRecord,
+    ConnectionRecord,
+    FindingRecord,
+    FrameRecord,
+    ProgramEventRecord,
+    TraceProblem,
+    TraceRecord,
+)
 from .format import (
     CHANNEL_BY_TOPIC,
     CONNECTION_EVENTS,
@@ -72,96 +81,6 @@ class TraceRefused(Exception):
     def __init__(self, reason: str) -> None:
         super().__init__(f"TRC-001: {reason}")
         self.reason = reason
-
-
-@dataclass(frozen=True)
-class TraceProblem:
-    """A structural problem for a TRC-001 finding: a missing or malformed schema/channel/message."""
-
-    rule: str
-    message: str
-    channel: str | None = None
-    sequence: int | None = None
-    log_time: int | None = None
-
-
-@dataclass(frozen=True, slots=True)
-class FrameRecord:
-    conn: int
-    direction: str  # "request" | "response"
-    channel: str
-    sequence: int
-    log_time: int
-    text: str | None  # None when the frame was stored as b64 (not ASCII)
-    data: bytes
-    partial: bool
-    cmd: int | None
-    status: int | None
-    raw: dict[str, Any]
-    publish_time: int = 0
-
-    @classmethod
-    def of(cls, conn: int, direction: str, sequence: int, log_time: int, data: bytes,
-           partial: bool = False) -> "FrameRecord":
-        """The record a trace would hold for these bytes (its channel and annotations derived),
-        for feeding the checker a conversation that was never written to a file."""
-        from ..protocol.codec import frame_annotation
-        cmd, status = frame_annotation(data, direction)
-        return cls(conn, direction, DIRECTION_TOPIC[direction], sequence, log_time, data.decode("latin-1"), data,
-                   partial, cmd, status, {})
-
-
-@dataclass(frozen=True, slots=True)
-class ConnectionRecord:
-    conn: int
-    event: str  # "open" | "close" | "reset"
-    peer: str
-    channel: str
-    sequence: int
-    log_time: int
-    raw: dict[str, Any]
-
-
-@dataclass(frozen=True, slots=True)
-class ProgramEventRecord:
-    conn: int | None
-    kind: str
-    name: str
-    args: list[Any]
-    result: Any
-    g_mm_status: int | None
-    error: str | None
-    channel: str
-    sequence: int
-    log_time: int
-    raw: dict[str, Any]
-
-
-@dataclass(frozen=True, slots=True)
-class FindingRecord:
-    level: int
-    message: str
-    name: str
-    file: str
-    line: int
-    timestamp_ns: int
-    channel: str
-    sequence: int
-    log_time: int
-    raw: dict[str, Any]
-
-
-TraceRecord = Union[FrameRecord, ConnectionRecord, ProgramEventRecord, FindingRecord]
-
-
-@dataclass(frozen=True)
-class AttachmentRecord:
-    name: str
-    media_type: str
-    log_time: int
-    create_time: int
-    data: bytes
-    damaged: bool = False     # its CRC does not match its data (a TRC-001 problem): never used
 
 
 class _ExactReads:

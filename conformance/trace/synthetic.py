@@ -34,7 +34,7 @@ class SyntheticTrace:
         self.model = None
         if scene is not None:
             from ..vision.system import VisionSystem
-            self.model = VisionSystem(scene, profile, self.clock, model_max_per_reply or max_per_reply)
+            self.model = VisionSystem(scene, profile, clock=self.clock, max_per_reply=model_max_per_reply or max_per_reply)
             if attach_scene:
                 # Compact JSON: attachments are stored uncompressed and golden traces are committed.
                 compact = json.dumps(json.loads(self.model.scene.to_json()), separators=(",", ":"), sort_keys=True)

@@ -3,7 +3,8 @@
 A scene is checked against the published JSON Schema (``data/scene_schema.json``) and then
 against the rules a schema cannot say (one Vision Move per path, output kind vs results,
 property_config syntax, error rules a command may use); every error names the field as a
-path. Only :func:`load_scene` reads files; the rest is pure and knows nothing of the protocol state.
+path. Pure: it reads no file but the package's own data (the schema, the built-in scenes);
+``conformance/scene_files.py`` reads a user's scene file and hands its text here.
 """
 from __future__ import annotations
 
@@ -11,7 +12,6 @@ import json
 import math
 from dataclasses import dataclass, field
 from importlib import resources
-from pathlib import Path
 from types import MappingProxyType
 from typing import Any, Literal, Mapping
 
@@ -213,19 +213,10 @@ def schema() -> dict:
     return json.loads(resources.files(DATA_PACKAGE).joinpath(SCHEMA_FILE).read_text(encoding="utf-8"))
 
 
-def load_scene(source: str | Path) -> Scene:
-    """A built-in name (``demo``, ``certification``) or a path to a ``.yaml``/``.yml``/``.json`` file."""
-    text_source = str(source)
-    if text_source in BUILTIN_SCENES:
-        text = resources.files(DATA_PACKAGE).joinpath(BUILTIN_SCENES[text_source]).read_text(encoding="utf-8")
-        return parse_scene(text, text_source, fmt="yaml", default_name=text_source)
-    path = Path(source)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise SceneError("", f"cannot read scene file: {exc.strerror or exc}", text_source) from None
-    fmt = "json" if path.suffix.lower() == ".json" else "yaml"
-    return parse_scene(text, text_source, fmt=fmt, default_name=path.stem)
+def builtin_scene(name: str) -> Scene:
+    """A scene shipped with arcsmm (``demo``, ``certification``), read from the package's data."""
+    text = resources.files(DATA_PACKAGE).joinpath(BUILTIN_SCENES[name]).read_text(encoding="utf-8")
+    return parse_scene(text, name, fmt="yaml", default_name=name)
 
 
 def parse_scene(text: str, source: str = "<scene>", fmt: Literal["yaml", "json"] = "yaml",

@@ -15,10 +15,10 @@ from typing import Any, Callable
 from ..protocol import catalog as cat
 from ..protocol import codec
 from ..protocol import messages as m
-from ..protocol.clock import Clock, WallClock
+from ..protocol.clock import Clock
 from .faults import FaultInjector
 from ..protocol.poses import vision_pose_to_wire
-from .scene import PathWaypoint, Scene, VisionObject, VisionProject, load_scene
+from .scene import PathWaypoint, Scene, VisionObject, VisionProject, builtin_scene
 from .state import (
     PATH_FAMILIES,
     VISION_NO_RESULT_CODE,
@@ -101,11 +101,13 @@ class VisionSystem:
     one request frame's bytes. Both are safe to call from several threads.
     """
 
-    def __init__(self, scene: Scene | str, profile: str | cat.Profile = cat.DEFAULT_PROFILE,
-                 clock: Clock | None = None, max_per_reply: int | None = None) -> None:
-        self.scene: Scene = load_scene(scene) if isinstance(scene, str) else scene
+    def __init__(self, scene: Scene | str, profile: str | cat.Profile = cat.DEFAULT_PROFILE, *,
+                 clock: Clock, max_per_reply: int | None = None) -> None:
+        # The clock is the caller's: the model never reads the wall clock by itself (a server passes
+        # WallClock, the checker and the runtime a SimulatedClock), so the same input gives the same answer.
+        self.scene: Scene = builtin_scene(scene) if isinstance(scene, str) else scene
         self.profile: cat.Profile = cat.get_profile(profile)
-        self.clock: Clock = clock or WallClock()
+        self.clock: Clock = clock
         self.max_per_reply = max_per_reply or self.scene.max_per_reply
         if not 1 <= self.max_per_reply <= cat.MAX_PER_REPLY_LIMIT:
             raise ValueError(f"max_per_reply must be 1-{cat.MAX_PER_REPLY_LIMIT}, got {self.max_per_reply}")

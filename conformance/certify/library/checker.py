@@ -28,7 +28,7 @@ def checker_findings(case: Case, profile: cat.Profile, records: Sequence[Any], s
                      index_step: dict[int, int]) -> list[Finding]:
     from ...check.engine import Checker
     from ...trace.format import DIRECTION_TOPIC, TOPIC_CONNECTION, TOPIC_PROGRAM_EVENT
-    from ...trace.reader import ConnectionRecord, FrameRecord, ProgramEventRecord
+    from ...trace.records import ConnectionRecord, FrameRecord, ProgramEventRecord
     checker = Checker(profile)
     injected = {id(s.event) for s in steps if s.event is not None and s.injected_failure()}
     out: list[tuple[int, Finding]] = []

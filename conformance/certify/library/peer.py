@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from ...vision.scene import Scene
+from ...protocol.clock import WallClock
 from ...vision.system import VisionSystem
 
 FAULT_KINDS = ("error", "reply", "silence", "late", "close", "short", "slow")
@@ -82,7 +83,7 @@ class FixturePeer:
     actions: list[PeerAction] = field(default_factory=list)
 
     def __post_init__(self) -> None:
-        self.model = VisionSystem(self.scene, self.profile)
+        self.model = VisionSystem(self.scene, self.profile, clock=WallClock())
         self._lock = threading.Condition()
         self._counts: dict[int, int] = {}
         self._handled = 0           # request frames fully dealt with

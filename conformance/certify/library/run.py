@@ -35,7 +35,8 @@ from ..cases import Progress, case_run, inapplicable_run, run_catalogue
 from ...check.findings import Finding, harness_error
 from ...protocol.numbers import format_float
 from ...report.formats import Run
-from ...vision.scene import Scene, load_scene
+from ...vision.scene import Scene
+from ...scene_files import load_scene
 
 DEFAULT_LIBRARY_TIMEOUT_S = 2.0       # the library's receive timeout (simulated seconds)
 GIVEN_ADDRESS = ("192.168.10.20", 50000)   # what the program names; the runtime connects to the peer

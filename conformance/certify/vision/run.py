@@ -19,7 +19,9 @@ from .wire import CaseConnection, Reply, TargetUnreachable, WireLog
 from ...protocol.codec import Framer, Oversized
 from ...check.findings import ERROR, Finding, harness_error
 from ...report.formats import Run
-from ...vision.scene import Scene, load_scene
+from ...vision.scene import Scene
+from ...scene_files import load_scene
+from ...protocol.clock import WallClock
 from ...vision.system import VisionSystem
 
 DEFAULT_TIMEOUT_S = 10.0
@@ -133,7 +135,7 @@ class _CaseDriver:
     checker_skip: set[int] = field(default_factory=set)
 
     def __post_init__(self) -> None:
-        self.model = VisionSystem(self.scene, self.profile)
+        self.model = VisionSystem(self.scene, self.profile, clock=WallClock())
         self.judge = CaseJudge(self.case.id, self.profile, self.log, self.scene.max_per_reply)
         self.conn: CaseConnection | None = None
         self.conn_number = 0
@@ -266,7 +268,7 @@ def _model_total(model: VisionSystem, request: bytes, profile: cat.Profile) -> i
 def checker_findings(log: WireLog, profile: cat.Profile, skip: set[int], case_id: str) -> list[Finding]:
     """The streaming checker's vision-side findings over the case's wire (generic rules)."""
     from ...check.engine import Checker
-    from ...trace.reader import FrameRecord
+    from ...trace.records import FrameRecord
     checker = Checker(profile)
     out: list[Finding] = []
     for index, entry in enumerate(log.entries):

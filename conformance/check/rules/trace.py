@@ -10,7 +10,7 @@ from typing import Any, Iterable
 
 from ...protocol.codec import frame_annotation
 from ..findings import TRUNCATED
-from ...trace.reader import ConnectionRecord, FrameRecord
+from ...trace.records import ConnectionRecord, FrameRecord
 
 
 @dataclass

@@ -10,8 +10,9 @@ import os
 from typing import Iterable
 
 from ..check.findings import ERROR, FAIL, Finding
-from .reader import ConnectionRecord, FindingRecord, FrameRecord, ProgramEventRecord, open_trace
-from .writer import TraceWriter
+from ..trace.reader import open_trace
+from ..trace.records import ConnectionRecord, FindingRecord, FrameRecord, ProgramEventRecord
+from ..trace.writer import TraceWriter
 
 _LEVEL = {FAIL: "ERROR", ERROR: "FATAL"}
 

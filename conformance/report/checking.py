@@ -14,9 +14,9 @@ from typing import Iterable
 from ..protocol import catalog as cat
 from ..check.engine import Checker
 from ..check.findings import Finding
-from ..report.formats import Run
-from .format import ATTACHMENT_SCENE
-from .reader import Trace, TraceRefused, open_trace
+from .formats import Run
+from ..trace.format import ATTACHMENT_SCENE
+from ..trace.reader import Trace, TraceRefused, open_trace
 
 MAX_FINDINGS_PER_RULE = 100     # bounded report for a trace where every frame breaks a rule
 
@@ -69,7 +69,7 @@ def check_trace(path: str | os.PathLike[str], profile: str | None = None, strict
         keep(checker.feed(record))
     problems = list(trace.problems)
     if scene_problem is not None:
-        from .reader import TraceProblem
+        from ..trace.records import TraceProblem
         problems.append(TraceProblem("TRC-001", scene_problem))
     keep(checker.finish(complete=not trace.truncated, problems=problems))
     for rule_id, count in per_rule.items():
