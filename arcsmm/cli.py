@@ -17,39 +17,13 @@ import traceback
 from typing import Callable, Sequence
 
 from . import __version__
-from .errors import EXIT_INTERNAL, EXIT_USAGE, UsageError, dependency_error
+from .commands.arguments import host_port as _host_port
+from .commands.arguments import positive_float as _positive_float
+from .commands.arguments import positive_int as _positive_int
+from .commands.arguments import profile as _profile
+from .errors import EXIT_INTERNAL, EXIT_USAGE, BadInput, UsageError, dependency_error
 
 Handler = Callable[[argparse.Namespace], int]
-
-
-def _host_port(text: str) -> tuple[str, int]:
-    """``H:P`` or ``[v6]:P`` → (host, port)."""
-    host, sep, port = text.rpartition(":")
-    if not sep or not port.isdigit() or not host:
-        raise argparse.ArgumentTypeError(f"expected HOST:PORT, got {text!r}")
-    if host.startswith("[") and host.endswith("]"):
-        host = host[1:-1]
-    value = int(port)
-    if not 0 <= value <= 65535:
-        raise argparse.ArgumentTypeError(f"port {value} is out of range 0-65535")
-    return host, value
-
-
-def _positive_float(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number of seconds, got {text!r}") from None
-    if value <= 0:
-        raise argparse.ArgumentTypeError("must be greater than 0")
-    return value
-
-
-def _profile(text: str) -> str:
-    from .conformance.protocol.catalog import PROFILES
-    if text not in PROFILES:
-        raise argparse.ArgumentTypeError(f"unknown profile {text!r} (known: {', '.join(PROFILES)})")
-    return text
 
 
 # --------------------------------------------------------------------------- handlers
@@ -68,14 +42,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
     return run_main(args)
 
 
-def _positive_int(text: str) -> int:
-    if not text.isdigit() or int(text) < 1:
-        raise argparse.ArgumentTypeError(f"expected a whole number >= 1, got {text!r}")
-    return int(text)
-
-
 def _cmd_info(args: argparse.Namespace) -> int:
-    from .conformance.trace.info import info_main
+    from .commands.info import info_main
     return info_main(args.trace, args.format)
 
 
@@ -105,7 +73,7 @@ _MODULE_COMMANDS: dict[str, tuple[str, str, str | None, str, str]] = {
                "Listen for the robot, relay every byte unchanged to the vision system and back, and record each "
                "frame and connection event. Prints `listening on <ip>:<port>` when ready; SIGINT/SIGTERM close "
                "the trace and exit 0."),
-    "import-pcap": ("arcsmm.conformance.capture.pcap_import", "add_import_pcap_arguments", "import_pcap_main",
+    "import-pcap": ("arcsmm.commands.import_pcap", "add_import_pcap_arguments", "import_pcap_main",
                     "turn a pcap/pcapng capture into a trace",
                     "Reassemble each TCP stream by sequence number, split it into frames on \\r, assign "
                     "directions by the vision system's port, keep the capture times and attach the original "
@@ -296,9 +264,8 @@ def _internal_error(exc: BaseException) -> int:
 
 
 def _known_input_error(exc: Exception) -> str | None:
-    """Typed errors from the packages that mean "bad input" (exit 2)."""
-    names = {"SceneError", "TraceRefused", "JobSpecError", "TraceMetadataError"}
-    if type(exc).__name__ in names:
+    """Typed errors from the packages that mean "bad input" (exit 2): every one is a BadInput."""
+    if isinstance(exc, BadInput):
         return str(exc)
     if type(exc).__name__ == "ClientError" and getattr(exc, "cause", "") == "connect":
         return str(exc)

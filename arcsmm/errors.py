@@ -1,8 +1,8 @@
 """Errors the command line turns into exit statuses (DESIGN.md: 2 bad input, 3 internal).
 
-A command raises :class:`UsageError` for anything the user can fix; ``cli.main`` prints
-it as one line and exits 2. Library modules raise their own typed errors, which ``cli``
-maps here; nothing in this module does I/O.
+A command raises :class:`UsageError` for anything the user can fix; library modules raise their
+own typed errors derived from :class:`BadInput`; ``cli.main`` prints either as one line and exits 2.
+A leaf module: it imports nothing of arcsmm, so every package may use it.
 """
 from __future__ import annotations
 
@@ -12,8 +12,15 @@ EXIT_USAGE = 2
 EXIT_INTERNAL = 3
 
 
-class UsageError(Exception):
-    """Bad input or usage: one line for the user, exit status 2."""
+class BadInput(Exception):
+    """Input the user can fix (a file, a spec, a trace, a capture, an address): one line, exit 2.
+
+    The packages' own errors for such input derive from it, so the command line needs no list of
+    them and the packages import nothing of the command line."""
+
+
+class UsageError(BadInput):
+    """Bad input or usage found by a command itself: one line for the user, exit status 2."""
 
 
 # The third-party modules the packages import, by the PyPI distribution that provides them

@@ -16,16 +16,15 @@ import re
 import shutil
 import subprocess
 from dataclasses import dataclass, field
-from functools import lru_cache
 from pathlib import Path
 
 from ..conformance.arcs.api import load_api
+from ..conformance.arcs.lua_compile import compile_error
 from .lua_calls import check_calls
 from .lua_names import api_names
 from .lua_tokens import LuaTokenError, Token, tokenize
 
 LUACHECK_TIMEOUT_S = 60
-_LUA_ERROR_RE = re.compile(r"^(?P<name>.*?):(?P<line>\d+): (?P<message>.*)$", re.S)
 _LUACHECK_RE = re.compile(r"^(?P<name>.*?):(?P<line>\d+):(?P<col>\d+): (?P<message>.*)$")
 
 
@@ -62,26 +61,11 @@ class LintInputError(ValueError):
     """The file cannot be read (exit 2), as opposed to findings in it (exit 1)."""
 
 
-@lru_cache(maxsize=1)
-def _lua_load():
-    from lupa import lua53  # imported lazily: only lint needs a Lua
-
-    runtime = lua53.LuaRuntime(unpack_returned_tuples=True, register_eval=False)
-    return runtime.eval("function(src, name) local f, err = load(src, name, 't'); return f ~= nil, err end")
-
 
 def compile_lua(source: bytes | str, name: str) -> Finding | None:
     """Compile without running; the first syntax error as a Finding, or None."""
-    data = source.encode("utf-8") if isinstance(source, str) else source
-    # "=name" makes Lua report errors as "name:line:" instead of '[string "..."]:line:'.
-    ok, err = _lua_load()(data, ("=" + name).encode("utf-8"))
-    if ok:
-        return None
-    text = err.decode("utf-8", "replace") if isinstance(err, bytes) else str(err)
-    m = _LUA_ERROR_RE.match(text)
-    if m:
-        return Finding(name, int(m.group("line")), m.group("message"), None, "lua")
-    return Finding(name, 1, text, None, "lua")
+    error = compile_error(source, name)
+    return None if error is None else Finding(name, error.line, error.message, None, "lua")
 
 
 def luacheck_path() -> str | None:

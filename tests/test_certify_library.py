@@ -10,7 +10,7 @@ import pytest
 
 from arcsmm.conformance.certify import catalog as cc
 from arcsmm.conformance.certify.library.run import load_library, run_library_cases
-from arcsmm.errors import UsageError
+from arcsmm.errors import BadInput
 from arcsmm.conformance.arcs.api import library_source
 
 LIBRARY = library_source()
@@ -176,28 +176,28 @@ def test_library_raising_a_lua_error_is_a_finding_not_a_crash(tmp_path):
 def test_file_that_is_not_lua_is_a_usage_error(tmp_path):
     bad = tmp_path / "not_lua.lua"
     bad.write_text("def mm_open_socket():\n    return None\n", encoding="utf-8")
-    with pytest.raises(UsageError) as info:
+    with pytest.raises(BadInput) as info:
         load_library(bad)
     message = str(info.value)
     assert "\n" not in message and "Lua 5.3" in message and "not_lua.lua" in message
-    with pytest.raises(UsageError):
+    with pytest.raises(BadInput):
         run_library_cases(cc.cases("robot", "2.2")[:1], bad, "2.2")
 
 
 def test_unreadable_file_is_a_usage_error(tmp_path):
-    with pytest.raises(UsageError) as info:
+    with pytest.raises(BadInput) as info:
         load_library(tmp_path / "missing.lua")
     assert "\n" not in str(info.value) and "missing.lua" in str(info.value)
     binary = tmp_path / "binary.lua"
     binary.write_bytes(b"\xff\xfe\x00garbage")
-    with pytest.raises(UsageError):
+    with pytest.raises(BadInput):
         load_library(binary)
 
 
 def test_lua_5_4_only_syntax_is_refused(tmp_path):
     newer = tmp_path / "lua54.lua"
     newer.write_text("local x <const> = 1\n", encoding="utf-8")
-    with pytest.raises(UsageError):
+    with pytest.raises(BadInput):
         load_library(newer)
 
 

@@ -16,7 +16,7 @@ from hypothesis import strategies as st
 from arcsmm.conformance.capture.pcap_import import import_capture
 from arcsmm.conformance.trace.reader import open_trace
 from arcsmm.conformance.trace.records import ConnectionRecord, FrameRecord
-from arcsmm.errors import UsageError
+from arcsmm.errors import BadInput
 
 from .captures import ACK, PSH, Conversation, pcap_file, pcapng_file
 
@@ -194,7 +194,7 @@ def test_many_connections_other_ports_and_port_reuse(tmp_path: Path) -> None:
 def test_vision_side_selected_by_port_option(tmp_path: Path) -> None:
     conv = Conversation(port=6000)
     capture = pcap_file(_timed(_clean_conversation(conv), conv))
-    with pytest.raises(UsageError, match="no TCP connection on port 50000.*6000"):
+    with pytest.raises(BadInput, match="no TCP connection on port 50000.*6000"):
         import_capture(capture, str(tmp_path / "x.mcap"))
     assert not (tmp_path / "x.mcap").exists()
     _, _, records = _import(tmp_path, capture, port=6000)

@@ -10,7 +10,8 @@ from pathlib import Path
 import pytest
 
 from arcsmm.conformance.trace.format import TraceMetadata
-from arcsmm.conformance.trace.info import info_main, render_text, summarize, to_json
+from arcsmm.commands.info import info_main
+from arcsmm.conformance.trace.info import render_text, summarize, to_json
 from arcsmm.conformance.trace.reader import open_trace
 from arcsmm.conformance.trace.writer import TraceWriter
 

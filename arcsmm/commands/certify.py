@@ -21,17 +21,16 @@ from arcsmm.errors import EXIT_USAGE, UsageError
 from ..conformance.certify import catalog as cc
 from ..conformance.check.findings import INAPPLICABLE, PASS
 from ..conformance.report.formats import FORMATS, Report, Run, write_report
+from .arguments import host_port, positive_float, profile
 
 DEFAULT_TIMEOUT_S = 10.0
 
 
 def add_certify_arguments(parser: argparse.ArgumentParser) -> None:
     """Declare ``certify``'s arguments (DESIGN.md's command line) on a (sub)parser."""
-    from arcsmm.cli import _host_port, _positive_float, _profile
-
     what = parser.add_argument_group("what to certify (one of)")
     side = what.add_mutually_exclusive_group()
-    side.add_argument("--target", type=_host_port, metavar="H:P",
+    side.add_argument("--target", type=host_port, metavar="H:P",
                       help="vision side: a vision system set up with the certification fixture "
                            "(docs/certification.md); arcsmm plays the robot")
     side.add_argument("--library", metavar="FILE.lua",
@@ -44,7 +43,7 @@ def add_certify_arguments(parser: argparse.ArgumentParser) -> None:
                         help="print the case catalogue (of the side given, else of both) and exit")
     parser.add_argument("--cases", action="append", default=[], metavar="PREFIX",
                         help="run only cases whose ID starts with PREFIX, e.g. vision/102 (repeatable)")
-    parser.add_argument("--profile", type=_profile, default="2.2",
+    parser.add_argument("--profile", type=profile, default="2.2",
                         help="interface version certified; cases are filtered by it (default: %(default)s)")
     parser.add_argument("--without", action="append", default=[], metavar="FEATURE",
                         help="declare an optional feature unsupported; its cases are INAPPLICABLE "
@@ -53,7 +52,7 @@ def add_certify_arguments(parser: argparse.ArgumentParser) -> None:
                         help="robot side: the simulated controller variants each case runs under (what AUBO's "
                              "documents leave open, docs/arcs-runtime.md): all (default), strict, codes, raising, "
                              "or NAME:axis=value,...; each case's run is named CASE@VARIANT")
-    parser.add_argument("--timeout", type=_positive_float, default=DEFAULT_TIMEOUT_S, metavar="S",
+    parser.add_argument("--timeout", type=positive_float, default=DEFAULT_TIMEOUT_S, metavar="S",
                         help="bound on every read from the target (default: %(default)s s)")
     parser.add_argument("--name", metavar="NAME", help="the implementation's name in the report (product, "
                                                        "version, build)")

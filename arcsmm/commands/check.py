@@ -16,14 +16,13 @@ from typing import Any, Sequence
 from ..conformance.check.findings import ERROR, Finding, harness_error
 from ..conformance.report.formats import FORMATS, Report, Run, write_report
 from ..conformance.check.rules.catalog import RULES, catalogue_text
+from .arguments import positive_int
 
 EXIT_REFUSED = 2
 
 
 def add_check_arguments(parser: argparse.ArgumentParser) -> None:
     """Declare ``check``'s arguments (DESIGN.md's command line) on a (sub)parser."""
-    from arcsmm.cli import _positive_int  # one parser of counts for every command
-
     from ..conformance.protocol.catalog import PROFILES
 
     parser.add_argument("traces", nargs="*", metavar="TRACE.mcap", help="traces to check")
@@ -35,7 +34,7 @@ def add_check_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("-o", "--output", metavar="FILE", help="write the report here (default: stdout)")
     parser.add_argument("--ignore", action="append", default=[], metavar="RULE",
                         help="leave out a rule's results and findings (repeatable; comma-separated allowed)")
-    parser.add_argument("--jobs", type=_positive_int, default=1, metavar="N",
+    parser.add_argument("--jobs", type=positive_int, default=1, metavar="N",
                         help="check N traces in parallel processes (default: 1)")
     parser.add_argument("--html", metavar="FILE", help="also write an HTML sequence-chart report")
     parser.add_argument("--annotate", metavar="OUT.mcap", help="write a copy of the (single) trace with the "

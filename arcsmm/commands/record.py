@@ -13,6 +13,7 @@ from arcsmm.errors import UsageError
 
 from ..conformance.net.server import format_address
 from ..conformance.trace.format import MAX_PER_REPLY_RANGE
+from .arguments import host_port, profile
 
 log = logging.getLogger("arcsmm.record")
 
@@ -26,13 +27,12 @@ def max_per_reply_type(text: str) -> int:
 
 def add_record_arguments(parser: argparse.ArgumentParser) -> None:
     """The arguments of ``arcsmm record`` (DESIGN.md's command-line contract)."""
-    from arcsmm.cli import _host_port, _profile  # one parser of H:P and profiles for every command
-    parser.add_argument("--listen", type=_host_port, required=True, metavar="H:P",
+    parser.add_argument("--listen", type=host_port, required=True, metavar="H:P",
                         help="address the robot connects to (port 0 picks a free one)")
-    parser.add_argument("--upstream", type=_host_port, required=True, metavar="H:P",
+    parser.add_argument("--upstream", type=host_port, required=True, metavar="H:P",
                         help="the vision system to relay to")
     parser.add_argument("-o", "--output", required=True, metavar="OUT.mcap", help="trace to write")
-    parser.add_argument("--profile", type=_profile, default="2.2",
+    parser.add_argument("--profile", type=profile, default="2.2",
                         help="interface version of the cell, for the trace metadata (default: %(default)s)")
     parser.add_argument("--max-per-reply", type=max_per_reply_type, default=20, metavar="N",
                         help="the vision system's batch limit (1-30), for the trace metadata "

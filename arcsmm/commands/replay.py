@@ -15,6 +15,7 @@ from arcsmm.errors import UsageError
 
 from ..conformance.report.formats import FORMATS, Report, write_report
 from ..conformance.net.server import format_address, is_loopback, listen_error
+from .arguments import host_port, positive_float
 
 log = logging.getLogger("arcsmm.replay")
 
@@ -33,13 +34,11 @@ def _tolerance(text: str) -> float:
 
 def add_replay_arguments(parser: argparse.ArgumentParser) -> None:
     """Declare ``replay``'s arguments (DESIGN.md's command line) on a (sub)parser."""
-    from arcsmm.cli import _host_port, _positive_float  # one parser of H:P and seconds for every command
-
     parser.add_argument("trace", metavar="TRACE.mcap", help="the recorded conversation")
     side = parser.add_mutually_exclusive_group(required=True)
-    side.add_argument("--against", type=_host_port, metavar="H:P",
+    side.add_argument("--against", type=host_port, metavar="H:P",
                       help="play the recorded robot side to the vision system at H:P and compare its answers")
-    side.add_argument("--serve", type=_host_port, metavar="H:P",
+    side.add_argument("--serve", type=host_port, metavar="H:P",
                       help="listen on H:P and play the recorded vision side to the robot client that connects "
                            "(port 0 picks a free one); prints `listening on <ip>:<port>` when ready")
     parser.add_argument("--fast", action="store_true",
@@ -48,9 +47,9 @@ def add_replay_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--tolerance", type=_tolerance, metavar="T",
                         help="compare pose positions and joints within T (mm / deg) and orientations as "
                              "rotations within T deg (default: exact values)")
-    parser.add_argument("--timeout", type=_positive_float, metavar="S",
+    parser.add_argument("--timeout", type=positive_float, metavar="S",
                         help=f"--against: seconds to wait for each answer (default: {DEFAULT_TIMEOUT_S:g})")
-    parser.add_argument("--idle-timeout", type=_positive_float, metavar="S",
+    parser.add_argument("--idle-timeout", type=positive_float, metavar="S",
                         help="--serve: end after S seconds without a connection or a request "
                              "(default: wait for the client or SIGINT/SIGTERM)")
     parser.add_argument("--trace", dest="trace_out", metavar="OUT.mcap",

@@ -23,7 +23,7 @@ from lupa import lua53
 
 from ..protocol.clock import Clock, SimulatedClock, WallClock
 from .api import LIBRARY_FILE, load_api, library_source
-from .bindings import Entry, global_entries, sched_entries, stub_entries
+from .bindings import global_entries, sched_entries, stub_entries
 from .kinematics import ToyArm, compose, invert
 from .lua_boot import BOOT_LUA
 from .motion import MotionQueue, RobotState

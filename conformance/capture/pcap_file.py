@@ -10,6 +10,8 @@ import struct
 from dataclasses import dataclass
 from typing import Iterator
 
+from arcsmm.errors import BadInput
+
 PCAP_MAGIC_US = 0xA1B2C3D4
 PCAP_MAGIC_NS = 0xA1B23C4D
 PCAPNG_SHB = 0x0A0D0D0A
@@ -24,7 +26,7 @@ OPT_IF_TSRESOL = 9
 OPT_IF_TSOFFSET = 14
 
 
-class CaptureError(ValueError):
+class CaptureError(BadInput, ValueError):
     """The input is not a capture this reader understands; ``str()`` is one line."""
 
 

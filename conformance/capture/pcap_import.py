@@ -1,4 +1,4 @@
-"""``arcsmm import-pcap``: a TCP capture (pcap / pcapng) -> a trace (trace-format.md, source ``pcap``).
+"""A TCP capture (pcap / pcapng) -> a trace (trace-format.md, source ``pcap``).
 
 Reads packets (pcap_file), decodes TCP (packet_decode), reassembles each stream (tcp_reassembly),
 splits each direction at ``\\r`` losing no byte (frame_splitter) and writes frames with capture
@@ -6,14 +6,10 @@ timestamps, plus the original capture as ``capture.pcap``. It judges no protocol
 """
 from __future__ import annotations
 
-import argparse
 import logging
 import os
-import sys
 from dataclasses import dataclass, field
 from typing import Callable
-
-from arcsmm.errors import UsageError
 
 from ..protocol.framing import FrameSplitter
 from .packets import SUPPORTED_LINK_TYPES, decode
@@ -102,7 +98,7 @@ class _TraceBuilder:
 
 def import_capture(capture: bytes, output: str, *, port: int = DEFAULT_PORT, profile: str = "2.2",
                    max_per_reply: int = 20, warn: Callable[[str], None] | None = None) -> ImportResult:
-    """Convert one capture held in memory; raises UsageError for input that cannot be converted."""
+    """Convert one capture held in memory; raises :class:`CaptureError` for input that cannot be converted."""
     warnings: list[str] = []
 
     def note(text: str) -> None:
@@ -110,10 +106,7 @@ def import_capture(capture: bytes, output: str, *, port: int = DEFAULT_PORT, pro
         if warn is not None:
             warn(text)
 
-    try:
-        kind = capture_format(capture)
-    except CaptureError as exc:
-        raise UsageError(str(exc)) from None
+    kind = capture_format(capture)
     builder = _TraceBuilder(output, profile, max_per_reply, note)
     reassembler = Reassembler(port)
     first_ts: int | None = None
@@ -146,16 +139,13 @@ def import_capture(capture: bytes, output: str, *, port: int = DEFAULT_PORT, pro
                 builder.handle(event)
         for event in reassembler.finish():
             builder.handle(event)
-    except CaptureError as exc:
-        _discard(builder, output)
-        raise UsageError(str(exc)) from None
     except BaseException:
         _discard(builder, output)
         raise
     if builder.writer is None:
         seen = ", ".join(str(p) for p in sorted(reassembler.other_ports)[:12]) or "none"
         extra = f"; unsupported link type(s) {sorted(unsupported)}" if unsupported else ""
-        raise UsageError(f"no TCP connection on port {port} in the capture (TCP ports seen: {seen}){extra}")
+        raise CaptureError(f"no TCP connection on port {port} in the capture (TCP ports seen: {seen}){extra}")
     if snapped:
         note(f"{snapped} packet(s) were cut by the capture's snap length; their missing bytes are gaps")
     if fragments:
@@ -175,42 +165,3 @@ def _discard(builder: _TraceBuilder, output: str) -> None:
             os.remove(output)
         except OSError:
             pass
-
-
-# ------------------------------------------------------------------------------ command line
-def _port(text: str) -> int:
-    if not text.isdigit() or not 1 <= int(text) <= 65535:
-        raise argparse.ArgumentTypeError(f"expected a TCP port 1-65535, got {text!r}")
-    return int(text)
-
-
-def add_import_pcap_arguments(parser: argparse.ArgumentParser) -> None:
-    """The arguments of ``arcsmm import-pcap`` (DESIGN.md's command-line contract)."""
-    from arcsmm.cli import _profile
-    from ...commands.record import max_per_reply_type
-    parser.add_argument("capture", metavar="FILE.pcap", help="a pcap or pcapng capture")
-    parser.add_argument("-o", "--output", required=True, metavar="OUT.mcap", help="trace to write")
-    parser.add_argument("--port", type=_port, default=DEFAULT_PORT,
-                        help="the vision system's TCP port; the side on it is the vision system "
-                             "(default: %(default)s)")
-    parser.add_argument("--profile", type=_profile, default="2.2",
-                        help="interface version, for the trace metadata (default: %(default)s)")
-    parser.add_argument("--max-per-reply", type=max_per_reply_type, default=20, metavar="N",
-                        help="the vision system's batch limit, for the trace metadata (default: %(default)s)")
-
-
-def import_pcap_main(args: argparse.Namespace) -> int:
-    try:
-        with open(args.capture, "rb") as f:
-            capture = f.read()
-    except OSError as exc:
-        raise UsageError(f"cannot read {args.capture}: {exc.strerror or exc}") from None
-    try:
-        result = import_capture(capture, args.output, port=args.port, profile=args.profile,
-                                max_per_reply=args.max_per_reply,
-                                warn=lambda text: print(f"arcsmm: warning: {text}", file=sys.stderr))
-    except UsageError as exc:
-        raise UsageError(f"{args.capture}: {exc}") from None
-    print(f"arcsmm: {result.connections} connection(s), {result.frames} frame(s) from {result.packets} "
-          f"packet(s) written to {args.output}", file=sys.stderr)
-    return 0

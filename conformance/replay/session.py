@@ -24,14 +24,10 @@ from ..check.rules.catalog import RULES
 from ..net.server import format_address
 from ..report.checking import check_trace
 from ..trace.format import ATTACHMENT_SCENE, TraceMetadata
-from ..trace.writer import TraceWriter
+from ..trace.writer import TraceUnwritable, TraceWriter
 
 COMPARISON_RULES = ("FRM-001", "FRM-003", "FRM-004", "STS-004", "IDX-002", "IDX-003", "VAL-005")
 CONTENT_RULES = frozenset({"STS-004", "VAL-005", "IDX-002", "IDX-003"})
-
-
-class TraceUnwritable(Exception):
-    """The new conversation's trace cannot be written where asked (exit 2, one line)."""
 
 
 @dataclass

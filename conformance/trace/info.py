@@ -6,8 +6,6 @@ It judges no rules (that is `check`) and prints only from :func:`info_main`.
 from __future__ import annotations
 
 import io
-import json
-import sys
 from collections import Counter
 from dataclasses import dataclass, field
 from typing import Any
@@ -16,7 +14,7 @@ from rich import box
 from rich.console import Console
 from rich.table import Table
 
-from .reader import Trace, TraceRefused, open_trace
+from .reader import Trace
 from .records import ConnectionRecord, FindingRecord, FrameRecord, ProgramEventRecord
 
 
@@ -185,26 +183,6 @@ def render_text(summary: InfoSummary) -> str:
     for problem in summary.problems:
         console.print(f"  problem: {problem}")
     return out.getvalue()
-
-
-def info_main(path: str, fmt: str) -> int:
-    """`arcsmm info PATH --format text|json`: print, return 0; refused input → one line, exit 2."""
-    if fmt not in ("text", "json"):
-        print(f"arcsmm: error: unknown format {fmt!r} (text or json)", file=sys.stderr)
-        return 2
-    try:
-        summary = summarize(open_trace(path))
-    except TraceRefused as exc:
-        print(f"arcsmm: error: {exc}", file=sys.stderr)
-        return 2
-    except OSError as exc:  # e.g. the file vanished between open and the pass
-        print(f"arcsmm: error: TRC-001: cannot read {path}: {exc.strerror or exc}", file=sys.stderr)
-        return 2
-    text = json.dumps(to_json(summary), indent=2) + "\n" if fmt == "json" else render_text(summary)
-    # A peer or path from the file may hold characters the terminal cannot encode: escape them.
-    encoding = sys.stdout.encoding or "utf-8"
-    sys.stdout.write(text.encode(encoding, "backslashreplace").decode(encoding))
-    return 0
 
 
 def _keyed(counter: Counter[int | None]) -> dict[str, int]:

@@ -14,7 +14,7 @@ import stat
 import struct
 import zlib
 from dataclasses import dataclass, field
-from typing import IO, Any, Iterator, Union
+from typing import IO, Any, Iterator
 
 import lz4.frame
 import zstandard
@@ -48,7 +48,6 @@ from .records import (
 from .format import (
     CHANNEL_BY_TOPIC,
     CONNECTION_EVENTS,
-    DIRECTION_TOPIC,
     LIBRARY_PREFIX,
     MESSAGE_ENCODING,
     METADATA_NAME,

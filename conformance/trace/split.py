@@ -303,15 +303,15 @@ class SplitTraceWriter:
 def open_recording(path: str | os.PathLike[str], metadata: "TraceMetadata", *, split_size: int | None = None,
                    split_every_s: float | None = None, **options: Any) -> "TraceWriter | SplitTraceWriter":
     """The trace of a command: one file, or a split series when a size or a period is given. A file
-    that cannot be created is bad input (``UsageError``: one line, exit 2)."""
+    that cannot be created is bad input (:class:`TraceUnwritable`: one line, exit 2)."""
     if not split_size and not split_every_s:
         from .writer import create_trace
         return create_trace(path, metadata, **options)
-    from arcsmm.errors import UsageError
+    from .writer import TraceUnwritable
     try:
         return SplitTraceWriter(path, metadata, split_size=split_size, split_every_s=split_every_s, **options)
     except OSError as exc:
-        raise UsageError(f"cannot write trace {part_path(path, 0)}: {exc.strerror or exc}") from None
+        raise TraceUnwritable(f"cannot write trace {part_path(path, 0)}: {exc.strerror or exc}") from None
 
 
 def written_paths(trace: Any, path: str) -> list[str]:

@@ -16,6 +16,7 @@ from typing import IO, Any, Callable, Mapping
 from mcap.writer import CompressionType, Writer
 
 from arcsmm import __version__
+from arcsmm.errors import BadInput
 
 from ..protocol.codec import frame_annotation
 from .format import (
@@ -57,6 +58,10 @@ DEFAULT_CHUNK_SIZE = 256 * 1024
 MESSAGE_RECORD_OVERHEAD = 1 + 8 + 2 + 4 + 8 + 8
 
 Annotator = Callable[[bytes, str], "tuple[int | None, int | None]"]
+
+
+class TraceUnwritable(BadInput):
+    """A trace cannot be created or written where asked: bad input, one line (exit 2)."""
 
 
 class TraceWriterClosed(RuntimeError):
@@ -366,9 +371,8 @@ def _fsync(stream: IO[bytes]) -> None:
 
 def create_trace(path: str | os.PathLike[str], metadata: TraceMetadata, **options: Any) -> TraceWriter:
     """A :class:`TraceWriter` on ``path`` for a command: a file that cannot be created is bad
-    input, one line and exit 2 (``UsageError``), not a traceback."""
-    from arcsmm.errors import UsageError
+    input, one line and exit 2 (:class:`TraceUnwritable`), not a traceback."""
     try:
         return TraceWriter(path, metadata, **options)
     except OSError as exc:
-        raise UsageError(f"cannot write trace {os.fspath(path)}: {exc.strerror or exc}") from None
+        raise TraceUnwritable(f"cannot write trace {os.fspath(path)}: {exc.strerror or exc}") from None

@@ -9,14 +9,15 @@ does not name their cause in ``g_mm_last_error`` is still judged by the status i
 from __future__ import annotations
 
 import dataclasses
-from typing import TYPE_CHECKING, Any, Sequence
+from typing import Any, Sequence
 
 from ...protocol import catalog as cat
 from ..catalog import Case
 from ...check.findings import Finding
-
-if TYPE_CHECKING:
-    from .judge import _Step
+from ...check.engine import Checker
+from ...trace.format import DIRECTION_TOPIC, TOPIC_CONNECTION, TOPIC_PROGRAM_EVENT
+from ...trace.records import ConnectionRecord, FrameRecord, ProgramEventRecord
+from .steps import Step, at_step
 
 # Checker rules that judge the library itself (not the program's choice of calls).
 LIBRARY_RULES = frozenset({"FRM-001", "FRM-002", "FRM-005", "FRM-007", "FRM-008", "FRM-009", "STS-007",
@@ -24,11 +25,8 @@ LIBRARY_RULES = frozenset({"FRM-001", "FRM-002", "FRM-005", "FRM-007", "FRM-008"
 INJECTED = "injected by arcsmm"     # the `error` a call event gets when arcsmm caused the failure
 
 
-def checker_findings(case: Case, profile: cat.Profile, records: Sequence[Any], steps: list["_Step"],
+def checker_findings(case: Case, profile: cat.Profile, records: Sequence[Any], steps: list[Step],
                      index_step: dict[int, int]) -> list[Finding]:
-    from ...check.engine import Checker
-    from ...trace.format import DIRECTION_TOPIC, TOPIC_CONNECTION, TOPIC_PROGRAM_EVENT
-    from ...trace.records import ConnectionRecord, FrameRecord, ProgramEventRecord
     checker = Checker(profile)
     injected = {id(s.event) for s in steps if s.event is not None and s.injected_failure()}
     out: list[tuple[int, Finding]] = []
@@ -66,18 +64,13 @@ def checker_findings(case: Case, profile: cat.Profile, records: Sequence[Any], s
             continue
         if f.rule == "SEQ-012" and i in first_request:
             continue        # the case script called the fetch again, not the library's loop
-        keep.append(dataclasses.replace(f, case=case.id, observed=_at(step, f.observed)))
+        keep.append(dataclasses.replace(f, case=case.id, observed=at_step(step, f.observed)))
     return keep
 
 
 def _next(seq: dict[str, int], channel: str) -> int:
     seq[channel] = seq.get(channel, 0) + 1
     return seq[channel]
-
-
-def _at(step: Any, observed: str | None) -> str:
-    from .judge import _at as at
-    return at(step, observed)
 
 
 __all__ = ["checker_findings", "LIBRARY_RULES", "INJECTED"]

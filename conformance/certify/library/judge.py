@@ -8,59 +8,20 @@ script chose, never a fault arcsmm injected (the checker is told which local fai
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass
 from typing import Any, Sequence
 
 from ...protocol import catalog as cat
 from ..catalog import Case, fill_placeholders
 from .checker import checker_findings
+from .steps import END_MARK, STEP_MARK, Step, StepResult, at_step
 from .expect import request_problem, returns_problem, show
 from .peer import PeerAction
 from ...check.findings import FAIL, NON_STRICT, Finding
-from ...check.observed_program import FETCH_FUNCTIONS, STORE_READERS, resolve
+from ...check.observed_program import FETCH_FUNCTIONS, STORE_READERS
 from ...check.rules.catalog import RULES
 
 # When the library misread a late reply (FRM-009), what follows in that step is its consequence.
 CONSEQUENCES = frozenset({"STS-007", "IDX-011", "IDX-006"})
-
-
-@dataclass(frozen=True)
-class StepResult:
-    ok: bool                       # the call returned (no Lua error)
-    values: list[Any]
-    before: Any                    # g_mm_status before the call
-    status: Any                    # g_mm_status after it
-    error: str | None = None       # the Lua error when not ok
-
-
-@dataclass
-class _Step:
-    number: int                    # 1-based within the case's steps
-    call: str
-    expect: dict[str, Any]
-    result: StepResult | None
-    requests: list[bytes]          # without \r, in send order
-    actions: list[PeerAction | None]
-    event: dict[str, Any] | None = None
-    started_ns: int | None = None   # simulated clock at the call and at its return
-    ended_ns: int | None = None
-
-    @property
-    def function(self) -> str:
-        """The library function that runs (a dispatcher resolved to its option)."""
-        match = re.match(r"\s*([A-Za-z_]\w*)\s*\(\s*(?:\"([^\"]*)\"|'([^']*)')?", self.call)
-        if not match:
-            return ""
-        call = resolve(match.group(1), [match.group(2) or match.group(3)] if (match.group(2) or match.group(3))
-                       else [], [], None, None)
-        return call.name
-
-    def injected_failure(self) -> bool:
-        """The outcome the library must report is a local failure arcsmm caused (3099)."""
-        if self.expect.get("status") == 3099:
-            return True
-        last = self.actions[-1] if self.actions else None
-        return last is not None and last.fault is not None and last.fault.comm_failure
 
 
 def judge_case(case: Case, profile: cat.Profile, records: Sequence[Any], results: Sequence[StepResult | None],
@@ -83,14 +44,13 @@ def judge_case(case: Case, profile: cat.Profile, records: Sequence[Any], results
 
 # ------------------------------------------------------------------------------ segmenting
 def _segment(case: Case, records: Sequence[Any], results: Sequence[StepResult | None], first: int,
-             actions: Sequence[PeerAction]) -> tuple[list[_Step], dict[int, int]]:
+             actions: Sequence[PeerAction]) -> tuple[list[Step], dict[int, int]]:
     """Case steps with their requests, peer actions and call event; record index -> step number."""
-    from .run import END_MARK, STEP_MARK
     by_conn: dict[int, list[PeerAction]] = {}
     for a in actions:
         by_conn.setdefault(a.conn, []).append(a)
     seen: dict[int, int] = {}
-    steps = [_Step(n, s.call, dict(s.expect), results[n - 1] if n - 1 < len(results) else None, [], [])
+    steps = [Step(n, s.call, dict(s.expect), results[n - 1] if n - 1 < len(results) else None, [], [])
              for n, s in enumerate(case.steps, 1)]
     current: int | None = None
     index_step: dict[int, int] = {}
@@ -122,7 +82,7 @@ def _segment(case: Case, records: Sequence[Any], results: Sequence[StepResult | 
 
 
 # ------------------------------------------------------------------------------ step expectations
-def _judge_step(case: Case, profile: cat.Profile, step: _Step, values: dict[str, str],
+def _judge_step(case: Case, profile: cat.Profile, step: Step, values: dict[str, str],
                 stopped: str | None) -> list[Finding]:
     expect, fn = step.expect, step.function
     fetch = fn in FETCH_FUNCTIONS
@@ -162,7 +122,7 @@ def _judge_step(case: Case, profile: cat.Profile, step: _Step, values: dict[str,
     return out
 
 
-def _sends(case: Case, profile: cat.Profile, step: _Step, expected: list[str], rule: str | None,
+def _sends(case: Case, profile: cat.Profile, step: Step, expected: list[str], rule: str | None,
            fetch: bool) -> list[Finding]:
     got = [r.decode("latin-1") for r in step.requests]
     if len(got) != len(expected):
@@ -177,22 +137,14 @@ def _sends(case: Case, profile: cat.Profile, step: _Step, expected: list[str], r
 
 
 # ------------------------------------------------------------------------------ findings and runs
-def _finding(rule: str, case: Case, step: _Step | None, expected: str, observed: str) -> Finding:
+def _finding(rule: str, case: Case, step: Step | None, expected: str, observed: str) -> Finding:
     meta = RULES[rule]
     verdict = FAIL if meta.level == "MUST" else NON_STRICT
     conn = None
     if step is not None and step.event is not None:
         conn = step.event.get("conn")
     return Finding(rule, verdict, meta.level, "robot", conn, case=case.id, expected=expected,
-                   observed=_at(step, observed))
-
-
-def _at(step: _Step | None, observed: str | None) -> str:
-    if step is None:
-        return observed or ""
-    prefix = f"step {step.number} {step.call}: "
-    text = observed or ""
-    return text if text.startswith("step ") else prefix + text
+                   observed=at_step(step, observed))
 
 
 def _step_of(f: Finding) -> str:

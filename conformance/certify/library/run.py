@@ -21,15 +21,17 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any, Iterable
 
-from ....errors import UsageError
+from arcsmm.errors import BadInput
+
 from ...arcs.kinematics import ToyArm
 from ...arcs.runtime import ArcsRuntime, BudgetExceeded, Budgets, ProgramError, RunOutcome, to_python
 from ...arcs.trace import MemoryTrace
+from ...arcs.lua_compile import compile_error
 from ...arcs.variants import PRESETS, ControllerVariant, resolve
-from ....generator.lint import compile_lua
 from ...protocol import catalog as cat
 from ..catalog import Case, RobotStep
-from .judge import StepResult, judge_case
+from .judge import judge_case
+from .steps import END_MARK, LOAD_MARK, STEP_MARK, StepResult
 from .peer import Fault, FixturePeer
 from ..cases import Progress, case_run, inapplicable_run, run_catalogue
 from ...check.findings import Finding, harness_error
@@ -40,26 +42,27 @@ from ...scene_files import load_scene
 
 DEFAULT_LIBRARY_TIMEOUT_S = 2.0       # the library's receive timeout (simulated seconds)
 GIVEN_ADDRESS = ("192.168.10.20", 50000)   # what the program names; the runtime connects to the peer
-STEP_MARK = "arcsmm-cert-step "
-END_MARK = "arcsmm-cert-end "
-LOAD_MARK = "arcsmm-cert-load "
 CASE_BUDGETS = Budgets(max_instructions=40_000_000, max_memory_bytes=128 * 1024 * 1024,
                        max_wall_seconds=10.0, max_sim_seconds=600.0)
 REPLY_GRACE_S = 1.0                   # wall time a request may wait before simulated time jumps
 
 
 # ------------------------------------------------------------------------------ loading
+class LibraryRefused(BadInput):
+    """The library file cannot be read or is not Lua 5.3: bad input, one line (exit 2)."""
+
+
 def load_library(path: str | Path) -> str:
-    """The library's source; UsageError (one line) when unreadable or not Lua 5.3."""
+    """The library's source; :class:`LibraryRefused` (one line) when unreadable or not Lua 5.3."""
     p = Path(path)
     try:
         source = p.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
         reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else type(exc).__name__
-        raise UsageError(f"--library {p}: cannot read the file ({reason})") from None
-    problem = compile_lua(source, p.name)       # the same Lua 5.3 compile check as `arcsmm lint`
+        raise LibraryRefused(f"--library {p}: cannot read the file ({reason})") from None
+    problem = compile_error(source, p.name)       # the same Lua 5.3 compile check as `arcsmm lint`
     if problem is not None:
-        raise UsageError(f"--library {p}: does not compile as Lua 5.3: {' '.join(str(problem).split())}")
+        raise LibraryRefused(f"--library {p}: does not compile as Lua 5.3: {' '.join(str(problem).split())}")
     return source
 
 

@@ -1,0 +1,43 @@
+"""Argument types every command shares: one parser of H:P, seconds, counts and profiles.
+
+argparse calls them; each raises ``ArgumentTypeError`` with the message the user sees.
+"""
+from __future__ import annotations
+
+import argparse
+
+
+def host_port(text: str) -> tuple[str, int]:
+    """``H:P`` or ``[v6]:P`` → (host, port)."""
+    host, sep, port = text.rpartition(":")
+    if not sep or not port.isdigit() or not host:
+        raise argparse.ArgumentTypeError(f"expected HOST:PORT, got {text!r}")
+    if host.startswith("[") and host.endswith("]"):
+        host = host[1:-1]
+    value = int(port)
+    if not 0 <= value <= 65535:
+        raise argparse.ArgumentTypeError(f"port {value} is out of range 0-65535")
+    return host, value
+
+
+def positive_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number of seconds, got {text!r}") from None
+    if value <= 0:
+        raise argparse.ArgumentTypeError("must be greater than 0")
+    return value
+
+
+def profile(text: str) -> str:
+    from ..conformance.protocol.catalog import PROFILES
+    if text not in PROFILES:
+        raise argparse.ArgumentTypeError(f"unknown profile {text!r} (known: {', '.join(PROFILES)})")
+    return text
+
+
+def positive_int(text: str) -> int:
+    if not text.isdigit() or int(text) < 1:
+        raise argparse.ArgumentTypeError(f"expected a whole number >= 1, got {text!r}")
+    return int(text)

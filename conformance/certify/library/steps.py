@@ -1,0 +1,65 @@
+"""One robot-side case as steps: what a call returned, what it sent, what the peer did, and the
+marks the case program logs around each call (``textmsg``) so the judge can cut the trace into steps.
+
+Shared by the runner (which writes the marks), the judge (which reads them) and the checker
+bridge (which attributes the checker's findings to a step).
+"""
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from typing import Any
+
+from ...check.observed_program import resolve
+from .peer import PeerAction
+
+STEP_MARK = "arcsmm-cert-step "
+END_MARK = "arcsmm-cert-end "
+LOAD_MARK = "arcsmm-cert-load "
+
+
+@dataclass(frozen=True)
+class StepResult:
+    ok: bool                       # the call returned (no Lua error)
+    values: list[Any]
+    before: Any                    # g_mm_status before the call
+    status: Any                    # g_mm_status after it
+    error: str | None = None       # the Lua error when not ok
+
+
+@dataclass
+class Step:
+    number: int                    # 1-based within the case's steps
+    call: str
+    expect: dict[str, Any]
+    result: StepResult | None
+    requests: list[bytes]          # without \r, in send order
+    actions: list[PeerAction | None]
+    event: dict[str, Any] | None = None
+    started_ns: int | None = None   # simulated clock at the call and at its return
+    ended_ns: int | None = None
+
+    @property
+    def function(self) -> str:
+        """The library function that runs (a dispatcher resolved to its option)."""
+        match = re.match(r"\s*([A-Za-z_]\w*)\s*\(\s*(?:\"([^\"]*)\"|'([^']*)')?", self.call)
+        if not match:
+            return ""
+        call = resolve(match.group(1), [match.group(2) or match.group(3)] if (match.group(2) or match.group(3))
+                       else [], [], None, None)
+        return call.name
+
+    def injected_failure(self) -> bool:
+        """The outcome the library must report is a local failure arcsmm caused (3099)."""
+        if self.expect.get("status") == 3099:
+            return True
+        last = self.actions[-1] if self.actions else None
+        return last is not None and last.fault is not None and last.fault.comm_failure
+
+
+def at_step(step: Step | None, observed: str | None) -> str:
+    if step is None:
+        return observed or ""
+    prefix = f"step {step.number} {step.call}: "
+    text = observed or ""
+    return text if text.startswith("step ") else prefix + text
