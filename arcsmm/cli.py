@@ -1,4 +1,4 @@
-"""``arcsmm``: one subcommand per user task (DESIGN.md, "The command line").
+"""``arcsmm``: one subcommand per user task (docs/contracts.md, "The command line").
 
 This module only parses arguments and maps outcomes to exit statuses; the work lives in
 the packages. Every expected failure is one line on stderr and exit 2 (a missing or broken

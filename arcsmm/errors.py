@@ -1,4 +1,4 @@
-"""Errors the command line turns into exit statuses (DESIGN.md: 2 bad input, 3 internal).
+"""Errors the command line turns into exit statuses (docs/contracts.md: 2 bad input, 3 internal).
 
 A command raises :class:`UsageError` for anything the user can fix; library modules raise their
 own typed errors derived from :class:`BadInput`; ``cli.main`` prints either as one line and exits 2.

@@ -21,6 +21,7 @@ from typing import Any, Mapping
 import jsonschema
 import yaml
 
+from arcsmm.errors import BadInput
 from arcsmm.conformance.protocol import catalog
 from arcsmm.conformance.protocol.bounded_data import (
     DataLimitError,
@@ -52,7 +53,7 @@ MIN_BLEND_MM = 1.0   # docs/spec/arcs-api.md §2: moveLine's blend radius is 0.0
 MIN_DURATION_S = 0.001
 
 
-class JobSpecError(ValueError):
+class JobSpecError(BadInput, ValueError):
     """A job spec is not valid; `field` is the JSON path of the offending value."""
 
     def __init__(self, field: str, message: str) -> None:

@@ -1,7 +1,7 @@
 """``arcsmm certify``: the thin shell around the certification engines — arguments, progress, reports, exit.
 
 ``--target H:P`` runs the vision-side catalogue (``certify_vision``), ``--library FILE.lua`` the
-robot-side one (``certify_library``, imported only then); ``--list`` prints the catalogue, ``--merge``
+robot-side one (``certify.library.run``, imported only then); ``--list`` prints the catalogue, ``--merge``
 turns several certify JSON reports into one cases x implementations table / HTML matrix. Judging lives
 in the engines; this module selects cases, shows progress, writes reports and maps outcomes to exit
 codes (spec/certification.md, rules.md): 0 no run failed, 1 a run failed, 2 bad arguments or an
@@ -27,7 +27,7 @@ DEFAULT_TIMEOUT_S = 10.0
 
 
 def add_certify_arguments(parser: argparse.ArgumentParser) -> None:
-    """Declare ``certify``'s arguments (DESIGN.md's command line) on a (sub)parser."""
+    """Declare ``certify``'s arguments (docs/contracts.md's command line) on a (sub)parser."""
     what = parser.add_argument_group("what to certify (one of)")
     side = what.add_mutually_exclusive_group()
     side.add_argument("--target", type=host_port, metavar="H:P",

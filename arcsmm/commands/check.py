@@ -1,4 +1,4 @@
-"""``arcsmm check``: the thin shell around ``trace_check`` — arguments, parallel runs, output, exit status.
+"""``arcsmm check``: the thin shell around ``report.checking`` — arguments, parallel runs, output, exit status.
 
 Checks each trace (in worker processes with ``--jobs N``), assembles one report, writes it as
 text / JSON / JUnit, optionally annotates a trace copy and renders HTML. Judging lives in the
@@ -22,7 +22,7 @@ EXIT_REFUSED = 2
 
 
 def add_check_arguments(parser: argparse.ArgumentParser) -> None:
-    """Declare ``check``'s arguments (DESIGN.md's command line) on a (sub)parser."""
+    """Declare ``check``'s arguments (docs/contracts.md's command line) on a (sub)parser."""
     from ..conformance.protocol.catalog import PROFILES
 
     parser.add_argument("traces", nargs="*", metavar="TRACE.mcap", help="traces to check")

@@ -61,7 +61,7 @@ def _clip(frame: bytes, width: int = 46) -> str:
 
 
 def demo_main(args: argparse.Namespace) -> int:
-    from ..conformance.vision.scene import load_scene
+    from ..conformance.scene_files import load_scene
     from .generate import example_spec, generate
 
     spec = example_spec(DEMO_KIND)

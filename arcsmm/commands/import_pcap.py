@@ -18,7 +18,7 @@ def _port(text: str) -> int:
 
 
 def add_import_pcap_arguments(parser: argparse.ArgumentParser) -> None:
-    """The arguments of ``arcsmm import-pcap`` (DESIGN.md's command-line contract)."""
+    """The arguments of ``arcsmm import-pcap`` (docs/contracts.md's command-line contract)."""
     parser.add_argument("capture", metavar="FILE.pcap", help="a pcap or pcapng capture")
     parser.add_argument("-o", "--output", required=True, metavar="OUT.mcap", help="trace to write")
     parser.add_argument("--port", type=_port, default=DEFAULT_PORT,

@@ -26,7 +26,7 @@ def max_per_reply_type(text: str) -> int:
 
 
 def add_record_arguments(parser: argparse.ArgumentParser) -> None:
-    """The arguments of ``arcsmm record`` (DESIGN.md's command-line contract)."""
+    """The arguments of ``arcsmm record`` (docs/contracts.md's command-line contract)."""
     parser.add_argument("--listen", type=host_port, required=True, metavar="H:P",
                         help="address the robot connects to (port 0 picks a free one)")
     parser.add_argument("--upstream", type=host_port, required=True, metavar="H:P",

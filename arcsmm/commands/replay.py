@@ -1,7 +1,7 @@
-"""``arcsmm replay``: arguments, output and exit status around ``replay.py`` (mirrors check_command).
+"""``arcsmm replay``: arguments, output and exit status around ``replay/session.py`` (mirrors commands/check.py).
 
 Expected failures (not a trace, unreachable peer, port in use, unwritable output) are one line
-and exit 2; the report goes through report.py (text / JSON / JUnit, ``-o``); exit 0/1/3 as
+and exit 2; the report goes through report/formats.py (text / JSON / JUnit, ``-o``); exit 0/1/3 as
 rules.md. No replay logic here.
 """
 from __future__ import annotations
@@ -33,7 +33,7 @@ def _tolerance(text: str) -> float:
 
 
 def add_replay_arguments(parser: argparse.ArgumentParser) -> None:
-    """Declare ``replay``'s arguments (DESIGN.md's command line) on a (sub)parser."""
+    """Declare ``replay``'s arguments (docs/contracts.md's command line) on a (sub)parser."""
     parser.add_argument("trace", metavar="TRACE.mcap", help="the recorded conversation")
     side = parser.add_mutually_exclusive_group(required=True)
     side.add_argument("--against", type=host_port, metavar="H:P",

@@ -120,7 +120,7 @@ def _load_program(path: str, library_mode: str):
 
 
 def _scene_for(args: argparse.Namespace, spec):
-    from ..conformance.vision.scene import load_scene
+    from ..conformance.scene_files import load_scene
     if args.scene:
         return load_scene(args.scene)
     if spec is not None:

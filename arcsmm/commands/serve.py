@@ -21,12 +21,13 @@ from ..errors import UsageError
 log = logging.getLogger("arcsmm.serve")
 
 
-def build_vision_system(scene_ref: str, profile: str, clock=None):
-    """(scene, VisionSystem) for a built-in scene name or a path; SceneError on bad input."""
-    from ..conformance.vision.scene import load_scene
+def build_vision_system(scene_ref: str, profile: str):
+    """(scene, VisionSystem on the wall clock) for a built-in scene name or a path; SceneError on bad input."""
+    from ..conformance.protocol.clock import WallClock
+    from ..conformance.scene_files import load_scene
     from ..conformance.vision.system import VisionSystem
     scene = load_scene(scene_ref)
-    return scene, VisionSystem(scene, profile=profile, clock=clock)
+    return scene, VisionSystem(scene, profile=profile, clock=WallClock())
 
 
 def open_trace(path: str, *, source: str, profile: str, endpoint: str, max_per_reply: int,

@@ -4,8 +4,8 @@ target, a toy arm with a motion queue, IO, named variables, one clock — writin
 events to an injected trace sink as they happen.
 
 A program starts with the standard Lua library and ``require`` only; ``require('aubo').sched``
-gives the scheduler and ``sched.select_robot(1)`` the robot environment (arcs_lua_boot.py). What
-the documents leave open is one ``ControllerVariant`` (arcs_variants.py) per run. It judges nothing
+gives the scheduler and ``sched.select_robot(1)`` the robot environment (arcs/lua_boot.py). What
+the documents leave open is one ``ControllerVariant`` (arcs/variants.py) per run. It judges nothing
 (the checker does) and never reaches beyond its target: every socketOpen goes there, whatever
 address the program names. Budgets stop runaway programs with BudgetExceeded.
 """
@@ -303,7 +303,7 @@ class ArcsRuntime:
         self._check_abort()
 
     def _raise(self, message: str) -> None:
-        """Make the current ARCS call a Lua error at the caller's line (see arcs_lua_boot)."""
+        """Make the current ARCS call a Lua error at the caller's line (see arcs/lua_boot.py)."""
         self._pending_error = message
 
     def _take_error(self) -> str | None:

@@ -1,7 +1,7 @@
 """A TCP capture (pcap / pcapng) -> a trace (trace-format.md, source ``pcap``).
 
-Reads packets (pcap_file), decodes TCP (packet_decode), reassembles each stream (tcp_reassembly),
-splits each direction at ``\\r`` losing no byte (frame_splitter) and writes frames with capture
+Reads packets (pcap_file), decodes TCP (packets), reassembles each stream (tcp_reassembly),
+splits each direction at ``\\r`` losing no byte (protocol/framing.py) and writes frames with capture
 timestamps, plus the original capture as ``capture.pcap``. It judges no protocol rule.
 """
 from __future__ import annotations

@@ -2,7 +2,7 @@
 
 Forwards every chunk unchanged the moment it arrives (TCP_NODELAY, no buffering of its own) and,
 beside that, splits each direction at ``\\r`` to record frames and connection events in a trace.
-It never parses, answers or alters the protocol; the command-line glue is ``record_command``.
+It never parses, answers or alters the protocol; the command-line glue is ``arcsmm/commands/record.py``.
 """
 from __future__ import annotations
 

@@ -1,7 +1,7 @@
 """The one streaming rule checker: trace records in file order in, findings out (spec/rules.md).
 
 It pairs requests with responses per connection, keeps the vision system's state across
-connections and calls the ``rules_*`` modules in precedence order. Memory holds per-connection
+connections and calls the ``rules/`` modules in precedence order. Memory holds per-connection
 and per-project state only, never the trace. Pure: no files, no sockets (see ``check_trace``).
 """
 from __future__ import annotations
@@ -134,7 +134,7 @@ class Checker:
 
     # --- public --------------------------------------------------------------------------------
     def feed(self, record: Any) -> list[Finding]:
-        """Judge one record (a trace_reader record); returns the findings it produced."""
+        """Judge one record (a ``trace.records`` record); returns the findings it produced."""
         ctx = self.ctx
         try:
             rules_trace.on_record(ctx, record)

@@ -19,7 +19,7 @@ VERDICTS = (PASS, NON_STRICT, FAIL, INAPPLICABLE, TRUNCATED, ERROR)
 # A run takes the first that applies (rules.md); INAPPLICABLE only when every rule was.
 RUN_ORDER = (ERROR, FAIL, TRUNCATED, NON_STRICT, PASS)
 
-# The keys of a finding in the --format json contract (DESIGN.md), in its order.
+# The keys of a finding in the --format json contract (docs/contracts.md), in its order.
 FINDING_KEYS = ("rule", "verdict", "level", "side", "conn", "channel", "sequence", "log_time",
                 "case", "expected", "observed")
 

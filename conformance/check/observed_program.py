@@ -193,7 +193,7 @@ def motion_matches(point: StoredPoint, name: str, args: list[Any]) -> bool | Non
     cannot be compared without kinematics (a joint move to a TCP pose, or the reverse)."""
     import math
 
-    from ..protocol.poses import rotation_angle_deg
+    from ..protocol.poses import rotation_angle_deg  # lazy: poses loads scipy, needed only for a pose
 
     target = _six(args[0]) if args else None
     if target is None:

@@ -1,6 +1,6 @@
 """The vision system's state as the checker observes it on the wire, shared by all connections.
 
-Cycle transitions are driven by ``vision_state``'s tables (the ones the reference vision system
+Cycle transitions are driven by ``vision.state``'s tables (the ones the reference vision system
 uses); this module only adds the bookkeeping rules need (fetch family, counts, DO-list
 availability). It judges nothing and emits no findings; bounded: a few values per project.
 """

@@ -1,1 +1,12 @@
-"""arcsmm.conformance.protocol."""
+"""The interface's vocabulary, pure (docs/architecture.md: no I/O, imports nothing of arcsmm).
+
+catalog       commands, their request/response layouts, success codes and profiles (one source)
+messages      typed requests and responses
+codec         parse and format frames by the catalogue's layouts; ``Framer`` for live streams
+numbers       the interface's number syntax (tolerant parsing, strict formatting)
+status        status codes and their meanings
+poses         pose conventions and conversions (scipy, loaded on first use)
+framing       ``FrameSplitter``: a recorded byte stream into frames, losing no byte
+clock         the wall clock and the simulated one every simulator reads
+bounded_data  YAML / JSON documents read within limits; the strict-integer schema validator
+"""

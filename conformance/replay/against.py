@@ -2,7 +2,7 @@
 
 Recorded connections are replayed one after another in file order (overlapping ones too), each
 request after its recorded pause unless ``fast``; every answer is compared with the recorded one
-(replay_compare) and the new conversation goes to a trace sink. It neither checks rules nor
+(replay/compare.py) and the new conversation goes to a trace sink. It neither checks rules nor
 writes reports (replay.py does); every socket read has a timeout.
 """
 from __future__ import annotations

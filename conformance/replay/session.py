@@ -2,9 +2,9 @@
 
 ``replay_against`` plays the robot side to a vision system, ``replay_serve`` the vision side to a
 robot client; both write the new conversation as a trace (source ``replay``, the original's
-``scene.json`` attached), check it with ``trace_check`` and fold in the differences from the
+``scene.json`` attached), check it with ``report.checking`` and fold in the differences from the
 recording. Only the side under test is judged (plus trace rules), as in certification. No argument
-parsing or report output here (replay_command.py).
+parsing or report output here (arcsmm/commands/replay.py).
 """
 from __future__ import annotations
 

@@ -1,6 +1,6 @@
 """Certification reports beyond the shared JSON: the per-case table, and the cases x implementations matrix.
 
-``certify`` writes one implementation's runs with ``report.py`` (DESIGN.md's JSON is the source of
+``certify`` writes one implementation's runs with ``report/formats.py`` (docs/contracts.md's JSON is the source of
 truth); this module renders what a reader of one or several such reports wants to see: the final
 table of a run (case, verdict, rules), and — for ``--merge A.json B.json ...`` and ``--html`` — an
 Autobahn|Testsuite-style matrix: rows are cases grouped by ID prefix, columns are implementations,
@@ -18,6 +18,7 @@ from typing import Any, Iterable, Mapping, Sequence
 
 from ..check.findings import ERROR, FAIL, INAPPLICABLE, NON_STRICT, PASS, TRUNCATED
 from .formats import SUMMARY_KEYS, Report, write_text
+from arcsmm import __version__
 
 # Worst first; a group's tally counts cells per verdict.
 _SEVERITY = (ERROR, FAIL, TRUNCATED, NON_STRICT, INAPPLICABLE, PASS)
@@ -91,7 +92,7 @@ def column_label(report: Mapping[str, Any], source: str | None = None) -> str:
 def build_matrix(reports: Sequence[tuple[Mapping[str, Any], str | None]],
                  prefixes: Sequence[str] | None = None) -> Matrix:
     """``reports``: (report dict, source path or None) per implementation, in column order;
-    ``prefixes``: keep only the cases ``--cases`` selects (cert_catalog.select's matching)."""
+    ``prefixes``: keep only the cases ``--cases`` selects (certify.catalog.select's matching)."""
     wanted = [p.rstrip("/") for p in (prefixes or []) if p]
     columns: list[Column] = []
     cases: dict[str, None] = {}
@@ -239,7 +240,6 @@ def matrix_text(matrix: Matrix, width: int = 160) -> str:
 
 def matrix_json(matrix: Matrix) -> str:
     """The matrix as data: implementations (what identifies each report) and per case its verdicts."""
-    from arcsmm import __version__
     doc = {
         "tool": "arcsmm", "version": __version__, "kind": "certify-matrix",
         "implementations": [{
@@ -367,7 +367,6 @@ def _run_html(col: int, row: int, column: Column, case: str, run: Mapping[str, A
 
 
 def render_html(matrix: Matrix, title: str = "arcsmm certification") -> str:
-    from arcsmm import __version__
     out = ["<!DOCTYPE html><html lang=\"en\"><head><meta charset=\"utf-8\">",
            f"<title>{_e(title)}</title><style>{_CSS}</style><script>{_JS}</script></head><body>",
            f"<header><h1>{_e(title)}</h1><div class=\"tally\">arcsmm {_e(__version__)} — "

@@ -1,6 +1,6 @@
 """Check one trace file: open it, configure a Checker from its metadata and attachments, stream it.
 
-The glue between ``trace_reader`` and the pure ``checker``; returns a report ``Run`` (plus the
+The glue between ``trace.reader`` and the pure ``check.engine``; returns a report ``Run`` (plus the
 findings in file order for ``--annotate``). Raises ``TraceRefused`` for a file it cannot read;
 prints nothing.
 """
@@ -17,6 +17,8 @@ from ..check.findings import Finding
 from .formats import Run
 from ..trace.format import ATTACHMENT_SCENE
 from ..trace.reader import Trace, TraceRefused, open_trace
+from ..vision.scene import scene_from_document
+from ..trace.records import TraceProblem
 
 MAX_FINDINGS_PER_RULE = 100     # bounded report for a trace where every frame breaks a rule
 
@@ -42,7 +44,6 @@ def _scene(trace: Trace) -> tuple[object | None, str | None]:
     if attachment is None:
         return None, None
     try:
-        from ..vision.scene import scene_from_document
         return scene_from_document(json.loads(attachment.data), ATTACHMENT_SCENE), None
     except Exception as exc:  # noqa: BLE001 - SceneError, JSON errors: the attachment is unusable
         return None, f"{ATTACHMENT_SCENE} attachment is not a usable scene: {exc}"
@@ -69,7 +70,6 @@ def check_trace(path: str | os.PathLike[str], profile: str | None = None, strict
         keep(checker.feed(record))
     problems = list(trace.problems)
     if scene_problem is not None:
-        from ..trace.records import TraceProblem
         problems.append(TraceProblem("TRC-001", scene_problem))
     keep(checker.finish(complete=not trace.truncated, problems=problems))
     for rule_id, count in per_rule.items():

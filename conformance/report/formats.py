@@ -1,6 +1,6 @@
 """The run/report model shared by check, replay and certify, and its writers (JSON, text, JUnit).
 
-JSON follows DESIGN.md's ``--format json`` contract key for key; text and JUnit are projections
+JSON follows docs/contracts.md's ``--format json`` contract key for key; text and JUnit are projections
 of the same model. Writers return strings (``write_report`` alone touches a file); no checking here.
 """
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """The ``check --html`` report: each run's conversation as a sequence chart, failures highlighted.
 
-Takes the JSON report dict of DESIGN.md and the trace paths (for the frames; certify runs carry
+Takes the JSON report dict of docs/contracts.md and the trace paths (for the frames; certify runs carry
 their ``wire``) and writes one self-contained HTML file: inline CSS and JS, no network, readable
 without JS. It judges nothing itself: verdicts and findings come from the report as given.
 """
@@ -17,6 +17,9 @@ from ..protocol import catalog
 from ..protocol.codec import frame_annotation
 from ..protocol.status import meaning
 from ..trace.format import DIRECTION_TOPIC, TOPIC_CONNECTION
+from ..trace.reader import open_trace
+from ..trace.records import ConnectionRecord, FrameRecord
+from .formats import write_text
 
 # A person reads the first rows; a 200,000-frame trace must not become a 100 MB page. Rows past
 # the cap are left out unless a finding points at them, and the page says how many were left out.
@@ -89,8 +92,6 @@ def _rows_from_records(records: Iterable[tuple[str, Any]]) -> Iterator[Row]:
 
 
 def _trace_records(path: str) -> Iterator[tuple[str, Any]]:
-    from ..trace.reader import open_trace
-    from ..trace.records import ConnectionRecord, FrameRecord
     trace = open_trace(path)
     for record in trace.records():
         if isinstance(record, FrameRecord):
@@ -355,7 +356,6 @@ def render_html(report: Mapping[str, Any], trace_paths: Sequence[str]) -> str:
 
 def write_html(report: Mapping[str, Any], trace_paths: Sequence[str], path: str | os.PathLike[str]) -> None:
     """Write the report page to ``path`` (UTF-8, atomically)."""
-    from .formats import write_text
     write_text(render_html(report, list(trace_paths)), path)
 
 

@@ -10,6 +10,8 @@ import re
 from dataclasses import dataclass, field
 from typing import Any, Mapping
 
+from arcsmm.errors import BadInput
+
 FORMAT_VERSION = "1"
 PROFILE = ""  # MCAP header profile: empty (trace-format.md, "File")
 LIBRARY_PREFIX = "arcsmm/"
@@ -184,7 +186,7 @@ _EULER_RE = re.compile(r"[sr][xyz]{3}")
 _ENDPOINT_RE = re.compile(r"(?:\[(?P<v6>[0-9A-Fa-f:.%a-zA-Z]+)\]|(?P<host>[^\s:\[\]]+)):(?P<port>[0-9]{1,5})")
 
 
-class TraceMetadataError(ValueError):
+class TraceMetadataError(BadInput, ValueError):
     """An ``arcsmm.trace`` value is missing or not allowed; the message names the key."""
 
 

@@ -36,6 +36,8 @@ from mcap.records import (
 from mcap.stream_reader import StreamReader
 from mcap.summary import Summary
 
+from arcsmm.errors import BadInput
+
 from .records import (
     AttachmentRecord,
     ConnectionRecord,
@@ -74,7 +76,7 @@ _DAMAGE = (McapError, struct.error, ValueError, UnicodeDecodeError,
 _DAMAGE = (*_DAMAGE, zstandard.ZstdError, RuntimeError)
 
 
-class TraceRefused(Exception):
+class TraceRefused(BadInput):
     """The file cannot be read as a trace at all (TRC-001); ``str()`` is one line naming TRC-001."""
 
     def __init__(self, reason: str) -> None:

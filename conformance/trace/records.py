@@ -9,6 +9,7 @@ from dataclasses import dataclass
 from typing import Any, Union
 
 from .format import DIRECTION_TOPIC
+from ..protocol.codec import frame_annotation
 
 
 @dataclass(frozen=True)
@@ -42,7 +43,6 @@ class FrameRecord:
            partial: bool = False) -> "FrameRecord":
         """The record a trace would hold for these bytes (its channel and annotations derived),
         for feeding the checker a conversation that was never written to a file."""
-        from ..protocol.codec import frame_annotation
         cmd, status = frame_annotation(data, direction)
         return cls(conn, direction, DIRECTION_TOPIC[direction], sequence, log_time, data.decode("latin-1"), data,
                    partial, cmd, status, {})

@@ -108,7 +108,7 @@ class SplitTraceWriter:
                  on_part: Callable[[str], None] | None = None, **options: Any) -> None:
         """``options`` go to every part's :class:`TraceWriter`; ``on_part`` is told each new
         part's path (a command logs it)."""
-        from .writer import DEFAULT_FLUSH_INTERVAL_S
+        from .writer import DEFAULT_FLUSH_INTERVAL_S  # lazy: cli imports this module's arguments; the writer loads mcap
         if not split_size and not split_every_s:
             raise ValueError("a split trace needs a split size or a split period")
         flush_interval_s = DEFAULT_FLUSH_INTERVAL_S if flush_interval_s is None else flush_interval_s
@@ -223,7 +223,7 @@ class SplitTraceWriter:
 
     def _before(self, log_time_ns: int) -> None:
         if self._current.closed:
-            from .writer import TraceWriterClosed
+            from .writer import TraceWriterClosed  # lazy: cli imports this module's arguments; the writer loads mcap
             raise TraceWriterClosed("trace writer is closed")
         if self._part_start is None:
             self._part_start = int(log_time_ns)
@@ -281,7 +281,7 @@ class SplitTraceWriter:
         self._unanswered = {conn: 0 for conn in self._open}
 
     def _new_part(self, index: int) -> "TraceWriter":
-        from .writer import TraceWriter
+        from .writer import TraceWriter  # lazy: cli imports this module's arguments; the writer loads mcap
         path = part_path(self.base, index)
         self.paths.append(path)
         writer = TraceWriter(path, self.metadata, **self._options)
@@ -305,9 +305,9 @@ def open_recording(path: str | os.PathLike[str], metadata: "TraceMetadata", *, s
     """The trace of a command: one file, or a split series when a size or a period is given. A file
     that cannot be created is bad input (:class:`TraceUnwritable`: one line, exit 2)."""
     if not split_size and not split_every_s:
-        from .writer import create_trace
+        from .writer import create_trace  # lazy: cli imports this module's arguments; the writer loads mcap
         return create_trace(path, metadata, **options)
-    from .writer import TraceUnwritable
+    from .writer import TraceUnwritable  # lazy: cli imports this module's arguments; the writer loads mcap
     try:
         return SplitTraceWriter(path, metadata, split_size=split_size, split_every_s=split_every_s, **options)
     except OSError as exc:

@@ -13,6 +13,8 @@ from typing import Any
 from ..protocol.clock import SimulatedClock
 from .format import TraceMetadata
 from .writer import TraceWriter
+from ..vision.system import VisionSystem
+from .format import DIRECTION_TOPIC
 
 START_NS = 1_700_000_000_000_000_000
 STEP_NS = 1_000_000                      # 1 ms between records
@@ -33,7 +35,6 @@ class SyntheticTrace:
         self.step_ns = step_ns
         self.model = None
         if scene is not None:
-            from ..vision.system import VisionSystem
             self.model = VisionSystem(scene, profile, clock=self.clock, max_per_reply=model_max_per_reply or max_per_reply)
             if attach_scene:
                 # Compact JSON: attachments are stored uncompressed and golden traces are committed.
@@ -69,7 +70,6 @@ class SyntheticTrace:
 
     def skip_sequence(self, direction: str = "request") -> None:
         """Leave a gap in a frame channel's sequence numbers (TRC-002 cases: lost frames)."""
-        from .format import DIRECTION_TOPIC
         writer = self.writer
         channel_id = writer._channel_id(DIRECTION_TOPIC[direction])   # noqa: SLF001 - a deliberate fault
         writer._sequences[channel_id] += 1                              # noqa: SLF001

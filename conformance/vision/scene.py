@@ -18,6 +18,8 @@ from typing import Any, Literal, Mapping
 import jsonschema
 import yaml
 
+from arcsmm.errors import BadInput
+
 from ..protocol import catalog as cat
 from ..protocol import status as st
 from ..protocol.bounded_data import DataLimitError, check_depth, document_validator, load_json, load_yaml
@@ -33,7 +35,7 @@ Num = int | float
 Pose6 = tuple[float, float, float, float, float, float]
 
 
-class SceneError(ValueError):
+class SceneError(BadInput, ValueError):
     """A scene that cannot be used; the message names the field (``projects.1.recipes[0]``)."""
 
     def __init__(self, path: str, problem: str, source: str | None = None) -> None:

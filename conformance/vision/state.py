@@ -1,7 +1,7 @@
 """The Mech-Vision cycle, the Mech-Viz run and the 701 calibration loop as transition tables.
 
 Everything that affects cycle state transitions lives in this file. The reference vision
-system (``vision_model``) and the rule checker both drive these tables, so the server and the
+system (``vision.system``) and the rule checker both drive these tables, so the server and the
 checker cannot disagree about what a state allows. Pure: no scene, no model, no I/O.
 
 A table is ``{state: {event: next_state}}``. An event missing from a state's row is a

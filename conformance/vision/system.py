@@ -2,7 +2,7 @@
 
 One :class:`VisionSystem` holds all protocol state (Mech-Vision cycles, the Mech-Viz run, a
 pending notify, calibration progress, step properties) and is shared by every connection of a
-server, so it takes a lock. Cycle transitions come from ``vision_state``; layouts, codes and
+server, so it takes a lock. Cycle transitions come from ``vision.state``; layouts, codes and
 batching limits from ``catalog``/``status``; pose conversion from ``poses``. No sockets, no
 threads, no sleeping: time is read from the injected clock.
 """

@@ -3,7 +3,7 @@
 Each case loads the library under test into a fresh simulated ARCS runtime (real Lua 5.3), points
 every socket at a fresh :class:`FixturePeer` (the reference model of the certification fixture plus
 the case's scripted faults, on a loopback port), calls the case's library functions one by one and
-ends as one report ``Run``. Judging lives in ``cert_library_judge``; this module only drives.
+ends as one report ``Run``. Judging lives in ``certify.library.judge``; this module only drives.
 Every case is bounded: a receive timeout in simulated seconds, and instruction / wall / simulated
 time budgets, so a library that loops or waits forever is a finding, not a stalled run.
 

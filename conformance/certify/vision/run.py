@@ -2,7 +2,7 @@
 
 Each case runs on fresh connections, feeds every request to a fresh reference model of the fixture
 (so the expected answer is known), bounds every read by ``--timeout`` and every fetch by 50 / 1,000
-replies, and ends as one report ``Run``. Judging lives in ``cert_judge``; this module only drives.
+replies, and ends as one report ``Run``. Judging lives in ``certify.vision.judge``; this module only drives.
 """
 from __future__ import annotations
 
@@ -23,6 +23,9 @@ from ...vision.scene import Scene
 from ...scene_files import load_scene
 from ...protocol.clock import WallClock
 from ...vision.system import VisionSystem
+from ...net.server import format_address
+from ...check.engine import Checker
+from ...trace.records import FrameRecord
 
 DEFAULT_TIMEOUT_S = 10.0
 QUIET_MAX_S = 0.3            # a "no unsolicited message" listen never exceeds this
@@ -36,7 +39,6 @@ class TargetSilent(Exception):
     """The target accepts connections but answered nothing in the first ``SILENT_CASES`` cases."""
 
     def __init__(self, target: "VisionTarget", requests: int, cases: int) -> None:
-        from ...net.server import format_address
         super().__init__(f"target {format_address(target.host, target.port)} accepts connections but answers "
                          f"nothing after {requests} requests (no byte within {target.timeout:g} s to any "
                          f"request of the first {cases} cases); is it the vision system's Standard "
@@ -267,8 +269,6 @@ def _model_total(model: VisionSystem, request: bytes, profile: cat.Profile) -> i
 # --------------------------------------------------------------------------------- checker
 def checker_findings(log: WireLog, profile: cat.Profile, skip: set[int], case_id: str) -> list[Finding]:
     """The streaming checker's vision-side findings over the case's wire (generic rules)."""
-    from ...check.engine import Checker
-    from ...trace.records import FrameRecord
     checker = Checker(profile)
     out: list[Finding] = []
     for index, entry in enumerate(log.entries):

@@ -21,7 +21,7 @@ class TargetUnreachable(Exception):
 
 @dataclass
 class WireEntry:
-    """One frame of a case as DESIGN.md's ``wire`` list shows it (text keeps its ``\\r``)."""
+    """One frame of a case as docs/contracts.md's ``wire`` list shows it (text keeps its ``\\r``)."""
     dir: Literal["request", "response"]
     conn: int
     data: bytes

@@ -1,7 +1,7 @@
 """IDX rules: indexes, counts and batching (protocol.md §2-§4, rules.md IDX-001..011).
 
 Request values the robot sends, reply counts and all-sent promises the vision system keeps
-(judged against ``vision_state``'s tables), and the program's store indexes. The count rules
+(judged against ``vision.state``'s tables), and the program's store indexes. The count rules
 IDX-007/008/010 run before the codec so they take precedence over FRM-006 (precedence 3).
 """
 from __future__ import annotations

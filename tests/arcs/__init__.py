@@ -1,0 +1,1 @@
+"""Tests of arcs/ (the simulated ARCS controller)."""

@@ -1,0 +1,1 @@
+"""Tests of arcsmm/commands/ (commands end to end)."""

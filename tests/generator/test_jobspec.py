@@ -1,0 +1,253 @@
+"""Job specs: the examples validate, defaults apply, and every invalid spec names its field."""
+from __future__ import annotations
+
+import copy
+import json
+from pathlib import Path
+
+import pytest
+import yaml
+from hypothesis import given, settings
+
+from arcsmm.conformance.protocol import catalog
+from arcsmm.generator.jobspec import (
+    KINDS,
+    JobSpecError,
+    job_schema,
+    load_jobspec,
+    parse_jobspec,
+    validate_jobspec,
+)
+
+from ..support.jobspec_strategies import job_specs
+
+EXAMPLES = Path(__file__).resolve().parents[2] / "generator" / "examples"
+
+BASE = {
+    "arcsmm": 1, "name": "pick_parts", "kind": "vision_pick",
+    "vision_system": {"host": "192.168.10.20"},
+    "vision": {"project_id": 1},
+    "robot": {"capture_jps_deg": [0, -15, 90, 15, 90, 0], "place_jps_deg": [90, -10, 85, 5, 90, 0],
+              "gripper": {"do": 0}},
+}
+
+
+def spec_with(**changes) -> dict:
+    """BASE with dotted-path changes; a value of None deletes the key."""
+    d = copy.deepcopy(BASE)
+    for path, value in changes.items():
+        *parents, last = path.split("__")
+        node = d
+        for p in parents:
+            node = node.setdefault(p, {})
+        if value is None:
+            node.pop(last, None)
+        else:
+            node[last] = value
+    return d
+
+
+def test_there_is_an_example_for_every_kind():
+    kinds = {load_jobspec(p).kind for p in EXAMPLES.glob("*.yaml")}
+    assert kinds == set(KINDS)
+
+
+@pytest.mark.parametrize("path", sorted(EXAMPLES.glob("*.yaml")), ids=lambda p: p.stem)
+def test_example_is_valid_and_named_for_its_kind(path):
+    spec = load_jobspec(path)
+    assert spec.kind == path.stem
+
+
+def test_defaults_come_from_the_schema():
+    spec = validate_jobspec(copy.deepcopy(BASE))
+    assert spec.profile == "2.2"
+    assert spec.cycles == 1
+    assert spec.vision_system.port == 50000 and spec.vision_system.timeout_s == 10.0
+    assert spec.vision.expected_points == 0 and spec.vision.send_pose == "current_position"
+    assert spec.robot.speed.joint_deg_s == 60.0 and spec.robot.approach_mm == 50.0
+    assert spec.robot.gripper.settle_s == 0.5
+    assert (spec.on_error.policy, spec.on_error.retries) == ("halt", 3)
+    assert spec.on_empty.policy == "end" and spec.on_empty.retries is None
+    assert spec.log_prefix == "pick_parts"
+
+
+def test_model_is_frozen():
+    spec = validate_jobspec(copy.deepcopy(BASE))
+    with pytest.raises(AttributeError):
+        spec.name = "other"  # type: ignore[misc]
+
+
+def test_yaml_profile_written_as_a_number_is_accepted():
+    text = yaml.safe_dump(BASE) + "profile: 1.8\n"
+    assert parse_jobspec(text).profile == "1.8"
+
+
+def test_same_spec_in_yaml_and_json_with_10_or_10_0_hashes_the_same():
+    a = parse_jobspec(yaml.safe_dump(spec_with(vision_system__timeout_s=10)))
+    b = parse_jobspec(json.dumps(spec_with(vision_system__timeout_s=10.0)), fmt="json")
+    c = validate_jobspec(spec_with(vision_system__timeout_s=11))
+    assert a.sha256 == b.sha256 != c.sha256
+    assert len(a.sha256) == 64
+
+
+def test_schema_profiles_are_the_catalogue_profiles():
+    assert job_schema()["properties"]["profile"]["enum"] == list(catalog.PROFILES)
+
+
+def _walk_properties(node, path=""):
+    for key, sub in node.get("properties", {}).items():
+        yield f"{path}{key}", sub
+        yield from _walk_properties(sub, f"{path}{key}.")
+        if isinstance(sub.get("items"), dict):
+            yield from _walk_properties(sub["items"], f"{path}{key}[].")
+    for key, sub in node.get("$defs", {}).items():
+        yield from _walk_properties(sub, f"$defs.{key}.")
+
+
+def test_every_schema_property_has_a_description_and_objects_forbid_unknown_keys():
+    schema = job_schema()
+    for path, sub in _walk_properties(schema):
+        assert sub.get("description"), f"{path} has no description"
+        if sub.get("type") == "object":
+            assert sub.get("additionalProperties") is False, path
+    assert schema["additionalProperties"] is False
+
+
+INVALID = [
+    # (changes, field, words in the message)
+    ({"name": None}, "name", "required"),
+    ({"vision__project_id": None}, "vision.project_id", "required"),
+    ({"vision": None}, "vision", "required for kind vision_pick"),
+    ({"kind": "vision_dance"}, "kind", "one of"),
+    ({"name": "3pick"}, "name", "Lua identifier"),
+    ({"name": "pick-parts"}, "name", "Lua identifier"),
+    ({"name": "pick\n"}, "name", "Lua identifier"),
+    ({"name": "end"}, "name", "keyword"),
+    ({"name": "moveJoint"}, "name", "ARCS"),
+    ({"name": "mm_pick"}, "name", "mm_"),
+    ({"vision__project_id": 100}, "vision.project_id", "at most 99"),
+    ({"vision__project_id": 0}, "vision.project_id", "at least 1"),
+    ({"vision__project_id": "1"}, "vision.project_id", "must be an integer, got a string"),
+    ({"vision__recipe_id": 1.5}, "vision.recipe_id", "integer"),
+    ({"vision_system__port": 70000}, "vision_system.port", "at most 65535"),
+    ({"vision_system__host": ""}, "vision_system.host", "length"),
+    ({"cycles": -1}, "cycles", "at least 0"),
+    ({"arcsmm": 2}, "arcsmm", "must be 1"),
+    ({"vision__projetc_id": 1}, "vision.projetc_id", "did you mean 'project_id'"),
+    ({"robot__capture_jps_deg": [0, 0, 0, 0, 0]}, "robot.capture_jps_deg", "exactly 6 joint values, got 5"),
+    ({"robot__capture_jps_deg": [0, 0, 0, 0, 0, "x"]}, "robot.capture_jps_deg[5]", "number"),
+    ({"robot__place_jps_deg": None}, "robot.place_jps_deg", "required"),
+    ({"robot__gripper": None}, "robot.gripper", "required"),
+    ({"robot__gripper__do": 16}, "robot.gripper.do", "at most 15"),
+    ({"robot__blend_mm": 0.5}, "robot.blend_mm", "0 (no blend) or at least 1 mm"),
+    ({"vision__send_pose": "predefined_jps"}, "vision.predefined_jps_deg", "required with send_pose predefined_jps"),
+    ({"vision__send_pose": "predefined_jps", "vision__predefined_jps_deg": [0, 0, 0, 0, 0]},
+     "vision.predefined_jps_deg", "exactly 6 joint values, got 5"),
+    ({"vision__predefined_jps_deg": [0] * 6}, "vision.predefined_jps_deg", "only used with send_pose predefined_jps"),
+    ({"profile": "1.6", "vision__send_pose": "predefined_jps", "vision__predefined_jps_deg": [0] * 6},
+     "vision.send_pose", "does not exist in profile 1.6"),
+    ({"profile": "3.0"}, "profile", "one of"),
+    ({"vision__path_pose": "joints"}, "vision.path_pose", "only used by path kinds"),
+    ({"viz": {"path_pose": "joints"}}, "viz", "not used by kind vision_pick"),
+    ({"on_error__policy": "ignore"}, "on_error.policy", "one of"),
+    ({"on_empty__retries": 2}, "on_empty.retries", "only used with policy retry"),
+    ({"robot__approach_mm": float("inf")}, "robot.approach_mm", "finite"),
+    ({"vision__box_size_mm": [10, 0, 5]}, "vision.box_size_mm[1]", "greater than 0"),
+    ({"label_names": [{"label": 1, "name": "a"}, {"label": 1, "name": "b"}]}, "label_names[1].label", "named twice"),
+]
+
+
+@pytest.mark.parametrize("changes,field,words", INVALID, ids=[f for _, f, _ in INVALID])
+def test_invalid_spec_names_the_field(changes, field, words):
+    with pytest.raises(JobSpecError) as info:
+        validate_jobspec(spec_with(**changes))
+    assert info.value.field == field
+    assert words in info.value.message
+    assert str(info.value) == f"{field}: {info.value.message}"
+
+
+VIZ = {"arcsmm": 1, "name": "v", "kind": "viz_path", "vision_system": {"host": "h"},
+       "viz": {"path_pose": "joints"}, "robot": {"capture_jps_deg": [0] * 6}}
+
+
+@pytest.mark.parametrize("viz,field,words", [
+    ({"path_pose": None}, "viz.path_pose", "required for kind viz_path"),
+    ({"plan_format": 2}, "viz.plan_format", "only used by kind viz_plan"),
+    ({"send_pose": "current_flange_pose"}, "viz.send_pose", "one of"),
+    ({"set_properties": [1], "read_properties": [1]}, "viz.read_properties", "either a write or a read"),
+    ({"set_properties": [1, 1]}, "viz.set_properties", "repeat"),
+    ({"index": {"step_id": 3}}, "viz.index.index", "required"),
+    ({"branch": {"step_id": 1, "exit": 0}}, "viz.branch.exit", "at least 1"),
+])
+def test_invalid_viz_section_names_the_field(viz, field, words):
+    d = copy.deepcopy(VIZ)
+    for k, v in viz.items():
+        if v is None:
+            d["viz"].pop(k)
+        else:
+            d["viz"][k] = v
+    with pytest.raises(JobSpecError) as info:
+        validate_jobspec(d)
+    assert (info.value.field, words in info.value.message) == (field, True), info.value.message
+
+
+def test_viz_plan_needs_plan_format_and_a_matching_path_pose():
+    d = copy.deepcopy(VIZ) | {"kind": "viz_plan"}
+    with pytest.raises(JobSpecError) as info:
+        validate_jobspec(d)
+    assert info.value.field == "viz.plan_format"
+    d["viz"] = {"plan_format": 3, "path_pose": "tool_pose"}
+    with pytest.raises(JobSpecError) as info:
+        validate_jobspec(d)
+    assert info.value.field == "viz.path_pose" and "joints" in info.value.message
+    d["viz"] = {"plan_format": 4}
+    assert validate_jobspec(d).path_pose_type == 2
+
+
+def test_calibration_needs_its_section_and_no_robot():
+    d = {"arcsmm": 1, "name": "cal", "kind": "calibration", "vision_system": {"host": "h"}}
+    with pytest.raises(JobSpecError) as info:
+        validate_jobspec(d)
+    assert info.value.field == "calibration"
+    spec = validate_jobspec(d | {"calibration": {}})
+    assert spec.robot is None and spec.calibration.move_type_code == 2 and spec.calibration.wait_s == 2.0
+
+
+def test_not_a_mapping_and_broken_yaml_are_spec_errors(tmp_path):
+    with pytest.raises(JobSpecError) as info:
+        parse_jobspec("- a\n- b\n")
+    assert info.value.field == "spec" and "mapping" in info.value.message
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("name: [unclosed\n")
+    with pytest.raises(JobSpecError) as info:
+        load_jobspec(bad)
+    assert info.value.field == str(bad) and "line" in info.value.message
+    with pytest.raises(JobSpecError) as info:
+        load_jobspec(tmp_path / "missing.yaml")
+    assert "cannot read" in info.value.message
+
+
+def test_yaml_object_tags_are_refused():
+    with pytest.raises(JobSpecError):
+        parse_jobspec("!!python/object/apply:os.system ['true']\n")
+
+
+@settings(max_examples=60, deadline=None)
+@given(job_specs())
+def test_random_valid_specs_validate(doc):
+    spec = validate_jobspec(doc)
+    assert spec.kind == doc["kind"] and spec.name == doc["name"]
+
+
+def test_docs_describe_every_schema_key():
+    doc = (Path(__file__).resolve().parents[2] / "docs" / "job-spec.md").read_text("utf-8")
+    for path, _ in _walk_properties(job_schema()):
+        if not path.startswith("$defs"):
+            assert f"`{path}`" in doc, f"docs/job-spec.md does not describe {path}"
+
+
+def test_a_json_file_loads_like_its_yaml_twin(tmp_path):
+    yaml_path = EXAMPLES / "viz_plan.yaml"
+    json_path = tmp_path / "viz_plan.json"
+    json_path.write_text(json.dumps(yaml.safe_load(yaml_path.read_text())))
+    assert load_jobspec(json_path) == load_jobspec(yaml_path)

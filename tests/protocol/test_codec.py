@@ -1,0 +1,268 @@
+"""The codec: tolerant parsing, strict formatting, typed errors, framing."""
+from __future__ import annotations
+
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from arcsmm.conformance.protocol import catalog as cat
+from arcsmm.conformance.protocol import codec
+from arcsmm.conformance.protocol import messages as m
+from arcsmm.conformance.protocol.numbers import format_float, parse_float
+
+from ..support.strategies import error_replies, profiles, requests, responses
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.data())
+def test_every_request_round_trips(data):
+    profile = data.draw(profiles)
+    request = data.draw(requests(profile))
+    wire = codec.format_request(request, profile)
+    assert wire.endswith(b"\r") and wire.count(b"\r") == 1
+    assert codec.parse_request(wire, profile) == request
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.data())
+def test_every_success_response_round_trips(data):
+    profile = data.draw(profiles)
+    response, request = data.draw(responses(profile))
+    wire = codec.format_response(response, profile, request)
+    assert codec.parse_response(wire, profile, request) == response
+
+
+@settings(max_examples=100, deadline=None)
+@given(error_replies())
+def test_error_replies_round_trip_as_cmd_comma_code(reply):
+    wire = codec.format_response(reply)
+    assert wire == f"{reply.cmd},{reply.status}\r".encode()
+    assert codec.parse_response(wire) == reply
+
+
+@settings(max_examples=400, deadline=None)
+@given(st.binary(max_size=200), profiles)
+def test_arbitrary_bytes_give_a_value_or_a_frame_error(data, profile):
+    for parse in (codec.parse_request, codec.parse_response):
+        try:
+            parse(data, profile)
+        except codec.FrameError as exc:
+            assert exc.code in (3001, 3002)
+            assert exc.reply().endswith(b"\r")
+
+
+def _reference_frames(stream: bytes, max_line: int) -> list[bytes | str]:
+    """What protocol.md §1 says a stream holds, by the simplest reading: split at \\r, drop one \\n
+    right after a \\r and empty frames, stop at the first line longer than ``max_line``."""
+    out: list[bytes | str] = []
+    pieces = stream.split(b"\r")
+    for n, piece in enumerate(pieces):
+        last = n == len(pieces) - 1
+        if n > 0 and piece.startswith(b"\n"):
+            piece = piece[1:]
+        if len(piece) > max_line:
+            out.append("oversized")
+            return out
+        if not last and piece:
+            out.append(piece + b"\r")
+    return out
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.binary(max_size=64), max_size=20), st.integers(min_value=4, max_value=40))
+def test_framer_never_raises_and_returns_exactly_the_frames_of_the_stream(chunks, max_line):
+    """Every chunking of a stream gives the same frames; after an oversized line nothing more."""
+    framer = codec.Framer(max_line=max_line)
+    got: list[bytes | str] = []
+    for chunk in chunks:
+        out = framer.feed(chunk)
+        if got and got[-1] == "oversized":
+            assert out == []                       # a dead connection yields nothing more
+        for frame in out:
+            if isinstance(frame, codec.Oversized):
+                assert frame is out[-1]
+                got.append("oversized")
+            else:
+                assert frame.endswith(b"\r") and frame.count(b"\r") == 1 and len(frame) > 1
+                got.append(frame)
+    assert got == _reference_frames(b"".join(chunks), max_line)
+
+
+@pytest.mark.parametrize("text,value", [("-0", 0.0), ("180", 180.0), ("180.0", 180.0), ("95.7806", 95.7806),
+                                        ("+12.5", 12.5), ("  -3.25 ", -3.25), (".5", 0.5)])
+def test_tolerant_float_parsing(text, value):
+    assert parse_float(text) == value
+
+
+@pytest.mark.parametrize("value,text", [(95.7806, "95.7806"), (180, "180.0"), (-0.0, "0.0"), (-0.5, "-0.5"),
+                                        (1e-7, "0.0"), (123456.1234564, "123456.123456"), (1e21, "1" + "0" * 21 + ".0")])
+def test_strict_float_formatting(value, text):
+    assert format_float(value) == text
+
+
+@pytest.mark.parametrize("bad", ["nan", "inf", "1e5", "1,5", "", "0x10"])
+def test_non_decimal_fields_are_malformed(bad):
+    with pytest.raises(codec.MalformedFrame) as err:
+        codec.parse_request(f"103,{bad},1\r")
+    assert err.value.echo == 103 and err.value.code == 3002
+
+
+def test_spaces_around_fields_are_tolerated():
+    assert codec.parse_request(b"103, 1 ,  2\r") == m.SwitchRecipe(1, 2)
+
+
+def test_garbage_first_field_is_echoed_as_zero():
+    with pytest.raises(codec.MalformedFrame) as err:
+        codec.parse_request(b"abc,1\r")
+    assert err.value.reply() == b"0,3002\r"
+
+
+def test_unknown_command_is_3001_with_its_echo():
+    with pytest.raises(codec.UnknownCommand) as err:
+        codec.parse_request(b"999,1\r")
+    assert err.value.reply() == b"999,3001\r"
+
+
+def test_profile_decides_which_commands_exist():
+    assert isinstance(codec.parse_request(b"104\r", "2.2"), m.OtherRequest)
+    with pytest.raises(codec.UnknownCommand):
+        codec.parse_request(b"104\r", "1.8")
+    with pytest.raises(codec.UnknownCommand):
+        codec.parse_request(b"502\r", "2.2")
+
+
+def test_start_vision_pose_length_depends_on_pose_type_and_profile():
+    twelve = ",".join(["1.0"] * 12)
+    six = ",".join(["1.0"] * 6)
+    assert len(codec.parse_request(f"101,1,0,1,{twelve}\r", "2.2").pose) == 12
+    assert len(codec.parse_request(f"101,1,0,1,{six}\r", "1.6").pose) == 6
+    with pytest.raises(codec.MalformedFrame, match="too many"):
+        codec.parse_request(f"101,1,0,1,{twelve}\r", "1.6")
+    with pytest.raises(codec.MalformedFrame, match="too few"):
+        codec.parse_request(f"101,1,0,2,1.0,2.0\r", "2.2")
+
+
+def test_out_of_range_pose_type_still_parses_so_the_server_can_answer_1026():
+    request = codec.parse_request("101,1,0,7,1.0,2.0\r")
+    assert request.pose_type == 7 and request.pose == (1.0, 2.0)
+
+
+def test_do_list_request_shape_differs_by_profile():
+    assert codec.parse_request(b"106,3\r", "1.8") == m.GetVisionDoList(3, None)
+    assert codec.parse_request(b"106,3,2\r", "2.2") == m.GetVisionDoList(3, 2)
+    assert codec.format_request(m.GetVizDoList(None), "1.8") == b"206\r"
+    with pytest.raises(codec.MalformedFrame):
+        codec.parse_request(b"106,3\r", "2.2")
+
+
+def test_601_ignores_extra_fields():
+    assert isinstance(codec.parse_request(b"601,1,2,x\r"), m.GetNotify)
+
+
+def test_102_batch_layout_matches_the_spec_example():
+    reply = m.VisionPoints(0, (m.VisionPoint((412.5, -80.0, 95.0, 180.0, -0.0, 90.0), 2, 0),))
+    assert codec.format_response(reply) == b"102,1100,0,1,0,412.5,-80.0,95.0,180.0,0.0,90.0,2,0\r"
+
+
+def test_210_plan_data_presence_follows_the_request_format():
+    custom_only = b"210,2100,1,1,1.0,2.0,3.0,4.0,5.0,6.0,2,0,50,2,7.5,8\r"
+    parsed = codec.parse_response(custom_only, request=m.GetVizPlanData(1))
+    assert parsed.plan is None and parsed.custom == (7.5, 8)
+    with pytest.raises(codec.MalformedFrame):
+        codec.parse_response(custom_only, request=m.GetVizPlanData(3))
+
+
+def test_vision_move_waypoint_may_end_after_its_plan_data():
+    plan = ",".join(["0"] * 10 + ["1.0"] * 11)
+    parsed = codec.parse_response(f"111,1103,1,1,1.0,2.0,3.0,4.0,5.0,6.0,1,0,50,{plan}\r")
+    assert len(parsed.plan) == cat.PLAN_DATA_LEN and parsed.custom == ()
+
+
+def test_count_that_disagrees_with_what_follows_is_malformed():
+    with pytest.raises(codec.MalformedFrame):
+        codec.parse_response(b"110,1100,1,3,1.0,2.0,3.0,4.0,5.0,6.0,1,9.0\r")
+
+
+def test_a_non_success_status_parses_as_an_error_reply_with_extras():
+    assert codec.parse_response(b"102,1002\r") == m.ErrorReply(102, 1002)
+    assert codec.parse_response(b"102,1002,0\r") == m.ErrorReply(102, 1002, ("0",))
+
+
+def test_901_layout_per_profile():
+    assert codec.parse_response(b"901,1101\r", "1.8") == m.SystemStatus(1101)
+    assert codec.parse_response(b"901,9100,1,1,0\r", "2.2") == m.SystemStatus(9100, 1, 1, 0)
+    assert codec.format_response(m.SystemStatus(1101), "1.8") == b"901,1101\r"
+
+
+def test_framer_splits_pipelined_frames_and_drops_lf_after_cr():
+    framer = codec.Framer()
+    assert framer.feed(b"101,1,0,0,0,0,0,0,0,0\r\n102,1\r") == [b"101,1,0,0,0,0,0,0,0,0\r", b"102,1\r"]
+    assert framer.feed(b"\n") == []
+    assert framer.feed(b"103,1") == [] and framer.pending == b"103,1"
+    assert framer.feed(b",2\r\r") == [b"103,1,2\r"]
+
+
+def test_framer_flags_an_oversized_line_with_its_echo():
+    framer = codec.Framer()
+    out = framer.feed(b"102," + b"1" * 5000)
+    assert out == [codec.Oversized(102)] and out[0].reply() == b"102,3002\r"
+    assert framer.feed(b"101\r") == []
+
+
+def test_frame_annotation():
+    assert codec.frame_annotation(b"102,1100,1,0,0\r", "response") == (102, 1100)
+    assert codec.frame_annotation(b"601,1001\r", "response") == (601, None)
+    assert codec.frame_annotation(b"102,1\r", "request") == (102, None)
+    assert codec.frame_annotation(b"abc\r", "response") == (None, None)
+
+
+@pytest.mark.parametrize("text,value", [("50", 50), ("12.5", 12.5), ("-3", -3), ("50.0", 50.0)])
+def test_207_value_is_a_number_int_without_a_decimal_point_else_float(text, value):
+    parsed = codec.parse_response(f"207,2109,{text}\r")
+    assert parsed == m.PropertyValue(value) and type(parsed.value) is type(value)
+    assert codec.format_response(parsed) == f"207,2109,{text}\r".encode()
+
+
+def test_207_value_that_is_not_a_number_is_malformed():
+    with pytest.raises(codec.MalformedFrame, match="decimal number"):
+        codec.parse_response(b"207,2109,fast\r")
+
+
+P6 = "1.0,2.0,3.0,4.0,5.0,6.0"
+
+
+@pytest.mark.parametrize("profile", ["1.6", "1.8"])
+def test_a_speed_eighth_value_is_a_number(profile):
+    parsed = codec.parse_response(f"102,1100,1,2,0,{P6},1,12.5,{P6},2,100\r", profile)
+    assert [p.eighth for p in parsed.points] == [12.5, 100] and type(parsed.points[1].eighth) is int
+    assert codec.format_response(parsed, profile) == f"102,1100,1,2,0,{P6},1,12.5,{P6},2,100\r".encode()
+    assert codec.parse_response(f"205,2100,1,1,0,{P6},0,12.5\r", profile).waypoints[0].eighth == 12.5
+
+
+@pytest.mark.parametrize("profile", ["2.1", "2.2"])
+def test_a_tool_id_eighth_value_stays_an_integer(profile):
+    assert codec.parse_response(f"102,1100,1,1,0,{P6},1,3\r", profile).points[0].eighth == 3
+    with pytest.raises(codec.MalformedFrame, match="not an integer"):
+        codec.parse_response(f"102,1100,1,1,0,{P6},1,12.5\r", profile)
+
+
+@pytest.mark.parametrize("profile", list(cat.PROFILES))
+def test_111_and_210_speed_is_a_number_and_tool_id_an_integer(profile):
+    assert codec.parse_response(f"111,1103,1,0,{P6},2,-1,12.5\r", profile).speed == 12.5
+    assert codec.parse_response(f"210,2100,1,0,{P6},2,-1,12.5\r", profile, m.GetVizPlanData(2)).speed == 12.5
+    with pytest.raises(codec.MalformedFrame, match="not an integer"):
+        codec.parse_response(f"111,1103,1,0,{P6},2,0.5,12\r", profile)
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.data())
+def test_speed_values_round_trip(data):
+    # The catalogue's own strategy draws ints and 6-decimal floats for every "num" field (speed included).
+    from ..support.strategies import value_of
+    profile = data.draw(st.sampled_from([cat.PROFILES["1.6"], cat.PROFILES["1.8"]]))
+    speed = data.draw(value_of("num"))
+    point = m.VisionPoint((1.0, 2.0, 3.0, 4.0, 5.0, 6.0), 1, speed)
+    reply = m.VisionPoints(1, (point,))
+    assert codec.parse_response(codec.format_response(reply, profile), profile) == reply
+    plan = m.PlanWaypoint(111, 1, 0, (1.0,) * 6, 1, 0, speed)
+    assert codec.parse_response(codec.format_response(plan, profile), profile) == plan

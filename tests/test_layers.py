@@ -1,0 +1,268 @@
+"""The architecture as a test (docs/architecture.md): which package may import which, no import
+cycle, and a pure core that touches no socket, file, MCAP library or command line.
+
+Read from the source with ``ast`` (every import, at module level or inside a function), so a
+violation fails here with the module and line, not later as a slow start or a tangled refactor.
+"""
+from __future__ import annotations
+
+import ast
+import subprocess
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+# The source folders and the import package each installs as (pyproject.toml's package-dir).
+FOLDERS = {"arcsmm": "arcsmm", "conformance": "arcsmm.conformance", "generator": "arcsmm.generator",
+           "traces": "arcsmm.traces"}
+
+# Layer of each group of modules; a group may import its own modules and the groups it lists.
+# `arcsmm` (the package root: its version) and `arcsmm.errors` (exit statuses and BadInput, a leaf
+# module) are vocabulary every layer may use.
+ALLOWED: dict[str, set[str]] = {
+    "protocol": set(),
+    "vision": {"protocol"},
+    "arcs": {"protocol"},
+    "trace": {"protocol", "vision"},
+    "check": {"protocol", "vision", "trace"},
+    "report": {"protocol", "vision", "trace", "check"},
+    "scene_files": {"protocol", "vision"},
+    "net": {"protocol", "vision"},
+    "capture": {"protocol", "net", "trace"},
+    "replay": {"protocol", "vision", "trace", "check", "report", "net", "scene_files"},
+    "certify": {"protocol", "vision", "trace", "check", "report", "net", "arcs", "scene_files"},
+    "generator": {"protocol", "arcs"},
+    "commands": {"protocol", "vision", "arcs", "trace", "check", "report", "scene_files", "net", "capture",
+                 "replay", "certify", "generator"},
+    "cli": {"commands", "protocol", "trace"},
+    "traces": {"protocol", "vision", "trace", "check", "report", "scene_files"},
+}
+SHARED = {"root", "errors"}
+PURE = ("protocol", "vision", "check")
+# What the pure core must never import, even inside a function: sockets and event loops, processes,
+# files beyond the package's own data, the MCAP stack, and the command line.
+FORBIDDEN_IN_PURE = {"socket", "asyncio", "selectors", "ssl", "subprocess", "multiprocessing", "pathlib",
+                     "shutil", "tempfile", "mcap", "lz4", "zstandard", "rich", "lupa"}
+FILE_CALLS = {"open", "read_text", "read_bytes", "write_text", "write_bytes"}
+# Package data (schemas, built-in scenes, the catalogues) is part of the program, not input: the pure
+# core may read it through importlib.resources, and nothing else.
+PACKAGE_DATA_READERS = {"resources"}
+
+
+@dataclass(frozen=True)
+class Import:
+    importer: str
+    target: str
+    line: int
+    in_function: bool
+    commented: bool
+
+
+def _module_name(path: Path) -> str:
+    rel = path.relative_to(ROOT).with_suffix("")
+    parts = list(rel.parts)
+    if parts[-1] == "__init__":
+        parts = parts[:-1]
+    return ".".join([FOLDERS[parts[0]], *parts[1:]])
+
+
+def _sources() -> dict[str, Path]:
+    found = {}
+    for folder in FOLDERS:
+        for path in (ROOT / folder).rglob("*.py"):
+            found[_module_name(path)] = path
+    return found
+
+
+SOURCES = _sources()
+
+
+def group(module: str) -> str:
+    parts = module.split(".")
+    if parts in (["arcsmm"], ["arcsmm", "conformance"]):
+        return "root"
+    if parts[1] == "conformance" and len(parts) > 2:
+        return parts[2]
+    return parts[1]
+
+
+def _imports(module: str, path: Path) -> list[Import]:
+    text = path.read_text(encoding="utf-8")
+    lines = text.splitlines()
+    tree = ast.parse(text)
+    package = module if path.name == "__init__.py" else module.rpartition(".")[0]
+    function_lines: set[int] = set()
+    for node in ast.walk(tree):
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+            for inner in ast.walk(node):
+                if isinstance(inner, (ast.Import, ast.ImportFrom)):
+                    function_lines.add(inner.lineno)
+    out = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = package.split(".")[: len(package.split(".")) - node.level + 1]
+                source = ".".join(base + ([node.module] if node.module else []))
+            else:
+                source = node.module or ""
+            targets = [f"{source}.{a.name}" if f"{source}.{a.name}" in SOURCES else source for a in node.names]
+        elif isinstance(node, ast.Import):
+            targets = [a.name for a in node.names]
+        else:
+            continue
+        if isinstance(node, ast.ImportFrom) and node.module == "__future__":
+            continue
+        before = lines[node.lineno - 2].strip() if node.lineno > 1 else ""
+        commented = "#" in lines[node.lineno - 1] or before.startswith("#")
+        for target in targets:
+            out.append(Import(module, target, node.lineno, node.lineno in function_lines, commented))
+    return out
+
+
+IMPORTS = [imp for module, path in SOURCES.items() for imp in _imports(module, path)]
+OWN = [imp for imp in IMPORTS if imp.target in SOURCES]
+
+
+def _where(imp: Import) -> str:
+    return f"{SOURCES[imp.importer].relative_to(ROOT)}:{imp.line} imports {imp.target}"
+
+
+def test_every_package_imports_only_the_layers_below_it():
+    wrong = []
+    for imp in OWN:
+        mine, theirs = group(imp.importer), group(imp.target)
+        if mine in ("__main__", "root") or theirs == mine or theirs in SHARED:
+            continue
+        if theirs not in ALLOWED.get(mine, set()):
+            wrong.append(f"{_where(imp)} ({mine} -> {theirs})")
+    assert not wrong, "imports against the layers of docs/architecture.md:\n" + "\n".join(wrong)
+
+
+def test_every_module_belongs_to_a_known_layer():
+    unknown = sorted({group(m) for m in SOURCES} - set(ALLOWED) - SHARED - {"__main__", "data", "examples"})
+    assert not unknown, f"modules outside every layer (add them to docs/architecture.md and ALLOWED): {unknown}"
+
+
+def test_no_import_cycle_between_modules():
+    """Module-level imports form no cycle (a function-level import does not count: it runs later)."""
+    graph: dict[str, set[str]] = {m: set() for m in SOURCES}
+    for imp in OWN:
+        if not imp.in_function and imp.target != imp.importer:
+            graph[imp.importer].add(imp.target)
+            # `from package import x` runs package/__init__ first; that edge is real too.
+    cycle = _find_cycle(graph)
+    assert cycle is None, "import cycle: " + " -> ".join(cycle or [])
+
+
+def test_no_cycle_between_packages():
+    graph: dict[str, set[str]] = {}
+    for imp in OWN:
+        mine, theirs = group(imp.importer), group(imp.target)
+        if mine != theirs and theirs not in SHARED and mine not in ("__main__", "root"):
+            graph.setdefault(mine, set()).add(theirs)
+            graph.setdefault(theirs, set())
+    cycle = _find_cycle(graph)
+    assert cycle is None, "packages import each other: " + " -> ".join(cycle or [])
+
+
+# cli.py and commands/ import lazily by design, said once here and in docs/architecture.md: cli loads
+# only the module of the command asked for, and a command's handlers import the engine they drive,
+# so `arcsmm COMMAND --help` and a mistyped option answer at once, without numpy, mcap or lupa.
+LAZY_BY_DESIGN = ("cli", "commands")
+
+
+def test_function_level_imports_of_arcsmm_modules_say_why():
+    """Elsewhere a lazy import exists for start-up time only, and says so in a comment."""
+    silent = [_where(imp) for imp in OWN if imp.in_function and not imp.commented
+              and group(imp.importer) not in LAZY_BY_DESIGN]
+    assert not silent, ("function-level imports without a comment saying why (start-up time?):\n"
+                        + "\n".join(silent))
+
+
+@pytest.mark.parametrize("layer", PURE)
+def test_the_pure_core_imports_no_io(layer):
+    wrong = []
+    for imp in IMPORTS:
+        if group(imp.importer) != layer:
+            continue
+        top = imp.target.split(".")[0]
+        if top in FORBIDDEN_IN_PURE or imp.target in SOURCES and group(imp.target) in ("commands", "cli"):
+            wrong.append(_where(imp))
+    assert not wrong, f"{layer}/ must do no I/O:\n" + "\n".join(wrong)
+
+
+@pytest.mark.parametrize("layer", PURE)
+def test_the_pure_core_opens_no_file(layer):
+    wrong = []
+    for module, path in SOURCES.items():
+        if group(module) != layer:
+            continue
+        tree = ast.parse(path.read_text(encoding="utf-8"))
+        for node in ast.walk(tree):
+            if not isinstance(node, ast.Call):
+                continue
+            func = node.func
+            # open(...) the builtin; path.read_text() and the like (a method called `open` is not a file)
+            name = func.id if isinstance(func, ast.Name) else func.attr if isinstance(func, ast.Attribute) else ""
+            if isinstance(func, ast.Attribute) and name == "open":
+                continue
+            if name in FILE_CALLS and not _reads_package_data(func):
+                wrong.append(f"{path.relative_to(ROOT)}:{node.lineno} calls {name}()")
+    assert not wrong, f"{layer}/ must read no file (package data through importlib.resources only):\n" + \
+        "\n".join(wrong)
+
+
+def _reads_package_data(func: ast.AST) -> bool:
+    # resources.files(PACKAGE).joinpath(NAME).read_text(...)
+    while isinstance(func, (ast.Attribute, ast.Call)):
+        func = func.value if isinstance(func, ast.Attribute) else func.func
+        if isinstance(func, ast.Name) and func.id in PACKAGE_DATA_READERS:
+            return True
+    return False
+
+
+def test_importing_the_checker_loads_no_mcap_socket_loop_or_command_line():
+    """What really loads, in a fresh interpreter (catches an import hidden behind another package)."""
+    code = ("import sys, arcsmm.conformance.check.engine, arcsmm.conformance.vision.system; "
+            "print(' '.join(sorted(m for m in sys.modules)))")
+    loaded = set(subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
+                                timeout=60).stdout.split())
+    for name in ("mcap", "lz4", "zstandard", "asyncio", "lupa", "rich", "arcsmm.cli", "arcsmm.commands",
+                 "arcsmm.conformance.trace.reader", "arcsmm.conformance.net"):
+        assert name not in loaded, f"importing the checker loaded {name}"
+
+
+def _find_cycle(graph: dict[str, set[str]]) -> list[str] | None:
+    WHITE, GREY, BLACK = 0, 1, 2
+    colour = {node: WHITE for node in graph}
+    stack: list[str] = []
+
+    def visit(node: str) -> list[str] | None:
+        colour[node] = GREY
+        stack.append(node)
+        for nxt in sorted(graph.get(node, ())):
+            if colour.get(nxt, BLACK) == GREY:
+                return stack[stack.index(nxt):] + [nxt]
+            if colour.get(nxt) == WHITE:
+                found = visit(nxt)
+                if found:
+                    return found
+        stack.pop()
+        colour[node] = BLACK
+        return None
+
+    for node in sorted(graph):
+        if colour[node] == WHITE:
+            found = visit(node)
+            if found:
+                return found
+    return None
+
+
+def test_the_cycle_finder_finds_a_cycle():
+    """The tests above can fail: a planted cycle is found, a tree is not."""
+    assert _find_cycle({"a": {"b"}, "b": {"c"}, "c": {"a"}}) == ["a", "b", "c", "a"]
+    assert _find_cycle({"a": {"b", "c"}, "b": {"c"}, "c": set()}) is None
