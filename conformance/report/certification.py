@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 from typing import Any, Iterable, Mapping, Sequence
 
 from ..check.findings import ERROR, FAIL, INAPPLICABLE, NON_STRICT, PASS, TRUNCATED
+from . import static
 from .formats import SUMMARY_KEYS, Report, write_text
 from arcsmm import __version__
 
@@ -256,51 +257,6 @@ def matrix_json(matrix: Matrix) -> str:
 
 
 # ------------------------------------------------------------------------------- HTML
-_CSS = """
-:root{--fail:#c62828;--failbg:#f8d7d4;--warn:#8a5300;--warnbg:#ffe9c2;--ok:#1b5e20;--okbg:#cdebd0;
---na:#555;--nabg:#e6e8eb;--grey:#666;font-family:system-ui,-apple-system,"Segoe UI",sans-serif;font-size:14px}
-body{margin:0;background:#f6f7f9;color:#1d232a}
-header{padding:12px 20px;background:#fff;border-bottom:1px solid #dde1e6}
-h1{font-size:20px;margin:0 0 6px}h2{font-size:16px;margin:18px 0 8px}
-main{padding:12px 20px}
-.impls{display:flex;flex-wrap:wrap;gap:10px}
-.impl{background:#fff;border:1px solid #dde1e6;border-radius:6px;padding:6px 10px;font-size:12px}
-.impl b{font-size:14px}.impl dl{margin:4px 0;display:grid;grid-template-columns:auto 1fr;gap:0 8px}
-.impl dt{color:var(--grey)}.impl dd{margin:0;word-break:break-all}
-.warning{background:var(--warnbg);color:var(--warn);padding:4px 8px;border-radius:4px;margin:6px 0}
-table.matrix{border-collapse:collapse;background:#fff}
-table.matrix th,table.matrix td{border:1px solid #dde1e6;padding:2px 8px;font-size:13px}
-table.matrix th.impl-head{writing-mode:horizontal-tb;max-width:14em}
-table.matrix tr.group th{background:#eef1f4;text-align:left}
-table.matrix td.case{font-family:ui-monospace,Menlo,Consolas,monospace;font-size:12px;white-space:nowrap}
-td.cell{text-align:center;min-width:6em}td.cell a{color:inherit;text-decoration:none;display:block}
-.v-PASS{background:var(--okbg);color:var(--ok)}
-.v-FAIL,.v-ERROR{background:var(--failbg);color:var(--fail);font-weight:600}
-.v-NON_STRICT,.v-TRUNCATED{background:var(--warnbg);color:var(--warn)}
-.v-INAPPLICABLE{background:var(--nabg);color:var(--na)}
-.v-missing{background:#fff;color:#aaa}
-.tally{font-weight:400;color:var(--grey);font-size:12px}
-table.matrix tr.group th.tally{text-align:center}
-table.matrix tr.group th.v-FAIL,table.matrix tr.group th.v-ERROR{background:var(--failbg);color:var(--fail)}
-table.matrix tr.group th.v-NON_STRICT,table.matrix tr.group th.v-TRUNCATED{background:var(--warnbg);color:var(--warn)}
-details.run{background:#fff;border:1px solid #dde1e6;border-radius:6px;margin:0 0 6px;padding:4px 10px}
-details.run>summary{cursor:pointer}details.run:target{outline:2px solid #1565c0}
-.badge{display:inline-block;padding:0 6px;border-radius:10px;font-size:12px}
-ul.findings{margin:4px 0;padding-left:18px}ul.findings li{margin:3px 0}
-.exp,.obs{display:block;padding-left:8px;font-family:ui-monospace,Menlo,Consolas,monospace;font-size:12px}
-table.wire{border-collapse:collapse;font-family:ui-monospace,Menlo,Consolas,monospace;font-size:12px;margin:4px 0}
-table.wire td{padding:0 6px;vertical-align:top}table.wire tr.request td.text{color:#1565c0}
-table.wire tr.response td.text{color:#6a1b9a}table.wire td.text{white-space:pre-wrap;word-break:break-all}
-.rules .badge{margin:1px}
-"""
-
-_JS = """
-function openTarget(){var id=decodeURIComponent(location.hash.slice(1));var e=id&&document.getElementById(id);
-if(e&&e.tagName==='DETAILS'){e.open=true;e.scrollIntoView({block:'start'});}}
-window.addEventListener('hashchange',openTarget);document.addEventListener('DOMContentLoaded',openTarget);
-"""
-
-
 def _e(value: Any) -> str:
     return html.escape("" if value is None else str(value), quote=True)
 
@@ -368,7 +324,8 @@ def _run_html(col: int, row: int, column: Column, case: str, run: Mapping[str, A
 
 def render_html(matrix: Matrix, title: str = "arcsmm certification") -> str:
     out = ["<!DOCTYPE html><html lang=\"en\"><head><meta charset=\"utf-8\">",
-           f"<title>{_e(title)}</title><style>{_CSS}</style><script>{_JS}</script></head><body>",
+           f"<title>{_e(title)}</title><style>{static.text('certification.css')}</style>"
+           f"<script>{static.text('certification.js')}</script></head><body>",
            f"<header><h1>{_e(title)}</h1><div class=\"tally\">arcsmm {_e(__version__)} — "
            f"{len(matrix.cases)} cases × {len(matrix.columns)} implementation"
            f"{'s' if len(matrix.columns) != 1 else ''}; click a cell for the case's findings and wire log"

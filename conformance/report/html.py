@@ -19,6 +19,7 @@ from ..protocol.status import meaning
 from ..trace.format import DIRECTION_TOPIC, TOPIC_CONNECTION
 from ..trace.reader import open_trace
 from ..trace.records import ConnectionRecord, FrameRecord
+from . import static
 from .formats import write_text
 
 # A person reads the first rows; a 200,000-frame trace must not become a 100 MB page. Rows past
@@ -340,7 +341,7 @@ def render_html(report: Mapping[str, Any], trace_paths: Sequence[str]) -> str:
 <html lang="en"><head><meta charset="utf-8">
 <meta name="viewport" content="width=device-width, initial-scale=1">
 <title>arcsmm report: {len(runs)} run(s)</title>
-<style>{_CSS}</style></head>
+<style>{static.text('report.css')}</style></head>
 <body data-js="off">
 <header class="top"><h1>arcsmm conformance report</h1>
 <p class="facts">{_esc(" · ".join(facts))}</p><p class="cmd"><code>{command}</code></p>
@@ -349,7 +350,7 @@ def render_html(report: Mapping[str, Any], trace_paths: Sequence[str]) -> str:
 <p id="js-summary"></p>
 <ul class="nav">{nav}</ul><ol id="failing-nav"></ol></header>
 <main>{sections}</main>
-<script>{_JS}</script>
+<script>{static.text('report.js')}</script>
 </body></html>
 """
 
@@ -357,77 +358,3 @@ def render_html(report: Mapping[str, Any], trace_paths: Sequence[str]) -> str:
 def write_html(report: Mapping[str, Any], trace_paths: Sequence[str], path: str | os.PathLike[str]) -> None:
     """Write the report page to ``path`` (UTF-8, atomically)."""
     write_text(render_html(report, list(trace_paths)), path)
-
-
-_CSS = """
-:root{--fail:#c62828;--failbg:#fdecea;--warn:#b26a00;--warnbg:#fff4e0;--ok:#2e7d32;--okbg:#edf7ee;
---grey:#666;--line:#9aa5b1;font-family:system-ui,-apple-system,"Segoe UI",sans-serif;font-size:14px}
-body{margin:0;background:#f6f7f9;color:#1d232a}
-header.top{padding:12px 20px;background:#fff;border-bottom:1px solid #dde1e6}
-h1{font-size:20px;margin:0 0 4px}h2{font-size:16px;margin:0 0 4px}h3{font-size:14px;margin:6px 0}
-.facts{color:var(--grey);margin:2px 0}.cmd code{font-size:12px;color:var(--grey)}
-.nav{list-style:none;padding:0;margin:6px 0;display:flex;flex-wrap:wrap;gap:6px}
-.nav a{text-decoration:none;padding:2px 6px;border-radius:4px;background:#eef1f4;color:inherit}
-#failing-nav{margin:4px 0;padding-left:20px;max-height:8em;overflow:auto;font-size:12px}
-main{padding:12px 20px}
-section.run{background:#fff;border:1px solid #dde1e6;border-radius:6px;margin:0 0 18px;padding:10px 12px}
-section.run.v-FAIL,section.run.v-ERROR{border-left:5px solid var(--fail)}
-section.run.v-PASS{border-left:5px solid var(--ok)}
-section.run.v-NON_STRICT,section.run.v-TRUNCATED{border-left:5px solid var(--warn)}
-.badge,.chip{display:inline-block;padding:1px 6px;border-radius:10px;font-size:12px;background:#eef1f4;margin:1px}
-.v-PASS.badge,.v-PASS.chip{background:var(--okbg);color:var(--ok)}
-.v-FAIL.badge,.v-FAIL.chip,.v-ERROR.badge,.v-ERROR.chip{background:var(--failbg);color:var(--fail)}
-.v-NON_STRICT.badge,.v-NON_STRICT.chip,.v-TRUNCATED.badge,.v-TRUNCATED.chip{background:var(--warnbg);color:var(--warn)}
-.chart{margin-top:8px}
-.lanehead,.row{display:grid;grid-template-columns:14em minmax(28em,1fr) minmax(16em,26em);gap:8px}
-.lanehead{font-weight:600;color:var(--grey);border-bottom:1px solid #dde1e6;padding:4px 0}
-.lanetitles{display:flex;justify-content:space-between}
-.row{border-bottom:1px solid #f0f2f4;padding:3px 0;align-items:start}
-.row.exchange.v-FAIL,.row.exchange.v-ERROR,.row.event.v-FAIL{background:var(--failbg)}
-.row.exchange.v-NON_STRICT,.row.exchange.v-TRUNCATED{background:var(--warnbg)}
-.meta{display:flex;gap:6px;white-space:nowrap;color:var(--grey);font-size:12px;padding-top:3px}
-.meta .idx{min-width:2.5em;text-align:right;font-weight:600;color:#1d232a}
-.lanes{position:relative;padding:0 6px;border-left:3px solid var(--line);border-right:3px solid var(--line)}
-.msg{position:relative;margin:3px 0;padding:2px 8px 2px 8px;font-size:12px}
-.msg code{display:block;font-family:ui-monospace,Menlo,Consolas,monospace;white-space:pre-wrap;word-break:break-all}
-.msg .label{color:var(--grey)}
-.msg.request{margin-right:0;border-bottom:2px solid #1565c0}
-.msg.request::after{content:"";position:absolute;right:-7px;bottom:-6px;border:5px solid transparent;border-left:8px solid #1565c0}
-.msg.response{margin-left:0;text-align:right;border-bottom:2px solid #6a1b9a}
-.msg.response::after{content:"";position:absolute;left:-7px;bottom:-6px;border:5px solid transparent;border-right:8px solid #6a1b9a}
-.msg.missing{color:var(--fail);border-bottom-style:dashed;font-style:italic}
-.partial{color:var(--warn);font-size:11px;border:1px solid var(--warn);border-radius:3px;padding:0 3px}
-.eventline{text-align:center;color:var(--grey);font-style:italic;font-size:12px;border-top:1px dashed var(--line);margin:8px 0 2px}
-ul.findings{list-style:none;margin:0;padding:0;font-size:12px}
-li.finding{margin:2px 0}li.finding .rule{font-family:ui-monospace,monospace}
-li.finding .exp,li.finding .obs{display:block;padding-left:8px}li.finding .where{display:block;color:var(--grey);padding-left:8px}
-.general{margin:6px 0;padding:4px 8px;background:#fafbfc;border:1px solid #eef1f4}
-body.only-failing .row.exchange.v-PASS,body.only-failing .row.event.v-PASS{display:none}
-.row.selected{outline:2px solid #1565c0}
-"""
-
-# Enhancement only: a summary computed from the rows, a list of links to failing exchanges, the
-# "only failing" filter, and click-to-select. The page reads the same without it.
-_JS = """
-(function(){
-  var body=document.body;
-  var rows=document.querySelectorAll('.row.exchange');
-  var failing=[];
-  rows.forEach(function(r){var v=r.getAttribute('data-verdict');if(v!=='PASS'&&v!=='INAPPLICABLE'){failing.push(r);}});
-  var nav=document.getElementById('failing-nav');
-  failing.forEach(function(r){
-    var run=r.closest('section.run');
-    var li=document.createElement('li');var a=document.createElement('a');
-    a.href='#'+r.id;a.className='failing-link';
-    a.setAttribute('data-target',(run?run.getAttribute('data-run'):'')+'#'+r.getAttribute('data-exchange'));
-    a.textContent=(run?run.getAttribute('data-run'):'')+' exchange '+r.getAttribute('data-exchange')+': '+r.getAttribute('data-rules');
-    li.appendChild(a);nav.appendChild(li);
-  });
-  document.getElementById('js-summary').textContent=rows.length+' exchanges, '+failing.length+' with findings';
-  document.getElementById('only-failing').addEventListener('change',function(e){
-    body.classList.toggle('only-failing',e.target.checked);});
-  rows.forEach(function(r){r.addEventListener('click',function(){r.classList.toggle('selected');});});
-  body.setAttribute('data-js','ready');
-  body.setAttribute('data-failing',String(failing.length));
-})();
-"""

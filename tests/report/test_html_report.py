@@ -9,6 +9,7 @@ import re
 import shutil
 import subprocess
 from html.parser import HTMLParser
+from importlib import resources
 from pathlib import Path
 
 import pytest
@@ -157,6 +158,15 @@ def test_page_holds_every_exchange_and_marks_the_failing_ones(report, tmp_path: 
     assert "&lt;b&gt;times&lt;/b&gt; in order" in page  # report text is escaped, never markup
     assert "Findings not tied to one message" in page
     assert "no response" in page  # the unanswered request
+
+
+def test_the_page_inlines_its_stylesheet_and_script_from_package_data(report) -> None:
+    data, traces, _ = report
+    page = render_html(data, traces)
+    static = resources.files("arcsmm.conformance.report.static")
+    for name, tag in (("report.css", "style"), ("report.js", "script")):
+        text = static.joinpath(name).read_text("utf-8")
+        assert len(text) > 200 and f"<{tag}>{text}</{tag}>" in page, name
 
 
 def _chromium() -> str | None:
