@@ -1,8 +1,10 @@
 """The ``check --html`` report: each run's conversation as a sequence chart, failures highlighted.
 
-Takes the JSON report dict of docs/contracts.md and the trace paths (for the frames; certify runs carry
-their ``wire``) and writes one self-contained HTML file: inline CSS and JS, no network, readable
-without JS. It judges nothing itself: verdicts and findings come from the report as given.
+Takes the JSON report dict of docs/contracts.md (what ``--format json`` prints) and the trace paths
+(for the frames and the robot program's events; certify runs carry their ``wire``) and writes one
+self-contained HTML file: CSS and JS from ``report/static/`` inlined, no network, readable without
+JS. Several runs open with a table of runs. It judges nothing itself: verdicts and findings come
+from the report as given; rule titles from the rule catalogue.
 """
 from __future__ import annotations
 
@@ -13,17 +15,20 @@ from collections import deque
 from dataclasses import dataclass, field
 from typing import Any, Iterable, Iterator, Mapping, Sequence
 
+from ..check.rules.catalog import RULES
 from ..protocol import catalog
 from ..protocol.codec import frame_annotation
 from ..protocol.status import meaning
-from ..trace.format import DIRECTION_TOPIC, TOPIC_CONNECTION
+from ..trace.format import DIRECTION_TOPIC, TOPIC_CONNECTION, TOPIC_PROGRAM_EVENT
 from ..trace.reader import open_trace
-from ..trace.records import ConnectionRecord, FrameRecord
+from ..trace.records import ConnectionRecord, FrameRecord, ProgramEventRecord
 from . import static
 from .formats import write_text
+from .program_text import describe
 
 # A person reads the first rows; a 200,000-frame trace must not become a 100 MB page. Rows past
 # the cap are left out unless a finding points at them, and the page says how many were left out.
+# Exchanges and program events are capped separately (each kind keeps its first rows).
 MAX_ROWS_PER_RUN = 10_000
 
 # Worst first (rules.md run order); a row shows the worst verdict among its findings.
@@ -41,9 +46,24 @@ class FrameView:
     partial: bool = False
 
 
+@dataclass(frozen=True)
+class ProgramView:
+    """One ``/arcs/event`` record: what the robot program did (a move, IO, a log line, a call, a halt)."""
+    sequence: int
+    log_time: int
+    conn: int | None
+    kind: str
+    name: str
+    args: list[Any]
+    result: Any
+    g_mm_status: int | None
+    error: str | None
+
+
 @dataclass
 class Row:
-    """One line of the chart: an exchange (request and its response) or a connection event."""
+    """One line of the chart: an exchange (request and its response), a connection event or a
+    program event."""
     index: int                      # exchange number within the run (1-based); 0 for events
     conn: int | None
     request: FrameView | None = None
@@ -52,10 +72,24 @@ class Row:
     event_time: int | None = None
     event_sequence: int | None = None
     peer: str = ""
+    program: ProgramView | None = None
     findings: list[Mapping[str, Any]] = field(default_factory=list)
 
     @property
+    def kind(self) -> str:
+        if self.program is not None:
+            return "program"
+        return "event" if self.event is not None else "exchange"
+
+    @property
+    def settled(self) -> bool:
+        """Nothing more will be added to it (an exchange waits for its response)."""
+        return self.kind != "exchange" or self.response is not None
+
+    @property
     def time(self) -> int | None:
+        if self.program is not None:
+            return self.program.log_time
         if self.event is not None:
             return self.event_time
         first = self.request or self.response
@@ -73,6 +107,9 @@ def _rows_from_records(records: Iterable[tuple[str, Any]]) -> Iterator[Row]:
     waiting: dict[int, list[Row]] = {}
     index = 0
     for kind, record in records:
+        if kind == "program":
+            yield Row(0, record.conn, program=record)
+            continue
         if kind == "event":
             yield Row(0, record["conn"], event=record["event"], event_time=record["log_time"],
                       event_sequence=record["sequence"], peer=record.get("peer", ""))
@@ -93,9 +130,14 @@ def _rows_from_records(records: Iterable[tuple[str, Any]]) -> Iterator[Row]:
 
 
 def _trace_records(path: str) -> Iterator[tuple[str, Any]]:
+    """Frames, connection events and program events in file order (causal order); other topics
+    (findings written back, Foxglove viewing channels) are not drawn."""
     trace = open_trace(path)
     for record in trace.records():
-        if isinstance(record, FrameRecord):
+        if isinstance(record, ProgramEventRecord):
+            yield "program", ProgramView(record.sequence, record.log_time, record.conn, record.kind, record.name,
+                                         list(record.args or []), record.result, record.g_mm_status, record.error)
+        elif isinstance(record, FrameRecord):
             frame = FrameView(record.channel, record.sequence, record.log_time, record.data, record.cmd,
                               record.status, record.partial)
             yield "frame", {"conn": record.conn, "direction": record.direction, "frame": frame}
@@ -164,6 +206,22 @@ def _utc(ns: int | None) -> str:
     return _dt.datetime.fromtimestamp(ns / 1e9, _dt.timezone.utc).isoformat(timespec="microseconds")
 
 
+def _rule_title(rule_id: object) -> str:
+    """The rule's statement from the rule catalogue (the one place it lives); "" for an unknown ID."""
+    rule = RULES.get(str(rule_id))
+    return f"{rule.id} ({rule.level}, {rule.side}): {rule.text}" if rule else ""
+
+
+def _duration(ns: int | None) -> str:
+    if ns is None:
+        return ""
+    if ns >= 1_000_000_000:
+        return f"{ns / 1e9:.3f} s"
+    if ns >= 1_000_000:
+        return f"{ns / 1e6:.3f} ms"
+    return f"{ns / 1e3:.3f} µs"
+
+
 def _finding_text(f: Mapping[str, Any]) -> str:
     parts = [f"{f.get('rule')} {f.get('verdict')}"]
     if f.get("expected") is not None:
@@ -186,7 +244,7 @@ def _finding_html(f: Mapping[str, Any]) -> str:
             where.append(f"{key} {f.get(key)}")
     return (f'<li class="finding v-{_esc(verdict)}" data-rule="{_esc(f.get("rule"))}" '
             f'title="{_esc(_finding_text(f))}"><span class="badge v-{_esc(verdict)}">{_esc(verdict)}</span> '
-            f'<b class="rule">{_esc(f.get("rule"))}</b> {" ".join(detail)}'
+            f'<b class="rule" title="{_esc(_rule_title(f.get("rule")))}">{_esc(f.get("rule"))}</b> {" ".join(detail)}'
             f'<span class="where">{_esc(", ".join(where))}</span></li>')
 
 
@@ -207,27 +265,58 @@ def _frame_html(frame: FrameView | None, direction: str) -> str:
             f'<code>{_esc(_wire_text(frame.data))}</code></div>')
 
 
-def _row_html(row: Row, start: int | None, run_number: int) -> str:
+
+def _program_html(program: ProgramView) -> str:
+    """The robot lane's cell: the event's kind and its line (full values in the tooltip)."""
+    text = describe(program.kind, program.name, program.args, program.result)
+    extra = ""
+    if program.kind == "call" and program.g_mm_status is not None:
+        extra += (f' <span class="status" title="{_esc(meaning(program.g_mm_status))}">'
+                  f'g_mm_status {_esc(program.g_mm_status)}</span>')
+    if program.error:
+        extra += f' <span class="error">{_esc(program.error)} failure</span>'
+    return (f'<div class="prog k-{_esc(program.kind)}" title="{_esc(text.full)}"><span class="kind">'
+            f'{_esc(program.kind)}</span> <code>{_esc(text.summary)}</code>{extra}</div>')
+
+
+def _row_id(row: Row, run_number: int) -> str:
+    """The row's anchor: x + exchange number, p + /arcs/event sequence, c + /mm/connection sequence."""
+    if row.program is not None:
+        return f"r{run_number}p{row.program.sequence}"
+    if row.event is not None:
+        return f"r{run_number}c{row.event_sequence}"
+    return f"r{run_number}x{row.index}"
+
+
+def _row_html(row: Row, start: int | None, run_number: int, program_lane: bool) -> str:
     t = row.time
-    rel = f"+{(t - start) / 1e9:.6f} s" if t is not None and start is not None else ""
+    since = t - start if t is not None and start is not None else None
+    rel = f"+{since / 1e9:.6f} s" if since is not None else ""
     rules = " ".join(sorted({str(f.get("rule")) for f in row.findings}))
     verdict = row.verdict
     findings = "".join(_finding_html(f) for f in row.findings)
     tooltip = "\n".join(_finding_text(f) for f in row.findings)
+    conn = f"conn {row.conn}" if row.conn is not None else "no conn"
     meta = (f'<div class="meta"><span class="idx">{row.index or ""}</span>'
-            f'<span class="conn">conn {_esc(row.conn)}</span>'
+            f'<span class="conn">{_esc(conn)}</span>'
             f'<span class="time" title="{_esc(_utc(t))}">{_esc(rel)}</span></div>')
+    common = (f'id="{_row_id(row, run_number)}" data-conn="{_esc(row.conn)}" data-verdict="{verdict}" '
+              f'data-rules="{_esc(rules)}" data-time="{"" if since is None else since}" title="{_esc(tooltip)}"')
+    prog = '<div class="prog"></div>' if program_lane else ""
+    tail = f'<ul class="findings">{findings}</ul></div>'
+    if row.program is not None:
+        p = row.program
+        return (f'<div class="row program k-{_esc(p.kind)} v-{verdict}" data-program="{p.sequence}" '
+                f'data-kind="{_esc(p.kind)}" data-name="{_esc(p.name)}" {common}>{meta}'
+                f'{_program_html(p)}<div class="lanes"></div>{tail}')
     if row.event is not None:
-        return (f'<div class="row event v-{verdict}" data-event="{_esc(row.event)}" data-verdict="{verdict}" '
-                f'data-rules="{_esc(rules)}" title="{_esc(tooltip)}">{meta}'
+        return (f'<div class="row event v-{verdict}" data-event="{_esc(row.event)}" '
+                f'data-connection-sequence="{_esc(row.event_sequence)}" {common}>{meta}{prog}'
                 f'<div class="lanes"><div class="eventline">connection {_esc(row.event)}'
-                f'{" from " + _esc(row.peer) if row.peer else ""}</div></div>'
-                f'<ul class="findings">{findings}</ul></div>')
-    return (f'<div class="row exchange v-{verdict}" id="r{run_number}x{row.index}" data-exchange="{row.index}" '
-            f'data-conn="{_esc(row.conn)}" data-verdict="{verdict}" data-rules="{_esc(rules)}" '
-            f'title="{_esc(tooltip)}">{meta}'
+                f'{" from " + _esc(row.peer) if row.peer else ""}</div></div>{tail}')
+    return (f'<div class="row exchange v-{verdict}" data-exchange="{row.index}" {common}>{meta}{prog}'
             f'<div class="lanes">{_frame_html(row.request, "request")}{_frame_html(row.response, "response")}</div>'
-            f'<ul class="findings">{findings}</ul></div>')
+            f'{tail}')
 
 
 def _attach_findings(rows: list[Row], findings: Sequence[Mapping[str, Any]]) -> list[Mapping[str, Any]]:
@@ -246,79 +335,168 @@ def _attach_findings(rows: list[Row], findings: Sequence[Mapping[str, Any]]) -> 
     return unplaced
 
 
-def _run_html(run: Mapping[str, Any], number: int, trace: str | None) -> str:
+@dataclass
+class RunSummary:
+    """One line of the table of runs: what the run's section found, for sorting and linking."""
+    number: int
+    name: str
+    verdict: str
+    failing: list[tuple[str, str, str]]      # (rule, its result, the anchor of its first finding)
+    frames: Any
+    span: int | None                        # ns from the earliest to the latest record drawn or passed
+
+
+@dataclass
+class _Cap:
+    """Keeps the first MAX_ROWS_PER_RUN exchanges and program events (and any row a finding names)."""
+    placed: set[tuple[str, Any]]
+    shown: dict[str, int] = field(default_factory=lambda: {"exchange": 0, "program": 0})
+    left_out: dict[str, int] = field(default_factory=lambda: {"exchange": 0, "program": 0})
+
+    def keep(self, row: Row, rows: list[Row]) -> None:
+        kind = row.kind
+        if kind in self.shown:
+            self.shown[kind] += 1
+        counted = "exchange" if kind == "event" else kind   # connection events follow their exchanges
+        if self.shown[counted] > MAX_ROWS_PER_RUN and not _row_keys(row) & self.placed:
+            if kind in self.left_out:
+                self.left_out[kind] += 1                    # connection events past the cap go quietly
+            return
+        rows.append(row)
+
+
+def _row_times(row: Row) -> list[int]:
+    return [t for t in (row.time, row.response.log_time if row.response else None) if t is not None]
+
+
+def _run_html(run: Mapping[str, Any], number: int, trace: str | None) -> tuple[str, RunSummary]:
     findings = [f for f in run.get("findings") or [] if isinstance(f, Mapping)]
     rows: list[Row] = []
     source_note = ""
-    shown = 0
-    left_out = 0
-    placed_keys = {(str(f.get("channel")), f.get("sequence")) for f in findings}
+    cap = _Cap({(str(f.get("channel")), f.get("sequence")) for f in findings})
+    first_time: int | None = None
+    earliest: int | None = None
+    latest: int | None = None
     if run.get("wire"):
         records: Iterable[tuple[str, Any]] = _wire_records(run["wire"])
     elif trace is not None:
         records = _trace_records(trace)
-        source_note = f"frames from {trace}"
+        source_note = f"frames and program events from {trace}"
     else:
         records = ()
         source_note = "no trace given for this run: findings only"
+
+    def settle(row: Row) -> None:
+        nonlocal first_time, earliest, latest
+        times = _row_times(row)
+        if times:
+            first_time = times[0] if first_time is None else first_time
+            earliest = min(times) if earliest is None else min(earliest, *times)
+            latest = max(times) if latest is None else max(latest, *times)
+        cap.keep(row, rows)
+
     try:
         # A row's response arrives after the row is made; judge a row for the cap once it is
         # settled (answered, or an event), keeping file order with a small window.
         window: deque[Row] = deque()
         for row in _rows_from_records(records):
             window.append(row)
-            while window and (window[0].event is not None or window[0].response is not None):
-                shown, left_out = _keep(window.popleft(), rows, placed_keys, shown, left_out)
+            while window and window[0].settled:
+                settle(window.popleft())
         while window:
-            shown, left_out = _keep(window.popleft(), rows, placed_keys, shown, left_out)
+            settle(window.popleft())
     except Exception as exc:  # noqa: BLE001 - an unreadable trace still gets its verdict and findings
         source_note = f"cannot read the frames of {trace}: {exc}"
     unplaced = _attach_findings(rows, findings)
-    start = next((r.time for r in rows if r.time is not None), None)
     verdict = str(run.get("verdict", ""))
     results = run.get("rule_results") or {}
     rule_chips = "".join(
-        f'<span class="chip v-{_esc(v)}" data-rule="{_esc(rule)}" data-result="{_esc(v)}">{_esc(rule)} '
-        f'<small>{_esc(v)}</small></span>' for rule, v in sorted(results.items()))
-    exchanges = sum(1 for r in rows if r.event is None)
-    failing = sum(1 for r in rows if r.event is None and r.verdict not in ("PASS", "INAPPLICABLE"))
-    facts = [f"{run.get('frames', '?')} frames", f"{exchanges} exchanges shown", f"{failing} with findings"]
+        f'<span class="chip v-{_esc(v)}" data-rule="{_esc(rule)}" data-result="{_esc(v)}" '
+        f'title="{_esc(_rule_title(rule))}">{_esc(rule)} <small>{_esc(v)}</small></span>'
+        for rule, v in sorted(results.items()))
+    exchanges = sum(1 for r in rows if r.kind == "exchange")
+    programs = sum(1 for r in rows if r.kind == "program")
+    with_findings = sum(1 for r in rows if r.verdict not in ("PASS", "INAPPLICABLE"))
+    facts = [f"{run.get('frames', '?')} frames", f"{exchanges} exchanges shown"]
+    if programs:
+        facts.append(f"{programs} program events shown")
+    facts.append(f"{with_findings} with findings")
+    if unplaced:
+        facts.append(f"{len(unplaced)} not tied to one message")
     if run.get("truncated"):
         facts.append("truncated recording")
     if source_note:
         facts.append(source_note)
-    if left_out:
-        facts.append(f"{left_out} passing exchanges past the first {MAX_ROWS_PER_RUN} left out")
+    if cap.left_out["exchange"]:
+        facts.append(f"{cap.left_out['exchange']} passing exchanges past the first {MAX_ROWS_PER_RUN} left out")
+    if cap.left_out["program"]:
+        facts.append(f"{cap.left_out['program']} program events past the first {MAX_ROWS_PER_RUN} left out")
     description = f'<p class="desc">{_esc(run.get("description"))}</p>' if run.get("description") else ""
     general = ""
     if unplaced:
-        general = ('<div class="general"><h3>Findings not tied to one message</h3><ul class="findings">'
-                   + "".join(_finding_html(f) for f in unplaced) + "</ul></div>")
-    body = "".join(_row_html(r, start, number) for r in rows) or '<p class="empty">no frames</p>'
-    return (f'<section class="run v-{_esc(verdict)}" id="run{number}" data-run="{_esc(run.get("name"))}" '
-            f'data-verdict="{_esc(verdict)}">'
-            f'<header><h2><span class="badge v-{_esc(verdict)}">{_esc(verdict)}</span> {_esc(run.get("name"))}</h2>'
-            f'{description}<p class="facts">{_esc(" · ".join(facts))}</p>'
-            f'<div class="rules">{rule_chips}</div></header>{general}'
-            f'<div class="chart"><div class="lanehead"><span></span><span class="lanetitles"><span>Robot (client)</span>'
-            f'<span>Vision system (server)</span></span><span>Findings</span></div>{body}</div></section>')
-
-
-def _keep(row: Row, rows: list[Row], placed: set[tuple[str, Any]], shown: int, left_out: int) -> tuple[int, int]:
-    """Append ``row`` unless it is past the cap and no finding points at it; (shown, left_out)."""
-    if row.event is None:
-        shown += 1
-    if shown > MAX_ROWS_PER_RUN and not _row_keys(row) & placed:
-        return shown, left_out + (row.event is None)  # connection events past the cap go quietly
-    rows.append(row)
-    return shown, left_out
+        general = (f'<div class="general" id="run{number}general"><h3>Findings not tied to one message</h3>'
+                   f'<ul class="findings">{"".join(_finding_html(f) for f in unplaced)}</ul></div>')
+    program_lane = programs > 0
+    body = "".join(_row_html(r, first_time, number, program_lane) for r in rows) or '<p class="empty">no frames</p>'
+    lane_title = '<span>Robot program (/arcs/event)</span>' if program_lane else ""
+    section = (f'<section class="run v-{_esc(verdict)}{" has-program" if program_lane else ""}" id="run{number}" '
+               f'data-run="{_esc(run.get("name"))}" data-verdict="{_esc(verdict)}">'
+               f'<header><h2><span class="badge v-{_esc(verdict)}">{_esc(verdict)}</span> {_esc(run.get("name"))}</h2>'
+               f'{description}<p class="facts">{_esc(" · ".join(facts))}</p>'
+               f'<div class="rules">{rule_chips}</div></header>{general}'
+               f'<div class="chart"><div class="lanehead"><span></span>{lane_title}<span class="lanetitles">'
+               f'<span>Robot (client)</span><span>Vision system (server)</span></span><span>Findings</span></div>'
+               f'{body}</div></section>')
+    anchors: dict[str, str] = {}
+    for row in rows:
+        for f in row.findings:
+            anchors.setdefault(str(f.get("rule")), _row_id(row, number))
+    for f in unplaced:
+        anchors.setdefault(str(f.get("rule")), f"run{number}general")
+    failing = [(rule, str(v), anchors.get(rule, f"run{number}")) for rule, v in sorted(results.items())
+               if v not in ("PASS", "INAPPLICABLE")]
+    span = latest - earliest if earliest is not None and latest is not None else None
+    return section, RunSummary(number, str(run.get("name", "")), verdict, failing, run.get("frames"), span)
 
 
 def _row_keys(row: Row) -> set[tuple[str, Any]]:
     keys = {(f.channel, f.sequence) for f in (row.request, row.response) if f is not None}
     if row.event_sequence is not None:
         keys.add((TOPIC_CONNECTION, row.event_sequence))
+    if row.program is not None:
+        keys.add((TOPIC_PROGRAM_EVENT, row.program.sequence))
     return keys
+
+
+def _runs_table(summaries: Sequence[RunSummary]) -> str:
+    """The corpus view: one row per run, sortable by the page's script (run order without it)."""
+    columns = (("trace", "text"), ("verdict", "number"), ("failing rules", "number"), ("frames", "number"),
+               ("span", "number"))
+    head = "".join(f'<th data-key="{_esc(label)}" data-type="{kind}" aria-sort="none">'
+                   f'<button type="button">{_esc(label)}</button></th>' for label, kind in columns)
+    body = []
+    for s in summaries:
+        rank = _SEVERITY.index(s.verdict) if s.verdict in _SEVERITY else len(_SEVERITY)
+        rules = " ".join(f'<a class="chip v-{_esc(v)}" href="#{_esc(anchor)}" data-rule="{_esc(rule)}" '
+                         f'title="{_esc(_rule_title(rule))}">{_esc(rule)}</a>' for rule, v, anchor in s.failing)
+        frames = s.frames if isinstance(s.frames, int) else -1
+        body.append(
+            f'<tr data-run="{_esc(s.name)}" data-verdict="{_esc(s.verdict)}">'
+            f'<td data-sort="{_esc(s.name)}"><a href="#run{s.number}">{_esc(s.name)}</a></td>'
+            f'<td data-sort="{rank}"><span class="badge v-{_esc(s.verdict)}">{_esc(s.verdict)}</span></td>'
+            f'<td data-sort="{len(s.failing)}">{rules}</td>'
+            f'<td class="num" data-sort="{frames}">{_esc(s.frames)}</td>'
+            f'<td class="num" data-sort="{-1 if s.span is None else s.span}">{_esc(_duration(s.span))}</td></tr>')
+    return (f'<table class="runs sortable" id="runs-table"><thead><tr>{head}</tr></thead>'
+            f'<tbody>{"".join(body)}</tbody></table>')
+
+
+def _command_html(command: str) -> str:
+    """The command line; a long one (a corpus of traces) folded to its start."""
+    if len(command) <= 160:
+        return f'<p class="cmd"><code>{_esc(command)}</code></p>'
+    return (f'<details class="cmd"><summary><code>{_esc(command[:120])}…</code> ({len(command)} characters)'
+            f'</summary><code>{_esc(command)}</code></details>')
 
 
 def render_html(report: Mapping[str, Any], trace_paths: Sequence[str]) -> str:
@@ -326,17 +504,20 @@ def render_html(report: Mapping[str, Any], trace_paths: Sequence[str]) -> str:
     runs = [r for r in report.get("runs") or [] if isinstance(r, Mapping)]
     summary = report.get("summary") or {}
     counts = " ".join(f'<span class="chip v-{_esc(k)}">{_esc(k)} {_esc(v)}</span>' for k, v in summary.items())
-    nav = "".join(f'<li><a href="#run{i}" class="v-{_esc(r.get("verdict"))}">{_esc(r.get("verdict"))} '
-                  f'{_esc(r.get("name"))}</a></li>' for i, r in enumerate(runs, start=1))
     facts = [f"{report.get('tool', 'arcsmm')} {report.get('version', '')}", f"profile {report.get('profile')}"]
     if report.get("strict"):
         facts.append("strict")
     for key in ("target", "implementation"):
         if report.get(key):
             facts.append(f"{key} {report.get(key)}")
-    sections = "".join(_run_html(r, i, _match_trace(r, i - 1, len(runs), trace_paths))
-                       for i, r in enumerate(runs, start=1))
-    command = _esc(report.get("command_line") or "")
+    rendered = [_run_html(r, i, _match_trace(r, i - 1, len(runs), trace_paths)) for i, r in enumerate(runs, start=1)]
+    sections = "".join(section for section, _ in rendered)
+    if len(runs) > 1:
+        overview = _runs_table([s for _, s in rendered])
+    else:
+        overview = '<ul class="nav">' + "".join(
+            f'<li><a href="#run{i}" class="v-{_esc(r.get("verdict"))}">{_esc(r.get("verdict"))} '
+            f'{_esc(r.get("name"))}</a></li>' for i, r in enumerate(runs, start=1)) + "</ul>"
     return f"""<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8">
 <meta name="viewport" content="width=device-width, initial-scale=1">
@@ -344,11 +525,12 @@ def render_html(report: Mapping[str, Any], trace_paths: Sequence[str]) -> str:
 <style>{static.text('report.css')}</style></head>
 <body data-js="off">
 <header class="top"><h1>arcsmm conformance report</h1>
-<p class="facts">{_esc(" · ".join(facts))}</p><p class="cmd"><code>{command}</code></p>
+<p class="facts">{_esc(" · ".join(facts))}</p>{_command_html(str(report.get("command_line") or ""))}
 <div class="summary">{counts}</div>
-<label class="toggle"><input type="checkbox" id="only-failing"> show only exchanges with findings</label>
+{overview}
+<label class="toggle"><input type="checkbox" id="only-failing"> show only rows with findings</label>
 <p id="js-summary"></p>
-<ul class="nav">{nav}</ul><ol id="failing-nav"></ol></header>
+<ol id="failing-nav"></ol></header>
 <main>{sections}</main>
 <script>{static.text('report.js')}</script>
 </body></html>

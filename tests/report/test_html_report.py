@@ -1,7 +1,9 @@
 """The `check --html` report: rendered from a JSON report and its traces, checked in headless Chromium.
 
-The browser test loads the page from a file, lets its script run, and reads the DOM back: every
-exchange is there, the failing ones are highlighted with their rule IDs. Skips only without Chromium.
+The browser tests load the page from a file, let its script run, and read the DOM back: every
+exchange is there, the failing ones are highlighted with their rule IDs; a real `arcsmm run` of the
+vision_pick example shows its picks on the robot lane, a program-side finding sits on the event it
+names, and the table of runs sorts when its headers are clicked. Skip only without Chromium.
 """
 from __future__ import annotations
 
@@ -14,6 +16,8 @@ from pathlib import Path
 
 import pytest
 
+from arcsmm.cli import main
+from arcsmm.conformance.check.rules.catalog import RULES
 from arcsmm.conformance.report.html import render_html, write_html
 from arcsmm.conformance.trace.format import TraceMetadata
 from arcsmm.conformance.trace.writer import TraceWriter
@@ -201,7 +205,7 @@ def test_report_in_headless_chromium_shows_every_exchange_and_highlights_failure
     assert parsed.body.get("data-failing") == "5"
     assert sorted(parsed.failing_links) == sorted(
         f"{run}#{i}" for run, want in expected.items() for i in want["failing"])
-    assert re.search(r'id="js-summary"[^>]*>10 exchanges, 5 with findings<', dom)
+    assert re.search(r'id="js-summary"[^>]*>10 exchanges, 0 program events, 5 with findings<', dom)
     _check_rows(parsed, expected)
 
     shot = tmp_path / "report.png"
@@ -221,3 +225,183 @@ def test_rows_past_the_cap_are_left_out_unless_a_finding_points_at_them(tmp_path
     parsed.feed(render_html(data, [str(path)]))
     assert [int(r["data-exchange"]) for r in parsed.rows["long.mcap"]] == [1, 2, 3, 7]
     assert "4 passing exchanges past the first 3 left out" in render_html(data, [str(path)])
+
+
+# ------------------------------------------------------------------------- the robot lane
+EXAMPLES = Path(str(resources.files("arcsmm.generator.examples")))
+GOLDEN = resources.files("arcsmm.traces")
+
+
+class _Page(_Rows):
+    """Besides the exchange rows: every chart row of every run in page order (attributes, and the
+    text of its robot-lane cell), each run's facts line, rule chips, links, and the table of runs."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.all_rows: dict[str, list[dict[str, str]]] = {}
+        self.facts: dict[str, str] = {}
+        self.chips: dict[str, dict[str, dict[str, str]]] = {}
+        self.links: list[dict[str, str]] = []
+        self.table: list[dict[str, str]] = []
+        self.sorted_heads: dict[str, str] = {}
+        self._depth = 0
+        self._row: dict[str, str] | None = None
+        self._row_depth = 0
+        self._prog_depth = 0
+        self._in_facts = False
+
+    def handle_starttag(self, tag: str, attrs: list[tuple[str, str | None]]) -> None:
+        super().handle_starttag(tag, attrs)
+        a = {k: v or "" for k, v in attrs}
+        classes = a.get("class", "").split()
+        if tag == "section" and "data-run" in a:
+            self.all_rows[a["data-run"]] = []
+            self.chips[a["data-run"]] = {}
+            self.facts[a["data-run"]] = ""
+        if tag == "div":
+            self._depth += 1
+            if "row" in classes and self.run is not None:
+                self._row = {**a, "lane": ""}
+                self._row_depth = self._depth
+                self.all_rows[self.run].append(self._row)
+            elif "prog" in classes and self._row is not None:
+                self._prog_depth = self._depth
+        if tag == "p" and "facts" in classes and self.run is not None:
+            self._in_facts = True
+        if tag == "span" and "chip" in classes and "data-rule" in a and self.run is not None:
+            self.chips[self.run][a["data-rule"]] = a
+        if tag == "a":
+            self.links.append(a)
+        if tag == "tr" and "data-run" in a:
+            self.table.append(a)
+        if tag == "th" and "data-key" in a:
+            self.sorted_heads[a["data-key"]] = a.get("aria-sort", "")
+
+    def handle_endtag(self, tag: str) -> None:
+        if tag == "div":
+            if self._depth == self._prog_depth:
+                self._prog_depth = 0
+            if self._depth == self._row_depth:
+                self._row, self._row_depth = None, 0
+            self._depth -= 1
+        if tag == "p":
+            self._in_facts = False
+
+    def handle_data(self, data: str) -> None:
+        if self._row is not None and self._prog_depth:
+            self._row["lane"] += data
+        if self._in_facts and self.run is not None:
+            self.facts[self.run] += data
+
+
+@pytest.fixture(scope="module")
+def pick_corpus(tmp_path_factory) -> dict:
+    """`arcsmm run` of the vision_pick example, then `arcsmm check --html` over it and two golden
+    traces with program-side findings (STS-008 on /arcs/event #3, VAL-004 on /arcs/event #4)."""
+    folder = tmp_path_factory.mktemp("corpus")
+    pick = folder / "vision_pick.mcap"
+    assert main(["run", str(EXAMPLES / "vision_pick.yaml"), "--trace", str(pick)]) == 0
+    traces = [str(pick)]
+    for name in ("STS-008_read_after_failed_fetch", "VAL-004_moves_elsewhere"):
+        target = folder / f"{name}.mcap"
+        target.write_bytes(GOLDEN.joinpath(f"{name}.mcap").read_bytes())
+        traces.append(str(target))
+    page = folder / "report.html"
+    assert main(["check", *traces, "--html", str(page)]) == 1      # two of the three fail
+    return {"pick": str(pick), "sts": traces[1], "val": traces[2], "page": page}
+
+
+def _assert_robot_lane(parsed: _Page, corpus: dict) -> None:
+    rows = parsed.all_rows[corpus["pick"]]
+    program = [r for r in rows if r.get("data-program")]
+    # The 7 picks of the example: each a point read, a log line, a move down and the gripper on.
+    reads = [r for r in program if r["data-name"] == "mm_get_pos"]
+    assert [r["lane"].split("(")[1].split(")")[0] for r in reads] == [str(i) for i in range(1, 8)]
+    assert [r["lane"] for r in program if ": picking " in r["lane"]] == [
+        f"log pick_parts: picking {i}/7: {'label 2' if i == 7 else 'part #1'}" for i in range(1, 8)]
+    assert sum(1 for r in program if r["data-kind"] == "io" and "(0, true)" in r["lane"]) == 7
+    assert any(r["data-kind"] == "motion" and r["lane"] == "motion moveLine [0.65, -0.2, 0.39, 3.1416, 0, 0]"
+               for r in program)
+    # Between the fetch (exchange 5, 102) and the connection's close, in time order beside the frames.
+    order = [r.get("data-exchange") or r.get("data-event") or "p" for r in rows]
+    fetch, close = order.index("5"), order.index("close")
+    assert all(fetch < rows.index(r) < close for r in reads)
+    times = [int(r["data-time"]) for r in rows]
+    assert times == sorted(times) and times[close] - times[fetch] > 38_000_000_000
+    assert "70 program events shown" in parsed.facts[corpus["pick"]]
+    assert "0 with findings" in parsed.facts[corpus["pick"]]
+    # Program-side findings sit on the event they name; the header counts them; links lead there.
+    for trace, rule, sequence in ((corpus["sts"], "STS-008", "3"), (corpus["val"], "VAL-004", "4")):
+        (row,) = [r for r in parsed.all_rows[trace] if r.get("data-program") == sequence]
+        assert row["data-verdict"] == "FAIL" and row["data-rules"] == rule, row
+        assert "1 with findings" in parsed.facts[trace]
+        table_link = [a for a in parsed.links if a.get("data-rule") == rule and "chip" in a.get("class", "")]
+        assert [a["href"] for a in table_link] == [f"#{row['id']}"]
+        assert parsed.chips[trace][rule]["title"].endswith(RULES[rule].text)   # the catalogue's text
+    assert all(chip.get("title") for chips in parsed.chips.values() for chip in chips.values())
+
+
+def test_the_robot_lane_shows_the_program_events_and_program_findings(pick_corpus) -> None:
+    parsed = _Page()
+    parsed.feed(pick_corpus["page"].read_text(encoding="utf-8"))
+    _assert_robot_lane(parsed, pick_corpus)
+    assert [t["data-run"] for t in parsed.table] == [pick_corpus[k] for k in ("pick", "sts", "val")]
+    assert all(v == "none" for v in parsed.sorted_heads.values()) and len(parsed.sorted_heads) == 5
+
+
+# Appended to a copy of the page: clicks the table's headers as a reader would, after the page's script.
+_CLICKS = """<script>
+function click(key){document.querySelector('th[data-key="'+key+'"] button').click();}
+function order(){return Array.prototype.map.call(document.querySelectorAll('#runs-table tbody tr'),
+  function(r){return r.getAttribute('data-run');}).join('|');}
+click('frames');document.body.setAttribute('data-frames-up',order());
+click('frames');document.body.setAttribute('data-frames-down',order());
+click('span');document.body.setAttribute('data-span-up',order());
+click('verdict');
+</script></body>"""
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(_chromium() is None, reason="Chromium is not installed (Debian package `chromium`)")
+def test_vision_pick_report_in_headless_chromium_shows_the_picks_and_the_table_sorts(pick_corpus, tmp_path) -> None:
+    page = tmp_path / "clicked.html"
+    page.write_text(pick_corpus["page"].read_text(encoding="utf-8").replace("</body>", _CLICKS), encoding="utf-8")
+    proc = _browser(tmp_path, "--dump-dom", page.as_uri())
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    parsed = _Page()
+    parsed.feed(proc.stdout)
+    assert parsed.body.get("data-js") == "ready", proc.stderr[-2000:]
+    _assert_robot_lane(parsed, pick_corpus)
+    # The script linked both program findings from the header and counted every row kind.
+    sts_row = next(r for r in parsed.all_rows[pick_corpus["sts"]] if r.get("data-program") == "3")
+    failing = {a["data-target"]: a["href"] for a in parsed.links if "failing-link" in a.get("class", "")}
+    assert failing == {f"{pick_corpus['sts']}#p3": f"#{sts_row['id']}", f"{pick_corpus['val']}#p4": "#r3p4"}
+    assert parsed.body.get("data-failing") == "2"
+    assert re.search(r'id="js-summary"[^>]*>11 exchanges, 77 program events, 2 with findings<', proc.stdout)
+    # Sorted by frames (10, 4, 8 in run order), by span, then by verdict (worst first, ties kept).
+    pick, sts, val = (pick_corpus[k] for k in ("pick", "sts", "val"))
+    assert parsed.body["data-frames-up"] == f"{sts}|{val}|{pick}"
+    assert parsed.body["data-frames-down"] == f"{pick}|{val}|{sts}"
+    assert parsed.body["data-span-up"] == f"{sts}|{val}|{pick}"
+    assert [t["data-run"] for t in parsed.table] == [sts, val, pick]
+    assert parsed.sorted_heads["verdict"] == "ascending" and parsed.sorted_heads["frames"] == "none"
+
+
+def test_program_events_past_the_cap_are_left_out_unless_a_finding_points_at_them(tmp_path, monkeypatch) -> None:
+    from arcsmm.conformance.report import html as html_report
+    monkeypatch.setattr(html_report, "MAX_ROWS_PER_RUN", 3)
+    path = tmp_path / "log.mcap"
+    with TraceWriter(path, TraceMetadata(source="synthetic", vision_endpoint="127.0.0.1:50000")) as w:
+        for i in range(1, 9):
+            w.program_event({"conn": None, "kind": "log", "name": "textmsg", "args": [f"line {i}"]}, T0 + i)
+    finding = _finding("STS-007", "FAIL", "/arcs/event", 7)
+    data = {"runs": [{"name": "log.mcap", "verdict": "FAIL", "frames": 0, "rule_results": {"STS-007": "FAIL"},
+                      "findings": [finding]}], "summary": {}}
+    parsed = _Page()
+    parsed.feed(render_html(data, [str(path)]))
+    rows = parsed.all_rows["log.mcap"]
+    assert [r["data-program"] for r in rows] == ["1", "2", "3", "7"]
+    assert [r["lane"] for r in rows] == ["log line 1", "log line 2", "log line 3", "log line 7"]
+    assert rows[3]["data-rules"] == "STS-007"
+    assert "4 program events past the first 3 left out" in parsed.facts["log.mcap"]
+    assert "1 with findings" in parsed.facts["log.mcap"]
