@@ -20,6 +20,8 @@ from arcsmm.cli import main
 from arcsmm.conformance.check.rules.catalog import RULES
 from arcsmm.conformance.report.html import render_html, write_html
 from arcsmm.conformance.trace.format import TraceMetadata
+from arcsmm.conformance.trace.reader import open_trace
+from arcsmm.conformance.trace.records import FrameRecord, ProgramEventRecord
 from arcsmm.conformance.trace.writer import TraceWriter
 
 T0 = 1_700_000_000_000_000_000
@@ -308,7 +310,11 @@ def pick_corpus(tmp_path_factory) -> dict:
         traces.append(str(target))
     page = folder / "report.html"
     assert main(["check", *traces, "--html", str(page)]) == 1      # two of the three fail
-    return {"pick": str(pick), "sts": traces[1], "val": traces[2], "page": page}
+    records = [list(open_trace(t).records()) for t in traces]
+    events = [sum(isinstance(r, ProgramEventRecord) for r in rs) for rs in records]
+    requests = sum(isinstance(r, FrameRecord) and r.direction == "request" for rs in records for r in rs)
+    return {"pick": str(pick), "sts": traces[1], "val": traces[2], "page": page, "pick_events": events[0],
+            "events": sum(events), "exchanges": requests}
 
 
 def _assert_robot_lane(parsed: _Page, corpus: dict) -> None:
@@ -328,7 +334,7 @@ def _assert_robot_lane(parsed: _Page, corpus: dict) -> None:
     assert all(fetch < rows.index(r) < close for r in reads)
     times = [int(r["data-time"]) for r in rows]
     assert times == sorted(times) and times[close] - times[fetch] > 38_000_000_000
-    assert "70 program events shown" in parsed.facts[corpus["pick"]]
+    assert f"{corpus['pick_events']} program events shown" in parsed.facts[corpus["pick"]]
     assert "0 with findings" in parsed.facts[corpus["pick"]]
     # Program-side findings sit on the event they name; the header counts them; links lead there.
     for trace, rule, sequence in ((corpus["sts"], "STS-008", "3"), (corpus["val"], "VAL-004", "4")):
@@ -377,7 +383,8 @@ def test_vision_pick_report_in_headless_chromium_shows_the_picks_and_the_table_s
     failing = {a["data-target"]: a["href"] for a in parsed.links if "failing-link" in a.get("class", "")}
     assert failing == {f"{pick_corpus['sts']}#p3": f"#{sts_row['id']}", f"{pick_corpus['val']}#p4": "#r3p4"}
     assert parsed.body.get("data-failing") == "2"
-    assert re.search(r'id="js-summary"[^>]*>11 exchanges, 77 program events, 2 with findings<', proc.stdout)
+    summary = f"{pick_corpus['exchanges']} exchanges, {pick_corpus['events']} program events, 2 with findings"
+    assert re.search(f'id="js-summary"[^>]*>{summary}<', proc.stdout)
     # Sorted by frames (10, 4, 8 in run order), by span, then by verdict (worst first, ties kept).
     pick, sts, val = (pick_corpus[k] for k in ("pick", "sts", "val"))
     assert parsed.body["data-frames-up"] == f"{sts}|{val}|{pick}"
