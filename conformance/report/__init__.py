@@ -3,6 +3,8 @@
 checking       check one trace file into a report ``Run``
 formats        ``Run`` / ``Report`` and their text, JSON and JUnit writers
 html           the HTML sequence-chart report
+program_text   a robot program event as the HTML report's robot lane shows it
+static         the HTML reports' CSS and JS (package data, inlined into each page)
 annotate       findings written back into a copy of the trace
 certification  certification tables, matrices and their HTML
 """
