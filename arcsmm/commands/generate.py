@@ -82,7 +82,9 @@ def generate_main(argv: Sequence[str], stdout: TextIO | None = None, stderr: Tex
     try:
         text = generate(args.job, args.library_mode)
     except JobSpecError as exc:
-        return _fail(stderr, f"{exc.field}: {exc.message}")
+        # Every problem, one line each, FILE:LINE:COL first: the form editors and CI annotate.
+        stderr.write("".join(f"{line}\n" for line in exc.lines()))
+        return EXIT_USAGE
     except RenderError as exc:
         stderr.write(f"arcsmm: internal error: {exc}\n")
         return EXIT_INTERNAL

@@ -7,13 +7,16 @@ writes them for shared values), nesting deeper than MAX_DEPTH (RecursionError in
 validators), and integers longer than MAX_INT_DIGITS (Python refuses to convert 4,300 digits; no
 field needs 30).
 Each refusal is a DataLimitError with one line saying what and where. It parses only: no files, no
-I/O. ``document_validator`` is the JSON Schema validator for such documents: "integer" there means an
+I/O. The ``*_with_positions`` loaders also answer where a value was written (:class:`Positions`), so
+an error can say ``FILE:LINE:COL``; a lookup walks the parsed nodes along one path only, so an alias is
+followed, never expanded, and the bounds above still hold. ``document_validator`` is the JSON Schema validator for such documents: "integer" there means an
 integer, not JSON Schema's "any number with a zero fraction", since `project_id: 1.0` is not an ID.
 """
 from __future__ import annotations
 
 import json
-from typing import Any
+from dataclasses import dataclass
+from typing import Any, Sequence
 
 import jsonschema
 import yaml
@@ -24,7 +27,12 @@ MAX_NODES = 1_000_000   # values after alias expansion: far above any real spec 
 
 
 class DataLimitError(ValueError):
-    """The document is outside the bounds a job spec or scene may have (one line)."""
+    """The document is outside the bounds a job spec or scene may have (one line); ``position``
+    says where, when the refusal is about one value (an integer too long)."""
+
+    def __init__(self, message: str, position: "Position | None" = None) -> None:
+        super().__init__(message)
+        self.position = position
 
 
 def _bounded_int(text: str) -> int:
@@ -40,8 +48,7 @@ class _BoundedLoader(yaml.SafeLoader):
     def construct_yaml_int(self, node: Any) -> int:
         digits = str(node.value).lstrip("+-").replace("_", "")
         if len(digits) > MAX_INT_DIGITS:
-            raise DataLimitError(f"line {node.start_mark.line + 1}: an integer of {len(digits)} digits "
-                                 f"(at most {MAX_INT_DIGITS})")
+            raise DataLimitError(f"an integer of {len(digits)} digits (at most {MAX_INT_DIGITS})", _position(node))
         return super().construct_yaml_int(node)
 
 
@@ -72,12 +79,85 @@ def check_depth(doc: Any, limit: int = MAX_DEPTH, max_nodes: int = MAX_NODES) ->
 
 def load_yaml(text: str) -> Any:
     """yaml.safe_load within the bounds; YAML syntax errors stay yaml.YAMLError."""
+    return load_yaml_with_positions(text)[0]
+
+
+@dataclass(frozen=True)
+class Position:
+    """Where a value starts in the document's text, 1-based (what editors and compilers print)."""
+    line: int
+    column: int
+
+
+def _position(node: yaml.Node) -> Position:
+    return Position(node.start_mark.line + 1, node.start_mark.column + 1)
+
+
+class Positions:
+    """The source position of any value of a parsed document, by its path (keys and list indexes).
+
+    Built on the YAML node tree the loader composed (for JSON: composed from the text on the first
+    lookup, as JSON is YAML flow syntax; text YAML cannot read, such as tab indentation, has no
+    positions). A path that is not in the text (a missing key) answers its nearest ancestor."""
+
+    def __init__(self, root: yaml.Node | None = None, text: str | None = None) -> None:
+        self._root = root
+        self._text = text
+
+    def _node(self) -> yaml.Node | None:
+        if self._root is None and self._text is not None:
+            text, self._text = self._text, None
+            try:
+                self._root = yaml.compose(text, Loader=_BoundedLoader)  # noqa: S506 - a SafeLoader subclass
+            except (yaml.YAMLError, RecursionError, ValueError):
+                self._root = None
+        return self._root
+
+    def value(self, path: Sequence[str | int]) -> Position | None:
+        """Where the value at ``path`` starts (or its nearest written ancestor)."""
+        return self._find(path, key=False)
+
+    def key(self, path: Sequence[str | int]) -> Position | None:
+        """Where the key of the value at ``path`` is written (an unknown key is reported there)."""
+        return self._find(path, key=True)
+
+    def _find(self, path: Sequence[str | int], key: bool) -> Position | None:
+        node = self._node()
+        if node is None:
+            return None
+        found = _position(node)
+        for part in path:
+            child = key_node = None
+            if isinstance(node, yaml.MappingNode):
+                for k, v in node.value:          # the last of duplicate keys wins, as in the loaded data
+                    if isinstance(k, yaml.ScalarNode) and k.value == str(part):
+                        key_node, child = k, v
+            elif isinstance(node, yaml.SequenceNode) and isinstance(part, int) and 0 <= part < len(node.value):
+                child = node.value[part]
+            if child is None:
+                return found
+            node = child
+            found = _position(key_node if key and key_node is not None else child)
+        return found
+
+
+def load_yaml_with_positions(text: str) -> tuple[Any, Positions]:
+    """:func:`load_yaml`, and where each value was written."""
+    loader = _BoundedLoader(text)
     try:
-        doc = yaml.load(text, Loader=_BoundedLoader)  # noqa: S506 - a SafeLoader subclass
+        node = loader.get_single_node()
+        doc = loader.construct_document(node) if node is not None else None
     except RecursionError:
         raise DataLimitError(f"nested more than {MAX_DEPTH} levels deep") from None
+    finally:
+        loader.dispose()
     check_depth(doc)
-    return doc
+    return doc, Positions(node)
+
+
+def load_json_with_positions(text: str) -> tuple[Any, Positions]:
+    """:func:`load_json`, and where each value was written (worked out only when asked)."""
+    return load_json(text), Positions(text=text if isinstance(text, str) else text.decode("utf-8", "replace"))
 
 
 def load_json(text: str | bytes) -> Any:

@@ -13,16 +13,23 @@ import math
 from dataclasses import dataclass, field
 from importlib import resources
 from types import MappingProxyType
-from typing import Any, Literal, Mapping
+from typing import Any, Literal, Mapping, Sequence
 
-import jsonschema
 import yaml
 
 from arcsmm.errors import BadInput
 
 from ..protocol import catalog as cat
 from ..protocol import status as st
-from ..protocol.bounded_data import DataLimitError, check_depth, document_validator, load_json, load_yaml
+from ..protocol.bounded_data import (
+    DataLimitError,
+    Positions,
+    check_depth,
+    document_validator,
+    load_json_with_positions,
+    load_yaml_with_positions,
+)
+from ..protocol.schema_errors import DocumentError, Problem, located, schema_problems, syntax_position, syntax_problem
 from ..protocol.numbers import NumberFormatError, is_float_text, parse_int, parse_number
 from ..protocol.poses import DEFAULT_CONVENTION
 
@@ -35,14 +42,29 @@ Num = int | float
 Pose6 = tuple[float, float, float, float, float, float]
 
 
-class SceneError(BadInput, ValueError):
-    """A scene that cannot be used; the message names the field (``projects.1.recipes[0]``)."""
+class SceneError(DocumentError):
+    """A scene that cannot be used: every problem found (``problems``), each naming the field
+    (``projects.1.recipes[0]``) and, for a scene read from text, where it was written; ``path`` and
+    ``problem`` are the first one's. ``SceneError(path, problem)`` makes one problem."""
 
-    def __init__(self, path: str, problem: str, source: str | None = None) -> None:
-        where = f"{source}: " if source else ""
-        super().__init__(f"{where}{path or '(top level)'}: {problem}")
-        self.path = path
-        self.problem = problem
+    root = "(top level)"
+
+    def __init__(self, path: str | Sequence[Problem], problem: str | None = None, source: str | None = None) -> None:
+        problems = [Problem(_parts(path), problem or "")] if isinstance(path, str) else list(path)
+        super().__init__(problems, source)
+        self.path = self.problems[0].field
+        self.problem = self.problems[0].message
+
+
+def _parts(path: str) -> tuple[str | int, ...]:
+    """``projects.1.runs[0].path`` → ("projects", "1", "runs", 0, "path") (path_text's inverse)."""
+    parts: list[str | int] = []
+    for name in path.split(".") if path else ():
+        head, *indexes = name.split("[")
+        if head:
+            parts.append(head)
+        parts += [int(i.rstrip("]")) if i.rstrip("]").isdigit() else i for i in indexes]
+    return tuple(parts)
 
 
 # ------------------------------------------------------------------------------ values
@@ -223,17 +245,20 @@ def builtin_scene(name: str) -> Scene:
 
 def parse_scene(text: str, source: str = "<scene>", fmt: Literal["yaml", "json"] = "yaml",
                 default_name: str = "scene") -> Scene:
+    """A scene from its text; every error says ``source:LINE:COL: field: message``."""
     try:
-        doc = load_json(text) if fmt == "json" else load_yaml(text)
+        doc, positions = load_json_with_positions(text) if fmt == "json" else load_yaml_with_positions(text)
     except (json.JSONDecodeError, yaml.YAMLError) as exc:
-        raise SceneError("", f"not valid {fmt.upper()}: {exc}", source) from None
+        raise SceneError([Problem((), f"not valid {fmt.upper()}: {syntax_problem(exc)}", syntax_position(exc))],
+                         source=source) from None
     except DataLimitError as exc:
-        raise SceneError("", f"refused: {exc}", source) from None
-    return scene_from_document(doc, source, default_name)
+        raise SceneError([Problem((), f"refused: {exc}", exc.position)], source=source) from None
+    return scene_from_document(doc, source, default_name, positions)
 
 
-def scene_from_document(doc: Any, source: str = "<scene>", default_name: str = "scene") -> Scene:
-    """A parsed document (dict) → a validated :class:`Scene`."""
+def scene_from_document(doc: Any, source: str = "<scene>", default_name: str = "scene",
+                        positions: Positions | None = None) -> Scene:
+    """A parsed document (dict) → a validated :class:`Scene`; ``positions`` place its errors."""
     if doc is None:
         doc = {}
     if not isinstance(doc, dict):
@@ -242,41 +267,17 @@ def scene_from_document(doc: Any, source: str = "<scene>", default_name: str = "
         check_depth(doc)    # a scene from a trace attachment has not been through load_json's bounds
     except DataLimitError as exc:
         raise SceneError("", f"refused: {exc}", source) from None
-    doc = _normalize_keys(doc, source)
-    validator = document_validator(schema())
-    errors = sorted(validator.iter_errors(doc), key=lambda e: (list(map(str, e.absolute_path)), e.message))
-    if errors:
-        err = _most_specific(errors[0])
-        raise SceneError(_path(err.absolute_path), _message(err), source)
+    try:
+        doc = _normalize_keys(doc, source)
+    except SceneError as exc:
+        raise SceneError(located(exc.problems, positions), source=source) from None
+    problems = schema_problems(document_validator(schema()), doc, positions)
+    if problems:
+        raise SceneError(located(problems, positions), source=source)
     try:
         return _build(doc, default_name)
-    except SceneError as exc:
-        raise SceneError(exc.path, exc.problem, source) from None
-
-
-def _most_specific(err: jsonschema.ValidationError) -> jsonschema.ValidationError:
-    best = jsonschema.exceptions.best_match([err, *err.context]) if err.context else err
-    return best
-
-
-_MESSAGE_LIMIT = 300   # jsonschema quotes the whole offending value; a scene's can be megabytes
-
-
-def _message(err: jsonschema.ValidationError) -> str:
-    if err.validator == "additionalProperties":
-        text = err.message.replace("Additional properties are not allowed", "unknown key(s):")
-    elif "propertyNames" in err.absolute_schema_path:
-        text = f"{err.instance!r} is not a valid key here: expected {err.schema.get('description', 'another key')}"
-    else:
-        text = err.message
-    return text if len(text) <= _MESSAGE_LIMIT else text[:_MESSAGE_LIMIT] + " ..."
-
-
-def _path(parts) -> str:
-    out = ""
-    for part in parts:
-        out += f"[{part}]" if isinstance(part, int) else (f".{part}" if out else str(part))
-    return out
+    except SceneError as exc:       # the rules a schema cannot say stop at the first
+        raise SceneError(located(exc.problems, positions), source=source) from None
 
 
 _INT_KEYED = ("projects",)

@@ -91,12 +91,14 @@ def test_a_runaway_program_is_stopped_with_exit_3(tmp_path, capsys):
     ("arcsmm: 1\nname: ok\nkind: teleport\n", "kind"),
     ("[unclosed", "YAML"),
 ])
-def test_run_refuses_a_bad_job_in_one_line(tmp_path, capsys, content, needle):
+def test_run_refuses_a_bad_job_with_one_line_per_problem(tmp_path, capsys, content, needle):
     path = tmp_path / "job.yaml"
     path.write_text(content)
     assert main(["run", str(path), "--trace", str(tmp_path / "t.mcap")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and err[0].startswith("arcsmm: error:") and needle.lower() in err[0].lower()
+    # Every problem of the spec, each FILE:LINE:COL: field: message (docs/job-spec.md).
+    assert err and all(line.startswith(f"{path}:") for line in err)
+    assert any(needle.lower() in line.lower() for line in err), err
 
 
 def test_run_refuses_a_program_that_does_not_compile(tmp_path, capsys):

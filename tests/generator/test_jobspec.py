@@ -91,7 +91,10 @@ def test_same_spec_in_yaml_and_json_with_10_or_10_0_hashes_the_same():
 
 
 def test_schema_profiles_are_the_catalogue_profiles():
-    assert job_schema()["properties"]["profile"]["enum"] == list(catalog.PROFILES)
+    # Text, and the numbers YAML reads from an unquoted 2.2 (accepted too).
+    enum = job_schema()["properties"]["profile"]["enum"]
+    assert [p for p in enum if isinstance(p, str)] == list(catalog.PROFILES)
+    assert [p for p in enum if isinstance(p, float)] == [float(p) for p in catalog.PROFILES]
 
 
 def _walk_properties(node, path=""):
@@ -174,7 +177,7 @@ VIZ = {"arcsmm": 1, "name": "v", "kind": "viz_path", "vision_system": {"host": "
     ({"path_pose": None}, "viz.path_pose", "required for kind viz_path"),
     ({"plan_format": 2}, "viz.plan_format", "only used by kind viz_plan"),
     ({"send_pose": "current_flange_pose"}, "viz.send_pose", "one of"),
-    ({"set_properties": [1], "read_properties": [1]}, "viz.read_properties", "either a write or a read"),
+    ({"set_properties": [1], "read_properties": [2, 1]}, "viz.read_properties[1]", "either a write or a read"),
     ({"set_properties": [1, 1]}, "viz.set_properties", "repeat"),
     ({"index": {"step_id": 3}}, "viz.index.index", "required"),
     ({"branch": {"step_id": 1, "exit": 0}}, "viz.branch.exit", "at least 1"),
@@ -221,7 +224,8 @@ def test_not_a_mapping_and_broken_yaml_are_spec_errors(tmp_path):
     bad.write_text("name: [unclosed\n")
     with pytest.raises(JobSpecError) as info:
         load_jobspec(bad)
-    assert info.value.field == str(bad) and "line" in info.value.message
+    assert info.value.lines() == [f"{bad}:2:1: not valid YAML: while parsing a flow sequence; expected ',' or "
+                                  "']', but got '<stream end>'"]
     with pytest.raises(JobSpecError) as info:
         load_jobspec(tmp_path / "missing.yaml")
     assert "cannot read" in info.value.message

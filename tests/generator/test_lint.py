@@ -219,7 +219,7 @@ def test_a_job_named_like_an_arcs_name_is_refused(name):
     assert name in reserved_names()
     with pytest.raises(JobSpecError) as exc:
         parse_jobspec(f"arcsmm: 1\nname: {name}\nkind: vision_pick\nvision_system: {{host: h}}\n")
-    assert exc.value.field == "name"
+    assert "name" in [problem.field for problem in exc.value.problems]
 
 
 def test_lint_main_exit_codes(tmp_path):
@@ -255,12 +255,15 @@ def test_generate_main_writes_the_same_bytes_as_stdout(tmp_path):
     ("arcsmm: 1\nname: 9lives\nkind: vision_pick\nvision_system: {host: h}\n", "name"),
     ("arcsmm: 1\nname: p\nkind: teleport\nvision_system: {host: h}\n", "kind"),
 ])
-def test_generate_main_bad_spec_is_exit_2_with_one_line_naming_the_field(tmp_path, text, field):
+def test_generate_main_bad_spec_is_exit_2_with_a_line_per_problem_naming_the_field(tmp_path, text, field):
     spec = tmp_path / "job.yaml"
     spec.write_text(text)
     code, out, err = run(generate_main, [str(spec)])
     assert code == 2 and out == ""
-    assert err.startswith(f"arcsmm: error: {field}: ") and err.count("\n") == 1
+    lines = err.splitlines()
+    # FILE:LINE:COL: field: message, one line each (tests/test_jobspec.py checks the positions).
+    assert err.endswith("\n") and all(line.startswith(f"{spec}:") for line in lines)
+    assert any(f": {field}: " in line for line in lines), err
 
 
 def test_generate_main_usage_errors_are_exit_2():

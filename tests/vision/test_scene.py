@@ -93,13 +93,13 @@ def _err(doc) -> SceneError:
 
 
 @pytest.mark.parametrize("doc,path,words", [
-    ({"bogus": 1}, "", "unknown key"),
-    ({"max_per_reply": 31}, "max_per_reply", "maximum"),
-    ({"projects": {100: {"output": "vision_points", "results": {}}}}, "projects", "not a valid key"),
-    ({"projects": {1: {"output": "vision_points", "recipes": [0], "results": {}}}}, "projects.1.recipes[0]", "minimum"),
-    ({"projects": {1: {"output": "points", "results": {}}}}, "projects.1.output", "is not one of"),
+    ({"bogus": 1}, "bogus", "unknown key"),
+    ({"max_per_reply": 31}, "max_per_reply", "at most 30, got 31"),
+    ({"projects": {100: {"output": "vision_points", "results": {}}}}, "projects.100", "not a valid key"),
+    ({"projects": {1: {"output": "vision_points", "recipes": [0], "results": {}}}}, "projects.1.recipes[0]", "at least 1"),
+    ({"projects": {1: {"output": "points", "results": {}}}}, "projects.1.output", "did you mean 'vision_points'"),
     ({"projects": {1: {"output": "vision_points", "results": {"objects": [{"pose": [0, 0, 0, 1]}]}}}},
-     "projects.1.results.objects[0].pose", "too short"),
+     "projects.1.results.objects[0].pose", "exactly 7 values, got 4"),
     ({"projects": {1: {"output": "vision_points", "results": {"objects": [{"pose": [0, 0, 0, 0, 0, 0, 0]}]}}}},
      "projects.1.results.objects[0].pose", "norm"),
     ({"projects": {1: {"output": "vision_points"}}}, "projects.1", "needs 'results'"),
@@ -110,8 +110,8 @@ def _err(doc) -> SceneError:
      "projects.1.results.path[1].vision_move", "at most one"),
     ({"viz": {"results": {"path": [dict(WP, plan=[0] * 21)]}}}, "viz.results.path[0].plan", "Vision Move"),
     ({"viz": {"results": {"path": [dict(WP, joints=[0, 0, 400, 0, 0, 0])]}}}, "viz.results.path[0].joints[2]", "360"),
-    ({"viz": {"results": {"do_list": [1000]}}}, "viz.results.do_list[0]", "maximum"),
-    ({"viz": {"branch_steps": {"x": 2}}}, "viz.branch_steps", "not a valid key"),
+    ({"viz": {"results": {"do_list": [1000]}}}, "viz.results.do_list[0]", "at most 999"),
+    ({"viz": {"branch_steps": {"x": 2}}}, "viz.branch_steps.x", "not a valid key"),
     ({"viz": {"property_config": "# ok\nwrite,1,3,speed\n"}}, "viz.property_config line 2", "5 fields"),
     ({"viz": {"property_config": "read,1,3,a\nread,1,3,b\n"}}, "viz.property_config line 2", "unique"),
     ({"viz": {"property_config": "write,1,3,a,1\nread,1,3,a\n"}}, "viz.property_config line 2", "write ID"),
@@ -123,7 +123,7 @@ def _err(doc) -> SceneError:
     ({"errors": [{"command": 205, "status": 1023}]}, "errors[0].status", "2001"),
     ({"errors": [{"command": 205, "project": 1, "status": 2004}]}, "errors[0].project", "no project"),
     ({"errors": [{"command": 102, "run": 1, "status": 1002}]}, "errors[0].run", "give 'project'"),
-    ({"errors": [{"command": 101}]}, "errors[0]", "'status' is a required property"),
+    ({"errors": [{"command": 101}]}, "errors[0].status", "is required"),
 ])
 def test_scene_errors_name_the_field(doc, path, words):
     err = _err(doc)
