@@ -5,13 +5,17 @@ import copy
 import json
 from pathlib import Path
 
+import jsonschema
 import pytest
 import yaml
 from hypothesis import given, settings
 
+from arcsmm.cli import main
 from arcsmm.conformance.protocol import catalog
 from arcsmm.generator.jobspec import (
     KINDS,
+    VISION_SEND_POSE,
+    VIZ_SEND_POSE,
     JobSpecError,
     job_schema,
     load_jobspec,
@@ -107,10 +111,19 @@ def _walk_properties(node, path=""):
         yield from _walk_properties(sub, f"$defs.{key}.")
 
 
-def test_every_schema_property_has_a_description_and_objects_forbid_unknown_keys():
+def _subschema(sub):
+    # A property's schema on its own, with the root's $defs for its $refs.
+    return {"$defs": job_schema()["$defs"], **sub}
+
+
+def test_every_schema_property_has_a_title_description_and_valid_examples_and_objects_forbid_unknown_keys():
     schema = job_schema()
     for path, sub in _walk_properties(schema):
-        assert sub.get("description"), f"{path} has no description"
+        assert sub.get("title") and sub.get("description"), f"{path} has no title or description"
+        assert sub.get("examples"), f"{path} has no examples"
+        validator = jsonschema.Draft202012Validator(_subschema(sub))
+        for example in sub["examples"]:
+            assert validator.is_valid(example), f"{path}: example {example!r} is not valid"
         if sub.get("type") == "object":
             assert sub.get("additionalProperties") is False, path
     assert schema["additionalProperties"] is False
@@ -157,6 +170,13 @@ INVALID = [
     ({"robot__approach_mm": float("inf")}, "robot.approach_mm", "finite"),
     ({"vision__box_size_mm": [10, 0, 5]}, "vision.box_size_mm[1]", "greater than 0"),
     ({"label_names": [{"label": 1, "name": "a"}, {"label": 1, "name": "b"}]}, "label_names[1].label", "named twice"),
+    # The adversarial probe's (tests/test_hostile_input.py) that reach validation.
+    ({"vision__project_id": 1.0}, "vision.project_id", "must be an integer, got 1.0"),
+    ({"vision_system__timeout_s": 1e-7}, "vision_system.timeout_s", "must be at least 0.001"),
+    ({"on_error": {"policy": "retry", "delay_s": 0.0004}}, "on_error.delay_s", "must be 0 or at least 0.001 s"),
+    ({"robot__gripper__settle_s": 0.0009}, "robot.gripper.settle_s", "must be 0 or at least 0.001 s"),
+    ({"name": "mm_pick_2"}, "name", "belong to the mm_* library"),
+    ({"on_empty": {"policy": "retry", "retries": 0}}, "on_empty.retries", "at least 1"),
 ]
 
 
@@ -164,7 +184,7 @@ INVALID = [
 def test_invalid_spec_names_the_field(changes, field, words):
     with pytest.raises(JobSpecError) as info:
         validate_jobspec(spec_with(**changes))
-    assert info.value.field == field
+    assert [p.field for p in info.value.problems] == [field]     # one mistake, one problem
     assert words in info.value.message
     assert str(info.value) == f"{field}: {info.value.message}"
 
@@ -173,7 +193,7 @@ VIZ = {"arcsmm": 1, "name": "v", "kind": "viz_path", "vision_system": {"host": "
        "viz": {"path_pose": "joints"}, "robot": {"capture_jps_deg": [0] * 6}}
 
 
-@pytest.mark.parametrize("viz,field,words", [
+VIZ_INVALID = [
     ({"path_pose": None}, "viz.path_pose", "required for kind viz_path"),
     ({"plan_format": 2}, "viz.plan_format", "only used by kind viz_plan"),
     ({"send_pose": "current_flange_pose"}, "viz.send_pose", "one of"),
@@ -181,16 +201,25 @@ VIZ = {"arcsmm": 1, "name": "v", "kind": "viz_path", "vision_system": {"host": "
     ({"set_properties": [1, 1]}, "viz.set_properties", "repeat"),
     ({"index": {"step_id": 3}}, "viz.index.index", "required"),
     ({"branch": {"step_id": 1, "exit": 0}}, "viz.branch.exit", "at least 1"),
-])
-def test_invalid_viz_section_names_the_field(viz, field, words):
+    ({"send_pose": "predefined_jps"}, "viz.predefined_jps_deg", "required with send_pose predefined_jps"),
+]
+
+
+def viz_with(viz: dict) -> dict:
     d = copy.deepcopy(VIZ)
     for k, v in viz.items():
         if v is None:
-            d["viz"].pop(k)
+            d["viz"].pop(k, None)
         else:
             d["viz"][k] = v
+    return d
+
+
+@pytest.mark.parametrize("viz,field,words", VIZ_INVALID, ids=[f for _, f, _ in VIZ_INVALID])
+def test_invalid_viz_section_names_the_field(viz, field, words):
     with pytest.raises(JobSpecError) as info:
-        validate_jobspec(d)
+        validate_jobspec(viz_with(viz))
+    assert [p.field for p in info.value.problems] == [field]
     assert (info.value.field, words in info.value.message) == (field, True), info.value.message
 
 
@@ -255,3 +284,120 @@ def test_a_json_file_loads_like_its_yaml_twin(tmp_path):
     json_path = tmp_path / "viz_plan.json"
     json_path.write_text(json.dumps(yaml.safe_load(yaml_path.read_text())))
     assert load_jobspec(json_path) == load_jobspec(yaml_path)
+
+
+# ------------------------------------------------------------------ feedback like an editor's
+FIVE_MISTAKES = """\
+arcsmm: 1
+name: 3pick
+kind: vision_pick
+vision_system:
+  host: 192.168.10.20
+  port: 70000
+vision:
+  project_id: 1
+  send_pose: current_positon
+robot:
+  capture_jps_deg: [0, -15, 90, 15, 90]
+  place_jps_deg: [90, -10, 85, 5, 90, 0]
+  gripper: {do: 0, settle: 0.5}
+"""
+
+
+def test_a_spec_with_five_mistakes_gets_five_lines_with_their_positions(tmp_path, capsys):
+    path = tmp_path / "job.yaml"
+    path.write_text(FIVE_MISTAKES)
+    assert main(["generate", str(path)]) == 2
+    captured = capsys.readouterr()
+    assert captured.out == "" and "Traceback" not in captured.err
+    assert captured.err.splitlines() == [
+        f"{path}:2:7: name: must be a Lua identifier (letters, digits, _; not starting with a digit), got '3pick'",
+        f"{path}:6:9: vision_system.port: must be at most 65535, got 70000",
+        f"{path}:9:14: vision.send_pose: must be one of 'none', 'current_position', 'current_flange_pose', "
+        "'predefined_jps', got 'current_positon' (did you mean 'current_position'?)",
+        f"{path}:11:20: robot.capture_jps_deg: needs exactly 6 joint values, got 5",
+        f"{path}:13:20: robot.gripper.settle: unknown key (did you mean 'settle_s'?)",
+    ]
+
+
+def test_an_unknown_kind_gets_a_suggestion():
+    with pytest.raises(JobSpecError) as info:
+        parse_jobspec(yaml.safe_dump(spec_with(kind="vision_pik"), sort_keys=False), source="job.yaml")
+    assert info.value.lines() == ["job.yaml:3:7: kind: must be one of 'vision_pick', 'vision_custom', 'vision_path', "
+                                  "'vision_plan', 'viz_path', 'viz_plan', 'calibration', got 'vision_pik' "
+                                  "(did you mean 'vision_pick'?)"]
+
+
+def test_a_json_spec_gets_positions_too():
+    text = '{"arcsmm": 1, "name": "v", "kind": "viz_plan",\n "vision_system": {"host": "h"},\n' \
+           ' "viz": {"plan_format": 3, "path_pose": "tool_pose"}, "robot": {}}\n'
+    with pytest.raises(JobSpecError) as info:
+        parse_jobspec(text, fmt="json", source="v.json")
+    assert info.value.lines() == ["v.json:3:41: viz.path_pose: plan_format 1 and 3 deliver joints, got 'tool_pose'",
+                                  "v.json:3:55: robot.capture_jps_deg: is required for kind viz_plan"]
+
+
+def test_a_problem_behind_an_alias_points_at_the_anchor_and_the_bounds_still_hold():
+    text = yaml.safe_dump(BASE, sort_keys=False).replace(
+        "capture_jps_deg:\n  - 0\n  - -15\n  - 90\n  - 15\n  - 90\n  - 0\n", "capture_jps_deg: &home [0, 0, 0, 0, 0]\n")
+    text = text.replace("place_jps_deg:\n  - 90\n  - -10\n  - 85\n  - 5\n  - 90\n  - 0\n", "place_jps_deg: *home\n")
+    assert "*home" in text
+    with pytest.raises(JobSpecError) as info:
+        parse_jobspec(text, source="j.yaml")
+    line = text.splitlines().index("  capture_jps_deg: &home [0, 0, 0, 0, 0]") + 1
+    assert info.value.lines() == [f"j.yaml:{line}:20: robot.capture_jps_deg: needs exactly 6 joint values, got 5",
+                                  f"j.yaml:{line}:20: robot.place_jps_deg: needs exactly 6 joint values, got 5"]
+
+
+def test_the_schema_rule_on_profiles_agrees_with_the_catalogue():
+    # The schema states which send_pose a profile lacks; the catalogue is where pose types live.
+    validator = jsonschema.Draft202012Validator(job_schema())
+    for profile, spec in catalog.PROFILES.items():
+        for send, code in VISION_SEND_POSE.items():
+            doc = spec_with(profile=profile, vision__send_pose=send, vision__predefined_jps_deg=[0] * 6
+                            if send == "predefined_jps" else None)
+            assert validator.is_valid(doc) == (code in spec.vision_pose_types), (profile, send)
+        for send, code in VIZ_SEND_POSE.items():
+            doc = viz_with({"send_pose": send, "predefined_jps_deg": [0] * 6 if send == "predefined_jps" else None})
+            assert validator.is_valid(doc | {"profile": profile}) == (code in spec.viz_pose_types), (profile, send)
+
+
+def _suite_specs() -> dict[str, dict]:
+    """Every spec of this file: the examples, and every invalid one."""
+    specs = {f"example {p.stem}": yaml.safe_load(p.read_text("utf-8")) for p in sorted(EXAMPLES.glob("*.yaml"))}
+    specs |= {f"{field}: {words}": spec_with(**changes) for changes, field, words in INVALID}
+    specs |= {f"{field}: {words}": viz_with(viz) for viz, field, words in VIZ_INVALID}
+    specs |= {
+        "viz_plan without plan_format": copy.deepcopy(VIZ) | {"kind": "viz_plan"},
+        "viz_plan 3 with tool_pose": copy.deepcopy(VIZ) | {"kind": "viz_plan", "viz": {"plan_format": 3,
+                                                                                     "path_pose": "tool_pose"}},
+        "calibration without its section": {"arcsmm": 1, "name": "cal", "kind": "calibration",
+                                            "vision_system": {"host": "h"}},
+        "five mistakes": yaml.safe_load(FIVE_MISTAKES),
+        "profile written as a number": spec_with(profile=1.8),
+    }
+    return specs
+
+
+# Where `generate` refuses and a schema cannot: keep this short, each with its reason.
+EDITOR_IS_SILENT = {
+    "name: keyword": "998 reserved names (Lua, ARCS API, the program's own) come from arcs_api.json; "
+                     "the schema would hold a second copy of the API catalogue",
+    "name: ARCS": "the same: a name of the ARCS API",
+    "viz.read_properties[1]: either a write or a read": "an ID in two lists: JSON Schema compares no two arrays",
+    "label_names[1].label: named twice": "uniqueItems compares whole items, not one key of them",
+    "vision.project_id: must be an integer, got 1.0": "JSON Schema's integer is any number with a zero fraction",
+}
+
+
+def test_the_schema_alone_and_generate_agree_on_every_spec_of_the_suite(tmp_path, capsys):
+    editor = jsonschema.Draft202012Validator(job_schema())      # what an editor does with the schema
+    disagree = {}
+    for i, (case, doc) in enumerate(_suite_specs().items()):
+        path = tmp_path / f"spec{i}.yaml"
+        path.write_text(yaml.safe_dump(doc), encoding="utf-8")
+        accepted_by_generate = main(["generate", str(path), "-o", str(tmp_path / "out.lua")]) == 0
+        capsys.readouterr()
+        if editor.is_valid(yaml.safe_load(path.read_text("utf-8"))) != accepted_by_generate:
+            disagree[case] = accepted_by_generate
+    assert disagree == {case: False for case in EDITOR_IS_SILENT}

@@ -182,3 +182,46 @@ def test_a_speed_may_be_a_number_not_only_an_integer():
         {"pose": [0, 0, 0, 1, 0, 0, 0], "speed": 12.5}]}}}, "viz": {"results": {"path": [dict(WP, speed=37.5)]}}})
     assert scene.projects[1].runs[0].objects[0].speed == 12.5 and scene.viz.runs[0].path[0].speed == 37.5
     assert _err({"viz": {"results": {"path": [dict(WP, speed=100.5)]}}}).path == "viz.results.path[0].speed"
+
+
+BAD_SCENE = """\
+name: cell
+max_per_reply: 31
+projects:
+  1:
+    output: vision_point
+    results: {objects: []}
+  2:
+    output: vision_points
+    recipes: [0]
+    results: {objects: []}
+viz:
+  auto_laod: true
+"""
+
+
+def test_a_scene_file_gets_every_schema_problem_as_file_line_col(tmp_path, capsys):
+    from arcsmm.cli import main
+    path = tmp_path / "scene.yaml"
+    path.write_text(BAD_SCENE)
+    assert main(["serve", "--port", "0", "--scene", str(path)]) == 2
+    captured = capsys.readouterr()
+    assert "Traceback" not in captured.err
+    assert captured.err.splitlines() == [
+        f"{path}:2:16: max_per_reply: must be at most 30, got 31",
+        f"{path}:5:13: projects.1.output: must be one of 'vision_points', 'path_planning', got 'vision_point' "
+        "(did you mean 'vision_points'?)",
+        f"{path}:9:15: projects.2.recipes[0]: must be at least 1, got 0",
+        f"{path}:12:3: viz.auto_laod: unknown key (did you mean 'auto_load'?)",
+    ]
+
+
+def test_a_rule_past_the_schema_is_placed_too_and_json_scenes_get_positions():
+    text = '{"projects": {"1": {"output": "vision_points",\n  "results": {"path": [%s]}}}}' % json.dumps(WP)
+    with pytest.raises(SceneError) as info:
+        parse_scene(text, "s.json", fmt="json")
+    assert info.value.lines() == ["s.json:2:23: projects.1.results.path: project 1 has no Path Planning step "
+                                  "(output: vision_points); give 'objects'"]
+    with pytest.raises(SceneError) as info:
+        parse_scene("projects: {1: [x\n", "s.yaml")
+    assert info.value.lines()[0].startswith("s.yaml:2:1: not valid YAML: ")
