@@ -21,7 +21,7 @@ import jsonschema
 
 from .bounded_data import Position, Positions
 
-Path = tuple[str | int, ...]
+FieldPath = tuple[str | int, ...]   # keys and list indexes, from the document's root
 _VALUE_LIMIT = 60        # a quoted value in a message; a scene's can be megabytes
 _MESSAGE_LIMIT = 300
 
@@ -29,7 +29,7 @@ _MESSAGE_LIMIT = 300
 @dataclass(frozen=True)
 class Problem:
     """One thing wrong with a document: the field's path, what is wrong, and where it was written."""
-    path: Path
+    path: FieldPath
     message: str
     position: Position | None = None
 
@@ -40,12 +40,11 @@ class Problem:
     def line(self, source: str | None = None, root: str = "spec") -> str:
         """``source:LINE:COL: field: message``, one line. Parts that are unknown are left out; a
         problem of the whole document names no field when the source names the document."""
-        where = source or ""
-        if where and self.position is not None:
-            where += f":{self.position.line}:{self.position.column}"
-        text = f"{self.field}: {self.message}" if self.field or not where else self.message
-        text = text if self.field or where else f"{root}: {self.message}"
-        return " ".join((f"{where}: {text}" if where else text).split())
+        parts = [self.field or ("" if source else root), self.message]
+        if source:
+            parts.insert(0, source if self.position is None else f"{source}:{self.position.line}:{self.position.column}")
+        # One line, whatever the path or message holds (a key or value could carry a newline).
+        return " ".join(": ".join(p for p in parts if p).split())
 
 
 class DocumentError(ValueError):
@@ -56,7 +55,8 @@ class DocumentError(ValueError):
     def __init__(self, problems: Sequence[Problem], source: str | None = None) -> None:
         self.problems = tuple(problems)
         self.source = source
-        super().__init__("\n".join(self.lines()))
+        # One line where one is shown (a finding, a log line); the command line prints lines().
+        super().__init__("; ".join(self.lines()))
 
     def lines(self) -> list[str]:
         return [p.line(self.source, self.root) for p in self.problems]
@@ -93,10 +93,10 @@ def _text_order(p: Problem) -> tuple[int, int]:
 
 
 def schema_problems(validator: Any, doc: Any, positions: Positions | None = None,
-                    skip: Iterable[Path] = ()) -> list[Problem]:
+                    skip: Iterable[FieldPath] = ()) -> list[Problem]:
     """Every error of ``validator`` on ``doc``: one problem per field (the first the schema finds;
     fields in ``skip`` already have one), in schema order."""
-    seen: set[Path] = set(skip)
+    seen: set[FieldPath] = set(skip)
     out: list[Problem] = []
     for err in validator.iter_errors(doc):
         for problem in describe(err, positions):
@@ -111,7 +111,7 @@ def describe(err: jsonschema.ValidationError, positions: Positions | None = None
     if err.context and not _custom(err):
         # anyOf / oneOf without a message of their own: the branch that came closest says most.
         err = jsonschema.exceptions.best_match(err.context)
-    path: Path = tuple(err.absolute_path)
+    path: FieldPath = tuple(err.absolute_path)
     inst = err.instance
     v = err.validator
     at = positions.value if positions else None
@@ -136,7 +136,9 @@ def describe(err: jsonschema.ValidationError, positions: Positions | None = None
         expected = err.schema.get("description", "another key")
         return [Problem(path + (str(inst),), custom or f"{inst!r} is not a valid key here: expected {expected}",
                         positions.key(path + (str(inst),)) if positions else None)]
-    if custom and not (v == "not" and err.validator_value == {}):    # `not: {}`: the key must be absent
+    if custom and v == "not" and err.validator_value == {}:     # `not: {}`: the key must be absent
+        return [Problem(path, custom, positions.key(path) if positions else None)]
+    if custom:
         custom = f"{custom}, got {show(inst)}"
     return [Problem(path, custom or _message(err, path), at(path) if at else None)]
 
@@ -159,7 +161,7 @@ def _matches_pattern(key: str, schema: dict) -> bool:
     return any(re.search(p, key) for p in schema.get("patternProperties", {}))
 
 
-def _message(err: jsonschema.ValidationError, path: Path) -> str:
+def _message(err: jsonschema.ValidationError, path: FieldPath) -> str:
     v = err.validator
     inst = err.instance
     field = path_text(path)

@@ -2,9 +2,11 @@
 
 A scene is checked against the published JSON Schema (``data/scene_schema.json``) and then
 against the rules a schema cannot say (one Vision Move per path, output kind vs results,
-property_config syntax, error rules a command may use); every error names the field as a
-path. Pure: it reads no file but the package's own data (the schema, the built-in scenes);
-``conformance/scene_files.py`` reads a user's scene file and hands its text here.
+property_config syntax, error rules a command may use). Every schema problem is reported at once,
+the later rules stop at the first; each names the field as a path and, for a scene parsed from text,
+where it was written (``FILE:LINE:COL: field: message``, conformance/protocol/schema_errors.py).
+Pure: it reads no file but the package's own data (the schema, the built-in scenes);
+``conformance/scene_files.py`` reads a user's scene file and hands its text to :func:`parse_scene`.
 """
 from __future__ import annotations
 
@@ -277,7 +279,15 @@ def scene_from_document(doc: Any, source: str = "<scene>", default_name: str = "
     try:
         return _build(doc, default_name)
     except SceneError as exc:       # the rules a schema cannot say stop at the first
-        raise SceneError(located(exc.problems, positions), source=source) from None
+        raise SceneError(located([_placed(p, positions) for p in exc.problems], positions), source=source) from None
+
+
+def _placed(problem: Problem, positions: Positions | None) -> Problem:
+    """A property_config problem ("viz.property_config line 4") is placed at the text block."""
+    if positions is None or problem.position is not None:
+        return problem
+    path = tuple(part.split(" line ")[0] if isinstance(part, str) else part for part in problem.path)
+    return Problem(problem.path, problem.message, positions.value(path))
 
 
 _INT_KEYED = ("projects",)

@@ -223,5 +223,9 @@ def test_a_rule_past_the_schema_is_placed_too_and_json_scenes_get_positions():
     assert info.value.lines() == ["s.json:2:23: projects.1.results.path: project 1 has no Path Planning step "
                                   "(output: vision_points); give 'objects'"]
     with pytest.raises(SceneError) as info:
+        parse_scene("name: x\nviz:\n  property_config: |\n    write,1,3,a\n", "s.yaml")
+    assert info.value.lines() == ["s.yaml:3:20: viz.property_config line 1: expected write,configId,stepId,key,value "
+                                  "(5 fields), got 4"]
+    with pytest.raises(SceneError) as info:
         parse_scene("projects: {1: [x\n", "s.yaml")
     assert info.value.lines()[0].startswith("s.yaml:2:1: not valid YAML: ")
