@@ -108,7 +108,10 @@ class Positions:
         if self._root is None and self._text is not None:
             text, self._text = self._text, None
             try:
-                self._root = yaml.compose(text, Loader=_BoundedLoader)  # noqa: S506 - a SafeLoader subclass
+                # JSON text that load_json accepted (≤ MAX_DEPTH deep, no aliases): libyaml's parser,
+                # when installed, is ten times faster than the pure-Python one.
+                loader = getattr(yaml, "CSafeLoader", _BoundedLoader)
+                self._root = yaml.compose(text, Loader=loader)  # noqa: S506 - composes nodes only, builds nothing
             except (yaml.YAMLError, RecursionError, ValueError):
                 self._root = None
         return self._root

@@ -14,7 +14,7 @@ from __future__ import annotations
 import difflib
 import json
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any, Iterable, Sequence
 
 import jsonschema
@@ -32,6 +32,7 @@ class Problem:
     path: FieldPath
     message: str
     position: Position | None = None
+    suggestion: str | None = None      # an unknown key's likely meaning ("project_id" for "projetc_id")
 
     @property
     def field(self) -> str:
@@ -69,13 +70,18 @@ def path_text(parts: Iterable[str | int]) -> str:
     return out
 
 
+def closest(word: Any, choices: Iterable[Any]) -> str | None:
+    """The one of ``choices`` (texts) a mistyped ``word`` most likely meant, if one is close."""
+    if not isinstance(word, str):
+        return None
+    close = difflib.get_close_matches(word, [c for c in choices if isinstance(c, str)], n=1, cutoff=0.6)
+    return close[0] if close else None
+
+
 def did_you_mean(word: Any, choices: Iterable[Any]) -> str:
     """`` (did you mean 'vision_pick'?)`` when one of ``choices`` is close to ``word``, else ``""``."""
-    if not isinstance(word, str):
-        return ""
-    texts = [c for c in choices if isinstance(c, str)]
-    close = difflib.get_close_matches(word, texts, n=1, cutoff=0.6)
-    return f" (did you mean {close[0]!r}?)" if close else ""
+    close = closest(word, choices)
+    return f" (did you mean {close!r}?)" if close else ""
 
 
 def located(problems: Iterable[Problem], positions: Positions | None) -> list[Problem]:
@@ -83,7 +89,7 @@ def located(problems: Iterable[Problem], positions: Positions | None) -> list[Pr
     out = []
     for p in problems:
         if p.position is None and positions is not None:
-            p = Problem(p.path, p.message, positions.value(p.path))
+            p = replace(p, position=positions.value(p.path))
         out.append(p)
     return sorted(out, key=_text_order)     # stable: without positions, the order they were found
 
@@ -98,12 +104,18 @@ def schema_problems(validator: Any, doc: Any, positions: Positions | None = None
     fields in ``skip`` already have one), in schema order."""
     seen: set[FieldPath] = set(skip)
     out: list[Problem] = []
+    missing: set[FieldPath] = set()
     for err in validator.iter_errors(doc):
         for problem in describe(err, positions):
             if problem.path not in seen:
                 seen.add(problem.path)
                 out.append(problem)
-    return out
+                if err.validator == "required":
+                    missing.add(problem.path)
+    # `projetc_id: 1` is one mistake: its "did you mean 'project_id'" says what the missing
+    # project_id's "is required" would say again.
+    meant = {p.path[:-1] + (p.suggestion,) for p in out if p.suggestion}
+    return [p for p in out if not (p.path in missing and p.path in meant)]
 
 
 def describe(err: jsonschema.ValidationError, positions: Positions | None = None) -> list[Problem]:
@@ -126,10 +138,10 @@ def describe(err: jsonschema.ValidationError, positions: Positions | None = None
         extra = [k for k in inst if k not in allowed and not _matches_pattern(k, err.schema)]
         out = []
         for key in extra:
-            hint = did_you_mean(key, allowed)
-            tip = hint or (f" (known keys: {', '.join(allowed)})" if allowed else "")
+            close = closest(key, allowed)
+            tip = f" (did you mean {close!r}?)" if close else (f" (known keys: {', '.join(allowed)})" if allowed else "")
             out.append(Problem(path + (key,), custom or f"unknown key{tip}",
-                               positions.key(path + (key,)) if positions else None))
+                               positions.key(path + (key,)) if positions else None, close))
         return out
     if "propertyNames" in err.relative_schema_path:
         # Errors of propertyNames are about a key, reported at its object: name the key itself.

@@ -150,6 +150,8 @@ INVALID = [
     ({"cycles": -1}, "cycles", "at least 0"),
     ({"arcsmm": 2}, "arcsmm", "must be 1"),
     ({"vision__projetc_id": 1}, "vision.projetc_id", "did you mean 'project_id'"),
+    # One mistake, one line: the typo's "did you mean" stands for the missing key's "is required".
+    ({"vision__project_id": None, "vision__projetc_id": 1}, "vision.projetc_id", "did you mean 'project_id'"),
     ({"robot__capture_jps_deg": [0, 0, 0, 0, 0]}, "robot.capture_jps_deg", "exactly 6 joint values, got 5"),
     ({"robot__capture_jps_deg": [0, 0, 0, 0, 0, "x"]}, "robot.capture_jps_deg[5]", "number"),
     ({"robot__place_jps_deg": None}, "robot.place_jps_deg", "required"),
@@ -365,8 +367,11 @@ def test_the_schema_rule_on_profiles_agrees_with_the_catalogue():
 def _suite_specs() -> dict[str, dict]:
     """Every spec of this file: the examples, and every invalid one."""
     specs = {f"example {p.stem}": yaml.safe_load(p.read_text("utf-8")) for p in sorted(EXAMPLES.glob("*.yaml"))}
-    specs |= {f"{field}: {words}": spec_with(**changes) for changes, field, words in INVALID}
-    specs |= {f"{field}: {words}": viz_with(viz) for viz, field, words in VIZ_INVALID}
+    cases = [(f"{field}: {words}", spec_with(**changes)) for changes, field, words in INVALID]
+    cases += [(f"{field}: {words}", viz_with(viz)) for viz, field, words in VIZ_INVALID]
+    for case, doc in cases:
+        specs[case if case not in specs else f"{case} ({sum(k.startswith(case) for k in specs) + 1})"] = doc
+    assert len(specs) == len(cases) + len(list(EXAMPLES.glob("*.yaml")))
     specs |= {
         "viz_plan without plan_format": copy.deepcopy(VIZ) | {"kind": "viz_plan"},
         "viz_plan 3 with tool_pose": copy.deepcopy(VIZ) | {"kind": "viz_plan", "viz": {"plan_format": 3,

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import jsonschema
 import pytest
@@ -200,11 +201,14 @@ viz:
 """
 
 
-def test_a_scene_file_gets_every_schema_problem_as_file_line_col(tmp_path, capsys):
+@pytest.mark.parametrize("command", ["serve", "run"])
+def test_a_scene_file_gets_every_schema_problem_as_file_line_col(command, tmp_path, capsys):
     from arcsmm.cli import main
     path = tmp_path / "scene.yaml"
     path.write_text(BAD_SCENE)
-    assert main(["serve", "--port", "0", "--scene", str(path)]) == 2
+    job = Path(__file__).resolve().parents[1] / "generator" / "examples" / "vision_pick.yaml"
+    args = {"serve": ["--port", "0"], "run": [str(job), "--trace", str(tmp_path / "t.mcap")]}[command]
+    assert main([command, *args, "--scene", str(path)]) == 2
     captured = capsys.readouterr()
     assert "Traceback" not in captured.err
     assert captured.err.splitlines() == [
