@@ -238,7 +238,7 @@ def _guarded(run: Callable[[], int]) -> int:
     except ImportError as exc:  # a handler's own lazy imports
         return _import_failed(exc)
     except Exception as exc:  # the last line of defence: one line, exit 3
-        if callable(getattr(exc, "lines", None)) and isinstance(exc, ValueError):
+        if isinstance(exc, BadInput) and callable(getattr(exc, "lines", None)):
             # A job spec or scene with problems (conformance/protocol/schema_errors.py): every one,
             # one line each, FILE:LINE:COL first, the form editors and CI annotate.
             print("\n".join(exc.lines()), file=sys.stderr)

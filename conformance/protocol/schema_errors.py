@@ -19,6 +19,8 @@ from typing import Any, Iterable, Sequence
 
 import jsonschema
 
+from arcsmm.errors import BadInput
+
 from .bounded_data import Position, Positions
 
 FieldPath = tuple[str | int, ...]   # keys and list indexes, from the document's root
@@ -48,8 +50,9 @@ class Problem:
         return " ".join(": ".join(p for p in parts if p).split())
 
 
-class DocumentError(ValueError):
-    """A document that cannot be used: every :class:`Problem` found, in the order they were written."""
+class DocumentError(BadInput, ValueError):
+    """A document that cannot be used: every :class:`Problem` found, in the order they were written.
+    Bad input (exit 2): the command line prints :meth:`lines`, one line per problem."""
 
     root = "spec"    # what the field of a problem about the whole document is called
 
