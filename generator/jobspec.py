@@ -56,12 +56,6 @@ PATH_POSE = {"joints": 1, "tool_pose": 2}
 CALIB_MOVE_TYPE = {"linear": 1, "joint": 2}
 
 
-MIN_BLEND_MM = 1.0   # docs/spec/arcs-api.md §2: moveLine's blend radius is 0.001-1 m (or 0); rule in the schema
-# The program writes numbers with at most 6 decimals (conformance/protocol/numbers.py): a duration below
-# 1 ms would reach the controller as something else, so a wait is 0 or at least this (rule in the schema).
-MIN_DURATION_S = 0.001
-
-
 class JobSpecError(DocumentError):
     """A job spec is not valid: ``problems`` holds every problem found; ``field`` and ``message``
     are the first one's (the field as a JSON path, "spec" for the whole document)."""
