@@ -19,8 +19,6 @@ from typing import Any, Literal, Mapping, Sequence
 
 import yaml
 
-from arcsmm.errors import BadInput
-
 from ..protocol import catalog as cat
 from ..protocol import status as st
 from ..protocol.bounded_data import (

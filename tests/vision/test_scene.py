@@ -206,7 +206,7 @@ def test_a_scene_file_gets_every_schema_problem_as_file_line_col(command, tmp_pa
     from arcsmm.cli import main
     path = tmp_path / "scene.yaml"
     path.write_text(BAD_SCENE)
-    job = Path(__file__).resolve().parents[1] / "generator" / "examples" / "vision_pick.yaml"
+    job = Path(__file__).resolve().parents[2] / "generator" / "examples" / "vision_pick.yaml"
     args = {"serve": ["--port", "0"], "run": [str(job), "--trace", str(tmp_path / "t.mcap")]}[command]
     assert main([command, *args, "--scene", str(path)]) == 2
     captured = capsys.readouterr()
