@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import jsonschema
 import pytest
@@ -93,13 +94,13 @@ def _err(doc) -> SceneError:
 
 
 @pytest.mark.parametrize("doc,path,words", [
-    ({"bogus": 1}, "", "unknown key"),
-    ({"max_per_reply": 31}, "max_per_reply", "maximum"),
-    ({"projects": {100: {"output": "vision_points", "results": {}}}}, "projects", "not a valid key"),
-    ({"projects": {1: {"output": "vision_points", "recipes": [0], "results": {}}}}, "projects.1.recipes[0]", "minimum"),
-    ({"projects": {1: {"output": "points", "results": {}}}}, "projects.1.output", "is not one of"),
+    ({"bogus": 1}, "bogus", "unknown key"),
+    ({"max_per_reply": 31}, "max_per_reply", "at most 30, got 31"),
+    ({"projects": {100: {"output": "vision_points", "results": {}}}}, "projects.100", "not a valid key"),
+    ({"projects": {1: {"output": "vision_points", "recipes": [0], "results": {}}}}, "projects.1.recipes[0]", "at least 1"),
+    ({"projects": {1: {"output": "points", "results": {}}}}, "projects.1.output", "did you mean 'vision_points'"),
     ({"projects": {1: {"output": "vision_points", "results": {"objects": [{"pose": [0, 0, 0, 1]}]}}}},
-     "projects.1.results.objects[0].pose", "too short"),
+     "projects.1.results.objects[0].pose", "exactly 7 values, got 4"),
     ({"projects": {1: {"output": "vision_points", "results": {"objects": [{"pose": [0, 0, 0, 0, 0, 0, 0]}]}}}},
      "projects.1.results.objects[0].pose", "norm"),
     ({"projects": {1: {"output": "vision_points"}}}, "projects.1", "needs 'results'"),
@@ -110,8 +111,8 @@ def _err(doc) -> SceneError:
      "projects.1.results.path[1].vision_move", "at most one"),
     ({"viz": {"results": {"path": [dict(WP, plan=[0] * 21)]}}}, "viz.results.path[0].plan", "Vision Move"),
     ({"viz": {"results": {"path": [dict(WP, joints=[0, 0, 400, 0, 0, 0])]}}}, "viz.results.path[0].joints[2]", "360"),
-    ({"viz": {"results": {"do_list": [1000]}}}, "viz.results.do_list[0]", "maximum"),
-    ({"viz": {"branch_steps": {"x": 2}}}, "viz.branch_steps", "not a valid key"),
+    ({"viz": {"results": {"do_list": [1000]}}}, "viz.results.do_list[0]", "at most 999"),
+    ({"viz": {"branch_steps": {"x": 2}}}, "viz.branch_steps.x", "not a valid key"),
     ({"viz": {"property_config": "# ok\nwrite,1,3,speed\n"}}, "viz.property_config line 2", "5 fields"),
     ({"viz": {"property_config": "read,1,3,a\nread,1,3,b\n"}}, "viz.property_config line 2", "unique"),
     ({"viz": {"property_config": "write,1,3,a,1\nread,1,3,a\n"}}, "viz.property_config line 2", "write ID"),
@@ -123,7 +124,7 @@ def _err(doc) -> SceneError:
     ({"errors": [{"command": 205, "status": 1023}]}, "errors[0].status", "2001"),
     ({"errors": [{"command": 205, "project": 1, "status": 2004}]}, "errors[0].project", "no project"),
     ({"errors": [{"command": 102, "run": 1, "status": 1002}]}, "errors[0].run", "give 'project'"),
-    ({"errors": [{"command": 101}]}, "errors[0]", "'status' is a required property"),
+    ({"errors": [{"command": 101}]}, "errors[0].status", "is required"),
 ])
 def test_scene_errors_name_the_field(doc, path, words):
     err = _err(doc)
@@ -182,3 +183,53 @@ def test_a_speed_may_be_a_number_not_only_an_integer():
         {"pose": [0, 0, 0, 1, 0, 0, 0], "speed": 12.5}]}}}, "viz": {"results": {"path": [dict(WP, speed=37.5)]}}})
     assert scene.projects[1].runs[0].objects[0].speed == 12.5 and scene.viz.runs[0].path[0].speed == 37.5
     assert _err({"viz": {"results": {"path": [dict(WP, speed=100.5)]}}}).path == "viz.results.path[0].speed"
+
+
+BAD_SCENE = """\
+name: cell
+max_per_reply: 31
+projects:
+  1:
+    output: vision_point
+    results: {objects: []}
+  2:
+    output: vision_points
+    recipes: [0]
+    results: {objects: []}
+viz:
+  auto_laod: true
+"""
+
+
+@pytest.mark.parametrize("command", ["serve", "run"])
+def test_a_scene_file_gets_every_schema_problem_as_file_line_col(command, tmp_path, capsys):
+    from arcsmm.cli import main
+    path = tmp_path / "scene.yaml"
+    path.write_text(BAD_SCENE)
+    job = Path(__file__).resolve().parents[2] / "generator" / "examples" / "vision_pick.yaml"
+    args = {"serve": ["--port", "0"], "run": [str(job), "--trace", str(tmp_path / "t.mcap")]}[command]
+    assert main([command, *args, "--scene", str(path)]) == 2
+    captured = capsys.readouterr()
+    assert "Traceback" not in captured.err
+    assert captured.err.splitlines() == [
+        f"{path}:2:16: max_per_reply: must be at most 30, got 31",
+        f"{path}:5:13: projects.1.output: must be one of 'vision_points', 'path_planning', got 'vision_point' "
+        "(did you mean 'vision_points'?)",
+        f"{path}:9:15: projects.2.recipes[0]: must be at least 1, got 0",
+        f"{path}:12:3: viz.auto_laod: unknown key (did you mean 'auto_load'?)",
+    ]
+
+
+def test_a_rule_past_the_schema_is_placed_too_and_json_scenes_get_positions():
+    text = '{"projects": {"1": {"output": "vision_points",\n  "results": {"path": [%s]}}}}' % json.dumps(WP)
+    with pytest.raises(SceneError) as info:
+        parse_scene(text, "s.json", fmt="json")
+    assert info.value.lines() == ["s.json:2:23: projects.1.results.path: project 1 has no Path Planning step "
+                                  "(output: vision_points); give 'objects'"]
+    with pytest.raises(SceneError) as info:
+        parse_scene("name: x\nviz:\n  property_config: |\n    write,1,3,a\n", "s.yaml")
+    assert info.value.lines() == ["s.yaml:3:20: viz.property_config line 1: expected write,configId,stepId,key,value "
+                                  "(5 fields), got 4"]
+    with pytest.raises(SceneError) as info:
+        parse_scene("projects: {1: [x\n", "s.yaml")
+    assert info.value.lines()[0].startswith("s.yaml:2:1: not valid YAML: ")
