@@ -28,6 +28,9 @@ from .rules.catalog import RULE_IDS, RULES
 from .rules.framing import first_int
 from ..trace.records import ConnectionRecord, FindingRecord, FrameRecord, ProgramEventRecord
 
+# How a connection event reads in a finding: "none before connection 1 was closed".
+_ENDED = {"close": "closed", "reset": "reset"}
+
 
 @dataclass
 class Exchange:
@@ -231,7 +234,7 @@ class Checker:
         state = self.conns.pop(rec.conn, None)
         if state is not None:
             for ex in state.pending:
-                rules_framing.unanswered(self.ctx, ex, f"connection {rec.conn} was {rec.event}")
+                rules_framing.unanswered(self.ctx, ex, f"connection {rec.conn} was {_ENDED[rec.event]}")
 
     def _event(self, rec: ProgramEventRecord) -> None:
         ctx = self.ctx

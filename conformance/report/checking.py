@@ -66,7 +66,10 @@ def check_trace(path: str | os.PathLike[str], profile: str | None = None, strict
             if count <= MAX_FINDINGS_PER_RULE:
                 kept.append(finding)
 
+    start: int | None = None          # the trace's first log time: findings are shown relative to it
     for record in trace.records():
+        if start is None or record.log_time < start:
+            start = record.log_time
         keep(checker.feed(record))
     problems = list(trace.problems)
     if scene_problem is not None:
@@ -79,7 +82,8 @@ def check_trace(path: str | os.PathLike[str], profile: str | None = None, strict
                                 observed=f"{count - MAX_FINDINGS_PER_RULE} more findings of {rule_id} not listed",
                                 index=None))
     results = checker.rule_results()
-    run = Run(name or os.fspath(path), results, kept, frames=checker.frames, truncated=trace.truncated)
+    run = Run(name or os.fspath(path), results, kept, frames=checker.frames, truncated=trace.truncated,
+              start_time=start)
     ignored = list(ignore)
     if ignored:
         run = run.without(ignored)
