@@ -237,15 +237,18 @@ def _write_outputs(report: Report, args: argparse.Namespace) -> None:
     from ..conformance.report.certification import build_matrix, run_table, write_html
     from ..conformance.report.formats import write_text
 
-    table = run_table(report)
+    from ..conformance.report.terminal import for_stream
+
+    to_file = bool(args.output) and args.output != "-"
     if args.format == "text":
-        if args.output and args.output != "-":
-            write_text(table, args.output)
-        sys.stdout.write(table)
+        if to_file:
+            write_text(run_table(report), args.output)
+        sys.stdout.write(run_table(report, console=for_stream(sys.stdout)))
     else:
         write_report(report, args.format, args.output)
-        # the human table goes where the machine report is not
-        (sys.stderr if not args.output or args.output == "-" else sys.stdout).write(table)
+        # the human table goes where the machine report is not, coloured when that is a terminal
+        stream = sys.stdout if to_file else sys.stderr
+        stream.write(run_table(report, console=for_stream(stream)))
     sys.stdout.flush()
     if args.html:
         write_html(build_matrix([(report.to_dict(), None)]), args.html)

@@ -52,6 +52,7 @@ class _Outcome:
     profile: str | None = None
     findings: list[Finding] | None = None     # with their record index (which to_dict leaves out), for --annotate
     refused: str | None = None
+    start_time: int | None = None             # the trace's start (not in the JSON run), for text reports
 
 
 def _check_one(path: str, profile: str | None, strict: bool, ignore: tuple[str, ...], annotate: bool) -> _Outcome:
@@ -65,7 +66,8 @@ def _check_one(path: str, profile: str | None, strict: bool, ignore: tuple[str, 
     except Exception as exc:  # noqa: BLE001 - the harness failed: an ERROR run, exit 3
         run = Run(path, {"TRC-001": ERROR}, [harness_error(exc, "the checker to read this trace")])
         return _Outcome(path, run.to_dict())
-    return _Outcome(path, checked.run.to_dict(), checked.profile, list(checked.run.findings) if annotate else None)
+    return _Outcome(path, checked.run.to_dict(), checked.profile, list(checked.run.findings) if annotate else None,
+                    start_time=checked.run.start_time)
 
 
 def _ignored(values: Sequence[str]) -> tuple[str, ...]:
@@ -135,6 +137,8 @@ def check_main(args: argparse.Namespace) -> int:
         print(f"arcsmm: error: {outcome.refused}", file=sys.stderr)
     checked = [o for o in outcomes if o.run is not None]
     runs = [Run.from_dict(o.run) for o in checked]
+    for run, outcome in zip(runs, checked):
+        run.start_time = outcome.start_time
     profiles = {o.profile for o in checked if o.profile}
     report = Report(runs, args.profile or (profiles.pop() if len(profiles) == 1 else None), args.strict,
                     args.command_line)

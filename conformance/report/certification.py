@@ -10,7 +10,6 @@ It judges nothing: verdicts and findings are the reports' own.
 from __future__ import annotations
 
 import html
-import io
 import json
 import os
 from dataclasses import dataclass, field
@@ -137,20 +136,10 @@ def load_reports(paths: Iterable[str]) -> list[tuple[dict[str, Any], str]]:
 
 
 # ------------------------------------------------------------------------------- text
-def _stripped(text: str) -> str:
-    return "\n".join(line.rstrip() for line in text.splitlines()) + "\n"
-
-
 def _plain(*cells: str) -> list:
     """Table cells as plain text (case IDs and labels are never rich markup)."""
     from rich.text import Text
     return [Text(str(c)) for c in cells]
-
-
-def _console(buffer: io.StringIO, width: int):
-    from rich.console import Console
-    return Console(file=buffer, width=width, no_color=True, highlight=False, emoji=False,
-                   force_terminal=False, legacy_windows=False)
 
 
 def _rules_cell(run: Mapping[str, Any]) -> str:
@@ -163,80 +152,81 @@ def _rules_cell(run: Mapping[str, Any]) -> str:
     return ", ".join(out)
 
 
-def _finding_line(f: Mapping[str, Any]) -> str:
-    where = ", ".join(p for p in (
-        f"conn {f['conn']}" if f.get("conn") is not None else "",
-        f"{f.get('channel')} #{f.get('sequence')}" if f.get("channel") and f.get("sequence") is not None else "",
-    ) if p)
-    where = f" ({where})" if where else ""
-    return (f"{f['rule']} {f['verdict']} [{f.get('side')}]{where}\n"
-            f"    expected: {f.get('expected')}\n    observed: {f.get('observed')}")
-
-
-def run_table(report: Report | Mapping[str, Any], width: int = 120) -> str:
+def run_table(report: Report | Mapping[str, Any], width: int | None = None, console=None) -> str:
     """The final table of a certify run: one row per case (case, verdict, rules), then the findings of
-    every case that did not pass, then the summary and what identifies the run."""
+    every case that did not pass, then the summary and what identifies the run. ``console`` decides
+    colour and width (terminal.for_stream); the default is plain text ``width`` columns wide."""
     from rich import box
     from rich.table import Table
+    from rich.text import Text
+
+    from . import terminal
+    from ..check.findings import Finding
+    from .formats import print_finding, summary_text, wire_origin
 
     data = report.to_dict() if isinstance(report, Report) else dict(report)
-    buffer = io.StringIO()
-    console = _console(buffer, width)
-    table = Table(box=box.SIMPLE, show_edge=False, pad_edge=False)
-    table.add_column("case", no_wrap=True)
-    table.add_column("verdict", no_wrap=True)
-    table.add_column("rules")
-    for run in data["runs"]:
-        table.add_row(*_plain(run["name"], run["verdict"], _rules_cell(run)))
-    console.print(table)
-    failing = [r for r in data["runs"] if r["verdict"] not in (PASS, INAPPLICABLE) and r.get("findings")]
-    if failing:
-        console.print("findings:", markup=False)
-    for run in failing:
-        console.print(f"{run['name']}: {run['verdict']} — {run.get('description') or ''}", markup=False)
-        for f in run["findings"]:
-            console.print("  " + _finding_line(f).replace("\n", "\n  "), markup=False, soft_wrap=True)
-    summary = data.get("summary") or {}
-    total = len(data["runs"])
-    console.print("summary: " + ", ".join(f"{k} {summary.get(k, 0)}" for k in SUMMARY_KEYS if summary.get(k))
-                  + f" ({total} case{'s' if total != 1 else ''})", markup=False)
-    who = data.get("implementation") or "(unnamed: --name)"
-    console.print(f"implementation {who}; target {data.get('target')}; profile {data.get('profile')}"
-                  f"{' (strict)' if data.get('strict') else ''}; arcsmm {data.get('version')}; "
-                  f"catalogue {data.get('catalogue_version')}", markup=False, soft_wrap=True)
-    return _stripped(buffer.getvalue())
+
+    def draw(out) -> None:
+        table = Table(box=box.SIMPLE, show_edge=False, pad_edge=False)
+        table.add_column("case", no_wrap=True)
+        table.add_column("verdict", no_wrap=True)
+        table.add_column("rules")
+        for run in data["runs"]:
+            table.add_row(Text(run["name"]), terminal.verdict(run["verdict"]), Text(_rules_cell(run)))
+        out.print(table)
+        failing = [r for r in data["runs"] if r["verdict"] not in (PASS, INAPPLICABLE) and r.get("findings")]
+        if failing:
+            out.print(Text("findings:"))
+        for run in failing:
+            out.print(Text.assemble(f"{run['name']}: ", terminal.verdict(run["verdict"]),
+                                    f" — {run.get('description') or ''}"), soft_wrap=True)
+            origin = wire_origin(run.get("wire"))
+            for f in run["findings"]:
+                print_finding(out, Finding.from_dict(f), origin)
+        summary = {k: (data.get("summary") or {}).get(k, 0) for k in SUMMARY_KEYS}
+        out.print(summary_text(summary, len(data["runs"]), "case"))
+        who = data.get("implementation") or "(unnamed: --name)"
+        out.print(Text(f"implementation {who}; target {data.get('target')}; profile {data.get('profile')}"
+                       f"{' (strict)' if data.get('strict') else ''}; arcsmm {data.get('version')}; "
+                       f"catalogue {data.get('catalogue_version')}"), soft_wrap=True)
+
+    if console is None:
+        console = terminal.plain(width or terminal.FILE_WIDTH)
+    return terminal.rendered(console, draw)
 
 
-def matrix_text(matrix: Matrix, width: int = 160) -> str:
-    """Cases x implementations as a plain table (``--merge`` on stdout)."""
+def matrix_text(matrix: Matrix, width: int = 160, console=None) -> str:
+    """Cases x implementations as a table (``--merge`` on stdout); ``console`` as for run_table."""
     from rich import box
     from rich.table import Table
+    from rich.text import Text
 
-    buffer = io.StringIO()
-    console = _console(buffer, width)
-    table = Table(box=box.SIMPLE, show_edge=False, pad_edge=False)
-    table.add_column("case", no_wrap=True)
-    for column in matrix.columns:
-        table.add_column(_plain(column.label)[0], no_wrap=True)
-    for group, cases in matrix.groups():
-        table.add_row(*_plain(f"[{group}]", *["" for _ in matrix.columns]))
-        for case in cases:
-            table.add_row(*_plain(case, *[matrix.verdict(c, case) for c in matrix.columns]))
-    table.add_row("", *["" for _ in matrix.columns])
-    for verdict in SUMMARY_KEYS:
-        counts = [sum(1 for case in matrix.cases if matrix.verdict(c, case) == verdict) for c in matrix.columns]
-        if any(counts):
-            table.add_row(*_plain(verdict, *[str(n) for n in counts]))
-    missing = [sum(1 for case in matrix.cases if matrix.verdict(c, case) == MISSING) for c in matrix.columns]
-    if any(missing):
-        table.add_row(*_plain("not run", *[str(n) for n in missing]))
-    console.print(table)
-    for column in matrix.columns:
-        console.print(f"{column.label}: " + "; ".join(f"{k} {v}" for k, v in column.facts), markup=False,
-                      soft_wrap=True)
-    for warning in matrix.warnings():
-        console.print(f"warning: {warning}", markup=False)
-    return _stripped(buffer.getvalue())
+    from . import terminal
+
+    def draw(out) -> None:
+        table = Table(box=box.SIMPLE, show_edge=False, pad_edge=False)
+        table.add_column("case", no_wrap=True)
+        for column in matrix.columns:
+            table.add_column(Text(column.label), no_wrap=True)
+        for group, cases in matrix.groups():
+            table.add_row(*_plain(f"[{group}]", *["" for _ in matrix.columns]))
+            for case in cases:
+                table.add_row(Text(case), *[terminal.verdict(matrix.verdict(c, case)) for c in matrix.columns])
+        table.add_row("", *["" for _ in matrix.columns])
+        for verdict in SUMMARY_KEYS:
+            counts = [sum(1 for case in matrix.cases if matrix.verdict(c, case) == verdict) for c in matrix.columns]
+            if any(counts):
+                table.add_row(terminal.verdict(verdict), *_plain(*[str(n) for n in counts]))
+        missing = [sum(1 for case in matrix.cases if matrix.verdict(c, case) == MISSING) for c in matrix.columns]
+        if any(missing):
+            table.add_row(*_plain("not run", *[str(n) for n in missing]))
+        out.print(table)
+        for column in matrix.columns:
+            out.print(Text(f"{column.label}: " + "; ".join(f"{k} {v}" for k, v in column.facts)), soft_wrap=True)
+        for warning in matrix.warnings():
+            out.print(Text(f"warning: {warning}"))
+
+    return terminal.rendered(console or terminal.plain(width), draw)
 
 
 def matrix_json(matrix: Matrix) -> str:

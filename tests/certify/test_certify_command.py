@@ -181,14 +181,29 @@ def test_strict_fails_a_should_violation(broken_server, capsys):
 def test_junit_report_parses_and_carries_the_failure(broken_server, tmp_path, capsys):
     path = tmp_path / "r.xml"
     code = certify(["--target", broken_server, "--cases", "vision/101/start", "--cases", "vision/901/status",
+                    "--cases", "vision/501/set-dimensions", "--without", "501",
                     "--format", "junit", "-o", str(path), "--no-progress"])
     assert code == 1
     root = ET.parse(path).getroot()
+    # h2spec's shape: a testsuite per case group, a testcase per case with its description
     suites = {s.get("name"): s for s in root.iter("testsuite")}
-    assert set(suites) == {"vision/101/start", "vision/901/status"}
-    assert suites["vision/101/start"].get("failures") == "1" and suites["vision/901/status"].get("failures") == "0"
-    failure = suites["vision/101/start"].find("testcase[@name='STS-001']/failure")
-    assert failure is not None and "101,1103" in failure.text
+    assert set(suites) == {"vision/101", "vision/901", "vision/501"}
+    cases = {c.get("name"): c for c in root.iter("testcase")}
+    assert set(cases) == {"vision/101/start", "vision/901/status", "vision/501/set-dimensions"}
+    assert suites["vision/101"].get("failures") == "1" and suites["vision/901"].get("failures") == "0"
+    catalogue = {c.id: c for c in cc.cases("vision", "2.2")}
+    for name, case in cases.items():
+        assert case.get("classname") == name.rsplit("/", 1)[0]
+        assert case.find("properties/property[@name='description']").get("value").startswith(
+            catalogue[name].description)
+    failure = cases["vision/101/start"].find("failure")
+    assert failure is not None and failure.get("type") == "FAIL"
+    assert failure.get("message").startswith("STS-001: expected ") and "observed 101,1103" in failure.get("message")
+    assert "expected: " in failure.text and "observed: 101,1103" in failure.text
+    assert cases["vision/901/status"].find("failure") is None and root.get("tests") == "3"
+    skipped = cases["vision/501/set-dimensions"].find("skipped")      # skipped, saying why
+    assert skipped is not None and "feature 501 declared unsupported" in skipped.get("message")
+    assert suites["vision/501"].get("skipped") == "1" and root.get("skipped") == "1"
 
 
 # ------------------------------------------------------------------ exit 2 and 3

@@ -160,35 +160,56 @@ def test_text_report_names_runs_rules_and_summary(capsys, golden) -> None:
     code, out, err = check(capsys, golden("FRM-008_spaces"))
     assert code == 0 and err == ""                               # NON_STRICT alone passes
     assert "FRM-008_spaces.mcap: NON_STRICT" in out
-    assert re.search(r"^FRM-008\s+SHOULD\s+both\s+NON_STRICT\s+1\s*$", out, flags=re.M), out
+    assert re.search(r"^FRM-008\s+no spaces around fields\s+SHOULD\s+both\s+NON_STRICT\s+1$", out, flags=re.M), out
     assert "observed: 101, 1,0,0,0,0,0,0,0,0" in out
     assert out.rstrip().endswith("summary: NON_STRICT 1 (1 run)")
 
 
-def test_junit_has_one_testcase_per_rule(capsys, golden, tmp_path: Path) -> None:
+def test_junit_has_one_testcase_per_trace_and_rule(capsys, golden, tmp_path: Path) -> None:
+    """h2spec's shape: a testcase per (trace, rule) named by the rule's ID and title, with the rule's
+    text as its description; a failure says expected / observed; a skip says why."""
+    from arcsmm.conformance.check.rules.catalog import RULES
+
     out_file = tmp_path / "r.xml"
     code, out, _ = check(capsys, golden("STS-001_wrong_success_code"), golden("FRM-008_spaces"),
                          "--format", "junit", "-o", str(out_file))
     assert code == 1 and out == ""
     root = ET.parse(out_file).getroot()
     suites = root.findall("testsuite")
-    assert len(suites) == 2
+    assert len(suites) == 2 and root.get("tests") == str(2 * len(spec_rule_ids()))
+    spec_text = {rule_id: text.removeprefix("*program* — ") for rule_id, text in re.findall(
+        r"^\| ([A-Z]{3}-\d{3}) \| (?:MUST|SHOULD) \| \w+ \| (.*) \|$", RULES_MD.read_text(encoding="utf-8"),
+        flags=re.M)}
     for suite in suites:
-        names = [case.get("name") for case in suite.findall("testcase")]
-        assert names == spec_rule_ids()
-        assert suite.get("tests") == str(len(names))
+        cases = suite.findall("testcase")
+        assert [c.get("name").split(" ", 1)[0] for c in cases] == spec_rule_ids()
+        assert all(c.get("classname") == suite.get("name") and c.get("classname").endswith(".mcap") for c in cases)
+        for c in cases:
+            rule_id, title = c.get("name").split(" ", 1)
+            assert title == RULES[rule_id].title and title
+            assert c.find("properties/property[@name='description']").get("value") == spec_text[rule_id]
+        assert suite.get("tests") == str(len(cases))
     sts, frm = suites
-    failed = [c.get("name") for c in sts.findall("testcase") if c.find("failure") is not None]
+    by_id = {c.get("name").split(" ", 1)[0]: c for c in sts.findall("testcase")}
+    failed = [rule_id for rule_id, c in by_id.items() if c.find("failure") is not None]
     assert failed == ["STS-001"] and sts.get("failures") == "1"
-    assert "101,1100" in sts.find("testcase[@name='STS-001']/failure").text
+    failure = by_id["STS-001"].find("failure")
+    assert failure.get("type") == "FAIL"
+    assert re.fullmatch(r"STS-001: expected 101,1102.*; observed 101,1100", failure.get("message"))
+    assert "expected: 101,1102" in failure.text and "observed: 101,1100" in failure.text
+    assert re.search(r"\(\+\d+\.\d{3} ms, conn 1, ", failure.text)          # time from the trace's start
     # NON_STRICT is no failure unless --strict; it keeps its finding as output.
-    assert frm.get("failures") == "0" and "NON_STRICT" in frm.find("testcase[@name='FRM-008']/system-out").text
-    skipped = [c.get("name") for c in sts.findall("testcase") if c.find("skipped") is not None]
+    frm_case = next(c for c in frm.findall("testcase") if c.get("name").startswith("FRM-008 "))
+    assert frm.get("failures") == "0" and "NON_STRICT" in frm_case.find("system-out").text
+    skipped = {rule_id: c.find("skipped") for rule_id, c in by_id.items() if c.find("skipped") is not None}
     assert "STS-007" in skipped and sts.get("skipped") == str(len(skipped))   # no program events
+    assert "/arcs/event" in skipped["STS-007"].get("message")                 # ... and the reason says so
+    assert all(s.get("message").startswith(f"{rule_id} INAPPLICABLE: ") for rule_id, s in skipped.items())
     code, out, _ = check(capsys, golden("FRM-008_spaces"), "--format", "junit", "--strict")
     assert code == 1
     strict_suite = ET.fromstring(out).find("testsuite")
-    assert strict_suite.find("testcase[@name='FRM-008']/failure").get("type") == "NON_STRICT"
+    strict_case = next(c for c in strict_suite.findall("testcase") if c.get("name").startswith("FRM-008 "))
+    assert strict_case.find("failure").get("type") == "NON_STRICT"
 
 
 # ---------------------------------------------------------------------------------- exit codes
