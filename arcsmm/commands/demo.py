@@ -35,32 +35,61 @@ def conversation_rows(trace_path: str) -> list[tuple[int, str, str, str]]:
             meaning = f"{record.status}: {st.meaning(record.status)}"
         else:
             meaning = "notify" if record.cmd == 601 else ""
-        rows.append((record.conn, _clip(request), _clip(record.data), meaning))
+        rows.append((record.conn, _shown(request), _shown(record.data), meaning))
     return rows
 
 
-def render_table(rows: list[tuple[int, str, str, str]]) -> str:
-    from rich.console import Console
+def render_table(rows: list[tuple[int, str, str, str]], console=None) -> str:
+    """The conversation as a table as wide as ``console`` (the terminal's; plain 80 columns by
+    default): one line per exchange, each frame cut with an ellipsis to its column, the status's
+    meaning wrapped in what is left; a connection column only when the robot used more than one."""
+    from rich import box
     from rich.table import Table
+    from rich.text import Text
 
-    table = Table(title="robot <-> vision system (recorded)")
-    for name, justify in (("#", "right"), ("conn", "right"), ("robot -> vision", "left"),
-                          ("vision -> robot", "left"), ("status", "left")):
-        table.add_column(name, justify=justify)
+    from ..conformance.report import terminal
+
+    console = console or terminal.plain(80)
+    several = len({conn for conn, *_ in rows}) > 1
+    number_width = len(str(len(rows)))
+    fixed = number_width + (5 if several else 0) + 3 * (4 + several)      # narrow columns and gaps
+    # rich shrinks every column alike once no_wrap cells overflow; a cap on the frames keeps the
+    # narrow columns whole and leaves the status a quarter of the width.
+    frame_width = max(12, (console.width - fixed - max(16, console.width // 4)) // 2)
+    table = Table(title="robot <-> vision system (recorded)", box=box.SIMPLE_HEAD, pad_edge=False)
+    table.add_column("#", justify="right", no_wrap=True)
+    if several:
+        table.add_column("conn", justify="right", no_wrap=True)
+    table.add_column("robot -> vision", no_wrap=True, overflow="ellipsis", max_width=frame_width)
+    table.add_column("vision -> robot", no_wrap=True, overflow="ellipsis", max_width=frame_width)
+    table.add_column("status")
     for i, (conn, request, response, meaning) in enumerate(rows, 1):
-        table.add_row(str(i), str(conn), request, response, meaning)
-    console = Console(width=150, force_terminal=False)
-    with console.capture() as cap:
-        console.print(table)
-    return cap.get()
+        cells = [Text(str(i))] + ([Text(str(conn))] if several else [])
+        table.add_row(*cells, Text(request), Text(response), Text(meaning))
+    return terminal.rendered(console, lambda out: out.print(table))
 
 
-def _clip(frame: bytes, width: int = 46) -> str:
-    text = frame.decode("ascii", "replace").replace("\r", "\\r")
-    return text if len(text) <= width else text[: width - 3] + "..."
+def _shown(frame: bytes) -> str:
+    return frame.decode("ascii", "replace").replace("\r", "\\r")
+
+
+def summary_text(summary: str):
+    """The run's summary with its verdicts coloured (plain where the console has no colour)."""
+    from rich.text import Text
+
+    from ..conformance.check.findings import VERDICTS
+    from ..conformance.report import terminal
+
+    text = Text(summary)
+    for verdict in VERDICTS:
+        text.highlight_regex(rf"\b{verdict}\b", terminal.verdict(verdict).style)
+    return text
 
 
 def demo_main(args: argparse.Namespace) -> int:
+    from rich.text import Text
+
+    from ..conformance.report import terminal
     from ..conformance.scene_files import load_scene
     from .generate import example_spec, generate
 
@@ -70,10 +99,13 @@ def demo_main(args: argparse.Namespace) -> int:
         Path(args.program).write_bytes(program.encode("utf-8"))
     except OSError as exc:
         raise UsageError(f"cannot write {args.program}: {exc.strerror or exc}") from None
-    print(f"generated {args.program} from the sample {DEMO_KIND} job '{spec.name}' "
-          f"(profile {spec.profile}); running it against the simulated vision system (scene demo)")
+    console = terminal.for_stream(sys.stdout)      # the terminal's width and colour; plain when piped
+    console.print(Text(f"generated {args.program} from the sample {DEMO_KIND} job '{spec.name}' "
+                       f"(profile {spec.profile}); running it against the simulated vision system (scene demo)"))
+    sys.stdout.flush()
     result = execute(program, spec, spec.name, spec.profile, scene=load_scene("demo"), trace_path=args.trace)
-    sys.stdout.write(render_table(conversation_rows(args.trace)))
-    sys.stdout.write(result.summary.render())
-    print(f"next: arcsmm info {args.trace}   |   arcsmm run {args.program} --scene certification")
+    sys.stdout.write(render_table(conversation_rows(args.trace), console))
+    sys.stdout.write(terminal.rendered(console, lambda out: out.print(summary_text(result.summary.render()),
+                                                                     end="")))
+    console.print(Text(f"next: arcsmm info {args.trace}   |   arcsmm run {args.program} --scene certification"))
     return result.exit_code
