@@ -8,6 +8,7 @@ dependency among them: the line names the package to install); an unexpected one
 from __future__ import annotations
 
 import argparse
+import difflib
 import importlib
 import logging
 import os
@@ -45,6 +46,12 @@ def _cmd_run(args: argparse.Namespace) -> int:
 def _cmd_info(args: argparse.Namespace) -> int:
     from .commands.info import info_main
     return info_main(args.trace, args.format)
+
+
+def _cmd_completion(args: argparse.Namespace) -> int:
+    from .commands.completion import completion_script
+    sys.stdout.write(completion_script(args.shell))
+    return 0
 
 
 def _cmd_schema(args: argparse.Namespace) -> int:
@@ -190,7 +197,41 @@ def build_parser(selected: str | None = None) -> argparse.ArgumentParser:
     p = sub.add_parser("schema", help="print a published JSON Schema (job specs, scenes)")
     p.add_argument("which", choices=("job", "scene"))
     p.set_defaults(handler=_cmd_schema)
+
+    p = sub.add_parser("completion", help="print a shell completion script (bash, zsh, fish)",
+                       description="Print the completion script for SHELL, generated from this command line. "
+                                   "bash: `source <(arcsmm completion bash)` (or save it to "
+                                   "~/.local/share/bash-completion/completions/arcsmm); zsh: save it as _arcsmm "
+                                   "on $fpath; fish: save it as ~/.config/fish/completions/arcsmm.fish.")
+    p.add_argument("shell", choices=("bash", "zsh", "fish"))
+    p.set_defaults(handler=_cmd_completion)
     return parser
+
+
+def _did_you_mean(words: Sequence[str], known: Sequence[str]) -> str:
+    """``; did you mean --scene?`` naming the closest known word to each of ``words``, else ""."""
+    close = [match for word in words for match in difflib.get_close_matches(word, list(known), n=1)]
+    return f"; did you mean {', '.join(close)}?" if close else ""
+
+
+def _subcommand_parser(parser: argparse.ArgumentParser, name: str | None) -> argparse.ArgumentParser | None:
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    return sub.choices.get(name) if name else None
+
+
+def _parse(parser: argparse.ArgumentParser, argv: list[str], command: str) -> argparse.Namespace:
+    """parse_args, with "did you mean" for an unknown command or option (argparse's own error,
+    usage line and exit 2 otherwise)."""
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    if command and command not in sub.choices:
+        parser.error(f"unknown command {command!r} (`arcsmm --help` lists them){_did_you_mean([command], sub.choices)}")
+    args, extras = parser.parse_known_args(argv)
+    if extras:
+        target = _subcommand_parser(parser, getattr(args, "command", None)) or parser
+        options = [o for action in target._actions for o in action.option_strings]
+        unknown = [e.split("=", 1)[0] for e in extras if e.startswith("-")]
+        target.error(f"unrecognized arguments: {' '.join(extras)}{_did_you_mean(unknown, options)}")
+    return args
 
 
 # Subcommands whose package parses its own arguments: argv after the name goes there whole.
@@ -212,8 +253,9 @@ def _main(argv: list[str]) -> int:
         module, func = _DELEGATED[argv[0]]
         # The same handler as every other command: bad input exit 2, anything unexpected one line.
         return _guarded(lambda: getattr(importlib.import_module(module), func)(argv[1:]))
-    parser = build_parser(next((a for a in argv if not a.startswith("-")), ""))   # "": no command given
-    args = parser.parse_args(argv)
+    command = next((a for a in argv if not a.startswith("-")), "")    # "": no command given
+    parser = build_parser(command)
+    args = _parse(parser, argv, command)
     # Reports record how they were made; from argv, so a call from Python records its own words.
     args.command_line = " ".join(["arcsmm", *(shlex.quote(a) for a in argv)])
     if not getattr(args, "handler", None):

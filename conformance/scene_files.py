@@ -5,6 +5,7 @@ every command and for certification; the text goes to :func:`vision.scene.parse_
 """
 from __future__ import annotations
 
+import difflib
 from pathlib import Path
 
 from .vision.scene import BUILTIN_SCENES, Scene, SceneError, builtin_scene, parse_scene
@@ -18,6 +19,14 @@ def load_scene(source: str | Path) -> Scene:
     path = Path(source)
     try:
         text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        if path.suffix or len(path.parts) > 1:        # meant as a file
+            raise SceneError("", "cannot read scene file: No such file or directory", text_source) from None
+        # a bare word is a mistyped built-in name more often than a file without a suffix
+        close = difflib.get_close_matches(text_source, BUILTIN_SCENES, n=1)
+        hint = f"; did you mean {close[0]}?" if close else ""
+        raise SceneError("", f"not a built-in scene ({', '.join(BUILTIN_SCENES)}) and no such file{hint}",
+                         text_source) from None
     except OSError as exc:
         raise SceneError("", f"cannot read scene file: {exc.strerror or exc}", text_source) from None
     fmt = "json" if path.suffix.lower() == ".json" else "yaml"
