@@ -214,20 +214,20 @@ def _did_you_mean(words: Sequence[str], known: Sequence[str]) -> str:
     return f"; did you mean {', '.join(close)}?" if close else ""
 
 
-def _subcommand_parser(parser: argparse.ArgumentParser, name: str | None) -> argparse.ArgumentParser | None:
-    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
-    return sub.choices.get(name) if name else None
+def _commands(parser: argparse.ArgumentParser) -> dict[str, argparse.ArgumentParser]:
+    """The parser's commands, name -> subparser (argparse keeps them on its subparsers action)."""
+    return next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction)).choices
 
 
 def _parse(parser: argparse.ArgumentParser, argv: list[str], command: str) -> argparse.Namespace:
     """parse_args, with "did you mean" for an unknown command or option (argparse's own error,
     usage line and exit 2 otherwise)."""
-    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
-    if command and command not in sub.choices:
-        parser.error(f"unknown command {command!r} (`arcsmm --help` lists them){_did_you_mean([command], sub.choices)}")
+    commands = _commands(parser)
+    if command and command not in commands:
+        parser.error(f"unknown command {command!r} (`arcsmm --help` lists them){_did_you_mean([command], commands)}")
     args, extras = parser.parse_known_args(argv)
     if extras:
-        target = _subcommand_parser(parser, getattr(args, "command", None)) or parser
+        target = commands.get(getattr(args, "command", None) or "", parser)
         options = [o for action in target._actions for o in action.option_strings]
         unknown = [e.split("=", 1)[0] for e in extras if e.startswith("-")]
         target.error(f"unrecognized arguments: {' '.join(extras)}{_did_you_mean(unknown, options)}")

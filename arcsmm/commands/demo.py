@@ -107,5 +107,5 @@ def demo_main(args: argparse.Namespace) -> int:
     sys.stdout.write(render_table(conversation_rows(args.trace), console))
     sys.stdout.write(terminal.rendered(console, lambda out: out.print(summary_text(result.summary.render()),
                                                                      end="")))
-    console.print(Text(f"next: arcsmm info {args.trace}   |   arcsmm run {args.program} --scene certification"))
+    console.print(Text(f"next: arcsmm info {args.trace}\n      arcsmm run {args.program} --scene certification"))
     return result.exit_code

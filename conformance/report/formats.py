@@ -187,7 +187,7 @@ def print_finding(console: Console, f: Finding, origin: int | None, indent: int 
         console.print(Padding(line, (0, 0, 0, indent + extra), expand=False))
 
 
-def _run_text(console: Console, report: Report, run: Run) -> None:
+def _run_text(console: Console, run: Run) -> None:
     from rich import box
     from rich.table import Table
     from rich.text import Text
@@ -253,7 +253,7 @@ def to_text(report: Report, console: Console | None = None) -> str:
 
     def draw(out: Console) -> None:
         for run in report.runs:
-            _run_text(out, report, run)
+            _run_text(out, run)
         out.print(summary_text(report.summary(), len(report.runs)))
     return terminal.rendered(console or terminal.plain(), draw)
 
@@ -338,7 +338,8 @@ def _rule_cases(report: Report, run: Run) -> list[tuple[ET.Element, str]]:
 
 def _certify_case(report: Report, run: Run) -> tuple[ET.Element, str]:
     """certify: one testcase per case, named by its ID, its description as the h2spec-style label."""
-    case = ET.Element("testcase", classname=_case_group(run.name), name=run.name)
+    from .certification import group_of
+    case = ET.Element("testcase", classname=group_of(run.name), name=run.name)
     if run.description:
         _property(case, "description", run.description)
     _property(case, "rules", ", ".join(f"{r} {run.rule_results.get(r, INAPPLICABLE)}" for r in run.rules or []))
@@ -349,20 +350,15 @@ def _certify_case(report: Report, run: Run) -> tuple[ET.Element, str]:
                              run.name)
 
 
-def _case_group(case_id: str) -> str:
-    """``vision/102/batches`` → ``vision/102`` (the testsuite a case is listed under)."""
-    parts = case_id.split("@", 1)[0].split("/")
-    return "/".join(parts[:2]) if len(parts) > 2 else parts[0]
-
-
 def to_junit(report: Report) -> str:
     """check / replay: a testsuite per trace, a testcase per rule. certify (a report with a
     catalogue version): a testsuite per case group, a testcase per case."""
     suites = ET.Element("testsuites", name=report.tool)
     if report.catalogue_version:
+        from .certification import group_of
         groups: dict[str, list[tuple[ET.Element, str]]] = {}
         for run in report.runs:
-            groups.setdefault(_case_group(run.name), []).append(_certify_case(report, run))
+            groups.setdefault(group_of(run.name), []).append(_certify_case(report, run))
         for group, cases in groups.items():
             _suite(suites, group, cases)
     else:
