@@ -239,3 +239,15 @@ def test_completion_of_an_unknown_shell_is_a_usage_error(capsys) -> None:
     with pytest.raises(SystemExit) as exit_:
         cli.main(["completion", "tcsh"])
     assert exit_.value.code == 2 and "invalid choice: 'tcsh'" in capsys.readouterr().err
+
+
+def test_every_rule_has_a_distinct_short_title_that_list_rules_prints(capsys) -> None:
+    from arcsmm.conformance.check.rules.catalog import RULES
+
+    titles = [rule.title for rule in RULES.values()]
+    assert all(0 < len(t) <= 40 and t == t.strip() for t in titles)
+    assert len(set(titles)) == len(titles)
+    assert cli.main(["check", "--list-rules"]) == 0
+    out = capsys.readouterr().out
+    for rule in RULES.values():
+        assert re.search(rf"^  {rule.id}  .*  {re.escape(rule.title)}: {re.escape(rule.text)}$", out, re.M), rule.id
