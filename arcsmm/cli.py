@@ -50,7 +50,7 @@ def _cmd_info(args: argparse.Namespace) -> int:
 
 def _cmd_completion(args: argparse.Namespace) -> int:
     from .commands.completion import completion_script
-    sys.stdout.write(completion_script(args.shell))
+    sys.stdout.write(completion_script(args.shell, build_parser()))
     return 0
 
 

@@ -225,9 +225,9 @@ def _fish_flags(o: Option) -> str:
 WRITERS = {"bash": bash, "zsh": zsh, "fish": fish}
 
 
-def completion_script(shell: str) -> str:
-    from ..cli import build_parser
-    return WRITERS[shell](build_parser())
+def completion_script(shell: str, parser: argparse.ArgumentParser) -> str:
+    """The script for ``shell`` from ``parser`` (cli.build_parser(): every command declared)."""
+    return WRITERS[shell](parser)
 
 
 __all__ = ["SHELLS", "Command", "Option", "commands", "completion_script"]

@@ -15,9 +15,9 @@ import os
 from dataclasses import dataclass, field
 from typing import Any, Iterable, Mapping, Sequence
 
-from ..check.findings import ERROR, FAIL, INAPPLICABLE, NON_STRICT, PASS, TRUNCATED
-from . import static
-from .formats import SUMMARY_KEYS, Report, write_text
+from ..check.findings import ERROR, FAIL, INAPPLICABLE, NON_STRICT, PASS, TRUNCATED, Finding
+from . import static, terminal
+from .formats import SUMMARY_KEYS, Report, print_finding, summary_text, wire_origin, write_text
 from arcsmm import __version__
 
 # Worst first; a group's tally counts cells per verdict.
@@ -160,9 +160,6 @@ def run_table(report: Report | Mapping[str, Any], width: int | None = None, cons
     from rich.table import Table
     from rich.text import Text
 
-    from . import terminal
-    from ..check.findings import Finding
-    from .formats import print_finding, summary_text, wire_origin
 
     data = report.to_dict() if isinstance(report, Report) else dict(report)
 
@@ -200,8 +197,6 @@ def matrix_text(matrix: Matrix, width: int = 160, console=None) -> str:
     from rich import box
     from rich.table import Table
     from rich.text import Text
-
-    from . import terminal
 
     def draw(out) -> None:
         table = Table(box=box.SIMPLE, show_edge=False, pad_edge=False)

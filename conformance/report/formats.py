@@ -26,6 +26,7 @@ from ..check.findings import (
     run_verdict,
 )
 from ..check.rules.catalog import RULES
+from . import terminal
 
 if TYPE_CHECKING:     # rich loads with the first text written: checking a trace does not need it
     from rich.console import Console
@@ -150,7 +151,6 @@ def rule_title(rule_id: str) -> str:
 
 def _where(f: Finding, origin: int | None) -> str:
     """Where a finding is: time from the trace's start, connection, channel and sequence, case."""
-    from . import terminal
     when = terminal.offset(f.log_time, origin)
     if when is None and f.log_time is not None:
         when = f"t={f.log_time} ns"           # a run that knows no start: the raw time, said so
@@ -166,7 +166,6 @@ def finding_lines(f: Finding, origin: int | None) -> list[tuple[int, Text]]:
     observed below it."""
     from rich.text import Text
 
-    from . import terminal
     title = rule_title(f.rule)
     where = _where(f, origin)
     head = Text.assemble(f.rule, " ", terminal.verdict(f.verdict), f" [{f.side}]", f" {title}" if title else "",
@@ -192,7 +191,6 @@ def _run_text(console: Console, run: Run) -> None:
     from rich.table import Table
     from rich.text import Text
 
-    from . import terminal
     extra = " (truncated)" if run.truncated else ""
     # soft_wrap: a long trace path is not broken across lines (the terminal wraps it, if at all)
     console.print(Text.assemble(f"{run.name}: ", terminal.verdict(run.verdict or ""), f" — {run.frames} frames{extra}"),
@@ -238,7 +236,6 @@ def summary_text(summary: Mapping[str, int], runs: int, what: str = "run") -> Te
     """``summary: FAIL 1, PASS 2 (3 runs)``, each verdict coloured."""
     from rich.text import Text
 
-    from . import terminal
     text = Text("summary: ")
     for i, (verdict, count) in enumerate((k, v) for k, v in summary.items() if v):
         text.append_text(Text.assemble(", " if i else "", terminal.verdict(verdict), f" {count}"))
@@ -249,8 +246,6 @@ def to_text(report: Report, console: Console | None = None) -> str:
     """A readable report: per run its verdict, a per-rule table of what was not a plain PASS,
     and the findings; then the summary. ``console`` decides colour and width (default: plain,
     terminal.FILE_WIDTH columns)."""
-    from . import terminal
-
     def draw(out: Console) -> None:
         for run in report.runs:
             _run_text(out, run)
@@ -338,7 +333,7 @@ def _rule_cases(report: Report, run: Run) -> list[tuple[ET.Element, str]]:
 
 def _certify_case(report: Report, run: Run) -> tuple[ET.Element, str]:
     """certify: one testcase per case, named by its ID, its description as the h2spec-style label."""
-    from .certification import group_of
+    from .certification import group_of   # certification imports this module: no cycle at load time
     case = ET.Element("testcase", classname=group_of(run.name), name=run.name)
     if run.description:
         _property(case, "description", run.description)
@@ -355,7 +350,7 @@ def to_junit(report: Report) -> str:
     catalogue version): a testsuite per case group, a testcase per case."""
     suites = ET.Element("testsuites", name=report.tool)
     if report.catalogue_version:
-        from .certification import group_of
+        from .certification import group_of   # certification imports this module: no cycle at load time
         groups: dict[str, list[tuple[ET.Element, str]]] = {}
         for run in report.runs:
             groups.setdefault(group_of(run.name), []).append(_certify_case(report, run))
@@ -388,7 +383,6 @@ def write_report(report: Report, fmt: str, path: str | os.PathLike[str] | None) 
     """Write the report to ``path`` (atomically) or to stdout when ``path`` is None or ``-``; text
     on stdout takes the terminal's width and colour (plain when piped or under NO_COLOR)."""
     if fmt == "text" and _to_stdout(path):
-        from . import terminal
         write_text(to_text(report, terminal.for_stream(sys.stdout)), path)
         return
     write_text(render(report, fmt), path)

@@ -7,20 +7,22 @@ reads the same wherever it is opened. Writers draw on a console and return the c
 """
 from __future__ import annotations
 
+import functools
 import io
-from typing import Callable, TextIO
-
-from rich.console import Console
-from rich.text import Text
-from rich.theme import Theme
+from typing import TYPE_CHECKING, Callable, TextIO
 
 from ..check.findings import ERROR, FAIL, NON_STRICT, PASS, TRUNCATED
+
+if TYPE_CHECKING:
+    from rich.console import Console
+    from rich.text import Text
+    from rich.theme import Theme
 
 FILE_WIDTH = 100            # text written to a file (``-o FILE``): fixed, not the terminal's
 
 # Colours only, no bold or italics (table headers and titles included): under NO_COLOR rich removes
 # the colours, and what is left is plain text without a single escape code.
-THEME = Theme({
+STYLES = {
     "table.header": "",
     "table.title": "",
     "table.caption": "",
@@ -30,17 +32,26 @@ THEME = Theme({
     f"verdict.{FAIL}": "red",
     f"verdict.{ERROR}": "red",
     "finding.where": "cyan",
-})
+}
+
+
+@functools.cache
+def theme() -> Theme:
+    # rich loads with the first text drawn: importing the report model (checking a trace) does not need it
+    from rich.theme import Theme
+    return Theme(STYLES)
 
 
 def for_stream(stream: TextIO) -> Console:
     """A console for ``stream`` as it is: a terminal gets colour and its width, a pipe plain text."""
-    return Console(file=stream, theme=THEME, highlight=False, emoji=False, markup=False)
+    from rich.console import Console
+    return Console(file=stream, theme=theme(), highlight=False, emoji=False, markup=False)
 
 
 def plain(width: int = FILE_WIDTH) -> Console:
     """A console that never colours, at a fixed width (files, and strings for tests and callers)."""
-    return Console(file=io.StringIO(), width=width, color_system=None, force_terminal=False, theme=THEME,
+    from rich.console import Console
+    return Console(file=io.StringIO(), width=width, color_system=None, force_terminal=False, theme=theme(),
                    highlight=False, emoji=False, markup=False, legacy_windows=False)
 
 
@@ -54,7 +65,8 @@ def rendered(console: Console, draw: Callable[[Console], None]) -> str:
 
 def verdict(value: str) -> Text:
     """A verdict as styled text (PASS green, FAIL / ERROR red, NON_STRICT / TRUNCATED yellow)."""
-    return Text(value, style=f"verdict.{value}" if f"verdict.{value}" in THEME.styles else "")
+    from rich.text import Text
+    return Text(value, style=f"verdict.{value}" if f"verdict.{value}" in STYLES else "")
 
 
 def offset(log_time: int | None, origin: int | None) -> str | None:
@@ -65,4 +77,4 @@ def offset(log_time: int | None, origin: int | None) -> str | None:
     return f"+{ms:.3f} ms" if abs(ms) < 10_000 else f"+{ms / 1e3:.3f} s"
 
 
-__all__ = ["FILE_WIDTH", "THEME", "for_stream", "plain", "rendered", "verdict", "offset"]
+__all__ = ["FILE_WIDTH", "STYLES", "theme", "for_stream", "plain", "rendered", "verdict", "offset"]
