@@ -207,9 +207,10 @@ def _utc(ns: int | None) -> str:
 
 
 def _rule_title(rule_id: object) -> str:
-    """The rule's statement from the rule catalogue (the one place it lives); "" for an unknown ID."""
+    """The rule's title and statement from the rule catalogue (the one place they live); "" for an
+    unknown ID."""
     rule = RULES.get(str(rule_id))
-    return f"{rule.id} ({rule.level}, {rule.side}): {rule.text}" if rule else ""
+    return f"{rule.id} {rule.title} ({rule.level}, {rule.side}): {rule.text}" if rule else ""
 
 
 def _duration(ns: int | None) -> str:

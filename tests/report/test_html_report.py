@@ -344,6 +344,7 @@ def _assert_robot_lane(parsed: _Page, corpus: dict) -> None:
         table_link = [a for a in parsed.links if a.get("data-rule") == rule and "chip" in a.get("class", "")]
         assert [a["href"] for a in table_link] == [f"#{row['id']}"]
         assert parsed.chips[trace][rule]["title"].endswith(RULES[rule].text)   # the catalogue's text
+        assert parsed.chips[trace][rule]["title"].startswith(f"{rule} {RULES[rule].title} (")   # and title
     assert all(chip.get("title") for chips in parsed.chips.values() for chip in chips.values())
 
 
