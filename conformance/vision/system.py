@@ -112,6 +112,13 @@ class VisionSystem:
         if not 1 <= self.max_per_reply <= cat.MAX_PER_REPLY_LIMIT:
             raise ValueError(f"max_per_reply must be 1-{cat.MAX_PER_REPLY_LIMIT}, got {self.max_per_reply}")
         self._lock = threading.Lock()
+        # Pure functions of their keys, remembered because a robot repeats itself (bench_server.py:
+        # each was a large part of a cycle): request frame -> request; scene pose -> wire pose;
+        # what a reply is made of -> the reply object; (reply, request frame) -> the reply's bytes.
+        self._parsed: dict[bytes, m.Request] = {}
+        self._wire_cache: dict[tuple[float, ...], tuple[float, ...]] = {}
+        self._replies: dict[tuple, m.Response] = {}
+        self._formatted: dict[tuple[int, bytes], tuple[m.Response, bytes]] = {}
         self.reset()
 
     def reset(self) -> None:
@@ -147,15 +154,29 @@ class VisionSystem:
 
     def handle_frame(self, frame: bytes) -> bytes:
         """One request frame (with or without its ``\\r``) → the response frame's bytes."""
-        try:
-            request = codec.parse_request(frame, self.profile)
-        except codec.FrameError as exc:
-            if exc.echo == 601 and not isinstance(exc, codec.UnknownCommand):
-                # 601 never answers an error; extra fields are ignored (protocol.md §4 decision).
-                request = m.GetNotify()
-            else:
-                return exc.reply()
-        return codec.format_response(self.handle(request), self.profile, request)
+        request = self._parsed.get(frame)
+        if request is None:
+            try:
+                request = codec.parse_request(frame, self.profile)
+            except codec.FrameError as exc:
+                if exc.echo == 601 and not isinstance(exc, codec.UnknownCommand):
+                    # 601 never answers an error; extra fields are ignored (protocol.md §4 decision).
+                    request = m.GetNotify()
+                else:
+                    return exc.reply()
+            _remember(self._parsed, frame, request)
+        response = self.handle(request)
+        # The model hands out the very same response object for a reply it has given before
+        # (``_reply``); its bytes for this request frame are then formatted once. The key holds
+        # the object's identity, checked with ``is``: never an equal one (1 == 1.0, yet they are
+        # written differently). The entry keeps the object alive, so its id is not reused.
+        key = (id(response), frame)
+        known = self._formatted.get(key)
+        if known is not None and known[0] is response:
+            return known[1]
+        data = codec.format_response(response, self.profile, request)
+        _remember(self._formatted, key, (response, data))
+        return data
 
     def state_snapshot(self) -> dict[str, Any]:
         """A read-only copy of the protocol state, for tests and the checker."""
@@ -189,6 +210,18 @@ class VisionSystem:
         if pid not in self._projects:
             self._projects[pid] = _VisionProjectState(_Cycle(vision_cycle(pid)))
         return self._projects[pid]
+
+    def _reply(self, key: tuple, build: Callable[[], m.Response]) -> m.Response:
+        """The response ``build`` makes, built once per ``key`` (which must determine it exactly):
+        the same object every time, so handle_frame formats its bytes once."""
+        reply = self._replies.get(key)
+        if reply is None:
+            reply = build()
+            _remember(self._replies, key, reply)
+        return reply
+
+    def _ack(self, cmd: int) -> m.Response:
+        return self._reply(("ack", cmd), lambda: m.Ack(cmd, cat.success_code(cmd)))
 
     def _eighth(self, item: VisionObject | PathWaypoint) -> int | float:
         return item.tool_id if self.profile.eighth == "tool_id" else item.speed
@@ -241,7 +274,7 @@ class VisionSystem:
         cycle.open(items, result.do_list_64())
         cycle.machine.fire(VisionEvent.START)
         self._set_notify(project.notify)
-        return m.Ack(101, cat.success_code(101))
+        return self._ack(101)
 
     def _vision_fetch(self, req: Any) -> m.Response:
         cmd = m.command_of(req)
@@ -265,8 +298,9 @@ class VisionSystem:
         start, all_sent, items = self._batch(cycle, cmd)
         cycle.machine.fire(fetch_event(all_sent, VisionEvent))
         if cmd == 102:
-            wire = self._wire_poses(items)
-            return m.VisionPoints(all_sent, tuple(m.VisionPoint(p, o.label, self._eighth(o)) for p, o in zip(wire, items)))
+            # Scene objects live as long as the scene: their ids name them exactly.
+            return self._reply((102, all_sent, *map(id, items)), lambda: m.VisionPoints(all_sent, tuple(
+                m.VisionPoint(p, o.label, self._eighth(o)) for p, o in zip(self._wire_poses(items), items))))
         if cmd == 110:
             (obj,) = items
             return m.CustomPoint(all_sent, self._wire_poses(items)[0], obj.label, obj.custom)
@@ -279,7 +313,16 @@ class VisionSystem:
 
     def _wire_poses(self, objects: tuple[VisionObject, ...]) -> list[tuple[float, ...]]:
         # Converted at delivery, as Mech-Vision does before sending (flip 180° about X, then Euler).
-        return [vision_pose_to_wire(o.pose, self.scene.euler) for o in objects]
+        # The conversion (scipy) is pure and the scene's poses are a fixed, finite set, so each is
+        # converted once and remembered: it was ~0.5 ms per point, 80 % of a 102's cost.
+        cache = self._wire_cache
+        wire = []
+        for o in objects:
+            converted = cache.get(o.pose)
+            if converted is None:
+                converted = cache[o.pose] = vision_pose_to_wire(o.pose, self.scene.euler)
+            wire.append(converted)
+        return wire
 
     @staticmethod
     def _plan_waypoint(cmd: int, all_sent: int, wp: PathWaypoint, joints: bool, with_plan: bool) -> m.PlanWaypoint:
@@ -302,7 +345,7 @@ class VisionSystem:
         if fault:
             return fault
         ps.recipe = req.recipe
-        return m.Ack(103, cat.success_code(103))
+        return self._ack(103)
 
     def _set_box_size(self, req: m.SetBoxSize) -> m.Response:
         project = self._project(req.project)
@@ -317,7 +360,7 @@ class VisionSystem:
         if fault:
             return fault
         ps.dimensions = (req.length, req.width, req.height)
-        return m.Ack(501, cat.success_code(501))
+        return self._ack(501)
 
     def _vision_do_list(self, req: m.GetVisionDoList) -> m.Response:
         if self._project(req.project) is None:
@@ -362,14 +405,14 @@ class VisionSystem:
         cycle.open(result.path, result.do_list_64())     # 201 while running restarts the run
         self._viz_fire(VizEvent.START)
         self._set_notify(viz.notify)
-        return m.Ack(201, cat.success_code(201))
+        return self._ack(201)
 
     def _stop_viz(self, req: m.StopViz) -> m.Response:
         fault = self._fault(202, None, self._viz.cycle.runs)
         if fault:
             return fault
         self._viz_fire(VizEvent.STOP)                    # also while idle: 2104 (§4 decision)
-        return m.Ack(202, cat.success_code(202))
+        return self._ack(202)
 
     def _set_branch(self, req: m.SetBranch) -> m.Response:
         if not self._viz_running():
@@ -384,7 +427,7 @@ class VisionSystem:
             return fault
         self._viz.branch_queue.append((req.step, req.exit - 1))   # exit N selects port N − 1
         self._viz_fire(VizEvent.SET_BRANCH)
-        return m.Ack(203, cat.success_code(203))
+        return self._ack(203)
 
     def _set_index(self, req: m.SetIndex) -> m.Response:
         if not self._viz_running():
@@ -399,7 +442,7 @@ class VisionSystem:
             return fault
         self._viz.indexes[req.step] = req.index - 1                # index N sets N − 1
         self._viz_fire(VizEvent.SET_INDEX)
-        return m.Ack(204, cat.success_code(204))
+        return self._ack(204)
 
     def _viz_fetch(self, req: m.GetVizPath | m.GetVizPlanData) -> m.Response:
         cmd = m.command_of(req)
@@ -453,7 +496,7 @@ class VisionSystem:
             return fault
         for step, key, value in lines:
             self._properties[(step, key)] = value
-        return m.Ack(208, cat.success_code(208))
+        return self._ack(208)
 
     # ------------------------------------------------------------------- shared
     def _get_notify(self, req: m.GetNotify) -> m.Response:
@@ -501,3 +544,12 @@ class VisionSystem:
             return m.SystemStatus(code)                  # ≤ 1.8: 901,1101
         flags = self.scene.system_status
         return m.SystemStatus(code, int(flags.vision_open), int(flags.viz_open), int(flags.cameras_ok))
+
+
+MEMO_LIMIT = 4096   # entries per memo: what one scene's robots repeat fits; junk cannot grow it
+
+
+def _remember(memo: dict, key: Any, value: Any) -> None:
+    if len(memo) >= MEMO_LIMIT:
+        memo.clear()
+    memo[key] = value
