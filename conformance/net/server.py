@@ -179,9 +179,12 @@ class VisionServer(TcpService):
                 if not last:
                     self.stats.bytes_received += len(data)
                 return "gone"
-            # After every turn, the last of a read too: the next read may return at once from the
-            # reader's buffer, so a client of big frames (one per read) would otherwise never yield.
-            await next_turn()
+            # After every turn, and after the last of a read that filled READ_CHUNK: the next read
+            # may then return at once from the reader's buffer, so a client of big frames (one per
+            # read) would otherwise never yield. A shorter read emptied that buffer: the next read
+            # waits for the socket, which lets the others run anyway (one loop turn saved a request).
+            if not last or len(data) >= READ_CHUNK:
+                await next_turn()
         return "open"
 
     def quiescent(self, peer_sent: int, peer_received: int) -> bool:

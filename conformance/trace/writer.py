@@ -8,6 +8,7 @@ from __future__ import annotations
 import base64
 import io
 import json
+from json.encoder import encode_basestring_ascii  # the C encoder json.dumps uses for a str
 import os
 import threading
 import time
@@ -53,6 +54,11 @@ if not callable(getattr(Writer, "flush", None)):  # pragma: no cover - depends o
 DEFAULT_FLUSH_INTERVAL_S = 0.5
 # Chunks also close when this big (uncompressed), which bounds the writer's memory on bursts.
 DEFAULT_CHUNK_SIZE = 256 * 1024
+
+# Annotations remembered: of frames up to 2 KiB (a reply of 20 points is ~1.3 KiB), at most 1024
+# (past it the memo starts again), so the memo stays under ~2 MiB whatever the peers send.
+ANNOTATION_MEMO_FRAME = 2048
+ANNOTATION_MEMO_LIMIT = 1024
 
 # A Message record's bytes besides its data (opcode, length, channel, sequence, two times).
 MESSAGE_RECORD_OVERHEAD = 1 + 8 + 2 + 4 + 8 + 8
@@ -113,6 +119,7 @@ class TraceWriter:
         self._fsync = fsync
         self._monotonic = monotonic
         self._annotate = annotate or frame_annotation
+        self._annotations: dict[tuple[bytes, str], tuple[int | None, int | None]] = {}
         self._closed = False
         self._unflushed = 0   # bytes of messages in the open chunk (uncompressed)
         self._sequences: dict[int, int] = {}
@@ -161,19 +168,24 @@ class TraceWriter:
         _check_conn(conn)
         data = bytes(data)
         try:
-            cmd, status = annotation if annotation is not None else self._annotate(data, direction)
+            cmd, status = annotation if annotation is not None else self._annotation(data, direction)
         except Exception:  # noqa: BLE001 - a recorder never drops a frame over its annotation;
             cmd, status = None, None  # TRC-005 reports the disagreement when the trace is checked
-        message: dict[str, Any] = {"conn": conn}
-        if data.isascii():
-            message["text"] = data.decode("ascii")
-        else:
-            message["b64"] = base64.b64encode(data).decode("ascii")
-        if partial:
-            message["partial"] = True
-        message["cmd"] = cmd
-        message["status"] = status
-        return self._write(topic, message, log_time_ns)
+        return self._write_payload(topic, frame_payload(conn, data, partial, cmd, status), log_time_ns)
+
+    def _annotation(self, data: bytes, direction: str) -> "tuple[int | None, int | None]":
+        """The annotator's ``(cmd, status)``; the codec's, a pure function of the frame, is
+        remembered per frame (a robot repeats its requests, a server its answers)."""
+        if self._annotate is not frame_annotation or len(data) > ANNOTATION_MEMO_FRAME:
+            return self._annotate(data, direction)
+        key = (data, direction)
+        known = self._annotations.get(key)
+        if known is None:
+            known = frame_annotation(data, direction)
+            if len(self._annotations) >= ANNOTATION_MEMO_LIMIT:
+                self._annotations.clear()
+            self._annotations[key] = known
+        return known
 
     def connection(self, conn: int, event: str, peer: str, log_time_ns: int) -> int:
         """Record a connection opened, closed or reset. Like any write, it flushes only when
@@ -307,7 +319,10 @@ class TraceWriter:
             self.flush()
 
     def _write(self, topic: str, message: Mapping[str, Any], log_time_ns: int) -> int:
-        payload = json.dumps(message, separators=(",", ":"), ensure_ascii=True).encode("ascii")
+        return self._write_payload(topic, json.dumps(message, separators=(",", ":"), ensure_ascii=True).encode("ascii"),
+                                   log_time_ns)
+
+    def _write_payload(self, topic: str, payload: bytes, log_time_ns: int) -> int:
         log_time_ns = int(log_time_ns)
         with self._lock:
             self._check_open()
@@ -355,6 +370,22 @@ class TraceWriter:
     def _check_open(self) -> None:
         if self._closed:
             raise TraceWriterClosed("trace writer is closed")
+
+
+def frame_payload(conn: int, data: bytes, partial: bool, cmd: int | None, status: int | None) -> bytes:
+    """A frame message's JSON, byte for byte what ``json.dumps`` writes for ``{"conn", "text" or
+    "b64", ["partial",] "cmd", "status"}`` with compact separators, ASCII only (a test holds it
+    to that), built directly: ``json.dumps`` of the dict was a third of a recorded frame's cost."""
+    if data.isascii():
+        body = '"text":' + encode_basestring_ascii(data.decode("ascii"))
+    else:
+        body = '"b64":"' + base64.b64encode(data).decode("ascii") + '"'
+    flag = '"partial":true,' if partial else ""
+    return f'{{"conn":{int(conn)},{body},{flag}"cmd":{_json_int(cmd)},"status":{_json_int(status)}}}'.encode("ascii")
+
+
+def _json_int(value: int | None) -> str:
+    return "null" if value is None else str(int(value))
 
 
 def _check_conn(conn: object) -> None:

@@ -164,7 +164,8 @@ class VisionSystem:
                     request = m.GetNotify()
                 else:
                     return exc.reply()
-            _remember(self._parsed, frame, request)
+            if len(frame) <= MEMO_FRAME:
+                _remember(self._parsed, frame, request)
         response = self.handle(request)
         # The model hands out the very same response object for a reply it has given before
         # (``_reply``); its bytes for this request frame are then formatted once. The key holds
@@ -175,7 +176,8 @@ class VisionSystem:
         if known is not None and known[0] is response:
             return known[1]
         data = codec.format_response(response, self.profile, request)
-        _remember(self._formatted, key, (response, data))
+        if len(frame) <= MEMO_FRAME:
+            _remember(self._formatted, key, (response, data))
         return data
 
     def state_snapshot(self) -> dict[str, Any]:
@@ -546,7 +548,10 @@ class VisionSystem:
         return m.SystemStatus(code, int(flags.vision_open), int(flags.viz_open), int(flags.cameras_ok))
 
 
-MEMO_LIMIT = 4096   # entries per memo: what one scene's robots repeat fits; junk cannot grow it
+# Entries per memo, and the longest request frame remembered (a robot's are < 100 bytes): what one
+# scene's robots repeat fits, and whatever peers send, the memos stay within a few MiB.
+MEMO_LIMIT = 1024
+MEMO_FRAME = 512
 
 
 def _remember(memo: dict, key: Any, value: Any) -> None:
