@@ -67,8 +67,8 @@ def main() -> int:
             for name, (_, host, port) in servers.items():
                 run_load(host, port, answers, min(seconds, 0.5))          # warm-up, not counted
             for _ in range(repeats):
-                for name, (_, host, port) in servers.items():
-                    runs[name].append(run_load(host, port, answers, seconds))
+                for name, (proc, host, port) in servers.items():
+                    runs[name].append(run_load(host, port, answers, seconds, pids=[proc.pid]))
         finally:
             for name, (proc, _, _) in servers.items():
                 errors[name] = stop_process(proc)
@@ -89,6 +89,9 @@ def main() -> int:
     print_table(f"bench_server: {ROBOTS} robots, {repeats} x {seconds:g} s per server; {machine()}", figures)
     print("cycle ms (median of runs)  " + "; ".join(f"{name}: p50 {p50[name]:.2f}, p99 {p99[name]:.2f}"
                                                    for name in runs))
+    cpu = {name: median([load.cpu_us_per_request for load in loads]) for name, loads in runs.items()}
+    print("server CPU us per request (median of runs; robust on a shared machine)  "
+          + "; ".join(f"{name}: {cpu[name]:.0f} ({cpu['minimal'] / cpu[name]:.2f}x)" for name in runs))
     print(f"minimal server: {base_rate:,.0f} req/s; serve --trace recorded {recorded:,} messages for "
           f"{answered:,} answered requests (plus the warm-up); wrong answers: {wrong}")
     for name, err in errors.items():

@@ -129,6 +129,13 @@ class Load:
     seconds: float
     cycles: list[float]            # seconds per cycle, every client's, sorted
     wrong: int                     # answers that differ from the reference's
+    cpu_s: float = float("nan")    # CPU seconds the measured process(es) used meanwhile
+
+    @property
+    def cpu_us_per_request(self) -> float:
+        """Robust where the rate is not: on a shared machine a process waits for a core, but the
+        CPU time it uses per request does not change much."""
+        return self.cpu_s / self.requests * 1e6 if self.requests else float("nan")
 
     @property
     def rate(self) -> float:
@@ -164,9 +171,23 @@ def _robot(host: str, port: int, project: int, answers: dict[bytes, bytes], go: 
     out.append((done, cycles, wrong))
 
 
-def run_load(host: str, port: int, answers: dict[bytes, bytes], seconds: float, robots: int = ROBOTS) -> Load:
+def cpu_seconds(pids: list[int]) -> float:
+    """User + system CPU time of processes so far (Linux /proc; nan elsewhere)."""
+    total = 0.0
+    try:
+        for pid in pids:
+            fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+            total += (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+    except (OSError, ValueError, IndexError):
+        return float("nan")
+    return total
+
+
+def run_load(host: str, port: int, answers: dict[bytes, bytes], seconds: float, robots: int = ROBOTS,
+             pids: list[int] = ()) -> Load:
     """``robots`` threads, each a robot doing 101 + 102 cycles back to back for ``seconds``
-    (one request outstanding per robot, like a real one). Connecting is not timed."""
+    (one request outstanding per robot, like a real one); ``pids``' CPU time is measured over the
+    same span. Connecting is not timed."""
     go, stop = threading.Event(), threading.Event()
     out: list = []
     threads = [threading.Thread(target=_robot, args=(host, port, i, answers, go, stop, out), daemon=True)
@@ -174,6 +195,7 @@ def run_load(host: str, port: int, answers: dict[bytes, bytes], seconds: float, 
     for thread in threads:
         thread.start()
     time.sleep(0.2)                     # every robot connected
+    cpu_before = cpu_seconds(list(pids))
     started = time.perf_counter()
     go.set()
     time.sleep(seconds)
@@ -181,9 +203,10 @@ def run_load(host: str, port: int, answers: dict[bytes, bytes], seconds: float, 
     for thread in threads:
         thread.join(60)
     elapsed = time.perf_counter() - started
+    cpu = cpu_seconds(list(pids)) - cpu_before
     if len(out) != robots:
         raise SystemExit(f"only {len(out)} of {robots} robots finished")
-    return Load(sum(o[0] for o in out), elapsed, sorted(c for o in out for c in o[1]), sum(o[2] for o in out))
+    return Load(sum(o[0] for o in out), elapsed, sorted(c for o in out for c in o[1]), sum(o[2] for o in out), cpu)
 
 
 # -------------------------------------------------------------------------------- figures

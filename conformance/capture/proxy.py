@@ -173,6 +173,10 @@ class RecordingProxy(TcpService):
                     if not peer_gone(leg.writer) and leg.writer.can_write_eof():
                         leg.writer.write_eof()  # pass the half-close on, like the peer would see it
                 return "eof"
+            # A read shorter than READ_CHUNK emptied the reader's buffer: after its last piece the
+            # next read waits for the socket, which gives the others their turn without one more
+            # loop turn of our own (one saved per relayed frame).
+            filled = len(data) >= READ_CHUNK
             while data:
                 if peer_gone(leg.writer):
                     return "reset"
@@ -184,7 +188,8 @@ class RecordingProxy(TcpService):
                 # the request that caused it, so file order stays causal order.
                 for frame in leg.splitter.feed(piece):
                     self._frame(conn, leg.direction, frame, now)
-                await next_turn()
+                if data or filled:
+                    await next_turn()
             try:
                 await leg.writer.drain()  # back-pressure: a side that does not read stops this one
             except (ConnectionError, OSError):

@@ -1,0 +1,97 @@
+"""Round trips per second through `arcsmm record` against straight to the server, 8 robots on loopback.
+
+    python bench/bench_record_throughput.py [--smoke] [--repeats N] [--seconds S] [--json PATH]
+
+The same load as bench/bench_server.py (8 robots doing 101 + 102 cycles back to back, each on its
+own project, every answer compared byte for byte with the reference vision system's) runs against
+`arcsmm serve` directly and through `arcsmm record --upstream` in front of that same server, in
+turn, S seconds each per repeat; figures are medians over the repeats. The recorded trace must hold
+every frame that passed. Target (issue 11): through record >= 0.6x the direct round trips per second.
+(bench/bench_recording.py measures the recorder's memory over many connections; this its speed.)
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import tempfile
+
+from bench_server import trace_messages
+from loopback_load import (
+    ROBOTS,
+    arcsmm,
+    expected_answers,
+    figure,
+    machine,
+    median,
+    print_table,
+    run_load,
+    stop_process,
+    write_json,
+    write_scene,
+)
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--smoke", action="store_true", help="CI-sized: a few seconds in all")
+    parser.add_argument("--repeats", type=int, help="runs per path (default 5)")
+    parser.add_argument("--seconds", type=float, help="seconds per run (default 2, smoke 0.25)")
+    parser.add_argument("--json", metavar="PATH", help="write the figures as JSON")
+    args = parser.parse_args()
+    repeats = args.repeats or 5
+    seconds = args.seconds or (0.25 if args.smoke else 2.0)
+    runs: dict[str, list] = {"direct": [], "record": []}
+    with tempfile.TemporaryDirectory() as tmp:
+        scene = write_scene(os.path.join(tmp, "bench-scene.json"))
+        answers = expected_answers(scene)
+        trace = os.path.join(tmp, "record.mcap")
+        server, host, port = arcsmm("serve", "--port", "0", "--scene", scene)
+        proxy = None
+        errors = {}
+        try:
+            proxy, phost, pport = arcsmm("record", "--listen", "127.0.0.1:0", "--upstream", f"{host}:{port}",
+                                         "-o", trace)
+            paths = {"direct": (host, port, [server.pid]), "record": (phost, pport, [proxy.pid])}
+            for name, (h, p, _) in paths.items():
+                run_load(h, p, answers, min(seconds, 0.5))                 # warm-up, not counted
+            for _ in range(repeats):
+                for name, (h, p, pids) in paths.items():
+                    runs[name].append(run_load(h, p, answers, seconds, pids=pids))
+        finally:
+            if proxy is not None:
+                errors["record"] = stop_process(proxy)
+            errors["serve"] = stop_process(server)
+        recorded = trace_messages(trace)
+    relayed = sum(load.requests for load in runs["record"])
+    wrong = {name: sum(load.wrong for load in loads) for name, loads in runs.items()}
+    rate = {name: median([load.rate for load in loads]) for name, loads in runs.items()}
+    p99 = {name: median([load.percentile(0.99) for load in loads]) * 1e3 for name, loads in runs.items()}
+    cpu = {name: median([load.cpu_us_per_request for load in loads]) for name, loads in runs.items()}
+    ratio = rate["record"] / rate["direct"]
+    figures = [figure("record: round trips/s, 8 robots", rate["record"], "req/s", rate["direct"], ratio,
+                      ">= 0.6x", ratio >= 0.6)]
+    print_table(f"bench_record_throughput: {ROBOTS} robots, {repeats} x {seconds:g} s per path; {machine()}",
+                figures)
+    print("cycle p99 ms (median of runs)  " + "; ".join(f"{name}: {p99[name]:.2f}" for name in runs))
+    print(f"CPU us per round trip (median of runs): serve {cpu['direct']:.0f} (direct), "
+          f"record {cpu['record']:.0f} (the proxy process alone)")
+    print(f"record's trace holds {recorded:,} messages for {relayed:,} relayed round trips (plus the warm-up); "
+          f"wrong answers: {wrong}")
+    for name, err in errors.items():
+        lines = [line for line in err.strip().splitlines() if "trace written" not in line]
+        if lines:
+            print(f"stderr of {name}: {len(lines)} line(s): {lines[-1][:160]}")
+    write_json(args.json, figures)
+    if any(wrong.values()):
+        print("FAILED: some answers differ from the reference vision system's", file=sys.stderr)
+        return 1
+    if recorded < 2 * relayed:
+        print(f"FAILED: the trace holds {recorded} messages, fewer than the {2 * relayed} frames relayed",
+              file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
