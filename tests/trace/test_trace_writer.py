@@ -442,3 +442,44 @@ def test_split_sizes_and_periods_parse_and_bad_ones_are_refused() -> None:
             parse_duration(bad)
     assert part_path("/data/cell.mcap", 0) == "/data/cell_0000.mcap"
     assert part_path("cell.rec", 3) == "cell.rec_0003.mcap" and part_path("c.mcap", 12345) == "c_12345.mcap"
+
+
+@pytest.mark.parametrize("data,partial,cmd,status", [
+    (b"101,1,0,0,0,0,0,0,0,0\r", False, 101, None),
+    (b"102,1100,1,1,0,1.5,-2.0,3.0,180.0,0.0,0.0,1,100\r", False, 102, 1100),
+    (b'9\x00"\\\t\x7f,' + bytes(range(32)), True, 9, None),
+    (b"\xff\xfe101", True, None, None),
+    (b"", False, None, None),
+])
+def test_frame_messages_are_exactly_what_json_dumps_writes(tmp_path: Path, data, partial, cmd, status) -> None:
+    # The writer builds a frame message's JSON itself (the hot path); it must be byte for byte
+    # json.dumps of the message object with compact separators and ASCII escapes.
+    import base64
+    expected = {"conn": 7}
+    if data.isascii():
+        expected["text"] = data.decode("ascii")
+    else:
+        expected["b64"] = base64.b64encode(data).decode("ascii")
+    if partial:
+        expected["partial"] = True
+    expected.update(cmd=cmd, status=status)
+    path = tmp_path / "t.mcap"
+    with TraceWriter(path, METADATA) as writer:
+        writer.frame(7, "request", data, 1, partial=partial, annotation=(cmd, status))
+        writer.frame(7, "request", data, 2, partial=partial, annotation=(cmd, status))  # remembered path
+    payloads = [m.data for m in _messages_on_disk(path) if m.channel_id != 0]
+    frames = [p for p in payloads if b'"conn":7,"' in p and b'"event"' not in p]
+    assert frames == [json.dumps(expected, separators=(",", ":"), ensure_ascii=True).encode("ascii")] * 2
+
+
+def test_remembered_annotations_match_the_codecs(tmp_path: Path) -> None:
+    from arcsmm.conformance.protocol.codec import frame_annotation
+    path = tmp_path / "t.mcap"
+    frames = [(b"101,1102\r", "response"), (b"101,1102\r", "request"), (b"601,5\r", "response"), (b"x,1\r", "response")]
+    with TraceWriter(path, METADATA) as writer:
+        for _ in range(3):
+            for data, direction in frames:
+                writer.frame(1, direction, data, 1)
+    got = [json.loads(m.data) for m in _messages_on_disk(path)]
+    got = [(g["cmd"], g["status"]) for g in got if "text" in g]
+    assert got == [frame_annotation(d, direction) for d, direction in frames] * 3

@@ -611,3 +611,33 @@ def test_reset_forgets_everything(vs22):
     vs22.reset()
     snap = vs22.state_snapshot()
     assert snap["projects"] == {} and snap["viz"]["state"] is VizState.IDLE and snap["notify"] is None
+
+
+def test_remembered_replies_are_exact_where_equal_values_are_written_differently():
+    # The model remembers reply objects and their bytes (a robot repeats itself). Runs 1 and 2
+    # deliver speeds 80 and 80.0: equal values, equal replies under ==, to the same request frame,
+    # yet written "80" and "80.0". Each run must keep its own bytes, cycle after cycle.
+    def run(speed):
+        return {"objects": [{"pose": [800, 0, 120, 1, 0, 0, 0], "speed": speed}]}
+    scene = scene_from_document({"projects": {1: {"output": "vision_points", "runs": [run(80), run(80.0)]}}})
+    model = VisionSystem(scene, "1.8")
+    answers = []
+    for _ in range(3):
+        for _ in range(2):
+            start(model)
+            answers.append(ask(model, "102,1"))
+    assert answers[0].endswith(",80") and answers[1].endswith(",80.0")
+    assert answers == answers[:2] * 3
+
+
+def test_remembering_does_not_hide_state_changes():
+    # The same request frame, repeated, is answered from the current state every time: once the
+    # cycle is delivered, the remembered points are not sent again until the next 101.
+    model = VisionSystem(CERT, "2.2", clock=SimulatedClock())
+    start(model, expected=1)
+    first = ask(model, "102,1")
+    assert first.startswith("102,1100,1,1,")
+    again = ask(model, "102,1")
+    assert again.startswith("102,") and again.split(",")[1] != "1100"
+    start(model, expected=1)
+    assert ask(model, "102,1") == first
