@@ -10,6 +10,7 @@ import io
 import json
 from json.encoder import encode_basestring_ascii  # the C encoder json.dumps uses for a str
 import os
+import struct
 import threading
 import time
 from typing import IO, Any, Callable, Mapping
@@ -132,6 +133,7 @@ class TraceWriter:
             compression=CompressionType.ZSTD if compress else CompressionType.NONE,
         )
         self._writer.start(profile=PROFILE, library=LIBRARY)
+        self._add_message = message_adder(self._writer)
         # Right after the header and before any message: a file cut short still carries it.
         self._writer.add_metadata(METADATA_NAME, metadata.to_dict())
         for spec in CHANNELS:
@@ -330,10 +332,7 @@ class TraceWriter:
             sequence = self._sequences[channel_id] + 1
             self._sequences[channel_id] = sequence
             before = self._position()
-            self._writer.add_message(
-                channel_id=channel_id, log_time=log_time_ns, data=payload,
-                publish_time=log_time_ns, sequence=sequence,
-            )
+            self._add_message(channel_id, log_time_ns, payload, sequence)
             if self._position() != before:
                 self._unflushed = 0   # the chunk outgrew chunk_size and was written
             self._unflushed += len(payload) + MESSAGE_RECORD_OVERHEAD
@@ -382,6 +381,62 @@ def frame_payload(conn: int, data: bytes, partial: bool, cmd: int | None, status
         body = '"b64":"' + base64.b64encode(data).decode("ascii") + '"'
     flag = '"partial":true,' if partial else ""
     return f'{{"conn":{int(conn)},{body},{flag}"cmd":{_json_int(cmd)},"status":{_json_int(status)}}}'.encode("ascii")
+
+
+# A Message record: opcode, record length, then channel id, sequence, log time, publish time.
+_MESSAGE_HEAD = struct.Struct("<BQHIQQ")
+_MESSAGE_FIELDS = 2 + 4 + 8 + 8
+
+
+def message_adder(writer: Writer) -> Callable[[int, int, bytes, int], None]:
+    """``add(channel_id, log_time, data, sequence)`` (publish time = log time) for ``writer``.
+
+    mcap's ``Writer.add_message`` costs ~18 us a message (a record object, six small writes, the
+    statistics), half of what recording a frame costs. For the mcap releases whose chunk builder we
+    know (1.6 to 1.x), this does the same bookkeeping and writes the record in one piece, byte for
+    byte what ``add_message`` writes (tests/test_trace_writer.py compares whole files); anything else
+    falls back to ``add_message``. Only with chunking, which TraceWriter always uses."""
+    try:
+        stats = writer._Writer__statistics                    # type: ignore[attr-defined]
+        chunk = writer._Writer__chunk_builder                 # type: ignore[attr-defined]
+        chunk_size = writer._Writer__chunk_size               # type: ignore[attr-defined]
+        finalize = writer._Writer__finalize_chunk             # type: ignore[attr-defined]
+        counts = stats.channel_message_counts
+        chunk.record_writer._buffer.tell, chunk.message_indices, chunk.num_messages  # noqa: B018
+        from mcap.opcode import Opcode
+        from mcap.records import MessageIndex
+    except (AttributeError, ImportError):
+        chunk = None
+    if chunk is None:
+        def add_slowly(channel_id: int, log_time: int, data: bytes, sequence: int) -> None:
+            writer.add_message(channel_id=channel_id, log_time=log_time, data=data, publish_time=log_time,
+                               sequence=sequence)
+        return add_slowly
+    opcode = int(Opcode.MESSAGE)
+
+    def add(channel_id: int, log_time: int, data: bytes, sequence: int) -> None:
+        if stats.message_count == 0 or log_time < stats.message_start_time:
+            stats.message_start_time = log_time
+        if log_time > stats.message_end_time:
+            stats.message_end_time = log_time
+        counts[channel_id] += 1
+        stats.message_count += 1
+        if chunk.num_messages == 0 or log_time < chunk.message_start_time:
+            chunk.message_start_time = log_time
+        if log_time > chunk.message_end_time:
+            chunk.message_end_time = log_time
+        index = chunk.message_indices.get(channel_id)
+        if not index:
+            index = chunk.message_indices[channel_id] = MessageIndex(channel_id=channel_id, records=[])
+        buffer = chunk.record_writer._buffer      # replaced when a chunk ends: looked up every time
+        index.records.append((log_time, buffer.tell()))
+        chunk.num_messages += 1
+        buffer.write(_MESSAGE_HEAD.pack(opcode, _MESSAGE_FIELDS + len(data), channel_id, sequence, log_time, log_time))
+        buffer.write(data)
+        if buffer.tell() > chunk_size:
+            finalize()
+    add.fast = True  # type: ignore[attr-defined]  # for the test that pins it
+    return add
 
 
 def _json_int(value: int | None) -> str:

@@ -483,3 +483,33 @@ def test_remembered_annotations_match_the_codecs(tmp_path: Path) -> None:
     got = [json.loads(m.data) for m in _messages_on_disk(path)]
     got = [(g["cmd"], g["status"]) for g in got if "text" in g]
     assert got == [frame_annotation(d, direction) for d, direction in frames] * 3
+
+
+def test_the_fast_message_path_writes_what_mcaps_add_message_writes() -> None:
+    # TraceWriter writes Message records itself (mcap's add_message was half a frame's cost); the
+    # file must be byte for byte the one mcap's own add_message makes, chunk ends and summary too.
+    from arcsmm.conformance.trace import writer as writer_module
+
+    def write(fast: bool) -> bytes:
+        out = io.BytesIO()
+        writer = TraceWriter(out, METADATA, monotonic=FakeMonotonic(), chunk_size=1024)
+        assert getattr(writer._add_message, "fast", False)
+        if not fast:
+            mcap_writer = writer._writer
+            writer._add_message = lambda channel, log_time, data, seq: mcap_writer.add_message(
+                channel_id=channel, log_time=log_time, data=data, publish_time=log_time, sequence=seq)
+        for i in range(300):
+            t = 1_000 + (i * 7919) % 500                      # log times out of order, too
+            writer.connection(i % 5 + 1, "open", "127.0.0.1:1", t)
+            writer.frame(i % 5 + 1, "request", b"101,1,0,0,0,0,0,0,0,0\r", t + 1)
+            writer.frame(i % 5 + 1, "response", b"101,1102\r", t + 2)
+            if i % 97 == 0:
+                writer.flush()
+        writer.close()
+        return out.getvalue()
+
+    assert writer_module.message_adder is not None
+    fast, slow = write(True), write(False)
+    assert len(fast) > 10_000 and fast == slow
+    reader = make_reader(io.BytesIO(fast))
+    assert sum(1 for _ in reader.iter_messages()) == 900
