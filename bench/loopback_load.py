@@ -53,8 +53,10 @@ def expected_answers(scene_path: str, robots: int = ROBOTS) -> dict[bytes, bytes
     """request frame -> the reference vision system's answer, checked to be a success with points."""
     from arcsmm.conformance.protocol import codec
     from arcsmm.conformance.protocol import messages as m
+    from arcsmm.conformance.protocol.clock import WallClock
+    from arcsmm.conformance.scene_files import load_scene
     from arcsmm.conformance.vision.system import VisionSystem
-    system = VisionSystem(scene_path)
+    system = VisionSystem(load_scene(scene_path), clock=WallClock())
     answers: dict[bytes, bytes] = {}
     for project in range(1, robots + 1):
         start, fetch = cycle_requests(project)

@@ -620,7 +620,7 @@ def test_remembered_replies_are_exact_where_equal_values_are_written_differently
     def run(speed):
         return {"objects": [{"pose": [800, 0, 120, 1, 0, 0, 0], "speed": speed}]}
     scene = scene_from_document({"projects": {1: {"output": "vision_points", "runs": [run(80), run(80.0)]}}})
-    model = VisionSystem(scene, "1.8")
+    model = VisionSystem(scene, "1.8", clock=SimulatedClock())
     answers = []
     for _ in range(3):
         for _ in range(2):
