@@ -56,10 +56,10 @@ DEFAULT_FLUSH_INTERVAL_S = 0.5
 # Chunks also close when this big (uncompressed), which bounds the writer's memory on bursts.
 DEFAULT_CHUNK_SIZE = 256 * 1024
 
-# Annotations remembered: of frames up to 2 KiB (a reply of 20 points is ~1.3 KiB), at most 1024
-# (past it the memo starts again), so the memo stays under ~2 MiB whatever the peers send.
-ANNOTATION_MEMO_FRAME = 2048
-ANNOTATION_MEMO_LIMIT = 1024
+# Frame messages remembered (all but their conn): of frames up to 2 KiB (a reply of 20 points is
+# ~1.3 KiB), at most 1024 (past it the memo starts again): under ~5 MiB whatever the peers send.
+FRAME_MEMO_BYTES = 2048
+FRAME_MEMO_LIMIT = 1024
 
 # A Message record's bytes besides its data (opcode, length, channel, sequence, two times).
 MESSAGE_RECORD_OVERHEAD = 1 + 8 + 2 + 4 + 8 + 8
@@ -120,7 +120,7 @@ class TraceWriter:
         self._fsync = fsync
         self._monotonic = monotonic
         self._annotate = annotate or frame_annotation
-        self._annotations: dict[tuple[bytes, str], tuple[int | None, int | None]] = {}
+        self._frame_tails: dict[tuple[bytes, str, bool], bytes] = {}
         self._closed = False
         self._unflushed = 0   # bytes of messages in the open chunk (uncompressed)
         self._sequences: dict[int, int] = {}
@@ -168,26 +168,28 @@ class TraceWriter:
         if topic is None:
             raise ValueError(f"direction must be 'request' or 'response', got {direction!r}")
         _check_conn(conn)
-        data = bytes(data)
-        try:
+        if type(data) is not bytes:
+            data = bytes(data)
+        if annotation is None and self._annotate is frame_annotation and len(data) <= FRAME_MEMO_BYTES:
+            # The codec's annotation is a pure function of the frame, and a robot repeats its
+            # requests, a server its answers: everything after "conn" is remembered per frame.
+            key = (data, direction, partial)
+            tail = self._frame_tails.get(key)
+            if tail is None:
+                tail = frame_payload_tail(data, partial, *self._annotation(data, direction))
+                if len(self._frame_tails) >= FRAME_MEMO_LIMIT:
+                    self._frame_tails.clear()
+                self._frame_tails[key] = tail
+        else:
             cmd, status = annotation if annotation is not None else self._annotation(data, direction)
-        except Exception:  # noqa: BLE001 - a recorder never drops a frame over its annotation;
-            cmd, status = None, None  # TRC-005 reports the disagreement when the trace is checked
-        return self._write_payload(topic, frame_payload(conn, data, partial, cmd, status), log_time_ns)
+            tail = frame_payload_tail(data, partial, cmd, status)
+        return self._write_payload(topic, b'{"conn":%d,' % conn + tail, log_time_ns)
 
     def _annotation(self, data: bytes, direction: str) -> "tuple[int | None, int | None]":
-        """The annotator's ``(cmd, status)``; the codec's, a pure function of the frame, is
-        remembered per frame (a robot repeats its requests, a server its answers)."""
-        if self._annotate is not frame_annotation or len(data) > ANNOTATION_MEMO_FRAME:
+        try:
             return self._annotate(data, direction)
-        key = (data, direction)
-        known = self._annotations.get(key)
-        if known is None:
-            known = frame_annotation(data, direction)
-            if len(self._annotations) >= ANNOTATION_MEMO_LIMIT:
-                self._annotations.clear()
-            self._annotations[key] = known
-        return known
+        except Exception:  # noqa: BLE001 - a recorder never drops a frame over its annotation;
+            return None, None  # TRC-005 reports the disagreement when the trace is checked
 
     def connection(self, conn: int, event: str, peer: str, log_time_ns: int) -> int:
         """Record a connection opened, closed or reset. Like any write, it flushes only when
@@ -375,12 +377,17 @@ def frame_payload(conn: int, data: bytes, partial: bool, cmd: int | None, status
     """A frame message's JSON, byte for byte what ``json.dumps`` writes for ``{"conn", "text" or
     "b64", ["partial",] "cmd", "status"}`` with compact separators, ASCII only (a test holds it
     to that), built directly: ``json.dumps`` of the dict was a third of a recorded frame's cost."""
+    return b'{"conn":%d,' % conn + frame_payload_tail(data, partial, cmd, status)
+
+
+def frame_payload_tail(data: bytes, partial: bool, cmd: int | None, status: int | None) -> bytes:
+    """:func:`frame_payload` after ``{"conn":N,``: the part that depends on the frame alone."""
     if data.isascii():
         body = '"text":' + encode_basestring_ascii(data.decode("ascii"))
     else:
         body = '"b64":"' + base64.b64encode(data).decode("ascii") + '"'
     flag = '"partial":true,' if partial else ""
-    return f'{{"conn":{int(conn)},{body},{flag}"cmd":{_json_int(cmd)},"status":{_json_int(status)}}}'.encode("ascii")
+    return f'{body},{flag}"cmd":{_json_int(cmd)},"status":{_json_int(status)}}}'.encode("ascii")
 
 
 # A Message record: opcode, record length, then channel id, sequence, log time, publish time.
