@@ -10,7 +10,8 @@ the minimal asyncio server (streams, ``readuntil(b"\\r")``, the answer looked up
 reference vision system's; the trace must hold every frame that was answered. Each repeat runs
 the three in turn for S seconds; figures are medians over the repeats (requests per second, and
 each run's p99 of a cycle). Targets (issue 11): serve >= 0.5x the minimal server with a cycle
-p99 under 2 ms, serve --trace >= 0.4x.
+p99 under 2 ms, serve --trace >= 0.4x. Besides, the servers' CPU time per request (from /proc):
+on a shared machine the rates swing with the load, the CPU cost per request much less.
 """
 from __future__ import annotations
 
@@ -82,7 +83,10 @@ def main() -> int:
     figures = [
         figure("serve: requests/s, 8 robots", rate["serve"], "req/s", base_rate, rate["serve"] / base_rate,
                ">= 0.5x", rate["serve"] / base_rate >= 0.5),
-        figure("serve: p99 of a 101+102 cycle", p99["serve"], "ms", None, None, "< 2 ms", p99["serve"] < 2.0),
+        # The minimal server's own p99 as the baseline: on a shared machine it shows how much of the
+        # tail is the machine's (a robot thread waiting for a core), not the server's.
+        figure("serve: p99 of a 101+102 cycle", p99["serve"], "ms", p99["minimal"], p99["serve"] / p99["minimal"],
+               "< 2 ms", p99["serve"] < 2.0),
         figure("serve --trace: requests/s, 8 robots", rate["serve --trace"], "req/s", base_rate,
                rate["serve --trace"] / base_rate, ">= 0.4x", rate["serve --trace"] / base_rate >= 0.4),
     ]
