@@ -8,7 +8,9 @@ from __future__ import annotations
 import base64
 import io
 import json
+from json.encoder import encode_basestring_ascii  # the C encoder json.dumps uses for a str
 import os
+import struct
 import threading
 import time
 from typing import IO, Any, Callable, Mapping
@@ -53,6 +55,11 @@ if not callable(getattr(Writer, "flush", None)):  # pragma: no cover - depends o
 DEFAULT_FLUSH_INTERVAL_S = 0.5
 # Chunks also close when this big (uncompressed), which bounds the writer's memory on bursts.
 DEFAULT_CHUNK_SIZE = 256 * 1024
+
+# Frame messages remembered (all but their conn): of frames up to 2 KiB (a reply of 20 points is
+# ~1.3 KiB), at most 1024 (past it the memo starts again): under ~5 MiB whatever the peers send.
+FRAME_MEMO_BYTES = 2048
+FRAME_MEMO_LIMIT = 1024
 
 # A Message record's bytes besides its data (opcode, length, channel, sequence, two times).
 MESSAGE_RECORD_OVERHEAD = 1 + 8 + 2 + 4 + 8 + 8
@@ -113,6 +120,7 @@ class TraceWriter:
         self._fsync = fsync
         self._monotonic = monotonic
         self._annotate = annotate or frame_annotation
+        self._frame_tails: dict[tuple[bytes, str, bool], bytes] = {}
         self._closed = False
         self._unflushed = 0   # bytes of messages in the open chunk (uncompressed)
         self._sequences: dict[int, int] = {}
@@ -125,6 +133,7 @@ class TraceWriter:
             compression=CompressionType.ZSTD if compress else CompressionType.NONE,
         )
         self._writer.start(profile=PROFILE, library=LIBRARY)
+        self._add_message = message_adder(self._writer)
         # Right after the header and before any message: a file cut short still carries it.
         self._writer.add_metadata(METADATA_NAME, metadata.to_dict())
         for spec in CHANNELS:
@@ -159,21 +168,28 @@ class TraceWriter:
         if topic is None:
             raise ValueError(f"direction must be 'request' or 'response', got {direction!r}")
         _check_conn(conn)
-        data = bytes(data)
-        try:
-            cmd, status = annotation if annotation is not None else self._annotate(data, direction)
-        except Exception:  # noqa: BLE001 - a recorder never drops a frame over its annotation;
-            cmd, status = None, None  # TRC-005 reports the disagreement when the trace is checked
-        message: dict[str, Any] = {"conn": conn}
-        if data.isascii():
-            message["text"] = data.decode("ascii")
+        if type(data) is not bytes:
+            data = bytes(data)
+        if annotation is None and self._annotate is frame_annotation and len(data) <= FRAME_MEMO_BYTES:
+            # The codec's annotation is a pure function of the frame, and a robot repeats its
+            # requests, a server its answers: everything after "conn" is remembered per frame.
+            key = (data, direction, partial)
+            tail = self._frame_tails.get(key)
+            if tail is None:
+                tail = frame_payload_tail(data, partial, *self._annotation(data, direction))
+                if len(self._frame_tails) >= FRAME_MEMO_LIMIT:
+                    self._frame_tails.clear()
+                self._frame_tails[key] = tail
         else:
-            message["b64"] = base64.b64encode(data).decode("ascii")
-        if partial:
-            message["partial"] = True
-        message["cmd"] = cmd
-        message["status"] = status
-        return self._write(topic, message, log_time_ns)
+            cmd, status = annotation if annotation is not None else self._annotation(data, direction)
+            tail = frame_payload_tail(data, partial, cmd, status)
+        return self._write_payload(topic, b'{"conn":%d,' % conn + tail, log_time_ns)
+
+    def _annotation(self, data: bytes, direction: str) -> "tuple[int | None, int | None]":
+        try:
+            return self._annotate(data, direction)
+        except Exception:  # noqa: BLE001 - a recorder never drops a frame over its annotation;
+            return None, None  # TRC-005 reports the disagreement when the trace is checked
 
     def connection(self, conn: int, event: str, peer: str, log_time_ns: int) -> int:
         """Record a connection opened, closed or reset. Like any write, it flushes only when
@@ -307,7 +323,10 @@ class TraceWriter:
             self.flush()
 
     def _write(self, topic: str, message: Mapping[str, Any], log_time_ns: int) -> int:
-        payload = json.dumps(message, separators=(",", ":"), ensure_ascii=True).encode("ascii")
+        return self._write_payload(topic, json.dumps(message, separators=(",", ":"), ensure_ascii=True).encode("ascii"),
+                                   log_time_ns)
+
+    def _write_payload(self, topic: str, payload: bytes, log_time_ns: int) -> int:
         log_time_ns = int(log_time_ns)
         with self._lock:
             self._check_open()
@@ -315,10 +334,7 @@ class TraceWriter:
             sequence = self._sequences[channel_id] + 1
             self._sequences[channel_id] = sequence
             before = self._position()
-            self._writer.add_message(
-                channel_id=channel_id, log_time=log_time_ns, data=payload,
-                publish_time=log_time_ns, sequence=sequence,
-            )
+            self._add_message(channel_id, log_time_ns, payload, sequence)
             if self._position() != before:
                 self._unflushed = 0   # the chunk outgrew chunk_size and was written
             self._unflushed += len(payload) + MESSAGE_RECORD_OVERHEAD
@@ -355,6 +371,83 @@ class TraceWriter:
     def _check_open(self) -> None:
         if self._closed:
             raise TraceWriterClosed("trace writer is closed")
+
+
+def frame_payload(conn: int, data: bytes, partial: bool, cmd: int | None, status: int | None) -> bytes:
+    """A frame message's JSON, byte for byte what ``json.dumps`` writes for ``{"conn", "text" or
+    "b64", ["partial",] "cmd", "status"}`` with compact separators, ASCII only (a test holds it
+    to that), built directly: ``json.dumps`` of the dict was a third of a recorded frame's cost."""
+    return b'{"conn":%d,' % conn + frame_payload_tail(data, partial, cmd, status)
+
+
+def frame_payload_tail(data: bytes, partial: bool, cmd: int | None, status: int | None) -> bytes:
+    """:func:`frame_payload` after ``{"conn":N,``: the part that depends on the frame alone."""
+    if data.isascii():
+        body = '"text":' + encode_basestring_ascii(data.decode("ascii"))
+    else:
+        body = '"b64":"' + base64.b64encode(data).decode("ascii") + '"'
+    flag = '"partial":true,' if partial else ""
+    return f'{body},{flag}"cmd":{_json_int(cmd)},"status":{_json_int(status)}}}'.encode("ascii")
+
+
+# A Message record: opcode, record length, then channel id, sequence, log time, publish time.
+_MESSAGE_HEAD = struct.Struct("<BQHIQQ")
+_MESSAGE_FIELDS = 2 + 4 + 8 + 8
+
+
+def message_adder(writer: Writer) -> Callable[[int, int, bytes, int], None]:
+    """``add(channel_id, log_time, data, sequence)`` (publish time = log time) for ``writer``.
+
+    mcap's ``Writer.add_message`` costs ~18 us a message (a record object, six small writes, the
+    statistics), half of what recording a frame costs. For the mcap releases whose chunk builder we
+    know (1.6 to 1.x), this does the same bookkeeping and writes the record in one piece, byte for
+    byte what ``add_message`` writes (tests/test_trace_writer.py compares whole files); anything else
+    falls back to ``add_message``. Only with chunking, which TraceWriter always uses."""
+    try:
+        stats = writer._Writer__statistics                    # type: ignore[attr-defined]
+        chunk = writer._Writer__chunk_builder                 # type: ignore[attr-defined]
+        chunk_size = writer._Writer__chunk_size               # type: ignore[attr-defined]
+        finalize = writer._Writer__finalize_chunk             # type: ignore[attr-defined]
+        counts = stats.channel_message_counts
+        chunk.record_writer._buffer.tell, chunk.message_indices, chunk.num_messages  # noqa: B018
+        from mcap.opcode import Opcode
+        from mcap.records import MessageIndex
+    except (AttributeError, ImportError):
+        chunk = None
+    if chunk is None:
+        def add_slowly(channel_id: int, log_time: int, data: bytes, sequence: int) -> None:
+            writer.add_message(channel_id=channel_id, log_time=log_time, data=data, publish_time=log_time,
+                               sequence=sequence)
+        return add_slowly
+    opcode = int(Opcode.MESSAGE)
+
+    def add(channel_id: int, log_time: int, data: bytes, sequence: int) -> None:
+        if stats.message_count == 0 or log_time < stats.message_start_time:
+            stats.message_start_time = log_time
+        if log_time > stats.message_end_time:
+            stats.message_end_time = log_time
+        counts[channel_id] += 1
+        stats.message_count += 1
+        if chunk.num_messages == 0 or log_time < chunk.message_start_time:
+            chunk.message_start_time = log_time
+        if log_time > chunk.message_end_time:
+            chunk.message_end_time = log_time
+        index = chunk.message_indices.get(channel_id)
+        if not index:
+            index = chunk.message_indices[channel_id] = MessageIndex(channel_id=channel_id, records=[])
+        buffer = chunk.record_writer._buffer      # replaced when a chunk ends: looked up every time
+        index.records.append((log_time, buffer.tell()))
+        chunk.num_messages += 1
+        buffer.write(_MESSAGE_HEAD.pack(opcode, _MESSAGE_FIELDS + len(data), channel_id, sequence, log_time, log_time))
+        buffer.write(data)
+        if buffer.tell() > chunk_size:
+            finalize()
+    add.fast = True  # type: ignore[attr-defined]  # for the test that pins it
+    return add
+
+
+def _json_int(value: int | None) -> str:
+    return "null" if value is None else str(int(value))
 
 
 def _check_conn(conn: object) -> None:
