@@ -50,6 +50,9 @@ class CountingSink:
     def program_event(self, event: dict, log_time_ns: int) -> None:
         self.inner.program_event(event, log_time_ns)
 
+    def view(self, topic: str, message: dict, log_time_ns: int) -> None:
+        self.inner.view(topic, message, log_time_ns)
+
 
 @dataclass
 class CycleLimit:

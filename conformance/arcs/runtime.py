@@ -28,6 +28,7 @@ from .kinematics import ToyArm, compose, invert
 from .lua_boot import BOOT_LUA
 from .motion import MotionQueue, RobotState
 from .sockets import SocketOpen, SocketTable, TraceSink
+from .trace import ViewChannels
 from .variants import ControllerVariant, resolve
 
 log = logging.getLogger(__name__)
@@ -145,6 +146,7 @@ class ArcsRuntime:
         self._lua: Any = None
         self._evaluate: Any = None
         self._sockets: SocketTable | None = None
+        self._sink: ViewChannels | None = None
         self._motion = MotionQueue(self.robot)
         self._variables: dict[str, bytes | str] = {}
         self._pending_error: str | None = None
@@ -168,7 +170,10 @@ class ArcsRuntime:
         self._variables = {}
         self._pending_error = None
         self._motion = MotionQueue(self.robot)
-        self._sockets = SocketTable(self.target, self.trace, self.clock.now_ns,
+        # Every trace gets the viewing channels (Foxglove's log and 3D panels) beside the events.
+        self._sink = ViewChannels(self.trace, lambda: self._tcp_of(self._motion.planned_joints),
+                                  program=name) if self.trace is not None else None
+        self._sockets = SocketTable(self.target, self._sink, self.clock.now_ns,
                                     record_wire=self.record_wire, reply_grace_s=self.reply_grace_s)
         self._wall_start = time.monotonic()
         self._sim_start = self.clock.monotonic()
@@ -316,8 +321,8 @@ class ArcsRuntime:
                  "args": args if args is not None else [], "result": result,
                  "g_mm_status": status, "error": error}
         self._events.append(event)
-        if self.trace is not None:
-            self.trace.program_event(event, self.clock.now_ns())
+        if self._sink is not None:
+            self._sink.program_event(event, self.clock.now_ns())
         if self.stop_when is not None and self._abort is None and self.stop_when(event):
             self._abort = _Abort("stop", None, f"stop condition met after {kind} {name}")
 

@@ -1,10 +1,13 @@
 """The trace format of spec/trace-format.md (version 1) as constants and one validated dataclass.
 
 Topics, schema names, the JSON Schemas registered in every trace, the ``arcsmm.trace``
-metadata keys and their allowed values. Writer and reader both read them from here. No I/O here.
+metadata keys and their allowed values. Writer and reader both read them from here. The only
+I/O is reading Foxglove's published schemas, carried verbatim as package data (foxglove/*.json).
 """
 from __future__ import annotations
 
+import functools
+import importlib.resources
 import json
 import re
 from dataclasses import dataclass, field
@@ -26,11 +29,20 @@ TOPIC_RESPONSE = "/mm/vision_to_robot"
 TOPIC_CONNECTION = "/mm/connection"
 TOPIC_PROGRAM_EVENT = "/arcs/event"
 TOPIC_FINDING = "/arcsmm/finding"
+# Viewing channels (optional; the checker ignores them): Foxglove's Log and 3D panels.
+TOPIC_LOG = "/arcs/log"
+TOPIC_TCP_POSE = "/arcs/tcp_pose"
+TOPIC_TARGETS = "/mm/targets"
 
 SCHEMA_FRAME = "arcsmm.Frame"
 SCHEMA_CONNECTION = "arcsmm.Connection"
 SCHEMA_PROGRAM_EVENT = "arcsmm.ProgramEvent"
 SCHEMA_LOG = "foxglove.Log"
+SCHEMA_POSE_IN_FRAME = "foxglove.PoseInFrame"
+SCHEMA_POSES_IN_FRAME = "foxglove.PosesInFrame"
+
+# The frame the foxglove poses are given in: the robot's base (positions in metres).
+POSE_FRAME = "base"
 
 DIRECTIONS = ("request", "response")
 DIRECTION_TOPIC = {"request": TOPIC_REQUEST, "response": TOPIC_RESPONSE}
@@ -57,9 +69,14 @@ CHANNELS: tuple[ChannelSpec, ...] = (
     ChannelSpec(TOPIC_CONNECTION, SCHEMA_CONNECTION, True),
     ChannelSpec(TOPIC_PROGRAM_EVENT, SCHEMA_PROGRAM_EVENT, False),
     ChannelSpec(TOPIC_FINDING, SCHEMA_LOG, False),
+    ChannelSpec(TOPIC_LOG, SCHEMA_LOG, False),
+    ChannelSpec(TOPIC_TCP_POSE, SCHEMA_POSE_IN_FRAME, False),
+    ChannelSpec(TOPIC_TARGETS, SCHEMA_POSES_IN_FRAME, False),
 )
 CHANNEL_BY_TOPIC = {spec.topic: spec for spec in CHANNELS}
 REQUIRED_TOPICS = tuple(spec.topic for spec in CHANNELS if spec.required)
+# Written for Foxglove's panels only: trace-format.md, "the checker ... ignores the others".
+VIEW_TOPICS = (TOPIC_LOG, TOPIC_TCP_POSE, TOPIC_TARGETS)
 
 # Attachment names of the spec and the media type each is written with.
 ATTACHMENT_SCENE = "scene.json"
@@ -120,45 +137,39 @@ PROGRAM_EVENT_SCHEMA: dict[str, Any] = {
     "required": ["conn", "kind", "name"],
 }
 
-# Foxglove's published foxglove.Log JSON Schema (the classic six fields), so Foxglove's Log
-# panel shows findings written by `check --annotate` without a plugin.
-LOG_SCHEMA: dict[str, Any] = {
-    "title": SCHEMA_LOG,
-    "description": "A log message",
-    "type": "object",
-    "properties": {
-        "timestamp": {
-            "type": "object",
-            "title": "time",
-            "properties": {
-                "sec": {"type": "integer", "minimum": 0},
-                "nsec": {"type": "integer", "minimum": 0, "maximum": 999999999},
-            },
-            "description": "Timestamp of log message",
-        },
-        "level": {
-            "title": "foxglove.LogLevel",
-            "description": "Log level",
-            "oneOf": [{"title": name, "const": value} for name, value in LOG_LEVELS.items()],
-        },
-        "message": {"type": "string", "description": "Log message"},
-        "name": {"type": "string", "description": "Process or node name"},
-        "file": {"type": "string", "description": "Filename"},
-        "line": {"type": "integer", "minimum": 0, "description": "Line number in the file"},
-    },
-    "required": ["timestamp", "level", "message", "name", "file", "line"],
+# Foxglove's published schemas, verbatim (foxglove/README.md names their upstream commits).
+FOXGLOVE_SCHEMA_FILES = {
+    SCHEMA_LOG: "Log.json",
+    SCHEMA_POSE_IN_FRAME: "PoseInFrame.json",
+    SCHEMA_POSES_IN_FRAME: "PosesInFrame.json",
 }
+
+
+@functools.cache
+def foxglove_schema_text(name: str) -> bytes:
+    """The published schema file's exact bytes: what goes into the trace's Schema record."""
+    return (importlib.resources.files(__package__) / "foxglove" / FOXGLOVE_SCHEMA_FILES[name]).read_bytes()
+
+
+LOG_SCHEMA: dict[str, Any] = json.loads(foxglove_schema_text(SCHEMA_LOG))
+POSE_IN_FRAME_SCHEMA: dict[str, Any] = json.loads(foxglove_schema_text(SCHEMA_POSE_IN_FRAME))
+POSES_IN_FRAME_SCHEMA: dict[str, Any] = json.loads(foxglove_schema_text(SCHEMA_POSES_IN_FRAME))
 
 SCHEMAS: dict[str, dict[str, Any]] = {
     SCHEMA_FRAME: FRAME_SCHEMA,
     SCHEMA_CONNECTION: CONNECTION_SCHEMA,
     SCHEMA_PROGRAM_EVENT: PROGRAM_EVENT_SCHEMA,
     SCHEMA_LOG: LOG_SCHEMA,
+    SCHEMA_POSE_IN_FRAME: POSE_IN_FRAME_SCHEMA,
+    SCHEMA_POSES_IN_FRAME: POSES_IN_FRAME_SCHEMA,
 }
 
 
 def schema_bytes(name: str) -> bytes:
-    """The schema as registered in a trace: compact, key order fixed, so files are reproducible."""
+    """The schema as registered in a trace: ours compact with key order fixed, so files are
+    reproducible; Foxglove's as published, byte for byte ("unchanged", trace-format.md)."""
+    if name in FOXGLOVE_SCHEMA_FILES:
+        return foxglove_schema_text(name)
     return json.dumps(SCHEMAS[name], separators=(",", ":"), sort_keys=True).encode("utf-8")
 
 

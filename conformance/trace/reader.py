@@ -59,6 +59,7 @@ from .format import (
     TOPIC_DIRECTION,
     TOPIC_FINDING,
     TOPIC_PROGRAM_EVENT,
+    VIEW_TOPICS,
     TraceMetadata,
     TraceMetadataError,
 )
@@ -211,8 +212,8 @@ class Trace:
                           None, message)
             return None
         topic = channel.topic
-        if topic not in CHANNEL_BY_TOPIC:
-            return None  # a foreign topic another tool added: not ours to judge
+        if topic not in CHANNEL_BY_TOPIC or topic in VIEW_TOPICS:
+            return None  # a foreign topic another tool added, or one for viewing: not ours to judge
         try:
             body = json.loads(message.data.decode("utf-8"))
             if not isinstance(body, dict):
@@ -234,7 +235,7 @@ class Trace:
 
     def _check_channel(self, channel: Channel, state: _StructureState) -> None:
         spec = CHANNEL_BY_TOPIC.get(channel.topic)
-        if spec is None:
+        if spec is None or channel.topic in VIEW_TOPICS:
             return
         if channel.message_encoding != MESSAGE_ENCODING:
             self._add(TraceProblem("TRC-001", f"channel {channel.topic} has message encoding "

@@ -188,6 +188,13 @@ class SplitTraceWriter:
             self._after(log_time_ns)
             return sequence
 
+    def view(self, topic: str, message: Mapping[str, Any], log_time_ns: int) -> int:
+        with self._lock:
+            self._before(log_time_ns)
+            sequence = self._current.view(topic, message, log_time_ns)
+            self._after(log_time_ns)
+            return sequence
+
     def attach(self, name: str, media_type: str | None, data: bytes, log_time_ns: int) -> None:
         """Attach to the current part, and again at the start of every later one."""
         with self._lock:

@@ -28,7 +28,6 @@ from .format import (
     CONNECTION_EVENTS,
     DIRECTION_TOPIC,
     LIBRARY_PREFIX,
-    LOG_LEVELS,
     MESSAGE_ENCODING,
     METADATA_NAME,
     PROFILE,
@@ -38,9 +37,11 @@ from .format import (
     TOPIC_CONNECTION,
     TOPIC_FINDING,
     TOPIC_PROGRAM_EVENT,
+    VIEW_TOPICS,
     TraceMetadata,
     schema_bytes,
 )
+from .views import log_message
 
 LIBRARY = f"{LIBRARY_PREFIX}{__version__}"
 
@@ -232,19 +233,15 @@ class TraceWriter:
         line: int = 0,
     ) -> int:
         """Record a conformance finding as a ``foxglove.Log`` (for ``check --annotate``)."""
-        level_value = LOG_LEVELS.get(level) if isinstance(level, str) else level
-        if level_value not in LOG_LEVELS.values():
-            raise ValueError(f"level must be one of {list(LOG_LEVELS)} or 0-5, got {level!r}")
-        sec, nsec = divmod(int(log_time_ns), 1_000_000_000)
-        log = {
-            "timestamp": {"sec": sec, "nsec": nsec},
-            "level": level_value,
-            "message": str(message),
-            "name": str(name),
-            "file": str(file),
-            "line": int(line),
-        }
+        log = log_message(message, log_time_ns, level=level, name=name, file=file, line=line)
         return self._write(TOPIC_FINDING, log, log_time_ns)
+
+    def view(self, topic: str, message: Mapping[str, Any], log_time_ns: int) -> int:
+        """Record a message on a viewing channel (``/arcs/log``, ``/arcs/tcp_pose``,
+        ``/mm/targets``: Foxglove's schemas, built by conformance/trace/views.py)."""
+        if topic not in VIEW_TOPICS:
+            raise ValueError(f"view topic must be one of {VIEW_TOPICS}, got {topic!r}")
+        return self._write(topic, message, log_time_ns)
 
     def attach(self, name: str, media_type: str | None, data: bytes, log_time_ns: int) -> None:
         """Add an attachment (``scene.json``, ``program.lua``, ``capture.pcap``, ...).
