@@ -177,6 +177,9 @@ def build_parser(selected: str | None = None) -> argparse.ArgumentParser:
                         "socketOpen returns, whether socketHasConnected exists, ...; docs/arcs-runtime.md): "
                         "strict (default: the strictest reading), codes, raising, NAME:axis=value,... for one "
                         "reading changed, or all to run once under each (traces NAME.VARIANT.mcap)")
+    p.add_argument("-q", "--quiet", action="store_true",
+                   help="do not show the program's log (textmsg lines, stamped with the run's clock) and, "
+                        "on the wall clock, its mm_* calls while it runs; print the summary only")
     p.set_defaults(handler=_cmd_run)
 
     for name, (module, declare, handler, help_text, description) in _MODULE_COMMANDS.items():

@@ -12,13 +12,14 @@ import collections
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import IO, Any
 
 from ..conformance.protocol.clock import SimulatedClock, WallClock
 from ..conformance.protocol.codec import frame_annotation
 from ..conformance.check.findings import run_verdict
 from ..conformance.net.server import ServerThread, format_address
 from ..errors import EXIT_FINDINGS, EXIT_INTERNAL, EXIT_OK, UsageError
+from .program_log import ProgramLog
 
 DEFAULT_LOOP_CYCLES = 2
 SETUP_CALLS = frozenset({"mm_init_socket", "mm_open_socket"})
@@ -28,8 +29,10 @@ START_CALLS = frozenset({"mm_start_vision", "mm_start_viz", "mm_auto_calib"})
 @dataclass
 class CountingSink:
     """Passes trace records on and counts the bytes the program sent and received, which the
-    in-process server compares with its own counts to know when it has nothing more to say."""
+    in-process server compares with its own counts to know when it has nothing more to say.
+    ``log`` sees the program events and connections as they happen (the live log)."""
     inner: Any
+    log: ProgramLog
     sent: int = 0
     received: int = 0
     statuses: collections.Counter = field(default_factory=collections.Counter)
@@ -46,9 +49,11 @@ class CountingSink:
 
     def connection(self, conn: int, event: str, peer: str, log_time_ns: int) -> None:
         self.inner.connection(conn, event, peer, log_time_ns)
+        self.log.connection(conn, event, peer, log_time_ns)
 
     def program_event(self, event: dict, log_time_ns: int) -> None:
         self.inner.program_event(event, log_time_ns)
+        self.log.event(event, log_time_ns)
 
     def view(self, topic: str, message: dict, log_time_ns: int) -> None:
         self.inner.view(topic, message, log_time_ns)
@@ -88,6 +93,8 @@ class Summary:
     trace: str = ""
     halted_by_policy: bool = False
     controller: str = "strict"
+    halted: bool = False                     # the program stopped itself (sched.halt)
+    last_log: list[str] = field(default_factory=list)
 
     def render(self) -> str:
         codes = ", ".join(f"{code}×{n}" for code, n in sorted(self.statuses.items())) or "none"
@@ -96,13 +103,21 @@ class Summary:
             f"program    {self.program}",
             f"controller {self.controller}",
             f"outcome    {self.outcome}" + (f": {self.message}" if self.message else ""),
+        ]
+        if self.halted and self.last_log:
+            # The program logs why it halts; the halt itself only says sched.halt() was called.
+            lines += [f"{'last log' if i == 0 else '':<10} {line.strip()}" for i, line in enumerate(self.last_log)]
+        verdict = self.verdict or "not checked"
+        if self.halted:
+            verdict += " (the trace conforms; the job HALTED)" if self.verdict == "PASS" else "; the job HALTED"
+        lines += [
             f"cycles     {self.cycles}",
             f"picks      {self.picks}",
             f"moves      {self.moves}",
             f"statuses   {codes}",
             f"sim time   {self.sim_seconds:.2f} s{per_cycle}",
             f"trace      {self.trace}",
-            f"verdict    {self.verdict or 'not checked'}",
+            f"verdict    {verdict}",
         ]
         lines += [f"  {line}" for line in self.findings]
         return "\n".join(lines) + "\n"
@@ -159,9 +174,11 @@ def execute(program: str, spec, name: str, profile: str, *, scene=None, trace_pa
             target: tuple[str, int] | None = None, realtime: bool = False,
             cycles: int | None = None, source_label: str | None = None,
             max_instructions: int | None = None, controller=None,
-            split_size: int | None = None, split_every_s: float | None = None) -> RunResult:
+            split_size: int | None = None, split_every_s: float | None = None,
+            live: IO[str] | None = None) -> RunResult:
     """Run ``program`` against ``scene`` (in-process) or ``target``; record, check, summarise.
-    With ``split_size`` / ``split_every_s`` the trace is a series of parts, each checked."""
+    With ``split_size`` / ``split_every_s`` the trace is a series of parts, each checked.
+    ``live`` receives the program's log as it runs (and, on the wall clock, its progress)."""
     from ..conformance.report.checking import check_trace
     from ..conformance.trace.split import describe_paths, written_paths
     from ..conformance.vision.system import VisionSystem
@@ -191,7 +208,7 @@ def execute(program: str, spec, name: str, profile: str, *, scene=None, trace_pa
                            log_time_ns=clock.now_ns(), split_size=split_size, split_every_s=split_every_s,
                            auto_flush=realtime)   # on the wall clock, a quiet program's last records too
         trace.attach("program.lua", "text/x-lua", program.encode("utf-8"), clock.now_ns())
-        sink = CountingSink(trace)
+        sink = CountingSink(trace, ProgramLog(clock.now_ns(), out=live, progress=realtime))
         idle = (lambda: server.server.quiescent(sink.sent, sink.received)) if server else None
         cycle_limit = CycleLimit(limit)
 
@@ -244,6 +261,7 @@ def execute(program: str, spec, name: str, profile: str, *, scene=None, trace_pa
         outcome=text, message=outcome.message if outcome.status in ("halted", "error") else None,
         cycles=done, picks=picks, moves=moves, statuses=dict(sink.statuses), sim_seconds=outcome.sim_seconds,
         verdict=verdict, trace=describe_paths(paths), controller=outcome.controller,
+        halted=outcome.status == "halted", last_log=list(sink.log.last),
         findings=[f"{f.rule} {f.verdict}: expected {f.expected}; observed {f.observed}" for f in failing[:10]],
     )
     unplanned_halt = outcome.status == "error" or (outcome.status == "halted" and spec is None)
@@ -281,7 +299,8 @@ def run_main(args: argparse.Namespace) -> int:
                          target=args.target, realtime=args.realtime, cycles=args.cycles, source_label=args.program,
                          max_instructions=args.max_instructions, controller=variant,
                          split_size=getattr(args, "split_size", None),
-                         split_every_s=getattr(args, "split_every", None))
+                         split_every_s=getattr(args, "split_every", None),
+                         live=None if getattr(args, "quiet", False) else sys.stdout)
         if several and variant is not variants[0]:
             sys.stdout.write("\n")
         sys.stdout.write(result.summary.render())
