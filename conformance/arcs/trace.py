@@ -18,7 +18,9 @@ from .sockets import TraceSink
 
 @dataclass(frozen=True)
 class TraceRecord:
-    """One record in causal order: kind is ``frame``, ``connection``, ``event`` or ``view``."""
+    """One record in causal order: kind is ``frame``, ``connection`` or ``event`` (in ``records``),
+    or ``view`` (in ``viewed``, apart: readers of ``records`` see the three kinds of the wire and
+    the program only, as before the viewing channels existed)."""
 
     kind: str
     log_time_ns: int
@@ -31,11 +33,13 @@ class TraceRecord:
     partial: bool = False
     topic: str | None = None            # a ``view`` record's channel and Foxglove message
     message: dict[str, Any] | None = None
+    after: int = 0                      # a ``view`` record: how many ``records`` preceded it
 
 
 @dataclass
 class MemoryTrace:
     records: list[TraceRecord] = field(default_factory=list)
+    viewed: list[TraceRecord] = field(default_factory=list)
 
     def frame(self, conn: int, direction: str, data: bytes, log_time_ns: int, partial: bool = False) -> None:
         self.records.append(TraceRecord("frame", log_time_ns, conn=conn, direction=direction, data=data,
@@ -48,7 +52,7 @@ class MemoryTrace:
         self.records.append(TraceRecord("event", log_time_ns, program_event=event))
 
     def view(self, topic: str, message: dict, log_time_ns: int) -> None:
-        self.records.append(TraceRecord("view", log_time_ns, topic=topic, message=message))
+        self.viewed.append(TraceRecord("view", log_time_ns, topic=topic, message=message, after=len(self.records)))
 
     # -- views for tests and reports -----------------------------------------------------------
     def frames(self, direction: str | None = None) -> list[bytes]:
@@ -61,7 +65,7 @@ class MemoryTrace:
                 and (kind is None or r.program_event.get("kind") == kind)]
 
     def views(self, topic: str) -> list[dict[str, Any]]:
-        return [r.message for r in self.records if r.kind == "view" and r.topic == topic and r.message is not None]
+        return [r.message for r in self.viewed if r.topic == topic and r.message is not None]
 
 
 @dataclass
@@ -112,8 +116,8 @@ class ViewChannels:
     tcp_after_motion: Callable[[], Sequence[float]]
     program: str = ""
     euler: str = "sxyz"
-    _targets: list[dict[str, Any]] = field(default_factory=list)
-    _store_is_joints: bool = False
+    _targets: list[dict[str, Any]] = field(default_factory=list, init=False)
+    _store_is_joints: bool = field(default=False, init=False)
 
     def frame(self, conn: int, direction: str, data: bytes, log_time_ns: int, partial: bool = False) -> None:
         self.inner.frame(conn, direction, data, log_time_ns, partial=partial)

@@ -102,9 +102,8 @@ def test_sleep_advances_the_simulated_clock_and_event_times_come_from_it():
     clock = SimulatedClock()
     t0 = clock.now_ns()
     outcome, trace, _ = run("textmsg('a')\nsched.sleep(1.5)\ntextmsg('b')", clock=clock)
-    times = [(r.kind, r.log_time_ns - t0) for r in trace.records]
-    # each log event, then its foxglove.Log on /arcs/log at the same time
-    assert times == [("event", 0), ("view", 0), ("event", 1_500_000_000), ("view", 1_500_000_000)]
+    times = [r.log_time_ns - t0 for r in trace.records]
+    assert times == [0, 1_500_000_000]
     assert outcome.sim_seconds == pytest.approx(1.5)
 
 
@@ -303,9 +302,8 @@ def test_call_event_shape_follows_trace_format():
                      "result": [[412.5, -80.0, 95.0, 180.0, 0.0, 90.0], 0, 2], "g_mm_status": 1100, "error": None}
     order = [r.kind if r.kind != "frame" else r.direction for r in trace.records]
     # init call; the connection opens inside mm_open_socket, whose event follows when it returns;
-    # then the fetch's request and response, and each call's event when that call returns; the
-    # pose read is drawn on /mm/targets right after its event.
-    assert order == ["event", "connection", "event", "request", "response", "event", "event", "view", "connection"]
+    # then the fetch's request and response, and each call's event when that call returns.
+    assert order == ["event", "connection", "event", "request", "response", "event", "event", "connection"]
 
 
 def test_record_wire_false_leaves_frames_to_the_server():
