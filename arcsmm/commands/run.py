@@ -55,9 +55,6 @@ class CountingSink:
         self.inner.program_event(event, log_time_ns)
         self.log.event(event, log_time_ns)
 
-    def view(self, topic: str, message: dict, log_time_ns: int) -> None:
-        self.inner.view(topic, message, log_time_ns)
-
 
 @dataclass
 class CycleLimit:
@@ -180,6 +177,7 @@ def execute(program: str, spec, name: str, profile: str, *, scene=None, trace_pa
     With ``split_size`` / ``split_every_s`` the trace is a series of parts, each checked.
     ``live`` receives the program's log as it runs (and, on the wall clock, its progress)."""
     from ..conformance.report.checking import check_trace
+    from ..conformance.trace.program_views import ViewChannels
     from ..conformance.trace.split import describe_paths, written_paths
     from ..conformance.vision.system import VisionSystem
     from ..conformance.arcs.runtime import ArcsRuntime, BudgetExceeded, Budgets, ProgramError
@@ -208,7 +206,10 @@ def execute(program: str, spec, name: str, profile: str, *, scene=None, trace_pa
                            log_time_ns=clock.now_ns(), split_size=split_size, split_every_s=split_every_s,
                            auto_flush=realtime)   # on the wall clock, a quiet program's last records too
         trace.attach("program.lua", "text/x-lua", program.encode("utf-8"), clock.now_ns())
-        sink = CountingSink(trace, ProgramLog(clock.now_ns(), out=live, progress=realtime))
+        # The viewing channels (Foxglove's log and 3D panels) beside the events; a motion's pose
+        # is where the runtime's queue will take the TCP (``runtime`` is bound below).
+        views = ViewChannels(trace, lambda: runtime.planned_tcp_pose(), program=f"{name}.lua")
+        sink = CountingSink(views, ProgramLog(clock.now_ns(), out=live, progress=realtime))
         idle = (lambda: server.server.quiescent(sink.sent, sink.received)) if server else None
         cycle_limit = CycleLimit(limit)
 

@@ -28,7 +28,6 @@ from .kinematics import ToyArm, compose, invert
 from .lua_boot import BOOT_LUA
 from .motion import MotionQueue, RobotState
 from .sockets import SocketOpen, SocketTable, TraceSink
-from .trace import ViewChannels
 from .variants import ControllerVariant, resolve
 
 log = logging.getLogger(__name__)
@@ -146,7 +145,6 @@ class ArcsRuntime:
         self._lua: Any = None
         self._evaluate: Any = None
         self._sockets: SocketTable | None = None
-        self._sink: ViewChannels | None = None
         self._motion = MotionQueue(self.robot)
         self._variables: dict[str, bytes | str] = {}
         self._pending_error: str | None = None
@@ -170,10 +168,7 @@ class ArcsRuntime:
         self._variables = {}
         self._pending_error = None
         self._motion = MotionQueue(self.robot)
-        # Every trace gets the viewing channels (Foxglove's log and 3D panels) beside the events.
-        self._sink = ViewChannels(self.trace, lambda: self._tcp_of(self._motion.planned_joints),
-                                  program=name) if self.trace is not None else None
-        self._sockets = SocketTable(self.target, self._sink, self.clock.now_ns,
+        self._sockets = SocketTable(self.target, self.trace, self.clock.now_ns,
                                     record_wire=self.record_wire, reply_grace_s=self.reply_grace_s)
         self._wall_start = time.monotonic()
         self._sim_start = self.clock.monotonic()
@@ -321,8 +316,8 @@ class ArcsRuntime:
                  "args": args if args is not None else [], "result": result,
                  "g_mm_status": status, "error": error}
         self._events.append(event)
-        if self._sink is not None:
-            self._sink.program_event(event, self.clock.now_ns())
+        if self.trace is not None:
+            self.trace.program_event(event, self.clock.now_ns())
         if self.stop_when is not None and self._abort is None and self.stop_when(event):
             self._abort = _Abort("stop", None, f"stop condition met after {kind} {name}")
 
@@ -460,6 +455,11 @@ class ArcsRuntime:
         if self.clock.simulated and end > self._now():
             self.clock.sleep(end - self._now())
         self._motion.settle(max(end, self._now()))
+
+    def planned_tcp_pose(self) -> list[float]:
+        """Where the TCP will be when the queued motions end (ARCS pose, m / rad): right after a
+        ``motion`` event, the pose that motion ends at. For the viewing channels of a trace."""
+        return self._tcp_of(self._motion.planned_joints)
 
     def _tcp_of(self, joints: Sequence[float]) -> list[float]:
         return compose(self.arm.flange_pose(joints), self.robot.tcp_offset)

@@ -9,4 +9,5 @@ poses         pose conventions and conversions (scipy, loaded on first use)
 framing       ``FrameSplitter``: a recorded byte stream into frames, losing no byte
 clock         the wall clock and the simulated one every simulator reads
 bounded_data  YAML / JSON documents read within limits; the strict-integer schema validator
+library_calls the mm_* library's function families; a ``call`` event resolved (aliases, dispatchers)
 """

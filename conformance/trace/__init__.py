@@ -7,4 +7,7 @@ writer     records -> an MCAP file, flushed so a killed recorder loses little
 split      a recording split into a series of files by size or period
 synthetic  traces made without a socket (golden traces, tests, benchmarks)
 info       the summary ``arcsmm info`` prints
+views      foxglove.Log / PoseInFrame / PosesInFrame messages (Foxglove's JSON encoding)
+program_views  ``ViewChannels``: a writer wrapped to add the viewing channels from program events
+foxglove/  Foxglove's published JSON schemas, verbatim (package data)
 """

@@ -3,7 +3,25 @@ from __future__ import annotations
 
 import math
 
-from arcsmm.conformance.arcs.trace import MemoryTrace, ViewChannels
+from arcsmm.conformance.trace.program_views import ViewChannels
+
+
+class Recorded:
+    """A writer's interface, in memory: ``records`` the events, ``viewed`` the viewing messages with
+    how many events preceded each."""
+
+    def __init__(self) -> None:
+        self.records: list[tuple[dict, int]] = []
+        self.viewed: list[tuple[str, dict, int, int]] = []
+
+    def program_event(self, event: dict, log_time_ns: int) -> None:
+        self.records.append((event, log_time_ns))
+
+    def view(self, topic: str, message: dict, log_time_ns: int) -> None:
+        self.viewed.append((topic, message, log_time_ns, len(self.records)))
+
+    def views(self, topic: str) -> list[dict]:
+        return [message for t, message, _, _ in self.viewed if t == topic]
 
 
 def _call(name: str, args: list, result: list, status: int = 1100) -> dict:
@@ -14,8 +32,8 @@ def _call(name: str, args: list, result: list, status: int = 1100) -> dict:
 POSE = [650.0, -200.0, 310.0, 180.0, 0.0, 90.0]
 
 
-def _feed(*events: dict) -> MemoryTrace:
-    trace = MemoryTrace()
+def _feed(*events: dict) -> Recorded:
+    trace = Recorded()
     channels = ViewChannels(trace, lambda: [0.5, 0.0, 0.4, math.pi, 0.0, 0.0], program="p.lua")
     for time, event in enumerate(events):
         channels.program_event(event, 1_000_000_000 + time)
@@ -54,4 +72,4 @@ def test_log_lines_motions_and_halts():
     assert pose["frame_id"] == "base" and pose["pose"]["position"] == {"x": 0.5, "y": 0.0, "z": 0.4}
     assert [round(pose["pose"]["orientation"][k], 12) for k in "xyzw"] == [1.0, 0.0, 0.0, 0.0]  # pi about X
     # each view right after the event it shows, at its time
-    assert [(r.after, r.log_time_ns) for r in trace.viewed] == [(i + 1, trace.records[i].log_time_ns) for i in range(4)]
+    assert [(after, time) for _, _, time, after in trace.viewed] == [(i + 1, trace.records[i][1]) for i in range(4)]

@@ -21,7 +21,7 @@ import yaml
 from mcap.reader import make_reader
 
 from arcsmm.cli import main
-from arcsmm.conformance.trace.checking import check_trace
+from arcsmm.conformance.report.checking import check_trace
 from arcsmm.conformance.trace.synthetic import SyntheticTrace
 
 EXAMPLES = Path(str(resources.files("arcsmm.generator.examples")))
@@ -201,7 +201,7 @@ def test_a_halting_job_says_so_in_its_summary_and_verdict(tmp_path, capsys):
 def test_a_run_against_a_target_shows_its_progress(tmp_path, capsys):
     from arcsmm.conformance.net.server import ServerThread
     from arcsmm.conformance.protocol.clock import WallClock
-    from arcsmm.conformance.vision.scene import load_scene
+    from arcsmm.conformance.scene_files import load_scene
     from arcsmm.conformance.vision.system import VisionSystem
     program = tmp_path / "p.lua"
     program.write_text(textwrap.dedent("""\
