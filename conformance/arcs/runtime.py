@@ -456,6 +456,11 @@ class ArcsRuntime:
             self.clock.sleep(end - self._now())
         self._motion.settle(max(end, self._now()))
 
+    def planned_tcp_pose(self) -> list[float]:
+        """Where the TCP will be when the queued motions end (ARCS pose, m / rad): right after a
+        ``motion`` event, the pose that motion ends at. For the viewing channels of a trace."""
+        return self._tcp_of(self._motion.planned_joints)
+
     def _tcp_of(self, joints: Sequence[float]) -> list[float]:
         return compose(self.arm.flange_pose(joints), self.robot.tcp_offset)
 
