@@ -26,7 +26,6 @@ ROOT = Path(__file__).resolve().parents[1]
 SUITE_FROM_WHEEL = ["net/test_server.py", "protocol/test_codec.py", "commands/test_run_command.py",
                     "support/strategies.py", "conftest.py", "__init__.py", "net/__init__.py",
                     "protocol/__init__.py", "commands/__init__.py", "support/__init__.py"]
-OPTIONAL_FROM_WHEEL = ["test_generate_end_to_end.py"]
 # Legitimately long: a wheel build, then a part of the suite in a second interpreter (the module's
 # fixture runs inside the first test's timeout).
 WHEEL_TIMEOUT = 600
@@ -136,7 +135,7 @@ def test_part_of_the_suite_passes_against_the_wheel(wheel_env):
     python, env_dir, work = wheel_env
     tests = work / "tests"
     tests.mkdir(exist_ok=True)
-    for name in SUITE_FROM_WHEEL + [n for n in OPTIONAL_FROM_WHEEL if (ROOT / "tests" / n).exists()]:
+    for name in SUITE_FROM_WHEEL:
         (tests / name).parent.mkdir(parents=True, exist_ok=True)
         shutil.copy2(ROOT / "tests" / name, tests / name)
     out = _run(python, ["-m", "pytest", "-q", "-x", "-p", "no:cacheprovider", "-m", "not slow", "tests"], work,

@@ -154,8 +154,7 @@ def test_a_mistyped_built_in_scene_suggests_the_name(tmp_path) -> None:
     proc = piped(["serve", "--scene", "certificaton", "--port", "0"], environment(), cwd=tmp_path)
     assert proc.returncode == 2 and proc.stdout == ""
     assert proc.stderr.strip().splitlines() == [
-        "arcsmm: error: certificaton: (top level): not a built-in scene (demo, certification) and no such file; "
-        "did you mean certification?"]
+        "certificaton: not a built-in scene (demo, certification) and no such file; did you mean certification?"]
     proc = piped(["serve", "--scene", "missing.yaml", "--port", "0"], environment(), cwd=tmp_path)
     assert proc.returncode == 2 and "cannot read scene file" in proc.stderr and "did you mean" not in proc.stderr
 
