@@ -17,6 +17,7 @@ from . import messages as m
 from .catalog import Count, Field, Items, LayoutContext, Profile, Rest, Vector, When, get_profile
 from .numbers import (
     NumberFormatError,
+    are_plain_numbers,
     format_float,
     format_int,
     format_number,
@@ -110,67 +111,115 @@ def _write(kind: str, value: Any) -> str:
 
 
 # ---------------------------------------------------------------------- layout reader
-@dataclass
+def _read_plain(kind: str, token: str) -> Any:
+    """:func:`_read` for a token known to be a plain decimal number (``are_plain_numbers``):
+    the same value without re-validating it. An integer field holding a decimal point is
+    left to :func:`_read`, which raises the error the slow path gives."""
+    if kind == "float":
+        return float(token) + 0.0        # parse_float's value: -0.0 folded to 0.0
+    if kind == "int" or kind == "num" and "." not in token:
+        return int(token) if "." not in token else _read(kind, token)
+    if kind == "num":
+        return float(token) + 0.0
+    return token                          # raw / text: no space to strip, never empty
+
+
 class _Cursor:
-    tokens: list[str]
-    pos: int
-    offset: int      # field number of tokens[0] within the frame (for messages)
-    echo: int
-    what: str
+    """The tokens of one frame and the position reached; ``plain`` when every token is a plain
+    decimal number (one regular expression per frame instead of one per field)."""
+
+    __slots__ = ("tokens", "pos", "offset", "echo", "_what", "plain")
+
+    def __init__(self, tokens: list[str], pos: int, offset: int, echo: int, what: Any, plain: bool) -> None:
+        self.tokens = tokens
+        self.pos = pos
+        self.offset = offset        # field number of tokens[0] within the frame (for messages)
+        self.echo = echo
+        self._what = what           # a str, or (parent cursor, item name, index): built only for an error
+        self.plain = plain
+
+    @property
+    def what(self) -> str:
+        what = self._what
+        if isinstance(what, tuple):
+            parent, name, i = what
+            what = self._what = f"{parent.what} {name}[{i}]"
+        return what
 
     @property
     def remaining(self) -> int:
         return len(self.tokens) - self.pos
 
-    def take(self, kind: str, name: str) -> Any:
-        if self.pos >= len(self.tokens):
-            raise MalformedFrame(f"{self.what}: too few fields, {name} missing", self.echo, self.offset + self.pos)
-        token = self.tokens[self.pos]
+    def take(self, kind: str, name: str, index: int | None = None) -> Any:
+        pos = self.pos
+        if pos >= len(self.tokens):
+            raise MalformedFrame(f"{self.what}: too few fields, {_name(name, index)} missing", self.echo,
+                                 self.offset + pos)
+        token = self.tokens[pos]
         try:
-            value = _read(kind, token)
+            value = _read_plain(kind, token) if self.plain else _read(kind, token)
         except NumberFormatError as exc:
-            raise MalformedFrame(f"{self.what}: {name}: {exc}", self.echo, self.offset + self.pos) from None
-        self.pos += 1
+            raise MalformedFrame(f"{self.what}: {_name(name, index)}: {exc}", self.echo, self.offset + pos) from None
+        self.pos = pos + 1
         return value
+
+    def take_run(self, kind: str, name: str, count: int) -> tuple:
+        """``count`` values of one kind (a vector, trailing values)."""
+        pos = self.pos
+        end = pos + count
+        if self.plain and kind == "float" and pos <= end <= len(self.tokens):
+            self.pos = end
+            return tuple([float(token) + 0.0 for token in self.tokens[pos:end]])
+        return tuple([self.take(kind, name, i) for i in range(count)])
+
+
+def _name(name: str, index: int | None) -> str:
+    return name if index is None else f"{name}[{index}]"
 
 
 def _parse_elements(elements: tuple, cur: _Cursor, values: dict, attrs: dict, ctx: LayoutContext) -> None:
     for el in elements:
-        if isinstance(el, (Field, Count)):
+        kind = type(el)
+        if kind is Field or kind is Count:
             if el.optional_at_end and cur.remaining == 0:
-                value = getattr(el, "default", None) if isinstance(el, Field) else 0
+                value = el.default if kind is Field else 0
             else:
-                value = cur.take(el.kind if isinstance(el, Field) else "int", el.name)
+                value = cur.take(el.kind if kind is Field else "int", el.name)
             values[el.name] = value
-            if isinstance(el, Field):
+            if kind is Field:
                 attrs[el.name] = value
-        elif isinstance(el, Vector):
+        elif kind is Vector:
             length = el.length(values, _live(ctx, cur)) if callable(el.length) else el.length
             if length is None:
                 length = cur.remaining
-            attrs[el.name] = values[el.name] = tuple(cur.take(el.kind, f"{el.name}[{i}]") for i in range(length))
-        elif isinstance(el, Items):
+            attrs[el.name] = values[el.name] = cur.take_run(el.kind, el.name, length)
+        elif kind is Items:
             count = values[el.count]
             if count < 0:
                 raise MalformedFrame(f"{cur.what}: negative count {el.count}={count}", cur.echo)
+            if cur.plain:
+                fast = _plain_items(el, count, cur, ctx)
+                if fast is not None:
+                    attrs[el.name] = values[el.name] = fast
+                    continue
             items = []
             for i in range(count):
                 item_values: dict = {}
                 item_attrs: dict = {}
-                sub = _Cursor(cur.tokens, cur.pos, cur.offset, cur.echo, f"{cur.what} {el.name}[{i}]")
+                sub = _Cursor(cur.tokens, cur.pos, cur.offset, cur.echo, (cur, el.name, i), cur.plain)
                 _parse_elements(el.item, sub, item_values, item_attrs, ctx)
                 cur.pos = sub.pos
                 items.append(el.factory(**item_attrs))
             attrs[el.name] = values[el.name] = tuple(items)
-        elif isinstance(el, Rest):
+        elif kind is Rest:
             count = cur.remaining if el.count is None else values[el.count]
             if count < 0:
                 raise MalformedFrame(f"{cur.what}: negative count {el.count}={count}", cur.echo)
             if el.count is not None and count != cur.remaining:
                 raise MalformedFrame(f"{cur.what}: {el.count}={count} but {cur.remaining} values follow",
                                      cur.echo, cur.offset + cur.pos)
-            attrs[el.name] = values[el.name] = tuple(cur.take(el.kind, f"{el.name}[{i}]") for i in range(count))
-        elif isinstance(el, When):
+            attrs[el.name] = values[el.name] = cur.take_run(el.kind, el.name, count)
+        elif kind is When:
             if el.test(values, _live(ctx, cur)):
                 _parse_elements(el.body, cur, values, attrs, ctx)
             else:
@@ -179,13 +228,118 @@ def _parse_elements(elements: tuple, cur: _Cursor, values: dict, attrs: dict, ct
             raise TypeError(f"unknown layout element {el!r}")
 
 
+# ------------------------------------------------------------ repeated items, flattened
+# A 20-point reply is 20 items of 8 fields; read one element at a time that is most of a
+# check's work. When an item's layout is fixed for the frame (its conditions read only the
+# profile, request and status, never the item's own values or the fields left), it becomes a
+# flat run of (name, kind, width) read by slicing. Anything else, or a run that would fail,
+# goes back to the element-by-element reader, which raises the one error it always raised.
+class _Dependent(Exception):
+    """A condition read an item's own values or the fields left: the item cannot be flattened."""
+
+
+class _NoValues(dict):
+    def __getitem__(self, key: Any) -> Any:
+        raise _Dependent
+
+    def get(self, key: Any, default: Any = None) -> Any:
+        raise _Dependent
+
+    def __contains__(self, key: object) -> bool:
+        raise _Dependent
+
+
+class _FixedContext:
+    """A LayoutContext whose ``remaining`` may not be read (it changes from item to item)."""
+    __slots__ = ("profile", "request", "status")
+
+    def __init__(self, ctx: LayoutContext) -> None:
+        self.profile, self.request, self.status = ctx.profile, ctx.request, ctx.status
+
+    @property
+    def remaining(self) -> int:
+        raise _Dependent
+
+
+def _flat_plan(elements: tuple, ctx: _FixedContext, plan: list, constants: dict) -> bool:
+    for el in elements:
+        kind = type(el)
+        if kind is Field and not el.optional_at_end:
+            plan.append((el.name, el.kind, 0))
+        elif kind is Vector and type(el.length) is int:
+            plan.append((el.name, el.kind, el.length))
+        elif kind is When:
+            try:
+                chosen = el.test(_NoValues(), ctx)
+            except _Dependent:
+                return False
+            if chosen:
+                if not _flat_plan(el.body, ctx, plan, constants):
+                    return False
+            else:
+                constants.update(el.otherwise)
+        else:
+            return False          # Count, Items, Rest, an optional or variable-length field
+    return True
+
+
+def _plain_items(el: Items, count: int, cur: _Cursor, ctx: LayoutContext) -> tuple | None:
+    """``count`` items read from a plain frame by slicing, or None for the element reader."""
+    plan: list = []
+    constants: dict = {}
+    if not _flat_plan(el.item, _FixedContext(ctx), plan, constants):
+        return None
+    if any(kind not in ("int", "float", "num") for _, kind, _ in plan):
+        return None
+    width = sum(length or 1 for _, _, length in plan)
+    tokens, pos = cur.tokens, cur.pos
+    if pos + count * width > len(tokens):
+        return None               # too few fields: the element reader names the one missing
+    factory = el.factory
+    items = []
+    try:
+        for _ in range(count):
+            attrs = dict(constants)
+            for name, kind, length in plan:
+                if length:
+                    attrs[name] = tuple([_read_plain_exact(kind, t) for t in tokens[pos:pos + length]])
+                    pos += length
+                else:
+                    attrs[name] = _read_plain_exact(kind, tokens[pos])
+                    pos += 1
+            items.append(factory(**attrs))
+    except _NotPlain:
+        return None               # an integer field holding a decimal point: the reader's error
+    cur.pos = pos
+    return tuple(items)
+
+
+class _NotPlain(Exception):
+    pass
+
+
+def _read_plain_exact(kind: str, token: str) -> Any:
+    if kind == "float":
+        return float(token) + 0.0
+    if "." not in token:
+        return int(token)
+    if kind == "num":
+        return float(token) + 0.0
+    raise _NotPlain
+
+
 def _live(ctx: LayoutContext, cur: _Cursor) -> LayoutContext:
     """The context as a conditional element sees it while parsing: with the tokens left."""
-    return dataclasses.replace(ctx, remaining=cur.remaining)
+    return LayoutContext(ctx.profile, ctx.request, ctx.status, cur.remaining)
+
+
+# Reference behaviour switch for the tests: False makes every frame take the per-field path.
+PLAIN_FAST_PATH = True
 
 
 def _parse_layout(layout: tuple, tokens: list[str], ctx: LayoutContext, echo: int, what: str) -> dict:
-    cur = _Cursor(tokens, 0, 1 if what.endswith("request") else 2, echo, what)
+    plain = PLAIN_FAST_PATH and are_plain_numbers(",".join(tokens))
+    cur = _Cursor(tokens, 0, 1 if what.endswith("request") else 2, echo, what, plain)
     values: dict = {}
     attrs: dict = {}
     _parse_elements(layout, cur, values, attrs, ctx)

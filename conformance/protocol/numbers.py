@@ -11,7 +11,12 @@ import math
 import re
 
 _INT_RE = re.compile(r"[+-]?[0-9]+")
-_FLOAT_RE = re.compile(r"[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)")
+_FLOAT_TEXT = r"[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)"
+_FLOAT_RE = re.compile(_FLOAT_TEXT)
+# Fields joined by commas, each a plain decimal number with no space around it: the frames a
+# well-behaved peer sends. One match here stands for one is_float_text per field (the checker
+# and the codec skip their per-field work for such a frame; any other frame takes the slow path).
+_PLAIN_NUMBERS_RE = re.compile(f"{_FLOAT_TEXT}(?:,{_FLOAT_TEXT})*")
 
 MAX_DECIMALS = 6
 
@@ -44,6 +49,8 @@ def format_int(value: int) -> str:
 
 
 def is_int_text(field: str) -> bool:
+    if field.isdigit() and field.isascii():      # the common case, without a regex
+        return True
     return _INT_RE.fullmatch(field.strip()) is not None
 
 
@@ -51,8 +58,16 @@ def is_float_text(field: str) -> bool:
     return _FLOAT_RE.fullmatch(field.strip()) is not None
 
 
+def are_plain_numbers(text: str) -> bool:
+    """True when every comma-separated field of ``text`` is a decimal number without spaces
+    (each one passes :func:`is_float_text` and ``float(field)`` reads it as :func:`parse_float` does)."""
+    return _PLAIN_NUMBERS_RE.fullmatch(text) is not None
+
+
 def parse_int(field: str) -> int:
     """Read an integer field; a decimal point or exponent is not an integer (FRM-002)."""
+    if field.isdigit() and field.isascii():      # the common case, without a regex
+        return int(field)
     text = field.strip()
     if _INT_RE.fullmatch(text) is None:
         raise NumberFormatError(f"{field!r} is not an integer")

@@ -266,3 +266,78 @@ def test_speed_values_round_trip(data):
     assert codec.parse_response(codec.format_response(reply, profile), profile) == reply
     plan = m.PlanWaypoint(111, 1, 0, (1.0,) * 6, 1, 0, speed)
     assert codec.parse_response(codec.format_response(plan, profile), profile) == plan
+
+
+# ------------------------------------------------------- the plain-number fast path = the reference
+_MUTATIONS = ["", "1.5", "-0", "+7", " 3", "x", ".5", "5.", "-", "1e3", "00", "-12.0"]
+
+
+def _outcome(parse, frame, profile, *args):
+    """What a parse gives: the value, or the error's type, text, echo and position."""
+    try:
+        return parse(frame, profile, *args)
+    except codec.FrameError as exc:
+        return (type(exc), str(exc), exc.echo, exc.position)
+
+
+def _reference(parse, frame, profile, *args):
+    codec.PLAIN_FAST_PATH = False
+    try:
+        return _outcome(parse, frame, profile, *args)
+    finally:
+        codec.PLAIN_FAST_PATH = True
+
+
+@st.composite
+def _mutated_frames(draw):
+    """A valid request or response, then fields replaced, dropped or added (so counts, integer
+    fields holding decimals, spaces and garbage all meet both paths)."""
+    profile = draw(profiles)
+    if draw(st.booleans()):
+        request = draw(requests(profile))
+        wire, parse, extra = codec.format_request(request, profile), codec.parse_request, ()
+    else:
+        response, request = draw(responses(profile))
+        wire, parse = codec.format_response(response, profile, request), codec.parse_response
+        extra = (request,) if draw(st.booleans()) else ()
+    fields = wire[:-1].decode().split(",")
+    for _ in range(draw(st.integers(0, 3))):
+        where = draw(st.integers(1, max(1, len(fields))))
+        action = draw(st.sampled_from(["replace", "drop", "insert"]))
+        if action == "drop" and len(fields) > 1:
+            del fields[min(where, len(fields) - 1)]
+        elif action == "insert":
+            fields.insert(where, draw(st.sampled_from(_MUTATIONS)))
+        elif where < len(fields):
+            fields[where] = draw(st.sampled_from(_MUTATIONS))
+    return (",".join(fields) + "\r").encode(), parse, profile, extra
+
+
+@settings(max_examples=300, deadline=None)
+@given(_mutated_frames())
+def test_fast_path_accepts_and_refuses_exactly_what_the_reference_path_does(case):
+    frame, parse, profile, extra = case
+    assert _outcome(parse, frame, profile, *extra) == _reference(parse, frame, profile, *extra)
+
+
+@settings(max_examples=150, deadline=None)
+@given(st.binary(max_size=120), profiles)
+def test_fast_path_matches_the_reference_on_arbitrary_bytes(data, profile):
+    for parse in (codec.parse_request, codec.parse_response):
+        assert _outcome(parse, data, profile) == _reference(parse, data, profile)
+
+
+def test_the_fast_path_is_taken_for_plain_frames(monkeypatch):
+    # A guard that the comparison above compares two different paths: the reference read is slow.
+    calls = []
+    real = codec._read
+    monkeypatch.setattr(codec, "_read", lambda kind, token: calls.append(token) or real(kind, token))
+    frame = codec.format_response(m.VisionPoints(0, (m.VisionPoint((1.0, 2.0, 3.0, 4.0, 5.0, 6.0), 1, 0),)))
+    fast = codec.parse_response(frame)
+    assert calls == []
+    codec.PLAIN_FAST_PATH = False
+    try:
+        assert codec.parse_response(frame) == fast
+    finally:
+        codec.PLAIN_FAST_PATH = True
+    assert len(calls) >= 8

@@ -13,7 +13,7 @@ from typing import Any
 from ...protocol import catalog as cat
 from ...protocol import codec
 from ...protocol import messages as m
-from ...protocol.numbers import is_float_text, is_int_text, parse_int
+from ...protocol.numbers import are_plain_numbers, is_float_text, is_int_text, parse_int
 
 _WHITESPACE = re.compile(r"\s")    # a cheap test before FRM-008 looks field by field
 
@@ -53,6 +53,8 @@ def read_frame(ctx: Any, rec: Any) -> tuple[list[str], int | None]:
     if _WHITESPACE.search(text) and any(f != f.strip() for f in fields):
         ctx.report("FRM-008", rec, "no spaces around fields", show(data))
     ctx.judged("FRM-002")
+    if cmd is not None and are_plain_numbers(text):
+        return fields, cmd     # every field a plain decimal number: nothing for FRM-002 to find
     for position, value in enumerate(fields):
         if _exempt(rec.direction, cmd, position):
             continue
