@@ -6,13 +6,23 @@ rotation comparison for checkers. Pure math on scipy ``Rotation``: no I/O, no sc
 """
 from __future__ import annotations
 
+import functools
 import math
 import warnings
 from dataclasses import dataclass
-from typing import Sequence
+from typing import TYPE_CHECKING, Sequence
 
 import numpy as np
-from scipy.spatial.transform import Rotation
+
+if TYPE_CHECKING:
+    from scipy.spatial.transform import Rotation
+
+
+@functools.cache
+def _rotation_class() -> "type[Rotation]":
+    # scipy costs ~0.9 s to import; only a pose conversion or comparison pays it (not every check).
+    from scipy.spatial.transform import Rotation
+    return Rotation
 
 # ----------------------------------------------------------------------------- conventions
 
@@ -47,8 +57,12 @@ BRAND_CONVENTION: dict[str, str] = {
 # |middle angle − lock value| below this (deg) counts as gimbal lock. scipy's middle angle is
 # only accurate to ~sqrt(eps) near the lock, so an exact comparison would miss real locks.
 LOCK_TOLERANCE_DEG = 1e-5
-# The flip Mech-Vision applies so that the pose's Z points down the approach direction.
-FLIP_X_180 = Rotation.from_euler("x", 180.0, degrees=True)
+
+
+@functools.cache
+def _flip_x_180() -> Rotation:
+    """The flip Mech-Vision applies so that the pose's Z points down the approach direction."""
+    return _rotation_class().from_euler("x", 180.0, degrees=True)
 
 
 def get_convention(name: str | EulerConvention | None = None) -> EulerConvention:
@@ -92,7 +106,7 @@ def rotation_to_euler(rot: Rotation, convention: str | EulerConvention | None = 
         return _wrap(a), _wrap(b), _wrap(c)
     # Gimbal lock: fix b at its lock value and c = 0, and solve the first angle from the
     # residual rotation, which is then a pure rotation about the first axis.
-    mid = Rotation.from_rotvec(_axis(conv.seq[1]) * math.radians(lock))
+    mid = _rotation_class().from_rotvec(_axis(conv.seq[1]) * math.radians(lock))
     residual = mid.inv() * rot if conv.extrinsic else rot * mid.inv()
     a = math.degrees(float(np.dot(residual.as_rotvec(), _axis(conv.seq[0]))))
     return _wrap(a), _wrap(lock), 0.0
@@ -100,7 +114,7 @@ def rotation_to_euler(rot: Rotation, convention: str | EulerConvention | None = 
 
 def euler_to_rotation(angles: Sequence[float], convention: str | EulerConvention | None = None) -> Rotation:
     conv = get_convention(convention)
-    return Rotation.from_euler(conv.seq, [float(v) for v in angles], degrees=True)
+    return _rotation_class().from_euler(conv.seq, [float(v) for v in angles], degrees=True)
 
 
 def canonical_euler(angles: Sequence[float], convention: str | EulerConvention | None = None) -> tuple[float, float, float]:
@@ -114,7 +128,7 @@ def _quat_rotation(qw: float, qx: float, qy: float, qz: float) -> Rotation:
     norm = float(np.linalg.norm(q))
     if not math.isfinite(norm) or norm < 1e-9:
         raise ValueError(f"quaternion {tuple(q)} has no direction (norm {norm})")
-    return Rotation.from_quat(q / norm, scalar_first=True)
+    return _rotation_class().from_quat(q / norm, scalar_first=True)
 
 
 def vision_pose_to_wire(pose: Sequence[float], convention: str | EulerConvention | None = None,
@@ -129,7 +143,7 @@ def vision_pose_to_wire(pose: Sequence[float], convention: str | EulerConvention
     x, y, z, qw, qx, qy, qz = (float(v) for v in pose)
     rot = _quat_rotation(qw, qx, qy, qz)
     if flip:
-        rot = rot * FLIP_X_180            # right-multiplied: about the pose's own (body) X axis
+        rot = rot * _flip_x_180()            # right-multiplied: about the pose's own (body) X axis
     return (x + 0.0, y + 0.0, z + 0.0, *rotation_to_euler(rot, convention))
 
 
@@ -147,7 +161,7 @@ def wire_pose_to_vision(pose: Sequence[float], convention: str | EulerConvention
     x, y, z = (float(v) for v in pose[:3])
     rot = euler_to_rotation(pose[3:], convention)
     if flip:
-        rot = rot * FLIP_X_180.inv()
+        rot = rot * _flip_x_180().inv()
     q = rot.as_quat(scalar_first=True)
     if q[0] < 0 or (q[0] == 0 and next((v for v in q[1:] if v != 0), 0) < 0):
         q = -q
