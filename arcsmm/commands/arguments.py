@@ -41,3 +41,12 @@ def positive_int(text: str) -> int:
     if not text.isdigit() or int(text) < 1:
         raise argparse.ArgumentTypeError(f"expected a whole number >= 1, got {text!r}")
     return int(text)
+
+
+def jobs(text: str) -> int | str:
+    """``--jobs``: a whole number >= 1, or ``auto`` (the CPU count, resolved by the command)."""
+    if text.strip().lower() == "auto":
+        return "auto"
+    if not text.isdigit() or int(text) < 1:
+        raise argparse.ArgumentTypeError(f"expected a whole number >= 1 or auto, got {text!r}")
+    return int(text)

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import importlib.util
+import os
 import sys
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
@@ -16,7 +17,7 @@ from typing import Any, Sequence
 from ..conformance.check.findings import ERROR, Finding, harness_error
 from ..conformance.report.formats import FORMATS, Report, Run, write_report
 from ..conformance.check.rules.catalog import RULES, catalogue_text
-from .arguments import positive_int
+from .arguments import jobs as jobs_argument
 
 EXIT_REFUSED = 2
 
@@ -34,14 +35,22 @@ def add_check_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("-o", "--output", metavar="FILE", help="write the report here (default: stdout)")
     parser.add_argument("--ignore", action="append", default=[], metavar="RULE",
                         help="leave out a rule's results and findings (repeatable; comma-separated allowed)")
-    parser.add_argument("--jobs", type=positive_int, default=1, metavar="N",
-                        help="check N traces in parallel processes (default: 1)")
+    parser.add_argument("--jobs", type=jobs_argument, default="auto", metavar="N|auto",
+                        help="check up to N traces in parallel processes; auto = the CPU count (default: "
+                        "%(default)s; never more workers than traces, no pool for one trace)")
     parser.add_argument("--html", metavar="FILE", help="also write an HTML sequence-chart report")
     parser.add_argument("--annotate", metavar="OUT.mcap", help="write a copy of the (single) trace with the "
                         "findings on /arcsmm/finding (foxglove.Log)")
     parser.add_argument("--list-rules", action="store_true", help="print the rule catalogue and exit")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     parser.set_defaults(handler=check_main)
+
+
+def worker_count(jobs: int | str, traces: int) -> int:
+    """Worker processes for ``traces`` traces: ``auto`` is the CPU count; never more than traces
+    (each trace is checked by one process; extra workers only cost their start-up)."""
+    wanted = (os.cpu_count() or 1) if jobs == "auto" else int(jobs)
+    return max(1, min(wanted, traces))
 
 
 @dataclass
@@ -108,7 +117,7 @@ def check_main(args: argparse.Namespace) -> int:
     ignore = _ignored(args.ignore)
     if args.annotate and len(args.traces) != 1:
         raise UsageError("--annotate takes exactly one trace")
-    jobs = min(args.jobs, len(args.traces))
+    jobs = worker_count(args.jobs, len(args.traces))
     work = [(path, args.profile, args.strict, ignore, bool(args.annotate)) for path in args.traces]
     outcomes: list[_Outcome] = []
     progress = _progress(len(work), not getattr(args, "no_progress", False))

@@ -303,6 +303,56 @@ def test_unknown_profile_option_is_a_usage_error(capsys, golden) -> None:
 
 
 # -------------------------------------------------------------------------------------- --jobs
+class _RecordingPool:
+    """Stands in for ProcessPoolExecutor: records the worker count, runs the work in-process."""
+    made: list[int] = []
+
+    def __init__(self, max_workers: int) -> None:
+        _RecordingPool.made.append(max_workers)
+
+    def __enter__(self) -> "_RecordingPool":
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        return None
+
+    def submit(self, fn, *args):
+        from concurrent.futures import Future
+        future: Future = Future()
+        future.set_result(fn(*args))
+        return future
+
+
+@pytest.mark.parametrize("argv, cpus, traces, workers", [
+    ((), 8, 3, [3]),                       # the default is auto: the CPU count, capped by the traces
+    (("--jobs", "auto"), 2, 5, [2]),
+    (("--jobs", "AUTO"), 2, 5, [2]),
+    (("--jobs", "4"), 2, 2, [2]),          # never more workers than traces
+    (("--jobs", "auto"), 8, 1, []),        # one trace: no pool at all
+    (("--jobs", "1"), 8, 3, []),
+])
+def test_jobs_auto_is_the_cpu_count_capped_by_the_traces(capsys, golden, monkeypatch, argv, cpus, traces,
+                                                         workers) -> None:
+    from arcsmm.commands import check as check_command
+    monkeypatch.setattr(check_command, "ProcessPoolExecutor", _RecordingPool)
+    monkeypatch.setattr(check_command.os, "cpu_count", lambda: cpus)
+    _RecordingPool.made = []
+    names = ["clean_viz_plan", "SEQ-010_late_notify", "IDX-002_more_than_expected", "clean_vision_pick",
+             "TRC-003_truncated"][:traces]
+    code, out, _ = check(capsys, *[golden(n) for n in names], "--format", "json", *argv)
+    assert _RecordingPool.made == workers
+    assert [r["name"] for r in json.loads(out)["runs"]] == [golden(n) for n in names]
+
+
+@pytest.mark.parametrize("value", ["0", "-1", "many", "2.5", ""])
+def test_a_bad_jobs_value_is_one_line_naming_it(capsys, golden, value) -> None:
+    with pytest.raises(SystemExit) as exit_info:
+        cli.main(["check", golden("clean_viz_plan"), "--jobs", value])
+    assert exit_info.value.code == 2
+    err = capsys.readouterr().err
+    assert "--jobs" in err and "or auto" in err and "Traceback" not in err
+
+
 def test_jobs_2_gives_the_same_report_as_jobs_1(capsys, golden) -> None:
     traces = [golden(n) for n in ("clean_viz_plan", "IDX-002_more_than_expected", "SEQ-010_late_notify",
                                   "TRC-003_truncated", "VAL-005_label_differs_from_model")]
