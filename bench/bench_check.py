@@ -1,84 +1,80 @@
-"""Checker throughput, as ratios against reading the same trace without judging it.
+"""Checker throughput and memory, as ratios against merely reading the same trace.
 
-Baselines, measured in the same run on the same file (these machines are noisy, so only the
-ratios mean anything): (1) the ``mcap`` package iterating the raw messages — the least work any
-reader must do; (2) ``open_trace(...).records()`` — our reader's decoding into typed records.
-Then ``check_trace`` — reading plus pairing, state tracking and every rule. The trace is a
-synthetic conversation of CYCLES Mech-Vision pick cycles (101, 601, 102 x3 for 45 points) and
-Mech-Viz cycles (201, 205 x2, 206, 202) from the reference vision system.
-Run: python bench/bench_check.py [CYCLES]
+    python bench/bench_check.py [--frames N] [--smoke] [--json PATH]
+
+The trace (bench/realistic.py) is cycles as a cell runs them: 101 + 601 + 102 batches of 20
+points, a 105 path, Mech-Viz 205 paths + 206 + 210 waypoints with plan data, 1,000,000 frames by
+default. The floor, timed in the same run and interleaved with the check: the ``mcap`` package's
+reader plus ``json.loads`` of every message of the same file, the least any checker must do.
+Memory: the peak RSS of a fresh process checking N frames against one checking N / 10 (flat:
+the checker holds per-connection state only). Targets (issue 11): check <= 3x the floor, RSS
+ratio <= 1.2.
 """
 from __future__ import annotations
 
-import statistics
+import json
+import subprocess
 import sys
 import tempfile
-import time
 from pathlib import Path
 
 from mcap.reader import make_reader
 
-from arcsmm.conformance.trace.synthetic import SyntheticTrace
+from benchlib import arguments, figure, finish, interleaved, peak_rss_mib
+from realistic import write_trace
+
 from arcsmm.conformance.report.checking import check_trace
-from arcsmm.conformance.trace.reader import open_trace
-
-Z6 = "0,0,0,0,0,0"
 
 
-def write_trace(path: Path, cycles: int) -> None:
-    with SyntheticTrace(path) as t:
-        t.open()
-        for _ in range(cycles):
-            t.ask(f"101,1,0,0,{Z6}")
-            t.ask("601")
-            t.fetch_all("102,1")
-            t.ask("202")
-            t.ask(f"201,0,{Z6}")
-            t.fetch_all("205,1")
-            t.ask("206,1")
-        t.close()
-
-
-def raw_mcap(path: Path) -> int:
+def floor(path: Path) -> int:
     with open(path, "rb") as f:
-        return sum(1 for _ in make_reader(f).iter_messages())
+        return sum(1 for _, _, message in make_reader(f).iter_messages() if json.loads(message.data) is not None)
 
 
-def our_reader(path: Path) -> int:
-    return sum(1 for _ in open_trace(path).records())
-
-
-def checker(path: Path) -> int:
+def checked(path: Path) -> int:
     return check_trace(path).run.frames
 
 
-def timed(fn, path: Path, repeat: int = 5) -> float:
-    runs = []
-    for _ in range(repeat):
-        start = time.perf_counter()
-        fn(path)
-        runs.append(time.perf_counter() - start)
-    return statistics.median(runs)
+def peak_rss_of_check(path: Path) -> float:
+    """Peak RSS (MiB) of a fresh process that checks ``path``."""
+    out = subprocess.run([sys.executable, __file__, "--rss-child", str(path)], capture_output=True, text=True,
+                         check=True).stdout
+    return float(out.split()[-1])
 
 
-def main() -> None:
-    cycles = int(sys.argv[1]) if len(sys.argv) > 1 else 500
+def main() -> int:
+    parser = arguments(__doc__.splitlines()[0])
+    parser.add_argument("--frames", type=int, help="frames in the trace (default 1,000,000; --smoke 5,000)")
+    parser.add_argument("--rss-child", metavar="TRACE", help=argparse_hidden())
+    args = parser.parse_args()
+    if args.rss_child:
+        check_trace(args.rss_child)
+        print(f"{peak_rss_mib():.1f}")
+        return 0
+    frames = args.frames or (5_000 if args.smoke else 1_000_000)
     with tempfile.TemporaryDirectory() as tmp:
-        path = Path(tmp) / "bench.mcap"
-        write_trace(path, cycles)
-        messages = raw_mcap(path)
-        size = path.stat().st_size
-        verdict = check_trace(path).run.verdict
-        base = timed(raw_mcap, path)
-        reader = timed(our_reader, path)
-        check = timed(checker, path)
-    print(f"trace: {cycles} cycles, {messages} messages, {size} bytes, "
-          f"verdict {verdict}")
-    print(f"{'stage':<28} {'s':>8} {'µs/msg':>8} {'x raw mcap':>11}")
-    for name, seconds in (("raw mcap iteration", base), ("open_trace records", reader), ("check_trace", check)):
-        print(f"{name:<28} {seconds:8.3f} {seconds / messages * 1e6:8.1f} {seconds / base:11.1f}")
-    print(f"checking costs {check / reader:.1f}x reading with our reader")
+        big, small = Path(tmp) / "big.mcap", Path(tmp) / "small.mcap"
+        frames = write_trace(big, frames)
+        small_frames = write_trace(small, frames // 10)
+        run = check_trace(big).run
+        assert run.verdict == "PASS" and run.frames == frames, (run.verdict, run.frames)
+        times = interleaved({"floor": lambda: floor(big), "check": lambda: checked(big)})
+        rss_big, rss_small = peak_rss_of_check(big), peak_rss_of_check(small)
+        size = big.stat().st_size
+    figures = [
+        figure(f"check {frames:,} frames", times["check"], "s", times["floor"], "<= 3"),
+        figure("check per frame", times["check"] / frames * 1e6, "µs", times["floor"] / frames * 1e6),
+        figure(f"peak RSS checking {frames:,} vs {small_frames:,} frames", rss_big, "MiB", rss_small, "<= 1.2"),
+    ]
+    finish(figures, args, f"trace: {frames:,} frames, {size / 1e6:.1f} MB, verdict {run.verdict}; "
+                          "baseline = mcap read + json.loads of every message (same file, same run)")
+    return 0
+
+
+def argparse_hidden() -> str:
+    import argparse
+    return argparse.SUPPRESS
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

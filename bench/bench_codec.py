@@ -2,12 +2,18 @@
 
 Baseline: split the frame on commas and convert every field with int()/float() — no
 layout, no validation. The codec's parse and format are timed on the same frames in the
-same run, so the printed ratios survive a noisy machine. Run: python bench/bench_codec.py
+same run, so the printed ratios survive a noisy machine. No target: the figures show where a
+frame's cost goes (issue 11 judges the whole check, bench_check.py).
+
+    python bench/bench_codec.py [--smoke] [--json PATH]
 """
 from __future__ import annotations
 
 import statistics
+import sys
 import time
+
+from benchlib import arguments, figure, finish
 
 from arcsmm.conformance.protocol import codec
 from arcsmm.conformance.protocol import messages as m
@@ -37,19 +43,23 @@ def timed(fn, arg, repeat: int = 7, number: int = 2000) -> float:
     return statistics.median(runs)
 
 
-def main() -> None:
-    print(f"{'frame':<24} {'baseline µs':>12} {'parse µs':>10} {'ratio':>7} {'format µs':>10} {'ratio':>7}")
+def main() -> int:
+    args = arguments(__doc__.splitlines()[0]).parse_args()
+    number = 100 if args.smoke else 2000
+    figures = []
     for name, frame in FRAMES.items():
         is_request = name.endswith("request")
         parse = codec.parse_request if is_request else codec.parse_response
         parsed = parse(frame)
         fmt = codec.format_request if is_request else codec.format_response
-        base = timed(baseline, frame)
-        t_parse = timed(parse, frame)
-        t_format = timed(fmt, parsed)
-        print(f"{name:<24} {base * 1e6:12.2f} {t_parse * 1e6:10.2f} {t_parse / base:7.1f} "
-              f"{t_format * 1e6:10.2f} {t_format / base:7.1f}")
+        base = timed(baseline, frame, number=number)
+        t_parse = timed(parse, frame, number=number)
+        t_format = timed(fmt, parsed, number=number)
+        figures.append(figure(f"parse {name}", t_parse * 1e6, "µs", base * 1e6))
+        figures.append(figure(f"format {name}", t_format * 1e6, "µs", base * 1e6))
+    finish(figures, args, "baseline = split on commas + int()/float() of every field (same frame, same run)")
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

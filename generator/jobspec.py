@@ -237,6 +237,12 @@ def job_schema() -> dict[str, Any]:
     return json.loads(schema_text())
 
 
+@lru_cache(maxsize=1)
+def _job_validator() -> Any:
+    # Built once: a validator resolves the schema's $refs as it goes and keeps what it resolved.
+    return document_validator(job_schema())
+
+
 def schema_text() -> str:
     return (resources.files("arcsmm.generator") / "job_schema.json").read_text("utf-8")
 
@@ -281,7 +287,7 @@ def validate_jobspec(doc: Any, positions: Positions | None = None, source: str |
     doc = _normalise(copy.deepcopy(doc))
     problems = list(_plain_data_problems(doc, ()))
     if not any(p.message.startswith("keys must be text") for p in problems):   # the schema needs text keys
-        problems += schema_problems(document_validator(job_schema()), doc, positions, skip=[p.path for p in problems])
+        problems += schema_problems(_job_validator(), doc, positions, skip=[p.path for p in problems])
         problems += _python_problems(doc, {p.path for p in problems})
     if problems:
         raise JobSpecError(located(problems, positions), source)

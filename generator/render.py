@@ -121,7 +121,9 @@ def environment() -> jinja2.Environment:
     return env
 
 
+@lru_cache(maxsize=1)
 def library_text() -> str:
+    # Package data does not change under a running process: read once, not once per program.
     try:
         text = (resources.files(TEMPLATE_PACKAGE) / LIBRARY_FILE).read_text("utf-8")
     except FileNotFoundError:
@@ -162,9 +164,14 @@ def _features(spec: JobSpec) -> Features:
     )
 
 
+@lru_cache(maxsize=1)
+def _meanings() -> tuple[tuple[int, str], ...]:
+    return tuple(sorted((code, sc.meaning) for code, sc in status.STATUS_CODES.items()))
+
+
 def status_meanings() -> list[tuple[int, str]]:
     """Code → meaning rows for the program's textmsg table, from conformance/protocol/status.py."""
-    return sorted((code, sc.meaning) for code, sc in status.STATUS_CODES.items())
+    return list(_meanings())
 
 
 def success_code(cmd: int, profile: str) -> int:

@@ -42,7 +42,12 @@ def _bounded_int(text: str) -> int:
     return int(text)
 
 
-class _BoundedLoader(yaml.SafeLoader):
+# libyaml's parser when PyYAML was built with it (wheels are): ~5x faster than the pure-Python one
+# on a job spec, same documents; the constructor (what becomes a value) is SafeLoader's either way.
+_SafeBase: Any = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+
+class _BoundedLoader(_SafeBase):
     """safe_load with bounded integers (size and depth are checked on the result)."""
 
     def construct_yaml_int(self, node: Any) -> int:

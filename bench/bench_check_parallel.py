@@ -1,0 +1,61 @@
+"""Parallel checking: `arcsmm check --jobs N` on 16 traces against `--jobs 1` on the same traces.
+
+    python bench/bench_check_parallel.py [--frames N] [--smoke] [--json PATH]
+
+Sixteen realistic traces (bench/realistic.py, 10,000 frames each by default) are checked by the
+real command, once with one process and once with N = the machine's CPU count, interleaved, median
+of five. The figure is the scaling efficiency, speed-up / N (issue 11: >= 0.8, i.e. a speed-up of
+>= 0.8 x N on N cores); `--jobs auto` (the default) is timed too and must match `--jobs N`.
+"""
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+from benchlib import arguments, figure, finish, interleaved
+from realistic import write_trace
+
+TRACES = 16
+
+
+def check(paths: list[str], jobs: str) -> None:
+    done = subprocess.run([sys.executable, "-m", "arcsmm", "check", "--no-progress", "--format", "json",
+                           "-o", os.devnull, "--jobs", jobs, *paths], capture_output=True, text=True)
+    if done.returncode != 0:
+        raise SystemExit(f"arcsmm check --jobs {jobs} exited {done.returncode}: {done.stderr.strip()}")
+
+
+def main() -> int:
+    parser = arguments(__doc__.splitlines()[0])
+    parser.add_argument("--frames", type=int, help="frames per trace (default 10,000; --smoke 300)")
+    args = parser.parse_args()
+    per_trace = args.frames or (300 if args.smoke else 10_000)
+    cores = os.cpu_count() or 1
+    with tempfile.TemporaryDirectory() as tmp:
+        first = Path(tmp) / "trace00.mcap"
+        frames = write_trace(first, per_trace)
+        paths = [str(first)]
+        for i in range(1, TRACES):   # the same content: every trace costs the same
+            copy = Path(tmp) / f"trace{i:02d}.mcap"
+            copy.write_bytes(first.read_bytes())
+            paths.append(str(copy))
+        times = interleaved({"1": lambda: check(paths, "1"), str(cores): lambda: check(paths, str(cores)),
+                             "auto": lambda: check(paths, "auto")}, repeats=3 if args.smoke else 5)
+    one, many, auto = times["1"], times[str(cores)], times["auto"]
+    speedup = one / many
+    figures = [
+        figure(f"check --jobs {cores} speed-up / {cores} cores", speedup / cores, "", None, ">= 0.8",
+               ratio=speedup / cores),
+        figure(f"check --jobs {cores}, {TRACES} traces", many, "s", one, ratio=many / one),
+        figure(f"check --jobs auto, {TRACES} traces", auto, "s", one, ratio=auto / one),
+    ]
+    finish(figures, args, f"{TRACES} traces x {frames:,} frames; baseline = the same command with --jobs 1 "
+                          f"(same run, interleaved); {cores} CPU(s); speed-up {speedup:.2f}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
