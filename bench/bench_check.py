@@ -44,21 +44,21 @@ def peak_rss_of_check(path: Path) -> float:
 
 def main() -> int:
     parser = arguments(__doc__.splitlines()[0])
-    parser.add_argument("--frames", type=int, help="frames in the trace (default 1,000,000; --smoke 5,000)")
+    parser.add_argument("--frames", type=int, help="frames in the trace (default 1,000,000; --smoke 1,500)")
     parser.add_argument("--rss-child", metavar="TRACE", help=argparse_hidden())
     args = parser.parse_args()
     if args.rss_child:
         check_trace(args.rss_child)
         print(f"{peak_rss_mib():.1f}")
         return 0
-    frames = args.frames or (5_000 if args.smoke else 1_000_000)
+    frames = args.frames or (1_500 if args.smoke else 1_000_000)
     with tempfile.TemporaryDirectory() as tmp:
         big, small = Path(tmp) / "big.mcap", Path(tmp) / "small.mcap"
         frames = write_trace(big, frames)
         small_frames = write_trace(small, frames // 10)
         run = check_trace(big).run
         assert run.verdict == "PASS" and run.frames == frames, (run.verdict, run.frames)
-        times = interleaved({"floor": lambda: floor(big), "check": lambda: checked(big)})
+        times = interleaved({"floor": lambda: floor(big), "check": lambda: checked(big)}, repeats=3 if args.smoke else 5)
         rss_big, rss_small = peak_rss_of_check(big), peak_rss_of_check(small)
         size = big.stat().st_size
     figures = [

@@ -30,9 +30,9 @@ def check(paths: list[str], jobs: str) -> None:
 
 def main() -> int:
     parser = arguments(__doc__.splitlines()[0])
-    parser.add_argument("--frames", type=int, help="frames per trace (default 10,000; --smoke 300)")
+    parser.add_argument("--frames", type=int, help="frames per trace (default 10,000; --smoke 100)")
     args = parser.parse_args()
-    per_trace = args.frames or (300 if args.smoke else 10_000)
+    per_trace = args.frames or (100 if args.smoke else 10_000)
     cores = os.cpu_count() or 1
     with tempfile.TemporaryDirectory() as tmp:
         first = Path(tmp) / "trace00.mcap"
@@ -42,16 +42,19 @@ def main() -> int:
             copy = Path(tmp) / f"trace{i:02d}.mcap"
             copy.write_bytes(first.read_bytes())
             paths.append(str(copy))
-        times = interleaved({"1": lambda: check(paths, "1"), str(cores): lambda: check(paths, str(cores)),
-                             "auto": lambda: check(paths, "auto")}, repeats=3 if args.smoke else 5)
-    one, many, auto = times["1"], times[str(cores)], times["auto"]
+        runs = {"1": lambda: check(paths, "1"), str(cores): lambda: check(paths, str(cores))}
+        if not args.smoke:       # --smoke: one run of each (start-up dominates at CI size)
+            runs["auto"] = lambda: check(paths, "auto")
+        times = interleaved(runs, repeats=1 if args.smoke else 5)
+    one, many = times["1"], times[str(cores)]
     speedup = one / many
     figures = [
         figure(f"check --jobs {cores} speed-up / {cores} cores", speedup / cores, "", None, ">= 0.8",
                ratio=speedup / cores),
         figure(f"check --jobs {cores}, {TRACES} traces", many, "s", one, ratio=many / one),
-        figure(f"check --jobs auto, {TRACES} traces", auto, "s", one, ratio=auto / one),
     ]
+    if "auto" in times:
+        figures.append(figure(f"check --jobs auto, {TRACES} traces", times["auto"], "s", one))
     finish(figures, args, f"{TRACES} traces x {frames:,} frames; baseline = the same command with --jobs 1 "
                           f"(same run, interleaved); {cores} CPU(s); speed-up {speedup:.2f}")
     return 0

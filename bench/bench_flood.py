@@ -1,6 +1,6 @@
 """Fair serving under the full-size floods of issue 13, as ratios against the same client unflooded.
 
-    python bench/bench_flood.py [--cycles N] [--no-results]
+    python bench/bench_flood.py [--cycles N] [--no-results] [--smoke] [--json PATH]
 
 `arcsmm serve --scene certification --trace` runs as a process; bench/flood.py's misbehaving clients
 run in another; a well-behaved robot (this process) does N cycles of 101 + 102, one request at a
@@ -21,7 +21,6 @@ idle at once, nothing of the dead connections is worked through). Figures go to 
 """
 from __future__ import annotations
 
-import argparse
 import os
 import platform
 import signal
@@ -30,6 +29,8 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+
+from benchlib import arguments, figure, finish
 
 from arcsmm.conformance.net.client import RobotClient, timed_cycles
 
@@ -44,6 +45,13 @@ FLOODS = {
               "--resetters", "8", "--reset-rounds", "50", "--reset-bytes", "65536"],
 }
 THROUGH_RECORD = ("pipeline", "mixed")
+# --smoke: the same kinds of flood, small enough for CI (seconds, not minutes).
+SMOKE_FLOODS = {
+    "pipeline": ["--pipeline", "2000", "--read-rate", "20000000", "--silent", "0", "--resetters", "0"],
+    "silent": ["--pipeliners", "0", "--silent", "50000", "--resetters", "0"],
+    "mixed": ["--pipeliners", "2", "--pipeline", "500", "--read-rate", "50000", "--silent", "0",
+              "--resetters", "2", "--reset-rounds", "3", "--reset-bytes", "4096"],
+}
 
 
 def start(args: list[str]) -> tuple[subprocess.Popen, str, int]:
@@ -83,8 +91,8 @@ def first_answer(host: str, port: int) -> float:
     return time.perf_counter() - started
 
 
-def flood_run(name: str, host: str, port: int, count: int) -> dict:
-    flood = subprocess.Popen([sys.executable, str(HERE / "flood.py"), host, str(port), *FLOODS[name],
+def flood_run(name: str, host: str, port: int, count: int, floods: dict = FLOODS) -> dict:
+    flood = subprocess.Popen([sys.executable, str(HERE / "flood.py"), host, str(port), *floods[name],
                               "--seconds", "120"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     assert flood.stdout.readline().strip() == "flooding"
     connect = first_answer(host, port)
@@ -98,10 +106,13 @@ def flood_run(name: str, host: str, port: int, count: int) -> dict:
 
 
 def main() -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--cycles", type=int, default=200, help="cycles of the good client per measurement")
+    parser = arguments(__doc__.splitlines()[0])
+    parser.add_argument("--cycles", type=int, help="cycles of the good client per measurement (default 200; "
+                        "--smoke 10)")
     parser.add_argument("--no-results", action="store_true", help="do not write bench/RESULTS.md")
     args = parser.parse_args()
+    floods = SMOKE_FLOODS if args.smoke else FLOODS
+    args.cycles = args.cycles or (10 if args.smoke else 200)
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         server, host, port = start(["serve", "--port", "0", "--scene", "certification", "--trace",
@@ -111,14 +122,14 @@ def main() -> int:
             quiet = cycles(host, port, args.cycles)
             rows.append(("serve --trace", "none", quiet, None, None))
             for name in FLOODS:
-                result = flood_run(name, host, port, args.cycles)
+                result = flood_run(name, host, port, args.cycles, floods)
                 rows.append(("serve --trace", name, result["latencies"], result["connect"], result["after"]))
             proxy, phost, pport = start(["record", "--listen", "127.0.0.1:0", "--upstream", f"{host}:{port}",
                                          "-o", os.path.join(tmp, "record.mcap")])
             quiet_proxy = cycles(phost, pport, args.cycles)
             rows.append(("record", "none", quiet_proxy, None, None))
             for name in THROUGH_RECORD:
-                result = flood_run(name, phost, pport, args.cycles)
+                result = flood_run(name, phost, pport, args.cycles, floods)
                 rows.append(("record", name, result["latencies"], result["connect"], result["after"]))
         finally:
             proxy_err = stop(proxy) if proxy is not None else ""
@@ -139,8 +150,11 @@ def main() -> int:
                  f"line(s); `socket.send() raised exception.` {warnings} time(s); peers reset for not reading: "
                  f"{resets}; `cannot connect to upstream` {proxy_err.count('cannot connect to upstream')} time(s)")
     report = "\n".join(lines)
-    print(report)
-    if not args.no_results:
+    figures = [figure(f"cycle p99 under {name} flood, {through}", percentile(latencies, 0.99) * 1e3, "ms",
+                      percentile(baseline[through], 0.99) * 1e3)
+               for through, name, latencies, _, _ in rows if name != "none"]
+    finish(figures, args, report + "\n\nbaseline = the same client with no flood, same server, same run")
+    if not (args.no_results or args.smoke or args.json):
         write_results("bench_flood", f"python bench/bench_flood.py --cycles {args.cycles}", report,
                       f"{args.cycles} cycles of 101 + 102 per row (one request outstanding, 20 ms apart); "
                       "`x` = ratio to the same client with no flood in the same run; `new conn` = a new "

@@ -52,9 +52,9 @@ def bare_environment() -> jinja2.Environment:
 
 def main() -> int:
     parser = arguments(__doc__.splitlines()[0])
-    parser.add_argument("--specs", type=int, help="job specs (default 1,000; --smoke 50)")
+    parser.add_argument("--specs", type=int, help="job specs (default 1,000; --smoke 20)")
     args = parser.parse_args()
-    count = args.specs or (50 if args.smoke else 1000)
+    count = args.specs or (20 if args.smoke else 1000)
     texts = spec_texts(count)
     specs = [parse_jobspec(text, "yaml", f"spec{i}") for i, text in enumerate(texts)]
     env = bare_environment()
@@ -74,9 +74,10 @@ def main() -> int:
         for i, text in enumerate(texts):
             parse_jobspec(text, "yaml", f"spec{i}")
 
-    times = interleaved({"bare": bare, "generate": generate, "validate": validate})
-    lint_sample = programs[:7 if args.smoke else 70]    # every kind; lint runs luacheck per program
-    lint = median_time(lambda: [lint_source(p, f"p{i}.lua") for i, p in enumerate(lint_sample)], repeats=5)
+    times = interleaved({"bare": bare, "generate": generate, "validate": validate}, repeats=3 if args.smoke else 5)
+    lint_sample = programs[:1 if args.smoke else 70]    # 70: ten of every kind; lint runs luacheck per program
+    lint = median_time(lambda: [lint_source(p, f"p{i}.lua") for i, p in enumerate(lint_sample)],
+                       repeats=1 if args.smoke else 5)
     render_sample = median_time(lambda: [template.render(**context) for template, context in jobs[:len(lint_sample)]])
     figures = [
         figure(f"generate {count:,} specs (validate + render)", times["generate"], "s", times["bare"], "<= 2"),

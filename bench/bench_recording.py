@@ -1,6 +1,6 @@
 """Memory of a long recording: `arcsmm serve --trace` over 20,000 short connections in a row.
 
-    python bench/bench_recording.py [--connections N] [--split-every D] [--no-results]
+    python bench/bench_recording.py [--connections N] [--split-every D] [--no-results] [--smoke] [--json PATH]
 
 A robot that reconnects every cycle makes ~86,000 connections a day. Each connection here opens,
 sends one 901, reads the answer and closes. The server's resident memory (VmRSS of the process) is
@@ -12,7 +12,6 @@ connections took RSS from 74.1 to 82.5 MB (~0.7 KB each). The figures go to benc
 """
 from __future__ import annotations
 
-import argparse
 import glob
 import os
 import signal
@@ -26,6 +25,7 @@ from pathlib import Path
 from mcap.reader import make_reader
 
 from bench_flood import write_results
+from benchlib import arguments, figure, finish
 
 WARM_UP = 5000
 STEP = 5000
@@ -51,12 +51,16 @@ def connections(host: str, port: int, count: int) -> None:
 
 
 def main() -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--connections", type=int, default=20_000)
+    global WARM_UP, STEP
+    parser = arguments(__doc__.splitlines()[0])
+    parser.add_argument("--connections", type=int, help="measured connections (default 20,000; --smoke 400)")
     parser.add_argument("--split-every", metavar="DURATION", help="also pass --split-every to serve")
     parser.add_argument("--no-results", action="store_true", help="do not write bench/RESULTS.md")
     parser.add_argument("--label", help="added to the RESULTS.md section name (e.g. another commit's run)")
     args = parser.parse_args()
+    if args.smoke:
+        WARM_UP, STEP = 200, 200
+    args.connections = args.connections or (400 if args.smoke else 20_000)
     with tempfile.TemporaryDirectory() as tmp:
         trace = os.path.join(tmp, "many.mcap")
         extra = ["--split-every", args.split_every] if args.split_every else []
@@ -100,8 +104,11 @@ def main() -> int:
         f"trace            {len(files)} file(s), {size / 1e6:.1f} MB, {chunks} chunk(s) "
         f"for {args.connections + WARM_UP} connections",
     ])
-    print(report)
-    if not args.no_results:
+    figures = [figure(f"server RSS after {args.connections:,} more connections", after / 1024, "MiB", before / 1024),
+               figure("server RSS growth per connection", growth * 1024 / args.connections, "bytes"),
+               figure("connections per second, serve --trace", args.connections / elapsed, "1/s")]
+    finish(figures, args, report)
+    if not (args.no_results or args.smoke or args.json):
         command = "python bench/bench_recording.py" + (f" --connections {args.connections}"
                                                        if args.connections != 20_000 else "")
         command += f" --split-every {args.split_every}" if args.split_every else ""
