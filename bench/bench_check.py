@@ -2,13 +2,14 @@
 
     python bench/bench_check.py [--frames N] [--smoke] [--json PATH]
 
-The trace (bench/realistic.py) is cycles as a cell runs them: 101 + 601 + 102 batches of 20
-points, a 105 path, Mech-Viz 205 paths + 206 + 210 waypoints with plan data, 1,000,000 frames by
-default. The floor, timed in the same run and interleaved with the check: the ``mcap`` package's
-reader plus ``json.loads`` of every message of the same file, the least any checker must do.
-Memory: the peak RSS of a fresh process checking N frames against one checking N / 10 (flat:
-the checker holds per-connection state only). Targets (issue 11): check <= 3x the floor, RSS
-ratio <= 1.2.
+The traces (bench/realistic.py) are cycles as a cell runs them: 101 + 601 + 102 batches of 20
+points, a 105 path, Mech-Viz 205 paths + 206 + 210 waypoints with plan data: N = 1,000,000 frames
+by default and N / 10. The floor: the ``mcap`` package's reader plus ``json.loads`` of every
+message of the same file, the least any checker must do. On the N / 10 trace the check and the
+floor are timed interleaved, median of five; the N-frame trace is checked once, by a fresh process
+that also reports its peak RSS (one run of each: five would take most of an hour), and its floor
+once. Memory: that peak RSS against the one of a fresh process checking N / 10 frames (flat: the
+checker holds per-connection state only). Targets (issue 11): check <= 3x the floor, RSS <= 1.2x.
 """
 from __future__ import annotations
 
@@ -16,11 +17,12 @@ import json
 import subprocess
 import sys
 import tempfile
+import time
 from pathlib import Path
 
 from mcap.reader import make_reader
 
-from benchlib import arguments, figure, finish, interleaved, peak_rss_mib
+from benchlib import arguments, figure, finish, interleaved, median_time, peak_rss_mib
 from realistic import write_trace
 
 from arcsmm.conformance.report.checking import check_trace
@@ -35,11 +37,12 @@ def checked(path: Path) -> int:
     return check_trace(path).run.frames
 
 
-def peak_rss_of_check(path: Path) -> float:
-    """Peak RSS (MiB) of a fresh process that checks ``path``."""
+def fresh_check(path: Path) -> tuple[float, float]:
+    """Seconds and peak RSS (MiB) of a fresh process that checks ``path``."""
     out = subprocess.run([sys.executable, __file__, "--rss-child", str(path)], capture_output=True, text=True,
                          check=True).stdout
-    return float(out.split()[-1])
+    seconds, rss = out.split()[-2:]
+    return float(seconds), float(rss)
 
 
 def main() -> int:
@@ -48,25 +51,31 @@ def main() -> int:
     parser.add_argument("--rss-child", metavar="TRACE", help=argparse_hidden())
     args = parser.parse_args()
     if args.rss_child:
+        started = time.perf_counter()
         check_trace(args.rss_child)
-        print(f"{peak_rss_mib():.1f}")
+        print(f"{time.perf_counter() - started:.3f} {peak_rss_mib():.1f}")
         return 0
     frames = args.frames or (1_500 if args.smoke else 1_000_000)
     with tempfile.TemporaryDirectory() as tmp:
         big, small = Path(tmp) / "big.mcap", Path(tmp) / "small.mcap"
         frames = write_trace(big, frames)
         small_frames = write_trace(small, frames // 10)
-        run = check_trace(big).run
-        assert run.verdict == "PASS" and run.frames == frames, (run.verdict, run.frames)
-        times = interleaved({"floor": lambda: floor(big), "check": lambda: checked(big)}, repeats=3 if args.smoke else 5)
-        rss_big, rss_small = peak_rss_of_check(big), peak_rss_of_check(small)
+        run = check_trace(small).run
+        assert run.verdict == "PASS" and run.frames == small_frames, (run.verdict, run.frames)
+        times = interleaved({"floor": lambda: floor(small), "check": lambda: checked(small)},
+                            repeats=3 if args.smoke else 5)
+        big_floor = median_time(lambda: floor(big), repeats=1)
+        big_check, rss_big = fresh_check(big)
+        _, rss_small = fresh_check(small)
         size = big.stat().st_size
     figures = [
-        figure(f"check {frames:,} frames", times["check"], "s", times["floor"], "<= 3"),
-        figure("check per frame", times["check"] / frames * 1e6, "µs", times["floor"] / frames * 1e6),
+        figure(f"check {small_frames:,} frames (median of {3 if args.smoke else 5})", times["check"], "s",
+               times["floor"], "<= 3"),
+        figure("check per frame", times["check"] / small_frames * 1e6, "µs", times["floor"] / small_frames * 1e6),
+        figure(f"check {frames:,} frames (one run, fresh process)", big_check, "s", big_floor, "<= 3"),
         figure(f"peak RSS checking {frames:,} vs {small_frames:,} frames", rss_big, "MiB", rss_small, "<= 1.2"),
     ]
-    finish(figures, args, f"trace: {frames:,} frames, {size / 1e6:.1f} MB, verdict {run.verdict}; "
+    finish(figures, args, f"traces: {frames:,} frames ({size / 1e6:.1f} MB) and {small_frames:,}, verdict {run.verdict}; "
                           "baseline = mcap read + json.loads of every message (same file, same run)")
     return 0
 

@@ -2,7 +2,7 @@
 
     python bench/bench_check_parallel.py [--frames N] [--smoke] [--json PATH]
 
-Sixteen realistic traces (bench/realistic.py, 10,000 frames each by default) are checked by the
+Sixteen realistic traces (bench/realistic.py, 5,000 frames each by default) are checked by the
 real command, once with one process and once with N = the machine's CPU count, interleaved, median
 of five. The figure is the scaling efficiency, speed-up / N (issue 11: >= 0.8, i.e. a speed-up of
 >= 0.8 x N on N cores); `--jobs auto` (the default) is timed too and must match `--jobs N`.
@@ -30,9 +30,9 @@ def check(paths: list[str], jobs: str) -> None:
 
 def main() -> int:
     parser = arguments(__doc__.splitlines()[0])
-    parser.add_argument("--frames", type=int, help="frames per trace (default 10,000; --smoke 100)")
+    parser.add_argument("--frames", type=int, help="frames per trace (default 5,000; --smoke 100)")
     args = parser.parse_args()
-    per_trace = args.frames or (100 if args.smoke else 10_000)
+    per_trace = args.frames or (100 if args.smoke else 5_000)
     cores = os.cpu_count() or 1
     with tempfile.TemporaryDirectory() as tmp:
         first = Path(tmp) / "trace00.mcap"

@@ -75,7 +75,7 @@ def main() -> int:
             parse_jobspec(text, "yaml", f"spec{i}")
 
     times = interleaved({"bare": bare, "generate": generate, "validate": validate}, repeats=3 if args.smoke else 5)
-    lint_sample = programs[:1 if args.smoke else 70]    # 70: ten of every kind; lint runs luacheck per program
+    lint_sample = programs[:1 if args.smoke else 14]    # 14: two of every kind; lint runs luacheck per program
     lint = median_time(lambda: [lint_source(p, f"p{i}.lua") for i, p in enumerate(lint_sample)],
                        repeats=1 if args.smoke else 5)
     render_sample = median_time(lambda: [template.render(**context) for template, context in jobs[:len(lint_sample)]])
