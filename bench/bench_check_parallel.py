@@ -22,8 +22,9 @@ TRACES = 16
 
 
 def check(paths: list[str], jobs: str) -> None:
+    report = Path(paths[0]).with_name(f"report-{jobs}.json")
     done = subprocess.run([sys.executable, "-m", "arcsmm", "check", "--no-progress", "--format", "json",
-                           "-o", os.devnull, "--jobs", jobs, *paths], capture_output=True, text=True)
+                           "-o", str(report), "--jobs", jobs, *paths], capture_output=True, text=True)
     if done.returncode != 0:
         raise SystemExit(f"arcsmm check --jobs {jobs} exited {done.returncode}: {done.stderr.strip()}")
 

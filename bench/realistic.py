@@ -44,14 +44,6 @@ class _Recorder:
     fetch_all = SyntheticTrace.fetch_all
 
 
-def cycle_frames() -> int:
-    """Frames (requests + responses) in one cycle."""
-    with SyntheticTrace("/dev/null", compress=False) as t:
-        rec = _Recorder(t)
-        _cycle(rec)  # type: ignore[arg-type]
-        return 2 * len(rec.frames)
-
-
 def write_trace(path: Path, frames: int) -> int:
     """Write about ``frames`` frames (whole cycles, on one connection); returns the frame count."""
     with SyntheticTrace(path) as t:

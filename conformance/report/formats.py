@@ -396,6 +396,12 @@ def write_text(text: str, path: str | os.PathLike[str] | None) -> None:
         sys.stdout.flush()
         return
     target = os.fspath(path)
+    if os.path.exists(target) and not os.path.isfile(target):
+        # A device or FIFO (`-o /dev/null`, a pipe): written in place. Replacing it by a renamed
+        # temporary file would swap /dev/null for a regular file when run as root.
+        with open(target, "w", encoding="utf-8") as out:
+            out.write(text)
+        return
     tmp = f"{target}.tmp{os.getpid()}"
     with open(tmp, "w", encoding="utf-8") as out:
         out.write(text)

@@ -119,7 +119,7 @@ def test_checking_a_trace_does_not_import_scipy_until_a_pose_is_converted():
     # scipy costs ~0.9 s at start; `arcsmm check` of a trace without a scene never needs it.
     import subprocess
     import sys
-    code = ("import sys; import arcsmm.conformance.trace.checking, arcsmm.cli; print('scipy' in sys.modules); "
+    code = ("import sys; import arcsmm.conformance.report.checking, arcsmm.cli; print('scipy' in sys.modules); "
             "from arcsmm.conformance.protocol.poses import rotation_angle_deg; "
             "rotation_angle_deg((0, 0, 0), (0, 0, 1)); print('scipy' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
