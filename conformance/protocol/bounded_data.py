@@ -42,22 +42,28 @@ def _bounded_int(text: str) -> int:
     return int(text)
 
 
-# libyaml's parser when PyYAML was built with it (wheels are): ~5x faster than the pure-Python one
-# on a job spec, same documents; the constructor (what becomes a value) is SafeLoader's either way.
-_SafeBase: Any = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
-
-
-class _BoundedLoader(_SafeBase):
+class _BoundedLoader(yaml.SafeLoader):
     """safe_load with bounded integers (size and depth are checked on the result)."""
 
     def construct_yaml_int(self, node: Any) -> int:
         digits = str(node.value).lstrip("+-").replace("_", "")
         if len(digits) > MAX_INT_DIGITS:
             raise DataLimitError(f"an integer of {len(digits)} digits (at most {MAX_INT_DIGITS})", _position(node))
-        return super().construct_yaml_int(node)
+        return yaml.SafeLoader.construct_yaml_int(self, node)
 
 
 _BoundedLoader.add_constructor("tag:yaml.org,2002:int", _BoundedLoader.construct_yaml_int)
+
+# libyaml's parser when PyYAML was built with it (its wheels are): ~5x faster than the pure-Python
+# one on a job spec, the same nodes; what becomes a value is the same Python constructor. A
+# document it refuses is parsed again by the pure-Python loader, whose error says more ("but got
+# '<stream end>'") and is the one users have always seen.
+_FastBoundedLoader: Any = None
+if hasattr(yaml, "CSafeLoader"):
+    class _FastBoundedLoader(yaml.CSafeLoader):  # type: ignore[no-redef]
+        construct_yaml_int = _BoundedLoader.construct_yaml_int
+
+    _FastBoundedLoader.add_constructor("tag:yaml.org,2002:int", _FastBoundedLoader.construct_yaml_int)
 
 
 def check_depth(doc: Any, limit: int = MAX_DEPTH, max_nodes: int = MAX_NODES) -> None:
@@ -151,7 +157,16 @@ class Positions:
 
 def load_yaml_with_positions(text: str) -> tuple[Any, Positions]:
     """:func:`load_yaml`, and where each value was written."""
-    loader = _BoundedLoader(text)
+    if _FastBoundedLoader is not None:
+        try:
+            return _load_with(_FastBoundedLoader, text)
+        except yaml.YAMLError:
+            pass          # the pure-Python loader below raises its own, fuller message
+    return _load_with(_BoundedLoader, text)
+
+
+def _load_with(loader_class: Any, text: str) -> tuple[Any, Positions]:
+    loader = loader_class(text)
     try:
         node = loader.get_single_node()
         doc = loader.construct_document(node) if node is not None else None
