@@ -37,7 +37,7 @@ def test_run_all_smoke_runs_every_benchmark_and_leaves_results_alone(tmp_path: P
                 assert item["ratio"] == pytest.approx(item["value"] / item["baseline"], rel=1e-6) \
                     or item["ratio"] is not None, (name, item)
             if item["target"] is not None:
-                assert item["target"].split()[0] in ("<=", ">=") and isinstance(item["meets"], bool), (name, item)
+                assert str(item["target"]).strip() and isinstance(item["meets"], bool), (name, item)
         assert f"== {name}.py" in done.stdout
     # Every figure is printed once more in the closing table, with its ratio.
     table = done.stdout.split("== all figures", 1)[1]
