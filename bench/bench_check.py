@@ -1,16 +1,20 @@
-"""Checker throughput, as ratios against reading the same trace without judging it.
+"""Checker throughput and memory, as ratios against merely reading the same trace.
 
-Baselines, measured in the same run on the same file (these machines are noisy, so only the
-ratios mean anything): (1) the ``mcap`` package iterating the raw messages — the least work any
-reader must do; (2) ``open_trace(...).records()`` — our reader's decoding into typed records.
-Then ``check_trace`` — reading plus pairing, state tracking and every rule. The trace is a
-synthetic conversation of CYCLES Mech-Vision pick cycles (101, 601, 102 x3 for 45 points) and
-Mech-Viz cycles (201, 205 x2, 206, 202) from the reference vision system.
-Run: python bench/bench_check.py [CYCLES]
+    python bench/bench_check.py [--frames N] [--smoke] [--json PATH]
+
+The traces (bench/realistic.py) are cycles as a cell runs them: 101 + 601 + 102 batches of 20
+points, a 105 path, Mech-Viz 205 paths + 206 + 210 waypoints with plan data: N = 1,000,000 frames
+by default and N / 10. The floor: the ``mcap`` package's reader plus ``json.loads`` of every
+message of the same file, the least any checker must do. On the N / 10 trace the check and the
+floor are timed interleaved, median of five; the N-frame trace is checked once, by a fresh process
+that also reports its peak RSS (one run of each: five would take most of an hour), and its floor
+once. Memory: that peak RSS against the one of a fresh process checking N / 10 frames (flat: the
+checker holds per-connection state only). Targets (issue 11): check <= 3x the floor, RSS <= 1.2x.
 """
 from __future__ import annotations
 
-import statistics
+import json
+import subprocess
 import sys
 import tempfile
 import time
@@ -18,67 +22,68 @@ from pathlib import Path
 
 from mcap.reader import make_reader
 
-from arcsmm.conformance.trace.synthetic import SyntheticTrace
+from benchlib import arguments, figure, finish, interleaved, median_time, peak_rss_mib
+from realistic import write_trace
+
 from arcsmm.conformance.report.checking import check_trace
-from arcsmm.conformance.trace.reader import open_trace
-
-Z6 = "0,0,0,0,0,0"
 
 
-def write_trace(path: Path, cycles: int) -> None:
-    with SyntheticTrace(path) as t:
-        t.open()
-        for _ in range(cycles):
-            t.ask(f"101,1,0,0,{Z6}")
-            t.ask("601")
-            t.fetch_all("102,1")
-            t.ask("202")
-            t.ask(f"201,0,{Z6}")
-            t.fetch_all("205,1")
-            t.ask("206,1")
-        t.close()
-
-
-def raw_mcap(path: Path) -> int:
+def floor(path: Path) -> int:
     with open(path, "rb") as f:
-        return sum(1 for _ in make_reader(f).iter_messages())
+        return sum(1 for _, _, message in make_reader(f).iter_messages() if json.loads(message.data) is not None)
 
 
-def our_reader(path: Path) -> int:
-    return sum(1 for _ in open_trace(path).records())
-
-
-def checker(path: Path) -> int:
+def checked(path: Path) -> int:
     return check_trace(path).run.frames
 
 
-def timed(fn, path: Path, repeat: int = 5) -> float:
-    runs = []
-    for _ in range(repeat):
-        start = time.perf_counter()
-        fn(path)
-        runs.append(time.perf_counter() - start)
-    return statistics.median(runs)
+def fresh_check(path: Path) -> tuple[float, float]:
+    """Seconds and peak RSS (MiB) of a fresh process that checks ``path``."""
+    out = subprocess.run([sys.executable, __file__, "--rss-child", str(path)], capture_output=True, text=True,
+                         check=True).stdout
+    seconds, rss = out.split()[-2:]
+    return float(seconds), float(rss)
 
 
-def main() -> None:
-    cycles = int(sys.argv[1]) if len(sys.argv) > 1 else 500
+def main() -> int:
+    parser = arguments(__doc__.splitlines()[0])
+    parser.add_argument("--frames", type=int, help="frames in the trace (default 1,000,000; --smoke 1,500)")
+    parser.add_argument("--rss-child", metavar="TRACE", help=argparse_hidden())
+    args = parser.parse_args()
+    if args.rss_child:
+        started = time.perf_counter()
+        check_trace(args.rss_child)
+        print(f"{time.perf_counter() - started:.3f} {peak_rss_mib():.1f}")
+        return 0
+    frames = args.frames or (1_500 if args.smoke else 1_000_000)
     with tempfile.TemporaryDirectory() as tmp:
-        path = Path(tmp) / "bench.mcap"
-        write_trace(path, cycles)
-        messages = raw_mcap(path)
-        size = path.stat().st_size
-        verdict = check_trace(path).run.verdict
-        base = timed(raw_mcap, path)
-        reader = timed(our_reader, path)
-        check = timed(checker, path)
-    print(f"trace: {cycles} cycles, {messages} messages, {size} bytes, "
-          f"verdict {verdict}")
-    print(f"{'stage':<28} {'s':>8} {'µs/msg':>8} {'x raw mcap':>11}")
-    for name, seconds in (("raw mcap iteration", base), ("open_trace records", reader), ("check_trace", check)):
-        print(f"{name:<28} {seconds:8.3f} {seconds / messages * 1e6:8.1f} {seconds / base:11.1f}")
-    print(f"checking costs {check / reader:.1f}x reading with our reader")
+        big, small = Path(tmp) / "big.mcap", Path(tmp) / "small.mcap"
+        frames = write_trace(big, frames)
+        small_frames = write_trace(small, frames // 10)
+        run = check_trace(small).run
+        assert run.verdict == "PASS" and run.frames == small_frames, (run.verdict, run.frames)
+        times = interleaved({"floor": lambda: floor(small), "check": lambda: checked(small)},
+                            repeats=3 if args.smoke else 5)
+        big_floor = median_time(lambda: floor(big), repeats=1)
+        big_check, rss_big = fresh_check(big)
+        _, rss_small = fresh_check(small)
+        size = big.stat().st_size
+    figures = [
+        figure(f"check {small_frames:,} frames (median of {3 if args.smoke else 5})", times["check"], "s",
+               times["floor"], "<= 3"),
+        figure("check per frame", times["check"] / small_frames * 1e6, "µs", times["floor"] / small_frames * 1e6),
+        figure(f"check {frames:,} frames (one run, fresh process)", big_check, "s", big_floor, "<= 3"),
+        figure(f"peak RSS checking {frames:,} vs {small_frames:,} frames", rss_big, "MiB", rss_small, "<= 1.2"),
+    ]
+    finish(figures, args, f"traces: {frames:,} frames ({size / 1e6:.1f} MB) and {small_frames:,}, verdict {run.verdict}; "
+                          "baseline = mcap read + json.loads of every message (same file, same run)")
+    return 0
+
+
+def argparse_hidden() -> str:
+    import argparse
+    return argparse.SUPPRESS
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())
