@@ -72,7 +72,7 @@ def replay_main(args: argparse.Namespace) -> int:
         replay_against,
         replay_serve,
     )
-    from ..conformance.replay.against import TargetUnreachable
+    from ..conformance.net.client import TargetUnreachable
     from ..conformance.trace.reader import TraceRefused
 
     try:

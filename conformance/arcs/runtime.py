@@ -27,7 +27,8 @@ from .bindings import global_entries, sched_entries, stub_entries
 from .kinematics import ToyArm, compose, invert
 from .lua_boot import BOOT_LUA
 from .motion import MotionQueue, RobotState
-from .sockets import SocketOpen, SocketTable, TraceSink
+from ..trace.sink import RunTraceSink
+from .sockets import SocketOpen, SocketTable
 from .variants import ControllerVariant, resolve
 
 log = logging.getLogger(__name__)
@@ -111,7 +112,7 @@ class ArcsRuntime:
         self,
         target: str | tuple[str, int] | None = None,
         *,
-        trace: TraceSink | None = None,
+        trace: RunTraceSink | None = None,
         clock: Clock | None = None,
         realtime: bool = False,
         budgets: Budgets = Budgets(),

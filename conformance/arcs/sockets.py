@@ -13,23 +13,15 @@ import logging
 import select
 import socket
 from dataclasses import dataclass, field
-from typing import Callable, Protocol
+from typing import Callable
+
+from ..trace.sink import FrameSink
 
 log = logging.getLogger(__name__)
 
 FRAME_END = b"\r"
 REQUEST = "request"
 RESPONSE = "response"
-
-
-class TraceSink(Protocol):
-    """What the runtime writes to: the lead wires the MCAP TraceWriter in; tests use MemoryTrace."""
-
-    def frame(self, conn: int, direction: str, data: bytes, log_time_ns: int, partial: bool = False) -> None: ...
-
-    def connection(self, conn: int, event: str, peer: str, log_time_ns: int) -> None: ...
-
-    def program_event(self, event: dict, log_time_ns: int) -> None: ...
 
 
 @dataclass(frozen=True)
@@ -69,7 +61,7 @@ class SocketTable:
     def __init__(
         self,
         target: tuple[str, int] | None,
-        sink: TraceSink | None,
+        sink: FrameSink | None,
         now_ns: Callable[[], int],
         *,
         record_wire: bool = True,

@@ -8,7 +8,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any
 
-from .sockets import TraceSink
+from ..trace.sink import RunTraceSink
 
 
 @dataclass(frozen=True)
@@ -55,7 +55,7 @@ class MemoryTrace:
 class FanOut:
     """Write every record to each sink in order (e.g. the MCAP writer and a MemoryTrace)."""
 
-    sinks: list[TraceSink]
+    sinks: list[RunTraceSink]
 
     def frame(self, conn: int, direction: str, data: bytes, log_time_ns: int, partial: bool = False) -> None:
         for sink in self.sinks:

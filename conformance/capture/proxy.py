@@ -15,7 +15,8 @@ from typing import Any
 
 from ..protocol.clock import Clock, WallClock
 from ..protocol.framing import FrameSplitter
-from ..net.server import TraceSink, format_address
+from ..net.server import format_address
+from ..trace.sink import LiveTraceSink
 from ..net.tcp_service import (
     FRAMES_PER_TURN,
     READ_CHUNK,
@@ -53,7 +54,7 @@ class RecordingProxy(TcpService):
     """Listen on ``listen``; relay each connection to ``upstream``; record into ``trace``."""
 
     def __init__(self, listen_host: str, listen_port: int, upstream_host: str, upstream_port: int,
-                 trace: TraceSink | None = None, clock: Clock | None = None,
+                 trace: LiveTraceSink | None = None, clock: Clock | None = None,
                  connect_timeout: float = CONNECT_TIMEOUT_S) -> None:
         self.upstream_host = upstream_host
         self.upstream_port = upstream_port
@@ -218,7 +219,7 @@ class ProxyThread(ServiceThread):
     """A :class:`RecordingProxy` on its own event loop in a daemon thread (tests, in-process use).
     ``stop()`` closes every connection (recorded); the caller closes the trace."""
 
-    def __init__(self, upstream: tuple[str, int], trace: TraceSink | None = None,
+    def __init__(self, upstream: tuple[str, int], trace: LiveTraceSink | None = None,
                  listen: tuple[str, int] = ("127.0.0.1", 0), **kwargs: Any) -> None:
         self.proxy = RecordingProxy(listen[0], listen[1], upstream[0], upstream[1], trace, **kwargs)
         super().__init__(self.proxy, "arcsmm-proxy")

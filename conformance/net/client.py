@@ -26,8 +26,14 @@ class ClientError(Exception):
         self.cause = cause          # connect | timeout | closed | parse | echo
 
 
+class TargetUnreachable(Exception):
+    """The vision system under test accepted no connection at the start (``replay --against`` and
+    ``certify`` exit 2 with this one line)."""
+
+
 @dataclass(frozen=True)
-class Exchange:
+class RoundTrip:
+    """One request as sent and the reply frame read for it, parsed."""
     request: bytes
     response: bytes
     parsed: m.Response
@@ -164,7 +170,7 @@ class RobotClient:
         raise ClientError(f"no complete reply within {wait:g} s", "timeout")
 
     # ---------------------------------------------------------------- exchanges
-    def exchange(self, request: m.Request | bytes, timeout: float | None = None) -> Exchange:
+    def exchange(self, request: m.Request | bytes, timeout: float | None = None) -> RoundTrip:
         """Send one request and read its reply (with a new connection if per_command)."""
         data = request if isinstance(request, bytes) else codec.format_request(request, self.profile)
         try:
@@ -178,7 +184,7 @@ class RobotClient:
             parsed = codec.parse_response(reply, self.profile, parsed_request)
         except codec.FrameError as exc:
             raise ClientError(f"unparseable reply {reply!r}: {exc}", "parse") from None
-        return Exchange(data, reply, parsed)
+        return RoundTrip(data, reply, parsed)
 
     def request(self, request: m.Request, timeout: float | None = None) -> m.Response:
         ex = self.exchange(request, timeout)

@@ -17,6 +17,7 @@ from typing import Any, Awaitable, Callable, Protocol
 
 from ..protocol.clock import Clock, WallClock
 from ..protocol.codec import Framer, Oversized
+from ..trace.sink import LiveTraceSink
 from .tcp_service import (
     FRAMES_PER_TURN,
     READ_CHUNK,
@@ -34,12 +35,6 @@ log = logging.getLogger("arcsmm.server")
 
 class FrameHandler(Protocol):
     def handle_frame(self, frame: bytes) -> bytes: ...
-
-
-class TraceSink(Protocol):
-    def frame(self, conn: int, direction: str, data: bytes, log_time_ns: int, partial: bool = False) -> None: ...
-    def connection(self, conn: int, event: str, peer: str, log_time_ns: int) -> None: ...
-    def flush(self) -> None: ...
 
 
 def is_loopback(host: str) -> bool:
@@ -66,7 +61,7 @@ class VisionServer(TcpService):
     """Serve ``handler`` on ``host:port``; ``port=0`` picks a free one."""
 
     def __init__(self, handler: FrameHandler, host: str = "127.0.0.1", port: int = 50000,
-                 trace: TraceSink | None = None, idle_timeout: float | None = None,
+                 trace: LiveTraceSink | None = None, idle_timeout: float | None = None,
                  clock: Clock | None = None, verbose: bool = False) -> None:
         super().__init__(host, port, trace)
         self.handler = handler
@@ -214,7 +209,7 @@ class ServerThread(ServiceThread):
         self.server = VisionServer(handler, host, port, **kwargs)
         super().__init__(self.server, "arcsmm-server")
 
-    def attach_trace(self, trace: TraceSink) -> None:
+    def attach_trace(self, trace: LiveTraceSink) -> None:
         """Start recording (the trace's metadata may need the bound address first)."""
         def attach() -> None:
             self.server.trace = trace

@@ -12,12 +12,13 @@ import time
 from dataclasses import dataclass, field
 from typing import Callable
 
-from ..net.client import FrameSocket
+from ..net.client import FrameSocket, TargetUnreachable
 from ..check.findings import FAIL, Finding
 from .compare import compare_response, shown
 from .script import RecordedConnection, RecordedExchange, ReplayScript
 from ..check.rules.catalog import RULES
-from ..net.server import TraceSink, format_address
+from ..net.server import format_address
+from ..trace.sink import FrameSink
 from ..trace.format import TOPIC_REQUEST, TOPIC_RESPONSE
 
 # A recorded pause longer than this is shortened to it: a field trace may sit idle for an hour
@@ -25,10 +26,6 @@ from ..trace.format import TOPIC_REQUEST, TOPIC_RESPONSE
 MAX_PAUSE_S = 30.0
 
 log = logging.getLogger("arcsmm.replay")
-
-
-class TargetUnreachable(Exception):
-    """The vision system could not be connected to at the start (exit 2, one line)."""
 
 
 @dataclass
@@ -52,7 +49,7 @@ class AgainstOutcome:
 class AgainstPlayer:
     """Plays one script. ``sleep`` and ``now_ns`` are injectable so tests need not wait."""
 
-    def __init__(self, script: ReplayScript, options: AgainstOptions, trace: TraceSink,
+    def __init__(self, script: ReplayScript, options: AgainstOptions, trace: FrameSink,
                  sleep: Callable[[float], None] = time.sleep, now_ns: Callable[[], int] = time.time_ns) -> None:
         self.script = script
         self.options = options

@@ -31,7 +31,8 @@ from ..protocol.codec import Framer, Oversized, frame_annotation
 from ..check.findings import FAIL, TRUNCATED, Finding
 from .compare import compare_request, shown
 from .script import RecordedConnection, ReplayScript
-from ..net.server import TraceSink, run_until_signalled
+from ..net.server import run_until_signalled
+from ..trace.sink import LiveTraceSink
 from ..net.tcp_service import (
     FRAMES_PER_TURN,
     READ_CHUNK,
@@ -76,7 +77,7 @@ class ServeOutcome:
 class ServePlayer(TcpService):
     """Listen, answer from the script, record the new conversation, collect divergences."""
 
-    def __init__(self, script: ReplayScript, options: ServeOptions, trace: TraceSink | None,
+    def __init__(self, script: ReplayScript, options: ServeOptions, trace: LiveTraceSink | None,
                  now_ns: Callable[[], int] = time.time_ns) -> None:
         super().__init__(options.host, options.port, trace)   # trace: may be set once bound (it names the address)
         self.script = script

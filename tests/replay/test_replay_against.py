@@ -11,7 +11,7 @@ from mcap.reader import make_reader
 
 from arcsmm.conformance.check.findings import FAIL, PASS, TRUNCATED
 from arcsmm.conformance.replay.session import AgainstOptions, replay_against
-from arcsmm.conformance.replay.against import TargetUnreachable
+from arcsmm.conformance.net.client import TargetUnreachable
 from arcsmm.conformance.trace.reader import TraceRefused, open_trace
 from arcsmm.conformance.trace.records import ConnectionRecord, FrameRecord
 from arcsmm.conformance.vision.system import VisionSystem

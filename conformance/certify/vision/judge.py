@@ -32,8 +32,8 @@ _GENERAL = ("FRM-006", "STS-004", "VAL-005")
 
 
 @dataclass
-class Exchange:
-    """One request frame, the reference model's answer, and what the target did."""
+class CaseExchange:
+    """One request frame of a case, the reference model's answer, and what the target did."""
     step_kind: str
     request: bytes
     request_index: int
@@ -80,7 +80,7 @@ class CaseJudge:
     def unsolicited(self, index: int, data: bytes) -> None:
         self.report("FRM-003", index, "no message without a request", f"unsolicited {show(data)}")
 
-    def exchange(self, ex: Exchange) -> bool:
+    def exchange(self, ex: CaseExchange) -> bool:
         """Judge one reply; False when the conversation cannot go on (framing is broken)."""
         reply, req_text = ex.reply, show(ex.request)
         if reply.kind in ("silent", "closed"):
@@ -131,7 +131,7 @@ class CaseJudge:
             self.report("STS-003", reply.index, f"exactly {echo},{status}", show(data))
         return True
 
-    def _wrong_status(self, ex: Exchange, spec: cat.Command | None, status: int, want: int | None,
+    def _wrong_status(self, ex: CaseExchange, spec: cat.Command | None, status: int, want: int | None,
                       acceptable: tuple, data: bytes) -> None:
         index = ex.reply.index
         shown = " or ".join(str(s) for s in acceptable)
@@ -153,7 +153,7 @@ class CaseJudge:
         self.report("STS-004", index, f"status {shown} (the fixture's answer)", show(data))
 
     # ------------------------------------------------------------------------------ content
-    def _content(self, ex: Exchange, fields: list[str], want: list[str], status: int | None) -> None:
+    def _content(self, ex: CaseExchange, fields: list[str], want: list[str], status: int | None) -> None:
         data, index = ex.reply.data, ex.reply.index
         request = _parse_request(ex.request, self.profile)
         expected = codec.parse_response(ex.expected, self.profile, request)
@@ -186,7 +186,7 @@ class CaseJudge:
             if ex.fetch_id is not None:
                 self._fetch_broken.add(ex.fetch_id)
 
-    def _short_plan(self, ex: Exchange, fields: list[str], expected: m.Response) -> bool:
+    def _short_plan(self, ex: CaseExchange, fields: list[str], expected: m.Response) -> bool:
         """IDX-008 when a Vision Move reply the fixture gives plan data carries another number of
         plan values (located by the custom count the fixture prescribes); True when reported."""
         if not (isinstance(expected, m.PlanWaypoint) and expected.plan is not None):
@@ -197,7 +197,7 @@ class CaseJudge:
         self.report("IDX-008", ex.reply.index, f"{cat.PLAN_DATA_LEN} plan values", f"{plan_len}: {show(ex.reply.data)}")
         return True
 
-    def _shape(self, ex: Exchange, fields: list[str], expected: m.Response, problem: str) -> None:
+    def _shape(self, ex: CaseExchange, fields: list[str], expected: m.Response, problem: str) -> None:
         index, data = ex.reply.index, ex.reply.data
         if self._short_plan(ex, fields, expected):
             return
@@ -210,7 +210,7 @@ class CaseJudge:
             return
         self.report("FRM-006", index, "the field count of the success layout", f"{problem}: {show(data)}")
 
-    def _batching(self, ex: Exchange, request: m.Request | None, got: m.Response, expected: m.Response) -> bool:
+    def _batching(self, ex: CaseExchange, request: m.Request | None, got: m.Response, expected: m.Response) -> bool:
         """IDX-001 / IDX-002 / IDX-003 / IDX-004 on a fetch reply; True when one was reported."""
         index, data = ex.reply.index, ex.reply.data
         items = m.items_in(got)

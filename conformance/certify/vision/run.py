@@ -13,9 +13,10 @@ from ...protocol import catalog as cat
 from ...protocol import codec
 from ...protocol import messages as m
 from ..catalog import Case, VisionStep
-from .judge import CaseJudge, Exchange, merge, readable
+from .judge import CaseExchange, CaseJudge, merge, readable
 from ..cases import Progress, case_run, run_catalogue
-from .wire import CaseConnection, Reply, TargetUnreachable, WireLog
+from ...net.client import TargetUnreachable
+from .wire import CaseConnection, Reply, WireLog
 from ...protocol.codec import Framer, Oversized
 from ...check.findings import ERROR, Finding, harness_error
 from ...report.formats import Run
@@ -226,7 +227,7 @@ class _CaseDriver:
                 self.heard = True
             if oversized is not None and request is log_frames[-1] and reply.index is not None:
                 self.checker_skip.add(reply.index)
-            ex = Exchange(step.kind, request, index, answer, reply, step.status, conn.conn, fetch_id,
+            ex = CaseExchange(step.kind, request, index, answer, reply, step.status, conn.conn, fetch_id,
                           _model_total(self.model, request, self.profile))
             self.judge.start_sent(request, reply)
             if not self.judge.exchange(ex):

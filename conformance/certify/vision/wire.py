@@ -11,12 +11,8 @@ import time
 from dataclasses import dataclass, field
 from typing import Literal
 
-from ...net.client import READ_CHUNK
+from ...net.client import READ_CHUNK, TargetUnreachable
 from ...net.server import format_address
-
-
-class TargetUnreachable(Exception):
-    """The target refused or did not accept a connection (``certify`` exits 2)."""
 
 
 @dataclass
