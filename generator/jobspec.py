@@ -75,14 +75,17 @@ class JobSpecError(DocumentError):
 
 # ----------------------------------------------------------------------------- model
 @dataclass(frozen=True)
-class VisionSystem:
+class VisionEndpoint:
+    """Where the program finds the vision system, and how long it waits for each reply."""
     host: str
     port: int
     timeout_s: float
 
 
 @dataclass(frozen=True)
-class DoList:
+class DoListFetch:
+    """The program fetches the DO list (106 / 206); ``block_num`` is the block it names where the
+    profile carries one (2.x)."""
     block_num: int
 
 
@@ -96,7 +99,7 @@ class VisionConfig:
     predefined_jps_deg: tuple[float, ...] | None
     path_pose: str | None
     notify: bool
-    do_list: DoList | None
+    do_list: DoListFetch | None
 
     @property
     def send_pose_type(self) -> int:
@@ -132,7 +135,7 @@ class VizConfig:
     stop_before: bool
     stop_after: bool
     notify: bool
-    do_list: DoList | None
+    do_list: DoListFetch | None
 
     @property
     def send_pose_type(self) -> int:
@@ -208,7 +211,7 @@ class JobSpec:
     description: str
     log_prefix: str
     label_names: tuple[LabelName, ...]
-    vision_system: VisionSystem
+    vision_system: VisionEndpoint
     vision: VisionConfig | None
     viz: VizConfig | None
     robot: RobotConfig | None
@@ -410,8 +413,8 @@ def _tuple(v: list | None) -> tuple | None:
     return None if v is None else tuple(float(x) for x in v)
 
 
-def _do_list(d: dict | None) -> DoList | None:
-    return DoList(d["block_num"]) if d else None
+def _do_list(d: dict | None) -> DoListFetch | None:
+    return DoListFetch(d["block_num"]) if d else None
 
 
 def _build(d: dict, canonical: str) -> JobSpec:
@@ -446,7 +449,7 @@ def _build(d: dict, canonical: str) -> JobSpec:
         arcsmm=d["arcsmm"], name=d["name"], kind=d["kind"], profile=d["profile"], cycles=d["cycles"],
         description=d["description"], log_prefix=d["log_prefix"],
         label_names=tuple(LabelName(x["label"], x["name"]) for x in d["label_names"]),
-        vision_system=VisionSystem(vs["host"], vs["port"], float(vs["timeout_s"])),
+        vision_system=VisionEndpoint(vs["host"], vs["port"], float(vs["timeout_s"])),
         vision=vision, viz=viz, robot=robot, calibration=calib,
         on_error=ErrorPolicy(oe["policy"], oe["retries"], float(oe["delay_s"])),
         on_empty=EmptyPolicy(om["policy"], om.get("retries"), float(om["delay_s"])),
