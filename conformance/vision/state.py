@@ -41,26 +41,45 @@ class VisionEvent(Enum):
     NO_RESULT = "no_result"        # a fetch answered the no-result code (1020 / 1002)
 
 
-_V = VisionState
-_VE = VisionEvent
 VISION_TRANSITIONS: Mapping[VisionState, Mapping[VisionEvent, VisionState]] = {
     # A new 101 always opens a new cycle and discards undelivered results (protocol.md §3).
-    _V.IDLE: {_VE.START: _V.STARTED, _VE.START_FAILED: _V.FAILED, _VE.NO_RESULT: _V.IDLE},
+    VisionState.IDLE: {
+        VisionEvent.START: VisionState.STARTED,
+        VisionEvent.START_FAILED: VisionState.FAILED,
+        VisionEvent.NO_RESULT: VisionState.IDLE,
+    },
     # NO_RESULT in STARTED: the run produced nothing (project 2 of the fixture answers 1002).
-    _V.STARTED: {_VE.START: _V.STARTED, _VE.START_FAILED: _V.FAILED, _VE.BATCH: _V.FETCHING,
-                 _VE.LAST_BATCH: _V.DELIVERED, _VE.NO_RESULT: _V.STARTED},
+    VisionState.STARTED: {
+        VisionEvent.START: VisionState.STARTED,
+        VisionEvent.START_FAILED: VisionState.FAILED,
+        VisionEvent.BATCH: VisionState.FETCHING,
+        VisionEvent.LAST_BATCH: VisionState.DELIVERED,
+        VisionEvent.NO_RESULT: VisionState.STARTED,
+    },
     # No NO_RESULT here: all-sent 0 promised more (IDX-003).
-    _V.FETCHING: {_VE.START: _V.STARTED, _VE.START_FAILED: _V.FAILED, _VE.BATCH: _V.FETCHING,
-                  _VE.LAST_BATCH: _V.DELIVERED},
+    VisionState.FETCHING: {
+        VisionEvent.START: VisionState.STARTED,
+        VisionEvent.START_FAILED: VisionState.FAILED,
+        VisionEvent.BATCH: VisionState.FETCHING,
+        VisionEvent.LAST_BATCH: VisionState.DELIVERED,
+    },
     # No BATCH here: after all-sent 1 a repeat gets the no-result code (IDX-003, SEQ-012).
-    _V.DELIVERED: {_VE.START: _V.STARTED, _VE.START_FAILED: _V.FAILED, _VE.NO_RESULT: _V.DELIVERED},
-    _V.FAILED: {_VE.START: _V.STARTED, _VE.START_FAILED: _V.FAILED, _VE.NO_RESULT: _V.FAILED},
+    VisionState.DELIVERED: {
+        VisionEvent.START: VisionState.STARTED,
+        VisionEvent.START_FAILED: VisionState.FAILED,
+        VisionEvent.NO_RESULT: VisionState.DELIVERED,
+    },
+    VisionState.FAILED: {
+        VisionEvent.START: VisionState.STARTED,
+        VisionEvent.START_FAILED: VisionState.FAILED,
+        VisionEvent.NO_RESULT: VisionState.FAILED,
+    },
 }
 
 # The no-result code a Mech-Vision fetch answers in each state that has nothing to deliver
 # (protocol.md §3 decision: never started 1020, started with nothing left 1002).
 VISION_NO_RESULT_CODE: Mapping[VisionState, int] = {
-    _V.IDLE: 1020, _V.STARTED: 1002, _V.DELIVERED: 1002, _V.FAILED: 1002,
+    VisionState.IDLE: 1020, VisionState.STARTED: 1002, VisionState.DELIVERED: 1002, VisionState.FAILED: 1002,
 }
 
 # Fetch families (catalog.Command.fetch) whose completed fetch makes 106 answerable (SEQ-009).
@@ -86,25 +105,39 @@ class VizEvent(Enum):
     NO_RESULT = "no_result"        # a Viz fetch answered 2022
 
 
-_Z = VizState
-_ZE = VizEvent
-_VIZ_ALWAYS = {_ZE.START: _Z.RUNNING, _ZE.START_FAILED: _Z.IDLE, _ZE.STOP: _Z.IDLE}
+# Whatever the state: 201 (re)starts the run, a failed 201 or a 202 ends it.
+_VIZ_ALWAYS = {VizEvent.START: VizState.RUNNING, VizEvent.START_FAILED: VizState.IDLE, VizEvent.STOP: VizState.IDLE}
 VIZ_TRANSITIONS: Mapping[VizState, Mapping[VizEvent, VizState]] = {
     # No SET_BRANCH / SET_INDEX: 203 → 2019, 204 → 2028 while not running (SEQ-006).
-    _Z.IDLE: {**_VIZ_ALWAYS, _ZE.NO_RESULT: _Z.IDLE},
-    _Z.RUNNING: {**_VIZ_ALWAYS, _ZE.SET_BRANCH: _Z.RUNNING, _ZE.SET_INDEX: _Z.RUNNING,
-                 _ZE.BATCH: _Z.FETCHING, _ZE.LAST_BATCH: _Z.PATH_DONE, _ZE.NO_RESULT: _Z.RUNNING},
-    _Z.FETCHING: {**_VIZ_ALWAYS, _ZE.SET_BRANCH: _Z.FETCHING, _ZE.SET_INDEX: _Z.FETCHING,
-                  _ZE.BATCH: _Z.FETCHING, _ZE.LAST_BATCH: _Z.PATH_DONE},
-    _Z.PATH_DONE: {**_VIZ_ALWAYS, _ZE.SET_BRANCH: _Z.PATH_DONE, _ZE.SET_INDEX: _Z.PATH_DONE,
-                   _ZE.NO_RESULT: _Z.PATH_DONE},
+    VizState.IDLE: {**_VIZ_ALWAYS, VizEvent.NO_RESULT: VizState.IDLE},
+    VizState.RUNNING: {
+        **_VIZ_ALWAYS,
+        VizEvent.SET_BRANCH: VizState.RUNNING,
+        VizEvent.SET_INDEX: VizState.RUNNING,
+        VizEvent.BATCH: VizState.FETCHING,
+        VizEvent.LAST_BATCH: VizState.PATH_DONE,
+        VizEvent.NO_RESULT: VizState.RUNNING,
+    },
+    VizState.FETCHING: {
+        **_VIZ_ALWAYS,
+        VizEvent.SET_BRANCH: VizState.FETCHING,
+        VizEvent.SET_INDEX: VizState.FETCHING,
+        VizEvent.BATCH: VizState.FETCHING,
+        VizEvent.LAST_BATCH: VizState.PATH_DONE,
+    },
+    VizState.PATH_DONE: {
+        **_VIZ_ALWAYS,
+        VizEvent.SET_BRANCH: VizState.PATH_DONE,
+        VizEvent.SET_INDEX: VizState.PATH_DONE,
+        VizEvent.NO_RESULT: VizState.PATH_DONE,
+    },
 }
-VIZ_RUNNING_STATES = frozenset({_Z.RUNNING, _Z.FETCHING, _Z.PATH_DONE})
+VIZ_RUNNING_STATES = frozenset({VizState.RUNNING, VizState.FETCHING, VizState.PATH_DONE})
 
 # 206 answers the DO list of the last completed Viz fetch until the next 201, also after 202
 # (protocol.md §4 decision). These events set / clear that availability.
-VIZ_DO_LIST_SET_BY = frozenset({_ZE.LAST_BATCH})
-VIZ_DO_LIST_CLEARED_BY = frozenset({_ZE.START, _ZE.START_FAILED})
+VIZ_DO_LIST_SET_BY = frozenset({VizEvent.LAST_BATCH})
+VIZ_DO_LIST_CLEARED_BY = frozenset({VizEvent.START, VizEvent.START_FAILED})
 
 
 # --------------------------------------------------------------------- 701 calibration
@@ -121,14 +154,16 @@ class CalibEvent(Enum):
     FAILED_TO_REACH = "failed"     # 701,2: answered 7004, the loop ends
 
 
-_C = CalibState
-_CE = CalibEvent
 CALIB_TRANSITIONS: Mapping[CalibState, Mapping[CalibEvent, CalibState]] = {
     # No REACHED_* / FAILED_TO_REACH in IDLE or DONE: a continuation outside a loop (SEQ-011).
-    _C.IDLE: {_CE.START: _C.MOVING},
-    _C.MOVING: {_CE.START: _C.MOVING, _CE.REACHED_NEXT: _C.MOVING, _CE.REACHED_LAST: _C.DONE,
-                _CE.FAILED_TO_REACH: _C.IDLE},
-    _C.DONE: {_CE.START: _C.MOVING},
+    CalibState.IDLE: {CalibEvent.START: CalibState.MOVING},
+    CalibState.MOVING: {
+        CalibEvent.START: CalibState.MOVING,
+        CalibEvent.REACHED_NEXT: CalibState.MOVING,
+        CalibEvent.REACHED_LAST: CalibState.DONE,
+        CalibEvent.FAILED_TO_REACH: CalibState.IDLE,
+    },
+    CalibState.DONE: {CalibEvent.START: CalibState.MOVING},
 }
 
 
