@@ -12,7 +12,7 @@ from ..trace.sink import RunTraceSink
 
 
 @dataclass(frozen=True)
-class TraceRecord:
+class MemoryRecord:
     """One record in causal order: kind is ``frame``, ``connection`` or ``event``."""
 
     kind: str
@@ -28,17 +28,17 @@ class TraceRecord:
 
 @dataclass
 class MemoryTrace:
-    records: list[TraceRecord] = field(default_factory=list)
+    records: list[MemoryRecord] = field(default_factory=list)
 
     def frame(self, conn: int, direction: str, data: bytes, log_time_ns: int, partial: bool = False) -> None:
-        self.records.append(TraceRecord("frame", log_time_ns, conn=conn, direction=direction, data=data,
+        self.records.append(MemoryRecord("frame", log_time_ns, conn=conn, direction=direction, data=data,
                                         partial=partial))
 
     def connection(self, conn: int, event: str, peer: str, log_time_ns: int) -> None:
-        self.records.append(TraceRecord("connection", log_time_ns, conn=conn, event=event, peer=peer))
+        self.records.append(MemoryRecord("connection", log_time_ns, conn=conn, event=event, peer=peer))
 
     def program_event(self, event: dict, log_time_ns: int) -> None:
-        self.records.append(TraceRecord("event", log_time_ns, program_event=event))
+        self.records.append(MemoryRecord("event", log_time_ns, program_event=event))
 
     # -- views for tests and reports -----------------------------------------------------------
     def frames(self, direction: str | None = None) -> list[bytes]:
