@@ -12,6 +12,7 @@ from typing import Any, Iterable
 
 from ..protocol import catalog as cat
 from ..protocol import messages as m
+from ..protocol.numbers import first_int
 from .rules import (
     framing as rules_framing,
     index as rules_index,
@@ -25,7 +26,6 @@ from .observed_program import ObservedProgram, resolve
 from .observed_vision import ObservedVision
 from .reference_replay import ReferenceReplay
 from .rules.catalog import RULE_IDS, RULES
-from .rules.framing import first_int
 from ..trace.records import ConnectionRecord, FindingRecord, FrameRecord, ProgramEventRecord
 
 # How a connection event reads in a finding: "none before connection 1 was closed".

@@ -74,6 +74,12 @@ def parse_int(field: str) -> int:
     return int(text)
 
 
+def first_int(fields: list[str]) -> int | None:
+    """The first field as an integer, None when there is none or it is not one (a command code or
+    a status read tolerantly)."""
+    return parse_int(fields[0]) if fields and is_int_text(fields[0]) else None
+
+
 def parse_number(field: str) -> int | float:
     """Read a field that is a number of either kind (207's value, plan and custom data, a speed):
     an integer when the text has no decimal point, else a float."""

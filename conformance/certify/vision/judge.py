@@ -17,7 +17,7 @@ from ...protocol import messages as m
 from ...protocol import status as st
 from .wire import Reply, WireLog
 from ...check.findings import FAIL, NON_STRICT, Finding
-from ...protocol.numbers import is_int_text, parse_int
+from ...protocol.numbers import first_int, is_int_text, parse_int
 from ...protocol.poses import rotation_angle_deg
 from ...check.reference_replay import FLOAT_TOLERANCE
 from ...check.rules.catalog import RULES
@@ -100,23 +100,23 @@ class CaseJudge:
                         f"a byte that is not ASCII: {show(data)}")
         fields = codec.split_fields(readable(data), tolerant=True)
         want = codec.split_fields(ex.expected, tolerant=True)
-        request_cmd = _first_int(codec.split_fields(ex.request, tolerant=True))
-        echo = _first_int(fields)
+        request_cmd = first_int(codec.split_fields(ex.request, tolerant=True))
+        echo = first_int(fields)
         if request_cmd is not None and echo is None:
             # Garbage where the echo belongs: field 0 is no integer (FRM-002, as the checker says it);
             # which request it answers cannot be told, so the conversation stops here.
-            self.report("FRM-002", reply.index, f"field 0 an integer command code (echoing {_first_int(want)})",
+            self.report("FRM-002", reply.index, f"field 0 an integer command code (echoing {first_int(want)})",
                         show(data))
             return False
-        if request_cmd is not None and echo != _first_int(want):
-            self.report("FRM-004", reply.index, f"a response echoing {_first_int(want)}", show(data))
+        if request_cmd is not None and echo != first_int(want):
+            self.report("FRM-004", reply.index, f"a response echoing {first_int(want)}", show(data))
             return False
         spec = cat.COMMANDS.get(echo) if echo is not None else None
         if spec is not None and not spec.status_field:
             self._content(ex, fields, want, None)
             return True
-        status = _first_int(fields[1:2])
-        want_status = _first_int(want[1:2])
+        status = first_int(fields[1:2])
+        want_status = first_int(want[1:2])
         if status is None:
             self.report("FRM-002", reply.index, "an integer status field", show(data))
             return True
@@ -351,10 +351,6 @@ def show(data: bytes) -> str:
     if data.endswith(b"\r"):
         data = data[:-1]
     return "".join(chr(b) if 0x20 <= b < 0x7F else f"\\x{b:02x}" for b in data)
-
-
-def _first_int(fields: list[str]) -> int | None:
-    return parse_int(fields[0]) if fields and is_int_text(fields[0]) else None
 
 
 def _parse_request(data: bytes, profile: cat.Profile) -> m.Request | None:

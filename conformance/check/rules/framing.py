@@ -13,7 +13,7 @@ from typing import Any
 from ...protocol import catalog as cat
 from ...protocol import codec
 from ...protocol import messages as m
-from ...protocol.numbers import are_plain_numbers, is_float_text, is_int_text, parse_int
+from ...protocol.numbers import are_plain_numbers, first_int, is_float_text, is_int_text
 
 _WHITESPACE = re.compile(r"\s")    # a cheap test before FRM-008 looks field by field
 
@@ -29,10 +29,6 @@ def show(data: bytes | str | None) -> str:
     if data.endswith(b"\r"):
         data = data[:-1]
     return "".join(chr(b) if 0x20 <= b < 0x7F else f"\\x{b:02x}" for b in data)
-
-
-def first_int(fields: list[str]) -> int | None:
-    return parse_int(fields[0]) if fields and is_int_text(fields[0]) else None
 
 
 def read_frame(ctx: Any, rec: Any) -> tuple[list[str], int | None]:
