@@ -8,11 +8,9 @@ from __future__ import annotations
 
 from collections import deque
 from dataclasses import dataclass, field
-from typing import Any, Iterable
+from typing import Iterable
 
 from ..protocol import catalog as cat
-from ..protocol import messages as m
-from ..protocol.numbers import first_int
 from .rules import (
     framing as rules_framing,
     index as rules_index,
@@ -21,101 +19,21 @@ from .rules import (
     trace as rules_trace,
     values as rules_values,
 )
-from .findings import ERROR, FAIL, INAPPLICABLE, NON_STRICT, PASS, TRUNCATED, Finding, worse
-from .observed_program import ObservedProgram, resolve
-from .observed_vision import ObservedVision
+from .context import Exchange, RuleContext
+from .findings import ERROR, FAIL, INAPPLICABLE, NON_STRICT, PASS, TRUNCATED, Finding
+from .observed_program import resolve
 from .reference_replay import ReferenceReplay
-from .rules.catalog import RULE_IDS, RULES
-from ..trace.records import ConnectionRecord, FindingRecord, FrameRecord, ProgramEventRecord
+from ..vision.scene import Scene
+from ..trace.records import ConnectionRecord, FindingRecord, FrameRecord, ProgramEventRecord, TraceProblem, TraceRecord
 
 # How a connection event reads in a finding: "none before connection 1 was closed".
 _ENDED = {"close": "closed", "reset": "reset"}
 
 
 @dataclass
-class Exchange:
-    """One request and, once it arrives, its response; what every rule reads."""
-    conn: int
-    req: FrameRecord
-    req_index: int
-    fields: list[str]                    # request fields, read tolerantly (FRM-001)
-    cmd: int | None                      # the request's first field when it is an integer
-    request: m.Request | None = None     # None when the request could not be parsed
-    expected: m.Response | None = None   # the reference model's answer (scene known)
-    expected_status: int | None = None
-    resp: FrameRecord | None = None
-    resp_index: int | None = None
-    resp_fields: list[str] = field(default_factory=list)
-    resp_cmd: int | None = None
-    response: m.Response | None = None   # None when the response could not be parsed
-    claimed: set[str] = field(default_factory=set)   # rules already reported for this exchange
-
-    @property
-    def status(self) -> int | None:
-        """The response's status field as sent (None for 601 and when it is not an integer)."""
-        spec = cat.COMMANDS.get(self.resp_cmd) if self.resp_cmd is not None else None
-        if spec is not None and not spec.status_field or len(self.resp_fields) < 2:
-            return None
-        return first_int(self.resp_fields[1:])
-
-
-@dataclass
 class ConnState:
     """What belongs to a connection: its request/response pairing."""
     pending: deque[Exchange] = field(default_factory=deque)
-
-
-class Context:
-    """What rule modules see: profile, limits, shared state, and the one way to report."""
-
-    def __init__(self, profile: cat.Profile, max_per_reply: int, replay: ReferenceReplay | None) -> None:
-        self.profile = profile
-        self.max_per_reply = max_per_reply
-        self.replay = replay
-        self.vision = ObservedVision()
-        self.program = ObservedProgram()
-        self.results: dict[str, str] = {rule_id: INAPPLICABLE for rule_id in RULE_IDS}
-        self.out: list[Finding] = []
-        self.index = 0                       # file position of the record being fed
-        self._module_state: dict[str, Any] = {}
-
-    def state(self, key: str, factory: Any) -> Any:
-        """Per-module bookkeeping (e.g. TRC-002's last sequence per channel), made on first use."""
-        value = self._module_state.get(key)
-        if value is None:
-            value = self._module_state[key] = factory()
-        return value
-
-    def judged(self, rule_id: str) -> None:
-        """The rule had something to judge (PASS unless a finding says otherwise)."""
-        if self.results[rule_id] == INAPPLICABLE:
-            self.results[rule_id] = PASS
-
-    def report(self, rule_id: str, record: Any, expected: str | None, observed: str | None, *,
-               side: str | None = None, conn: int | None = None, verdict: str | None = None,
-               index: int | None = None, exchange: Exchange | None = None) -> None:
-        """One finding. ``record`` is the offending frame/event (channel, sequence, log time)."""
-        rule = RULES[rule_id]
-        if verdict is None:
-            verdict = FAIL if rule.level == "MUST" else NON_STRICT
-        if side is None:
-            side = rule.side if rule.side != "both" else _side_of(record)
-        if conn is None:
-            conn = getattr(record, "conn", None)
-        self.results[rule_id] = worse(verdict, self.results[rule_id])
-        if exchange is not None:
-            exchange.claimed.add(rule_id)
-        self.out.append(Finding(
-            rule=rule_id, verdict=verdict, level=rule.level, side=side, conn=conn,
-            channel=getattr(record, "channel", None), sequence=getattr(record, "sequence", None),
-            log_time=getattr(record, "log_time", None), expected=expected, observed=observed,
-            index=self.index if index is None else index,
-        ))
-
-
-def _side_of(record: Any) -> str:
-    direction = getattr(record, "direction", None)
-    return "vision" if direction == "response" else "robot"
 
 
 class Checker:
@@ -127,16 +45,16 @@ class Checker:
     """
 
     def __init__(self, profile: str | cat.Profile | None = None, max_per_reply: int = cat.DEFAULT_MAX_PER_REPLY,
-                 scene: Any = None) -> None:
+                 scene: Scene | None = None) -> None:
         prof = cat.get_profile(profile)
         replay = ReferenceReplay(scene, prof, max_per_reply) if scene is not None else None
-        self.ctx = Context(prof, int(max_per_reply), replay)
+        self.ctx = RuleContext(prof, int(max_per_reply), replay)
         self.conns: dict[int, ConnState] = {}
         self.frames = 0
         self.finished = False
 
     # --- public --------------------------------------------------------------------------------
-    def feed(self, record: Any) -> list[Finding]:
+    def feed(self, record: TraceRecord) -> list[Finding]:
         """Judge one record (a ``trace.records`` record); returns the findings it produced."""
         ctx = self.ctx
         try:
@@ -155,7 +73,7 @@ class Checker:
         ctx.index += 1
         return self._drain()
 
-    def finish(self, complete: bool, problems: Iterable[Any] = ()) -> list[Finding]:
+    def finish(self, complete: bool, problems: Iterable[TraceProblem] = ()) -> list[Finding]:
         """End of the trace. ``complete`` False (truncated) skips end-of-recording judgements."""
         if self.finished:
             return []
@@ -246,7 +164,7 @@ class Checker:
         ctx.program.note_event(rec, call)
 
     # --- internals -----------------------------------------------------------------------------
-    def _harness_error(self, record: Any, exc: Exception) -> None:
+    def _harness_error(self, record: TraceRecord | None, exc: Exception) -> None:
         # The rule that crashed is unknown here; TRC-001 stands for "reading the trace" and the
         # ERROR verdict says the harness, not the implementation, failed.
         self.ctx.report("TRC-001", record, "the checker to judge this record",
@@ -257,4 +175,4 @@ class Checker:
         return out
 
 
-__all__ = ["Checker", "Context", "Exchange", "PASS", "FAIL", "NON_STRICT", "INAPPLICABLE", "TRUNCATED", "ERROR"]
+__all__ = ["Checker", "RuleContext", "Exchange", "PASS", "FAIL", "NON_STRICT", "INAPPLICABLE", "TRUNCATED", "ERROR"]

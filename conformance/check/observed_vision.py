@@ -12,6 +12,7 @@ from typing import Any
 
 from ..protocol import catalog as cat
 from ..protocol import messages as m
+from ..trace.records import FrameRecord
 from ..vision.state import (
     PATH_FAMILIES,
     VIZ_DO_LIST_CLEARED_BY,
@@ -51,7 +52,7 @@ class VmCheck:
     """IDX-004: a Vision Move position to judge once the fetch's total is known."""
     position: int
     before: int                  # waypoints delivered by earlier replies of the fetch
-    ref: Any                     # the Exchange of the reply
+    ref: Any                     # the reply's context.Exchange (not imported: context imports this module)
 
 
 @dataclass
@@ -69,7 +70,7 @@ class Cycle:
     vm_checks: list[VmCheck] = field(default_factory=list)
     set_branch: bool = False             # Viz: 203 sent in this cycle (SEQ-007)
     set_index: bool = False
-    last_fetch: Any = None               # the last fetch request's record (end-of-trace findings)
+    last_fetch: FrameRecord | None = None   # the last fetch request (end-of-trace findings)
 
     def restart(self) -> None:
         self.family_cmd = None
@@ -90,7 +91,7 @@ class ObservedVision:
         # SEQ-010: was the last request a start that succeeded?
         self.last_request_cmd: int | None = None
         self.last_start_ok = False
-        self.calib_ref: Any = None        # the last 701 request's record
+        self.calib_ref: FrameRecord | None = None   # the last 701 request
 
     # --- lookups -------------------------------------------------------------------------------
     def project(self, pid: int) -> Cycle:
@@ -117,7 +118,7 @@ class ObservedVision:
         return self.calib.state is CalibState.MOVING
 
     # --- updates -------------------------------------------------------------------------------
-    def note_request(self, request: m.Request | None, cmd: int | None, ref: Any = None) -> None:
+    def note_request(self, request: m.Request | None, cmd: int | None, ref: FrameRecord | None = None) -> None:
         """Request-side bookkeeping (the robot's choices), after the request rules ran."""
         self.last_request_cmd = cmd
         self.last_start_ok = False

@@ -8,12 +8,14 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass
-from typing import Any
+from collections import deque
 
 from ...protocol import catalog as cat
 from ...protocol import codec
 from ...protocol import messages as m
 from ...protocol.numbers import are_plain_numbers, first_int, is_float_text, is_int_text
+from ...trace.records import FrameRecord
+from ..context import Exchange, RuleContext
 
 _WHITESPACE = re.compile(r"\s")    # a cheap test before FRM-008 looks field by field
 
@@ -31,7 +33,7 @@ def show(data: bytes | str | None) -> str:
     return "".join(chr(b) if 0x20 <= b < 0x7F else f"\\x{b:02x}" for b in data)
 
 
-def read_frame(ctx: Any, rec: Any) -> tuple[list[str], int | None]:
+def read_frame(ctx: RuleContext, rec: FrameRecord) -> tuple[list[str], int | None]:
     """FRM-001, FRM-008 and FRM-002's field syntax; returns the fields read tolerantly and the
     command code (None when the first field is not an integer)."""
     data: bytes = rec.data
@@ -73,16 +75,16 @@ class _FramingState:
     syntax_bad_at: int = -1      # file index of the last frame FRM-002 already reported
 
 
-def _mark_syntax(ctx: Any) -> None:
+def _mark_syntax(ctx: RuleContext) -> None:
     # FRM-002 already reported for this frame: the codec's error on the same field is not new.
     ctx.state("framing", _FramingState).syntax_bad_at = ctx.index
 
 
-def _syntax_reported(ctx: Any) -> bool:
+def _syntax_reported(ctx: RuleContext) -> bool:
     return ctx.state("framing", _FramingState).syntax_bad_at == ctx.index
 
 
-def on_request(ctx: Any, ex: Any, pending: Any) -> None:
+def on_request(ctx: RuleContext, ex: Exchange, pending: deque[Exchange]) -> None:
     """FRM-009 (pipelining), FRM-007, FRM-005 / FRM-002 via the codec; sets ``ex.request``."""
     rec = ex.req
     ctx.judged("FRM-009")
@@ -109,19 +111,19 @@ def on_request(ctx: Any, ex: Any, pending: Any) -> None:
                        f"{ctx.profile.name}", f"{exc}: {show(rec.data)}", exchange=ex)
 
 
-def unsolicited(ctx: Any, rec: Any) -> None:
+def unsolicited(ctx: RuleContext, rec: FrameRecord) -> None:
     ctx.judged("FRM-003")
     ctx.report("FRM-003", rec, f"no message without a request on connection {rec.conn}",
                f"unsolicited {show(rec.data)}")
 
 
-def unanswered(ctx: Any, ex: Any, why: str) -> None:
+def unanswered(ctx: RuleContext, ex: Exchange, why: str) -> None:
     ctx.judged("FRM-003")
     ctx.report("FRM-003", ex.req, f"one response to {show(ex.req.data)}", f"none before {why}",
                side="vision", index=ex.req_index, exchange=ex)
 
 
-def on_response(ctx: Any, ex: Any) -> bool:
+def on_response(ctx: RuleContext, ex: Exchange) -> bool:
     """FRM-003 (pairing) and FRM-004 (echo). False when the echo is wrong."""
     ctx.judged("FRM-003")
     if ex.cmd is None:
@@ -133,7 +135,7 @@ def on_response(ctx: Any, ex: Any) -> bool:
     return ex.resp_cmd is not None
 
 
-def parse_response(ctx: Any, ex: Any) -> None:
+def parse_response(ctx: RuleContext, ex: Exchange) -> None:
     """The response as a typed event; FRM-006 for a success response of the wrong shape."""
     rec = ex.resp
     spec = cat.COMMANDS.get(ex.resp_cmd)

@@ -6,13 +6,13 @@ IDX-007/008/010 run before the codec so they take precedence over FRM-006 (prece
 """
 from __future__ import annotations
 
-from typing import Any
-
 from ...protocol import catalog as cat
 from ...protocol import messages as m
 from ...protocol.numbers import is_int_text, parse_int
-from ..observed_program import FETCH_FUNCTIONS, STORE_READERS
-from ..observed_vision import VisionState, VizState, VmCheck
+from ...trace.records import ProgramEventRecord
+from ..context import Exchange, RuleContext
+from ..observed_program import FETCH_FUNCTIONS, STORE_READERS, Call
+from ..observed_vision import Cycle, VisionState, VizState, VmCheck
 from .framing import show
 from ...vision.state import VisionEvent, VizEvent, fetch_event
 
@@ -21,7 +21,7 @@ PLAN = cat.PLAN_DATA_LEN
 
 
 # ------------------------------------------------------------------------------- requests
-def on_request(ctx: Any, ex: Any) -> None:
+def on_request(ctx: RuleContext, ex: Exchange) -> None:
     request, rec = ex.request, ex.req
     if isinstance(request, (m.SetBranch, m.SetIndex)):
         ctx.judged("IDX-005")
@@ -64,7 +64,7 @@ def _request_range(profile: cat.Profile, r: m.Request) -> str | None:
 
 # ------------------------------------------------------------------- response shapes (pre-codec)
 SHAPED_REPLIES = frozenset({106, 206, 110, 111, 210})   # the replies judged on their raw fields
-def on_response_shape(ctx: Any, ex: Any) -> None:
+def on_response_shape(ctx: RuleContext, ex: Exchange) -> None:
     """IDX-007 / IDX-008 / IDX-010 on the raw fields of a success response."""
     if ex.resp_cmd not in SHAPED_REPLIES:
         return
@@ -97,7 +97,7 @@ def on_response_shape(ctx: Any, ex: Any) -> None:
         _vision_move_tail(ctx, ex, fields[13:], has_plan)
 
 
-def _vision_move_tail(ctx: Any, ex: Any, tail: list[str], has_plan: bool) -> None:
+def _vision_move_tail(ctx: RuleContext, ex: Exchange, tail: list[str], has_plan: bool) -> None:
     rec = ex.resp
     if not has_plan:
         ctx.judged("IDX-010")
@@ -129,7 +129,7 @@ def _vision_move_tail(ctx: Any, ex: Any, tail: list[str], has_plan: bool) -> Non
 
 
 # ------------------------------------------------------------------------------ responses
-def on_response(ctx: Any, ex: Any) -> None:
+def on_response(ctx: RuleContext, ex: Exchange) -> None:
     cmd, response, request = ex.cmd, ex.response, ex.request
     if cmd not in cat.FETCH_COMMANDS:
         return
@@ -160,7 +160,7 @@ def on_response(ctx: Any, ex: Any) -> None:
             cycle.vm_checks.append(VmCheck(position, cycle.fetch_delivered, ex))
 
 
-def _promise(ctx: Any, ex: Any, cycle: Any) -> None:
+def _promise(ctx: RuleContext, ex: Exchange, cycle: Cycle) -> None:
     """IDX-003: all-sent 0 promises more; after all-sent 1 a repeat gets the no-result code."""
     if ex.cmd != cycle.family_cmd:
         return          # a mixed family is the robot's SEQ-003 / SEQ-008
@@ -189,7 +189,7 @@ def _promise(ctx: Any, ex: Any, cycle: Any) -> None:
         ctx.report("IDX-003", ex.resp, expected, show(ex.resp.data), exchange=ex)
 
 
-def after_response(ctx: Any, ex: Any) -> None:
+def after_response(ctx: RuleContext, ex: Exchange) -> None:
     """When a path fetch completed: judge its Vision Move positions (IDX-004)."""
     if ex.cmd not in cat.FETCH_COMMANDS:
         return
@@ -208,7 +208,7 @@ def after_response(ctx: Any, ex: Any) -> None:
 
 
 # ------------------------------------------------------------------------- program events
-def on_event(ctx: Any, rec: Any, call: Any) -> None:
+def on_event(ctx: RuleContext, rec: ProgramEventRecord, call: Call | None) -> None:
     """``call``: the resolved mm_* call of a ``call`` event, else None."""
     if call is None:
         return
@@ -220,7 +220,7 @@ def on_event(ctx: Any, rec: Any, call: Any) -> None:
         _fetch_call(ctx, rec, call)
 
 
-def _store_read(ctx: Any, rec: Any, call: Any) -> None:
+def _store_read(ctx: RuleContext, rec: ProgramEventRecord, call: Call) -> None:
     """IDX-006: indexes within 1..pose_num, and index i yields the i-th point delivered."""
     prog = ctx.program
     if prog.store_failed:
@@ -240,7 +240,7 @@ def _store_read(ctx: Any, rec: Any, call: Any) -> None:
                    f"{rec.name}({index}) returned {got!r}", side="robot")
 
 
-def _fetch_call(ctx: Any, rec: Any, call: Any) -> None:
+def _fetch_call(ctx: RuleContext, rec: ProgramEventRecord, call: Call) -> None:
     """IDX-011: fetch until all-sent 1 or an error; return the count delivered, or 0 after an error."""
     prog = ctx.program
     if call.error is not None or prog.fetch_error:

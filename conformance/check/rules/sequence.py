@@ -5,14 +5,13 @@ use after a failed start is STS-005 / STS-006, not here (precedence 2). Emits th
 """
 from __future__ import annotations
 
-from typing import Any
-
 from ...protocol import catalog as cat
-from ..observed_vision import VisionState, VizState
+from ..context import Exchange, RuleContext
+from ..observed_vision import Cycle, VisionState, VizState
 from .framing import show
 
 
-def on_request(ctx: Any, ex: Any) -> None:
+def on_request(ctx: RuleContext, ex: Exchange) -> None:
     cmd, request, rec = ex.cmd, ex.request, ex.req
     vision = ctx.vision
     if cmd in cat.VISION_FETCHES:
@@ -76,7 +75,7 @@ def on_request(ctx: Any, ex: Any) -> None:
                        f"{show(rec.data)} outside a loop in progress", exchange=ex)
 
 
-def _vision_fetch(ctx: Any, ex: Any, cycle: Any) -> None:
+def _vision_fetch(ctx: RuleContext, ex: Exchange, cycle: Cycle) -> None:
     if cycle.start_failed:
         return                                   # STS-005
     rec, cmd, project = ex.req, ex.cmd, ex.request.project
@@ -95,7 +94,7 @@ def _vision_fetch(ctx: Any, ex: Any, cycle: Any) -> None:
                    show(rec.data), exchange=ex)
 
 
-def _viz_fetch(ctx: Any, ex: Any) -> None:
+def _viz_fetch(ctx: RuleContext, ex: Exchange) -> None:
     viz = ctx.vision.viz
     if viz.start_failed:
         return                                   # STS-006
@@ -115,7 +114,7 @@ def _viz_fetch(ctx: Any, ex: Any) -> None:
                    exchange=ex)
 
 
-def _abandon(ctx: Any, ex: Any, cycle: Any, what: str) -> None:
+def _abandon(ctx: RuleContext, ex: Exchange, cycle: Cycle, what: str) -> None:
     """SEQ-004: a new start (or 202) while a fetch promised more (all-sent 0)."""
     ctx.judged("SEQ-004")
     if cycle.fetch_open:
@@ -124,7 +123,7 @@ def _abandon(ctx: Any, ex: Any, cycle: Any, what: str) -> None:
         cycle.fetch_open = False    # one observation: the abandoned fetch
 
 
-def on_finish(ctx: Any) -> None:
+def on_finish(ctx: RuleContext) -> None:
     """End of a complete trace: an unfinished fetch (SEQ-004) or 701 loop (SEQ-011)."""
     vision = ctx.vision
     cycles = [(f"project {pid}", c) for pid, c in sorted(vision.projects.items())] + [("Mech-Viz", vision.viz)]

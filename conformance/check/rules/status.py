@@ -5,12 +5,12 @@ reference replay supplies the expected status for STS-004. Emits findings only t
 """
 from __future__ import annotations
 
-from typing import Any
-
 from ...protocol import catalog as cat
 from ...protocol import messages as m
 from ...protocol import status as st
-from ..observed_program import STORE_READERS, motion_matches
+from ...trace.records import ProgramEventRecord
+from ..context import Exchange, RuleContext
+from ..observed_program import STORE_READERS, Call, motion_matches
 from .framing import show
 
 _USE_AFTER_FAILED_START = frozenset({102, 105, 110, 111, 106})
@@ -19,7 +19,7 @@ _COMM_ONLY = (range(3001, 3097),)
 
 
 # ------------------------------------------------------------------------------- requests
-def on_request(ctx: Any, ex: Any) -> None:
+def on_request(ctx: RuleContext, ex: Exchange) -> None:
     cmd, request = ex.cmd, ex.request
     if cmd in _USE_AFTER_FAILED_START:
         cycle = ctx.vision.project(request.project)
@@ -49,7 +49,7 @@ def _defined_error(code: int, spec: cat.Command | None) -> bool:
     return 6001 <= code <= 6199 and spec is not None and spec.system == "vision"
 
 
-def on_response(ctx: Any, ex: Any) -> None:
+def on_response(ctx: RuleContext, ex: Exchange) -> None:
     status = ex.status
     if status is None:
         return                     # 601 carries none; otherwise FRM-002 / FRM-006 said why
@@ -84,7 +84,7 @@ def on_response(ctx: Any, ex: Any) -> None:
 
 
 # ------------------------------------------------------------------------- program events
-def on_event(ctx: Any, rec: Any, call: Any) -> None:
+def on_event(ctx: RuleContext, rec: ProgramEventRecord, call: Call | None) -> None:
     """``call``: the resolved mm_* call of a ``call`` event, else None."""
     prog = ctx.program
     if rec.kind == "motion":
@@ -100,7 +100,7 @@ def on_event(ctx: Any, rec: Any, call: Any) -> None:
                        f"{rec.name}({', '.join(map(repr, rec.args))}) after a failed fetch", side="robot")
 
 
-def _g_mm_status(ctx: Any, rec: Any, call: Any) -> None:
+def _g_mm_status(ctx: RuleContext, rec: ProgramEventRecord, call: Call) -> None:
     """STS-007: what g_mm_status must hold when the call returns."""
     prog = ctx.program
     unchanged = prog.status
@@ -128,7 +128,7 @@ def _g_mm_status(ctx: Any, rec: Any, call: Any) -> None:
                    side="robot")
 
 
-def _motion_after_failed_fetch(ctx: Any, rec: Any) -> None:
+def _motion_after_failed_fetch(ctx: RuleContext, rec: ProgramEventRecord) -> None:
     stale = ctx.program.stale_point
     if stale is None:
         return

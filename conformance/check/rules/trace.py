@@ -6,25 +6,26 @@ raises TraceRefused); TRC-003 from whether the file was complete. Judges no prot
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Iterable
+from typing import Iterable
 
 from ...protocol.codec import frame_annotation
 from ..findings import TRUNCATED
-from ...trace.records import ConnectionRecord, FrameRecord
+from ...trace.records import ConnectionRecord, FrameRecord, TraceProblem, TraceRecord
+from ..context import RuleContext
 
 
 @dataclass
 class _TraceState:
     last_sequence: dict[str, int] = field(default_factory=dict)   # per channel (TRC-002)
     last_time: dict[int, int] = field(default_factory=dict)       # per open connection (TRC-004)
-    last_record: Any = None
+    last_record: TraceRecord | None = None
 
 
-def _state(ctx: Any) -> _TraceState:
+def _state(ctx: RuleContext) -> _TraceState:
     return ctx.state("trace", _TraceState)
 
 
-def on_record(ctx: Any, record: Any) -> None:
+def on_record(ctx: RuleContext, record: TraceRecord) -> None:
     st = _state(ctx)
     st.last_record = record
     _sequence(ctx, st, record)
@@ -35,7 +36,7 @@ def on_record(ctx: Any, record: Any) -> None:
         _annotation(ctx, record)
 
 
-def _sequence(ctx: Any, st: _TraceState, record: Any) -> None:
+def _sequence(ctx: RuleContext, st: _TraceState, record: TraceRecord) -> None:
     # TRC-002: per channel, starting at 1, increasing by 1 (a gap means lost frames).
     channel, sequence = record.channel, record.sequence
     ctx.judged("TRC-002")
@@ -47,7 +48,7 @@ def _sequence(ctx: Any, st: _TraceState, record: Any) -> None:
     st.last_sequence[channel] = sequence
 
 
-def _log_time(ctx: Any, st: _TraceState, record: Any, conn: int) -> None:
+def _log_time(ctx: RuleContext, st: _TraceState, record: FrameRecord | ConnectionRecord, conn: int) -> None:
     # TRC-004: log times do not go backwards within a connection (ties are fine).
     ctx.judged("TRC-004")
     previous = st.last_time.get(conn)
@@ -60,7 +61,7 @@ def _log_time(ctx: Any, st: _TraceState, record: Any, conn: int) -> None:
         st.last_time.pop(conn, None)   # connection numbers are unique; keep memory flat
 
 
-def _annotation(ctx: Any, rec: FrameRecord) -> None:
+def _annotation(ctx: RuleContext, rec: FrameRecord) -> None:
     # TRC-005: cmd / status annotations agree with the text parsed as §1 allows.
     ctx.judged("TRC-005")
     cmd, status = frame_annotation(rec.data, rec.direction)
@@ -73,7 +74,7 @@ def _null(value: int | None) -> str:
     return "null" if value is None else str(value)
 
 
-def on_problems(ctx: Any, problems: Iterable[Any]) -> None:
+def on_problems(ctx: RuleContext, problems: Iterable[TraceProblem]) -> None:
     # TRC-001: a missing schema or channel, a malformed message, a broken record: FAIL findings.
     ctx.judged("TRC-001")
     for problem in problems:
@@ -90,7 +91,7 @@ class _ProblemRef:
     conn: None = None
 
 
-def on_finish(ctx: Any, complete: bool) -> None:
+def on_finish(ctx: RuleContext, complete: bool) -> None:
     # TRC-003: the recording is complete (footer present); a truncated one is salvaged.
     ctx.judged("TRC-003")
     if not complete:

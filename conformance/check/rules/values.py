@@ -6,10 +6,12 @@ the motion to a fetched point, and (last, precedence 5) the reference model's va
 from __future__ import annotations
 
 import math
-from typing import Any, Sequence
+from typing import Sequence
 
 from ...protocol import messages as m
-from ..observed_program import START_CALLS, _switches_on, motion_matches
+from ...trace.records import ProgramEventRecord
+from ..context import Exchange, RuleContext
+from ..observed_program import START_CALLS, Call, _switches_on, motion_matches
 from ...protocol.poses import rotation_angle_deg
 from .framing import show
 
@@ -66,7 +68,7 @@ def _range_problem(parts: list[tuple[str, Sequence[float]]]) -> str | None:
 
 
 # ------------------------------------------------------------------------------- requests
-def on_request(ctx: Any, ex: Any) -> None:
+def on_request(ctx: RuleContext, ex: Exchange) -> None:
     request, rec = ex.request, ex.req
     parts = _request_parts(request)
     if parts:
@@ -83,7 +85,7 @@ def on_request(ctx: Any, ex: Any) -> None:
         _sent_pose_vs_state(ctx, ex)
 
 
-def _sent_pose_vs_state(ctx: Any, ex: Any) -> None:
+def _sent_pose_vs_state(ctx: RuleContext, ex: Exchange) -> None:
     """VAL-003 (current position / flange pose) against the last state reads before the request."""
     request, prog = ex.request, ctx.program
     current = (isinstance(request, m.StartVision) and request.pose_type in (1, 2)) or \
@@ -114,7 +116,7 @@ def _fmt(values: Sequence[float]) -> str:
 
 
 # ------------------------------------------------------------------------------ responses
-def on_response(ctx: Any, ex: Any) -> None:
+def on_response(ctx: RuleContext, ex: Exchange) -> None:
     parts = _response_parts(ex.request, ex.response)
     if parts:
         ctx.judged("VAL-001")
@@ -133,7 +135,7 @@ def on_response(ctx: Any, ex: Any) -> None:
 
 
 # ------------------------------------------------------------------------- program events
-def on_event(ctx: Any, rec: Any, call: Any) -> None:
+def on_event(ctx: RuleContext, rec: ProgramEventRecord, call: Call | None) -> None:
     """``call``: the resolved mm_* call of a ``call`` event, else None."""
     prog = ctx.program
     if call is not None:
