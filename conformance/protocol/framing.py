@@ -1,10 +1,31 @@
-"""Split one direction of a recorded byte stream into frames at ``\\r``, losing no byte.
+"""Frames as bytes: split a recorded byte stream at ``\\r`` losing no byte, and show a frame.
 
-For recorders (the proxy, the pcap importer): unlike ``codec.Framer`` it drops nothing (no
-``\\n`` after ``\\r``, no empty frame) and has no line limit, so the frames of a direction
-concatenate to exactly the bytes that passed. It does no I/O and judges nothing.
+``FrameSplitter`` is for recorders (the proxy, the pcap importer): unlike ``codec.Framer`` it
+drops nothing (no ``\\n`` after ``\\r``, no empty frame) and has no line limit, so the frames of
+a direction concatenate to exactly the bytes that passed. ``show_frame`` is the one way a frame
+is written in a finding, a note or a report's wire view. It does no I/O and judges nothing.
 """
 from __future__ import annotations
+
+# Printable ASCII stands for itself; every other byte (control characters, DEL, non-ASCII) is
+# written \xNN, so a finding shows exactly which byte arrived (the golden traces pin this form).
+_ESCAPES = {b: f"\\x{b:02x}" for b in (*range(0x20), *range(0x7F, 0x100))}
+
+
+def show_frame(data: bytes | str | None, *, terminator: bool = False) -> str:
+    """A frame as one printable line: printable ASCII as it is, every other byte as ``\\xNN``.
+
+    The final ``\\r`` is dropped (findings say in words when it is missing), or with
+    ``terminator`` shown as ``\\r`` (the reports' wire views, where a partial frame is the line
+    without it). A str is taken as the latin-1 text of the bytes; None shows as nothing."""
+    if data is None:
+        return ""
+    if isinstance(data, str):
+        data = data.encode("latin-1", "replace")
+    ended = data.endswith(b"\r")
+    text = (data[:-1] if ended else data).decode("latin-1").translate(_ESCAPES)
+    return text + "\\r" if terminator and ended else text
+
 
 class FrameSplitter:
     """Feed chunks as they arrive; get back every frame they complete, each ending in ``\\r``."""

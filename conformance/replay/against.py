@@ -14,7 +14,8 @@ from typing import Callable
 
 from ..net.client import FrameSocket, TargetUnreachable
 from ..check.findings import FAIL, Finding
-from .compare import compare_response, shown
+from ..protocol.framing import show_frame
+from .compare import compare_response
 from .script import RecordedConnection, RecordedExchange, ReplayScript
 from ..check.rules.catalog import RULES
 from ..net.server import format_address
@@ -134,7 +135,7 @@ class AgainstPlayer:
             reply_time = self.now_ns()
             seq = self._frame(conn, "response", reply, reply_time)
             if ex.response is None:
-                self.outcome.notes.append(f"conn {conn}: {shown(ex.request)} was answered {shown(reply)}; "
+                self.outcome.notes.append(f"conn {conn}: {show_frame(ex.request)} was answered {show_frame(reply)}; "
                                           "the recording has no answer to it")
                 return True
             mismatch = compare_response(ex.request, ex.response, reply, self.script.profile,
@@ -153,10 +154,12 @@ class AgainstPlayer:
                if link.closed_by_peer else f"no complete response within {self.options.timeout:g} s")
         if partial:
             self._finding("FRM-001", conn, TOPIC_RESPONSE, self._seq[TOPIC_RESPONSE], end_time,
-                          f"{shown(ex.response)} (recorded), ending in \\r", f"{shown(partial)} without \\r; {why}")
+                          f"{show_frame(ex.response)} (recorded), ending in \\r",
+                          f"{show_frame(partial)} without \\r; {why}")
         else:
             self._finding("FRM-003", conn, TOPIC_REQUEST, req_seq, req_time,
-                          f"one response to {shown(ex.request)}, recorded {shown(ex.response)}", f"none: {why}")
+                          f"one response to {show_frame(ex.request)}, recorded {show_frame(ex.response)}",
+                          f"none: {why}")
         return False
 
     # -------------------------------------------------------------------------- helpers

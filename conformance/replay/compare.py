@@ -14,12 +14,12 @@ from typing import Any, Sequence
 
 from ..protocol import codec
 from ..protocol import messages as m
+from ..protocol.framing import show_frame
 from ..protocol.poses import rotation_angle_deg
 
 # "Exact" still compares orientations as rotations (protocol.md §2: never triple by triple), so
 # (180, 0, 0) equals (-180, 0, 0); 1e-6 deg lies below the wire's 6-decimal resolution.
 EXACT_ROTATION_DEG = 1e-6
-SHOWN_CHARS = 100          # frames in findings are cut here: a 20-point batch is ~1 KB of text
 
 
 @dataclass(frozen=True)
@@ -28,15 +28,6 @@ class Mismatch:
     rule: str
     expected: str          # the recorded side
     observed: str          # the new side
-
-
-def shown(frame: bytes | None) -> str:
-    """A frame as one short printable line (without its ``\\r``)."""
-    if frame is None:
-        return "nothing"
-    text = frame.decode("ascii", "backslashreplace").rstrip("\r")
-    text = text.replace("\r", "\\r").replace("\n", "\\n")
-    return text if len(text) <= SHOWN_CHARS else text[:SHOWN_CHARS] + "..."
 
 
 # ------------------------------------------------------------------------- pose kinds
@@ -150,36 +141,37 @@ def compare_response(request: bytes, recorded: bytes, new: bytes, profile: str,
     """The one finding-worthy difference between a recorded response and a new one, or None."""
     if recorded == new:
         return None
+    old_text, new_text = show_frame(recorded), show_frame(new)
     rec_cmd, rec_status = codec.frame_annotation(recorded, "response")
     new_cmd, new_status = codec.frame_annotation(new, "response")
     if rec_cmd != new_cmd:
-        return Mismatch("FRM-004", f"echo {rec_cmd} (recorded {shown(recorded)})",
-                        f"echo {new_cmd} ({shown(new)})")
+        return Mismatch("FRM-004", f"echo {rec_cmd} (recorded {old_text})",
+                        f"echo {new_cmd} ({new_text})")
     if rec_status != new_status:
-        return Mismatch("STS-004", f"status {rec_status} (recorded {shown(recorded)})",
-                        f"status {new_status} ({shown(new)})")
+        return Mismatch("STS-004", f"status {rec_status} (recorded {old_text})",
+                        f"status {new_status} ({new_text})")
     parsed_request = _parse_request(request, profile)
     rec = _parse_response(recorded, profile, parsed_request)
     now = _parse_response(new, profile, parsed_request)
     if rec is None or now is None or type(rec) is not type(now):
         # One side does not parse as its layout: the checker names the framing rule; here the
         # content simply differs.
-        return Mismatch("VAL-005", f"recorded {shown(recorded)}", shown(new))
+        return Mismatch("VAL-005", f"recorded {old_text}", new_text)
     if getattr(rec, "all_sent", None) != getattr(now, "all_sent", None):
-        return Mismatch("IDX-003", f"all-sent {rec.all_sent} (recorded {shown(recorded)})",
-                            f"all-sent {now.all_sent} ({shown(new)})")
+        return Mismatch("IDX-003", f"all-sent {rec.all_sent} (recorded {old_text})",
+                            f"all-sent {now.all_sent} ({new_text})")
     for items in ("points", "waypoints"):
         a, b = getattr(rec, items, None), getattr(now, items, None)
         if a is not None and len(a) != len(b):
-            return Mismatch("IDX-002", f"{len(a)} {items} (recorded {shown(recorded)})",
-                            f"{len(b)} {items} ({shown(new)})")
+            return Mismatch("IDX-002", f"{len(a)} {items} (recorded {old_text})",
+                            f"{len(b)} {items} ({new_text})")
     cmp = _Compare(tolerance, convention)
     where = cmp.value("", rec, now, _waypoint_kind(parsed_request) if hasattr(rec, "waypoints")
                       or isinstance(rec, m.PlanWaypoint) else "tcp")
     if where is None:
         return None  # equal as values (e.g. 180.0 vs 180, or within the tolerance)
-    return Mismatch("VAL-005", f"{where} {_value_of(rec, where)} (recorded {shown(recorded)})",
-                    f"{where} {_value_of(now, where)} ({shown(new)})")
+    return Mismatch("VAL-005", f"{where} {_value_of(rec, where)} (recorded {old_text})",
+                    f"{where} {_value_of(now, where)} ({new_text})")
 
 
 # ---------------------------------------------------------------------------- requests
@@ -189,15 +181,16 @@ def compare_request(recorded: bytes, new: bytes, profile: str, tolerance: float 
     caller names it). Pose values of 101/201/701 compare within the tolerance."""
     if recorded == new:
         return None
+    old_text, new_text = show_frame(recorded), show_frame(new)
     rec = _parse_request(recorded, profile)
     now = _parse_request(new, profile)
     if rec is None or now is None or type(rec) is not type(now):
-        return Mismatch("", shown(recorded), shown(new))
+        return Mismatch("", old_text, new_text)
     cmp = _Compare(tolerance, convention)
     if isinstance(rec, (m.StartVision, m.StartViz)) and isinstance(now, type(rec)):
         if rec.pose_type != now.pose_type:
-            return Mismatch("", f"pose type {rec.pose_type} ({shown(recorded)})",
-                            f"pose type {now.pose_type} ({shown(new)})")
+            return Mismatch("", f"pose type {rec.pose_type} ({old_text})",
+                            f"pose type {now.pose_type} ({new_text})")
         where = cmp.value("", dataclasses.replace(rec, pose=()), dataclasses.replace(now, pose=()), "plain")
         if where is None and not cmp.pose(rec.pose, now.pose, _start_pose_kind(rec)):
             where = "pose"
@@ -205,8 +198,8 @@ def compare_request(recorded: bytes, new: bytes, profile: str, tolerance: float 
         where = cmp.value("", rec, now, "plain")
     if where is None:
         return None
-    return Mismatch("", f"{where} {_value_of(rec, where)} ({shown(recorded)})",
-                    f"{where} {_value_of(now, where)} ({shown(new)})")
+    return Mismatch("", f"{where} {_value_of(rec, where)} ({old_text})",
+                    f"{where} {_value_of(now, where)} ({new_text})")
 
 
 # ------------------------------------------------------------------------------ parsing

@@ -29,7 +29,8 @@ from typing import Callable
 from ..protocol import codec
 from ..protocol.codec import Framer, Oversized, frame_annotation
 from ..check.findings import FAIL, TRUNCATED, Finding
-from .compare import compare_request, shown
+from ..protocol.framing import show_frame
+from .compare import compare_request
 from .script import RecordedConnection, ReplayScript
 from ..net.server import run_until_signalled
 from ..trace.sink import LiveTraceSink
@@ -123,7 +124,7 @@ class ServePlayer(TcpService):
         if never:
             first = never[0].exchanges[0].request
             self._divergence(None, None, None, f"{len(self.recorded)} connection(s), the next starting "
-                             f"with {shown(first)}", f"{self._next_conn - 1} opened before the replay ended "
+                             f"with {show_frame(first)}", f"{self._next_conn - 1} opened before the replay ended "
                              f"({self._why_ended()})", verdict=self._unreached_verdict())
 
     def _why_ended(self) -> str:
@@ -165,7 +166,7 @@ class ServePlayer(TcpService):
                        and state.ending == "close" and not state.client_closed else
                        f"the client {'reset' if state.ending == 'reset' else 'closed'} the connection")
                 self._divergence(conn, TOPIC_CONNECTION, self._seq[TOPIC_CONNECTION],
-                                 f"{state.missing} more request(s), the next {shown(state.next_request)}",
+                                 f"{state.missing} more request(s), the next {show_frame(state.next_request)}",
                                  f"{how} after {state.position} of {state.expected} recorded request(s)",
                                  verdict=FAIL if state.client_closed or state.ending == "reset"
                                  else self._unreached_verdict())
@@ -211,7 +212,7 @@ class ServePlayer(TcpService):
                 self.outcome.requests += 1
                 if state.position >= len(expected):
                     self._divergence(conn, TOPIC_REQUEST, seq, f"{len(expected)} request(s) on this "
-                                     "connection, as recorded", f"one more: {shown(frame)}")
+                                     "connection, as recorded", f"one more: {show_frame(frame)}")
                     return           # the recording has no answer to give it: close
                 ex = expected[state.position]
                 recorded_cmd = frame_annotation(ex.request, "request")[0]
@@ -219,8 +220,9 @@ class ServePlayer(TcpService):
                 if recorded_cmd != observed_cmd:
                     # Another command than recorded: the recorded answer would echo the wrong one.
                     reply = _unrecorded_reply(observed_cmd)
-                    self._divergence(conn, TOPIC_REQUEST, seq, f"command {recorded_cmd} ({shown(ex.request)}) "
-                                     "(recorded)", f"command {observed_cmd} ({shown(frame)}); answered {shown(reply)}")
+                    self._divergence(conn, TOPIC_REQUEST, seq, f"command {recorded_cmd} ({show_frame(ex.request)}) "
+                                     "(recorded)",
+                                     f"command {observed_cmd} ({show_frame(frame)}); answered {show_frame(reply)}")
                     self._frame(conn, "response", reply)
                     writer.write(reply)
                     continue         # the recorded exchange stays next

@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 from typing import Any, Iterable, Mapping, Sequence
 
 from ..check.findings import ERROR, FAIL, INAPPLICABLE, NON_STRICT, PASS, TRUNCATED, Finding
+from ..protocol.framing import show_frame
 from . import static, terminal
 from .formats import SUMMARY_KEYS, Report, print_finding, summary_text, wire_origin, write_text
 from arcsmm import __version__
@@ -246,23 +247,6 @@ def _e(value: Any) -> str:
     return html.escape("" if value is None else str(value), quote=True)
 
 
-def _show(text: str) -> str:
-    """Wire text with control characters and non-ASCII visible (``\\r``, ``\\x00``), HTML-escaped."""
-    out = []
-    for ch in text:
-        if ch == "\r":
-            out.append("\\r")
-        elif ch == "\n":
-            out.append("\\n")
-        elif ch == "\t":
-            out.append("\\t")
-        elif ord(ch) < 0x20 or ord(ch) >= 0x7f:
-            out.append(f"\\x{ord(ch):02x}")
-        else:
-            out.append(ch)
-    return html.escape("".join(out))
-
-
 def _anchor(col: int, row: int) -> str:
     return f"c{col}-r{row}"
 
@@ -280,8 +264,9 @@ def _wire_html(wire: list[Mapping[str, Any]] | None) -> str:
         direction = entry.get("dir")
         arrow = "robot → vision" if direction == "request" else "vision → robot"
         offset = ((entry.get("log_time") or start) - start) / 1e6
+        text = show_frame(entry.get("text", ""), terminator=True)
         rows.append(f"<tr class=\"{_e(direction)}\"><td>{index}</td><td>conn {_e(entry.get('conn'))}</td>"
-                    f"<td>+{offset:.1f} ms</td><td>{arrow}</td><td class=\"text\">{_show(entry.get('text', ''))}</td></tr>")
+                    f"<td>+{offset:.1f} ms</td><td>{arrow}</td><td class=\"text\">{_e(text)}</td></tr>")
     return "<table class=\"wire\">" + "".join(rows) + "</table>"
 
 

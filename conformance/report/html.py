@@ -18,6 +18,7 @@ from typing import Any, Iterable, Iterator, Mapping, Sequence
 from ..check.rules.catalog import RULES
 from ..protocol import catalog
 from ..protocol.codec import frame_annotation
+from ..protocol.framing import show_frame
 from ..protocol.status import meaning
 from ..trace.format import DIRECTION_TOPIC, TOPIC_CONNECTION, TOPIC_PROGRAM_EVENT
 from ..trace.reader import open_trace
@@ -178,21 +179,6 @@ def _esc(value: object) -> str:
     return html.escape("" if value is None else str(value), quote=True)
 
 
-def _wire_text(data: bytes) -> str:
-    """Frame bytes for a person: control characters and non-ASCII bytes shown as escapes."""
-    out = []
-    for byte in data:
-        if byte == 0x0D:
-            out.append("\\r")
-        elif byte == 0x0A:
-            out.append("\\n")
-        elif 0x20 <= byte < 0x7F:
-            out.append(chr(byte))
-        else:
-            out.append(f"\\x{byte:02x}")
-    return "".join(out)
-
-
 def _command_name(cmd: int | None) -> str:
     if cmd is None:
         return "no command code"
@@ -263,7 +249,7 @@ def _frame_html(frame: FrameView | None, direction: str) -> str:
     partial = ' <span class="partial">partial</span>' if frame.partial else ""
     return (f'<div class="msg {direction}" data-sequence="{frame.sequence}">'
             f'<span class="label">{_esc(label)}</span>{partial}'
-            f'<code>{_esc(_wire_text(frame.data))}</code></div>')
+            f'<code>{_esc(show_frame(frame.data, terminator=True))}</code></div>')
 
 
 

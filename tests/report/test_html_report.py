@@ -413,3 +413,14 @@ def test_program_events_past_the_cap_are_left_out_unless_a_finding_points_at_the
     assert rows[3]["data-rules"] == "STS-007"
     assert "4 program events past the first 3 left out" in parsed.facts["log.mcap"]
     assert "1 with findings" in parsed.facts["log.mcap"]
+
+
+def test_wire_view_writes_frames_as_findings_do_with_the_terminator(tmp_path: Path) -> None:
+    # protocol.framing.show_frame: printable ASCII as is, every other byte \xNN, the \r shown
+    path = tmp_path / "bytes.mcap"
+    _trace(path, [(1, b"901\t\xe9\r", b"901,9100,1,1,1\r")])
+    data = {"runs": [{"name": "bytes.mcap", "verdict": "PASS", "frames": 2, "rule_results": {},
+                      "findings": []}], "summary": {}}
+    page = render_html(data, [str(path)])
+    assert "<code>901\\x09\\xe9\\r</code>" in page
+    assert "<code>901,9100,1,1,1\\r</code>" in page

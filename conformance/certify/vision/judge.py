@@ -15,6 +15,7 @@ from ...protocol import catalog as cat
 from ...protocol import codec
 from ...protocol import messages as m
 from ...protocol import status as st
+from ...protocol.framing import show_frame
 from .wire import Reply, WireLog
 from ...check.findings import FAIL, NON_STRICT, Finding
 from ...protocol.numbers import first_int, is_int_text, parse_int
@@ -78,26 +79,27 @@ class CaseJudge:
 
     # ------------------------------------------------------------------------------ judging
     def unsolicited(self, index: int, data: bytes) -> None:
-        self.report("FRM-003", index, "no message without a request", f"unsolicited {show(data)}")
+        self.report("FRM-003", index, "no message without a request", f"unsolicited {show_frame(data)}")
 
     def exchange(self, ex: CaseExchange) -> bool:
         """Judge one reply; False when the conversation cannot go on (framing is broken)."""
-        reply, req_text = ex.reply, show(ex.request)
+        reply, req_text = ex.reply, show_frame(ex.request)
         if reply.kind in ("silent", "closed"):
             why = "no reply before the timeout" if reply.kind == "silent" else "the connection closed first"
             self.report("FRM-003", ex.request_index, f"one response to {req_text}", why)
             return False
         if reply.kind == "partial":
-            self.report("FRM-001", reply.index, "a message ending with \\r", f"{show(reply.data)} (no terminator)")
+            self.report("FRM-001", reply.index, "a message ending with \\r",
+                        f"{show_frame(reply.data)} (no terminator)")
             return False
         data = reply.data
         body = data[:-1]
         if any(b < 0x20 or b == 0x7F for b in body):
-            self.report("FRM-001", reply.index, "no control characters inside a message", show(data))
+            self.report("FRM-001", reply.index, "no control characters inside a message", show_frame(data))
         if not data.isascii():
             # The target's defect, never ours: reported, then read tolerantly (rules.md precedence 1).
             self.report("FRM-002", reply.index, "ASCII fields: comma-separated decimal numbers",
-                        f"a byte that is not ASCII: {show(data)}")
+                        f"a byte that is not ASCII: {show_frame(data)}")
         fields = codec.split_fields(readable(data), tolerant=True)
         want = codec.split_fields(ex.expected, tolerant=True)
         request_cmd = first_int(codec.split_fields(ex.request, tolerant=True))
@@ -106,10 +108,10 @@ class CaseJudge:
             # Garbage where the echo belongs: field 0 is no integer (FRM-002, as the checker says it);
             # which request it answers cannot be told, so the conversation stops here.
             self.report("FRM-002", reply.index, f"field 0 an integer command code (echoing {first_int(want)})",
-                        show(data))
+                        show_frame(data))
             return False
         if request_cmd is not None and echo != first_int(want):
-            self.report("FRM-004", reply.index, f"a response echoing {first_int(want)}", show(data))
+            self.report("FRM-004", reply.index, f"a response echoing {first_int(want)}", show_frame(data))
             return False
         spec = cat.COMMANDS.get(echo) if echo is not None else None
         if spec is not None and not spec.status_field:
@@ -118,7 +120,7 @@ class CaseJudge:
         status = first_int(fields[1:2])
         want_status = first_int(want[1:2])
         if status is None:
-            self.report("FRM-002", reply.index, "an integer status field", show(data))
+            self.report("FRM-002", reply.index, "an integer status field", show_frame(data))
             return True
         acceptable = ex.acceptable if ex.acceptable is not None else (want_status,)
         if status not in acceptable:
@@ -128,7 +130,7 @@ class CaseJudge:
             if status == want_status:
                 self._content(ex, fields, want, status)
         elif len(fields) > 2:
-            self.report("STS-003", reply.index, f"exactly {echo},{status}", show(data))
+            self.report("STS-003", reply.index, f"exactly {echo},{status}", show_frame(data))
         return True
 
     def _wrong_status(self, ex: CaseExchange, spec: cat.Command | None, status: int, want: int | None,
@@ -137,20 +139,20 @@ class CaseJudge:
         shown = " or ".join(str(s) for s in acceptable)
         if spec is not None and st.in_success_range(status) and status not in spec.success:
             self.report("STS-001", index, f"{spec.code}'s success code {spec.success_code(self.profile)}"
-                        f" (fixture: {shown})", show(data))
+                        f" (fixture: {shown})", show_frame(data))
             return
         if spec is not None and spec.fetch and want is not None:
             no_result = set(spec.no_result)
             if (want in no_result and status in spec.success) or (want in spec.success and status in no_result):
                 promise = ("the no-result code after the last batch" if want in no_result
                            else "a further batch (the last reply promised more)")
-                self.report("IDX-003", index, f"{promise}: {shown}", show(data))
+                self.report("IDX-003", index, f"{promise}: {shown}", show_frame(data))
                 return
         if spec is not None and not st.in_success_range(status) and not _defined_error(status, spec):
             self.report("STS-002", index, f"a defined error code of {spec.code}'s range (fixture: {shown})",
-                        show(data))
+                        show_frame(data))
             return
-        self.report("STS-004", index, f"status {shown} (the fixture's answer)", show(data))
+        self.report("STS-004", index, f"status {shown} (the fixture's answer)", show_frame(data))
 
     # ------------------------------------------------------------------------------ content
     def _content(self, ex: CaseExchange, fields: list[str], want: list[str], status: int | None) -> None:
@@ -163,12 +165,13 @@ class CaseJudge:
             self._shape(ex, fields, expected, str(exc))
             return
         if _bad_pose(got, request):
-            self.report("VAL-001", index, "finite poses, joints and Euler angles within +-360 deg", show(data))
+            self.report("VAL-001", index, "finite poses, joints and Euler angles within +-360 deg", show_frame(data))
         if isinstance(got, m.DoList) and not _valid_do_list(got.entries):
-            self.report("IDX-007", index, "64 DO entries, each -1 or 0-999", f"{len(got.entries)} entries: {show(data)}")
+            self.report("IDX-007", index, "64 DO entries, each -1 or 0-999",
+                        f"{len(got.entries)} entries: {show_frame(data)}")
             return
         if isinstance(got, m.PlanWaypoint) and got.plan is not None and not _labels_integers(fields):
-            self.report("IDX-008", index, "plan data whose first 10 values (labels) are integers", show(data))
+            self.report("IDX-008", index, "plan data whose first 10 values (labels) are integers", show_frame(data))
             return
         if getattr(got, "plan", None) is not None and self._short_plan(ex, fields, expected):
             return   # a short plan shifts the custom count into the plan: IDX-008, not a content error
@@ -182,7 +185,7 @@ class CaseJudge:
         diffs = [k for k in want_view if want_view[k] != got_view.get(k)]
         if diffs:
             detail = "; ".join(f"{k}={got_view.get(k)!r} (fixture {want_view[k]!r})" for k in diffs)
-            self.report("VAL-005", index, "the fixture's " + ", ".join(diffs), f"{detail}: {show(data)}")
+            self.report("VAL-005", index, "the fixture's " + ", ".join(diffs), f"{detail}: {show_frame(data)}")
             if ex.fetch_id is not None:
                 self._fetch_broken.add(ex.fetch_id)
 
@@ -194,7 +197,8 @@ class CaseJudge:
         plan_len = _located_plan_length(fields, len(expected.custom))
         if plan_len is None or plan_len == cat.PLAN_DATA_LEN:
             return False
-        self.report("IDX-008", ex.reply.index, f"{cat.PLAN_DATA_LEN} plan values", f"{plan_len}: {show(ex.reply.data)}")
+        self.report("IDX-008", ex.reply.index, f"{cat.PLAN_DATA_LEN} plan values",
+                    f"{plan_len}: {show_frame(ex.reply.data)}")
         return True
 
     def _shape(self, ex: CaseExchange, fields: list[str], expected: m.Response, problem: str) -> None:
@@ -203,12 +207,13 @@ class CaseJudge:
             return
         if "n_custom" in problem:
             self.report("IDX-010", index, "a custom-data count equal to the elements that follow",
-                        f"{problem}: {show(data)}")
+                        f"{problem}: {show_frame(data)}")
             return
         if "not an integer" in problem or "decimal number" in problem:
-            self.report("FRM-002", index, "decimal fields, integers without a decimal point", f"{problem}: {show(data)}")
+            self.report("FRM-002", index, "decimal fields, integers without a decimal point",
+                        f"{problem}: {show_frame(data)}")
             return
-        self.report("FRM-006", index, "the field count of the success layout", f"{problem}: {show(data)}")
+        self.report("FRM-006", index, "the field count of the success layout", f"{problem}: {show_frame(data)}")
 
     def _batching(self, ex: CaseExchange, request: m.Request | None, got: m.Response, expected: m.Response) -> bool:
         """IDX-001 / IDX-002 / IDX-003 / IDX-004 on a fetch reply; True when one was reported."""
@@ -218,7 +223,7 @@ class CaseJudge:
             return False
         cmd = m.command_of(got)
         if cat.command(cmd).per_reply == "batch" and not 0 < items <= self.limit:
-            self.report("IDX-001", index, f"0 < n <= {self.limit} per reply", f"n={items}: {show(data)}")
+            self.report("IDX-001", index, f"0 < n <= {self.limit} per reply", f"n={items}: {show_frame(data)}")
             return True
         cycle = self._cycle_of(request)
         before = self._fetch_delivered.get(ex.fetch_id, 0) if ex.fetch_id is not None else 0
@@ -229,17 +234,17 @@ class CaseJudge:
             if cycle.expected > 0 and cycle.delivered > cycle.expected and not cycle.reported:
                 cycle.reported = True
                 self.report("IDX-002", index, f"at most expectedCount={cycle.expected} points over the cycle",
-                            f"{cycle.delivered} delivered: {show(data)}")
+                            f"{cycle.delivered} delivered: {show_frame(data)}")
                 return True
         if getattr(got, "all_sent", None) != getattr(expected, "all_sent", None):
             self.report("IDX-003", index, f"all-sent {getattr(expected, 'all_sent', None)} "
-                        f"({m.items_in(expected)} items in this reply per the fixture)", show(data))
+                        f"({m.items_in(expected)} items in this reply per the fixture)", show_frame(data))
             return True
         if isinstance(got, m.PathBatch) and ex.model_total is not None:
             over = ex.model_total - before
             if not 0 <= got.vision_move_pos <= max(over, 0):
                 self.report("IDX-004", index, f"a Vision Move position 0..{over}",
-                            f"{got.vision_move_pos}: {show(data)}")
+                            f"{got.vision_move_pos}: {show_frame(data)}")
                 return True
         return False
 
@@ -345,12 +350,6 @@ def readable(data: bytes) -> str:
     latin-1 one), so a field holding it is simply no number (FRM-002) and the codec never raises
     on the bytes themselves. What the target sent is the target's defect, never a harness error."""
     return data.decode("latin-1")
-
-
-def show(data: bytes) -> str:
-    if data.endswith(b"\r"):
-        data = data[:-1]
-    return "".join(chr(b) if 0x20 <= b < 0x7F else f"\\x{b:02x}" for b in data)
 
 
 def _parse_request(data: bytes, profile: cat.Profile) -> m.Request | None:

@@ -13,6 +13,7 @@ from collections import deque
 from ...protocol import catalog as cat
 from ...protocol import codec
 from ...protocol import messages as m
+from ...protocol.framing import show_frame
 from ...protocol.numbers import are_plain_numbers, first_int, is_float_text, is_int_text
 from ...trace.records import FrameRecord
 from ..context import Exchange, RuleContext
@@ -20,17 +21,6 @@ from ..context import Exchange, RuleContext
 _WHITESPACE = re.compile(r"\s")    # a cheap test before FRM-008 looks field by field
 
 _INTEGER_WORDS = ("is not an integer", "negative count")
-
-
-def show(data: bytes | str | None) -> str:
-    """A frame as findings show it: the text without its terminator, control bytes escaped."""
-    if data is None:
-        return ""
-    if isinstance(data, str):
-        data = data.encode("latin-1", "replace")
-    if data.endswith(b"\r"):
-        data = data[:-1]
-    return "".join(chr(b) if 0x20 <= b < 0x7F else f"\\x{b:02x}" for b in data)
 
 
 def read_frame(ctx: RuleContext, rec: FrameRecord) -> tuple[list[str], int | None]:
@@ -41,15 +31,15 @@ def read_frame(ctx: RuleContext, rec: FrameRecord) -> tuple[list[str], int | Non
     ctx.judged("FRM-001")
     if rec.partial or not data.endswith(b"\r"):
         # Precedence 6: bytes that arrived without \r are FRM-001 (nothing at all is FRM-003).
-        ctx.report("FRM-001", rec, "a message ending with \\r", f"{show(data)} (no terminator)")
+        ctx.report("FRM-001", rec, "a message ending with \\r", f"{show_frame(data)} (no terminator)")
     elif codec.CONTROL_BYTES.search(body):
-        ctx.report("FRM-001", rec, "no control characters inside a message", show(data))
+        ctx.report("FRM-001", rec, "no control characters inside a message", show_frame(data))
     text = codec.CONTROL_BYTES.sub(b"", body).decode("latin-1")   # later rules read it tolerantly
     fields = text.split(",")
     cmd = first_int(fields)
     ctx.judged("FRM-008")
     if _WHITESPACE.search(text) and any(f != f.strip() for f in fields):
-        ctx.report("FRM-008", rec, "no spaces around fields", show(data))
+        ctx.report("FRM-008", rec, "no spaces around fields", show_frame(data))
     ctx.judged("FRM-002")
     if cmd is not None and are_plain_numbers(text):
         return fields, cmd     # every field a plain decimal number: nothing for FRM-002 to find
@@ -58,7 +48,7 @@ def read_frame(ctx: RuleContext, rec: FrameRecord) -> tuple[list[str], int | Non
             continue
         if position == 0 and not is_int_text(value) or not is_float_text(value):
             kind = "an integer command code" if position == 0 else "a decimal number"
-            ctx.report("FRM-002", rec, f"field {position} {kind}", f"{value.strip()!r} in {show(data)}")
+            ctx.report("FRM-002", rec, f"field {position} {kind}", f"{value.strip()!r} in {show_frame(data)}")
             _mark_syntax(ctx)
             break
     return fields, cmd
@@ -90,8 +80,8 @@ def on_request(ctx: RuleContext, ex: Exchange, pending: deque[Exchange]) -> None
     ctx.judged("FRM-009")
     if pending:
         earlier = pending[-1]
-        ctx.report("FRM-009", rec, f"no request while {show(earlier.req.data)} is unanswered on "
-                   f"connection {ex.conn}", show(rec.data), exchange=ex)
+        ctx.report("FRM-009", rec, f"no request while {show_frame(earlier.req.data)} is unanswered on "
+                   f"connection {ex.conn}", show_frame(rec.data), exchange=ex)
     if ex.cmd is None:
         return   # FRM-002 said it: a first field that is not an integer (the echo is 0)
     ctx.judged("FRM-007")
@@ -99,27 +89,27 @@ def on_request(ctx: RuleContext, ex: Exchange, pending: deque[Exchange]) -> None
     try:
         ex.request = codec.parse_request_fields(ex.fields, ctx.profile)
     except codec.UnknownCommand:
-        ctx.report("FRM-007", rec, f"a command profile {ctx.profile.name} defines", show(rec.data), exchange=ex)
+        ctx.report("FRM-007", rec, f"a command profile {ctx.profile.name} defines", show_frame(rec.data), exchange=ex)
     except codec.FrameError as exc:
         if any(word in str(exc) for word in _INTEGER_WORDS) or "decimal number" in str(exc):
             if not _syntax_reported(ctx):
                 ctx.report("FRM-002", rec, "integer fields without decimal point or exponent",
-                           f"{exc} in {show(rec.data)}", exchange=ex)
+                           f"{exc} in {show_frame(rec.data)}", exchange=ex)
         else:
             layout = cat.COMMANDS[ex.cmd].name
             ctx.report("FRM-005", rec, f"the field count of the {ex.cmd} ({layout}) layout for profile "
-                       f"{ctx.profile.name}", f"{exc}: {show(rec.data)}", exchange=ex)
+                       f"{ctx.profile.name}", f"{exc}: {show_frame(rec.data)}", exchange=ex)
 
 
 def unsolicited(ctx: RuleContext, rec: FrameRecord) -> None:
     ctx.judged("FRM-003")
     ctx.report("FRM-003", rec, f"no message without a request on connection {rec.conn}",
-               f"unsolicited {show(rec.data)}")
+               f"unsolicited {show_frame(rec.data)}")
 
 
 def unanswered(ctx: RuleContext, ex: Exchange, why: str) -> None:
     ctx.judged("FRM-003")
-    ctx.report("FRM-003", ex.req, f"one response to {show(ex.req.data)}", f"none before {why}",
+    ctx.report("FRM-003", ex.req, f"one response to {show_frame(ex.req.data)}", f"none before {why}",
                side="vision", index=ex.req_index, exchange=ex)
 
 
@@ -130,7 +120,7 @@ def on_response(ctx: RuleContext, ex: Exchange) -> bool:
         return ex.resp_cmd is not None   # not judged: the echo of a garbage request is 0
     ctx.judged("FRM-004")
     if ex.resp_cmd is not None and ex.resp_cmd != ex.cmd:
-        ctx.report("FRM-004", ex.resp, f"a response echoing {ex.cmd}", show(ex.resp.data), exchange=ex)
+        ctx.report("FRM-004", ex.resp, f"a response echoing {ex.cmd}", show_frame(ex.resp.data), exchange=ex)
         return False
     return ex.resp_cmd is not None
 
@@ -148,14 +138,14 @@ def parse_response(ctx: RuleContext, ex: Exchange) -> None:
         if any(word in text for word in _INTEGER_WORDS) or "decimal number" in text or "status:" in text:
             if not _syntax_reported(ctx) and "FRM-002" not in ex.claimed:
                 ctx.report("FRM-002", rec, "integer fields without decimal point or exponent",
-                           f"{exc} in {show(rec.data)}", exchange=ex)
+                           f"{exc} in {show_frame(rec.data)}", exchange=ex)
             return
         if spec is not None and spec.status_field and len(ex.resp_fields) < 2:
-            ctx.report("FRM-006", rec, f"{ex.resp_cmd},<status>...", show(rec.data), exchange=ex)
+            ctx.report("FRM-006", rec, f"{ex.resp_cmd},<status>...", show_frame(rec.data), exchange=ex)
             return
         ctx.judged("FRM-006")
         ctx.report("FRM-006", rec, f"the field count of the {ex.resp_cmd} success layout", f"{exc}: "
-                   f"{show(rec.data)}", exchange=ex)
+                   f"{show_frame(rec.data)}", exchange=ex)
         return
     if isinstance(ex.response, m.ErrorReply) or isinstance(ex.response, m.OtherResponse):
         return

@@ -9,11 +9,11 @@ from __future__ import annotations
 from ...protocol import catalog as cat
 from ...protocol import messages as m
 from ...protocol.numbers import is_int_text, parse_int
+from ...protocol.framing import show_frame
 from ...trace.records import ProgramEventRecord
 from ..context import Exchange, RuleContext
 from ..observed_program import FETCH_FUNCTIONS, STORE_READERS, Call
 from ..observed_vision import Cycle, VisionState, VizState, VmCheck
-from .framing import show
 from ...vision.state import VisionEvent, VizEvent, fetch_event
 
 _RANGE_RULES = ("project", "recipe")
@@ -28,12 +28,12 @@ def on_request(ctx: RuleContext, ex: Exchange) -> None:
         value = request.exit if isinstance(request, m.SetBranch) else request.index
         if value < 1:
             what = "exit" if isinstance(request, m.SetBranch) else "index"
-            ctx.report("IDX-005", rec, f"{ex.cmd}'s {what} N >= 1 (it selects N-1)", show(rec.data), exchange=ex)
+            ctx.report("IDX-005", rec, f"{ex.cmd}'s {what} N >= 1 (it selects N-1)", show_frame(rec.data), exchange=ex)
     problem = _request_range(ctx.profile, request)
     if problem is not None or _judged_by_idx009(request):
         ctx.judged("IDX-009")
     if problem is not None:
-        ctx.report("IDX-009", rec, problem, show(rec.data), exchange=ex)
+        ctx.report("IDX-009", rec, problem, show_frame(rec.data), exchange=ex)
 
 
 def _judged_by_idx009(request: m.Request) -> bool:
@@ -79,14 +79,14 @@ def on_response_shape(ctx: RuleContext, ex: Exchange) -> None:
         bad = [e for e in entries if is_int_text(e) and not (parse_int(e) == -1 or 0 <= parse_int(e) <= 999)]
         if len(entries) != cat.DO_LIST_LEN or bad:
             why = f"{len(entries)} entries" if len(entries) != cat.DO_LIST_LEN else f"entries {bad[:5]}"
-            ctx.report("IDX-007", rec, "exactly 64 DO entries, each -1 or 0-999", f"{why}: {show(rec.data)}",
+            ctx.report("IDX-007", rec, "exactly 64 DO entries, each -1 or 0-999", f"{why}: {show_frame(rec.data)}",
                        exchange=ex)
     elif ex.resp_cmd == 110 and len(fields) >= 11 and is_int_text(fields[3]):
         ctx.judged("IDX-010")
         n, follow = parse_int(fields[3]), len(fields) - 11
         if n != follow:
             ctx.report("IDX-010", rec, f"custom-data count N = the {follow} elements that follow",
-                       f"N={n}: {show(rec.data)}", exchange=ex)
+                       f"N={n}: {show_frame(rec.data)}", exchange=ex)
     elif ex.resp_cmd in (111, 210) and len(fields) >= 13 and fields[3] == "1":
         if ex.resp_cmd == 111:
             has_plan = True
@@ -103,7 +103,7 @@ def _vision_move_tail(ctx: RuleContext, ex: Exchange, tail: list[str], has_plan:
         ctx.judged("IDX-010")
         if tail and not (is_int_text(tail[0]) and parse_int(tail[0]) == len(tail) - 1):
             ctx.report("IDX-010", rec, f"custom-data count N = the {len(tail) - 1} elements that follow",
-                       show(rec.data), exchange=ex)
+                       show_frame(rec.data), exchange=ex)
         return
     ctx.judged("IDX-008")
     consistent = len(tail) == PLAN or (len(tail) > PLAN and is_int_text(tail[PLAN])
@@ -113,19 +113,19 @@ def _vision_move_tail(ctx: RuleContext, ex: Exchange, tail: list[str], has_plan:
         labels = [v for v in tail[:10] if not is_int_text(v)]
         if labels:
             ctx.report("IDX-008", rec, "plan data whose first 10 values (labels) are integers",
-                       f"labels {labels}: {show(rec.data)}", exchange=ex)
+                       f"labels {labels}: {show_frame(rec.data)}", exchange=ex)
         return
     # Which plan length would make N consistent? That tells a short/long plan from a wrong N.
     k = next((k for k in range(len(tail)) if k != PLAN and is_int_text(tail[k])
               and parse_int(tail[k]) == len(tail) - k - 1), None)
     if k is not None or len(tail) < PLAN:
         values = k if k is not None else len(tail)
-        ctx.report("IDX-008", rec, "exactly 21 plan values", f"{values} plan values: {show(rec.data)}",
+        ctx.report("IDX-008", rec, "exactly 21 plan values", f"{values} plan values: {show_frame(rec.data)}",
                    exchange=ex)
     else:
         ctx.judged("IDX-010")
         ctx.report("IDX-010", rec, f"custom-data count N = the {len(tail) - PLAN - 1} elements that follow",
-                   f"N={tail[PLAN]}: {show(rec.data)}", exchange=ex)
+                   f"N={tail[PLAN]}: {show_frame(rec.data)}", exchange=ex)
 
 
 # ------------------------------------------------------------------------------ responses
@@ -142,19 +142,19 @@ def on_response(ctx: RuleContext, ex: Exchange) -> None:
         n = m.items_in(response)
         ctx.judged("IDX-001")
         if not 0 < n <= ctx.max_per_reply:
-            ctx.report("IDX-001", rec, f"0 < n <= {ctx.max_per_reply} (the batch limit)", f"n={n}: {show(rec.data)}",
-                       exchange=ex)
+            ctx.report("IDX-001", rec, f"0 < n <= {ctx.max_per_reply} (the batch limit)",
+                       f"n={n}: {show_frame(rec.data)}", exchange=ex)
     if isinstance(response, (m.VisionPoints, m.CustomPoint)) and cycle.expected > 0:
         n = m.items_in(response)
         ctx.judged("IDX-002")
         if cycle.delivered <= cycle.expected < cycle.delivered + n:
             ctx.report("IDX-002", rec, f"at most {cycle.expected} points over the cycle (expectedCount)",
-                       f"{cycle.delivered + n} points after {show(rec.data)[:40]}...", exchange=ex)
+                       f"{cycle.delivered + n} points after {show_frame(rec.data)[:40]}...", exchange=ex)
     if isinstance(response, m.PathBatch):
         ctx.judged("IDX-004")
         position = response.vision_move_pos
         if position < 0:
-            ctx.report("IDX-004", rec, "Vision Move position 0 or 1-based", f"{position}: {show(rec.data)}",
+            ctx.report("IDX-004", rec, "Vision Move position 0 or 1-based", f"{position}: {show_frame(rec.data)}",
                        exchange=ex)
         elif position > 0 and len(cycle.vm_checks) < cat.BATCH_FETCH_CAP:
             cycle.vm_checks.append(VmCheck(position, cycle.fetch_delivered, ex))
@@ -186,7 +186,7 @@ def _promise(ctx: RuleContext, ex: Exchange, cycle: Cycle) -> None:
             expected = "a further batch (all-sent 0 promised more)"
         else:
             expected = f"the no-result code {'/'.join(map(str, spec.no_result))} (all-sent 1 was sent)"
-        ctx.report("IDX-003", ex.resp, expected, show(ex.resp.data), exchange=ex)
+        ctx.report("IDX-003", ex.resp, expected, show_frame(ex.resp.data), exchange=ex)
 
 
 def after_response(ctx: RuleContext, ex: Exchange) -> None:
@@ -202,7 +202,7 @@ def after_response(ctx: RuleContext, ex: Exchange) -> None:
         if check.position > limit:
             ref = check.ref
             ctx.report("IDX-004", ref.resp, f"Vision Move position 0 or within 1..{limit} (the waypoints it "
-                       "counts over)", f"{check.position}: {show(ref.resp.data)}", index=ref.resp_index,
+                       "counts over)", f"{check.position}: {show_frame(ref.resp.data)}", index=ref.resp_index,
                        exchange=ref)
     ctx.vision.end_fetch(cycle)
 

@@ -6,9 +6,9 @@ use after a failed start is STS-005 / STS-006, not here (precedence 2). Emits th
 from __future__ import annotations
 
 from ...protocol import catalog as cat
+from ...protocol.framing import show_frame
 from ..context import Exchange, RuleContext
 from ..observed_vision import Cycle, VisionState, VizState
-from .framing import show
 
 
 def on_request(ctx: RuleContext, ex: Exchange) -> None:
@@ -22,13 +22,13 @@ def on_request(ctx: RuleContext, ex: Exchange) -> None:
             ctx.judged("SEQ-009")
             if not cycle.path_done:
                 ctx.report("SEQ-009", rec, f"106 after a completed 105 or 111 fetch for project {request.project} "
-                           "since its last 101", show(rec.data), exchange=ex)
+                           "since its last 101", show_frame(rec.data), exchange=ex)
     elif cmd in (103, 501):
         cycle = vision.project(request.project)
         ctx.judged("SEQ-002")
         if cycle.machine.state in (VisionState.STARTED, VisionState.FETCHING) and not cycle.fetch_over:
             ctx.report("SEQ-002", rec, f"{cmd} before project {request.project}'s 101, not during its cycle's fetch",
-                       f"{show(rec.data)} between a 101 and the end of its fetch", exchange=ex)
+                       f"{show_frame(rec.data)} between a 101 and the end of its fetch", exchange=ex)
     elif cmd == 101:
         _abandon(ctx, ex, vision.project(request.project), f"project {request.project}")
     elif cmd in (201, 202):
@@ -37,17 +37,17 @@ def on_request(ctx: RuleContext, ex: Exchange) -> None:
         ctx.judged("SEQ-005")
         if vision.viz_running:
             ctx.report("SEQ-005", rec, f"{cmd} while Mech-Viz is not running (before 201 or after 202)",
-                       f"{show(rec.data)} while Mech-Viz runs", exchange=ex)
+                       f"{show_frame(rec.data)} while Mech-Viz runs", exchange=ex)
     elif cmd in (203, 204):
         if vision.viz.start_failed:
             return
         ctx.judged("SEQ-006")
         if not vision.viz_running:
             ctx.report("SEQ-006", rec, f"{cmd} after a 201 and before the following 202",
-                       f"{show(rec.data)} while Mech-Viz is not running", exchange=ex)
+                       f"{show_frame(rec.data)} while Mech-Viz is not running", exchange=ex)
         elif cmd == 204 and vision.viz.set_branch:
             ctx.judged("SEQ-007")
-            ctx.report("SEQ-007", rec, "204 before 203 in a Viz cycle", f"{show(rec.data)} after a 203",
+            ctx.report("SEQ-007", rec, "204 before 203 in a Viz cycle", f"{show_frame(rec.data)} after a 203",
                        exchange=ex)
         elif cmd == 204:
             ctx.judged("SEQ-007")
@@ -59,20 +59,20 @@ def on_request(ctx: RuleContext, ex: Exchange) -> None:
         ctx.judged("SEQ-009")
         if not vision.viz_do_list:
             ctx.report("SEQ-009", rec, "206 after a completed 205 or 210 fetch since the last 201",
-                       show(rec.data), exchange=ex)
+                       show_frame(rec.data), exchange=ex)
     elif cmd == 601:
         ctx.judged("SEQ-010")
         if not vision.last_start_ok:
             ctx.report("SEQ-010", rec, "601 as the first request after the cycle's successful 101 or 201",
-                       f"{show(rec.data)} after {vision.last_request_cmd}", exchange=ex)
+                       f"{show_frame(rec.data)} after {vision.last_request_cmd}", exchange=ex)
     elif cmd == 701:
         ctx.judged("SEQ-011")
         status = request.calib_status
         if status not in (0, 1, 2):
-            ctx.report("SEQ-011", rec, "calibStatus 0, 1 or 2", show(rec.data), exchange=ex)
+            ctx.report("SEQ-011", rec, "calibStatus 0, 1 or 2", show_frame(rec.data), exchange=ex)
         elif status in (1, 2) and not vision.calib_moving:
             ctx.report("SEQ-011", rec, "701 continuation only after calibState 0 (a loop starts with 701,0)",
-                       f"{show(rec.data)} outside a loop in progress", exchange=ex)
+                       f"{show_frame(rec.data)} outside a loop in progress", exchange=ex)
 
 
 def _vision_fetch(ctx: RuleContext, ex: Exchange, cycle: Cycle) -> None:
@@ -81,17 +81,17 @@ def _vision_fetch(ctx: RuleContext, ex: Exchange, cycle: Cycle) -> None:
     rec, cmd, project = ex.req, ex.cmd, ex.request.project
     ctx.judged("SEQ-001")
     if cycle.machine.state is VisionState.IDLE:
-        ctx.report("SEQ-001", rec, f"a 101 for project {project} first", show(rec.data), exchange=ex)
+        ctx.report("SEQ-001", rec, f"a 101 for project {project} first", show_frame(rec.data), exchange=ex)
         return
     ctx.judged("SEQ-003")
     if cycle.family_cmd is not None and cycle.family_cmd != cmd:
         ctx.report("SEQ-003", rec, f"one fetch family per cycle ({cycle.family_cmd} in this cycle)",
-                   show(rec.data), exchange=ex)
+                   show_frame(rec.data), exchange=ex)
         return
     ctx.judged("SEQ-012")
     if cycle.machine.state is VisionState.DELIVERED:
         ctx.report("SEQ-012", rec, f"no fetch after the last batch without a new 101 for project {project}",
-                   show(rec.data), exchange=ex)
+                   show_frame(rec.data), exchange=ex)
 
 
 def _viz_fetch(ctx: RuleContext, ex: Exchange) -> None:
@@ -101,16 +101,16 @@ def _viz_fetch(ctx: RuleContext, ex: Exchange) -> None:
     rec, cmd = ex.req, ex.cmd
     ctx.judged("SEQ-008")
     if not ctx.vision.viz_running:
-        ctx.report("SEQ-008", rec, "a Viz fetch after a successful 201 (and before 202)", show(rec.data),
+        ctx.report("SEQ-008", rec, "a Viz fetch after a successful 201 (and before 202)", show_frame(rec.data),
                    exchange=ex)
         return
     if viz.family_cmd is not None and viz.family_cmd != cmd:
         ctx.report("SEQ-008", rec, f"205 or 210 in one Viz cycle, not both ({viz.family_cmd} in this cycle)",
-                   show(rec.data), exchange=ex)
+                   show_frame(rec.data), exchange=ex)
         return
     ctx.judged("SEQ-012")
     if viz.machine.state is VizState.PATH_DONE:
-        ctx.report("SEQ-012", rec, "no Viz fetch after the last batch without a new 201", show(rec.data),
+        ctx.report("SEQ-012", rec, "no Viz fetch after the last batch without a new 201", show_frame(rec.data),
                    exchange=ex)
 
 
@@ -119,7 +119,7 @@ def _abandon(ctx: RuleContext, ex: Exchange, cycle: Cycle, what: str) -> None:
     ctx.judged("SEQ-004")
     if cycle.fetch_open:
         ctx.report("SEQ-004", ex.req, f"the same fetch repeated until all-sent 1 for {what}",
-                   f"{show(ex.req.data)} before all-sent 1", exchange=ex)
+                   f"{show_frame(ex.req.data)} before all-sent 1", exchange=ex)
         cycle.fetch_open = False    # one observation: the abandoned fetch
 
 

@@ -8,10 +8,10 @@ from __future__ import annotations
 from ...protocol import catalog as cat
 from ...protocol import messages as m
 from ...protocol import status as st
+from ...protocol.framing import show_frame
 from ...trace.records import ProgramEventRecord
 from ..context import Exchange, RuleContext
 from ..observed_program import STORE_READERS, Call, motion_matches
-from .framing import show
 
 _USE_AFTER_FAILED_START = frozenset({102, 105, 110, 111, 106})
 _VIZ_AFTER_FAILED_START = frozenset({203, 204, 205, 206, 210})
@@ -26,12 +26,12 @@ def on_request(ctx: RuleContext, ex: Exchange) -> None:
         ctx.judged("STS-005")
         if cycle.start_failed:
             ctx.report("STS-005", ex.req, f"no {cmd} for project {request.project} until a 101 for it succeeds",
-                       f"{show(ex.req.data)} after a failed 101", exchange=ex)
+                       f"{show_frame(ex.req.data)} after a failed 101", exchange=ex)
     elif cmd in _VIZ_AFTER_FAILED_START:
         ctx.judged("STS-006")
         if ctx.vision.viz.start_failed:
             ctx.report("STS-006", ex.req, f"no {cmd} until a 201 succeeds",
-                       f"{show(ex.req.data)} after a failed 201", exchange=ex)
+                       f"{show_frame(ex.req.data)} after a failed 201", exchange=ex)
 
 
 # ------------------------------------------------------------------------------ responses
@@ -61,25 +61,25 @@ def on_response(ctx: RuleContext, ex: Exchange) -> None:
             ctx.judged("STS-001")
             if status != expected:
                 ctx.report("STS-001", rec, f"{ex.resp_cmd},{expected}... (the success code of {ex.resp_cmd} "
-                           f"in profile {ctx.profile.name})", show(rec.data), exchange=ex)
+                           f"in profile {ctx.profile.name})", show_frame(rec.data), exchange=ex)
     else:
         ctx.judged("STS-002")
         ranges = _error_ranges(spec)
         if status in st.LOCAL_CODES:
             ctx.report("STS-002", rec, "an error code the vision system sends (3097-3099 are robot-local)",
-                       show(rec.data), exchange=ex)
+                       show_frame(rec.data), exchange=ex)
         elif not _defined_error(status, spec) or not any(status in r for r in ranges):
             allowed = ", ".join(f"{r.start}-{r.stop - 1}" for r in ranges)
-            ctx.report("STS-002", rec, f"a defined error code of {allowed}", show(rec.data), exchange=ex)
+            ctx.report("STS-002", rec, f"a defined error code of {allowed}", show_frame(rec.data), exchange=ex)
         if isinstance(ex.response, m.ErrorReply):
             ctx.judged("STS-003")
             if ex.response.extra:
-                ctx.report("STS-003", rec, f"exactly {ex.resp_cmd},{status}", show(rec.data), exchange=ex)
+                ctx.report("STS-003", rec, f"exactly {ex.resp_cmd},{status}", show_frame(rec.data), exchange=ex)
     if ex.expected_status is not None and not ex.claimed & {"STS-001", "STS-002"}:
         # Precedence 4: STS-001 over STS-004.
         ctx.judged("STS-004")
         if status != ex.expected_status:
-            ctx.report("STS-004", rec, f"status {ex.expected_status} (reference model)", show(rec.data),
+            ctx.report("STS-004", rec, f"status {ex.expected_status} (reference model)", show_frame(rec.data),
                        exchange=ex)
 
 

@@ -13,7 +13,7 @@ from ...trace.records import ProgramEventRecord
 from ..context import Exchange, RuleContext
 from ..observed_program import START_CALLS, Call, _switches_on, motion_matches
 from ...protocol.poses import rotation_angle_deg
-from .framing import show
+from ...protocol.framing import show_frame
 
 ANGLE_LIMIT = 360.0
 VAL003_MM = 0.01
@@ -76,12 +76,12 @@ def on_request(ctx: RuleContext, ex: Exchange) -> None:
         problem = _range_problem(parts)
         if problem is not None:
             ctx.report("VAL-001", rec, "finite pose values, joints and Euler angles within ±360°",
-                       f"{problem}: {show(rec.data)}", exchange=ex)
+                       f"{problem}: {show_frame(rec.data)}", exchange=ex)
     if isinstance(request, (m.StartVision, m.StartViz)):
         if request.pose_type == 0:
             ctx.judged("VAL-002")
             if any(v != 0 for v in request.pose) or len(request.pose) != 6:
-                ctx.report("VAL-002", rec, "six zeros for pose type 0", show(rec.data), exchange=ex)
+                ctx.report("VAL-002", rec, "six zeros for pose type 0", show_frame(rec.data), exchange=ex)
         _sent_pose_vs_state(ctx, ex)
 
 
@@ -98,7 +98,7 @@ def _sent_pose_vs_state(ctx: RuleContext, ex: Exchange) -> None:
             state = [math.degrees(v) for v in prog.last_joints]
             if any(abs(a - b) > VAL003_DEG for a, b in zip(values, state)):
                 ctx.report("VAL-003", ex.req, f"joints {_fmt(state)} (getJointPositions, deg)",
-                           show(ex.req.data), exchange=ex)
+                           show_frame(ex.req.data), exchange=ex)
                 return
         elif kind == "tcp" and prog.last_tool_pose is not None:
             ctx.judged("VAL-003")
@@ -107,7 +107,7 @@ def _sent_pose_vs_state(ctx: RuleContext, ex: Exchange) -> None:
             far = any(abs(a - b) > VAL003_MM for a, b in zip(values[:3], state[:3]))
             if far or rotation_angle_deg(values[3:6], state[3:], "sxyz") > VAL003_DEG:
                 ctx.report("VAL-003", ex.req, f"flange pose {_fmt(state)} (getToolPose, mm/deg)",
-                           show(ex.req.data), exchange=ex)
+                           show_frame(ex.req.data), exchange=ex)
                 return
 
 
@@ -123,7 +123,7 @@ def on_response(ctx: RuleContext, ex: Exchange) -> None:
         problem = _range_problem(parts)
         if problem is not None:
             ctx.report("VAL-001", ex.resp, "finite pose values, joints and Euler angles within ±360°",
-                       f"{problem}: {show(ex.resp.data)[:120]}", exchange=ex)
+                       f"{problem}: {show_frame(ex.resp.data)[:120]}", exchange=ex)
     if ctx.replay is not None and ex.expected is not None:
         if ex.claimed:
             return        # precedence 5: VAL-005 only for what no other rule covers
@@ -131,7 +131,7 @@ def on_response(ctx: RuleContext, ex: Exchange) -> None:
         difference = ctx.replay.difference(ex.expected, ex.response, ex.request)
         if difference is not None:
             ctx.report("VAL-005", ex.resp, f"{difference[0]} (reference model)", f"{difference[1]} in "
-                       f"{show(ex.resp.data)[:120]}", exchange=ex)
+                       f"{show_frame(ex.resp.data)[:120]}", exchange=ex)
 
 
 # ------------------------------------------------------------------------- program events
