@@ -27,8 +27,7 @@ from .bindings import global_entries, sched_entries, stub_entries
 from .kinematics import ToyArm, compose, invert
 from .lua_boot import BOOT_LUA
 from .motion import MotionQueue, RobotState
-from ..trace.sink import RunTraceSink
-from .sockets import SocketOpen, SocketTable
+from .sockets import RunTraceSink, SocketOpen, SocketTable
 from .variants import ControllerVariant, resolve
 
 log = logging.getLogger(__name__)

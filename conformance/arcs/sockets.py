@@ -13,15 +13,22 @@ import logging
 import select
 import socket
 from dataclasses import dataclass, field
-from typing import Callable
+from typing import Callable, Protocol
 
-from ..trace.sink import FrameSink
+from ..protocol.framing import FrameSink
 
 log = logging.getLogger(__name__)
 
 FRAME_END = b"\r"
 REQUEST = "request"
 RESPONSE = "response"
+
+
+class RunTraceSink(FrameSink, Protocol):
+    """What the simulated runtime writes to: the wire and the program's events (the MCAP
+    TraceWriter, or MemoryTrace in tests)."""
+
+    def program_event(self, event: dict, log_time_ns: int) -> None: ...
 
 
 @dataclass(frozen=True)

@@ -8,7 +8,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any
 
-from ..trace.sink import RunTraceSink
+from .sockets import RunTraceSink
 
 
 @dataclass(frozen=True)

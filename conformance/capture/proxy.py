@@ -15,8 +15,7 @@ from typing import Any
 
 from ..protocol.clock import Clock, WallClock
 from ..protocol.framing import FrameSplitter
-from ..net.server import format_address
-from ..trace.sink import LiveTraceSink
+from ..net.server import LiveTraceSink, format_address
 from ..net.tcp_service import (
     FRAMES_PER_TURN,
     READ_CHUNK,

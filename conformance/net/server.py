@@ -17,7 +17,7 @@ from typing import Any, Awaitable, Callable, Protocol
 
 from ..protocol.clock import Clock, WallClock
 from ..protocol.codec import Framer, Oversized
-from ..trace.sink import LiveTraceSink
+from ..protocol.framing import FrameSink
 from .tcp_service import (
     FRAMES_PER_TURN,
     READ_CHUNK,
@@ -35,6 +35,12 @@ log = logging.getLogger("arcsmm.server")
 
 class FrameHandler(Protocol):
     def handle_frame(self, frame: bytes) -> bytes: ...
+
+
+class LiveTraceSink(FrameSink, Protocol):
+    """What a serving loop (vision server, proxy, replay player) writes to and flushes on a timer."""
+
+    def flush(self) -> None: ...
 
 
 def is_loopback(host: str) -> bool:

@@ -6,7 +6,8 @@ codec         parse and format frames by the catalogue's layouts; ``Framer`` for
 numbers       the interface's number syntax (tolerant parsing, strict formatting)
 status        status codes and their meanings
 poses         pose conventions and conversions (scipy, loaded on first use)
-framing       ``FrameSplitter``: a recorded byte stream into frames, losing no byte
+framing       ``FrameSplitter`` (a recorded byte stream into frames, losing no byte), ``show_frame``
+              (the one way a frame is written in findings and reports), ``FrameSink``
 clock         the wall clock and the simulated one every simulator reads
 bounded_data  YAML / JSON documents read within limits; the strict-integer schema validator
 library_calls the mm_* library's function families; a ``call`` event resolved (aliases, dispatchers)

@@ -1,4 +1,5 @@
-"""Frames as bytes: split a recorded byte stream at ``\\r`` losing no byte, and show a frame.
+"""Frames as bytes: split a recorded byte stream at ``\\r`` losing no byte, show a frame, and
+``FrameSink``, what every recorder writes frames and connection events to.
 
 ``FrameSplitter`` is for recorders (the proxy, the pcap importer): unlike ``codec.Framer`` it
 drops nothing (no ``\\n`` after ``\\r``, no empty frame) and has no line limit, so the frames of
@@ -6,6 +7,18 @@ a direction concatenate to exactly the bytes that passed. ``show_frame`` is the 
 is written in a finding, a note or a report's wire view. It does no I/O and judges nothing.
 """
 from __future__ import annotations
+
+from typing import Protocol
+
+
+class FrameSink(Protocol):
+    """Frames and connection events, written as they happen on the wire (the MCAP ``TraceWriter``;
+    test doubles). ``net.server.LiveTraceSink`` and ``arcs.sockets.RunTraceSink`` extend it."""
+
+    def frame(self, conn: int, direction: str, data: bytes, log_time_ns: int, partial: bool = False) -> None: ...
+
+    def connection(self, conn: int, event: str, peer: str, log_time_ns: int) -> None: ...
+
 
 # Printable ASCII stands for itself; every other byte (control characters, DEL, non-ASCII) is
 # written \xNN, so a finding shows exactly which byte arrived (the golden traces pin this form).

@@ -19,7 +19,7 @@ from .compare import compare_response
 from .script import RecordedConnection, RecordedExchange, ReplayScript
 from ..check.rules.catalog import RULES
 from ..net.server import format_address
-from ..trace.sink import FrameSink
+from ..protocol.framing import FrameSink
 from ..trace.format import TOPIC_REQUEST, TOPIC_RESPONSE
 
 # A recorded pause longer than this is shortened to it: a field trace may sit idle for an hour

@@ -32,8 +32,7 @@ from ..check.findings import FAIL, TRUNCATED, Finding
 from ..protocol.framing import show_frame
 from .compare import compare_request
 from .script import RecordedConnection, ReplayScript
-from ..net.server import run_until_signalled
-from ..trace.sink import LiveTraceSink
+from ..net.server import LiveTraceSink, run_until_signalled
 from ..net.tcp_service import (
     FRAMES_PER_TURN,
     READ_CHUNK,
