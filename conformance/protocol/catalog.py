@@ -191,6 +191,10 @@ _POINT_ITEM = (Vector("pose", P6), Field("label"),
                When(_eighth_is_speed, (Field("eighth", "num"),)),
                When(_eighth_is_tool_id, (Field("eighth", "int"),)))
 
+# 105 and 205 answer the same batch of waypoints.
+_PATH_BATCH = (Field("all_sent"), Count("n", of="waypoints"), Field("vision_move_pos"),
+               Items("waypoints", "n", _POINT_ITEM, m.Waypoint))
+
 _PLAN_TAIL = (Count("n_custom", of="custom", optional_at_end=True), Rest("custom", "num", count="n_custom"))
 
 
@@ -245,8 +249,7 @@ COMMANDS: dict[int, Command] = {c.code: c for c in [
     Command(code=105, name="get planned path", system="vision",
             request=m.GetVisionPath, request_layout=(Field("project"), Field("pose_type")),
             response=m.PathBatch,
-            response_layout=(Field("all_sent"), Count("n", of="waypoints"), Field("vision_move_pos"),
-                             Items("waypoints", "n", _POINT_ITEM, m.Waypoint)),
+            response_layout=_PATH_BATCH,
             success=(1103,), fetch="vision_path", per_reply="batch", no_result=(1002, 1020)),
     Command(code=106, name="get DO list", system="vision",
             request=m.GetVisionDoList,
@@ -295,8 +298,7 @@ COMMANDS: dict[int, Command] = {c.code: c for c in [
     Command(code=205, name="get planned path", system="viz",
             request=m.GetVizPath, request_layout=(Field("pose_type"),),
             response=m.PathBatch,
-            response_layout=(Field("all_sent"), Count("n", of="waypoints"), Field("vision_move_pos"),
-                             Items("waypoints", "n", _POINT_ITEM, m.Waypoint)),
+            response_layout=_PATH_BATCH,
             success=(2100,), fetch="viz_path", per_reply="batch", no_result=(2022,)),
     Command(code=206, name="get DO list", system="viz",
             request=m.GetVizDoList,
