@@ -15,6 +15,8 @@ import socket
 from dataclasses import dataclass, field
 from typing import Callable, Protocol
 
+from ..protocol.framing import FrameSink
+
 log = logging.getLogger(__name__)
 
 FRAME_END = b"\r"
@@ -22,12 +24,9 @@ REQUEST = "request"
 RESPONSE = "response"
 
 
-class TraceSink(Protocol):
-    """What the runtime writes to: the lead wires the MCAP TraceWriter in; tests use MemoryTrace."""
-
-    def frame(self, conn: int, direction: str, data: bytes, log_time_ns: int, partial: bool = False) -> None: ...
-
-    def connection(self, conn: int, event: str, peer: str, log_time_ns: int) -> None: ...
+class RunTraceSink(FrameSink, Protocol):
+    """What the simulated runtime writes to: the wire and the program's events (the MCAP
+    TraceWriter, or MemoryTrace in tests)."""
 
     def program_event(self, event: dict, log_time_ns: int) -> None: ...
 
@@ -69,7 +68,7 @@ class SocketTable:
     def __init__(
         self,
         target: tuple[str, int] | None,
-        sink: TraceSink | None,
+        sink: FrameSink | None,
         now_ns: Callable[[], int],
         *,
         record_wire: bool = True,

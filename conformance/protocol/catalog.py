@@ -47,14 +47,22 @@ _ONE_SHOT_2X = frozenset({100, 104, 200, 503, 504, 505, 506, 507})
 
 PROFILES: dict[str, Profile] = {
     # 1.6: pose type 1 sends six current joints only; the command set of 1.8 [decision].
-    "1.6": Profile("1.6", (1, 6), "speed", frozenset({0, 1, 2}), frozenset({0, 1, 2}), 6, False, 1101,
-                   _CORE | {502}),
-    "1.8": Profile("1.8", (1, 8), "speed", frozenset({0, 1, 2, 3}), frozenset({0, 1, 2}), 12, False, 1101,
-                   _CORE | {502}),
-    "2.1": Profile("2.1", (2, 1), "tool_id", frozenset({0, 1, 2, 3}), frozenset({0, 1, 2}), 12, True, 9100,
-                   _CORE | _ONE_SHOT_2X),
-    "2.2": Profile("2.2", (2, 2), "tool_id", frozenset({0, 1, 2, 3}), frozenset({0, 1, 2}), 12, True, 9100,
-                   _CORE | _ONE_SHOT_2X),
+    "1.6": Profile(name="1.6", version=(1, 6), eighth="speed",
+                   vision_pose_types=frozenset({0, 1, 2}), viz_pose_types=frozenset({0, 1, 2}),
+                   current_position_len=6, do_list_block=False, system_status_code=1101,
+                   commands=_CORE | {502}),
+    "1.8": Profile(name="1.8", version=(1, 8), eighth="speed",
+                   vision_pose_types=frozenset({0, 1, 2, 3}), viz_pose_types=frozenset({0, 1, 2}),
+                   current_position_len=12, do_list_block=False, system_status_code=1101,
+                   commands=_CORE | {502}),
+    "2.1": Profile(name="2.1", version=(2, 1), eighth="tool_id",
+                   vision_pose_types=frozenset({0, 1, 2, 3}), viz_pose_types=frozenset({0, 1, 2}),
+                   current_position_len=12, do_list_block=True, system_status_code=9100,
+                   commands=_CORE | _ONE_SHOT_2X),
+    "2.2": Profile(name="2.2", version=(2, 2), eighth="tool_id",
+                   vision_pose_types=frozenset({0, 1, 2, 3}), viz_pose_types=frozenset({0, 1, 2}),
+                   current_position_len=12, do_list_block=True, system_status_code=9100,
+                   commands=_CORE | _ONE_SHOT_2X),
 }
 
 
@@ -183,6 +191,10 @@ _POINT_ITEM = (Vector("pose", P6), Field("label"),
                When(_eighth_is_speed, (Field("eighth", "num"),)),
                When(_eighth_is_tool_id, (Field("eighth", "int"),)))
 
+# 105 and 205 answer the same batch of waypoints.
+_PATH_BATCH = (Field("all_sent"), Count("n", of="waypoints"), Field("vision_move_pos"),
+               Items("waypoints", "n", _POINT_ITEM, m.Waypoint))
+
 _PLAN_TAIL = (Count("n_custom", of="custom", optional_at_end=True), Rest("custom", "num", count="n_custom"))
 
 
@@ -192,10 +204,10 @@ class Command:
     code: int
     name: str
     system: Literal["vision", "viz", "shared", "calibration", "system"]
-    request: type | None
-    request_layout: tuple | None                  # None: catalogued, layout not modelled
-    response: type | None
-    response_layout: tuple | None
+    request: type | None = None                   # None (and no layouts): catalogued, not modelled
+    request_layout: tuple | None = None
+    response: type | None = None
+    response_layout: tuple | None = None
     success: tuple[int, ...] = ()                 # success code(s); 901 depends on the profile
     fetch: str | None = None                      # fetch family name for 102/105/110/111/205/210
     per_reply: Literal["batch", "single"] | None = None
@@ -214,83 +226,126 @@ class Command:
         return self.request_layout is not None
 
 
-def _cmd(*args, **kw) -> Command:
-    return Command(*args, **kw)
-
-
+# Each field named where it is written. An entry without request/response types and layouts is
+# catalogued but not modelled (``Command.modelled``).
 COMMANDS: dict[int, Command] = {c.code: c for c in [
     # Mech-Vision
-    _cmd(101, "start Mech-Vision project", "vision", m.StartVision,
-         (Field("project"), Field("expected"), Field("pose_type"), Vector("pose", _start_vision_pose_len)),
-         m.Ack, (), (1102,)),
-    _cmd(102, "get vision result", "vision", m.GetVisionResult, (Field("project"),),
-         m.VisionPoints, (Field("all_sent"), Count("n", of="points"), Field("reserved", default=0),
-                          Items("points", "n", _POINT_ITEM, m.VisionPoint)),
-         (1100,), fetch="vision_points", per_reply="batch", no_result=(1002, 1020)),
-    _cmd(103, "switch recipe", "vision", m.SwitchRecipe, (Field("project"), Field("recipe")),
-         m.Ack, (), (1107,)),
-    _cmd(105, "get planned path", "vision", m.GetVisionPath, (Field("project"), Field("pose_type")),
-         m.PathBatch, (Field("all_sent"), Count("n", of="waypoints"), Field("vision_move_pos"),
-                       Items("waypoints", "n", _POINT_ITEM, m.Waypoint)),
-         (1103,), fetch="vision_path", per_reply="batch", no_result=(1002, 1020)),
-    _cmd(106, "get DO list", "vision", m.GetVisionDoList,
-         (Field("project"), When(_do_list_block, (Field("block_num"),), {"block_num": None})),
-         m.DoList, (Rest("entries", "int"),), (1106,), feature="106"),
-    _cmd(110, "get custom data", "vision", m.GetCustomData, (Field("project"),),
-         m.CustomPoint, (Field("all_sent"), Count("n_custom", of="custom"), Vector("pose", P6), Field("label"),
-                         Rest("custom", "num", count="n_custom")),
-         (1100,), fetch="vision_custom", per_reply="single", no_result=(1002, 1020)),
-    _cmd(111, "get path with Vision Move data", "vision", m.GetVisionPlanPath,
-         (Field("project"), Field("pose_type")),
-         m.PlanWaypoint, (Field("all_sent"), Field("is_vision_move"), Vector("pose", P6), Field("move_type"),
-                          Field("tool_id"), Field("speed", "num"),
-                          When(_is_vision_move, (Vector("plan", PLAN_DATA_LEN, "num"),) + _PLAN_TAIL,
-                               {"plan": None, "custom": ()})),
-         (1103,), fetch="vision_plan", per_reply="single", no_result=(1002, 1020), feature="111"),
-    _cmd(501, "set object dimensions", "vision", m.SetBoxSize,
-         (Field("project"), Field("length", "float"), Field("width", "float"), Field("height", "float")),
-         m.Ack, (), (1108,), feature="501"),
-    _cmd(100, "trigger and fetch (one-shot)", "vision", None, None, None, None, (1100,), one_shot=True),
-    _cmd(104, "switch solution", "vision", None, None, None, None, (1104,), one_shot=True),
+    Command(code=101, name="start Mech-Vision project", system="vision",
+            request=m.StartVision,
+            request_layout=(Field("project"), Field("expected"), Field("pose_type"),
+                            Vector("pose", _start_vision_pose_len)),
+            response=m.Ack, response_layout=(),
+            success=(1102,)),
+    Command(code=102, name="get vision result", system="vision",
+            request=m.GetVisionResult, request_layout=(Field("project"),),
+            response=m.VisionPoints,
+            response_layout=(Field("all_sent"), Count("n", of="points"), Field("reserved", default=0),
+                             Items("points", "n", _POINT_ITEM, m.VisionPoint)),
+            success=(1100,), fetch="vision_points", per_reply="batch", no_result=(1002, 1020)),
+    Command(code=103, name="switch recipe", system="vision",
+            request=m.SwitchRecipe, request_layout=(Field("project"), Field("recipe")),
+            response=m.Ack, response_layout=(),
+            success=(1107,)),
+    Command(code=105, name="get planned path", system="vision",
+            request=m.GetVisionPath, request_layout=(Field("project"), Field("pose_type")),
+            response=m.PathBatch,
+            response_layout=_PATH_BATCH,
+            success=(1103,), fetch="vision_path", per_reply="batch", no_result=(1002, 1020)),
+    Command(code=106, name="get DO list", system="vision",
+            request=m.GetVisionDoList,
+            request_layout=(Field("project"), When(_do_list_block, (Field("block_num"),), {"block_num": None})),
+            response=m.DoList, response_layout=(Rest("entries", "int"),),
+            success=(1106,), feature="106"),
+    Command(code=110, name="get custom data", system="vision",
+            request=m.GetCustomData, request_layout=(Field("project"),),
+            response=m.CustomPoint,
+            response_layout=(Field("all_sent"), Count("n_custom", of="custom"), Vector("pose", P6), Field("label"),
+                             Rest("custom", "num", count="n_custom")),
+            success=(1100,), fetch="vision_custom", per_reply="single", no_result=(1002, 1020)),
+    Command(code=111, name="get path with Vision Move data", system="vision",
+            request=m.GetVisionPlanPath, request_layout=(Field("project"), Field("pose_type")),
+            response=m.PlanWaypoint,
+            response_layout=(Field("all_sent"), Field("is_vision_move"), Vector("pose", P6), Field("move_type"),
+                             Field("tool_id"), Field("speed", "num"),
+                             When(_is_vision_move, (Vector("plan", PLAN_DATA_LEN, "num"),) + _PLAN_TAIL,
+                                  {"plan": None, "custom": ()})),
+            success=(1103,), fetch="vision_plan", per_reply="single", no_result=(1002, 1020), feature="111"),
+    Command(code=501, name="set object dimensions", system="vision",
+            request=m.SetBoxSize,
+            request_layout=(Field("project"), Field("length", "float"), Field("width", "float"),
+                            Field("height", "float")),
+            response=m.Ack, response_layout=(),
+            success=(1108,), feature="501"),
+    Command(code=100, name="trigger and fetch (one-shot)", system="vision", success=(1100,), one_shot=True),
+    Command(code=104, name="switch solution", system="vision", success=(1104,), one_shot=True),
     # Mech-Viz
-    _cmd(201, "start Mech-Viz project", "viz", m.StartViz,
-         (Field("pose_type"), Vector("pose", _start_viz_pose_len)), m.Ack, (), (2103,)),
-    _cmd(202, "stop Mech-Viz project", "viz", m.StopViz, (), m.Ack, (), (2104,)),
-    _cmd(203, "set branch", "viz", m.SetBranch, (Field("step"), Field("exit")), m.Ack, (), (2105,)),
-    _cmd(204, "set index", "viz", m.SetIndex, (Field("step"), Field("index")), m.Ack, (), (2106,)),
-    _cmd(205, "get planned path", "viz", m.GetVizPath, (Field("pose_type"),),
-         m.PathBatch, (Field("all_sent"), Count("n", of="waypoints"), Field("vision_move_pos"),
-                       Items("waypoints", "n", _POINT_ITEM, m.Waypoint)),
-         (2100,), fetch="viz_path", per_reply="batch", no_result=(2022,)),
-    _cmd(206, "get DO list", "viz", m.GetVizDoList,
-         (When(_do_list_block, (Field("block_num"),), {"block_num": None}),),
-         m.DoList, (Rest("entries", "int"),), (2102,), feature="206"),
-    _cmd(207, "read step property", "viz", m.ReadProperty, (Field("config_id"),),
-         m.PropertyValue, (Field("value", "num"),), (2109,)),
-    _cmd(208, "set step property", "viz", m.SetProperty, (Field("config_id"),), m.Ack, (), (2108,)),
-    _cmd(210, "get waypoint with plan/custom data", "viz", m.GetVizPlanData, (Field("format"),),
-         m.PlanWaypoint, (Field("all_sent"), Field("is_vision_move"), Vector("pose", P6), Field("move_type"),
-                          Field("tool_id"), Field("speed", "num"),
-                          When(_is_vision_move,
-                               (When(_viz_plan_has_plan, (Vector("plan", PLAN_DATA_LEN, "num"),), {"plan": None}),)
-                               + _PLAN_TAIL,
-                               {"plan": None, "custom": ()})),
-         (2100,), fetch="viz_plan", per_reply="single", no_result=(2022,), feature="210"),
-    _cmd(200, "trigger Mech-Viz and fetch path (one-shot)", "viz", None, None, None, None, (2100,), one_shot=True),
-    _cmd(502, "set Mech-Viz external TCP", "viz", None, None, None, None, (2107,)),
-    *[_cmd(c, "set poses / global variables (one-shot)", "vision", None, None, None, None, (), one_shot=True)
-      for c in (503, 504, 505, 506, 507)],
+    Command(code=201, name="start Mech-Viz project", system="viz",
+            request=m.StartViz, request_layout=(Field("pose_type"), Vector("pose", _start_viz_pose_len)),
+            response=m.Ack, response_layout=(),
+            success=(2103,)),
+    Command(code=202, name="stop Mech-Viz project", system="viz",
+            request=m.StopViz, request_layout=(),
+            response=m.Ack, response_layout=(),
+            success=(2104,)),
+    Command(code=203, name="set branch", system="viz",
+            request=m.SetBranch, request_layout=(Field("step"), Field("exit")),
+            response=m.Ack, response_layout=(),
+            success=(2105,)),
+    Command(code=204, name="set index", system="viz",
+            request=m.SetIndex, request_layout=(Field("step"), Field("index")),
+            response=m.Ack, response_layout=(),
+            success=(2106,)),
+    Command(code=205, name="get planned path", system="viz",
+            request=m.GetVizPath, request_layout=(Field("pose_type"),),
+            response=m.PathBatch,
+            response_layout=_PATH_BATCH,
+            success=(2100,), fetch="viz_path", per_reply="batch", no_result=(2022,)),
+    Command(code=206, name="get DO list", system="viz",
+            request=m.GetVizDoList,
+            request_layout=(When(_do_list_block, (Field("block_num"),), {"block_num": None}),),
+            response=m.DoList, response_layout=(Rest("entries", "int"),),
+            success=(2102,), feature="206"),
+    Command(code=207, name="read step property", system="viz",
+            request=m.ReadProperty, request_layout=(Field("config_id"),),
+            response=m.PropertyValue, response_layout=(Field("value", "num"),),
+            success=(2109,)),
+    Command(code=208, name="set step property", system="viz",
+            request=m.SetProperty, request_layout=(Field("config_id"),),
+            response=m.Ack, response_layout=(),
+            success=(2108,)),
+    Command(code=210, name="get waypoint with plan/custom data", system="viz",
+            request=m.GetVizPlanData, request_layout=(Field("format"),),
+            response=m.PlanWaypoint,
+            response_layout=(Field("all_sent"), Field("is_vision_move"), Vector("pose", P6), Field("move_type"),
+                             Field("tool_id"), Field("speed", "num"),
+                             When(_is_vision_move,
+                                  (When(_viz_plan_has_plan, (Vector("plan", PLAN_DATA_LEN, "num"),),
+                                        {"plan": None}),)
+                                  + _PLAN_TAIL,
+                                  {"plan": None, "custom": ()})),
+            success=(2100,), fetch="viz_plan", per_reply="single", no_result=(2022,), feature="210"),
+    Command(code=200, name="trigger Mech-Viz and fetch path (one-shot)", system="viz", success=(2100,),
+            one_shot=True),
+    Command(code=502, name="set Mech-Viz external TCP", system="viz", success=(2107,)),
+    *[Command(code=code, name="set poses / global variables (one-shot)", system="vision", one_shot=True)
+      for code in (503, 504, 505, 506, 507)],
     # Shared
-    _cmd(601, "get notify", "shared", m.GetNotify, (Rest("ignored", "raw"),),
-         m.NotifyMessage, (Field("message"),), (), feature="601", status_field=False),
-    _cmd(701, "auto calibration", "calibration", m.AutoCalibrate,
-         (Field("calib_status"), Vector("flange", P6), Vector("joints", P6)),
-         m.CalibrationStep, (Field("calib_state"), Vector("flange", P6), Vector("joints", P6)),
-         (7101,), feature="701"),
-    _cmd(901, "system status", "system", m.GetSystemStatus, (),
-         m.SystemStatus, (When(_extended_status, (Field("vision_open"), Field("viz_open"), Field("cameras_ok")),
-                               {"vision_open": None, "viz_open": None, "cameras_ok": None}),),
-         (1101, 9100)),
+    Command(code=601, name="get notify", system="shared",
+            request=m.GetNotify, request_layout=(Rest("ignored", "raw"),),
+            response=m.NotifyMessage, response_layout=(Field("message"),),
+            feature="601", status_field=False),
+    Command(code=701, name="auto calibration", system="calibration",
+            request=m.AutoCalibrate,
+            request_layout=(Field("calib_status"), Vector("flange", P6), Vector("joints", P6)),
+            response=m.CalibrationStep,
+            response_layout=(Field("calib_state"), Vector("flange", P6), Vector("joints", P6)),
+            success=(7101,), feature="701"),
+    Command(code=901, name="system status", system="system",
+            request=m.GetSystemStatus, request_layout=(),
+            response=m.SystemStatus,
+            response_layout=(When(_extended_status, (Field("vision_open"), Field("viz_open"), Field("cameras_ok")),
+                                  {"vision_open": None, "viz_open": None, "cameras_ok": None}),),
+            success=(1101, 9100)),
 ]}
 
 FETCH_COMMANDS = frozenset(c.code for c in COMMANDS.values() if c.fetch)
