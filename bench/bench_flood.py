@@ -22,7 +22,6 @@ idle at once, nothing of the dead connections is worked through). Figures go to 
 from __future__ import annotations
 
 import os
-import platform
 import signal
 import subprocess
 import sys
@@ -30,7 +29,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from benchlib import arguments, figure, finish
+from benchlib import arguments, figure, finish, machine
 
 from arcsmm.conformance.net.client import RobotClient, timed_cycles
 
@@ -166,19 +165,6 @@ def main() -> int:
                       "(silent); after a mixed flood nobody was answered for ~2.5 min; through record a new "
                       "robot connection was reset after 20.6 s.")
     return 0
-
-
-def machine() -> str:
-    cpu = ""
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    return (f"{platform.system()} {platform.release()}, {os.cpu_count()} CPU(s) {cpu}, "
-            f"Python {platform.python_version()}")
 
 
 def write_results(section: str, command: str, report: str, legend: str) -> None:

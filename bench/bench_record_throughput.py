@@ -18,6 +18,7 @@ import tempfile
 
 from bench_server import trace_messages
 from loopback_load import (
+    answers_verdict,
     ROBOTS,
     arcsmm,
     expected_answers,
@@ -83,14 +84,7 @@ def main() -> int:
         if lines:
             print(f"stderr of {name}: {len(lines)} line(s): {lines[-1][:160]}")
     write_json(args.json, figures)
-    if any(wrong.values()):
-        print("FAILED: some answers differ from the reference vision system's", file=sys.stderr)
-        return 1
-    if recorded < 2 * relayed:
-        print(f"FAILED: the trace holds {recorded} messages, fewer than the {2 * relayed} frames relayed",
-              file=sys.stderr)
-        return 1
-    return 0
+    return answers_verdict(wrong, recorded, 2 * relayed, "relayed")
 
 
 if __name__ == "__main__":

@@ -23,6 +23,7 @@ import tempfile
 from mcap.reader import make_reader
 
 from loopback_load import (
+    answers_verdict,
     ROBOTS,
     arcsmm,
     expected_answers,
@@ -102,14 +103,7 @@ def main() -> int:
         if err.strip():
             print(f"stderr of {name}: {len(err.splitlines())} line(s): {err.strip().splitlines()[-1][:160]}")
     write_json(args.json, figures)
-    if any(wrong.values()):
-        print("FAILED: some answers differ from the reference vision system's", file=sys.stderr)
-        return 1
-    if recorded < 2 * answered:
-        print(f"FAILED: the trace holds {recorded} messages, fewer than the {2 * answered} frames answered",
-              file=sys.stderr)
-        return 1
-    return 0
+    return answers_verdict(wrong, recorded, 2 * answered, "answered")
 
 
 if __name__ == "__main__":

@@ -248,3 +248,17 @@ if __name__ == "__main__":
                         help="serve the reference answers of SCENE's 8 robots, minimally")
     options = parser.parse_args()
     _serve_minimal(expected_answers(options.minimal_server))
+
+
+def answers_verdict(wrong: dict[str, int], recorded: int, frames: int, what: str) -> int:
+    """Exit status of a loopback benchmark: 1 (with the reason on stderr) when an answer differed from
+    the reference vision system's or the trace holds fewer messages than the frames that passed."""
+    if any(wrong.values()):
+        print("FAILED: some answers differ from the reference vision system's", file=sys.stderr)
+        return 1
+    if recorded < frames:
+        print(f"FAILED: the trace holds {recorded} messages, fewer than the {frames} frames {what}",
+              file=sys.stderr)
+        return 1
+    return 0
+
