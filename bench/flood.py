@@ -13,7 +13,7 @@ Runs, each in a thread of this process, until all are done or ``--seconds`` pass
 Prints ``flooding`` (flushed) once every client has connected, and when it ends one JSON line of
 what each client sent and received. A client the server closes or resets stops quietly: that is
 one of the outcomes being measured, not an error. Used by bench/bench_flood.py and by the
-fairness tests (tests/test_serve_command.py, tests/test_record.py, tests/test_replay_serve.py).
+fairness tests (tests/commands/test_serve_command.py, tests/capture/test_record.py, tests/replay/test_replay_serve.py).
 """
 from __future__ import annotations
 

@@ -381,7 +381,7 @@ def _resolve(schema: dict, root: dict) -> dict:
 # --------------------------------------------------- what the schema cannot express
 def _python_problems(doc: dict, reported: set) -> list[Problem]:
     """The rules JSON Schema cannot state, checked on fields the schema found nothing wrong with
-    (tests/test_jobspec.py lists them as the cases where an editor stays silent)."""
+    (tests/generator/test_jobspec.py lists them as the cases where an editor stays silent)."""
     out: list[Problem] = []
     name = doc.get("name")
     if ("name",) not in reported and isinstance(name, str) and name in reserved_names():

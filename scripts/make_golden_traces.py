@@ -32,7 +32,7 @@ def readme(rows: list[tuple[str, str, str, str]]) -> str:
         "Small synthetic traces (source `synthetic`, fixed log times, responses from the reference vision",
         "system on the `certification` scene unless a case dictates one) and the findings `arcsmm check`",
         "must report for each (`NAME.expected.json`). Regenerate with `python scripts/make_golden_traces.py`;",
-        "`tests/test_golden_traces.py` compares findings, not bytes. Clean traces marked *scene* carry a",
+        "`tests/check/test_golden_traces.py` compares findings, not bytes. Clean traces marked *scene* carry a",
         "`scene.json` attachment, so STS-004 / VAL-005 are judged against the reference model.",
         "",
         "| file | rule | verdict | what it demonstrates |",

@@ -47,7 +47,7 @@ LIBRARY = f"{LIBRARY_PREFIX}{__version__}"
 
 # Durability rests on mcap's public ``Writer.flush()`` (finish the open chunk, write it, flush the
 # stream). Older mcap releases lack it; fail at import with a clear reason rather than silently
-# keeping a whole chunk in memory. tests/test_trace_writer.py pins the behaviour we rely on.
+# keeping a whole chunk in memory. tests/trace/test_trace_writer.py pins the behaviour we rely on.
 if not callable(getattr(Writer, "flush", None)):  # pragma: no cover - depends on the installed mcap
     raise ImportError("arcsmm traces need mcap with Writer.flush() (mcap >= 1.6)")
 
@@ -398,7 +398,7 @@ def message_adder(writer: Writer) -> Callable[[int, int, bytes, int], None]:
     mcap's ``Writer.add_message`` costs ~18 us a message (a record object, six small writes, the
     statistics), half of what recording a frame costs. For the mcap releases whose chunk builder we
     know (1.6 to 1.x), this does the same bookkeeping and writes the record in one piece, byte for
-    byte what ``add_message`` writes (tests/test_trace_writer.py compares whole files); anything else
+    byte what ``add_message`` writes (tests/trace/test_trace_writer.py compares whole files); anything else
     falls back to ``add_message``. Only with chunking, which TraceWriter always uses."""
     try:
         stats = writer._Writer__statistics                    # type: ignore[attr-defined]
