@@ -266,3 +266,20 @@ def test_the_cycle_finder_finds_a_cycle():
     """The tests above can fail: a planted cycle is found, a tree is not."""
     assert _find_cycle({"a": {"b"}, "b": {"c"}, "c": {"a"}}) == ["a", "b", "c", "a"]
     assert _find_cycle({"a": {"b", "c"}, "b": {"c"}, "c": set()}) is None
+
+
+def test_every_module_is_named_in_its_package_map_and_in_the_architecture_page():
+    """The module maps (each subpackage's __init__ docstring, docs/architecture.md) name every module."""
+    architecture = (ROOT / "docs" / "architecture.md").read_text(encoding="utf-8")
+    unnamed = []
+    for init in [*(ROOT / "conformance").rglob("__init__.py"), ROOT / "arcsmm" / "commands" / "__init__.py"]:
+        folder = init.parent
+        if folder.name in ("data", "static", "foxglove"):      # package data, not modules
+            continue
+        doc = ast.get_docstring(ast.parse(init.read_text(encoding="utf-8"))) or ""
+        for path in sorted(folder.glob("*.py")):
+            if path.name != "__init__.py" and path.stem not in doc:
+                unnamed.append(f"{init.relative_to(ROOT)} does not name {path.stem}")
+            if path.name != "__init__.py" and f"`{path.stem}`" not in architecture:
+                unnamed.append(f"docs/architecture.md does not name {folder.relative_to(ROOT)}/{path.stem}")
+    assert not unnamed, "\n".join(unnamed)

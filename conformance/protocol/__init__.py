@@ -11,4 +11,5 @@ framing       ``FrameSplitter`` (a recorded byte stream into frames, losing no b
 clock         the wall clock and the simulated one every simulator reads
 bounded_data  YAML / JSON documents read within limits; the strict-integer schema validator
 library_calls the mm_* library's function families; a ``call`` event resolved (aliases, dispatchers)
+schema_errors one formatter of what is wrong in a job spec or a scene, with positions and "did you mean"
 """

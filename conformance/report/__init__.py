@@ -7,4 +7,5 @@ program_text   a robot program event as the HTML report's robot lane shows it
 static         the HTML reports' CSS and JS (package data, inlined into each page)
 annotate       findings written back into a copy of the trace
 certification  certification tables, matrices and their HTML
+terminal       rich consoles: coloured and terminal-wide on a terminal, plain in a pipe or a file
 """
