@@ -30,6 +30,7 @@ import time
 from pathlib import Path
 
 from benchlib import arguments, figure, finish, machine
+from loopback_load import arcsmm
 
 from arcsmm.conformance.net.client import RobotClient, timed_cycles
 
@@ -51,17 +52,6 @@ SMOKE_FLOODS = {
     "mixed": ["--pipeliners", "2", "--pipeline", "500", "--read-rate", "50000", "--silent", "0",
               "--resetters", "2", "--reset-rounds", "3", "--reset-bytes", "4096"],
 }
-
-
-def start(args: list[str]) -> tuple[subprocess.Popen, str, int]:
-    proc = subprocess.Popen([sys.executable, "-m", "arcsmm", *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            text=True)
-    line = proc.stdout.readline()
-    if not line.startswith("listening on "):
-        proc.kill()
-        raise SystemExit(f"arcsmm {args[0]} did not start: {line!r} {proc.stderr.read()}")
-    host, port = line.split()[-1].rsplit(":", 1)
-    return proc, host, int(port)
 
 
 def stop(proc: subprocess.Popen, sig: int = signal.SIGTERM) -> str:
@@ -114,7 +104,7 @@ def main() -> int:
     args.cycles = args.cycles or (10 if args.smoke else 200)
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
-        server, host, port = start(["serve", "--port", "0", "--scene", "certification", "--trace",
+        server, host, port = arcsmm(*["serve", "--port", "0", "--scene", "certification", "--trace",
                                     os.path.join(tmp, "flood.mcap")])
         proxy = None
         try:
@@ -123,7 +113,7 @@ def main() -> int:
             for name in FLOODS:
                 result = flood_run(name, host, port, args.cycles, floods)
                 rows.append(("serve --trace", name, result["latencies"], result["connect"], result["after"]))
-            proxy, phost, pport = start(["record", "--listen", "127.0.0.1:0", "--upstream", f"{host}:{port}",
+            proxy, phost, pport = arcsmm(*["record", "--listen", "127.0.0.1:0", "--upstream", f"{host}:{port}",
                                          "-o", os.path.join(tmp, "record.mcap")])
             quiet_proxy = cycles(phost, pport, args.cycles)
             rows.append(("record", "none", quiet_proxy, None, None))

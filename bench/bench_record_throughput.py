@@ -11,34 +11,28 @@ every frame that passed. Target (issue 11): through record >= 0.6x the direct ro
 """
 from __future__ import annotations
 
-import argparse
 import os
+import statistics
 import sys
 import tempfile
 
 from bench_server import trace_messages
+from benchlib import arguments, figure, finish, machine
 from loopback_load import (
-    answers_verdict,
     ROBOTS,
+    answers_verdict,
     arcsmm,
     expected_answers,
-    figure,
-    machine,
-    median,
-    print_table,
     run_load,
     stop_process,
-    write_json,
     write_scene,
 )
 
 
 def main() -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--smoke", action="store_true", help="CI-sized: a few seconds in all")
+    parser = arguments(__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, help="runs per path (default 5)")
     parser.add_argument("--seconds", type=float, help="seconds per run (default 2, smoke 0.25)")
-    parser.add_argument("--json", metavar="PATH", help="write the figures as JSON")
     args = parser.parse_args()
     repeats = args.repeats or 5
     seconds = args.seconds or (0.25 if args.smoke else 2.0)
@@ -66,14 +60,12 @@ def main() -> int:
         recorded = trace_messages(trace)
     relayed = sum(load.requests for load in runs["record"])
     wrong = {name: sum(load.wrong for load in loads) for name, loads in runs.items()}
-    rate = {name: median([load.rate for load in loads]) for name, loads in runs.items()}
-    p99 = {name: median([load.percentile(0.99) for load in loads]) * 1e3 for name, loads in runs.items()}
-    cpu = {name: median([load.cpu_us_per_request for load in loads]) for name, loads in runs.items()}
-    ratio = rate["record"] / rate["direct"]
-    figures = [figure("record: round trips/s, 8 robots", rate["record"], "req/s", rate["direct"], ratio,
-                      ">= 0.6x", ratio >= 0.6)]
-    print_table(f"bench_record_throughput: {ROBOTS} robots, {repeats} x {seconds:g} s per path; {machine()}",
-                figures)
+    rate = {name: statistics.median([load.rate for load in loads]) for name, loads in runs.items()}
+    p99 = {name: statistics.median([load.percentile(0.99) for load in loads]) * 1e3 for name, loads in runs.items()}
+    cpu = {name: statistics.median([load.cpu_us_per_request for load in loads]) for name, loads in runs.items()}
+    figures = [figure("record: round trips/s, 8 robots", rate["record"], "req/s", rate["direct"], ">= 0.6")]
+    finish(figures, args, f"bench_record_throughput: {ROBOTS} robots, {repeats} x {seconds:g} s per path; "
+                          f"{machine()}")
     print("cycle p99 ms (median of runs)  " + "; ".join(f"{name}: {p99[name]:.2f}" for name in runs))
     print(f"CPU us per round trip (median of runs): serve {cpu['direct']:.0f} (direct), "
           f"record {cpu['record']:.0f} (the proxy process alone)")
@@ -83,7 +75,6 @@ def main() -> int:
         lines = [line for line in err.strip().splitlines() if "trace written" not in line]
         if lines:
             print(f"stderr of {name}: {len(lines)} line(s): {lines[-1][:160]}")
-    write_json(args.json, figures)
     return answers_verdict(wrong, recorded, 2 * relayed, "relayed")
 
 

@@ -15,26 +15,22 @@ on a shared machine the rates swing with the load, the CPU cost per request much
 """
 from __future__ import annotations
 
-import argparse
 import os
+import statistics
 import sys
 import tempfile
 
 from mcap.reader import make_reader
 
+from benchlib import Figure, arguments, figure, finish, machine
 from loopback_load import (
-    answers_verdict,
     ROBOTS,
+    answers_verdict,
     arcsmm,
     expected_answers,
-    figure,
-    machine,
-    median,
     minimal_server,
-    print_table,
     run_load,
     stop_process,
-    write_json,
     write_scene,
 )
 
@@ -46,11 +42,9 @@ def trace_messages(path: str) -> int:
 
 
 def main() -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--smoke", action="store_true", help="CI-sized: a few seconds in all")
+    parser = arguments(__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, help="runs per server (default 5)")
     parser.add_argument("--seconds", type=float, help="seconds per run (default 2, smoke 0.25)")
-    parser.add_argument("--json", metavar="PATH", help="write the figures as JSON")
     args = parser.parse_args()
     repeats = args.repeats or 5
     seconds = args.seconds or (0.25 if args.smoke else 2.0)
@@ -77,24 +71,23 @@ def main() -> int:
         recorded = trace_messages(trace)
     answered = sum(load.requests for load in runs["serve --trace"])
     wrong = {name: sum(load.wrong for load in loads) for name, loads in runs.items()}
-    base_rate = median([load.rate for load in runs["minimal"]])
-    rate = {name: median([load.rate for load in loads]) for name, loads in runs.items()}
-    p99 = {name: median([load.percentile(0.99) for load in loads]) * 1e3 for name, loads in runs.items()}
-    p50 = {name: median([load.percentile(0.5) for load in loads]) * 1e3 for name, loads in runs.items()}
+    base_rate = statistics.median([load.rate for load in runs["minimal"]])
+    rate = {name: statistics.median([load.rate for load in loads]) for name, loads in runs.items()}
+    p99 = {name: statistics.median([load.percentile(0.99) for load in loads]) * 1e3 for name, loads in runs.items()}
+    p50 = {name: statistics.median([load.percentile(0.5) for load in loads]) * 1e3 for name, loads in runs.items()}
     figures = [
-        figure("serve: requests/s, 8 robots", rate["serve"], "req/s", base_rate, rate["serve"] / base_rate,
-               ">= 0.5x", rate["serve"] / base_rate >= 0.5),
+        figure("serve: requests/s, 8 robots", rate["serve"], "req/s", base_rate, ">= 0.5"),
         # The minimal server's own p99 as the baseline: on a shared machine it shows how much of the
-        # tail is the machine's (a robot thread waiting for a core), not the server's.
-        figure("serve: p99 of a 101+102 cycle", p99["serve"], "ms", p99["minimal"], p99["serve"] / p99["minimal"],
+        # tail is the machine's (a robot thread waiting for a core), not the server's. The target is
+        # on the value, not the ratio.
+        Figure("serve: p99 of a 101+102 cycle", p99["serve"], "ms", p99["minimal"], p99["serve"] / p99["minimal"],
                "< 2 ms", p99["serve"] < 2.0),
-        figure("serve --trace: requests/s, 8 robots", rate["serve --trace"], "req/s", base_rate,
-               rate["serve --trace"] / base_rate, ">= 0.4x", rate["serve --trace"] / base_rate >= 0.4),
+        figure("serve --trace: requests/s, 8 robots", rate["serve --trace"], "req/s", base_rate, ">= 0.4"),
     ]
-    print_table(f"bench_server: {ROBOTS} robots, {repeats} x {seconds:g} s per server; {machine()}", figures)
+    finish(figures, args, f"bench_server: {ROBOTS} robots, {repeats} x {seconds:g} s per server; {machine()}")
     print("cycle ms (median of runs)  " + "; ".join(f"{name}: p50 {p50[name]:.2f}, p99 {p99[name]:.2f}"
                                                    for name in runs))
-    cpu = {name: median([load.cpu_us_per_request for load in loads]) for name, loads in runs.items()}
+    cpu = {name: statistics.median([load.cpu_us_per_request for load in loads]) for name, loads in runs.items()}
     print("server CPU us per request (median of runs; robust on a shared machine)  "
           + "; ".join(f"{name}: {cpu[name]:.0f} ({cpu['minimal'] / cpu[name]:.2f}x)" for name in runs))
     print(f"minimal server: {base_rate:,.0f} req/s; serve --trace recorded {recorded:,} messages for "
@@ -102,7 +95,6 @@ def main() -> int:
     for name, err in errors.items():
         if err.strip():
             print(f"stderr of {name}: {len(err.splitlines())} line(s): {err.strip().splitlines()[-1][:160]}")
-    write_json(args.json, figures)
     return answers_verdict(wrong, recorded, 2 * answered, "answered")
 
 

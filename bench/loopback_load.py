@@ -16,10 +16,8 @@ import argparse
 import asyncio
 import json
 import os
-import platform
 import signal
 import socket
-import statistics
 import subprocess
 import sys
 import threading
@@ -211,45 +209,6 @@ def run_load(host: str, port: int, answers: dict[bytes, bytes], seconds: float, 
     return Load(sum(o[0] for o in out), elapsed, sorted(c for o in out for c in o[1]), sum(o[2] for o in out), cpu)
 
 
-# -------------------------------------------------------------------------------- figures
-def figure(name: str, value: float, unit: str, baseline: float | None, ratio: float | None, target: str,
-           meets: bool) -> dict:
-    return {"figure": name, "value": round(value, 3), "unit": unit,
-            "baseline": None if baseline is None else round(baseline, 3),
-            "ratio": None if ratio is None else round(ratio, 3), "target": target, "meets": bool(meets)}
-
-
-def median(values: list[float]) -> float:
-    return statistics.median(values)
-
-
-def print_table(title: str, figures: list[dict]) -> None:
-    print(title)
-    print(f"{'figure':<44} {'value':>12} {'baseline':>12} {'ratio':>7}  {'target':<10} meets")
-    for f in figures:
-        base = "-" if f["baseline"] is None else f"{f['baseline']:,.1f}"
-        ratio = "-" if f["ratio"] is None else f"{f['ratio']:.2f}"
-        print(f"{f['figure']:<44} {f['value']:>12,.2f} {base:>12} {ratio:>7}  {f['target']:<10} "
-              f"{'yes' if f['meets'] else 'NO'}")
-
-
-def write_json(path: str | None, figures: list[dict]) -> None:
-    if path:
-        Path(path).write_text(json.dumps(figures, indent=2) + "\n", encoding="utf-8")
-
-
-def machine() -> str:
-    return f"{platform.system()} {platform.release()}, {os.cpu_count()} CPU(s), Python {platform.python_version()}"
-
-
-if __name__ == "__main__":
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--minimal-server", metavar="SCENE", required=True,
-                        help="serve the reference answers of SCENE's 8 robots, minimally")
-    options = parser.parse_args()
-    _serve_minimal(expected_answers(options.minimal_server))
-
-
 def answers_verdict(wrong: dict[str, int], recorded: int, frames: int, what: str) -> int:
     """Exit status of a loopback benchmark: 1 (with the reason on stderr) when an answer differed from
     the reference vision system's or the trace holds fewer messages than the frames that passed."""
@@ -262,3 +221,10 @@ def answers_verdict(wrong: dict[str, int], recorded: int, frames: int, what: str
         return 1
     return 0
 
+
+if __name__ == "__main__":
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--minimal-server", metavar="SCENE", required=True,
+                        help="serve the reference answers of SCENE's 8 robots, minimally")
+    options = parser.parse_args()
+    _serve_minimal(expected_answers(options.minimal_server))
