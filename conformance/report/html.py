@@ -47,20 +47,6 @@ class FrameView:
     partial: bool = False
 
 
-@dataclass(frozen=True)
-class ProgramView:
-    """One ``/arcs/event`` record: what the robot program did (a move, IO, a log line, a call, a halt)."""
-    sequence: int
-    log_time: int
-    conn: int | None
-    kind: str
-    name: str
-    args: list[Any]
-    result: Any
-    g_mm_status: int | None
-    error: str | None
-
-
 @dataclass
 class Row:
     """One line of the chart: an exchange (request and its response), a connection event or a
@@ -73,7 +59,7 @@ class Row:
     event_time: int | None = None
     event_sequence: int | None = None
     peer: str = ""
-    program: ProgramView | None = None
+    program: ProgramEventRecord | None = None
     findings: list[Mapping[str, Any]] = field(default_factory=list)
 
     @property
@@ -136,8 +122,7 @@ def _trace_records(path: str) -> Iterator[tuple[str, Any]]:
     trace = open_trace(path)
     for record in trace.records():
         if isinstance(record, ProgramEventRecord):
-            yield "program", ProgramView(record.sequence, record.log_time, record.conn, record.kind, record.name,
-                                         list(record.args or []), record.result, record.g_mm_status, record.error)
+            yield "program", record
         elif isinstance(record, FrameRecord):
             frame = FrameView(record.channel, record.sequence, record.log_time, record.data, record.cmd,
                               record.status, record.partial)
@@ -253,7 +238,7 @@ def _frame_html(frame: FrameView | None, direction: str) -> str:
 
 
 
-def _program_html(program: ProgramView) -> str:
+def _program_html(program: ProgramEventRecord) -> str:
     """The robot lane's cell: the event's kind and its line (full values in the tooltip)."""
     text = describe(program.kind, program.name, program.args, program.result)
     extra = ""
