@@ -21,7 +21,7 @@ from .rules import (
 )
 from .context import Exchange, RuleContext
 from .findings import ERROR, FAIL, INAPPLICABLE, NON_STRICT, PASS, TRUNCATED, Finding
-from .observed_program import resolve
+from ..protocol.library_calls import resolve
 from .reference_replay import ReferenceReplay
 from ..vision.scene import Scene
 from ..trace.records import ConnectionRecord, FindingRecord, FrameRecord, ProgramEventRecord, TraceProblem, TraceRecord

@@ -11,18 +11,7 @@ from typing import Any
 
 from ..protocol import catalog as cat
 from ..protocol import messages as m
-# The library's function families and call resolution are the interface's (protocol.md §8); the
-# checker's rules import them from here as before.
-from ..protocol.library_calls import (  # noqa: F401 - re-exported
-    ADDITIONAL,
-    DISPATCHERS,
-    FETCH_FUNCTIONS,
-    JOINT_READERS,
-    SHORT_NAMES,
-    STORE_READERS,
-    Call,
-    resolve,
-)
+from ..protocol.library_calls import FETCH_FUNCTIONS, JOINT_READERS, STORE_READERS, Call
 
 START_CALLS = {"mm_start_vision": 101, "mm_start_viz": 201}
 MAX_STORE = cat.BATCH_FETCH_CAP * cat.MAX_PER_REPLY_LIMIT     # the most one fetch can deliver

@@ -17,7 +17,7 @@ from .steps import END_MARK, STEP_MARK, Step, StepResult, at_step
 from .expect import request_problem, returns_problem, show
 from .peer import PeerAction
 from ...check.findings import FAIL, NON_STRICT, Finding
-from ...check.observed_program import FETCH_FUNCTIONS, STORE_READERS
+from ...protocol.library_calls import FETCH_FUNCTIONS, STORE_READERS
 from ...check.rules.catalog import RULES
 
 # When the library misread a late reply (FRM-009), what follows in that step is its consequence.

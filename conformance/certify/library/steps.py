@@ -10,7 +10,7 @@ import re
 from dataclasses import dataclass
 from typing import Any
 
-from ...check.observed_program import resolve
+from ...protocol.library_calls import resolve
 from .peer import PeerAction
 
 STEP_MARK = "arcsmm-cert-step "

@@ -12,7 +12,7 @@ from ...protocol.numbers import is_int_text, parse_int
 from ...protocol.framing import show_frame
 from ...trace.records import ProgramEventRecord
 from ..context import Exchange, RuleContext
-from ..observed_program import FETCH_FUNCTIONS, STORE_READERS, Call
+from ...protocol.library_calls import FETCH_FUNCTIONS, STORE_READERS, Call
 from ..observed_vision import Cycle, VisionState, VizState, VmCheck
 from ...vision.state import VisionEvent, VizEvent, fetch_event
 

@@ -11,7 +11,8 @@ from ...protocol import status as st
 from ...protocol.framing import show_frame
 from ...trace.records import ProgramEventRecord
 from ..context import Exchange, RuleContext
-from ..observed_program import STORE_READERS, Call, motion_matches
+from ..observed_program import motion_matches
+from ...protocol.library_calls import STORE_READERS, Call
 
 _USE_AFTER_FAILED_START = frozenset({102, 105, 110, 111, 106})
 _VIZ_AFTER_FAILED_START = frozenset({203, 204, 205, 206, 210})

@@ -11,7 +11,8 @@ from typing import Sequence
 from ...protocol import messages as m
 from ...trace.records import ProgramEventRecord
 from ..context import Exchange, RuleContext
-from ..observed_program import START_CALLS, Call, _switches_on, motion_matches
+from ..observed_program import START_CALLS, _switches_on, motion_matches
+from ...protocol.library_calls import Call
 from ...protocol.poses import rotation_angle_deg
 from ...protocol.framing import show_frame
 
