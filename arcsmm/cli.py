@@ -18,10 +18,7 @@ import traceback
 from typing import Callable, Sequence
 
 from . import __version__
-from .commands.arguments import host_port as _host_port
-from .commands.arguments import positive_float as _positive_float
-from .commands.arguments import positive_int as _positive_int
-from .commands.arguments import profile as _profile
+from .commands import arguments
 from .errors import EXIT_INTERNAL, EXIT_USAGE, BadInput, UsageError, dependency_error
 
 Handler = Callable[[argparse.Namespace], int]
@@ -133,10 +130,10 @@ def build_parser(selected: str | None = None) -> argparse.ArgumentParser:
                                                    "(default: %(default)s)")
     p.add_argument("--host", default="127.0.0.1", help="address to bind (default: %(default)s)")
     p.add_argument("--port", type=int, default=50000, help="port; 0 picks a free one (default: %(default)s)")
-    p.add_argument("--profile", type=_profile, default="2.2", help="interface version (default: %(default)s)")
+    p.add_argument("--profile", type=arguments.profile, default="2.2", help="interface version (default: %(default)s)")
     p.add_argument("--trace", metavar="OUT.mcap", help="record every frame and connection event to this MCAP file")
     add_split_arguments(p, "--trace")
-    p.add_argument("--idle-timeout", type=_positive_float, metavar="S",
+    p.add_argument("--idle-timeout", type=arguments.positive_float, metavar="S",
                    help="close a connection idle for S seconds (default: never, like a real vision system)")
     p.add_argument("-v", "--verbose", action="store_true", help="log every frame")
     p.set_defaults(handler=_cmd_serve)
@@ -161,16 +158,16 @@ def build_parser(selected: str | None = None) -> argparse.ArgumentParser:
                                    "under the job's project IDs)")
     p.add_argument("--trace", metavar="OUT.mcap", help="where to write the trace (default: NAME.mcap)")
     add_split_arguments(p)
-    p.add_argument("--cycles", type=_positive_int, metavar="N",
+    p.add_argument("--cycles", type=arguments.positive_int, metavar="N",
                    help="cycles to run when the job loops forever (default: 2)")
-    p.add_argument("--target", type=_host_port, metavar="H:P",
+    p.add_argument("--target", type=arguments.host_port, metavar="H:P",
                    help="talk to this vision system instead of the simulated one (wall clock)")
     p.add_argument("--realtime", action="store_true", help="use the wall clock against the simulated server")
-    p.add_argument("--profile", type=_profile, default="2.2",
+    p.add_argument("--profile", type=arguments.profile, default="2.2",
                    help="interface version for a .lua program (a job names its own; default: %(default)s)")
     p.add_argument("--library-mode", choices=("embed", "external"), default="embed",
                    help="how the generated program carries the mm_* library (default: %(default)s)")
-    p.add_argument("--max-instructions", type=_positive_int, metavar="N", default=200_000_000,
+    p.add_argument("--max-instructions", type=arguments.positive_int, metavar="N", default=200_000_000,
                    help="stop a runaway program after N Lua instructions, exit 3 (default: %(default)s)")
     p.add_argument("--controller", metavar="VARIANT", default="strict",
                    help="how the simulated controller answers what AUBO's documents leave open (what "
