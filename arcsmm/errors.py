@@ -28,6 +28,7 @@ class UsageError(BadInput):
 DEPENDENCY_DISTRIBUTIONS: dict[str, str] = {
     "jinja2": "jinja2",
     "jsonschema": "jsonschema",
+    "jsonschema_rs": "jsonschema-rs",
     "lupa": "lupa",
     "lz4": "lz4",
     "mcap": "mcap",

@@ -27,10 +27,10 @@ from arcsmm.conformance.protocol.bounded_data import (
     Position,
     Positions,
     check_depth,
-    document_validator,
     load_json_with_positions,
     load_yaml_with_positions,
 )
+from arcsmm.conformance.protocol.document_schema import document_validator
 from arcsmm.conformance.protocol.schema_errors import (
     DocumentError,
     Problem,
@@ -287,14 +287,14 @@ def validate_jobspec(doc: Any, positions: Positions | None = None, source: str |
         check_depth(doc)    # before anything walks it recursively
     except DataLimitError as exc:
         raise JobSpecError.about(f"refused: {exc}", source) from None
-    doc = _normalise(copy.deepcopy(doc))
+    doc = _normalise(_plain_copy(doc))
     problems = list(_plain_data_problems(doc, ()))
     if not any(p.message.startswith("keys must be text") for p in problems):   # the schema needs text keys
         problems += schema_problems(_job_validator(), doc, positions, skip=[p.path for p in problems])
         problems += _python_problems(doc, {p.path for p in problems})
     if problems:
         raise JobSpecError(located(problems, positions), source)
-    _apply_defaults(job_schema(), doc, job_schema())
+    _apply_defaults(_defaults_plan(), doc)
     if "log_prefix" not in doc:
         doc["log_prefix"] = doc["name"]
     canonical = json.dumps(_canonical_numbers(doc), sort_keys=True, separators=(",", ":"), ensure_ascii=False,
@@ -303,6 +303,17 @@ def validate_jobspec(doc: Any, positions: Positions | None = None, source: str |
 
 
 # ------------------------------------------------------------------------- normalising
+def _plain_copy(value: Any) -> Any:
+    # The caller's document is not changed, and a YAML alias (one dict at two places) must not
+    # carry the defaults of one field into the other. Lists and dicts are copied; every other value
+    # is immutable or refused by _plain_data_problems. (copy.deepcopy does the same, three times slower.)
+    if isinstance(value, dict):
+        return {k: _plain_copy(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_plain_copy(v) for v in value]
+    return value
+
+
 def _canonical_numbers(value: Any) -> Any:
     # `10` and `10.0` mean the same spec, so they must hash the same.
     if isinstance(value, dict):
@@ -350,22 +361,51 @@ def _plain_data_problems(value: Any, path: tuple) -> Iterator[Problem]:
 
 
 # ------------------------------------------------------------------------ the schema
-def _apply_defaults(schema: dict, inst: Any, root: dict) -> None:
+@dataclass
+class _DefaultsPlan:
+    """What one object of the schema fills in: per property, its default (when it has one), the plan
+    for its value and the plan for each of its items (a list's)."""
+    fields: list[tuple[str, bool, Any, "_DefaultsPlan", "_DefaultsPlan | None"]]
+
+
+@lru_cache(maxsize=1)
+def _defaults_plan() -> _DefaultsPlan:
+    # Worked out once from the schema: walking the schema and its $refs for every spec cost more
+    # than checking the spec against it.
+    root = job_schema()
+    made: dict[int, _DefaultsPlan] = {}
+
+    def plan(schema: dict) -> _DefaultsPlan:
+        schema = _resolve(schema, root)
+        if id(schema) in made:          # a $ref met twice (or a schema that refers to itself)
+            return made[id(schema)]
+        out = made[id(schema)] = _DefaultsPlan([])
+        for key, sub in schema.get("properties", {}).items():
+            sub_r = _resolve(sub, root)
+            has_default = "default" in sub or "default" in sub_r
+            default = sub["default"] if "default" in sub else sub_r.get("default")
+            items = plan(sub_r["items"]) if "items" in sub_r else None
+            out.fields.append((key, has_default, default, plan(sub_r), items))
+        return out
+
+    return plan(root)
+
+
+def _apply_defaults(plan: _DefaultsPlan, inst: Any) -> None:
     """Fill in every `default` the schema declares (the one place defaults live)."""
-    schema = _resolve(schema, root)
     if not isinstance(inst, dict):
         return
-    for key, sub in schema.get("properties", {}).items():
-        sub_r = _resolve(sub, root)
-        if key not in inst and "default" in sub:
-            inst[key] = copy.deepcopy(sub["default"])
-        elif key not in inst and "default" in sub_r:
-            inst[key] = copy.deepcopy(sub_r["default"])
-        if key in inst:
-            _apply_defaults(sub_r, inst[key], root)
-            if isinstance(inst[key], list) and "items" in sub_r:
-                for item in inst[key]:
-                    _apply_defaults(sub_r["items"], item, root)
+    for key, has_default, default, value_plan, items_plan in plan.fields:
+        if key not in inst:
+            if not has_default:
+                continue
+            inst[key] = copy.deepcopy(default)
+        value = inst[key]
+        if value_plan.fields:
+            _apply_defaults(value_plan, value)
+        if items_plan is not None and items_plan.fields and isinstance(value, list):
+            for item in value:
+                _apply_defaults(items_plan, item)
 
 
 def _resolve(schema: dict, root: dict) -> dict:

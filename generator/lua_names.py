@@ -62,6 +62,7 @@ def api_names() -> ApiNames:
     return ApiNames(frozenset(api.globals), frozenset(mm), frozenset(api.sched))
 
 
+@lru_cache(maxsize=1)
 def reserved_names() -> frozenset[str]:
     """Names a job's `name` may not take: it would shadow something the program calls (an ARCS
     global, a `sched` field a program aliases, a prologue local, an mm_* name, a Lua name)."""

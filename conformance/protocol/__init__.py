@@ -9,7 +9,8 @@ poses         pose conventions and conversions (scipy, loaded on first use)
 framing       ``FrameSplitter`` (a recorded byte stream into frames, losing no byte), ``show_frame``
               (the one way a frame is written in findings and reports), ``FrameSink``
 clock         the wall clock and the simulated one every simulator reads
-bounded_data  YAML / JSON documents read within limits; the strict-integer schema validator
+bounded_data  YAML / JSON documents read within limits
+document_schema the schema validator of those documents: strict integers, a compiled check first
 library_calls the mm_* library's function families; a ``call`` event resolved (aliases, dispatchers)
 schema_errors one formatter of what is wrong in a job spec or a scene, with positions and "did you mean"
 """

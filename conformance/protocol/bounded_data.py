@@ -9,8 +9,8 @@ field needs 30).
 Each refusal is a DataLimitError with one line saying what and where. It parses only: no files, no
 I/O. The ``*_with_positions`` loaders also answer where a value was written (:class:`Positions`), so
 an error can say ``FILE:LINE:COL``; a lookup walks the parsed nodes along one path only, so an alias is
-followed, never expanded, and the bounds above still hold. ``document_validator`` is the JSON Schema validator for such documents: "integer" there means an
-integer, not JSON Schema's "any number with a zero fraction", since `project_id: 1.0` is not an ID.
+followed, never expanded, and the bounds above still hold. Such documents are then judged by their
+JSON Schema in :mod:`.document_schema`.
 """
 from __future__ import annotations
 
@@ -18,7 +18,6 @@ import json
 from dataclasses import dataclass
 from typing import Any, Sequence
 
-import jsonschema
 import yaml
 
 MAX_DEPTH = 64
@@ -64,6 +63,81 @@ if hasattr(yaml, "CSafeLoader"):
         construct_yaml_int = _BoundedLoader.construct_yaml_int
 
     _FastBoundedLoader.add_constructor("tag:yaml.org,2002:int", _FastBoundedLoader.construct_yaml_int)
+
+# What libyaml's parser asks the Python resolver for every scalar depends on the scalar's text
+# alone when no path resolver is registered (SafeLoader registers none), so the answer for a short
+# text is kept: a job spec's keys and numbers repeat, and the resolver's regular expressions were a
+# sixth of loading one. Bounded: short texts only, and at most _RESOLVED_LIMIT of them.
+_RESOLVED: dict[tuple[str, Any], str] = {}
+_RESOLVED_LIMIT = 65_536
+_RESOLVED_TEXT = 64
+
+
+def _resolve_scalar(loader: Any, kind: Any, value: Any, implicit: Any) -> Any:
+    if kind is not yaml.ScalarNode or len(value) > _RESOLVED_TEXT or loader.yaml_path_resolvers:
+        return yaml.resolver.BaseResolver.resolve(loader, kind, value, implicit)
+    key = (value, implicit)
+    tag = _RESOLVED.get(key)
+    if tag is None:
+        tag = yaml.resolver.BaseResolver.resolve(loader, kind, value, implicit)
+        if len(_RESOLVED) < _RESOLVED_LIMIT:
+            _RESOLVED[key] = tag
+    return tag
+
+
+if _FastBoundedLoader is not None:
+    _FastBoundedLoader.resolve = _resolve_scalar
+
+
+class _NotPlain(Exception):
+    """A node the plain constructor leaves to PyYAML's (merge keys, explicit tags, recursion)."""
+
+
+_PLAIN_SCALARS: dict[str, Any] = {
+    "tag:yaml.org,2002:str": lambda loader, node: node.value,
+    "tag:yaml.org,2002:int": _BoundedLoader.construct_yaml_int,
+    "tag:yaml.org,2002:float": yaml.SafeLoader.construct_yaml_float,
+    "tag:yaml.org,2002:bool": yaml.SafeLoader.construct_yaml_bool,
+    "tag:yaml.org,2002:null": lambda loader, node: None,
+}
+_MAP = "tag:yaml.org,2002:map"
+_SEQ = "tag:yaml.org,2002:seq"
+
+
+def _construct_plain(loader: Any, root: yaml.Node) -> Any:
+    """The value of a node tree of plain data (strings, numbers, booleans, nulls, lists, mappings
+    with scalar keys), built as SafeLoader builds it, by the same scalar constructors, without its
+    generator machinery: a third of loading a job spec. Anything else raises _NotPlain, and
+    PyYAML's constructor builds the document (and says what is wrong with it)."""
+    built: dict[int, Any] = {}       # an alias is the same node twice: the same value, as PyYAML gives
+    building: set[int] = set()
+
+    def value(node: yaml.Node) -> Any:
+        known = built.get(id(node), built)
+        if known is not built:
+            return known
+        if isinstance(node, yaml.ScalarNode):
+            make = _PLAIN_SCALARS.get(node.tag)
+            if make is None:
+                raise _NotPlain(node.tag)
+            return make(loader, node)
+        if id(node) in building:
+            raise _NotPlain("a recursive alias")
+        building.add(id(node))
+        if isinstance(node, yaml.SequenceNode) and node.tag == _SEQ:
+            out: Any = [value(item) for item in node.value]
+        elif isinstance(node, yaml.MappingNode) and node.tag == _MAP:
+            out = {}
+            for key_node, value_node in node.value:
+                if not isinstance(key_node, yaml.ScalarNode) or key_node.tag not in _PLAIN_SCALARS:
+                    raise _NotPlain("a key that is not a plain scalar (or a merge key)")
+                out[value(key_node)] = value(value_node)
+        else:
+            raise _NotPlain(node.tag)
+        built[id(node)] = out
+        return out
+
+    return value(root)
 
 
 def check_depth(doc: Any, limit: int = MAX_DEPTH, max_nodes: int = MAX_NODES) -> None:
@@ -169,7 +243,12 @@ def _load_with(loader_class: Any, text: str) -> tuple[Any, Positions]:
     loader = loader_class(text)
     try:
         node = loader.get_single_node()
-        doc = loader.construct_document(node) if node is not None else None
+        doc = None
+        if node is not None:
+            try:
+                doc = _construct_plain(loader, node)
+            except _NotPlain:
+                doc = loader.construct_document(node)
     except RecursionError:
         raise DataLimitError(f"nested more than {MAX_DEPTH} levels deep") from None
     finally:
@@ -191,17 +270,3 @@ def load_json(text: str | bytes) -> Any:
         raise DataLimitError(f"nested more than {MAX_DEPTH} levels deep") from None
     check_depth(doc)
     return doc
-
-
-def _is_strict_integer(checker: Any, instance: Any) -> bool:
-    return isinstance(instance, int) and not isinstance(instance, bool)
-
-
-_DocumentValidator = jsonschema.validators.extend(
-    jsonschema.Draft202012Validator,
-    type_checker=jsonschema.Draft202012Validator.TYPE_CHECKER.redefine("integer", _is_strict_integer))
-
-
-def document_validator(schema: dict) -> Any:
-    """A Draft 2020-12 validator whose integers are integers (1.0 is refused where one is asked for)."""
-    return _DocumentValidator(schema)

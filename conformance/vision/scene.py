@@ -13,6 +13,7 @@ from __future__ import annotations
 import json
 import math
 from dataclasses import dataclass, field
+from functools import lru_cache
 from importlib import resources
 from types import MappingProxyType
 from typing import Any, Literal, Mapping, Sequence
@@ -25,10 +26,10 @@ from ..protocol.bounded_data import (
     DataLimitError,
     Positions,
     check_depth,
-    document_validator,
     load_json_with_positions,
     load_yaml_with_positions,
 )
+from ..protocol.document_schema import DocumentValidator, document_validator
 from ..protocol.schema_errors import DocumentError, Problem, located, schema_problems, syntax_position, syntax_problem
 from ..protocol.numbers import NumberFormatError, is_float_text, parse_int, parse_number
 from ..protocol.poses import DEFAULT_CONVENTION
@@ -237,6 +238,12 @@ def schema() -> dict:
     return json.loads(resources.files(DATA_PACKAGE).joinpath(SCHEMA_FILE).read_text(encoding="utf-8"))
 
 
+@lru_cache(maxsize=1)
+def _scene_validator() -> DocumentValidator:
+    # Built once: compiling the schema costs more than checking a scene.
+    return document_validator(schema())
+
+
 def builtin_scene(name: str) -> Scene:
     """A scene shipped with arcsmm (``demo``, ``certification``), read from the package's data."""
     text = resources.files(DATA_PACKAGE).joinpath(BUILTIN_SCENES[name]).read_text(encoding="utf-8")
@@ -271,7 +278,7 @@ def scene_from_document(doc: Any, source: str = "<scene>", default_name: str = "
         doc = _normalize_keys(doc, source)
     except SceneError as exc:
         raise SceneError(located(exc.problems, positions), source=source) from None
-    problems = schema_problems(document_validator(schema()), doc, positions)
+    problems = schema_problems(_scene_validator(), doc, positions)
     if problems:
         raise SceneError(located(problems, positions), source=source)
     try:

@@ -1,0 +1,96 @@
+"""The YAML loader's plain constructor builds what PyYAML's SafeLoader builds, value and type.
+
+conformance/protocol/bounded_data.py builds plain data (text, numbers, booleans, nulls, lists,
+mappings) itself and leaves everything else to PyYAML's constructor; both must give the same
+document, or a job spec would mean something else than it says.
+"""
+from __future__ import annotations
+
+import math
+from importlib import resources
+
+import pytest
+import yaml
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from arcsmm.conformance.protocol import bounded_data
+from arcsmm.conformance.protocol.bounded_data import DataLimitError, load_yaml, load_yaml_with_positions
+
+
+def typed(value):
+    """A value with every scalar's type spelled out (1, 1.0 and True are equal in Python)."""
+    if isinstance(value, dict):
+        return ("dict", [(typed(k), typed(v)) for k, v in value.items()])
+    if isinstance(value, list):
+        return ("list", [typed(v) for v in value])
+    if isinstance(value, float) and math.isnan(value):
+        return ("float", "nan")
+    return (type(value).__name__, value)
+
+
+def assert_same_as_pyyaml(text: str) -> None:
+    assert typed(load_yaml(text)) == typed(yaml.load(text, Loader=yaml.SafeLoader))  # noqa: S506 - SafeLoader
+
+
+SCALARS = st.one_of(st.none(), st.booleans(), st.integers(-(10**20), 10**20),
+                    st.floats(allow_nan=True, allow_infinity=True), st.text(max_size=12))
+DATA = st.recursive(SCALARS, lambda inner: st.lists(inner, max_size=4)
+                    | st.dictionaries(st.text(max_size=6) | st.integers(-5, 5), inner, max_size=4), max_leaves=20)
+
+
+@settings(max_examples=120, deadline=None)
+@given(DATA, st.booleans())
+def test_any_dumped_data_loads_as_pyyaml_loads_it(data, flow):
+    assert_same_as_pyyaml(yaml.safe_dump(data, default_flow_style=flow, allow_unicode=True))
+
+
+@pytest.mark.parametrize("text", [
+    "a: 017\nb: 0x1F\nc: 0b101\nd: 1_000\ne: 1:30\nf: -0o7\n",            # YAML 1.1 integers
+    "a: 1.5\nb: .inf\nc: -.Inf\nd: .nan\ne: 1_0.5\nf: 6.8523015e+5\ng: 190:20:30.15\nh: +.5\n",
+    "a: yes\nb: No\nc: on\nd: OFF\ne: ~\nf: null\ng:\nh: ''\ni: 'yes'\n",
+    "1: one\n2.5: two\ntrue: three\n~: four\n",                              # scalar keys of every kind
+    "a: &x [1, 2]\nb: *x\nc: {k: *x}\n",                                    # aliases
+    "base: &b {x: 1, y: 2}\nderived:\n  <<: *b\n  y: 3\n",                  # a merge key
+    "a: 2001-12-14\nb: !!binary aGVsbG8=\nc: !!set {x, y}\nd: !!str 12\ne: !!float 1\n",   # explicit tags
+    "a: b\na: c\n",                                                         # the last duplicate wins
+    "? [1, 2]\n: x\n",
+], ids=["integers", "floats", "booleans and nulls", "keys", "aliases", "merge", "tags", "duplicate", "list key"])
+def test_yaml_of_every_kind_loads_as_pyyaml_loads_it(text):
+    try:
+        expected = typed(yaml.load(text, Loader=yaml.SafeLoader))  # noqa: S506 - SafeLoader
+    except yaml.YAMLError as exc:
+        with pytest.raises(yaml.YAMLError) as ours:
+            load_yaml(text)
+        assert type(ours.value) is type(exc)
+        return
+    assert typed(load_yaml(text)) == expected
+
+
+def test_an_alias_is_the_same_value_twice_as_pyyaml_gives_it():
+    doc = load_yaml("a: &x [1, 2]\nb: *x\n")
+    assert doc["a"] is doc["b"]
+
+
+def test_a_recursive_alias_is_left_to_pyyaml_and_refused_by_the_bounds():
+    with pytest.raises(DataLimitError):
+        load_yaml("a: &x [1, *x]\n")
+
+
+def test_every_example_job_spec_loads_as_pyyaml_loads_it():
+    examples = [e for e in (resources.files("arcsmm.generator") / "examples").iterdir() if e.name.endswith(".yaml")]
+    assert len(examples) == 7
+    for example in examples:
+        assert_same_as_pyyaml(example.read_text("utf-8"))
+
+
+def test_the_resolver_memo_stays_bounded_and_skips_long_texts():
+    load_yaml_with_positions("k: " + "x" * 1000 + "\n")
+    assert all(len(text) <= bounded_data._RESOLVED_TEXT for text, _ in bounded_data._RESOLVED)  # noqa: SLF001
+    assert len(bounded_data._RESOLVED) <= bounded_data._RESOLVED_LIMIT  # noqa: SLF001
+
+
+def test_an_integer_too_long_is_refused_with_its_position():
+    with pytest.raises(DataLimitError) as info:
+        load_yaml("a: 1\nb: " + "9" * 31 + "\n")
+    assert info.value.position == bounded_data.Position(2, 4)
