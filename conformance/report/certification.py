@@ -18,7 +18,7 @@ from typing import Any, Iterable, Mapping, Sequence
 from ..check.findings import ERROR, FAIL, INAPPLICABLE, NON_STRICT, PASS, TRUNCATED, Finding
 from ..protocol.framing import show_frame
 from . import static, terminal
-from .formats import SUMMARY_KEYS, Report, print_finding, summary_text, wire_origin, write_text
+from .formats import SUMMARY_KEYS, Report, print_finding, rule_description, summary_text, wire_origin, write_text
 from arcsmm import __version__
 
 # Worst first; a group's tally counts cells per verdict.
@@ -270,11 +270,16 @@ def _wire_html(wire: list[Mapping[str, Any]] | None) -> str:
     return "<table class=\"wire\">" + "".join(rows) + "</table>"
 
 
+def _chip_title(rule: str, result: str) -> str:
+    described = rule_description(rule)
+    return f"{result}: {described}" if described else result
+
+
 def _run_html(col: int, row: int, column: Column, case: str, run: Mapping[str, Any]) -> str:
     verdict = run["verdict"]
     results = run.get("rule_results", {})
     chips = " ".join(f"<span class=\"badge {_verdict_class(results.get(r, INAPPLICABLE))}\" "
-                     f"title=\"{_e(results.get(r, INAPPLICABLE))}\">{_e(r)}</span>"
+                     f"title=\"{_e(_chip_title(r, results.get(r, INAPPLICABLE)))}\">{_e(r)}</span>"
                      for r in run.get("rules") or list(results))
     findings = "".join(
         f"<li><b>{_e(f.get('rule'))}</b> <span class=\"badge {_verdict_class(str(f.get('verdict')))}\">"

@@ -149,6 +149,13 @@ def rule_title(rule_id: str) -> str:
     return rule.title if rule is not None else ""
 
 
+def rule_description(rule_id: object) -> str:
+    """A rule's ID, title, level, side and statement from the catalogue, in one line (a report's
+    tooltip); "" for an ID the catalogue does not hold."""
+    rule = RULES.get(str(rule_id))
+    return f"{rule.id} {rule.title} ({rule.level}, {rule.side}): {rule.text}" if rule else ""
+
+
 def _where(f: Finding, origin: int | None) -> str:
     """Where a finding is: time from the trace's start, connection, channel and sequence, case."""
     when = terminal.offset(f.log_time, origin)

@@ -15,7 +15,6 @@ from collections import deque
 from dataclasses import dataclass, field
 from typing import Any, Iterable, Iterator, Mapping, Sequence
 
-from ..check.rules.catalog import RULES
 from ..protocol import catalog
 from ..protocol.codec import frame_annotation
 from ..protocol.framing import show_frame
@@ -24,7 +23,7 @@ from ..trace.format import DIRECTION_TOPIC, TOPIC_CONNECTION, TOPIC_PROGRAM_EVEN
 from ..trace.reader import open_trace
 from ..trace.records import ConnectionRecord, FrameRecord, ProgramEventRecord
 from . import static
-from .formats import write_text
+from .formats import rule_description, write_text
 from .program_text import describe
 
 # A person reads the first rows; a 200,000-frame trace must not become a 100 MB page. Rows past
@@ -177,13 +176,6 @@ def _utc(ns: int | None) -> str:
     return _dt.datetime.fromtimestamp(ns / 1e9, _dt.timezone.utc).isoformat(timespec="microseconds")
 
 
-def _rule_title(rule_id: object) -> str:
-    """The rule's title and statement from the rule catalogue (the one place they live); "" for an
-    unknown ID."""
-    rule = RULES.get(str(rule_id))
-    return f"{rule.id} {rule.title} ({rule.level}, {rule.side}): {rule.text}" if rule else ""
-
-
 def _duration(ns: int | None) -> str:
     if ns is None:
         return ""
@@ -216,7 +208,7 @@ def _finding_html(f: Mapping[str, Any]) -> str:
             where.append(f"{key} {f.get(key)}")
     return (f'<li class="finding v-{_esc(verdict)}" data-rule="{_esc(f.get("rule"))}" '
             f'title="{_esc(_finding_text(f))}"><span class="badge v-{_esc(verdict)}">{_esc(verdict)}</span> '
-            f'<b class="rule" title="{_esc(_rule_title(f.get("rule")))}">{_esc(f.get("rule"))}</b> {" ".join(detail)}'
+            f'<b class="rule" title="{_esc(rule_description(f.get("rule")))}">{_esc(f.get("rule"))}</b> {" ".join(detail)}'
             f'<span class="where">{_esc(", ".join(where))}</span></li>')
 
 
@@ -384,7 +376,7 @@ def _run_html(run: Mapping[str, Any], number: int, trace: str | None) -> tuple[s
     results = run.get("rule_results") or {}
     rule_chips = "".join(
         f'<span class="chip v-{_esc(v)}" data-rule="{_esc(rule)}" data-result="{_esc(v)}" '
-        f'title="{_esc(_rule_title(rule))}">{_esc(rule)} <small>{_esc(v)}</small></span>'
+        f'title="{_esc(rule_description(rule))}">{_esc(rule)} <small>{_esc(v)}</small></span>'
         for rule, v in sorted(results.items()))
     exchanges = sum(1 for r in rows if r.kind == "exchange")
     programs = sum(1 for r in rows if r.kind == "program")
@@ -450,7 +442,7 @@ def _runs_table(summaries: Sequence[RunSummary]) -> str:
     for s in summaries:
         rank = _SEVERITY.index(s.verdict) if s.verdict in _SEVERITY else len(_SEVERITY)
         rules = " ".join(f'<a class="chip v-{_esc(v)}" href="#{_esc(anchor)}" data-rule="{_esc(rule)}" '
-                         f'title="{_esc(_rule_title(rule))}">{_esc(rule)}</a>' for rule, v, anchor in s.failing)
+                         f'title="{_esc(rule_description(rule))}">{_esc(rule)}</a>' for rule, v, anchor in s.failing)
         frames = s.frames if isinstance(s.frames, int) else -1
         body.append(
             f'<tr data-run="{_esc(s.name)}" data-verdict="{_esc(s.verdict)}">'

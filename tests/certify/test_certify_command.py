@@ -7,6 +7,7 @@ real `python -m arcsmm` process wherever its exit code, streams or command line 
 """
 from __future__ import annotations
 
+import html
 import json
 import re
 import socket
@@ -21,6 +22,7 @@ import pytest
 
 from arcsmm import __version__
 from arcsmm.conformance.certify import catalog as cc
+from arcsmm.conformance.check.rules.catalog import RULES
 from arcsmm.conformance.certify.vision import run as certify_vision
 from arcsmm.cli import main as cli_main
 from arcsmm.conformance.report.formats import REPORT_KEYS, RUN_KEYS
@@ -377,6 +379,13 @@ def test_merge_two_reports_into_a_matrix(good, broken, tmp_path):
     assert len(parsed.details) == n_cases + len(json.loads(broken_json.read_text())["runs"])
     text = page.read_text()
     assert "observed: 101,1103" in text and "101,1103\\r" in text
+    # each rule chip of a run says its result, then the rule's title and statement from the catalogue
+    chips = re.findall(r'class="badge [^"]*" title="([^"]*)">([A-Z]{3}-\d{3})</span>', text)
+    assert len(chips) > n_cases
+    for title, rule in chips:
+        result, described = html.unescape(title).split(": ", 1)
+        assert result in ("PASS", "FAIL", "NON_STRICT", "INAPPLICABLE", "ERROR", "TRUNCATED")
+        assert described.startswith(f"{rule} {RULES[rule].title} ("), (rule, described)
 
     # certify --html of one run: the same matrix with one column
     single = _Cells()
