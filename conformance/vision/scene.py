@@ -2,9 +2,10 @@
 
 A scene is checked against the published JSON Schema (``data/scene_schema.json``) and then
 against the rules a schema cannot say (one Vision Move per path, output kind vs results,
-property_config syntax, error rules a command may use). Every schema problem is reported at once,
-the later rules stop at the first; each names the field as a path and, for a scene parsed from text,
-where it was written (``FILE:LINE:COL: field: message``, conformance/protocol/schema_errors.py).
+property_config syntax, error rules a command may use). Every problem is reported at once (the
+later rules check each item on its own, when the schema found nothing); each names the field as a
+path and, for a scene parsed from text, where it was written (``FILE:LINE:COL: field: message``,
+conformance/protocol/schema_errors.py).
 Pure: it reads no file but the package's own data (the schema, the built-in scenes);
 ``conformance/scene_files.py`` reads a user's scene file and hands its text to :func:`parse_scene`.
 """
@@ -283,7 +284,7 @@ def scene_from_document(doc: Any, source: str = "<scene>", default_name: str = "
         raise SceneError(located(problems, positions), source=source)
     try:
         return _build(doc, default_name)
-    except SceneError as exc:       # the rules a schema cannot say stop at the first
+    except SceneError as exc:       # the rules a schema cannot say: every problem, as the schema's
         raise SceneError(located([_placed(p, positions) for p in exc.problems], positions), source=source) from None
 
 
@@ -326,6 +327,30 @@ def _normalize_keys(doc: dict, source: str) -> dict:
 
 
 # ------------------------------------------------------------------------- building
+class _Problems:
+    """The problems of the rules past the schema, gathered so a scene gets all of them in one run:
+    each item (an object, a waypoint, a project, an error rule, a property_config line) is checked on
+    its own, and one that is wrong is left out of what is built while the others are still checked."""
+
+    def __init__(self) -> None:
+        self.found: list[Problem] = []
+
+    def attempt(self, make: Any, *args: Any) -> Any:
+        """``make(*args)``, or None (its problems kept) when it raises a SceneError."""
+        try:
+            return make(*args)
+        except SceneError as exc:
+            self.found.extend(exc.problems)
+            return None
+
+    def add(self, path: str, problem: str) -> None:
+        self.found.extend(SceneError(path, problem).problems)
+
+    def raise_any(self) -> None:
+        if self.found:
+            raise SceneError(self.found)
+
+
 def _ports(raw: Mapping[str, list] | None) -> Mapping[str, tuple[Num, ...]]:
     return MappingProxyType({k: tuple(v) for k, v in (raw or {}).items()})
 
@@ -377,17 +402,19 @@ def _waypoint(raw: dict, path: str) -> PathWaypoint:
 
 
 def _result(raw: dict, path: str, allow_objects: bool, allow_path: bool, what: str) -> RunResult:
+    found = _Problems()
     if raw.get("objects") and not allow_objects:
-        raise SceneError(f"{path}.objects", f"{what} has no vision-point output; give 'path' instead")
+        found.add(f"{path}.objects", f"{what} has no vision-point output; give 'path' instead")
     if raw.get("path") and not allow_path:
-        raise SceneError(f"{path}.path", f"{what} has no Path Planning step (output: vision_points); give 'objects'")
-    objects = tuple(_object(o, f"{path}.objects[{i}]") for i, o in enumerate(raw.get("objects") or ()))
-    waypoints = tuple(_waypoint(w, f"{path}.path[{i}]") for i, w in enumerate(raw.get("path") or ()))
-    vms = [i for i, w in enumerate(waypoints) if w.vision_move]
+        found.add(f"{path}.path", f"{what} has no Path Planning step (output: vision_points); give 'objects'")
+    objects = [found.attempt(_object, o, f"{path}.objects[{i}]") for i, o in enumerate(raw.get("objects") or ())]
+    waypoints = [found.attempt(_waypoint, w, f"{path}.path[{i}]") for i, w in enumerate(raw.get("path") or ())]
+    vms = [i for i, w in enumerate(waypoints) if w is not None and w.vision_move]
     if len(vms) > 1:
-        raise SceneError(f"{path}.path[{vms[1]}].vision_move", f"a path has at most one Vision Move waypoint "
-                                                               f"(already at path[{vms[0]}])")
-    return RunResult(objects, waypoints, tuple(raw.get("do_list") or ()))
+        found.add(f"{path}.path[{vms[1]}].vision_move", f"a path has at most one Vision Move waypoint "
+                                                        f"(already at path[{vms[0]}])")
+    found.raise_any()
+    return RunResult(tuple(objects), tuple(waypoints), tuple(raw.get("do_list") or ()))
 
 
 def _runs(raw: dict, path: str, allow_objects: bool, allow_path: bool, what: str,
@@ -397,8 +424,11 @@ def _runs(raw: dict, path: str, allow_objects: bool, allow_path: bool, what: str
     if "results" in raw:
         return (_result(raw["results"], f"{path}.results", allow_objects, allow_path, what),)
     if "runs" in raw:
-        return tuple(_result(r, f"{path}.runs[{i}]", allow_objects, allow_path, what)
+        found = _Problems()
+        runs = tuple(found.attempt(_result, r, f"{path}.runs[{i}]", allow_objects, allow_path, what)
                      for i, r in enumerate(raw["runs"]))
+        found.raise_any()
+        return runs
     if required:
         raise SceneError(path, f"{what} needs 'results' (every run) or 'runs' (one per run)")
     return ()
@@ -407,15 +437,13 @@ def _runs(raw: dict, path: str, allow_objects: bool, allow_path: bool, what: str
 def parse_property_config(text: str, path: str = "viz.property_config") -> PropertyConfig:
     """``write,configId,stepId,key,value`` / ``read,configId,stepId,key`` lines. A line that starts
     with ``#`` (after leading whitespace) is a comment, as the vendor's page says; a ``#`` anywhere
-    else is part of the line (a value may contain one)."""
+    else is part of the line (a value may contain one). Every wrong line is reported."""
     writes: dict[int, list[tuple[int, str, PropertyValue]]] = {}
     reads: dict[int, tuple[int, str]] = {}
     read_lines: dict[tuple[int, str], int] = {}        # (step, key) -> the line that reads it
     text_values: dict[tuple[int, str], tuple[int, str]] = {}   # (step, key) -> a line writing text
-    for lineno, line in enumerate(text.splitlines(), start=1):
-        body = line.strip()
-        if not body or body.startswith("#"):
-            continue
+
+    def line(lineno: int, body: str) -> None:
         where = f"{path} line {lineno}"
         parts = [p.strip() for p in body.split(",")]
         kind = parts[0].lower()
@@ -449,11 +477,18 @@ def parse_property_config(text: str, path: str = "viz.property_config") -> Prope
                 raise SceneError(where, f"config ID {config_id} is already a write ID")
             reads[config_id] = (step, parts[3])
             read_lines.setdefault((step, parts[3]), lineno)
+
+    found = _Problems()
+    for lineno, raw_line in enumerate(text.splitlines(), start=1):
+        body = raw_line.strip()
+        if body and not body.startswith("#"):
+            found.attempt(line, lineno, body)       # a wrong line changes nothing; the next is read
     for target, lineno in read_lines.items():
         if target in text_values:
             at, value = text_values[target]
-            raise SceneError(f"{path} line {at}", f"{value!r} is not a decimal number, but read line {lineno} "
-                                                  f"reads step {target[0]} / {target[1]!r}: 207 answers numbers")
+            found.add(f"{path} line {at}", f"{value!r} is not a decimal number, but read line {lineno} "
+                                           f"reads step {target[0]} / {target[1]!r}: 207 answers numbers")
+    found.raise_any()
     return PropertyConfig(MappingProxyType({k: tuple(v) for k, v in writes.items()}), MappingProxyType(reads), text)
 
 
@@ -485,32 +520,39 @@ def _error_rule(raw: dict, path: str) -> ErrorRule:
 
 
 def _build(doc: dict, default_name: str) -> Scene:
+    found = _Problems()
     projects: dict[int, VisionProject] = {}
     for key, raw in (doc.get("projects") or {}).items():
         pid = int(key)
-        path = f"projects.{key}"
         pp = raw["output"] == "path_planning"
+        runs = found.attempt(_runs, raw, f"projects.{key}", not pp, pp, f"project {pid}")
         projects[pid] = VisionProject(
-            pid, raw["output"], _runs(raw, path, not pp, pp, f"project {pid}"), raw.get("name", ""),
+            pid, raw["output"], runs or (), raw.get("name", ""),
             tuple(raw.get("recipes") or ()), bool(raw.get("read_object_dimensions", False)), raw.get("notify"))
+    viz = VizProject()
     if "viz" in doc:
         raw = doc["viz"]
+        viz_runs = found.attempt(_runs, raw, "viz", False, True, "the Mech-Viz project", False)
+        properties = found.attempt(parse_property_config, raw.get("property_config", ""))
         viz = VizProject(
-            bool(raw.get("auto_load", True)), _runs(raw, "viz", False, True, "the Mech-Viz project", required=False),
+            bool(raw.get("auto_load", True)), viz_runs or (),
             MappingProxyType({int(k): v for k, v in (raw.get("branch_steps") or {}).items()}),
             MappingProxyType({int(k): v for k, v in (raw.get("index_steps") or {}).items()}),
-            parse_property_config(raw.get("property_config", "")), raw.get("notify"))
-    else:
-        viz = VizProject()
-    calib = tuple(CalibrationPoint(tuple(map(float, _finite(p["flange"], f"calibration.points[{i}].flange"))),
-                                   tuple(map(float, _finite(p["joints"], f"calibration.points[{i}].joints"))))
+            properties or PropertyConfig(), raw.get("notify"))
+    calib = tuple(found.attempt(_calibration_point, p, f"calibration.points[{i}]")
                   for i, p in enumerate((doc.get("calibration") or {}).get("points") or ()))
     flags = doc.get("system_status") or {}
     system = SystemStatusFlags(flags.get("vision_open", True), flags.get("viz_open", True), flags.get("cameras_ok", True))
-    errors = tuple(_error_rule(r, f"errors[{i}]") for i, r in enumerate(doc.get("errors") or ()))
+    errors = tuple(found.attempt(_error_rule, r, f"errors[{i}]") for i, r in enumerate(doc.get("errors") or ()))
+    found.raise_any()
     return Scene(doc.get("name", default_name), doc.get("max_per_reply", cat.DEFAULT_MAX_PER_REPLY),
                  MappingProxyType(projects), viz, calib, system, errors, doc.get("euler", DEFAULT_CONVENTION),
                  doc.get("description", ""), MappingProxyType(doc))
+
+
+def _calibration_point(raw: dict, path: str) -> CalibrationPoint:
+    return CalibrationPoint(tuple(map(float, _finite(raw["flange"], f"{path}.flange"))),
+                            tuple(map(float, _finite(raw["joints"], f"{path}.joints"))))
 
 
 def _thaw(obj: Any) -> Any:

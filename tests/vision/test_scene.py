@@ -233,3 +233,40 @@ def test_a_rule_past_the_schema_is_placed_too_and_json_scenes_get_positions():
     with pytest.raises(SceneError) as info:
         parse_scene("projects: {1: [x\n", "s.yaml")
     assert info.value.lines()[0].startswith("s.yaml:2:1: not valid YAML: ")
+
+
+PAST_THE_SCHEMA = """\
+name: cell
+projects:
+  1:
+    output: vision_points
+    results:
+      objects:
+        - {pose: [650, 0, 310, 1, 0, 0, 0]}
+        - {pose: [650, 0, 310, 0, 0, 0, 0]}
+        - {pose: [650, 0, 310, 2, 0, 0, 0]}
+      path: [{joints: [0, 0, 0, 0, 0, 0], tcp: [0, 0, 0, 180, 0, 0]}]
+viz:
+  property_config: |
+    write,1,3,speed,80
+    wirte,2,3,acc,50
+    read,1,3,speed
+errors:
+  - {command: 601, status: 1001}
+"""
+
+
+def test_every_problem_past_the_schema_is_reported_in_one_run():
+    with pytest.raises(SceneError) as info:
+        parse_scene(PAST_THE_SCHEMA, "s.yaml")
+    assert info.value.lines() == [
+        "s.yaml:8:18: projects.1.results.objects[1].pose: quaternion (qw, qx, qy, qz) = (0, 0, 0, 0) has norm "
+        "0.0000, expected unit length (is qw first?)",
+        "s.yaml:9:18: projects.1.results.objects[2].pose: quaternion (qw, qx, qy, qz) = (2, 0, 0, 0) has norm "
+        "2.0000, expected unit length (is qw first?)",
+        "s.yaml:10:13: projects.1.results.path: project 1 has no Path Planning step (output: vision_points); "
+        "give 'objects'",
+        "s.yaml:12:20: viz.property_config line 2: 'wirte': a line starts with 'write' or 'read'",
+        "s.yaml:12:20: viz.property_config line 3: config ID 1 is already a write ID",
+        "s.yaml:17:15: errors[0].command: 601 never answers an error (protocol.md §4)",
+    ]
