@@ -52,6 +52,8 @@ class FrameSplitter:
         return bytes(self._buffer)
 
     def feed(self, data: bytes) -> list[bytes]:
+        if not self._buffer and data[-1:] == b"\r" and data.find(b"\r") == len(data) - 1:
+            return [data]       # the usual piece on a live connection: exactly one whole frame
         frames: list[bytes] = []
         start = 0
         while True:

@@ -134,7 +134,7 @@ class TraceWriter:
             compression=CompressionType.ZSTD if compress else CompressionType.NONE,
         )
         self._writer.start(profile=PROFILE, library=LIBRARY)
-        self._add_message = message_adder(self._writer)
+        self._add_message = message_adder(self._writer, self._position)
         # Right after the header and before any message: a file cut short still carries it.
         self._writer.add_metadata(METADATA_NAME, metadata.to_dict())
         for spec in CHANNELS:
@@ -165,6 +165,12 @@ class TraceWriter:
         ``annotation`` stores this ``(cmd, status)`` instead of the annotator's: a copy keeps its
         source's annotations, right or wrong (TRC-005), and a test can write a wrong one.
         Returns the message's sequence number on its channel."""
+        if annotation is None and type(data) is bytes and type(conn) is int and conn > 0:
+            # The codec's annotation is a pure function of the frame, and a robot repeats its
+            # requests, a server its answers: everything after "conn" is remembered per frame.
+            tail = self._frame_tails.get((data, direction, partial))
+            if tail is not None:
+                return self._write_payload(DIRECTION_TOPIC[direction], b'{"conn":%d,' % conn + tail, log_time_ns)
         topic = DIRECTION_TOPIC.get(direction)
         if topic is None:
             raise ValueError(f"direction must be 'request' or 'response', got {direction!r}")
@@ -172,15 +178,10 @@ class TraceWriter:
         if type(data) is not bytes:
             data = bytes(data)
         if annotation is None and self._annotate is frame_annotation and len(data) <= FRAME_MEMO_BYTES:
-            # The codec's annotation is a pure function of the frame, and a robot repeats its
-            # requests, a server its answers: everything after "conn" is remembered per frame.
-            key = (data, direction, partial)
-            tail = self._frame_tails.get(key)
-            if tail is None:
-                tail = frame_payload_tail(data, partial, *self._annotation(data, direction))
-                if len(self._frame_tails) >= FRAME_MEMO_LIMIT:
-                    self._frame_tails.clear()
-                self._frame_tails[key] = tail
+            tail = frame_payload_tail(data, partial, *self._annotation(data, direction))
+            if len(self._frame_tails) >= FRAME_MEMO_LIMIT:
+                self._frame_tails.clear()
+            self._frame_tails[(data, direction, partial)] = tail
         else:
             cmd, status = annotation if annotation is not None else self._annotation(data, direction)
             tail = frame_payload_tail(data, partial, cmd, status)
@@ -324,15 +325,17 @@ class TraceWriter:
                                    log_time_ns)
 
     def _write_payload(self, topic: str, payload: bytes, log_time_ns: int) -> int:
-        log_time_ns = int(log_time_ns)
+        if type(log_time_ns) is not int:
+            log_time_ns = int(log_time_ns)
         with self._lock:
-            self._check_open()
-            channel_id = self._channel_id(topic)
+            if self._closed:
+                raise TraceWriterClosed("trace writer is closed")
+            channel_id = self._channel_ids.get(topic)
+            if channel_id is None:
+                channel_id = self._channel_id(topic)
             sequence = self._sequences[channel_id] + 1
             self._sequences[channel_id] = sequence
-            before = self._position()
-            self._add_message(channel_id, log_time_ns, payload, sequence)
-            if self._position() != before:
+            if self._add_message(channel_id, log_time_ns, payload, sequence):
                 self._unflushed = 0   # the chunk outgrew chunk_size and was written
             self._unflushed += len(payload) + MESSAGE_RECORD_OVERHEAD
             if self._monotonic() - self._last_flush >= self._flush_interval_s:
@@ -390,16 +393,22 @@ def frame_payload_tail(data: bytes, partial: bool, cmd: int | None, status: int 
 # A Message record: opcode, record length, then channel id, sequence, log time, publish time.
 _MESSAGE_HEAD = struct.Struct("<BQHIQQ")
 _MESSAGE_FIELDS = 2 + 4 + 8 + 8
+# A MessageIndex record: opcode, record length, channel id, then the entries' length in bytes.
+_INDEX_HEAD = struct.Struct("<BQHI")
 
 
-def message_adder(writer: Writer) -> Callable[[int, int, bytes, int], None]:
-    """``add(channel_id, log_time, data, sequence)`` (publish time = log time) for ``writer``.
+def message_adder(writer: Writer, position: Callable[[], int] = lambda: 0) -> Callable[[int, int, bytes, int], bool]:
+    """``add(channel_id, log_time, data, sequence)`` (publish time = log time) for ``writer``: True
+    when the message made the open chunk outgrow the chunk size, so that it was written.
 
     mcap's ``Writer.add_message`` costs ~18 us a message (a record object, six small writes, the
     statistics), half of what recording a frame costs. For the mcap releases whose chunk builder we
-    know (1.6 to 1.x), this does the same bookkeeping and writes the record in one piece, byte for
-    byte what ``add_message`` writes (tests/trace/test_trace_writer.py compares whole files); anything else
-    falls back to ``add_message``. Only with chunking, which TraceWriter always uses."""
+    know (1.6 to 1.x), this does the same bookkeeping and writes the record in one piece, and keeps
+    each chunk's message index as flat numbers packed in one call when the chunk ends
+    (:func:`_packed_index_class`), byte for byte what ``add_message`` writes
+    (tests/trace/test_trace_writer.py compares whole files); anything else falls back to
+    ``add_message`` (then ``position``, the output's position, tells when a chunk was written).
+    Only with chunking, which TraceWriter always uses."""
     try:
         stats = writer._Writer__statistics                    # type: ignore[attr-defined]
         chunk = writer._Writer__chunk_builder                 # type: ignore[attr-defined]
@@ -412,13 +421,17 @@ def message_adder(writer: Writer) -> Callable[[int, int, bytes, int], None]:
     except (AttributeError, ImportError):
         chunk = None
     if chunk is None:
-        def add_slowly(channel_id: int, log_time: int, data: bytes, sequence: int) -> None:
+        def add_slowly(channel_id: int, log_time: int, data: bytes, sequence: int) -> bool:
+            before = position()
             writer.add_message(channel_id=channel_id, log_time=log_time, data=data, publish_time=log_time,
                                sequence=sequence)
+            return position() != before
         return add_slowly
     opcode = int(Opcode.MESSAGE)
+    packed_index = _packed_index_class(MessageIndex, int(Opcode.MESSAGE_INDEX))
+    head = _MESSAGE_HEAD.pack
 
-    def add(channel_id: int, log_time: int, data: bytes, sequence: int) -> None:
+    def add(channel_id: int, log_time: int, data: bytes, sequence: int) -> bool:
         if stats.message_count == 0 or log_time < stats.message_start_time:
             stats.message_start_time = log_time
         if log_time > stats.message_end_time:
@@ -429,18 +442,42 @@ def message_adder(writer: Writer) -> Callable[[int, int, bytes, int], None]:
             chunk.message_start_time = log_time
         if log_time > chunk.message_end_time:
             chunk.message_end_time = log_time
-        index = chunk.message_indices.get(channel_id)
-        if not index:
-            index = chunk.message_indices[channel_id] = MessageIndex(channel_id=channel_id, records=[])
+        indices = chunk.message_indices
+        index = indices.get(channel_id)
+        if index is None:
+            index = indices[channel_id] = packed_index(channel_id=channel_id, records=[])
         buffer = chunk.record_writer._buffer      # replaced when a chunk ends: looked up every time
-        index.records.append((log_time, buffer.tell()))
+        offset = buffer.tell()
+        index.flat.append(log_time)
+        index.flat.append(offset)
         chunk.num_messages += 1
-        buffer.write(_MESSAGE_HEAD.pack(opcode, _MESSAGE_FIELDS + len(data), channel_id, sequence, log_time, log_time))
-        buffer.write(data)
-        if buffer.tell() > chunk_size:
+        buffer.write(head(opcode, _MESSAGE_FIELDS + len(data), channel_id, sequence, log_time, log_time) + data)
+        if offset + MESSAGE_RECORD_OVERHEAD + len(data) > chunk_size:
             finalize()
+            return True
+        return False
     add.fast = True  # type: ignore[attr-defined]  # for the test that pins it
     return add
+
+
+def _packed_index_class(message_index: type, opcode: int) -> type:
+    """mcap's ``MessageIndex`` with its entries as flat numbers (time, offset, time, offset, ...),
+    written with one ``struct.pack``: byte for byte ``MessageIndex.write`` (one pack per number)."""
+
+    class PackedMessageIndex(message_index):  # type: ignore[misc, valid-type]
+        def __init__(self, channel_id: int, records: list) -> None:
+            super().__init__(channel_id=channel_id, records=records)
+            self.flat: list[int] = []
+
+        def write(self, stream: Any) -> None:
+            if self.records:      # entries added the tuple way (mcap's own add_message): as mcap writes them
+                super().write(stream)
+                return
+            stream.write(_INDEX_HEAD.pack(opcode, 2 + 4 + 8 * len(self.flat), self.channel_id,
+                                          8 * len(self.flat)))
+            stream.write(struct.pack(f"<{len(self.flat)}Q", *self.flat))
+
+    return PackedMessageIndex
 
 
 def _json_int(value: int | None) -> str:
