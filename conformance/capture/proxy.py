@@ -3,14 +3,17 @@
 Forwards every chunk unchanged the moment it arrives (TCP_NODELAY, no buffering of its own) and,
 beside that, splits each direction at ``\\r`` to record frames and connection events in a trace.
 It never parses, answers or alters the protocol; the command-line glue is ``arcsmm/commands/record.py``.
+
+Each connection is two asyncio protocols, one per socket (:class:`_Side`), not stream tasks: a
+relayed chunk is one callback (read, write, record) instead of a task's wake-up, read, write and
+drain, which was most of what recording a round trip cost (bench/bench_record_throughput.py).
 """
 from __future__ import annotations
 
 import asyncio
 import contextlib
 import logging
-import socket
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 from ..protocol.clock import Clock, WallClock
@@ -18,12 +21,10 @@ from ..protocol.framing import FrameSplitter
 from ..net.server import LiveTraceSink, format_address
 from ..net.tcp_service import (
     FRAMES_PER_TURN,
-    READ_CHUNK,
     ServiceThread,
     TcpService,
-    next_turn,
-    peer_gone,
-    reset,
+    no_delay,
+    reset_transport,
 )
 
 log = logging.getLogger("arcsmm.record")
@@ -38,15 +39,6 @@ class ProxyStats:
     open_connections: int = 0
     upstream_failures: int = 0
     record_errors: int = 0
-
-
-@dataclass
-class _Leg:
-    """One direction of one connection: where bytes come from, where they go, how they split."""
-    direction: str            # "request" (robot -> vision) or "response" (vision -> robot)
-    reader: asyncio.StreamReader
-    writer: asyncio.StreamWriter
-    splitter: FrameSplitter = field(default_factory=FrameSplitter)
 
 
 class RecordingProxy(TcpService):
@@ -72,6 +64,10 @@ class RecordingProxy(TcpService):
         self.start_flusher()
         return bound
 
+    async def _create_server(self) -> asyncio.AbstractServer:
+        loop = asyncio.get_running_loop()
+        return await loop.create_server(lambda: _Relay(self).robot, *self._listen, reuse_address=True)
+
     def flush_trace(self) -> None:
         self._safely(self.trace.flush)
 
@@ -90,128 +86,260 @@ class RecordingProxy(TcpService):
         try:
             write(*args)
         except Exception as exc:  # noqa: BLE001
-            self.stats.record_errors += 1
-            if self.stats.record_errors == 1:
-                log.error("cannot record to the trace (relaying goes on, frames are lost): %s", exc)
+            self._record_failed(exc)
 
-    # --------------------------------------------------------------- connections
-    async def serve_connection(self, conn: int, peer: str, robot_reader: asyncio.StreamReader,
-                               robot_writer: asyncio.StreamWriter) -> None:
-        _no_delay(robot_writer)
-        self.stats.connections += 1
-        self.stats.open_connections += 1
-        self._event(conn, "open", peer)
-        log.info("conn %d: open from %s", conn, peer)
-        ending = "close"
-        legs: list[_Leg] = []
+    def _record_failed(self, exc: Exception) -> None:
+        self.stats.record_errors += 1
+        if self.stats.record_errors == 1:
+            log.error("cannot record to the trace (relaying goes on, frames are lost): %s", exc)
+
+
+class _Relay:
+    """One relayed connection: the robot's socket, the vision system's, and how it ends.
+
+    Opened when the robot connects (reading it waits until the upstream connection is made); ended
+    once, by :meth:`end`: ``close`` when both sides half-closed (or on shutdown), ``reset`` as soon
+    as either side is reset or lost, or when the upstream cannot be reached."""
+
+    def __init__(self, proxy: RecordingProxy) -> None:
+        self.proxy = proxy
+        self.conn = 0
+        self.peer = "?"
+        self.robot = _Side(self, "request")      # reads what the robot sends
+        self.vision = _Side(self, "response")    # reads what the vision system answers
+        self.robot.other, self.vision.other = self.vision, self.robot
+        self.ended = False
+        self._connecting: asyncio.Task | None = None
+
+    def opened(self, transport: asyncio.Transport) -> None:
+        proxy = self.proxy
+        self.conn = proxy.take_conn_number()
+        peername = transport.get_extra_info("peername") or ("?", 0)
+        self.peer = format_address(peername[0], peername[1])
+        no_delay(transport)
+        proxy.connections.add(self)
+        proxy.stats.connections += 1
+        proxy.stats.open_connections += 1
+        proxy._event(self.conn, "open", self.peer)
+        log.info("conn %d: open from %s", self.conn, self.peer)
+        self.robot.pause()               # the robot's bytes wait in the kernel until upstream answers
+        self._connecting = asyncio.get_running_loop().create_task(self._connect())
+
+    async def _connect(self) -> None:
+        proxy = self.proxy
+        loop = asyncio.get_running_loop()
         try:
-            try:
-                up_reader, up_writer = await asyncio.wait_for(
-                    asyncio.open_connection(self.upstream_host, self.upstream_port), self.connect_timeout)
-            except (OSError, asyncio.TimeoutError) as exc:
-                self.stats.upstream_failures += 1
-                reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else (str(exc) or "timed out")
-                log.warning("conn %d: cannot connect to upstream %s: %s; resetting the robot side",
-                            conn, self.upstream, reason)
-                # The robot would have seen the refusal had it connected directly: reset it.
-                reset(robot_writer)
-                ending = "reset"
-                return
-            _no_delay(up_writer)
-            legs = [_Leg("request", robot_reader, up_writer), _Leg("response", up_reader, robot_writer)]
-            ending = await self._relay(conn, legs)
-        except asyncio.CancelledError:
-            ending = "close"  # shutdown: what passed is recorded below, nothing is lost
-        finally:
-            now = self.clock.now_ns()
-            for leg in legs:
-                pending = leg.splitter.take_pending()
-                if pending:
-                    self._frame(conn, leg.direction, pending, now, partial=True)
-            for leg in legs:
-                if ending == "reset":
-                    reset(leg.writer)
-                else:
-                    with contextlib.suppress(Exception):
-                        leg.writer.close()
-            if not legs:
+            transport, _ = await asyncio.wait_for(
+                loop.create_connection(lambda: self.vision, proxy.upstream_host, proxy.upstream_port),
+                proxy.connect_timeout)
+        except (OSError, asyncio.TimeoutError) as exc:
+            self._connecting = None
+            proxy.stats.upstream_failures += 1
+            reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else (str(exc) or "timed out")
+            log.warning("conn %d: cannot connect to upstream %s: %s; resetting the robot side",
+                        self.conn, proxy.upstream, reason)
+            # The robot would have seen the refusal had it connected directly: reset it.
+            self.end("reset")
+            return
+        self._connecting = None
+        if self.ended:                   # shut down, or the robot was lost, meanwhile
+            transport.close()
+            return
+        no_delay(transport)
+        self.robot.release()
+
+    def shutdown(self) -> None:
+        """The proxy closes: pass on (and record) what was read and waits for its turn, then close."""
+        if not self.ended:
+            for side in (self.robot, self.vision):
+                side.pass_rest()
+        self.end("close")
+
+    def end(self, ending: str) -> None:
+        """Record the partial frames and the end, close (or reset) both sockets; once."""
+        if self.ended:
+            return
+        self.ended = True
+        proxy = self.proxy
+        if self._connecting is not None:
+            self._connecting.cancel()
+        now = proxy.clock.now_ns()
+        for side in (self.robot, self.vision):
+            side.stop_turns()
+            pending = side.splitter.take_pending()
+            if pending:
+                proxy._frame(self.conn, side.direction, pending, now, partial=True)
+        for side in (self.robot, self.vision):
+            if side.transport is None:
+                continue
+            if ending == "reset":
+                reset_transport(side.transport)
+            else:
                 with contextlib.suppress(Exception):
-                    robot_writer.close()
-            self._event(conn, ending, peer)
-            self.stats.open_connections -= 1
-            log.info("conn %d: %s", conn, ending)
-
-    async def _relay(self, conn: int, legs: list[_Leg]) -> str:
-        """Run both directions until both ended; ``reset`` as soon as either side resets."""
-        pumps = [asyncio.ensure_future(self._pump(conn, leg)) for leg in legs]
-        try:
-            pending: set[asyncio.Future] = set(pumps)
-            while pending:
-                done, pending = await asyncio.wait(pending, return_when=asyncio.FIRST_COMPLETED)
-                if any(pump.result() == "reset" for pump in done):
-                    return "reset"
-            return "close"
-        finally:
-            for pump in pumps:
-                pump.cancel()
-            for pump in pumps:
-                with contextlib.suppress(asyncio.CancelledError, Exception):
-                    await pump
-
-    async def _pump(self, conn: int, leg: _Leg) -> str:
-        """Relay one direction: forward each piece first, then record the frames it completes.
-        A piece holds at most ``FRAMES_PER_TURN`` frame ends; the other connections get their turn
-        after each. Returns ``eof`` (the source half-closed; passed on) or ``reset`` (either side
-        was reset or lost: what the lost side can no longer take is dropped, not relayed)."""
-        while True:
-            try:
-                data = await leg.reader.read(READ_CHUNK)
-            except (ConnectionError, OSError):
-                return "reset"
-            if not data:
-                with contextlib.suppress(Exception):
-                    if not peer_gone(leg.writer) and leg.writer.can_write_eof():
-                        leg.writer.write_eof()  # pass the half-close on, like the peer would see it
-                return "eof"
-            # A read shorter than READ_CHUNK emptied the reader's buffer: after its last piece the
-            # next read waits for the socket, which gives the others their turn without one more
-            # loop turn of our own (one saved per relayed frame).
-            filled = len(data) >= READ_CHUNK
-            while data:
-                if peer_gone(leg.writer):
-                    return "reset"
-                cut = _turn_length(data)
-                piece, data = data[:cut], data[cut:]
-                now = self.clock.now_ns()
-                leg.writer.write(piece)  # into the socket now; recording comes after, off the data path
-                # No await between the write and the recording: a reply cannot be recorded before
-                # the request that caused it, so file order stays causal order.
-                for frame in leg.splitter.feed(piece):
-                    self._frame(conn, leg.direction, frame, now)
-                if data or filled:
-                    await next_turn()
-            try:
-                await leg.writer.drain()  # back-pressure: a side that does not read stops this one
-            except (ConnectionError, OSError):
-                return "reset"
+                    side.transport.close()
+        proxy._event(self.conn, ending, self.peer)
+        proxy.stats.open_connections -= 1
+        proxy.connections.discard(self)
+        log.info("conn %d: %s", self.conn, ending)
 
 
-def _turn_length(data: bytes, frames: int = FRAMES_PER_TURN) -> int:
-    """Length of the longest prefix of ``data`` with at most ``frames`` frame ends (``\\r``)."""
-    end = 0
+class _Side(asyncio.Protocol):
+    """One socket of a relayed connection: what it reads goes to ``other``'s socket first, then into
+    the trace as ``direction`` frames.
+
+    Bounded work per turn: a chunk is passed on at most ``FRAMES_PER_TURN`` frame ends at a time;
+    while the rest waits for the next loop turn (every other ready connection goes first), this
+    socket is not read. Back-pressure: while ``other``'s socket has more output waiting than
+    asyncio's high-water mark, this one is not read either, as a direct connection would stall."""
+
+    def __init__(self, relay: _Relay, direction: str) -> None:
+        self.relay = relay
+        self.direction = direction
+        self.other: _Side = self
+        self.transport: asyncio.Transport | None = None
+        self.splitter = FrameSplitter()
+        self.eof = False
+        self._rest = b""               # read, not passed on yet: waits for its turn
+        self._rest_at = 0
+        self._turn: asyncio.Handle | None = None
+        self._held = direction == "request"   # the robot is not read until upstream is connected
+        self._backlogged = False
+        self._paused = False
+
+    # ------------------------------------------------------------------ protocol callbacks
+    def connection_made(self, transport: asyncio.BaseTransport) -> None:
+        self.transport = transport      # type: ignore[assignment]
+        if self.direction == "request":
+            self.relay.opened(self.transport)    # type: ignore[arg-type]
+
+    def data_received(self, data: bytes) -> None:
+        self._rest, self._rest_at = data, 0
+        self._pass_turn()
+
+    def eof_received(self) -> bool:
+        """The peer half-closed: pass it on, as the other peer would have seen it."""
+        self.eof = True
+        relay = self.relay
+        if relay.ended:
+            return False
+        target = self.other.transport
+        if target is not None and not target.is_closing():
+            with contextlib.suppress(Exception):
+                target.write_eof()
+        if self.other.eof:
+            relay.end("close")
+        return True    # keep the socket open: the other direction may still be talking
+
+    def connection_lost(self, exc: Exception | None) -> None:
+        if exc is not None:
+            self.relay.end("reset")     # reset or lost: what it can no longer take is dropped
+        elif not self.eof:
+            self.eof = True             # closed under us: what comes for it later ends in a reset
+            if self.other.eof:
+                self.relay.end("close")
+
+    def pause_writing(self) -> None:
+        source = self.other
+        source._backlogged = True
+        source.pause()
+
+    def resume_writing(self) -> None:
+        source = self.other
+        source._backlogged = False
+        if source._rest:
+            source._schedule_turn()
+        else:
+            source._resume()
+
+    # ------------------------------------------------------------------------ relaying
+    def release(self) -> None:
+        """Start reading (the upstream connection is made)."""
+        self._held = False
+        self._resume()
+
+    def _pass_turn(self) -> None:
+        """Pass on the next piece of what was read (at most FRAMES_PER_TURN frame ends), then record
+        the frames it completes; the rest waits for the next loop turn."""
+        self._turn = None
+        relay = self.relay
+        if relay.ended:
+            return
+        target = self.other.transport
+        if target is None or target.is_closing():
+            relay.end("reset")          # the other side is lost: nothing more is written to it
+            return
+        data, start = self._rest, self._rest_at
+        if start == 0 and len(data) <= _SHORT and data.count(b"\r") <= FRAMES_PER_TURN:
+            cut, piece = len(data), data      # the usual read: a frame or a few, passed on whole
+        else:
+            cut = _turn_end(data, start)
+            piece = data[start:cut]
+        proxy = relay.proxy
+        now = proxy.clock.now_ns()
+        target.write(piece)             # into the socket now; recording comes after, off the data path
+        # Nothing runs between the write and the recording: a reply cannot be recorded before the
+        # request that caused it, so file order stays causal order.
+        frames = self.splitter.feed(piece)
+        trace = proxy.trace
+        if trace is not None:
+            for frame in frames:
+                try:
+                    trace.frame(relay.conn, self.direction, frame, now)
+                except Exception as exc:  # noqa: BLE001 - the relay goes on (RecordingProxy._safely)
+                    proxy._record_failed(exc)
+        if cut < len(data):
+            self._rest_at = cut
+            self.pause()
+            if not self._backlogged:
+                self._schedule_turn()
+        else:
+            self._rest = b""
+            self._resume()
+
+    def pass_rest(self) -> None:
+        """Pass on and record, now, all that was read and waits for its turn (on shutdown)."""
+        while self._rest and not self.relay.ended:
+            self.stop_turns()
+            self._pass_turn()
+        self.stop_turns()
+
+    def stop_turns(self) -> None:
+        if self._turn is not None:
+            self._turn.cancel()
+            self._turn = None
+
+    def _schedule_turn(self) -> None:
+        if self._turn is None:
+            self._turn = asyncio.get_running_loop().call_soon(self._pass_turn)
+
+    def pause(self) -> None:
+        if not self._paused and self.transport is not None:
+            self._paused = True
+            with contextlib.suppress(Exception):
+                self.transport.pause_reading()
+
+    def _resume(self) -> None:
+        """Read again once nothing holds it: upstream connected, no backlog, no turn waiting."""
+        if (self._paused and not self._held and not self._backlogged and not self._rest and not self.eof
+                and not self.relay.ended):
+            self._paused = False
+            with contextlib.suppress(Exception):
+                self.transport.resume_reading()
+
+
+# A read this short is counted for frame ends in one call; a longer one is cut a turn at a time.
+_SHORT = 4096
+
+
+def _turn_end(data: bytes, start: int, frames: int = FRAMES_PER_TURN) -> int:
+    """End of the longest piece of ``data`` from ``start`` with at most ``frames`` frame ends (``\\r``)."""
+    end = start
     for _ in range(frames):
         end = data.find(b"\r", end)
         if end < 0:
             return len(data)
         end += 1
     return end
-
-
-def _no_delay(writer: asyncio.StreamWriter) -> None:
-    sock = writer.get_extra_info("socket")
-    if sock is not None:
-        with contextlib.suppress(OSError):
-            sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
 
 
 class ProxyThread(ServiceThread):

@@ -61,12 +61,25 @@ def over_backlog(writer: asyncio.StreamWriter, conn: int, log: logging.Logger,
 
 def reset(writer: asyncio.StreamWriter) -> None:
     """Close with an RST (SO_LINGER 0), so the peer sees a reset, not an orderly close."""
-    sock = writer.get_extra_info("socket")
+    reset_transport(writer.transport)
+
+
+def reset_transport(transport: asyncio.BaseTransport) -> None:
+    """:func:`reset` for a protocol's transport."""
+    sock = transport.get_extra_info("socket")
     if sock is not None:
         with contextlib.suppress(OSError):
             sock.setsockopt(socket.SOL_SOCKET, socket.SO_LINGER, struct.pack("ii", 1, 0))
     with contextlib.suppress(Exception):
-        writer.transport.abort()
+        transport.abort()  # type: ignore[attr-defined]
+
+
+def no_delay(transport: asyncio.BaseTransport) -> None:
+    """TCP_NODELAY: a frame goes out the moment it is written (a relay must not add Nagle's wait)."""
+    sock = transport.get_extra_info("socket")
+    if sock is not None:
+        with contextlib.suppress(OSError):
+            sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
 
 
 def format_address(host: str, port: int) -> str:
@@ -138,14 +151,17 @@ class ServiceThread:
 
 
 async def close_listener(server: asyncio.AbstractServer | None, tasks: Collection[asyncio.Task],
-                         grace: float = 0.0) -> None:
+                         grace: float = 0.0, connections: Collection[Any] = ()) -> None:
     """Stop accepting, give the connection tasks ``grace`` seconds to end by themselves (the set
     is read again after it: tasks remove themselves), then cancel the rest and wait for each to
-    finish its own cleanup (recording partial frames and the close), whatever it ends with."""
+    finish its own cleanup (recording partial frames and the close), whatever it ends with.
+    ``connections`` are served by protocols, not tasks: each one's ``shutdown()`` does that cleanup."""
     if server is not None:
         server.close()
     if grace > 0 and tasks:
         await asyncio.wait(list(tasks), timeout=grace)
+    for connection in list(connections):
+        connection.shutdown()
     pending = list(tasks)
     for task in pending:
         task.cancel()
@@ -173,19 +189,34 @@ class TcpService:
         self.bound: tuple[str, int] | None = None
         self._server: asyncio.AbstractServer | None = None
         self._tasks: set[asyncio.Task] = set()
+        # Open connections of a service served by protocols (:meth:`_create_server` overridden):
+        # each adds itself on connect, removes itself when it ended, and has ``shutdown()``.
+        self.connections: set[Any] = set()
         self._next_conn = 1
         self._flusher: asyncio.Task | None = None
 
     async def start(self) -> tuple[str, int]:
-        self._server = await asyncio.start_server(self._accept, *self._listen, reuse_address=True)
+        self._server = await self._create_server()
         addr = self._server.sockets[0].getsockname()
         self.bound = (addr[0], addr[1])
         return self.bound
 
+    async def _create_server(self) -> asyncio.AbstractServer:
+        """The listener: by default streams, each connection a task running :meth:`serve_connection`.
+        A service on the hot path overrides this with ``loop.create_server(protocol factory)``
+        (a protocol's callbacks cost a fraction of a stream task's turns per frame)."""
+        return await asyncio.start_server(self._accept, *self._listen, reuse_address=True)
+
+    def take_conn_number(self) -> int:
+        """The next connection number (1, 2, ... in accept order)."""
+        conn = self._next_conn
+        self._next_conn += 1
+        return conn
+
     async def close(self, grace: float = 0.0) -> None:
         """End every connection (each records its own end), stop the timer, flush. The caller
         closes the trace."""
-        await close_listener(self._server, self._tasks, grace)
+        await close_listener(self._server, self._tasks, grace, self.connections)
         if self._flusher is not None:
             self._flusher.cancel()
             with contextlib.suppress(asyncio.CancelledError):
@@ -216,8 +247,7 @@ class TcpService:
         task = asyncio.current_task()
         assert task is not None
         self._tasks.add(task)
-        conn = self._next_conn
-        self._next_conn += 1
+        conn = self.take_conn_number()
         peername = writer.get_extra_info("peername") or ("?", 0)
         try:
             await self.serve_connection(conn, format_address(peername[0], peername[1]), reader, writer)
