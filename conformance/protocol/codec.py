@@ -524,9 +524,13 @@ class Framer:
         return bytes(self._buffer)
 
     def feed(self, data: bytes) -> list[bytes | Oversized]:
+        if (type(data) is bytes and not self._buffer and not self._dead and data[-1:] == b"\r" and data[:1] != b"\n"
+                and data.find(b"\r") == len(data) - 1 and 1 < len(data) <= self._max_line + 1):
+            self._after_cr = True    # the usual read on a live connection: exactly one whole request
+            return [data]
         out: list[bytes | Oversized] = []
-        if self._dead:
-            return out
+        if self._dead or not data:
+            return out           # (an empty read must not forget that a \r ended the last one)
         start = 0
         if self._after_cr and data[:1] == b"\n":
             start = 1

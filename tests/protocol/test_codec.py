@@ -88,6 +88,19 @@ def test_framer_never_raises_and_returns_exactly_the_frames_of_the_stream(chunks
     assert got == _reference_frames(b"".join(chunks), max_line)
 
 
+_ONE_FRAME = st.binary(max_size=12).map(lambda b: b.replace(b"\r", b"") + b"\r")
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.one_of(_ONE_FRAME, _ONE_FRAME, st.binary(max_size=6),
+                          st.sampled_from([b"\n", b"\n901\r", b"\r", b"\r\n", b"\n\r"])), max_size=20),
+       st.integers(min_value=4, max_value=12))
+def test_framer_reads_of_one_whole_frame_each_give_the_frames_of_the_stream(chunks, max_line):
+    """A live connection's reads are mostly one whole frame each (the framer's shortcut): still the
+    same frames as any other cut of the stream, \\n after \\r and oversized lines included."""
+    test_framer_never_raises_and_returns_exactly_the_frames_of_the_stream.hypothesis.inner_test(chunks, max_line)
+
+
 @pytest.mark.parametrize("text,value", [("-0", 0.0), ("180", 180.0), ("180.0", 180.0), ("95.7806", 95.7806),
                                         ("+12.5", 12.5), ("  -3.25 ", -3.25), (".5", 0.5)])
 def test_tolerant_float_parsing(text, value):
