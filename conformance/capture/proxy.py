@@ -24,6 +24,7 @@ from ..net.tcp_service import (
     ServiceThread,
     TcpService,
     no_delay,
+    reset_pending,
     reset_transport,
 )
 
@@ -205,10 +206,12 @@ class _Side(asyncio.Protocol):
         self._held = direction == "request"   # the robot is not read until upstream is connected
         self._backlogged = False
         self._paused = False
+        self._sock: Any = None
 
     # ------------------------------------------------------------------ protocol callbacks
     def connection_made(self, transport: asyncio.BaseTransport) -> None:
         self.transport = transport      # type: ignore[assignment]
+        self._sock = transport.get_extra_info("socket")
         if self.direction == "request":
             self.relay.opened(self.transport)    # type: ignore[arg-type]
 
@@ -269,6 +272,9 @@ class _Side(asyncio.Protocol):
             relay.end("reset")          # the other side is lost: nothing more is written to it
             return
         data, start = self._rest, self._rest_at
+        if start and reset_pending(self._sock):
+            relay.end("reset")          # this side was reset meanwhile: the rest of its read is dropped
+            return
         if start == 0 and len(data) <= _SHORT and data.count(b"\r") <= FRAMES_PER_TURN:
             cut, piece = len(data), data      # the usual read: a frame or a few, passed on whole
         else:

@@ -3,6 +3,10 @@
 Each connection owns only its framing buffer; every request goes to one shared vision
 system, so state is shared across connections (protocol.md §1). Frames and connection
 events go to an optional trace writer, flushed on a timer. No protocol logic here.
+
+Each connection is an asyncio protocol (:class:`_Connection`), not a stream task: a request is
+one read callback that frames, answers, records and writes, instead of a task's wake-up, read,
+write and drain (most of what serving a request cost, bench/bench_server.py).
 """
 from __future__ import annotations
 
@@ -25,9 +29,8 @@ from .tcp_service import (
     TcpService,
     allow_backlog,
     format_address,
-    next_turn,
     over_backlog,
-    peer_gone,
+    reset_pending,
 )
 
 log = logging.getLogger("arcsmm.server")
@@ -87,6 +90,10 @@ class VisionServer(TcpService):
         with self._lock:
             self.trace.flush()
 
+    async def _create_server(self) -> asyncio.AbstractServer:
+        loop = asyncio.get_running_loop()
+        return await loop.create_server(lambda: _Connection(self), *self._listen, reuse_address=True)
+
     # ----------------------------------------------------------------- connections
     def _record_frame(self, conn: int, direction: str, data: bytes, partial: bool = False) -> None:
         if self.trace is not None:
@@ -95,98 +102,6 @@ class VisionServer(TcpService):
     def _record_connection(self, conn: int, event: str, peer: str) -> None:
         if self.trace is not None:
             self.trace.connection(conn, event, peer, self.clock.now_ns())   # the timer flushes it
-
-    async def serve_connection(self, conn: int, peer: str, reader: asyncio.StreamReader,
-                               writer: asyncio.StreamWriter) -> None:
-        self.stats.connections += 1
-        self.stats.open_connections += 1
-        with self._lock:
-            self._record_connection(conn, "open", peer)
-        log.info("conn %d: open from %s", conn, peer)
-        allow_backlog(writer)
-        framer = Framer()
-        ending = "close"
-        try:
-            while True:
-                try:
-                    if self.idle_timeout:
-                        data = await asyncio.wait_for(reader.read(READ_CHUNK), self.idle_timeout)
-                    else:
-                        data = await reader.read(READ_CHUNK)
-                except asyncio.TimeoutError:
-                    log.info("conn %d: idle for %.1f s, closing", conn, self.idle_timeout)
-                    break
-                if not data:
-                    break
-                outcome = await self._answer(conn, framer, data, writer)
-                if outcome == "gone":
-                    ending = "reset"      # lost, or reset for not reading: its other requests are dropped
-                    break
-                if outcome == "close":
-                    break
-                await writer.drain()      # raises for a connection lost meanwhile
-        except (ConnectionError, OSError):
-            ending = "reset"
-        except asyncio.CancelledError:
-            ending = "close"
-        finally:
-            pending = framer.pending
-            with self._lock:
-                if pending:
-                    self._record_frame(conn, "request", pending, partial=True)
-                self._record_connection(conn, ending, peer)
-            self.stats.open_connections -= 1
-            log.info("conn %d: %s", conn, ending)
-            with contextlib.suppress(Exception):
-                writer.close()
-
-    async def _answer(self, conn: int, framer: Framer, data: bytes, writer: asyncio.StreamWriter) -> str:
-        """Frame ``data`` and answer its complete frames in order, ``FRAMES_PER_TURN`` at a time,
-        giving the other connections their turn in between. ``open`` to go on reading, ``close``
-        after an oversized request, ``gone`` when the connection was lost or reset because its
-        peer does not read (the rest of its requests are dropped, not answered).
-
-        ``bytes_received`` counts ``data`` once its last frame is answered, each turn under the
-        lock, so a thread asking :meth:`quiescent` never sees bytes counted but not yet answered."""
-        frames = framer.feed(data)
-        for start in range(0, len(frames) or 1, FRAMES_PER_TURN):
-            last = start + FRAMES_PER_TURN >= len(frames)
-            with self._lock:
-                for frame in frames[start:start + FRAMES_PER_TURN]:
-                    if peer_gone(writer):
-                        self.stats.bytes_received += len(data)
-                        return "gone"
-                    if isinstance(frame, Oversized):
-                        reply = frame.reply()
-                        log.warning("conn %d: request longer than the line limit, answering %r and closing",
-                                    conn, reply)
-                        self._record_frame(conn, "response", reply)
-                        self.stats.bytes_received += len(data)
-                        self.stats.bytes_sent += len(reply)
-                        writer.write(reply)
-                        return "close"
-                    self._record_frame(conn, "request", frame)
-                    self.stats.requests += 1
-                    reply = self._handle(conn, frame)
-                    self._record_frame(conn, "response", reply)
-                    self.stats.responses += 1
-                    self.stats.bytes_sent += len(reply)
-                    if self.verbose:
-                        log.info("conn %d: %r -> %r", conn, frame, reply)
-                    writer.write(reply)
-                if last:
-                    self.stats.bytes_received += len(data)
-            if over_backlog(writer, conn, log):
-                if not last:
-                    self.stats.bytes_received += len(data)
-                return "gone"
-            # After every turn, and after the last of a read that filled READ_CHUNK: the next read
-            # may then return at once from the reader's buffer, so a client of big frames (one per
-            # read) would otherwise never yield. A shorter read emptied that buffer: the next read
-            # waits for the socket, which lets the others run anyway (one loop turn saved a request).
-            if not last or len(data) >= READ_CHUNK:
-                await next_turn()
-        return "open"
 
     def quiescent(self, peer_sent: int, peer_received: int) -> bool:
         """True when the server has read all ``peer_sent`` bytes, answered every complete frame,
@@ -206,6 +121,196 @@ class VisionServer(TcpService):
             first = frame.split(b",", 1)[0].strip(b"\r ")
             echo = int(first) if first.isdigit() else 0
             return f"{echo},3006\r".encode("ascii")
+
+
+class _Connection(asyncio.BufferedProtocol):
+    """One client of a :class:`VisionServer`: reads at most ``READ_CHUNK`` bytes at a time, answers
+    their complete frames in order, ``FRAMES_PER_TURN`` per loop turn (the socket is not read while
+    a read's later turns wait: every other ready connection goes first), and ends once, by
+    :meth:`end`: ``close`` at the client's EOF, after an oversized request, an idle timeout or on
+    shutdown; ``reset`` when the connection is lost, or reset for leaving too much unread (its
+    other requests are dropped, not answered).
+
+    ``bytes_received`` counts a read once its last frame is answered, each turn under the lock, so
+    a thread asking :meth:`VisionServer.quiescent` never sees bytes counted but not yet answered."""
+
+    def __init__(self, server: VisionServer) -> None:
+        self.server = server
+        self.conn = 0
+        self.peer = "?"
+        self.transport: asyncio.Transport | None = None
+        self.framer = Framer()
+        self._buffer = bytearray(READ_CHUNK)
+        self._view = memoryview(self._buffer)
+        self._frames: list = []        # the frames of the last read, answered from _next on
+        self._next = 0
+        self._read = 0                 # its length, counted in bytes_received once answered
+        self._turn: asyncio.Handle | None = None
+        self._paused = False
+        self._sock: Any = None
+        self._idle: asyncio.TimerHandle | None = None    # the idle timeout's timer, when there is one
+        self._idle_clock: Callable[[], float] = float
+        self._last_read = 0.0
+        self.ended = False
+
+    # ------------------------------------------------------------------ protocol callbacks
+    def connection_made(self, transport: asyncio.BaseTransport) -> None:
+        server = self.server
+        self.transport = transport     # type: ignore[assignment]
+        self._sock = transport.get_extra_info("socket")
+        self.conn = server.take_conn_number()
+        peername = transport.get_extra_info("peername") or ("?", 0)
+        self.peer = format_address(peername[0], peername[1])
+        server.connections.add(self)
+        server.stats.connections += 1
+        server.stats.open_connections += 1
+        with server._lock:
+            server._record_connection(self.conn, "open", self.peer)
+        log.info("conn %d: open from %s", self.conn, self.peer)
+        allow_backlog(transport)       # type: ignore[arg-type]
+        if server.idle_timeout:
+            loop = asyncio.get_running_loop()
+            self._idle_clock = loop.time
+            self._last_read = loop.time()
+            self._idle = loop.call_later(server.idle_timeout, self._check_idle)
+
+    def get_buffer(self, sizehint: int) -> memoryview:
+        return self._view
+
+    def buffer_updated(self, nbytes: int) -> None:
+        if self.ended:
+            return
+        data = bytes(self._view[:nbytes])
+        if self._idle is not None:
+            self._last_read = self._idle_clock()
+        self._frames, self._next, self._read = self.framer.feed(data), 0, len(data)
+        self._answer_turn()
+
+    def eof_received(self) -> bool:
+        self.end("close")
+        return False
+
+    def connection_lost(self, exc: Exception | None) -> None:
+        self.end("reset" if exc is not None else "close")
+
+    # pause_writing comes past WRITE_BACKLOG_LIMIT (allow_backlog): the turn's backlog check then
+    # resets the connection (over_backlog), so there is no resume_writing to wait for.
+
+    # ------------------------------------------------------------------------ answering
+    def _answer_turn(self, whole: bool = False) -> None:
+        """Answer the next FRAMES_PER_TURN frames of the last read (all of them when ``whole``);
+        the rest waits for the next loop turn."""
+        self._turn = None
+        if self.ended:
+            return
+        server = self.server
+        stats = server.stats
+        transport = self.transport
+        frames, start = self._frames, self._next
+        if start and not whole and reset_pending(self._sock):
+            self.end("reset")          # reset meanwhile: the rest of its requests are dropped
+            return
+        stop = len(frames) if whole else start + FRAMES_PER_TURN
+        last = stop >= len(frames)
+        ending = None
+        with server._lock:
+            for frame in frames[start:stop]:
+                if transport.is_closing():
+                    ending = "reset"       # lost: its other requests are dropped, not answered
+                    break
+                if isinstance(frame, Oversized):
+                    reply = frame.reply()
+                    log.warning("conn %d: request longer than the line limit, answering %r and closing",
+                                self.conn, reply)
+                    server._record_frame(self.conn, "response", reply)
+                    stats.bytes_sent += len(reply)
+                    transport.write(reply)
+                    ending = "close"
+                    break
+                server._record_frame(self.conn, "request", frame)
+                stats.requests += 1
+                reply = server._handle(self.conn, frame)
+                server._record_frame(self.conn, "response", reply)
+                stats.responses += 1
+                stats.bytes_sent += len(reply)
+                if server.verbose:
+                    log.info("conn %d: %r -> %r", self.conn, frame, reply)
+                transport.write(reply)
+            if last or ending:
+                stats.bytes_received += self._read
+        if ending:
+            self.end(ending)   # outside the lock: end() records under it
+            return
+        if over_backlog(transport, self.conn, log):
+            if not last:
+                stats.bytes_received += self._read
+            self.end("reset")
+            return
+        if last:
+            self._frames = []
+            self._resume()
+        else:
+            self._next = stop
+            self._pause()
+            self._turn = asyncio.get_running_loop().call_soon(self._answer_turn)
+
+    def _pause(self) -> None:
+        if not self._paused and self.transport is not None:
+            self._paused = True
+            with contextlib.suppress(Exception):
+                self.transport.pause_reading()
+
+    def _resume(self) -> None:
+        if self._paused and not self._frames and not self.ended and self.transport is not None:
+            self._paused = False
+            with contextlib.suppress(Exception):
+                self.transport.resume_reading()
+
+    def _check_idle(self) -> None:
+        self._idle = None
+        if self.ended:
+            return
+        timeout = self.server.idle_timeout
+        assert timeout
+        loop = asyncio.get_running_loop()
+        idle_for = loop.time() - self._last_read
+        if idle_for >= timeout and not self._frames:
+            log.info("conn %d: idle for %.1f s, closing", self.conn, timeout)
+            self.end("close")
+        else:
+            self._idle = loop.call_later(max(timeout - idle_for, 0.01), self._check_idle)
+
+    # ------------------------------------------------------------------------ the end
+    def shutdown(self) -> None:
+        """The server closes: answer what was read and waits for its turn, then close."""
+        if not self.ended and self._frames:
+            if self._turn is not None:
+                self._turn.cancel()
+            self._answer_turn(whole=True)
+        self.end("close")
+
+    def end(self, ending: str) -> None:
+        """Record the partial request and the end, close the socket; once."""
+        if self.ended:
+            return
+        self.ended = True
+        server = self.server
+        for handle in (self._turn, self._idle):
+            if handle is not None:
+                handle.cancel()
+        self._turn = self._idle = None
+        self._frames = []
+        pending = self.framer.pending
+        with server._lock:
+            if pending:
+                server._record_frame(self.conn, "request", pending, partial=True)
+            server._record_connection(self.conn, ending, self.peer)
+        server.stats.open_connections -= 1
+        server.connections.discard(self)
+        log.info("conn %d: %s", self.conn, ending)
+        if self.transport is not None:
+            with contextlib.suppress(Exception):
+                self.transport.close()
 
 
 class ServerThread(ServiceThread):

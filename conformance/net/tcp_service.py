@@ -1,7 +1,8 @@
 """Asyncio TCP services: what they share (:class:`TcpService`) and how one runs in-process.
 
 The simulated server, the recording proxy and replay's player listen, number their connections,
-handle each in a task of its own and close cleanly; :class:`TcpService` does that once. The demo,
+handle each (replay's player in a stream task of its own, the server and the proxy, on the hot
+path, with an asyncio protocol) and close cleanly; :class:`TcpService` does that once. The demo,
 ``arcsmm run`` and the tests run a service beside synchronous code (the Lua runtime, a blocking
 client) through :class:`ServiceThread`.
 """
@@ -17,9 +18,10 @@ import threading
 from typing import Any, Callable, Collection
 
 # Fair serving: every service below answers (or relays) at most FRAMES_PER_TURN frames of one
-# connection before the event loop gives the others their turn, reads at most READ_CHUNK bytes
-# at a time, and closes a connection whose peer leaves more than WRITE_BACKLOG_LIMIT bytes of
-# output unread (a robot has one request outstanding at a time, FRM-009: one reply is < 2 KiB).
+# connection before the event loop gives the others their turn; the server and the player read at
+# most READ_CHUNK bytes at a time and close a connection whose peer leaves more than
+# WRITE_BACKLOG_LIMIT bytes of output unread (a robot has one request outstanding at a time,
+# FRM-009: one reply is < 2 KiB).
 FRAMES_PER_TURN = 4
 READ_CHUNK = 1024
 WRITE_BACKLOG_LIMIT = 256 * 1024
@@ -30,32 +32,39 @@ async def next_turn() -> None:
     await asyncio.sleep(0)
 
 
-def peer_gone(writer: asyncio.StreamWriter) -> bool:
+def _transport(peer: Any) -> Any:
+    """A stream writer's transport, or the transport itself (the helpers below take either)."""
+    return getattr(peer, "transport", peer)
+
+
+def peer_gone(writer: asyncio.StreamWriter | asyncio.BaseTransport) -> bool:
     """True once the connection is closing or lost: nothing more is written to it (asyncio would
     log ``socket.send() raised exception.`` for every write to a lost transport)."""
-    return writer.transport.is_closing()
+    return _transport(writer).is_closing()
 
 
-def allow_backlog(writer: asyncio.StreamWriter, limit: int = WRITE_BACKLOG_LIMIT) -> None:
-    """Let ``drain()`` wait only past ``limit``: below it, output is buffered, not throttled."""
+def allow_backlog(writer: asyncio.StreamWriter | asyncio.BaseTransport, limit: int = WRITE_BACKLOG_LIMIT) -> None:
+    """Let ``drain()`` wait (a protocol be paused) only past ``limit``: below it, output is
+    buffered, not throttled."""
     with contextlib.suppress(Exception):
-        writer.transport.set_write_buffer_limits(high=limit)
+        _transport(writer).set_write_buffer_limits(high=limit)
 
 
-def over_backlog(writer: asyncio.StreamWriter, conn: int, log: logging.Logger,
+def over_backlog(writer: asyncio.StreamWriter | asyncio.BaseTransport, conn: int, log: logging.Logger,
                  limit: int = WRITE_BACKLOG_LIMIT) -> bool:
     """When the peer left more than ``limit`` bytes unread, log it once and reset the connection
     (SO_LINGER 0, then abort: what is buffered for it, here and in the kernel, is thrown away).
     True when it did."""
+    transport = _transport(writer)
     try:
-        backlog = writer.transport.get_write_buffer_size()
+        backlog = transport.get_write_buffer_size()
     except Exception:  # noqa: BLE001 - a transport already gone has no backlog to judge
         return False
     if backlog <= limit:
         return False
     log.warning("conn %d: the peer does not read what it is sent (%d bytes waiting, limit %d): resetting",
                 conn, backlog, limit)
-    reset(writer)
+    reset_transport(transport)
     return True
 
 
@@ -72,6 +81,17 @@ def reset_transport(transport: asyncio.BaseTransport) -> None:
             sock.setsockopt(socket.SOL_SOCKET, socket.SO_LINGER, struct.pack("ii", 1, 0))
     with contextlib.suppress(Exception):
         transport.abort()  # type: ignore[attr-defined]
+
+
+def reset_pending(sock: Any) -> bool:
+    """True when ``sock`` (a transport's ``socket`` extra) was reset or failed meanwhile. A protocol
+    that paused reading to finish a read in turns asks this between turns: a paused socket is not
+    polled, so its peer's RST would only be seen after the last turn, and what the peer sent before
+    resetting would all be worked through (a direct connection would drop it)."""
+    try:
+        return sock is not None and sock.getsockopt(socket.SOL_SOCKET, socket.SO_ERROR) != 0
+    except OSError:
+        return True
 
 
 def no_delay(transport: asyncio.BaseTransport) -> None:
