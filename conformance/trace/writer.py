@@ -64,6 +64,10 @@ FRAME_MEMO_LIMIT = 1024
 
 # A Message record's bytes besides its data (opcode, length, channel, sequence, two times).
 MESSAGE_RECORD_OVERHEAD = 1 + 8 + 2 + 4 + 8 + 8
+# Messages wait (in order, numbered) at most this many, or this many bytes, before they are put
+# into the open chunk together; a flush (timer, attachment, close) puts them in first.
+PENDING_MESSAGES = 64
+PENDING_BYTES = 64 * 1024
 
 Annotator = Callable[[bytes, str], "tuple[int | None, int | None]"]
 
@@ -124,6 +128,10 @@ class TraceWriter:
         self._frame_tails: dict[tuple[bytes, str, bool], bytes] = {}
         self._closed = False
         self._unflushed = 0   # bytes of messages in the open chunk (uncompressed)
+        # Messages taken (numbered, in order) but not yet in the open chunk: added in batches of up
+        # to PENDING_MESSAGES / PENDING_BYTES, and always before a flush, an attachment or the end.
+        self._pending: list[tuple[int, int, bytes, int]] = []
+        self._pending_bytes = 0
         self._sequences: dict[int, int] = {}
         self._channel_ids: dict[str, int] = {}
         self._schema_ids: dict[str, int] = {}
@@ -253,6 +261,7 @@ class TraceWriter:
             media_type = ATTACHMENT_MEDIA_TYPES.get(name, "application/octet-stream")
         with self._lock:
             self._check_open()
+            self._add_pending()
             self._writer.flush()
             self._writer.add_attachment(
                 create_time=int(log_time_ns), log_time=int(log_time_ns),
@@ -287,6 +296,7 @@ class TraceWriter:
             if self._closed:
                 return
             self._closed = True
+            self._add_pending()
             self._writer.finish()
             self._stream.flush()
             if self._fsync:
@@ -306,7 +316,7 @@ class TraceWriter:
         uncompressed (an overestimate by at most ``chunk_size``). The stream's part is 0 for an
         output that cannot tell its position."""
         with self._lock:
-            return self._position() + self._unflushed
+            return self._position() + self._unflushed + self._pending_bytes
 
     def _position(self) -> int:
         try:
@@ -335,18 +345,35 @@ class TraceWriter:
                 channel_id = self._channel_id(topic)
             sequence = self._sequences[channel_id] + 1
             self._sequences[channel_id] = sequence
-            if self._add_message(channel_id, log_time_ns, payload, sequence):
-                self._unflushed = 0   # the chunk outgrew chunk_size and was written
-            self._unflushed += len(payload) + MESSAGE_RECORD_OVERHEAD
+            pending = self._pending
+            pending.append((channel_id, log_time_ns, payload, sequence))
+            self._pending_bytes += len(payload) + MESSAGE_RECORD_OVERHEAD
             if self._monotonic() - self._last_flush >= self._flush_interval_s:
                 self._flush_locked()
+            elif len(pending) >= PENDING_MESSAGES or self._pending_bytes >= PENDING_BYTES:
+                self._add_pending()
             return sequence
+
+    def _add_pending(self) -> None:
+        """Put the pending messages into the open chunk, in order (caller holds the lock). In one
+        go rather than each as it comes: between two messages of a live connection the socket work
+        evicts the writer's code and data from the CPU caches, so one at a time cost twice as much."""
+        add = self._add_message
+        unflushed = self._unflushed
+        for channel_id, log_time_ns, payload, sequence in self._pending:
+            if add(channel_id, log_time_ns, payload, sequence):
+                unflushed = 0          # the chunk outgrew chunk_size and was written
+            unflushed += len(payload) + MESSAGE_RECORD_OVERHEAD
+        self._unflushed = unflushed
+        self._pending.clear()
+        self._pending_bytes = 0
 
     def _channel_id(self, topic: str) -> int:
         """The channel for a topic, registered (with its schema) on first use. Caller holds the lock
         or is the constructor. Optional channels appear only in traces that use them."""
         channel_id = self._channel_ids.get(topic)
         if channel_id is None:
+            self._add_pending()    # the channel's record goes into the chunk after the messages before it
             spec = CHANNEL_BY_TOPIC[topic]
             schema_id = self._schema_ids.get(spec.schema_name)
             if schema_id is None:
@@ -362,6 +389,7 @@ class TraceWriter:
         return channel_id
 
     def _flush_locked(self) -> None:
+        self._add_pending()
         self._writer.flush()  # ends the open chunk, writes it, flushes the stream to the OS
         if self._fsync:
             _fsync(self._stream)

@@ -513,3 +513,34 @@ def test_the_fast_message_path_writes_what_mcaps_add_message_writes() -> None:
     assert len(fast) > 10_000 and fast == slow
     reader = make_reader(io.BytesIO(fast))
     assert sum(1 for _ in reader.iter_messages()) == 900
+
+
+def test_messages_put_into_the_chunk_in_batches_make_the_file_one_at_a_time_makes(monkeypatch) -> None:
+    # TraceWriter gathers messages and puts them into the open chunk PENDING_MESSAGES at a time
+    # (cheaper than one at a time); a flush, an attachment, a new channel or the end puts the ones
+    # waiting in first. The file must be byte for byte the one written one message at a time,
+    # across chunk ends, optional channels first used mid-way, attachments and flushes.
+    from arcsmm.conformance.trace import writer as writer_module
+
+    def write(batch: int) -> bytes:
+        monkeypatch.setattr(writer_module, "PENDING_MESSAGES", batch)
+        out = io.BytesIO()
+        writer = TraceWriter(out, METADATA, monotonic=FakeMonotonic(), chunk_size=2048)
+        for i in range(400):
+            t = 1_000 + (i * 7919) % 500
+            writer.connection(i % 3 + 1, "open", "127.0.0.1:1", t)
+            writer.frame(i % 3 + 1, "request", b"102,1\r", t + 1)
+            writer.frame(i % 3 + 1, "response", b"102,1100,0,1,0," + b"1" * (i % 50) + b"\r", t + 2)
+            if i == 150:
+                writer.program_event({"conn": 1, "kind": "call", "name": "mm_get_vision_data", "args": [1]}, t + 3)
+            if i == 222:
+                writer.attach("scene.json", None, b'{"projects": {}}', t + 4)
+            if i % 101 == 0:
+                writer.flush()
+        writer.close()
+        return out.getvalue()
+
+    batched, one_by_one = write(64), write(1)
+    assert len(batched) > 20_000 and batched == one_by_one
+    reader = make_reader(io.BytesIO(batched))
+    assert sum(1 for _ in reader.iter_messages()) == 1201
