@@ -133,7 +133,7 @@ class _Relay:
             transport, _ = await asyncio.wait_for(
                 loop.create_connection(lambda: self.vision, proxy.upstream_host, proxy.upstream_port),
                 proxy.connect_timeout)
-        except (OSError, asyncio.TimeoutError) as exc:
+        except Exception as exc:  # noqa: BLE001 - refused, unreachable, timed out, a bad address: the same end
             self._connecting = None
             proxy.stats.upstream_failures += 1
             reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else (str(exc) or "timed out")
