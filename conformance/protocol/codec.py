@@ -15,6 +15,7 @@ from typing import Any
 from . import catalog as cat
 from . import messages as m
 from .catalog import Count, Field, Items, LayoutContext, Profile, Rest, Vector, When, get_profile
+from .plain_layouts import read_plain
 from .numbers import (
     NumberFormatError,
     are_plain_numbers,
@@ -111,32 +112,20 @@ def _write(kind: str, value: Any) -> str:
 
 
 # ---------------------------------------------------------------------- layout reader
-def _read_plain(kind: str, token: str) -> Any:
-    """:func:`_read` for a token known to be a plain decimal number (``are_plain_numbers``):
-    the same value without re-validating it. An integer field holding a decimal point is
-    left to :func:`_read`, which raises the error the slow path gives."""
-    if kind == "float":
-        return float(token) + 0.0        # parse_float's value: -0.0 folded to 0.0
-    if kind == "int" or kind == "num" and "." not in token:
-        return int(token) if "." not in token else _read(kind, token)
-    if kind == "num":
-        return float(token) + 0.0
-    return token                          # raw / text: no space to strip, never empty
-
-
+# The general reader: one element and one field at a time, every token validated, every error
+# named. A plain frame (the common case) is read by the layout's compiled reader
+# (``plain_layouts``) instead; this one reads the rest, and whatever the compiled reader hands back.
 class _Cursor:
-    """The tokens of one frame and the position reached; ``plain`` when every token is a plain
-    decimal number (one regular expression per frame instead of one per field)."""
+    """The tokens of one frame and the position reached."""
 
-    __slots__ = ("tokens", "pos", "offset", "echo", "_what", "plain")
+    __slots__ = ("tokens", "pos", "offset", "echo", "_what")
 
-    def __init__(self, tokens: list[str], pos: int, offset: int, echo: int, what: Any, plain: bool) -> None:
+    def __init__(self, tokens: list[str], pos: int, offset: int, echo: int, what: Any) -> None:
         self.tokens = tokens
         self.pos = pos
         self.offset = offset        # field number of tokens[0] within the frame (for messages)
         self.echo = echo
         self._what = what           # a str, or (parent cursor, item name, index): built only for an error
-        self.plain = plain
 
     @property
     def what(self) -> str:
@@ -155,9 +144,8 @@ class _Cursor:
         if pos >= len(self.tokens):
             raise MalformedFrame(f"{self.what}: too few fields, {_name(name, index)} missing", self.echo,
                                  self.offset + pos)
-        token = self.tokens[pos]
         try:
-            value = _read_plain(kind, token) if self.plain else _read(kind, token)
+            value = _read(kind, self.tokens[pos])
         except NumberFormatError as exc:
             raise MalformedFrame(f"{self.what}: {_name(name, index)}: {exc}", self.echo, self.offset + pos) from None
         self.pos = pos + 1
@@ -165,11 +153,6 @@ class _Cursor:
 
     def take_run(self, kind: str, name: str, count: int) -> tuple:
         """``count`` values of one kind (a vector, trailing values)."""
-        pos = self.pos
-        end = pos + count
-        if self.plain and kind == "float" and pos <= end <= len(self.tokens):
-            self.pos = end
-            return tuple([float(token) + 0.0 for token in self.tokens[pos:end]])
         return tuple([self.take(kind, name, i) for i in range(count)])
 
 
@@ -197,16 +180,11 @@ def _parse_elements(elements: tuple, cur: _Cursor, values: dict, attrs: dict, ct
             count = values[el.count]
             if count < 0:
                 raise MalformedFrame(f"{cur.what}: negative count {el.count}={count}", cur.echo)
-            if cur.plain:
-                fast = _plain_items(el, count, cur, ctx)
-                if fast is not None:
-                    attrs[el.name] = values[el.name] = fast
-                    continue
             items = []
             for i in range(count):
                 item_values: dict = {}
                 item_attrs: dict = {}
-                sub = _Cursor(cur.tokens, cur.pos, cur.offset, cur.echo, (cur, el.name, i), cur.plain)
+                sub = _Cursor(cur.tokens, cur.pos, cur.offset, cur.echo, (cur, el.name, i))
                 _parse_elements(el.item, sub, item_values, item_attrs, ctx)
                 cur.pos = sub.pos
                 items.append(el.factory(**item_attrs))
@@ -228,120 +206,29 @@ def _parse_elements(elements: tuple, cur: _Cursor, values: dict, attrs: dict, ct
             raise TypeError(f"unknown layout element {el!r}")
 
 
-# ------------------------------------------------------------ repeated items, flattened
-# A 20-point reply is 20 items of 8 fields; read one element at a time that is most of a
-# check's work. When an item's layout is fixed for the frame (its conditions read only the
-# profile, request and status, never the item's own values or the fields left), it becomes a
-# flat run of (name, kind, width) read by slicing. Anything else, or a run that would fail,
-# goes back to the element-by-element reader, which raises the one error it always raised.
-class _Dependent(Exception):
-    """A condition read an item's own values or the fields left: the item cannot be flattened."""
-
-
-class _NoValues(dict):
-    def __getitem__(self, key: Any) -> Any:
-        raise _Dependent
-
-    def get(self, key: Any, default: Any = None) -> Any:
-        raise _Dependent
-
-    def __contains__(self, key: object) -> bool:
-        raise _Dependent
-
-
-class _FixedContext:
-    """A LayoutContext whose ``remaining`` may not be read (it changes from item to item)."""
-    __slots__ = ("profile", "request", "status")
-
-    def __init__(self, ctx: LayoutContext) -> None:
-        self.profile, self.request, self.status = ctx.profile, ctx.request, ctx.status
-
-    @property
-    def remaining(self) -> int:
-        raise _Dependent
-
-
-def _flat_plan(elements: tuple, ctx: _FixedContext, plan: list, constants: dict) -> bool:
-    for el in elements:
-        kind = type(el)
-        if kind is Field and not el.optional_at_end:
-            plan.append((el.name, el.kind, 0))
-        elif kind is Vector and type(el.length) is int:
-            plan.append((el.name, el.kind, el.length))
-        elif kind is When:
-            try:
-                chosen = el.test(_NoValues(), ctx)
-            except _Dependent:
-                return False
-            if chosen:
-                if not _flat_plan(el.body, ctx, plan, constants):
-                    return False
-            else:
-                constants.update(el.otherwise)
-        else:
-            return False          # Count, Items, Rest, an optional or variable-length field
-    return True
-
-
-def _plain_items(el: Items, count: int, cur: _Cursor, ctx: LayoutContext) -> tuple | None:
-    """``count`` items read from a plain frame by slicing, or None for the element reader."""
-    plan: list = []
-    constants: dict = {}
-    if not _flat_plan(el.item, _FixedContext(ctx), plan, constants):
-        return None
-    if any(kind not in ("int", "float", "num") for _, kind, _ in plan):
-        return None
-    width = sum(length or 1 for _, _, length in plan)
-    tokens, pos = cur.tokens, cur.pos
-    if pos + count * width > len(tokens):
-        return None               # too few fields: the element reader names the one missing
-    factory = el.factory
-    items = []
-    try:
-        for _ in range(count):
-            attrs = dict(constants)
-            for name, kind, length in plan:
-                if length:
-                    attrs[name] = tuple([_read_plain_exact(kind, t) for t in tokens[pos:pos + length]])
-                    pos += length
-                else:
-                    attrs[name] = _read_plain_exact(kind, tokens[pos])
-                    pos += 1
-            items.append(factory(**attrs))
-    except _NotPlain:
-        return None               # an integer field holding a decimal point: the reader's error
-    cur.pos = pos
-    return tuple(items)
-
-
-class _NotPlain(Exception):
-    pass
-
-
-def _read_plain_exact(kind: str, token: str) -> Any:
-    if kind == "float":
-        return float(token) + 0.0
-    if "." not in token:
-        return int(token)
-    if kind == "num":
-        return float(token) + 0.0
-    raise _NotPlain
-
-
 def _live(ctx: LayoutContext, cur: _Cursor) -> LayoutContext:
     """The context as a conditional element sees it while parsing: with the tokens left."""
     return LayoutContext(ctx.profile, ctx.request, ctx.status, cur.remaining)
 
 
-# Reference behaviour switch for the tests: False makes every frame take the per-field path.
+# Reference behaviour switch for the tests: False makes every frame take the general reader.
 PLAIN_FAST_PATH = True
 
 
-def _parse_layout(layout: tuple, tokens: list[str], ctx: LayoutContext, echo: int, what: str) -> dict:
-    plain = PLAIN_FAST_PATH and are_plain_numbers(",".join(tokens))
-    cur = _Cursor(tokens, 0, 1 if what.endswith("request") else 2, echo, what, plain)
+def _parse_layout(layout: tuple, tokens: list[str], ctx: LayoutContext, echo: int, side: str,
+                  plain: bool | None = None) -> dict:
+    """The attributes ``layout`` reads from ``tokens`` (a frame's fields after its command code,
+    and after its status for a response). ``plain``: the caller already knows every field of the
+    frame is a plain number (None: find out here)."""
+    # A frame without fields has nothing to convert: the compiled reader reads it too.
+    if PLAIN_FAST_PATH and (plain or not tokens or are_plain_numbers(",".join(tokens))):
+        attrs = read_plain(layout, tokens, ctx)
+        if attrs is not None:
+            return attrs
+    what = f"{echo} {side}"
+    cur = _Cursor(tokens, 0, 1 if side == "request" else 2, echo, what)
     values: dict = {}
-    attrs: dict = {}
+    attrs = {}
     _parse_elements(layout, cur, values, attrs, ctx)
     if cur.remaining:
         raise MalformedFrame(f"{what}: {cur.remaining} field(s) too many", echo, cur.offset + cur.pos)
@@ -389,8 +276,10 @@ def parse_request(data: bytes | str, profile: Profile | str | None = None, toler
     return parse_request_fields(split_fields(data, tolerant), profile)
 
 
-def parse_request_fields(fields: list[str], profile: Profile | str | None = None) -> m.Request:
-    """:func:`parse_request` on a frame already split (the checker reads every frame's fields once)."""
+def parse_request_fields(fields: list[str], profile: Profile | str | None = None,
+                         plain: bool | None = None) -> m.Request:
+    """:func:`parse_request` on a frame already split (the checker reads every frame's fields once);
+    ``plain`` True when the caller already found every field a plain number (``are_plain_numbers``)."""
     prof = get_profile(profile)
     cmd = _first_field(fields)
     spec = cat.COMMANDS.get(cmd)
@@ -398,8 +287,19 @@ def parse_request_fields(fields: list[str], profile: Profile | str | None = None
         raise UnknownCommand(f"command {cmd} is not defined in profile {prof.name}", cmd, 0)
     if not spec.modelled:
         return m.OtherRequest(cmd, tuple(f.strip() for f in fields[1:]))
-    attrs = _parse_layout(spec.request_layout, fields[1:], LayoutContext(prof), cmd, f"{cmd} request")
+    attrs = _parse_layout(spec.request_layout, fields[1:], _request_context(prof), cmd, "request", plain)
     return spec.request(**attrs)
+
+
+_REQUEST_CONTEXTS: dict[int, tuple[Profile, LayoutContext]] = {}
+
+
+def _request_context(prof: Profile) -> LayoutContext:
+    """``LayoutContext(prof)``, made once per profile (a request's layout reads nothing else)."""
+    entry = _REQUEST_CONTEXTS.get(id(prof))
+    if entry is None or entry[0] is not prof:
+        entry = _REQUEST_CONTEXTS[id(prof)] = (prof, LayoutContext(prof))
+    return entry[1]
 
 
 def format_request(request: m.Request, profile: Profile | str | None = None) -> bytes:
@@ -421,15 +321,15 @@ def parse_response(data: bytes | str, profile: Profile | str | None = None, requ
 
 
 def parse_response_fields(fields: list[str], profile: Profile | str | None = None,
-                          request: m.Request | None = None) -> m.Response:
-    """:func:`parse_response` on a frame already split."""
+                          request: m.Request | None = None, plain: bool | None = None) -> m.Response:
+    """:func:`parse_response` on a frame already split; ``plain`` as for :func:`parse_request_fields`."""
     prof = get_profile(profile)
     cmd = _first_field(fields)
     spec = cat.COMMANDS.get(cmd)
     if spec is None:
         return m.OtherResponse(cmd, tuple(f.strip() for f in fields[1:]))
     if not spec.status_field:
-        attrs = _parse_layout(spec.response_layout, fields[1:], LayoutContext(prof, request), cmd, f"{cmd} response")
+        attrs = _parse_layout(spec.response_layout, fields[1:], LayoutContext(prof, request), cmd, "response", plain)
         return spec.response(**attrs)
     if len(fields) < 2:
         raise MalformedFrame(f"{cmd} response has no status field", cmd, 1)
@@ -442,13 +342,25 @@ def parse_response_fields(fields: list[str], profile: Profile | str | None = Non
     if not spec.modelled:
         return m.OtherResponse(cmd, tuple(f.strip() for f in fields[1:]))
     ctx = LayoutContext(prof, request, status)
-    attrs = _parse_layout(spec.response_layout, fields[2:], ctx, cmd, f"{cmd} response")
-    names = {f.name for f in dataclasses.fields(spec.response)}
-    if "cmd" in names:
+    attrs = _parse_layout(spec.response_layout, fields[2:], ctx, cmd, "response", plain)
+    takes_cmd, takes_status = _echoed_fields(spec.response)
+    if takes_cmd:
         attrs["cmd"] = cmd
-    if "status" in names:
+    if takes_status:
         attrs["status"] = status
     return spec.response(**attrs)
+
+
+_ECHOED: dict[type, tuple[bool, bool]] = {}
+
+
+def _echoed_fields(cls: type) -> tuple[bool, bool]:
+    """Whether a response class holds the command code and the status it was sent with."""
+    echoed = _ECHOED.get(cls)
+    if echoed is None:
+        names = {f.name for f in dataclasses.fields(cls)}
+        echoed = _ECHOED[cls] = ("cmd" in names, "status" in names)
+    return echoed
 
 
 def format_response(response: m.Response, profile: Profile | str | None = None,
@@ -486,7 +398,13 @@ def frame_annotation(data: bytes | str, direction: str) -> tuple[int | None, int
     except FrameError:
         return None, None
     # Only the first two fields matter: a 20-point reply is not split into its 200 fields.
-    fields = CONTROL_CHARACTERS.sub("", text[:-1] if text.endswith("\r") else text).split(",", 2)
+    return fields_annotation(CONTROL_CHARACTERS.sub("", text[:-1] if text.endswith("\r") else text).split(",", 2),
+                             direction)
+
+
+def fields_annotation(fields: list[str], direction: str) -> tuple[int | None, int | None]:
+    """:func:`frame_annotation` of an ASCII frame already split, its control characters removed (the
+    checker splits every frame once; a frame that is not ASCII has no annotations)."""
     cmd = parse_int(fields[0]) if is_int_text(fields[0]) else None
     status = None
     if direction == "response" and cmd is not None and cmd != 601 and len(fields) >= 2 and is_int_text(fields[1]):

@@ -10,7 +10,7 @@ from arcsmm.conformance.protocol import codec
 from arcsmm.conformance.protocol import messages as m
 from arcsmm.conformance.protocol.numbers import format_float, parse_float
 
-from ..support.strategies import error_replies, profiles, requests, responses
+from ..support.strategies import error_replies, mutated_frames, profiles, requests, responses
 
 
 @settings(max_examples=300, deadline=None)
@@ -282,9 +282,6 @@ def test_speed_values_round_trip(data):
 
 
 # ------------------------------------------------------- the plain-number fast path = the reference
-_MUTATIONS = ["", "1.5", "-0", "+7", " 3", "x", ".5", "5.", "-", "1e3", "00", "-12.0"]
-
-
 def _outcome(parse, frame, profile, *args):
     """What a parse gives: the value, or the error's type, text, echo and position."""
     try:
@@ -301,33 +298,8 @@ def _reference(parse, frame, profile, *args):
         codec.PLAIN_FAST_PATH = True
 
 
-@st.composite
-def _mutated_frames(draw):
-    """A valid request or response, then fields replaced, dropped or added (so counts, integer
-    fields holding decimals, spaces and garbage all meet both paths)."""
-    profile = draw(profiles)
-    if draw(st.booleans()):
-        request = draw(requests(profile))
-        wire, parse, extra = codec.format_request(request, profile), codec.parse_request, ()
-    else:
-        response, request = draw(responses(profile))
-        wire, parse = codec.format_response(response, profile, request), codec.parse_response
-        extra = (request,) if draw(st.booleans()) else ()
-    fields = wire[:-1].decode().split(",")
-    for _ in range(draw(st.integers(0, 3))):
-        where = draw(st.integers(1, max(1, len(fields))))
-        action = draw(st.sampled_from(["replace", "drop", "insert"]))
-        if action == "drop" and len(fields) > 1:
-            del fields[min(where, len(fields) - 1)]
-        elif action == "insert":
-            fields.insert(where, draw(st.sampled_from(_MUTATIONS)))
-        elif where < len(fields):
-            fields[where] = draw(st.sampled_from(_MUTATIONS))
-    return (",".join(fields) + "\r").encode(), parse, profile, extra
-
-
 @settings(max_examples=300, deadline=None)
-@given(_mutated_frames())
+@given(mutated_frames())
 def test_fast_path_accepts_and_refuses_exactly_what_the_reference_path_does(case):
     frame, parse, profile, extra = case
     assert _outcome(parse, frame, profile, *extra) == _reference(parse, frame, profile, *extra)

@@ -10,6 +10,7 @@ import dataclasses
 from hypothesis import strategies as st
 
 from arcsmm.conformance.protocol import catalog as cat
+from arcsmm.conformance.protocol import codec
 from arcsmm.conformance.protocol import messages as m
 from arcsmm.conformance.protocol.catalog import Count, Field, Items, LayoutContext, Rest, Vector, When
 
@@ -105,3 +106,32 @@ def error_replies(draw):
 
 
 profiles = st.sampled_from(list(cat.PROFILES.values()))
+
+
+MUTATIONS = ["", "1.5", "-0", "+7", " 3", "x", ".5", "5.", "-", "1e3", "00", "-12.0"]
+
+
+@st.composite
+def mutated_frames(draw):
+    """A valid request or response, then fields replaced, dropped or added (so counts, integer
+    fields holding decimals, spaces and garbage all meet every path of the codec). Gives the frame,
+    the parse function for it, the profile and the extra arguments (the request a response answers)."""
+    profile = draw(profiles)
+    if draw(st.booleans()):
+        request = draw(requests(profile))
+        wire, parse, extra = codec.format_request(request, profile), codec.parse_request, ()
+    else:
+        response, request = draw(responses(profile))
+        wire, parse = codec.format_response(response, profile, request), codec.parse_response
+        extra = (request,) if draw(st.booleans()) else ()
+    fields = wire[:-1].decode().split(",")
+    for _ in range(draw(st.integers(0, 3))):
+        where = draw(st.integers(1, max(1, len(fields))))
+        action = draw(st.sampled_from(["replace", "drop", "insert"]))
+        if action == "drop" and len(fields) > 1:
+            del fields[min(where, len(fields) - 1)]
+        elif action == "insert":
+            fields.insert(where, draw(st.sampled_from(MUTATIONS)))
+        elif where < len(fields):
+            fields[where] = draw(st.sampled_from(MUTATIONS))
+    return (",".join(fields) + "\r").encode(), parse, profile, extra
