@@ -22,7 +22,7 @@ from .rules.catalog import RULE_IDS, RULES
 T = TypeVar("T")
 
 
-@dataclass
+@dataclass(slots=True)
 class Exchange:
     """One request and, once it arrives, its response; what every rule reads."""
     conn: int
@@ -30,6 +30,7 @@ class Exchange:
     req_index: int
     fields: list[str]                    # request fields, read tolerantly (FRM-001)
     cmd: int | None                      # the request's first field when it is an integer
+    plain: bool = False                  # every request field a plain decimal number (FRM-002, FRM-008)
     request: m.Request | None = None     # None when the request could not be parsed
     expected: m.Response | None = None   # the reference model's answer (scene known)
     expected_status: int | None = None
@@ -37,6 +38,7 @@ class Exchange:
     resp_index: int | None = None
     resp_fields: list[str] = field(default_factory=list)
     resp_cmd: int | None = None
+    resp_plain: bool = False
     response: m.Response | None = None   # None when the response could not be parsed
     claimed: set[str] = field(default_factory=set)   # rules already reported for this exchange
 

@@ -58,11 +58,19 @@ class Checker:
         """Judge one record (a ``trace.records`` record); returns the findings it produced."""
         ctx = self.ctx
         try:
-            rules_trace.on_record(ctx, record)
             if isinstance(record, FrameRecord):
+                # Each frame is read once; the trace rules (first, in precedence order) and the
+                # framing rules judge the same fields.
+                fields, cmd, clean = rules_framing.read_frame(record)
+                rules_trace.on_frame(ctx, record, fields)
                 self.frames += 1
-                self._frame(record)
-            elif isinstance(record, ConnectionRecord):
+                self._frame(record, fields, cmd, clean)
+                ctx.index += 1
+                if not ctx.out:
+                    return []
+                return self._drain()
+            rules_trace.on_record(ctx, record)
+            if isinstance(record, ConnectionRecord):
                 self._connection(record)
             elif isinstance(record, ProgramEventRecord):
                 self._event(record)
@@ -102,10 +110,10 @@ class Checker:
             state = self.conns[conn] = ConnState()
         return state
 
-    def _frame(self, rec: FrameRecord) -> None:
+    def _frame(self, rec: FrameRecord, fields: list[str], cmd: int | None, clean: bool) -> None:
         ctx = self.ctx
-        fields, cmd = rules_framing.read_frame(ctx, rec)
-        state = self._conn(rec.conn)
+        plain = rules_framing.judge_frame(ctx, rec, fields, cmd, clean)
+        state = self.conns.get(rec.conn) or self._conn(rec.conn)
         if rec.partial:
             # A frame cut off by a close is FRM-001 alone (precedence 6): its content is not read.
             # A cut response still answered its request (FRM-003 is for "nothing at all").
@@ -113,7 +121,7 @@ class Checker:
                 state.pending.popleft()
             return
         if rec.direction == "request":
-            ex = Exchange(rec.conn, rec, ctx.index, fields, cmd)
+            ex = Exchange(rec.conn, rec, ctx.index, fields, cmd, plain)
             rules_framing.on_request(ctx, ex, state.pending)
             state.pending.append(ex)
             if ex.request is not None:
@@ -129,7 +137,7 @@ class Checker:
             rules_framing.unsolicited(ctx, rec)
             return
         ex = state.pending.popleft()
-        ex.resp, ex.resp_index, ex.resp_fields, ex.resp_cmd = rec, ctx.index, fields, cmd
+        ex.resp, ex.resp_index, ex.resp_fields, ex.resp_cmd, ex.resp_plain = rec, ctx.index, fields, cmd, plain
         if not rules_framing.on_response(ctx, ex):
             return  # wrong echo: the pairing itself is broken, nothing more to read here
         rules_index.on_response_shape(ctx, ex)

@@ -17,6 +17,9 @@ _FLOAT_RE = re.compile(_FLOAT_TEXT)
 # well-behaved peer sends. One match here stands for one is_float_text per field (the checker
 # and the codec skip their per-field work for such a frame; any other frame takes the slow path).
 _PLAIN_NUMBERS_RE = re.compile(f"{_FLOAT_TEXT}(?:,{_FLOAT_TEXT})*")
+# The same for a whole frame as it arrives, bytes with its one \r: the checker's test that a frame
+# breaks none of FRM-001 / FRM-002 / FRM-008 before it decodes it.
+_PLAIN_FRAME_RE = re.compile(f"{_FLOAT_TEXT}(?:,{_FLOAT_TEXT})*\r".encode("ascii"))
 
 MAX_DECIMALS = 6
 
@@ -62,6 +65,12 @@ def are_plain_numbers(text: str) -> bool:
     """True when every comma-separated field of ``text`` is a decimal number without spaces
     (each one passes :func:`is_float_text` and ``float(field)`` reads it as :func:`parse_float` does)."""
     return _PLAIN_NUMBERS_RE.fullmatch(text) is not None
+
+
+def is_plain_frame(data: bytes) -> bool:
+    """True when ``data`` is plain numbers (as :func:`are_plain_numbers`) followed by one ``\\r`` and
+    nothing else: no control character, no space, no other byte."""
+    return _PLAIN_FRAME_RE.fullmatch(data) is not None
 
 
 def parse_int(field: str) -> int:

@@ -14,7 +14,7 @@ from ...protocol import catalog as cat
 from ...protocol import codec
 from ...protocol import messages as m
 from ...protocol.framing import show_frame
-from ...protocol.numbers import are_plain_numbers, first_int, is_float_text, is_int_text
+from ...protocol.numbers import are_plain_numbers, first_int, is_float_text, is_int_text, is_plain_frame
 from ...trace.records import FrameRecord
 from ..context import Exchange, RuleContext
 
@@ -23,26 +23,42 @@ _WHITESPACE = re.compile(r"\s")    # a cheap test before FRM-008 looks field by 
 _INTEGER_WORDS = ("is not an integer", "negative count")
 
 
-def read_frame(ctx: RuleContext, rec: FrameRecord) -> tuple[list[str], int | None]:
-    """FRM-001, FRM-008 and FRM-002's field syntax; returns the fields read tolerantly and the
-    command code (None when the first field is not an integer)."""
+def read_frame(rec: FrameRecord) -> tuple[list[str], int | None, bool]:
+    """The frame's fields read tolerantly (its terminator and any other control character removed),
+    its command code (None when the first field is not an integer), and whether it is clean: plain
+    numbers and one ``\\r``, so that FRM-001, FRM-002 and FRM-008 have nothing to find. Judges nothing
+    (:func:`judge_frame` does), so the trace rules may read the same fields first."""
+    data: bytes = rec.data
+    if not rec.partial and is_plain_frame(data):
+        fields = data[:-1].decode("latin-1").split(",")
+        cmd = first_int(fields)
+        if cmd is not None:
+            return fields, cmd, True
+    body = data[:-1] if data.endswith(b"\r") and not rec.partial else data
+    fields = codec.CONTROL_BYTES.sub(b"", body).decode("latin-1").split(",")   # later rules read it tolerantly
+    return fields, first_int(fields), False
+
+
+def judge_frame(ctx: RuleContext, rec: FrameRecord, fields: list[str], cmd: int | None, clean: bool) -> bool:
+    """FRM-001, FRM-008 and FRM-002's field syntax of a frame :func:`read_frame` read; returns whether
+    every field is a plain decimal number (the codec then reads it on its fast path)."""
+    ctx.judged("FRM-001")
+    ctx.judged("FRM-008")
+    ctx.judged("FRM-002")
+    if clean:
+        return True
     data: bytes = rec.data
     body = data[:-1] if data.endswith(b"\r") and not rec.partial else data
-    ctx.judged("FRM-001")
     if rec.partial or not data.endswith(b"\r"):
         # Precedence 6: bytes that arrived without \r are FRM-001 (nothing at all is FRM-003).
         ctx.report("FRM-001", rec, "a message ending with \\r", f"{show_frame(data)} (no terminator)")
     elif codec.CONTROL_BYTES.search(body):
         ctx.report("FRM-001", rec, "no control characters inside a message", show_frame(data))
-    text = codec.CONTROL_BYTES.sub(b"", body).decode("latin-1")   # later rules read it tolerantly
-    fields = text.split(",")
-    cmd = first_int(fields)
-    ctx.judged("FRM-008")
+    text = ",".join(fields)
     if _WHITESPACE.search(text) and any(f != f.strip() for f in fields):
         ctx.report("FRM-008", rec, "no spaces around fields", show_frame(data))
-    ctx.judged("FRM-002")
     if cmd is not None and are_plain_numbers(text):
-        return fields, cmd     # every field a plain decimal number: nothing for FRM-002 to find
+        return True     # every field a plain decimal number: nothing for FRM-002 to find
     for position, value in enumerate(fields):
         if _exempt(rec.direction, cmd, position):
             continue
@@ -51,7 +67,7 @@ def read_frame(ctx: RuleContext, rec: FrameRecord) -> tuple[list[str], int | Non
             ctx.report("FRM-002", rec, f"field {position} {kind}", f"{value.strip()!r} in {show_frame(data)}")
             _mark_syntax(ctx)
             break
-    return fields, cmd
+    return False
 
 
 def _exempt(direction: str, cmd: int | None, position: int) -> bool:
@@ -87,7 +103,7 @@ def on_request(ctx: RuleContext, ex: Exchange, pending: deque[Exchange]) -> None
     ctx.judged("FRM-007")
     ctx.judged("FRM-005")
     try:
-        ex.request = codec.parse_request_fields(ex.fields, ctx.profile)
+        ex.request = codec.parse_request_fields(ex.fields, ctx.profile, ex.plain)
     except codec.UnknownCommand:
         ctx.report("FRM-007", rec, f"a command profile {ctx.profile.name} defines", show_frame(rec.data), exchange=ex)
     except codec.FrameError as exc:
@@ -130,7 +146,7 @@ def parse_response(ctx: RuleContext, ex: Exchange) -> None:
     rec = ex.resp
     spec = cat.COMMANDS.get(ex.resp_cmd)
     try:
-        ex.response = codec.parse_response_fields(ex.resp_fields, ctx.profile, ex.request)
+        ex.response = codec.parse_response_fields(ex.resp_fields, ctx.profile, ex.request, ex.resp_plain)
     except codec.FrameError as exc:
         text = str(exc)
         if ex.claimed & {"IDX-007", "IDX-008", "IDX-010"}:

@@ -8,7 +8,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Iterable
 
-from ...protocol.codec import frame_annotation
+from ...protocol.codec import fields_annotation
 from ..findings import TRUNCATED
 from ...trace.records import ConnectionRecord, FrameRecord, TraceProblem, TraceRecord
 from ..context import RuleContext
@@ -26,14 +26,23 @@ def _state(ctx: RuleContext) -> _TraceState:
 
 
 def on_record(ctx: RuleContext, record: TraceRecord) -> None:
+    """A record that is not a frame (frames: :func:`on_frame`)."""
     st = _state(ctx)
     st.last_record = record
     _sequence(ctx, st, record)
     conn = getattr(record, "conn", None)
-    if isinstance(record, (FrameRecord, ConnectionRecord)) and conn is not None:
+    if isinstance(record, ConnectionRecord) and conn is not None:
         _log_time(ctx, st, record, conn)
-    if isinstance(record, FrameRecord):
-        _annotation(ctx, record)
+
+
+def on_frame(ctx: RuleContext, rec: FrameRecord, fields: list[str]) -> None:
+    """A frame, with its fields as ``framing.read_frame`` read them (TRC-005 reads them too)."""
+    st = _state(ctx)
+    st.last_record = rec
+    _sequence(ctx, st, rec)
+    if rec.conn is not None:
+        _log_time(ctx, st, rec, rec.conn)
+    _annotation(ctx, rec, fields)
 
 
 def _sequence(ctx: RuleContext, st: _TraceState, record: TraceRecord) -> None:
@@ -61,10 +70,12 @@ def _log_time(ctx: RuleContext, st: _TraceState, record: FrameRecord | Connectio
         st.last_time.pop(conn, None)   # connection numbers are unique; keep memory flat
 
 
-def _annotation(ctx: RuleContext, rec: FrameRecord) -> None:
-    # TRC-005: cmd / status annotations agree with the text parsed as §1 allows.
+def _annotation(ctx: RuleContext, rec: FrameRecord, fields: list[str]) -> None:
+    # TRC-005: cmd / status annotations agree with the text parsed as §1 allows. ``fields`` are the
+    # text without its control characters, as frame_annotation reads it; a frame that is not ASCII
+    # has neither annotation.
     ctx.judged("TRC-005")
-    cmd, status = frame_annotation(rec.data, rec.direction)
+    cmd, status = fields_annotation(fields, rec.direction) if rec.data.isascii() else (None, None)
     if (rec.cmd, rec.status) != (cmd, status):
         ctx.report("TRC-005", rec, f"cmd={_null(cmd)} status={_null(status)}",
                    f"cmd={_null(rec.cmd)} status={_null(rec.status)} for {rec.data!r}", side="trace")
