@@ -10,13 +10,15 @@ import binascii
 import io
 import json
 import os
+import re
 import stat
 import struct
 import zlib
 from dataclasses import dataclass, field
-from typing import IO, Any, Iterator
+from typing import IO, Any, Iterator, NamedTuple
 
 import lz4.frame
+import orjson
 import zstandard
 from mcap.data_stream import ReadDataStream
 from mcap.exceptions import McapError
@@ -83,6 +85,31 @@ class TraceRefused(BadInput):
     def __init__(self, reason: str) -> None:
         super().__init__(f"TRC-001: {reason}")
         self.reason = reason
+
+
+class _TopLevelRecords(StreamReader):
+    """mcap's StreamReader, minus the parsing of message-index records.
+
+    A message index (after each chunk) lists every message of the chunk again; parsed, it is two
+    ``read8`` calls per message, a large share of reading a trace, for records this reader never
+    uses. Here its bytes are consumed exactly as ``MessageIndex.read`` consumes them (channel id,
+    entries length, whole 16-byte entries while the length lasts), so a cut or damaged file breaks
+    at the same byte with the same error, and nothing is returned for it. (It overrides
+    ``_read_record``; an mcap without that method would parse the indexes, which is only slower.)"""
+
+    def _read_record(self, opcode: int, length: int) -> Any:
+        if opcode != Opcode.MESSAGE_INDEX:
+            return super()._read_record(opcode, length)
+        stream = self._stream
+        stream.read(2)                                   # channel id
+        entries_length = struct.unpack("<I", stream.read(4))[0]
+        # MessageIndex.read reads (timestamp, offset) pairs while fewer than entries_length bytes were read.
+        remaining = -(-entries_length // 16) * 16
+        while remaining > 0:                             # in slices: a corrupt length allocates nothing big
+            step = min(remaining, 1 << 20)
+            stream.read(step)
+            remaining -= step
+        return None
 
 
 class _ExactReads:
@@ -159,7 +186,7 @@ class Trace:
         reached_end = False
         with open_regular(self.path) as raw:
             # Top-level records come from mcap's StreamReader; chunks are opened by _chunk_records.
-            stream = StreamReader(_ExactReads(raw), emit_chunks=True, record_size_limit=_size_limit(raw))
+            stream = _TopLevelRecords(_ExactReads(raw), emit_chunks=True, record_size_limit=_size_limit(raw))
             try:
                 for top in stream.records:
                     if isinstance(top, Chunk):
@@ -170,7 +197,7 @@ class Trace:
                     else:
                         inner = (top,)
                     for record in inner:
-                        if isinstance(record, Message):
+                        if type(record) is _Message or isinstance(record, Message):
                             decoded = self._decode(record, state)
                             if decoded is not None:
                                 yield decoded
@@ -215,7 +242,7 @@ class Trace:
         if topic not in CHANNEL_BY_TOPIC or topic in VIEW_TOPICS:
             return None  # a foreign topic another tool added, or one for viewing: not ours to judge
         try:
-            body = json.loads(message.data.decode("utf-8"))
+            body = _loads(message.data)
             if not isinstance(body, dict):
                 raise _Malformed("not a JSON object")
             direction = TOPIC_DIRECTION.get(topic)
@@ -343,7 +370,16 @@ class _ChunkDamaged(ValueError):
     """A chunk whose payload does not decompress, fails its CRC, or holds a cut record."""
 
 
-def _chunk_records(chunk: Chunk) -> Iterator[Message | Channel | Schema]:
+class _Message(NamedTuple):
+    """A message record read from a chunk: the fields of mcap's ``Message``, made more cheaply."""
+    channel_id: int
+    sequence: int
+    log_time: int
+    publish_time: int
+    data: bytes
+
+
+def _chunk_records(chunk: Chunk) -> Iterator[_Message | Channel | Schema]:
     """The records inside one chunk, CRC-checked first.
 
     mcap's ``breakup_chunk`` reads every message field by field; at 200,000 frames that was
@@ -373,8 +409,7 @@ def _chunk_records(chunk: Chunk) -> Iterator[Message | Channel | Schema]:
             if length < _MESSAGE_HEAD.size:
                 raise _ChunkDamaged("message record too short")
             channel_id, sequence, log_time, publish_time = _MESSAGE_HEAD.unpack_from(data, body)
-            yield Message(channel_id=channel_id, sequence=sequence, log_time=log_time,
-                          publish_time=publish_time, data=data[body + _MESSAGE_HEAD.size:offset])
+            yield _Message(channel_id, sequence, log_time, publish_time, data[body + _MESSAGE_HEAD.size:offset])
         elif opcode == Opcode.CHANNEL:
             yield Channel.read(ReadDataStream(io.BytesIO(data[body:offset])))
         elif opcode == Opcode.SCHEMA:
@@ -388,6 +423,22 @@ _MESSAGE_HEAD = struct.Struct("<HIQQ")
 
 class _Malformed(ValueError):
     pass
+
+
+# orjson reads a message several times faster than json; where the two could differ, json decides:
+# a message orjson refuses (NaN, an infinity, a lone surrogate, bytes that are not UTF-8: json's
+# verdict and error text are the ones reported), and one with an integer of 19 digits or more
+# (orjson reads integers beyond 64 bits as floats, json keeps them exact).
+_LONG_NUMBER = re.compile(rb"[0-9]{19}")
+
+
+def _loads(data: bytes) -> Any:
+    if _LONG_NUMBER.search(data) is None:
+        try:
+            return orjson.loads(data)
+        except orjson.JSONDecodeError:
+            pass
+    return json.loads(data.decode("utf-8"))
 
 
 def _int(value: Any, what: str, *, nullable: bool = False, minimum: int | None = None) -> int | None:
@@ -407,12 +458,16 @@ def _str(value: Any, what: str) -> str:
 
 
 def _frame(body: dict[str, Any], direction: str, topic: str, message: Message) -> FrameRecord:
-    conn = _int(body.get("conn"), "conn", minimum=1)
+    conn = body.get("conn")
+    if type(conn) is not int or conn < 1:      # the common case tested inline; _int says what is wrong
+        conn = _int(conn, "conn", minimum=1)
     has_text, has_b64 = "text" in body, "b64" in body
     if has_text == has_b64:
         raise _Malformed("a frame needs exactly one of text and b64")
     if has_text:
-        text = _str(body["text"], "text")
+        text = body["text"]
+        if type(text) is not str:
+            text = _str(text, "text")
         if not text.isascii():
             raise _Malformed("text is not ASCII")
         data = text.encode("ascii")
@@ -426,13 +481,13 @@ def _frame(body: dict[str, Any], direction: str, topic: str, message: Message) -
     if not isinstance(partial, bool):
         raise _Malformed(f"partial must be a boolean, got {partial!r}")
     # cmd/status stay as written, even when they disagree with the text: that is TRC-005's job.
-    return FrameRecord(
-        conn=conn, direction=direction, channel=topic, sequence=message.sequence,
-        log_time=message.log_time, text=text, data=data, partial=partial,
-        cmd=_int(body.get("cmd"), "cmd", nullable=True),
-        status=_int(body.get("status"), "status", nullable=True),
-        raw=body, publish_time=message.publish_time,
-    )
+    cmd, status = body.get("cmd"), body.get("status")
+    if cmd is not None and type(cmd) is not int:
+        cmd = _int(cmd, "cmd", nullable=True)
+    if status is not None and type(status) is not int:
+        status = _int(status, "status", nullable=True)
+    return FrameRecord(conn, direction, topic, message.sequence, message.log_time, text, data, partial, cmd,
+                       status, body, message.publish_time)
 
 
 def _connection(body: dict[str, Any], topic: str, message: Message) -> ConnectionRecord:
