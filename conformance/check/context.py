@@ -41,14 +41,20 @@ class Exchange:
     resp_plain: bool = False
     response: m.Response | None = None   # None when the response could not be parsed
     claimed: set[str] = field(default_factory=set)   # rules already reported for this exchange
+    status: int | None = None            # the response's status field as sent (see response_status)
 
-    @property
-    def status(self) -> int | None:
-        """The response's status field as sent (None for 601 and when it is not an integer)."""
-        spec = cat.COMMANDS.get(self.resp_cmd) if self.resp_cmd is not None else None
-        if spec is not None and not spec.status_field or len(self.resp_fields) < 2:
-            return None
-        return first_int(self.resp_fields[1:])
+    def answer(self, resp: FrameRecord, resp_index: int, fields: list[str], cmd: int | None, plain: bool) -> None:
+        """The response arrived (read as ``framing.read_frame`` reads it)."""
+        self.resp, self.resp_index, self.resp_fields, self.resp_cmd, self.resp_plain = resp, resp_index, fields, cmd, plain
+        self.status = response_status(cmd, fields)
+
+
+def response_status(resp_cmd: int | None, resp_fields: list[str]) -> int | None:
+    """A response's status field as sent (None for 601 and when it is not an integer)."""
+    spec = cat.COMMANDS.get(resp_cmd) if resp_cmd is not None else None
+    if spec is not None and not spec.status_field or len(resp_fields) < 2:
+        return None
+    return first_int(resp_fields[1:2])
 
 
 class RuleContext:

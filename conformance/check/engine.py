@@ -62,7 +62,7 @@ class Checker:
                 # Each frame is read once; the trace rules (first, in precedence order) and the
                 # framing rules judge the same fields.
                 fields, cmd, clean = rules_framing.read_frame(record)
-                rules_trace.on_frame(ctx, record, fields)
+                rules_trace.on_frame(ctx, record, fields, cmd)
                 self.frames += 1
                 self._frame(record, fields, cmd, clean)
                 ctx.index += 1
@@ -137,7 +137,7 @@ class Checker:
             rules_framing.unsolicited(ctx, rec)
             return
         ex = state.pending.popleft()
-        ex.resp, ex.resp_index, ex.resp_fields, ex.resp_cmd, ex.resp_plain = rec, ctx.index, fields, cmd, plain
+        ex.answer(rec, ctx.index, fields, cmd, plain)
         if not rules_framing.on_response(ctx, ex):
             return  # wrong echo: the pairing itself is broken, nothing more to read here
         rules_index.on_response_shape(ctx, ex)

@@ -7,7 +7,7 @@ nothing. Bounded: the store holds one fetch (at most the library's reply cap of 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, NamedTuple
 
 from ..protocol import catalog as cat
 from ..protocol import messages as m
@@ -17,8 +17,9 @@ START_CALLS = {"mm_start_vision": 101, "mm_start_viz": 201}
 MAX_STORE = cat.BATCH_FETCH_CAP * cat.MAX_PER_REPLY_LIMIT     # the most one fetch can deliver
 
 
-@dataclass(frozen=True)
-class StoredPoint:
+class StoredPoint(NamedTuple):
+    """One point of the library's store. A named tuple, not a dataclass: every point of every fetch
+    reply becomes one, and a tuple is made several times faster."""
     pose: tuple[float, ...]
     label: int | None
     joints: bool                         # joint values (deg) rather than a TCP pose (mm, deg)

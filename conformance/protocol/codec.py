@@ -15,7 +15,7 @@ from typing import Any
 from . import catalog as cat
 from . import messages as m
 from .catalog import Count, Field, Items, LayoutContext, Profile, Rest, Vector, When, get_profile
-from .plain_layouts import read_plain
+from .plain_layouts import LiveContext, read_plain
 from .numbers import (
     NumberFormatError,
     are_plain_numbers,
@@ -341,7 +341,8 @@ def parse_response_fields(fields: list[str], profile: Profile | str | None = Non
         return m.ErrorReply(cmd, status, tuple(f.strip() for f in fields[2:]))
     if not spec.modelled:
         return m.OtherResponse(cmd, tuple(f.strip() for f in fields[1:]))
-    ctx = LayoutContext(prof, request, status)
+    # The layout reads the context's attributes only: a LiveContext is a LayoutContext made cheaply.
+    ctx = LiveContext(prof, request, status, None)
     attrs = _parse_layout(spec.response_layout, fields[2:], ctx, cmd, "response", plain)
     takes_cmd, takes_status = _echoed_fields(spec.response)
     if takes_cmd:
@@ -406,10 +407,14 @@ def fields_annotation(fields: list[str], direction: str) -> tuple[int | None, in
     """:func:`frame_annotation` of an ASCII frame already split, its control characters removed (the
     checker splits every frame once; a frame that is not ASCII has no annotations)."""
     cmd = parse_int(fields[0]) if is_int_text(fields[0]) else None
-    status = None
+    return cmd, status_annotation(fields, direction, cmd)
+
+
+def status_annotation(fields: list[str], direction: str, cmd: int | None) -> int | None:
+    """The ``status`` of :func:`fields_annotation` when the command code (its ``cmd``) is known."""
     if direction == "response" and cmd is not None and cmd != 601 and len(fields) >= 2 and is_int_text(fields[1]):
-        status = parse_int(fields[1])
-    return cmd, status
+        return parse_int(fields[1])
+    return None
 
 
 # ---------------------------------------------------------------------------- framing

@@ -18,8 +18,12 @@ _FLOAT_RE = re.compile(_FLOAT_TEXT)
 # and the codec skip their per-field work for such a frame; any other frame takes the slow path).
 _PLAIN_NUMBERS_RE = re.compile(f"{_FLOAT_TEXT}(?:,{_FLOAT_TEXT})*")
 # The same for a whole frame as it arrives, bytes with its one \r: the checker's test that a frame
-# breaks none of FRM-001 / FRM-002 / FRM-008 before it decodes it.
-_PLAIN_FRAME_RE = re.compile(f"{_FLOAT_TEXT}(?:,{_FLOAT_TEXT})*\r".encode("ascii"))
+# breaks none of FRM-001 / FRM-002 / FRM-008 before it decodes it. Written with possessive
+# quantifiers (numbers each followed by ",", then the last followed by \r): the same language as
+# _FLOAT_TEXT joined by commas (no part of a number can be given back to make a match), read about
+# twice as fast (tests/protocol/test_plain_layouts.py holds the two equal).
+_NUMBER_POSSESSIVE = rb"[+-]?+(?:[0-9]++(?:\.[0-9]*+)?+|\.[0-9]++)"
+_PLAIN_FRAME_RE = re.compile(rb"(?:%s,)*+%s\r" % (_NUMBER_POSSESSIVE, _NUMBER_POSSESSIVE))
 
 MAX_DECIMALS = 6
 

@@ -25,8 +25,8 @@ class NotPlain(Exception):
 
 
 class LiveContext:
-    """What a layout's conditions see while parsing (``catalog.LayoutContext``'s attributes), made
-    without a frozen dataclass's cost: it is built once per condition per frame."""
+    """What a layout reads of its context while parsing (``catalog.LayoutContext``'s attributes),
+    made without a frozen dataclass's cost: one is built per condition per frame."""
 
     __slots__ = ("profile", "request", "status", "remaining")
 
@@ -63,20 +63,29 @@ def _values(kind: str, tokens: list) -> tuple:
 
 
 def _run_step(run: list[tuple[str, str, int, bool]]) -> Step:
-    """Consecutive fixed fields and vectors: one bounds check, then slices."""
+    """Consecutive fixed fields and vectors: one bounds check, then slices. (The conversions of
+    ``CONVERT`` are written out for a single int or float field: this loop is most of a check.)"""
     width = sum(length or 1 for _, _, length, _ in run)
-    plan = [(name, CONVERT[kind], kind, length, in_attrs) for name, kind, length, in_attrs in run]
+    plan = [(name, kind, length, in_attrs) for name, kind, length, in_attrs in run]
 
     def step(tokens: list, pos: int, values: dict, attrs: dict, ctx: Any) -> int:
         if pos + width > len(tokens):
             raise NotPlain
-        for name, convert, kind, length, in_attrs in plan:
+        for name, kind, length, in_attrs in plan:
             if length:
                 value: Any = _values(kind, tokens[pos:pos + length])
                 pos += length
             else:
-                value = convert(tokens[pos])
+                token = tokens[pos]
                 pos += 1
+                if kind == "int":
+                    if "." in token:
+                        raise NotPlain
+                    value = int(token)
+                elif kind == "float":
+                    value = float(token) + 0.0
+                else:
+                    value = CONVERT[kind](token)
             values[name] = value
             if in_attrs:
                 attrs[name] = value

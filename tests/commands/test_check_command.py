@@ -228,7 +228,7 @@ def test_exit_status_follows_the_run_verdicts(capsys, golden, name: str, plain: 
 def test_a_checker_crash_is_an_error_run_with_exit_3(capsys, golden, monkeypatch) -> None:
     from arcsmm.conformance.check.rules import framing as rules_framing
 
-    def broken(ctx, record):
+    def broken(*args):
         raise RuntimeError("boom")
 
     monkeypatch.setattr(rules_framing, "read_frame", broken)

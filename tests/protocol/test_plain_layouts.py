@@ -10,6 +10,7 @@ from arcsmm.conformance.protocol import catalog as cat
 from arcsmm.conformance.protocol import codec
 from arcsmm.conformance.protocol import messages as m
 from arcsmm.conformance.protocol import plain_layouts
+from arcsmm.conformance.protocol.numbers import are_plain_numbers, is_plain_frame
 
 from ..support.strategies import mutated_frames, profiles, requests, responses
 
@@ -80,3 +81,14 @@ def test_negative_and_mismatched_counts_are_left_to_the_general_reader():
         "all_sent": 1, "pose": (1.0,) * 6, "label": 7, "custom": (5, 6)}
     assert plain_layouts.read_plain(layout, ["1", "3", *pose, "7", "5", "6"], ctx) is None
     assert plain_layouts.read_plain(layout, ["1", "-1", *pose, "7"], ctx) is None
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.text(alphabet="0123456789.,+-\r x", max_size=30))
+def test_the_whole_frame_test_is_the_plain_numbers_test_plus_one_terminator(text):
+    # numbers.is_plain_frame writes the number syntax once more (a faster regular expression for
+    # whole frames); it must accept exactly what are_plain_numbers accepts, followed by one \r.
+    data = text.encode("latin-1")
+    expected = data.endswith(b"\r") and are_plain_numbers(text[:-1])
+    assert is_plain_frame(data) == expected
+    assert is_plain_frame(data + b"\r") == are_plain_numbers(text)

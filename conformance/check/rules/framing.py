@@ -7,7 +7,7 @@ beyond what the engine passes in.
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from collections import deque
 
 from ...protocol import catalog as cat
@@ -79,6 +79,13 @@ def _exempt(direction: str, cmd: int | None, position: int) -> bool:
 @dataclass
 class _FramingState:
     syntax_bad_at: int = -1      # file index of the last frame FRM-002 already reported
+    # Requests repeat byte for byte (a cycle sends the same fetch again and again): a request frame
+    # parsed once is not parsed again. Bounded: short frames only, emptied when full (flat memory).
+    parsed: dict[bytes, m.Request] = field(default_factory=dict)
+
+
+MAX_PARSED_REQUESTS = 256
+MAX_PARSED_REQUEST_BYTES = 512     # every request of the catalogue is far shorter
 
 
 def _mark_syntax(ctx: RuleContext) -> None:
@@ -102,6 +109,10 @@ def on_request(ctx: RuleContext, ex: Exchange, pending: deque[Exchange]) -> None
         return   # FRM-002 said it: a first field that is not an integer (the echo is 0)
     ctx.judged("FRM-007")
     ctx.judged("FRM-005")
+    parsed = ctx.state("framing", _FramingState).parsed
+    ex.request = parsed.get(rec.data)   # the same bytes (a whole frame, not cut) read to the same fields
+    if ex.request is not None:
+        return
     try:
         ex.request = codec.parse_request_fields(ex.fields, ctx.profile, ex.plain)
     except codec.UnknownCommand:
@@ -115,6 +126,11 @@ def on_request(ctx: RuleContext, ex: Exchange, pending: deque[Exchange]) -> None
             layout = cat.COMMANDS[ex.cmd].name
             ctx.report("FRM-005", rec, f"the field count of the {ex.cmd} ({layout}) layout for profile "
                        f"{ctx.profile.name}", f"{exc}: {show_frame(rec.data)}", exchange=ex)
+    else:
+        if len(rec.data) <= MAX_PARSED_REQUEST_BYTES:
+            if len(parsed) >= MAX_PARSED_REQUESTS:
+                parsed.clear()
+            parsed[rec.data] = ex.request
 
 
 def unsolicited(ctx: RuleContext, rec: FrameRecord) -> None:

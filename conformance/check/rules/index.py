@@ -69,7 +69,7 @@ def on_response_shape(ctx: RuleContext, ex: Exchange) -> None:
     if ex.resp_cmd not in SHAPED_REPLIES:
         return
     spec = cat.COMMANDS.get(ex.resp_cmd)
-    fields = [f.strip() for f in ex.resp_fields]
+    fields = ex.resp_fields if ex.resp_plain else [f.strip() for f in ex.resp_fields]   # plain: no space
     if spec is None or len(fields) < 2 or not is_int_text(fields[1]) or parse_int(fields[1]) not in spec.success:
         return
     rec = ex.resp

@@ -8,7 +8,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Iterable
 
-from ...protocol.codec import fields_annotation
+from ...protocol.codec import status_annotation
 from ..findings import TRUNCATED
 from ...trace.records import ConnectionRecord, FrameRecord, TraceProblem, TraceRecord
 from ..context import RuleContext
@@ -35,14 +35,15 @@ def on_record(ctx: RuleContext, record: TraceRecord) -> None:
         _log_time(ctx, st, record, conn)
 
 
-def on_frame(ctx: RuleContext, rec: FrameRecord, fields: list[str]) -> None:
-    """A frame, with its fields as ``framing.read_frame`` read them (TRC-005 reads them too)."""
+def on_frame(ctx: RuleContext, rec: FrameRecord, fields: list[str], cmd: int | None) -> None:
+    """A frame, with its fields and command code as ``framing.read_frame`` read them (TRC-005 reads
+    them too)."""
     st = _state(ctx)
     st.last_record = rec
     _sequence(ctx, st, rec)
     if rec.conn is not None:
         _log_time(ctx, st, rec, rec.conn)
-    _annotation(ctx, rec, fields)
+    _annotation(ctx, rec, fields, cmd)
 
 
 def _sequence(ctx: RuleContext, st: _TraceState, record: TraceRecord) -> None:
@@ -70,12 +71,15 @@ def _log_time(ctx: RuleContext, st: _TraceState, record: FrameRecord | Connectio
         st.last_time.pop(conn, None)   # connection numbers are unique; keep memory flat
 
 
-def _annotation(ctx: RuleContext, rec: FrameRecord, fields: list[str]) -> None:
+def _annotation(ctx: RuleContext, rec: FrameRecord, fields: list[str], first: int | None) -> None:
     # TRC-005: cmd / status annotations agree with the text parsed as §1 allows. ``fields`` are the
-    # text without its control characters, as frame_annotation reads it; a frame that is not ASCII
-    # has neither annotation.
+    # text without its control characters, as frame_annotation reads it, ``first`` its first field
+    # as an integer (fields_annotation's cmd); a frame that is not ASCII has neither annotation.
     ctx.judged("TRC-005")
-    cmd, status = fields_annotation(fields, rec.direction) if rec.data.isascii() else (None, None)
+    if rec.data.isascii():
+        cmd, status = first, status_annotation(fields, rec.direction, first)
+    else:
+        cmd, status = None, None
     if (rec.cmd, rec.status) != (cmd, status):
         ctx.report("TRC-005", rec, f"cmd={_null(cmd)} status={_null(status)}",
                    f"cmd={_null(rec.cmd)} status={_null(rec.status)} for {rec.data!r}", side="trace")

@@ -57,6 +57,8 @@ def _response_parts(request: m.Request, response: m.Response) -> list[tuple[str,
 
 
 def _range_problem(parts: list[tuple[str, Sequence[float]]]) -> str | None:
+    if all(_within(kind, values) for kind, values in parts):
+        return None             # the common case, tested with builtins only; else say what is wrong
     for kind, values in parts:
         if any(not math.isfinite(v) for v in values):
             return f"non-finite value in {list(values)}"
@@ -66,6 +68,17 @@ def _range_problem(parts: list[tuple[str, Sequence[float]]]) -> str | None:
             what = "joint values" if kind == "joints" else "Euler angles"
             return f"{what} {bad} outside ±360°"
     return None
+
+
+def _within(kind: str, values: Sequence[float]) -> bool:
+    """No problem for :func:`_range_problem` to name: every value finite (a NaN or an infinity makes
+    the sum one; a sum that overflows sends the values to the exact test), angles within ±360°."""
+    if not values:
+        return True
+    if not math.isfinite(sum(values)):
+        return False
+    angles = values if kind == "joints" else values[3:6]
+    return not angles or (-ANGLE_LIMIT <= min(angles) and max(angles) <= ANGLE_LIMIT)
 
 
 # ------------------------------------------------------------------------------- requests
