@@ -9,6 +9,8 @@ import tracemalloc
 from pathlib import Path
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from mcap.writer import Writer
 
 from arcsmm.conformance.trace.format import TraceMetadata
@@ -405,3 +407,80 @@ def test_reading_4x_the_frames_costs_no_more_memory(tmp_path: Path) -> None:
     small, large = (peaks[n] for n in sizes)
     assert large - small < 512 * 2**10 and large < 30 * 2**20, \
         f"peak {small / 2**20:.2f} MiB at {sizes[0] * 2} frames, {large / 2**20:.2f} MiB at {sizes[1] * 2}"
+
+
+# --- message JSON: orjson where it agrees with json, json where they could differ ------------------
+
+def _decoded(loads, data: bytes):
+    try:
+        value = loads(data)
+    except ValueError as exc:          # JSONDecodeError, UnicodeDecodeError
+        return type(exc).__name__, str(exc)
+    return "value", repr(value)        # repr: 1 and 1.0, -0.0 and 0.0, big ints told apart
+
+
+@pytest.mark.parametrize("data", [
+    b'{"conn":1,"text":"210,3\\r","cmd":210,"status":null}', b'{"a":123456789012345678901234567890}',
+    b'{"a":-9223372036854775809}', b'{"a":18446744073709551616}', b'{"a":NaN}', b'{"a":Infinity}',
+    b'{"a":1e400}', b'{"a":"\\ud800"}', b'{"a":"\xed\xa0\x80"}', b'{"a":"\xff"}', b'\xef\xbb\xbf{}',
+    b'{"a":-0.0}', b'{"a":-0}', b'{"a":1,"a":2}', b'[1,]', b'{"a":01}', b'', b' {"a":[1.5,true,null]} ',
+])
+def test_message_json_decodes_as_json_decodes_it(data: bytes) -> None:
+    from arcsmm.conformance.trace.reader import _loads
+    assert _decoded(_loads, data) == _decoded(lambda d: json.loads(d.decode("utf-8")), data)
+
+
+_JSON_VALUES = st.recursive(
+    st.none() | st.booleans() | st.integers() | st.floats() | st.text(max_size=8),
+    lambda children: st.lists(children, max_size=4) | st.dictionaries(st.text(max_size=4), children, max_size=4),
+    max_leaves=12)
+
+
+@settings(max_examples=150, deadline=None)
+@given(_JSON_VALUES)
+def test_any_message_json_decodes_as_json_decodes_it(value) -> None:
+    from arcsmm.conformance.trace.reader import _loads
+    data = json.dumps(value).encode("utf-8")        # NaN, infinities and any integer size included
+    assert _decoded(_loads, data) == _decoded(lambda d: json.loads(d.decode("utf-8")), data)
+
+
+def _top_level_outcome(reader_class, data: bytes):
+    """The records a top-level reader yields (message indexes left out) and how it stops."""
+    import io
+
+    from mcap.records import MessageIndex
+
+    from arcsmm.conformance.trace.reader import _ExactReads
+    out = []
+    try:
+        for record in reader_class(_ExactReads(io.BytesIO(data)), emit_chunks=True,
+                                   record_size_limit=len(data)).records:
+            if not isinstance(record, MessageIndex):
+                out.append(repr(record))
+    except Exception as exc:  # noqa: BLE001 - the very exception is what is compared
+        out.append(f"{type(exc).__name__}: {exc}")
+    return out
+
+
+def test_message_indexes_are_skipped_exactly_where_mcap_would_read_them(tmp_path: Path) -> None:
+    # The reader consumes message-index records without parsing them; on a sound, cut or damaged
+    # file it must yield what mcap's StreamReader yields and break where and as it breaks.
+    import random
+
+    from mcap.stream_reader import StreamReader
+
+    from arcsmm.conformance.trace.reader import _TopLevelRecords
+    path = tmp_path / "t.mcap"
+    _write_sample(path)
+    data = path.read_bytes()
+    indexes = [(start, end) for opcode, start, end in _top_level_spans(data) if opcode == 0x07]
+    assert indexes, "the sample has message indexes"
+    rng = random.Random(7)
+    cases = [data] + [data[:cut] for start, end in indexes for cut in range(start, end + 1)]
+    for _ in range(100):
+        damaged = bytearray(data)
+        start, end = rng.choice(indexes)
+        damaged[rng.randrange(start, end)] ^= rng.randint(1, 255)
+        cases.append(bytes(damaged))
+    for case in cases:
+        assert _top_level_outcome(_TopLevelRecords, case) == _top_level_outcome(StreamReader, case)
