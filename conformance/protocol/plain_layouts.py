@@ -62,35 +62,76 @@ def _values(kind: str, tokens: list) -> tuple:
     return tuple([convert(t) for t in tokens])
 
 
-def _run_step(run: list[tuple[str, str, int, bool]]) -> Step:
-    """Consecutive fixed fields and vectors: one bounds check, then slices. (The conversions of
-    ``CONVERT`` are written out for a single int or float field: this loop is most of a check.)"""
-    width = sum(length or 1 for _, _, length, _ in run)
-    plan = [(name, kind, length, in_attrs) for name, kind, length, in_attrs in run]
+_UNROLL = 24     # float vectors up to this length are read by one tuple display, not a loop
 
-    def step(tokens: list, pos: int, values: dict, attrs: dict, ctx: Any) -> int:
-        if pos + width > len(tokens):
-            raise NotPlain
-        for name, kind, length, in_attrs in plan:
-            if length:
-                value: Any = _values(kind, tokens[pos:pos + length])
-                pos += length
-            else:
-                token = tokens[pos]
-                pos += 1
-                if kind == "int":
-                    if "." in token:
-                        raise NotPlain
-                    value = int(token)
-                elif kind == "float":
-                    value = float(token) + 0.0
-                else:
-                    value = CONVERT[kind](token)
-            values[name] = value
-            if in_attrs:
-                attrs[name] = value
-        return pos
-    return step
+
+def _field_reads(run: list[tuple[str, str, int, bool]]) -> tuple[list[str], list[str]]:
+    """Source for reading a run of fixed fields at ``tokens[pos + offset]``: the statements (at one
+    level of indentation) and, per field, the expression of its value."""
+    lines: list[str] = []
+    exprs: list[str] = []
+    offset = 0
+    for i, (name, kind, length, _) in enumerate(run):
+        if length and kind == "float" and length <= _UNROLL:
+            exprs.append("(" + "".join(f"float(tokens[pos + {offset + k}]) + 0.0, " for k in range(length)) + ")")
+        elif length:
+            exprs.append(f"_values({kind!r}, tokens[pos + {offset}:pos + {offset + length}])")
+        elif kind == "int":
+            lines += [f"t = tokens[pos + {offset}]", "if '.' in t:", "    raise NotPlain", f"v{i} = int(t)"]
+            exprs.append(f"v{i}")
+        elif kind == "float":
+            exprs.append(f"(float(tokens[pos + {offset}]) + 0.0)")
+        else:
+            exprs.append(f"CONVERT[{kind!r}](tokens[pos + {offset}])")
+        offset += length or 1
+    return lines, exprs
+
+
+def _compiled(lines: list[str], name: str) -> Any:
+    namespace: dict[str, Any] = {"NotPlain": NotPlain, "CONVERT": CONVERT, "_values": _values}
+    exec("\n".join(lines), namespace)   # noqa: S102 - source written here from the catalogue's layout
+    return namespace[name]
+
+
+def _run_step(run: list[tuple[str, str, int, bool]]) -> Step:
+    """Consecutive fixed fields and vectors: one bounds check, then every field at its fixed offset.
+
+    This is where most of a check's numbers are read, so the step is written out as the source of
+    one straight-line function (each field's conversion inline, float vectors as one tuple display)
+    and compiled once per run; its text comes from the catalogue's names and kinds only."""
+    width = sum(length or 1 for _, _, length, _ in run)
+    reads, exprs = _field_reads(run)
+    lines = ["def step(tokens, pos, values, attrs, ctx):",
+             f"    if pos + {width} > len(tokens):",
+             "        raise NotPlain"]
+    lines += [f"    {line}" for line in reads]
+    for (name, _, _, in_attrs), expr in zip(run, exprs):
+        lines.append(f"    values[{name!r}] = attrs[{name!r}] = {expr}" if in_attrs else f"    values[{name!r}] = {expr}")
+    lines.append(f"    return pos + {width}")
+    return _compiled(lines, "step")
+
+
+ItemsRun = Callable[[list, int, int, Any, dict], tuple]
+
+
+def _items_run(plan: tuple) -> ItemsRun:
+    """``count`` items of one flat run each, built with keywords: (items, next position)."""
+    run = [(name, kind, length, True) for name, kind, length in plan]
+    width = sum(length or 1 for _, _, length, _ in run)
+    reads, exprs = _field_reads(run)
+    if not all(name.isidentifier() for name, _, _, _ in run):   # pragma: no cover - a catalogue bug
+        raise TypeError(f"layout names must be identifiers: {plan!r}")
+    keywords = ", ".join(f"{name}={expr}" for (name, _, _, _), expr in zip(run, exprs))
+    lines = ["def items(tokens, pos, count, factory, constants):",
+             f"    if pos + count * {width} > len(tokens):",
+             "        raise NotPlain",
+             "    out = []",
+             "    for _ in range(count):"]
+    lines += [f"        {line}" for line in reads]
+    lines += [f"        out.append(factory({keywords}, **constants))",
+              f"        pos += {width}",
+              "    return tuple(out), pos"]
+    return _compiled(lines, "items")
 
 
 def _optional_step(name: str, kind: str, default: Any, in_attrs: bool) -> Step:
@@ -127,13 +168,12 @@ def _vector_step(el: Vector) -> Step:
 def _items_step(el: Items) -> Step:
     item = compile_layout(el.item)
     name, count_name, factory, elements = el.name, el.count, el.factory, el.item
-    flat_runs: dict[tuple, Step] = {}
+    flat_runs: dict[tuple, ItemsRun] = {}
 
     def step(tokens: list, pos: int, values: dict, attrs: dict, ctx: Any) -> int:
         count = values[count_name]
         if count < 0:
             raise NotPlain
-        items = []
         plan: list = []
         constants: dict = {}
         if count and _flat_plan(elements, _FixedContext(ctx), plan, constants):
@@ -141,16 +181,18 @@ def _items_step(el: Items) -> Step:
             key = tuple(plan)
             run = flat_runs.get(key)
             if run is None:
-                run = flat_runs[key] = _run_step([(n, kind, length, True) for n, kind, length in plan])
-            for _ in range(count):
-                item_attrs = dict(constants)
-                pos = run(tokens, pos, item_attrs, item_attrs, ctx)
-                items.append(factory(**item_attrs))
-        else:
-            for _ in range(count):
-                item_attrs = {}
-                pos = item(tokens, pos, {}, item_attrs, ctx)
-                items.append(factory(**item_attrs))
+                run = flat_runs[key] = _items_run(key)
+            if constants:
+                names = {n for n, _, _ in plan}
+                constants = {k: v for k, v in constants.items() if k not in names}   # the fields read win
+            found, pos = run(tokens, pos, count, factory, constants)
+            attrs[name] = values[name] = found
+            return pos
+        items = []
+        for _ in range(count):
+            item_attrs: dict = {}
+            pos = item(tokens, pos, {}, item_attrs, ctx)
+            items.append(factory(**item_attrs))
         attrs[name] = values[name] = tuple(items)
         return pos
     return step
