@@ -10,7 +10,6 @@ import binascii
 import io
 import json
 import os
-import re
 import stat
 import struct
 import zlib
@@ -427,17 +426,23 @@ class _Malformed(ValueError):
 
 # orjson reads a message several times faster than json; where the two could differ, json decides:
 # a message orjson refuses (NaN, an infinity, a lone surrogate, bytes that are not UTF-8: json's
-# verdict and error text are the ones reported), and one with an integer of 19 digits or more
-# (orjson reads integers beyond 64 bits as floats, json keeps them exact).
-_LONG_NUMBER = re.compile(rb"[0-9]{19}")
+# verdict and error text are the ones reported), and any document that is not an object of strings,
+# integers, booleans and nulls (orjson reads an integer beyond 64 bits as a float, json keeps it
+# exact; a float could be such an integer). Frames, the bulk of a trace, are such flat objects.
+_FLAT = frozenset({str, int, bool, type(None)})
 
 
 def _loads(data: bytes) -> Any:
-    if _LONG_NUMBER.search(data) is None:
-        try:
-            return orjson.loads(data)
-        except orjson.JSONDecodeError:
-            pass
+    try:
+        body = orjson.loads(data)
+    except orjson.JSONDecodeError:
+        return json.loads(data.decode("utf-8"))
+    if type(body) is dict:
+        for value in body.values():
+            if type(value) not in _FLAT:
+                break
+        else:
+            return body
     return json.loads(data.decode("utf-8"))
 
 
