@@ -24,8 +24,14 @@ class TransitionError(Exception):
         self.event = event
 
 
+class _Symbol(Enum):
+    """A state or event: compared by identity, so hashed by identity too. (Enum hashes a member by
+    its name in Python code; the tables are looked up several times per frame the checker reads.)"""
+    __hash__ = object.__hash__
+
+
 # ------------------------------------------------------------------------- Mech-Vision
-class VisionState(Enum):
+class VisionState(_Symbol):
     IDLE = "idle"                  # the project was never started (a fetch answers 1020)
     STARTED = "started"            # 101 succeeded, nothing fetched yet
     FETCHING = "fetching"          # a batch with all-sent 0 was delivered: more remain
@@ -33,7 +39,7 @@ class VisionState(Enum):
     FAILED = "failed"              # the last 101 failed: the cycle has nothing to deliver (1002)
 
 
-class VisionEvent(Enum):
+class VisionEvent(_Symbol):
     START = "start"                # a 101 for the project succeeded
     START_FAILED = "start_failed"  # a 101 for the project answered an error after it was accepted
     BATCH = "batch"                # a fetch reply with all-sent 0
@@ -87,14 +93,14 @@ PATH_FAMILIES = frozenset({"vision_path", "vision_plan"})
 
 
 # ---------------------------------------------------------------------------- Mech-Viz
-class VizState(Enum):
+class VizState(_Symbol):
     IDLE = "idle"                  # not running: never started, after 202, or after a failed 201
     RUNNING = "running"            # 201 succeeded, nothing fetched yet
     FETCHING = "fetching"          # a batch with all-sent 0 was delivered
     PATH_DONE = "path_done"        # the batch with all-sent 1 was delivered; still running until 202
 
 
-class VizEvent(Enum):
+class VizEvent(_Symbol):
     START = "start"                # 201 succeeded (also while running: it restarts the run)
     START_FAILED = "start_failed"  # 201 answered an error after it was accepted
     STOP = "stop"                  # 202 (answers 2104 whatever the state)
@@ -141,13 +147,13 @@ VIZ_DO_LIST_CLEARED_BY = frozenset({VizEvent.START, VizEvent.START_FAILED})
 
 
 # --------------------------------------------------------------------- 701 calibration
-class CalibState(Enum):
+class CalibState(_Symbol):
     IDLE = "idle"                  # no loop in progress
     MOVING = "moving"              # a point was handed out (calibState 0); 701,1 or 701,2 expected
     DONE = "done"                  # calibState 1 was answered
 
 
-class CalibEvent(Enum):
+class CalibEvent(_Symbol):
     START = "start"                # 701,0 (restarts the loop from any state)
     REACHED_NEXT = "reached_next"  # 701,1 and another point follows
     REACHED_LAST = "reached_last"  # 701,1 after the last point: calibState 1
@@ -208,4 +214,4 @@ def calibration_loop() -> StateMachine[CalibState, CalibEvent]:
 
 def fetch_event(all_sent: int, event_type: type[E]) -> E:
     """The event a successful fetch reply fires, from its all-sent flag."""
-    return event_type["LAST_BATCH"] if all_sent == 1 else event_type["BATCH"]
+    return event_type.LAST_BATCH if all_sent == 1 else event_type.BATCH  # type: ignore[attr-defined]

@@ -30,8 +30,9 @@ def read_frame(rec: FrameRecord) -> tuple[list[str], int | None, bool]:
     (:func:`judge_frame` does), so the trace rules may read the same fields first."""
     data: bytes = rec.data
     if not rec.partial and is_plain_frame(data):
-        fields = data[:-1].decode("latin-1").split(",")
-        cmd = first_int(fields)
+        fields = data[:-1].decode("ascii").split(",")
+        first = fields[0]
+        cmd = int(first) if first.isdigit() else first_int(fields)   # plain, so ASCII: isdigit is 0-9
         if cmd is not None:
             return fields, cmd, True
     body = data[:-1] if data.endswith(b"\r") and not rec.partial else data

@@ -57,7 +57,10 @@ def _response_parts(request: m.Request, response: m.Response) -> list[tuple[str,
 
 
 def _range_problem(parts: list[tuple[str, Sequence[float]]]) -> str | None:
-    if all(_within(kind, values) for kind, values in parts):
+    for kind, values in parts:
+        if not _within(kind, values):
+            break
+    else:
         return None             # the common case, tested with builtins only; else say what is wrong
     for kind, values in parts:
         if any(not math.isfinite(v) for v in values):
