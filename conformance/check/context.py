@@ -45,7 +45,8 @@ class Exchange:
 
     def answer(self, resp: FrameRecord, resp_index: int, fields: list[str], cmd: int | None, plain: bool) -> None:
         """The response arrived (read as ``framing.read_frame`` reads it)."""
-        self.resp, self.resp_index, self.resp_fields, self.resp_cmd, self.resp_plain = resp, resp_index, fields, cmd, plain
+        self.resp, self.resp_index, self.resp_fields = resp, resp_index, fields
+        self.resp_cmd, self.resp_plain = cmd, plain
         self.status = response_status(cmd, fields)
 
 

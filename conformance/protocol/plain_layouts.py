@@ -3,11 +3,13 @@
 A plain frame is one whose fields are all decimal numbers without spaces (``numbers.are_plain_numbers``),
 what a well-behaved peer sends. For such a frame most of the layout language's generality is dead
 weight: every token converts with one ``int`` / ``float`` call, so a layout (``catalog.py``) is
-compiled once into a few closures that read runs of fixed-width fields by slicing, instead of one
-interpreter step and one cursor call per field. The compiled reader gives the attribute values the
-general reader (``codec._parse_elements``) gives, or raises :class:`NotPlain`, and then the general
-reader reads the frame again and decides (it raises the error it always raised). It never judges a
-frame on its own. Pure: no I/O.
+compiled once, on first use, into a few steps: each run of fixed-width fields (and each batch of
+items of a fixed layout) becomes one generated straight-line function reading its fields at fixed
+offsets; optional fields, variable vectors, counted rests and conditions become small closures.
+That replaces one interpreter step and one cursor call per field. The compiled reader gives the
+attribute values the general reader (``codec._parse_elements``) gives, or raises :class:`NotPlain`,
+and then the general reader reads the frame again and decides (it raises the error it always
+raised). It never judges a frame on its own. Pure: no I/O.
 """
 from __future__ import annotations
 
@@ -30,7 +32,7 @@ class LiveContext:
 
     __slots__ = ("profile", "request", "status", "remaining")
 
-    def __init__(self, profile: Any, request: Any, status: int | None, remaining: int) -> None:
+    def __init__(self, profile: Any, request: Any, status: int | None, remaining: int | None) -> None:
         self.profile, self.request, self.status, self.remaining = profile, request, status, remaining
 
 
@@ -106,7 +108,8 @@ def _run_step(run: list[tuple[str, str, int, bool]]) -> Step:
              "        raise NotPlain"]
     lines += [f"    {line}" for line in reads]
     for (name, _, _, in_attrs), expr in zip(run, exprs):
-        lines.append(f"    values[{name!r}] = attrs[{name!r}] = {expr}" if in_attrs else f"    values[{name!r}] = {expr}")
+        target = f"values[{name!r}] = attrs[{name!r}]" if in_attrs else f"values[{name!r}]"
+        lines.append(f"    {target} = {expr}")
     lines.append(f"    return pos + {width}")
     return _compiled(lines, "step")
 
