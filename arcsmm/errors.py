@@ -33,6 +33,7 @@ DEPENDENCY_DISTRIBUTIONS: dict[str, str] = {
     "lz4": "lz4",
     "mcap": "mcap",
     "numpy": "numpy",
+    "orjson": "orjson",
     "rich": "rich",
     "scipy": "scipy",
     "yaml": "PyYAML",
