@@ -1,13 +1,15 @@
 #!/usr/bin/env bash
 # System packages the test suite uses beyond PyPI: luacheck (Debian `lua-check`) lints the
 # generated programs; Chromium renders the HTML report in a browser test; Node.js and npm run the
-# independent TypeScript MCAP reader (tests/node). Idempotent; does nothing where they are installed.
+# independent TypeScript MCAP reader (tests/node); socat is the bare relay bench/bench_record_throughput.py
+# measures the recorder against. Idempotent; does nothing where they are installed.
 set -euo pipefail
 need=()
 command -v luacheck >/dev/null 2>&1 || need+=(lua-check)
 command -v chromium >/dev/null 2>&1 || need+=(chromium)
 command -v node >/dev/null 2>&1 || need+=(nodejs)
 command -v npm >/dev/null 2>&1 || need+=(npm)
+command -v socat >/dev/null 2>&1 || need+=(socat)
 if [ ${#need[@]} -eq 0 ]; then
   exit 0
 fi
