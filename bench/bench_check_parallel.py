@@ -21,10 +21,17 @@ from realistic import write_trace
 TRACES = 16
 
 
+# An installed arcsmm has its bytecode compiled (pip does it at install); a machine that sets
+# PYTHONDONTWRITEBYTECODE would make every start-up compile some fifty modules again (~0.2 s here),
+# a serial cost no user's installation has, so the command runs with bytecode caching allowed.
+ENVIRONMENT = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+
+
 def check(paths: list[str], jobs: str) -> None:
     report = Path(paths[0]).with_name(f"report-{jobs}.json")
     done = subprocess.run([sys.executable, "-m", "arcsmm", "check", "--no-progress", "--format", "json",
-                           "-o", str(report), "--jobs", jobs, *paths], capture_output=True, text=True)
+                           "-o", str(report), "--jobs", jobs, *paths], capture_output=True, text=True,
+                          env=ENVIRONMENT)
     if done.returncode != 0:
         raise SystemExit(f"arcsmm check --jobs {jobs} exited {done.returncode}: {done.stderr.strip()}")
 
