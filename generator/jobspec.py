@@ -276,17 +276,22 @@ def parse_jobspec(text: str, fmt: str = "yaml", source: str | None = None) -> Jo
                                  syntax_position(exc)) from None
     except DataLimitError as exc:
         raise JobSpecError.about(f"refused: {exc}", source, exc.position) from None
-    return validate_jobspec(doc, positions, source)
+    return _validated(doc, positions, source)     # the loaders checked the bounds already
 
 
 def validate_jobspec(doc: Any, positions: Positions | None = None, source: str | None = None) -> JobSpec:
     """Validate a parsed document (dict) and build the model; raises JobSpecError with every problem."""
+    if isinstance(doc, dict):
+        try:
+            check_depth(doc)    # before anything walks it recursively
+        except DataLimitError as exc:
+            raise JobSpecError.about(f"refused: {exc}", source) from None
+    return _validated(doc, positions, source)
+
+
+def _validated(doc: Any, positions: Positions | None, source: str | None) -> JobSpec:
     if not isinstance(doc, dict):
         raise JobSpecError.about(f"must be a mapping of keys, got {type_name(doc)}", source)
-    try:
-        check_depth(doc)    # before anything walks it recursively
-    except DataLimitError as exc:
-        raise JobSpecError.about(f"refused: {exc}", source) from None
     doc = _normalise(_plain_copy(doc))
     problems = list(_plain_data_problems(doc, ()))
     if not any(p.message.startswith("keys must be text") for p in problems):   # the schema needs text keys

@@ -93,10 +93,29 @@ class _NotPlain(Exception):
     """A node the plain constructor leaves to PyYAML's (merge keys, explicit tags, recursion)."""
 
 
+def _plain_int(loader: Any, node: yaml.ScalarNode) -> int:
+    # A decimal without a leading zero (`017` is YAML 1.1 octal) is int(); the rest (signs, 0x, 0b,
+    # octal, `1_000`, `1:30`, too many digits) goes to the bounded constructor.
+    text = node.value
+    if text.isascii() and text.isdigit() and (len(text) == 1 or text[0] != "0") and len(text) <= MAX_INT_DIGITS:
+        return int(text)
+    return _BoundedLoader.construct_yaml_int(loader, node)
+
+
+def _plain_float(loader: Any, node: yaml.ScalarNode) -> float:
+    # float() reads what the YAML 1.1 float pattern matched as SafeLoader does (sign, single
+    # underscores between digits, exponent); what it refuses (.inf, .nan, `1:30.5`, `1__0.5`) goes
+    # to SafeLoader's constructor.
+    try:
+        return float(node.value)
+    except ValueError:
+        return yaml.SafeLoader.construct_yaml_float(loader, node)
+
+
 _PLAIN_SCALARS: dict[str, Any] = {
     "tag:yaml.org,2002:str": lambda loader, node: node.value,
-    "tag:yaml.org,2002:int": _BoundedLoader.construct_yaml_int,
-    "tag:yaml.org,2002:float": yaml.SafeLoader.construct_yaml_float,
+    "tag:yaml.org,2002:int": _plain_int,
+    "tag:yaml.org,2002:float": _plain_float,
     "tag:yaml.org,2002:bool": yaml.SafeLoader.construct_yaml_bool,
     "tag:yaml.org,2002:null": lambda loader, node: None,
 }

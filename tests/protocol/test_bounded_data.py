@@ -46,8 +46,10 @@ def test_any_dumped_data_loads_as_pyyaml_loads_it(data, flow):
 
 
 @pytest.mark.parametrize("text", [
-    "a: 017\nb: 0x1F\nc: 0b101\nd: 1_000\ne: 1:30\nf: -0o7\n",            # YAML 1.1 integers
-    "a: 1.5\nb: .inf\nc: -.Inf\nd: .nan\ne: 1_0.5\nf: 6.8523015e+5\ng: 190:20:30.15\nh: +.5\n",
+    "a: 017\nb: 0x1F\nc: 0b101\nd: 1_000\ne: 1:30\nf: -0o7\ng: 0\nh: -5\ni: +5\nj: 00\n"
+    "k: 12345678901234567890\n",                                            # YAML 1.1 integers
+    "a: 1.5\nb: .inf\nc: -.Inf\nd: .nan\ne: 1_0.5\nf: 6.8523015e+5\ng: 190:20:30.15\nh: +.5\n"
+    "i: 1__0.5\nj: 1_.5\nk: 00.5\nl: 1.\nm: -1.5E-3\nn: -0.0\no: 1e3\n",
     "a: yes\nb: No\nc: on\nd: OFF\ne: ~\nf: null\ng:\nh: ''\ni: 'yes'\n",
     "1: one\n2.5: two\ntrue: three\n~: four\n",                              # scalar keys of every kind
     "a: &x [1, 2]\nb: *x\nc: {k: *x}\n",                                    # aliases
