@@ -1,8 +1,9 @@
 """``check --annotate``: a copy of a trace with its findings on ``/arcsmm/finding`` (foxglove.Log).
 
 Each finding is written right after the record it is about, at that record's log time, so it
-sits on the Foxglove timeline at the offending frame. Frames keep their bytes and annotations;
-sequence numbers are renumbered by the writer. Findings of an earlier annotation are dropped.
+sits on the Foxglove timeline at the offending frame. Frames keep their bytes and annotations, and
+the viewing channels (/arcs/log, /arcs/tcp_pose, /mm/targets) their messages; sequence numbers are
+renumbered by the writer. Findings of an earlier annotation are dropped.
 """
 from __future__ import annotations
 
@@ -11,7 +12,7 @@ from typing import Iterable
 
 from ..check.findings import ERROR, FAIL, Finding
 from ..trace.reader import open_trace
-from ..trace.records import ConnectionRecord, FindingRecord, FrameRecord, ProgramEventRecord
+from ..trace.records import ConnectionRecord, FindingRecord, FrameRecord, ProgramEventRecord, ViewRecord
 from ..trace.writer import TraceWriter
 
 _LEVEL = {FAIL: "ERROR", ERROR: "FATAL"}
@@ -60,8 +61,13 @@ def _write(source: str | os.PathLike[str], findings: Iterable[Finding], out: str
                                level=_LEVEL.get(f.verdict, "WARNING"), name=f"arcsmm/{f.rule}", file=f.rule)
                 written += 1
 
-        for index, record in enumerate(trace.records()):
+        index = -1          # counts the records the checker saw (its findings' indexes), not the views
+        for record in trace.records(views=True):
             last_time = record.log_time
+            if isinstance(record, ViewRecord):
+                writer.view(record.topic, record.message, record.log_time)
+                continue
+            index += 1
             if isinstance(record, FrameRecord):
                 # The source frame's own cmd / status, even if wrong (TRC-005 judges the copy alike).
                 writer.frame(record.conn, record.direction, record.data, record.log_time, partial=record.partial,

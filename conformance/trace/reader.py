@@ -47,6 +47,7 @@ from .records import (
     ProgramEventRecord,
     TraceProblem,
     TraceRecord,
+    ViewRecord,
 )
 from .format import (
     CHANNEL_BY_TOPIC,
@@ -176,11 +177,12 @@ class Trace:
     def __iter__(self) -> Iterator[TraceRecord]:
         return self.records()
 
-    def records(self) -> Iterator[TraceRecord]:
+    def records(self, views: bool = False) -> Iterator[TraceRecord]:
         """Every message on the trace's topics, in file order (= causal order), as typed records.
 
         Streams chunk by chunk; memory does not grow with the file. Messages on foreign topics
-        are skipped; malformed ones are skipped and reported in ``problems``."""
+        are skipped; malformed ones are skipped and reported in ``problems``. Messages on the
+        viewing channels are skipped too, unless ``views``: then each is a :class:`ViewRecord`."""
         state = _StructureState()
         reached_end = False
         with open_regular(self.path) as raw:
@@ -197,7 +199,7 @@ class Trace:
                         inner = (top,)
                     for record in inner:
                         if type(record) is _Message or isinstance(record, Message):
-                            decoded = self._decode(record, state)
+                            decoded = self._decode(record, state, views)
                             if decoded is not None:
                                 yield decoded
                         elif isinstance(record, Channel):
@@ -231,7 +233,7 @@ class Trace:
 
     # --- decoding ------------------------------------------------------------------------------
 
-    def _decode(self, message: Message, state: _StructureState) -> TraceRecord | None:
+    def _decode(self, message: Message, state: _StructureState, views: bool = False) -> TraceRecord | None:
         channel = state.channels.get(message.channel_id)
         if channel is None:
             self._problem(f"message on channel id {message.channel_id}, which was never declared",
@@ -239,6 +241,8 @@ class Trace:
             return None
         topic = channel.topic
         if topic not in CHANNEL_BY_TOPIC or topic in VIEW_TOPICS:
+            if views and topic in VIEW_TOPICS:
+                return _view(topic, message)
             return None  # a foreign topic another tool added, or one for viewing: not ours to judge
         try:
             body = _loads(message.data)
@@ -532,6 +536,17 @@ def _finding(body: dict[str, Any], topic: str, message: Message) -> FindingRecor
         line=_int(body.get("line", 0), "line", minimum=0), timestamp_ns=sec * 1_000_000_000 + nsec,
         channel=topic, sequence=message.sequence, log_time=message.log_time, raw=body,
     )
+
+
+def _view(topic: str, message: Message) -> ViewRecord | None:
+    # Never judged: a view message that is not a JSON object is left out, with no problem noted.
+    try:
+        body = json.loads(bytes(message.data).decode("utf-8"))
+    except ValueError:
+        return None
+    if not isinstance(body, dict):
+        return None
+    return ViewRecord(topic, body, message.sequence, message.log_time)
 
 
 # --- opening -----------------------------------------------------------------------------------

@@ -91,6 +91,16 @@ class FindingRecord:
 TraceRecord = Union[FrameRecord, ConnectionRecord, ProgramEventRecord, FindingRecord]
 
 
+@dataclass(frozen=True, slots=True)
+class ViewRecord:
+    """A message on a viewing channel (``/arcs/log``, ``/arcs/tcp_pose``, ``/mm/targets``): there for
+    Foxglove, never judged, and read only when asked for (``check --annotate`` copies them)."""
+    topic: str
+    message: dict[str, Any]
+    sequence: int
+    log_time: int
+
+
 @dataclass(frozen=True)
 class AttachmentRecord:
     name: str

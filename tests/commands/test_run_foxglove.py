@@ -226,3 +226,14 @@ def test_a_run_against_a_target_shows_its_progress(tmp_path, capsys):
     assert progress[:2] == ["[mm_init_socket → 0]", f"[connection 1 open: {host}:{port}]"]
     assert progress[2:] == ["[mm_open_socket → 0]", "[mm_start_vision → 1102]", "vision started",
                             f"[connection 1 close: {host}:{port}]", "[mm_close_socket → 1102]"]
+
+
+def test_check_annotate_keeps_the_viewing_channels(pick_run, tmp_path, capsys):
+    annotated = tmp_path / "annotated.mcap"
+    assert main(["check", str(pick_run), "--annotate", str(annotated), "--no-progress"]) in (0, 1)
+    capsys.readouterr()
+    channels, messages = read_mcap(pick_run)
+    channels_after, messages_after = read_mcap(annotated)
+    for topic in VIEWS:
+        assert channels_after[topic] == channels[topic]          # the same published schema
+        assert messages_after[topic] == messages[topic]          # every message, in order
