@@ -109,23 +109,26 @@ def example_docs() -> list[dict]:
             if e.name.endswith(".yaml")]
 
 
+def mutations(data, docs: list[dict], at_most: int) -> dict:
+    """One of ``docs`` with 1..at_most values replaced by tricky ones, or keys deleted."""
+    doc = data.draw(st.sampled_from(docs))
+    for _ in range(data.draw(st.integers(1, at_most))):
+        path = data.draw(st.sampled_from(list(paths(doc))))
+        doc = mutated(doc, path, data.draw(VALUES), delete=data.draw(st.booleans()))
+    return doc
+
+
 @settings(max_examples=150, deadline=None)
 @given(data=st.data())
 def test_a_mutated_job_spec_gets_the_same_verdict_from_both_engines(data):
-    doc = data.draw(st.sampled_from(example_docs()))
-    for _ in range(data.draw(st.integers(1, 3))):
-        path = data.draw(st.sampled_from(list(paths(doc))))
-        doc = mutated(doc, path, data.draw(VALUES), delete=data.draw(st.booleans()))
+    doc = mutations(data, example_docs(), 3)
     assert JOB.compiled_accepts(doc) == authority_accepts(JOB, doc), doc
 
 
 @settings(max_examples=40, deadline=None)
 @given(data=st.data())
 def test_a_mutated_scene_gets_the_same_verdict_from_both_engines(data):
-    doc = data.draw(st.sampled_from(builtin_scene_docs()))
-    for _ in range(data.draw(st.integers(1, 2))):
-        path = data.draw(st.sampled_from(list(paths(doc))))
-        doc = mutated(doc, path, data.draw(VALUES), delete=data.draw(st.booleans()))
+    doc = mutations(data, builtin_scene_docs(), 2)
     assert SCENE.compiled_accepts(doc) == authority_accepts(SCENE, doc), doc
 
 
