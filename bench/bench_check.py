@@ -6,14 +6,15 @@ The traces (bench/realistic.py) are cycles as a cell runs them: 101 + 601 + 102 
 points, a 105 path, Mech-Viz 205 paths + 206 + 210 waypoints with plan data: N = 1,000,000 frames
 by default and N / 10. The floor: the ``mcap`` package's reader plus ``json.loads`` of every
 message of the same file, the least any checker must do. On the N / 10 trace the check and the
-floor are timed interleaved, median of five; the N-frame trace is checked once, by a fresh process
-that also reports its peak RSS (one run of each: five would take most of an hour), and its floor
-once. Memory: that peak RSS against the one of a fresh process checking N / 10 frames (flat: the
-checker holds per-connection state only). Targets (issue 11): check <= 3x the floor, RSS <= 1.2x.
+floor are timed interleaved, median of five; the N-frame trace too, each check by a fresh process
+that also reports its peak RSS (about 7 minutes for the five). Memory: the largest of those peaks
+against the one of a fresh process checking N / 10 frames (flat: the checker holds per-connection
+state only). Targets (issue 11): check <= 3x the floor, RSS <= 1.2x.
 """
 from __future__ import annotations
 
 import json
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -64,15 +65,24 @@ def main() -> int:
         assert run.verdict == "PASS" and run.frames == small_frames, (run.verdict, run.frames)
         times = interleaved({"floor": lambda: floor(small), "check": lambda: checked(small)},
                             repeats=3 if args.smoke else 5)
-        big_floor = median_time(lambda: floor(big), repeats=1)
-        big_check, rss_big = fresh_check(big)
+        # The big trace in turn too (floor, check, floor, check, ...): one run of each moved with the
+        # machine's speed, which drifts by a third over a minute here. Each check is a fresh process
+        # timing check_trace alone (its imports are not the checker's speed) and reporting its RSS.
+        big_floors, big_checks, rss_bigs = [], [], []
+        for _ in range(1 if args.smoke else 5):
+            big_floors.append(median_time(lambda: floor(big), repeats=1))
+            seconds, rss = fresh_check(big)
+            big_checks.append(seconds)
+            rss_bigs.append(rss)
+        big_floor, big_check, rss_big = statistics.median(big_floors), statistics.median(big_checks), max(rss_bigs)
         _, rss_small = fresh_check(small)
         size = big.stat().st_size
     figures = [
         figure(f"check {small_frames:,} frames (median of {3 if args.smoke else 5})", times["check"], "s",
                times["floor"], "<= 3"),
         figure("check per frame", times["check"] / small_frames * 1e6, "µs", times["floor"] / small_frames * 1e6),
-        figure(f"check {frames:,} frames (one run, fresh process)", big_check, "s", big_floor, "<= 3"),
+        figure(f"check {frames:,} frames (median of {len(big_checks)}, fresh processes)", big_check, "s", big_floor,
+               "<= 3"),
         figure(f"peak RSS checking {frames:,} vs {small_frames:,} frames", rss_big, "MiB", rss_small, "<= 1.2"),
     ]
     finish(figures, args, f"traces: {frames:,} frames ({size / 1e6:.1f} MB) and {small_frames:,}, verdict {run.verdict}; "
