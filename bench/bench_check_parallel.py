@@ -2,10 +2,11 @@
 
     python bench/bench_check_parallel.py [--frames N] [--smoke] [--json PATH]
 
-Sixteen realistic traces (bench/realistic.py, 5,000 frames each by default) are checked by the
-real command, once with one process and once with N = the machine's CPU count, interleaved, median
-of five. The figure is the scaling efficiency, speed-up / N (issue 11: >= 0.8, i.e. a speed-up of
->= 0.8 x N on N cores); `--jobs auto` (the default) is timed too and must match `--jobs N`.
+Sixteen realistic traces (bench/realistic.py, 20,000 frames each by default: some 250 cycles of
+78 frames) are checked by the real command, once with one process and once with N = the machine's
+CPU count, interleaved, median of five. (With 5,000-frame traces a check took 0.2 s, and the
+command's start-up, serial in both, decided the figure instead of the workers.) The figure is the
+scaling efficiency, speed-up / N (issue 11: >= 0.8, i.e. a speed-up of >= 0.8 x N on N cores); `--jobs auto` (the default) is timed too and must match `--jobs N`.
 """
 from __future__ import annotations
 
@@ -38,9 +39,9 @@ def check(paths: list[str], jobs: str) -> None:
 
 def main() -> int:
     parser = arguments(__doc__.splitlines()[0])
-    parser.add_argument("--frames", type=int, help="frames per trace (default 5,000; --smoke 100)")
+    parser.add_argument("--frames", type=int, help="frames per trace (default 20,000; --smoke 100)")
     args = parser.parse_args()
-    per_trace = args.frames or (100 if args.smoke else 5_000)
+    per_trace = args.frames or (100 if args.smoke else 20_000)
     cores = os.cpu_count() or 1
     with tempfile.TemporaryDirectory() as tmp:
         first = Path(tmp) / "trace00.mcap"
