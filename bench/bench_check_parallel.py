@@ -6,7 +6,8 @@ Sixteen realistic traces (bench/realistic.py, 20,000 frames each by default: som
 78 frames) are checked by the real command, once with one process and once with N = the machine's
 CPU count, interleaved, median of five. (With 5,000-frame traces a check took 0.2 s, and the
 command's start-up, serial in both, decided the figure instead of the workers.) The figure is the
-scaling efficiency, speed-up / N (issue 11: >= 0.8, i.e. a speed-up of >= 0.8 x N on N cores); `--jobs auto` (the default) is timed too and must match `--jobs N`.
+scaling efficiency, speed-up / N (issue 11: >= 0.8, i.e. a speed-up of >= 0.8 x N on N cores);
+`--jobs auto` (the default) is timed too and must match `--jobs N`.
 """
 from __future__ import annotations
 
