@@ -11,6 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from functools import lru_cache
 from importlib import resources
+from types import MappingProxyType
 from typing import Any
 
 import jinja2
@@ -181,9 +182,16 @@ def success_code(cmd: int, profile: str) -> int:
     return code
 
 
+@lru_cache(maxsize=None)
+def _success_codes(profile: str) -> MappingProxyType:
+    # Per profile, not per program: the catalogue does not change under a running process.
+    return MappingProxyType({cmd: success_code(cmd, profile) for cmd in (101, 102, 103, 105, 106, 110, 111, 501,
+                                                                          201, 202, 203, 204, 205, 206, 207, 208,
+                                                                          210, 701)})
+
+
 def _context(spec: JobSpec, library_mode: str) -> dict[str, Any]:
-    ok = {cmd: success_code(cmd, spec.profile)
-          for cmd in (101, 102, 103, 105, 106, 110, 111, 501, 201, 202, 203, 204, 205, 206, 207, 208, 210, 701)}
+    ok = _success_codes(spec.profile)
     return {
         "spec": spec,
         "version": __version__,
@@ -194,7 +202,7 @@ def _context(spec: JobSpec, library_mode: str) -> dict[str, Any]:
         "ok": ok,
         "empty_vision": EMPTY_VISION,
         "empty_viz": EMPTY_VIZ,
-        "meanings": status_meanings(),
+        "meanings": _meanings(),
         "is_vision": spec.kind in VISION_KINDS,
         "is_viz": spec.kind in VIZ_KINDS,
     }
