@@ -22,7 +22,6 @@ idle at once, nothing of the dead connections is worked through). Figures go to 
 from __future__ import annotations
 
 import os
-import signal
 import subprocess
 import sys
 import tempfile
@@ -30,7 +29,7 @@ import time
 from pathlib import Path
 
 from benchlib import arguments, figure, finish, machine
-from loopback_load import arcsmm
+from loopback_load import arcsmm, stop_process
 
 from arcsmm.conformance.net.client import RobotClient, timed_cycles
 
@@ -52,16 +51,6 @@ SMOKE_FLOODS = {
     "mixed": ["--pipeliners", "2", "--pipeline", "500", "--read-rate", "50000", "--silent", "0",
               "--resetters", "2", "--reset-rounds", "3", "--reset-bytes", "4096"],
 }
-
-
-def stop(proc: subprocess.Popen, sig: int = signal.SIGTERM) -> str:
-    proc.send_signal(sig)
-    try:
-        _, err = proc.communicate(timeout=60)
-    except subprocess.TimeoutExpired:
-        proc.kill()
-        _, err = proc.communicate()
-    return err
 
 
 def cycles(host: str, port: int, count: int, pause_s: float = 0.02) -> list[float]:
@@ -121,8 +110,8 @@ def main() -> int:
                 result = flood_run(name, phost, pport, args.cycles, floods)
                 rows.append(("record", name, result["latencies"], result["connect"], result["after"]))
         finally:
-            proxy_err = stop(proxy) if proxy is not None else ""
-            server_err = stop(server)
+            proxy_err = stop_process(proxy) if proxy is not None else ""
+            server_err = stop_process(server)
     baseline = {"serve --trace": quiet, "record": quiet_proxy}
     lines = [f"{'through':<14} {'flood':<9} {'p50 ms':>8} {'p99 ms':>8} {'p50 x':>6} {'p99 x':>6} "
              f"{'new conn ms':>11} {'after ms':>9}"]
