@@ -166,13 +166,9 @@ def _features(spec: JobSpec) -> Features:
 
 
 @lru_cache(maxsize=1)
-def _meanings() -> tuple[tuple[int, str], ...]:
-    return tuple(sorted((code, sc.meaning) for code, sc in status.STATUS_CODES.items()))
-
-
-def status_meanings() -> list[tuple[int, str]]:
+def status_meanings() -> tuple[tuple[int, str], ...]:
     """Code → meaning rows for the program's textmsg table, from conformance/protocol/status.py."""
-    return list(_meanings())
+    return tuple(sorted((code, sc.meaning) for code, sc in status.STATUS_CODES.items()))
 
 
 def success_code(cmd: int, profile: str) -> int:
@@ -202,7 +198,7 @@ def _context(spec: JobSpec, library_mode: str) -> dict[str, Any]:
         "ok": ok,
         "empty_vision": EMPTY_VISION,
         "empty_viz": EMPTY_VIZ,
-        "meanings": _meanings(),
+        "meanings": status_meanings(),
         "is_vision": spec.kind in VISION_KINDS,
         "is_viz": spec.kind in VIZ_KINDS,
     }

@@ -20,7 +20,6 @@ Pure: no files, no I/O; the compiled engine is built offline (no ``$ref`` is eve
 """
 from __future__ import annotations
 
-import copy
 from typing import Any, Iterator
 
 import jsonschema
@@ -50,8 +49,8 @@ class _StrictIntegerKeyword:
 
 
 def _with_strict_integers(schema: Any) -> Any:
-    """A copy of ``schema`` whose every subschema typed "integer" (without "number") also carries
-    the strict-integer keyword."""
+    """A copy of ``schema`` (the original is left as it is) whose every subschema typed "integer"
+    (without "number") also carries the strict-integer keyword."""
     if isinstance(schema, list):
         return [_with_strict_integers(s) for s in schema]
     if not isinstance(schema, dict):
@@ -68,10 +67,9 @@ class DocumentValidator:
     """``iter_errors(doc)``, as jsonschema's validators have it, with the compiled check first."""
 
     def __init__(self, schema: dict) -> None:
-        self.schema = schema
         self._authority = _StrictDraft202012(schema)
         self._compiled = jsonschema_rs.validator_for(
-            _with_strict_integers(copy.deepcopy(schema)), keywords={_STRICT_INTEGER: _StrictIntegerKeyword},
+            _with_strict_integers(schema), keywords={_STRICT_INTEGER: _StrictIntegerKeyword},
             offline=True)
 
     def compiled_accepts(self, doc: Any) -> bool:
