@@ -10,6 +10,7 @@ from arcsmm.conformance.protocol import codec
 from arcsmm.conformance.protocol import messages as m
 from arcsmm.conformance.protocol.numbers import format_float, parse_float
 
+from ..support.parse_outcome import parse_outcome
 from ..support.strategies import error_replies, mutated_frames, profiles, requests, responses
 
 
@@ -282,18 +283,11 @@ def test_speed_values_round_trip(data):
 
 
 # ------------------------------------------------------- the plain-number fast path = the reference
-def _outcome(parse, frame, profile, *args):
-    """What a parse gives: the value, or the error's type, text, echo and position."""
-    try:
-        return parse(frame, profile, *args)
-    except codec.FrameError as exc:
-        return (type(exc), str(exc), exc.echo, exc.position)
-
 
 def _reference(parse, frame, profile, *args):
     codec.PLAIN_FAST_PATH = False
     try:
-        return _outcome(parse, frame, profile, *args)
+        return parse_outcome(parse, frame, profile, *args)
     finally:
         codec.PLAIN_FAST_PATH = True
 
@@ -302,14 +296,14 @@ def _reference(parse, frame, profile, *args):
 @given(mutated_frames())
 def test_fast_path_accepts_and_refuses_exactly_what_the_reference_path_does(case):
     frame, parse, profile, extra = case
-    assert _outcome(parse, frame, profile, *extra) == _reference(parse, frame, profile, *extra)
+    assert parse_outcome(parse, frame, profile, *extra) == _reference(parse, frame, profile, *extra)
 
 
 @settings(max_examples=150, deadline=None)
 @given(st.binary(max_size=120), profiles)
 def test_fast_path_matches_the_reference_on_arbitrary_bytes(data, profile):
     for parse in (codec.parse_request, codec.parse_response):
-        assert _outcome(parse, data, profile) == _reference(parse, data, profile)
+        assert parse_outcome(parse, data, profile) == _reference(parse, data, profile)
 
 
 def test_the_fast_path_is_taken_for_plain_frames(monkeypatch):

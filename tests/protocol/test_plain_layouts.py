@@ -12,28 +12,23 @@ from arcsmm.conformance.protocol import messages as m
 from arcsmm.conformance.protocol import plain_layouts
 from arcsmm.conformance.protocol.numbers import are_plain_numbers, is_plain_frame
 
+from ..support.parse_outcome import parse_outcome
 from ..support.strategies import mutated_frames, profiles, requests, responses
 
-
-def _outcome(parse, frame, profile, *args):
-    try:
-        return parse(frame, profile, *args)
-    except codec.FrameError as exc:
-        return (type(exc), str(exc), exc.echo, exc.position)
 
 
 def _general(parse, frame, profile, *args):
     """The same parse with the compiled readers switched off (the layout interpreter reads)."""
     with pytest.MonkeyPatch.context() as patch:
         patch.setattr(codec, "read_plain", lambda layout, tokens, ctx: None)
-        return _outcome(parse, frame, profile, *args)
+        return parse_outcome(parse, frame, profile, *args)
 
 
 @settings(max_examples=200, deadline=None)
 @given(case=mutated_frames())
 def test_compiled_readers_give_what_the_general_reader_gives(case):
     frame, parse, profile, extra = case
-    assert _outcome(parse, frame, profile, *extra) == _general(parse, frame, profile, *extra)
+    assert parse_outcome(parse, frame, profile, *extra) == _general(parse, frame, profile, *extra)
 
 
 @settings(max_examples=100, deadline=None)
