@@ -20,6 +20,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any, Iterator, Mapping, Sequence
 
+import orjson
 import yaml
 
 from arcsmm.conformance.protocol.bounded_data import (
@@ -29,6 +30,7 @@ from arcsmm.conformance.protocol.bounded_data import (
     check_depth,
     load_json_with_positions,
     load_yaml_with_positions,
+    plain_copy,
 )
 from arcsmm.conformance.protocol.document_schema import document_validator
 from arcsmm.conformance.protocol.schema_errors import (
@@ -276,24 +278,30 @@ def parse_jobspec(text: str, fmt: str = "yaml", source: str | None = None) -> Jo
                                  syntax_position(exc)) from None
     except DataLimitError as exc:
         raise JobSpecError.about(f"refused: {exc}", source, exc.position) from None
-    return _validated(doc, positions, source)     # the loaders checked the bounds already
+    # The loaders checked the bounds already, and give a tree of their own, which defaults can fill.
+    return _validated(doc, positions, source)
 
 
 def validate_jobspec(doc: Any, positions: Positions | None = None, source: str | None = None) -> JobSpec:
-    """Validate a parsed document (dict) and build the model; raises JobSpecError with every problem."""
+    """Validate a parsed document (dict) and build the model; raises JobSpecError with every problem.
+    The caller's document is not changed."""
     if isinstance(doc, dict):
         try:
             check_depth(doc)    # before anything walks it recursively
         except DataLimitError as exc:
             raise JobSpecError.about(f"refused: {exc}", source) from None
+        # A copy, and a tree: a YAML alias (one dict at two places) must not carry the defaults of
+        # one field into the other.
+        doc = plain_copy(doc)
     return _validated(doc, positions, source)
 
 
 def _validated(doc: Any, positions: Positions | None, source: str | None) -> JobSpec:
+    """``doc`` is a tree that is ours to fill in (no container in it reached twice)."""
     if not isinstance(doc, dict):
         raise JobSpecError.about(f"must be a mapping of keys, got {type_name(doc)}", source)
-    doc = _normalise(_plain_copy(doc))
-    problems = list(_plain_data_problems(doc, ()))
+    doc = _normalise(doc)
+    problems = [] if _is_json_data(doc) else list(_plain_data_problems(doc, ()))
     if not any(p.message.startswith("keys must be text") for p in problems):   # the schema needs text keys
         problems += schema_problems(_job_validator(), doc, positions, skip=[p.path for p in problems])
         problems += _python_problems(doc, {p.path for p in problems})
@@ -302,33 +310,51 @@ def _validated(doc: Any, positions: Positions | None, source: str | None) -> Job
     _apply_defaults(_defaults_plan(), doc)
     if "log_prefix" not in doc:
         doc["log_prefix"] = doc["name"]
-    canonical = json.dumps(_canonical_numbers(doc), sort_keys=True, separators=(",", ":"), ensure_ascii=False,
-                           allow_nan=False)
-    return _build(doc, canonical)
+    return _build(doc, canonical_json(doc))
 
 
 # ------------------------------------------------------------------------- normalising
-def _plain_copy(value: Any) -> Any:
-    # The caller's document is not changed, and a YAML alias (one dict at two places) must not
-    # carry the defaults of one field into the other. Lists and dicts are copied; every other value
-    # is immutable or refused by _plain_data_problems. (copy.deepcopy does the same, three times slower.)
-    if isinstance(value, dict):
-        return {k: _plain_copy(v) for k, v in value.items()}
-    if isinstance(value, list):
-        return [_plain_copy(v) for v in value]
-    return value
+def canonical_json(doc: dict) -> str:
+    """``doc`` as the hash covers it: json.dumps with sorted keys, no spaces, UTF-8 text, and
+    `10.0` written `10` (the same spec must hash the same whichever way a number was written).
+
+    The bytes are json.dumps's: every program carries their hash. orjson writes the same bytes
+    seven times faster except where the two part, so those documents go to json: floats below 1e-4
+    (json writes `9.999e-05`, orjson `0.00009999`) or from 2**53 up, integers beyond 64 bits
+    (orjson refuses them), and whatever else orjson refuses (tests/generator/test_canonical_json.py
+    holds the two equal)."""
+    only_json = False
+
+    def canonical(value: Any) -> Any:
+        nonlocal only_json
+        kind = type(value)
+        if kind is str or kind is bool or value is None:
+            return value
+        if kind not in _CANONICAL_KINDS:    # a subclass (of str, dict, float, ...): json writes it
+            only_json = True
+            kind = next((base for base in _CANONICAL_KINDS if isinstance(value, base)), None)
+        if kind is dict:
+            return {k: canonical(v) for k, v in value.items()}
+        if kind is list:
+            return [canonical(v) for v in value]
+        if kind is float:
+            if value.is_integer() and abs(value) < 2**53:
+                return int(value)
+            only_json = only_json or not 1e-4 <= abs(value) < 2**53
+        elif kind is int:
+            only_json = only_json or not -2**63 <= value < 2**64
+        return value
+
+    tree = canonical(doc)
+    if not only_json:
+        try:
+            return orjson.dumps(tree, option=orjson.OPT_SORT_KEYS).decode("utf-8")
+        except TypeError:       # orjson.JSONEncodeError is one
+            pass
+    return json.dumps(tree, sort_keys=True, separators=(",", ":"), ensure_ascii=False, allow_nan=False)
 
 
-def _canonical_numbers(value: Any) -> Any:
-    # `10` and `10.0` mean the same spec, so they must hash the same.
-    if isinstance(value, dict):
-        return {k: _canonical_numbers(v) for k, v in value.items()}
-    if isinstance(value, list):
-        return [_canonical_numbers(v) for v in value]
-    if isinstance(value, float) and value.is_integer() and abs(value) < 2**53:
-        return int(value)
-    return value
-
+_CANONICAL_KINDS = (dict, list, float, int)
 
 
 def _normalise(doc: dict) -> dict:
@@ -337,6 +363,35 @@ def _normalise(doc: dict) -> dict:
     if isinstance(prof, float) and not isinstance(prof, bool) and math.isfinite(prof):
         doc["profile"] = f"{prof}"
     return doc
+
+
+def _is_json_data(value: Any) -> bool:
+    """Whether _plain_data_problems finds nothing, answered without a path per value (the answer
+    for nearly every spec). Exact types: a subclass is left to _plain_data_problems to judge."""
+    kind = type(value)
+    if kind is dict:
+        for key, item in value.items():
+            if type(key) is not str or not _is_json_data(item):
+                return False
+        return True
+    if kind is list:
+        for item in value:
+            if not _is_json_data(item):
+                return False
+        return True
+    if kind is str:
+        return value.isascii() or _is_unicode_text(value)
+    if kind is float:
+        return math.isfinite(value)
+    return value is None or kind is int or kind is bool
+
+
+def _is_unicode_text(value: str) -> bool:
+    try:
+        value.encode("utf-8")
+    except UnicodeEncodeError:
+        return False
+    return True
 
 
 def _plain_data_problems(value: Any, path: tuple) -> Iterator[Problem]:
@@ -404,7 +459,8 @@ def _apply_defaults(plan: _DefaultsPlan, inst: Any) -> None:
         if key not in inst:
             if not has_default:
                 continue
-            inst[key] = copy.deepcopy(default)
+            # A list or mapping default is copied, so no two specs share one; the rest is immutable.
+            inst[key] = copy.deepcopy(default) if isinstance(default, (dict, list)) else default
         value = inst[key]
         if value_plan.fields:
             _apply_defaults(value_plan, value)

@@ -6,7 +6,9 @@ expands to billions of nodes for whoever walks the result; aliases themselves ar
 writes them for shared values), nesting deeper than MAX_DEPTH (RecursionError in the parser or in the
 validators), and integers longer than MAX_INT_DIGITS (Python refuses to convert 4,300 digits; no
 field needs 30).
-Each refusal is a DataLimitError with one line saying what and where. It parses only: no files, no
+Each refusal is a DataLimitError with one line saying what and where. A loaded document is a tree:
+an alias's value is a copy at each place it is used (PyYAML would share one object), so whoever fills
+in one place never changes another, and nobody needs to copy it first. It parses only: no files, no
 I/O. The ``*_with_positions`` loaders also answer where a value was written (:class:`Positions`), so
 an error can say ``FILE:LINE:COL``; a lookup walks the parsed nodes along one path only, so an alias is
 followed, never expanded, and the bounds above still hold. Such documents are then judged by their
@@ -119,44 +121,70 @@ _PLAIN_SCALARS: dict[str, Any] = {
     "tag:yaml.org,2002:bool": yaml.SafeLoader.construct_yaml_bool,
     "tag:yaml.org,2002:null": lambda loader, node: None,
 }
+_STR = "tag:yaml.org,2002:str"
 _MAP = "tag:yaml.org,2002:map"
 _SEQ = "tag:yaml.org,2002:seq"
+_SCALAR = yaml.ScalarNode
 
 
 def _construct_plain(loader: Any, root: yaml.Node) -> Any:
     """The value of a node tree of plain data (strings, numbers, booleans, nulls, lists, mappings
     with scalar keys), built as SafeLoader builds it, by the same scalar constructors, without its
     generator machinery: a third of loading a job spec. Anything else raises _NotPlain, and
-    PyYAML's constructor builds the document (and says what is wrong with it)."""
-    built: dict[int, Any] = {}       # an alias is the same node twice: the same value, as PyYAML gives
-    building: set[int] = set()
+    PyYAML's constructor builds the document (and says what is wrong with it).
 
-    def value(node: yaml.Node) -> Any:
-        known = built.get(id(node), built)
-        if known is not built:
-            return known
-        if isinstance(node, yaml.ScalarNode):
-            make = _PLAIN_SCALARS.get(node.tag)
-            if make is None:
-                raise _NotPlain(node.tag)
-            return make(loader, node)
-        if id(node) in building:
-            raise _NotPlain("a recursive alias")
-        building.add(id(node))
-        if isinstance(node, yaml.SequenceNode) and node.tag == _SEQ:
-            out: Any = [value(item) for item in node.value]
-        elif isinstance(node, yaml.MappingNode) and node.tag == _MAP:
-            out = {}
-            for key_node, value_node in node.value:
-                if not isinstance(key_node, yaml.ScalarNode) or key_node.tag not in _PLAIN_SCALARS:
-                    raise _NotPlain("a key that is not a plain scalar (or a merge key)")
-                out[value(key_node)] = value(value_node)
-        else:
+    The bounds are kept while building, so nothing walks the result again: an alias is built again
+    where it is used (a copy, which is what the bound counts anyway), so the result is a tree and no
+    container is reached twice; a recursive alias meets the depth bound, as check_depth refuses it."""
+    remaining = MAX_NODES - 1      # the root; each container counts its items, keys aside as check_depth does
+    scalars = _PLAIN_SCALARS
+
+    def scalar(node: yaml.ScalarNode) -> Any:
+        make = scalars.get(node.tag)
+        if make is None:
             raise _NotPlain(node.tag)
-        built[id(node)] = out
-        return out
+        return make(loader, node)
 
-    return value(root)
+    def value(node: yaml.Node, depth: int) -> Any:
+        # Text, the commonest value and key, is taken in the loops below without a call.
+        nonlocal remaining
+        kind = node.__class__
+        if kind is _SCALAR:
+            return scalar(node)
+        if depth > MAX_DEPTH:
+            raise DataLimitError(f"nested more than {MAX_DEPTH} levels deep")
+        items = node.value
+        remaining -= len(items)
+        if remaining < 0:
+            raise DataLimitError(f"more than {MAX_NODES} values once YAML aliases are expanded")
+        if kind is yaml.SequenceNode and node.tag == _SEQ:
+            return [item.value if item.__class__ is _SCALAR and item.tag == _STR else value(item, depth + 1)
+                    for item in items]
+        if kind is yaml.MappingNode and node.tag == _MAP:
+            out = {}
+            for key_node, value_node in items:
+                if key_node.__class__ is not _SCALAR or key_node.tag not in scalars:
+                    raise _NotPlain("a key that is not a plain scalar (or a merge key)")
+                key = key_node.value if key_node.tag == _STR else scalar(key_node)
+                if value_node.__class__ is _SCALAR and value_node.tag == _STR:
+                    out[key] = value_node.value
+                else:
+                    out[key] = value(value_node, depth + 1)
+            return out
+        raise _NotPlain(node.tag)
+
+    return value(root, 1)
+
+
+def plain_copy(value: Any) -> Any:
+    """A copy of a document's lists and dicts (every other value of plain data is immutable): a
+    tree, in which no container is reached twice. Only for documents check_depth accepted, so the
+    recursion stays within MAX_DEPTH and the copies of aliases within MAX_NODES."""
+    if isinstance(value, dict):
+        return {k: plain_copy(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [plain_copy(v) for v in value]
+    return value
 
 
 def check_depth(doc: Any, limit: int = MAX_DEPTH, max_nodes: int = MAX_NODES) -> None:
@@ -182,7 +210,7 @@ def check_depth(doc: Any, limit: int = MAX_DEPTH, max_nodes: int = MAX_NODES) ->
 
 
 def load_yaml(text: str) -> Any:
-    """yaml.safe_load within the bounds; YAML syntax errors stay yaml.YAMLError."""
+    """yaml.safe_load within the bounds, as a tree (see above); YAML syntax errors stay yaml.YAMLError."""
     return load_yaml_with_positions(text)[0]
 
 
@@ -265,14 +293,15 @@ def _load_with(loader_class: Any, text: str) -> tuple[Any, Positions]:
         doc = None
         if node is not None:
             try:
-                doc = _construct_plain(loader, node)
+                doc = _construct_plain(loader, node)     # within the bounds, and a tree
             except _NotPlain:
                 doc = loader.construct_document(node)
+                check_depth(doc)
+                doc = plain_copy(doc)                   # PyYAML shares an alias's value
     except RecursionError:
         raise DataLimitError(f"nested more than {MAX_DEPTH} levels deep") from None
     finally:
         loader.dispose()
-    check_depth(doc)
     return doc, Positions(node)
 
 

@@ -69,14 +69,50 @@ def test_yaml_of_every_kind_loads_as_pyyaml_loads_it(text):
     assert typed(load_yaml(text)) == expected
 
 
-def test_an_alias_is_the_same_value_twice_as_pyyaml_gives_it():
-    doc = load_yaml("a: &x [1, 2]\nb: *x\n")
-    assert doc["a"] is doc["b"]
+@pytest.mark.parametrize("text", [
+    "a: &x [1, {k: [2]}]\nb: *x\nc: {d: *x}\n",                               # built by the plain constructor
+    "a: &x [1, {k: [2]}]\nb: *x\nc: {d: *x}\nm: &m {p: 1}\nn: {<<: *m}\n",    # by PyYAML's (a merge key)
+], ids=["plain", "pyyaml"])
+def test_an_alias_is_an_equal_copy_at_each_place_so_the_document_is_a_tree(text):
+    doc = load_yaml(text)
+    assert doc["a"] == doc["b"] == doc["c"]["d"] == [1, {"k": [2]}]
+    containers = []
+
+    def walk(value):
+        if isinstance(value, (dict, list)):
+            containers.append(value)
+            for child in value.values() if isinstance(value, dict) else value:
+                walk(child)
+
+    walk(doc)
+    assert len({id(c) for c in containers}) == len(containers)
+    doc["b"][1]["k"].append(3)
+    assert doc["a"] == [1, {"k": [2]}]
 
 
-def test_a_recursive_alias_is_left_to_pyyaml_and_refused_by_the_bounds():
-    with pytest.raises(DataLimitError):
+def test_a_recursive_alias_is_refused_by_the_depth_bound():
+    with pytest.raises(DataLimitError, match="nested more than 64 levels deep"):
         load_yaml("a: &x [1, *x]\n")
+
+
+@pytest.mark.parametrize("extra", ["", "m: &m {p: 1}\nn: {<<: *m}\n"], ids=["plain", "pyyaml"])
+def test_an_alias_bomb_is_refused_while_it_is_built(extra):
+    bomb = "a: &a [x, x, x, x, x, x, x, x, x, x]\n" + "".join(
+        f"{chr(98 + i)}: &{chr(98 + i)} [{', '.join(['*' + chr(97 + i)] * 10)}]\n" for i in range(6))
+    with pytest.raises(DataLimitError, match="more than 1000000 values"):
+        load_yaml(bomb + extra)
+
+
+@pytest.mark.parametrize("depth, refused", [(64, False), (65, True)])
+def test_the_depth_bound_is_the_same_as_check_depth(depth, refused):
+    text = "[" * depth + "1" + "]" * depth
+    if refused:
+        with pytest.raises(DataLimitError, match="nested more than 64"):
+            load_yaml(text)
+        with pytest.raises(DataLimitError):
+            bounded_data.check_depth(yaml.safe_load(text))
+    else:
+        bounded_data.check_depth(load_yaml(text))
 
 
 def test_every_example_job_spec_loads_as_pyyaml_loads_it():
