@@ -321,10 +321,15 @@ def parse_response(data: bytes | str, profile: Profile | str | None = None, requ
 
 
 def parse_response_fields(fields: list[str], profile: Profile | str | None = None,
-                          request: m.Request | None = None, plain: bool | None = None) -> m.Response:
-    """:func:`parse_response` on a frame already split; ``plain`` as for :func:`parse_request_fields`."""
+                          request: m.Request | None = None, plain: bool | None = None, *,
+                          cmd: int | None = None, status: int | None = None) -> m.Response:
+    """:func:`parse_response` on a frame already split; ``plain`` as for :func:`parse_request_fields`.
+    ``cmd`` and ``status``: the first two fields as integers when the caller already read them
+    (``numbers.first_int`` of each, as the checker does for every frame), so they are not read twice;
+    None: read here (a field that is not an integer is then reported as always)."""
     prof = get_profile(profile)
-    cmd = _first_field(fields)
+    if cmd is None:
+        cmd = _first_field(fields)
     spec = cat.COMMANDS.get(cmd)
     if spec is None:
         return m.OtherResponse(cmd, tuple(f.strip() for f in fields[1:]))
@@ -333,10 +338,11 @@ def parse_response_fields(fields: list[str], profile: Profile | str | None = Non
         return spec.response(**attrs)
     if len(fields) < 2:
         raise MalformedFrame(f"{cmd} response has no status field", cmd, 1)
-    try:
-        status = parse_int(fields[1])
-    except NumberFormatError as exc:
-        raise MalformedFrame(f"{cmd} response: status: {exc}", cmd, 1) from None
+    if status is None:
+        try:
+            status = parse_int(fields[1])
+        except NumberFormatError as exc:
+            raise MalformedFrame(f"{cmd} response: status: {exc}", cmd, 1) from None
     if status not in spec.success:
         return m.ErrorReply(cmd, status, tuple(f.strip() for f in fields[2:]))
     if not spec.modelled:

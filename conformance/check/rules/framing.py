@@ -163,7 +163,8 @@ def parse_response(ctx: RuleContext, ex: Exchange) -> None:
     rec = ex.resp
     spec = cat.COMMANDS.get(ex.resp_cmd)
     try:
-        ex.response = codec.parse_response_fields(ex.resp_fields, ctx.profile, ex.request, ex.resp_plain)
+        ex.response = codec.parse_response_fields(ex.resp_fields, ctx.profile, ex.request, ex.resp_plain,
+                                                  cmd=ex.resp_cmd, status=ex.status)   # read once, in answer()
     except codec.FrameError as exc:
         text = str(exc)
         if ex.claimed & {"IDX-007", "IDX-008", "IDX-010"}:
