@@ -107,8 +107,11 @@ INDEX_OUT_OF_RANGE = 3098
 UNKNOWN_OPTION = 3097
 
 
+_SUCCESS_CODES = frozenset(code for r in SUCCESS_RANGES for code in r)   # one lookup per response
+
+
 def in_success_range(code: int) -> bool:
-    return any(code in r for r in SUCCESS_RANGES)
+    return code in _SUCCESS_CODES
 
 
 def meaning(code: int) -> str:
