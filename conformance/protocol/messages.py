@@ -303,10 +303,12 @@ Response = Union[
 
 
 def command_of(message: Request | Response) -> int:
-    """The command code of any request or response."""
-    cmd = getattr(message, "cmd", None)
+    """The command code of any request or response: its class's ``CMD``, or its ``cmd`` field for the
+    classes one family of commands shares (a class has one or the other, never both). The class is
+    asked first: one lookup instead of two for most messages (the checker asks several times per frame)."""
+    cmd = getattr(type(message), "CMD", None)
     if cmd is None:
-        cmd = type(message).CMD  # type: ignore[union-attr]
+        cmd = message.cmd  # type: ignore[union-attr]
     return int(cmd)
 
 

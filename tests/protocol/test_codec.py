@@ -320,3 +320,15 @@ def test_the_fast_path_is_taken_for_plain_frames(monkeypatch):
     finally:
         codec.PLAIN_FAST_PATH = True
     assert len(calls) >= 8
+
+
+def test_every_message_class_names_its_command_once():
+    # command_of asks the class's CMD first: a class holding a cmd field as well would be misread.
+    import dataclasses
+    classes = [c for c in vars(m).values() if isinstance(c, type) and dataclasses.is_dataclass(c)]
+    with_code = [c for c in classes if hasattr(c, "CMD") or "cmd" in {f.name for f in dataclasses.fields(c)}]
+    assert len(with_code) > 30
+    for cls in with_code:
+        has_field = "cmd" in {f.name for f in dataclasses.fields(cls)}
+        assert hasattr(cls, "CMD") != has_field, cls
+    assert m.command_of(m.GetVizPlanData(3)) == 210 and m.command_of(m.ErrorReply(102, 1003)) == 102
