@@ -22,6 +22,10 @@ _WHITESPACE = re.compile(r"\s")    # a cheap test before FRM-008 looks field by 
 
 _INTEGER_WORDS = ("is not an integer", "negative count")
 
+# Rules every frame, request or response gives something to judge (marked once: ctx.judged_all).
+_FRAME_RULES = frozenset({"FRM-001", "FRM-008", "FRM-002"})
+_COMMAND_RULES = frozenset({"FRM-007", "FRM-005"})     # a request whose command code is an integer
+
 
 def read_frame(rec: FrameRecord) -> tuple[list[str], int | None, bool]:
     """The frame's fields read tolerantly (its terminator and any other control character removed),
@@ -43,9 +47,7 @@ def read_frame(rec: FrameRecord) -> tuple[list[str], int | None, bool]:
 def judge_frame(ctx: RuleContext, rec: FrameRecord, fields: list[str], cmd: int | None, clean: bool) -> bool:
     """FRM-001, FRM-008 and FRM-002's field syntax of a frame :func:`read_frame` read; returns whether
     every field is a plain decimal number (the codec then reads it on its fast path)."""
-    ctx.judged("FRM-001")
-    ctx.judged("FRM-008")
-    ctx.judged("FRM-002")
+    ctx.judged_all(_FRAME_RULES)
     if clean:
         return True
     data: bytes = rec.data
@@ -108,8 +110,7 @@ def on_request(ctx: RuleContext, ex: Exchange, pending: deque[Exchange]) -> None
                    f"connection {ex.conn}", show_frame(rec.data), exchange=ex)
     if ex.cmd is None:
         return   # FRM-002 said it: a first field that is not an integer (the echo is 0)
-    ctx.judged("FRM-007")
-    ctx.judged("FRM-005")
+    ctx.judged_all(_COMMAND_RULES)
     parsed = ctx.state("framing", _FramingState).parsed
     ex.request = parsed.get(rec.data)   # the same bytes (a whole frame, not cut) read to the same fields
     if ex.request is not None:

@@ -14,6 +14,11 @@ from ...trace.records import ConnectionRecord, FrameRecord, TraceProblem, TraceR
 from ..context import RuleContext
 
 
+# TRC-002 and TRC-005 judge every frame, TRC-004 every frame on a connection (ctx.judged_all).
+_FRAME_RULES = frozenset({"TRC-002", "TRC-005"})
+_TIMED_RULES = frozenset({"TRC-004"})
+
+
 @dataclass
 class _TraceState:
     last_sequence: dict[str, int] = field(default_factory=dict)   # per channel (TRC-002)
@@ -29,9 +34,11 @@ def on_record(ctx: RuleContext, record: TraceRecord) -> None:
     """A record that is not a frame (frames: :func:`on_frame`)."""
     st = _state(ctx)
     st.last_record = record
+    ctx.judged("TRC-002")
     _sequence(ctx, st, record)
     conn = getattr(record, "conn", None)
     if isinstance(record, ConnectionRecord) and conn is not None:
+        ctx.judged("TRC-004")
         _log_time(ctx, st, record, conn)
 
 
@@ -40,16 +47,18 @@ def on_frame(ctx: RuleContext, rec: FrameRecord, fields: list[str], cmd: int | N
     them too)."""
     st = _state(ctx)
     st.last_record = rec
+    ctx.judged_all(_FRAME_RULES)
     _sequence(ctx, st, rec)
     if rec.conn is not None:
+        ctx.judged_all(_TIMED_RULES)
         _log_time(ctx, st, rec, rec.conn)
     _annotation(ctx, rec, fields, cmd)
 
 
 def _sequence(ctx: RuleContext, st: _TraceState, record: TraceRecord) -> None:
     # TRC-002: per channel, starting at 1, increasing by 1 (a gap means lost frames).
+    # (the caller marks TRC-002 judged)
     channel, sequence = record.channel, record.sequence
-    ctx.judged("TRC-002")
     previous = st.last_sequence.get(channel, 0)
     if sequence != previous + 1:
         what = "lost frames" if sequence > previous + 1 else "a repeated or reordered sequence number"
@@ -59,8 +68,8 @@ def _sequence(ctx: RuleContext, st: _TraceState, record: TraceRecord) -> None:
 
 
 def _log_time(ctx: RuleContext, st: _TraceState, record: FrameRecord | ConnectionRecord, conn: int) -> None:
-    # TRC-004: log times do not go backwards within a connection (ties are fine).
-    ctx.judged("TRC-004")
+    # TRC-004: log times do not go backwards within a connection (ties are fine). The caller marks
+    # it judged.
     previous = st.last_time.get(conn)
     if previous is not None and record.log_time < previous:
         ctx.report("TRC-004", record, f"log time >= {previous} on connection {conn}",
@@ -75,7 +84,7 @@ def _annotation(ctx: RuleContext, rec: FrameRecord, fields: list[str], first: in
     # TRC-005: cmd / status annotations agree with the text parsed as §1 allows. ``fields`` are the
     # text without its control characters, as frame_annotation reads it, ``first`` its first field
     # as an integer (fields_annotation's cmd); a frame that is not ASCII has neither annotation.
-    ctx.judged("TRC-005")
+    # The caller marks TRC-005 judged.
     if rec.data.isascii():
         cmd, status = first, status_annotation(fields, rec.direction, first)
     else:
