@@ -76,7 +76,7 @@ def on_response_shape(ctx: RuleContext, ex: Exchange) -> None:
     if ex.resp_cmd in (106, 206):
         ctx.judged("IDX-007")
         entries = fields[2:]
-        bad = [e for e in entries if is_int_text(e) and not (parse_int(e) == -1 or 0 <= parse_int(e) <= 999)]
+        bad = _bad_do_entries(entries)
         if len(entries) != cat.DO_LIST_LEN or bad:
             why = f"{len(entries)} entries" if len(entries) != cat.DO_LIST_LEN else f"entries {bad[:5]}"
             ctx.report("IDX-007", rec, "exactly 64 DO entries, each -1 or 0-999", f"{why}: {show_frame(rec.data)}",
@@ -95,6 +95,18 @@ def on_response_shape(ctx: RuleContext, ex: Exchange) -> None:
         else:
             has_plan = len(fields) - 13 >= PLAN
         _vision_move_tail(ctx, ex, fields[13:], has_plan)
+
+
+# Every entry a DO list may hold, written plainly: a list of only these has no bad entry, known
+# with one set test instead of reading 64 numbers (other spellings, "+5" or "007", are read).
+_PLAIN_DO_ENTRIES = frozenset(str(value) for value in range(-1, 1000))
+
+
+def _bad_do_entries(entries: list[str]) -> list[str]:
+    """The integer entries outside -1 and 0-999 (IDX-007; an entry that is no integer is FRM-002's)."""
+    if _PLAIN_DO_ENTRIES.issuperset(entries):
+        return []
+    return [e for e in entries if is_int_text(e) and not (parse_int(e) == -1 or 0 <= parse_int(e) <= 999)]
 
 
 def _vision_move_tail(ctx: RuleContext, ex: Exchange, tail: list[str], has_plan: bool) -> None:
