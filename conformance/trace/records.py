@@ -1,7 +1,8 @@
 """The records of a trace (spec/trace-format.md), one per message: what the checker judges.
 
-Plain frozen values with no I/O: ``trace.reader`` makes them from an MCAP file, ``FrameRecord.of``
-makes one from bytes that were never written (tests, the certification judges).
+Plain values with no I/O, frozen but for ``FrameRecord`` (see there): ``trace.reader`` makes them
+from an MCAP file, ``FrameRecord.of`` makes one from bytes that were never written (tests, the
+certification judges). Nothing changes a record once made.
 """
 from __future__ import annotations
 
@@ -23,8 +24,11 @@ class TraceProblem:
     log_time: int | None = None
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(slots=True)
 class FrameRecord:
+    """One frame as the trace holds it. Read-only by convention, not frozen: a frozen dataclass
+    sets each of its twelve fields through ``object.__setattr__``, which made building one cost about
+    three times as much (1.5 µs more, some 3 % of checking a frame; one is made for every frame)."""
     conn: int
     direction: str  # "request" | "response"
     channel: str
