@@ -441,12 +441,8 @@ def _loads(data: bytes) -> Any:
         body = orjson.loads(data)
     except orjson.JSONDecodeError:
         return json.loads(data.decode("utf-8"))
-    if type(body) is dict:
-        for value in body.values():
-            if type(value) not in _FLAT:
-                break
-        else:
-            return body
+    if type(body) is dict and _FLAT.issuperset(map(type, body.values())):
+        return body
     return json.loads(data.decode("utf-8"))
 
 
