@@ -70,7 +70,8 @@ def on_response_shape(ctx: RuleContext, ex: Exchange) -> None:
         return
     spec = cat.COMMANDS.get(ex.resp_cmd)
     fields = ex.resp_fields if ex.resp_plain else [f.strip() for f in ex.resp_fields]   # plain: no space
-    if spec is None or len(fields) < 2 or not is_int_text(fields[1]) or parse_int(fields[1]) not in spec.success:
+    # ex.status: the status field as an integer, None when it is none (read once, in Exchange.answer).
+    if spec is None or len(fields) < 2 or ex.status not in spec.success:
         return
     rec = ex.resp
     if ex.resp_cmd in (106, 206):
