@@ -32,6 +32,7 @@ from ..vision.state import (
 )
 
 MAX_TRACKED_PROJECTS = 200     # valid IDs are 1-99; a hostile trace must not grow this without bound
+_VIZ_PATH_FAMILIES = frozenset({"viz_path", "viz_plan"})   # Mech-Viz fetches that make 206 answerable
 
 
 def force(machine: StateMachine, event: Enum) -> None:
@@ -172,7 +173,7 @@ class ObservedVision:
         elif cmd in (203, 204) and not error:
             force(self.viz.machine, VizEvent.SET_BRANCH if cmd == 203 else VizEvent.SET_INDEX)
         elif cmd in cat.VIZ_FETCHES:
-            self._fetch_reply(self.viz, cmd, response, VizEvent, frozenset({"viz_path", "viz_plan"}))
+            self._fetch_reply(self.viz, cmd, response, VizEvent, _VIZ_PATH_FAMILIES)
         elif cmd == 701:
             self._calibration(request, response)
 
