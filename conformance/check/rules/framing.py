@@ -25,6 +25,7 @@ _INTEGER_WORDS = ("is not an integer", "negative count")
 # Rules every frame, request or response gives something to judge (marked once: ctx.judged_all).
 _FRAME_RULES = frozenset({"FRM-001", "FRM-008", "FRM-002"})
 _COMMAND_RULES = frozenset({"FRM-007", "FRM-005"})     # a request whose command code is an integer
+_ECHO_RULES = frozenset({"FRM-003", "FRM-004"})         # a response to a request with an integer command
 
 
 def read_frame(rec: FrameRecord) -> tuple[list[str], int | None, bool]:
@@ -149,10 +150,10 @@ def unanswered(ctx: RuleContext, ex: Exchange, why: str) -> None:
 
 def on_response(ctx: RuleContext, ex: Exchange) -> bool:
     """FRM-003 (pairing) and FRM-004 (echo). False when the echo is wrong."""
-    ctx.judged("FRM-003")
     if ex.cmd is None:
-        return ex.resp_cmd is not None   # not judged: the echo of a garbage request is 0
-    ctx.judged("FRM-004")
+        ctx.judged("FRM-003")
+        return ex.resp_cmd is not None   # FRM-004 not judged: the echo of a garbage request is 0
+    ctx.judged_all(_ECHO_RULES)
     if ex.resp_cmd is not None and ex.resp_cmd != ex.cmd:
         ctx.report("FRM-004", ex.resp, f"a response echoing {ex.cmd}", show_frame(ex.resp.data), exchange=ex)
         return False
