@@ -86,3 +86,43 @@ def test_the_comparison_sees_findings_and_both_paths():
         patch.setattr(framing, "is_plain_frame", lambda data: calls.append(data) or real(data))
         _findings(conversation, "2.2")
     assert calls
+
+
+_EDGES = st.sampled_from([360.0, -360.0, 360.0000001, -360.0000001, 361.0, -361.0, 1e308, float("nan"), float("inf")])
+_POSE_VALUES = st.one_of(st.floats(-400, 400), st.floats(-400, 400), _EDGES, st.floats())
+# Six values in range with one of them at or past an edge (where a wrong comparison shows), or any.
+_ONE_AT_AN_EDGE = st.tuples(st.lists(st.floats(-360, 360), min_size=6, max_size=6), st.integers(0, 5), _EDGES).map(
+    lambda t: (*t[0][:t[1]], t[2], *t[0][t[1] + 1:]))
+_POSES = st.one_of(_ONE_AT_AN_EDGE, st.lists(_POSE_VALUES, max_size=13).map(tuple))
+
+
+@settings(max_examples=400, deadline=None)
+@given(st.sampled_from(["tcp", "joints"]), _POSES)
+def test_the_range_test_of_a_pose_says_what_the_exact_one_says(kind, pose):
+    # VAL-001's quick test (_within) of a part: "fine" only where the exact reading finds nothing,
+    # and the same verdict wherever the values' sum cannot overflow.
+    from arcsmm.conformance.check.rules import values
+    quick = values._within(kind, pose)
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(values, "_within", lambda kind, pose: False)     # the exact reading only
+        exact = values._range_problem([(kind, pose)]) is None
+    assert exact or not quick
+    if all(abs(v) < 1e300 for v in pose if v == v):
+        assert quick == exact
+
+
+def test_the_range_test_of_a_pose_at_every_edge():
+    # Each position of a six-value pose (the quick test compares them one by one) at each edge.
+    from arcsmm.conformance.check.rules import values
+    edges = [360.0, -360.0, 360.0000001, -360.0000001, 361.0, -361.0, 1e308, float("nan"), float("inf")]
+    seen = set()
+    for kind in ("tcp", "joints"):
+        for position in range(6):
+            for edge in edges:
+                pose = tuple(edge if i == position else 10.0 for i in range(6))
+                with pytest.MonkeyPatch.context() as patch:
+                    patch.setattr(values, "_within", lambda kind, pose: False)
+                    exact = values._range_problem([(kind, pose)]) is None
+                assert values._within(kind, pose) == exact, (kind, pose)
+                seen.add(exact)
+    assert seen == {True, False}

@@ -80,6 +80,14 @@ def _within(kind: str, values: Sequence[float]) -> bool:
         return True
     if not math.isfinite(sum(values)):
         return False
+    if len(values) == 6:
+        # A pose of six, the common part (20 per batch): its angles compared one by one, without a
+        # slice and two calls (every value is finite here: the comparisons say what min / max would).
+        lim = ANGLE_LIMIT
+        if kind == "joints" and not (-lim <= values[0] <= lim and -lim <= values[1] <= lim
+                                     and -lim <= values[2] <= lim):
+            return False
+        return -lim <= values[3] <= lim and -lim <= values[4] <= lim and -lim <= values[5] <= lim
     angles = values if kind == "joints" else values[3:6]
     return not angles or (-ANGLE_LIMIT <= min(angles) and max(angles) <= ANGLE_LIMIT)
 
