@@ -16,7 +16,7 @@ from ..context import RuleContext
 
 # TRC-002 and TRC-005 judge every frame, TRC-004 every frame on a connection (ctx.judged_all).
 _FRAME_RULES = frozenset({"TRC-002", "TRC-005"})
-_TIMED_RULES = frozenset({"TRC-004"})
+_CONNECTED_FRAME_RULES = _FRAME_RULES | {"TRC-004"}
 
 
 @dataclass
@@ -40,6 +40,8 @@ def on_record(ctx: RuleContext, record: TraceRecord) -> None:
     if isinstance(record, ConnectionRecord) and conn is not None:
         ctx.judged("TRC-004")
         _log_time(ctx, st, record, conn)
+        if record.event != "open":
+            st.last_time.pop(conn, None)   # connection numbers are unique; keep memory flat
 
 
 def on_frame(ctx: RuleContext, rec: FrameRecord, fields: list[str], cmd: int | None) -> None:
@@ -47,10 +49,9 @@ def on_frame(ctx: RuleContext, rec: FrameRecord, fields: list[str], cmd: int | N
     them too)."""
     st = _state(ctx)
     st.last_record = rec
-    ctx.judged_all(_FRAME_RULES)
+    ctx.judged_all(_FRAME_RULES if rec.conn is None else _CONNECTED_FRAME_RULES)
     _sequence(ctx, st, rec)
     if rec.conn is not None:
-        ctx.judged_all(_TIMED_RULES)
         _log_time(ctx, st, rec, rec.conn)
     _annotation(ctx, rec, fields, cmd)
 
@@ -76,8 +77,6 @@ def _log_time(ctx: RuleContext, st: _TraceState, record: FrameRecord | Connectio
                    f"log time {record.log_time} ({(previous - record.log_time) / 1e6:.3f} ms earlier)",
                    side="trace")
     st.last_time[conn] = max(record.log_time, previous or record.log_time)
-    if isinstance(record, ConnectionRecord) and record.event != "open":
-        st.last_time.pop(conn, None)   # connection numbers are unique; keep memory flat
 
 
 def _annotation(ctx: RuleContext, rec: FrameRecord, fields: list[str], first: int | None) -> None:
@@ -89,7 +88,7 @@ def _annotation(ctx: RuleContext, rec: FrameRecord, fields: list[str], first: in
         cmd, status = first, status_annotation(fields, rec.direction, first)
     else:
         cmd, status = None, None
-    if (rec.cmd, rec.status) != (cmd, status):
+    if rec.cmd != cmd or rec.status != status:
         ctx.report("TRC-005", rec, f"cmd={_null(cmd)} status={_null(status)}",
                    f"cmd={_null(rec.cmd)} status={_null(rec.status)} for {rec.data!r}", side="trace")
 
