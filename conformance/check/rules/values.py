@@ -21,6 +21,11 @@ VAL003_MM = 0.01
 VAL003_DEG = 0.001
 
 
+# The requests that carry a pose (every other one has nothing for VAL-001..003: _request_parts gives
+# no part and on_request's pose-type tests do not apply).
+_POSED_REQUESTS = (m.StartVision, m.StartViz, m.AutoCalibrate)
+
+
 # ------------------------------------------------------------------------------ helpers
 def _request_parts(r: m.Request) -> list[tuple[str, tuple[float, ...]]]:
     if isinstance(r, m.StartVision):
@@ -95,6 +100,8 @@ def _within(kind: str, values: Sequence[float]) -> bool:
 # ------------------------------------------------------------------------------- requests
 def on_request(ctx: RuleContext, ex: Exchange) -> None:
     request, rec = ex.request, ex.req
+    if not isinstance(request, _POSED_REQUESTS):
+        return          # most requests (every fetch): no pose, asked once instead of four times
     parts = _request_parts(request)
     if parts:
         ctx.judged("VAL-001")
