@@ -21,6 +21,7 @@ from ..protocol.framing import FrameSplitter
 from ..net.server import LiveTraceSink, format_address
 from ..net.tcp_service import (
     FRAMES_PER_TURN,
+    PausedReading,
     ServiceThread,
     TcpService,
     no_delay,
@@ -184,7 +185,7 @@ class _Relay:
         log.info("conn %d: %s", self.conn, ending)
 
 
-class _Side(asyncio.Protocol):
+class _Side(PausedReading, asyncio.Protocol):
     """One socket of a relayed connection: what it reads goes to ``other``'s socket first, then into
     the trace as ``direction`` frames.
 
@@ -205,7 +206,6 @@ class _Side(asyncio.Protocol):
         self._turn: asyncio.Handle | None = None
         self._held = direction == "request"   # the robot is not read until upstream is connected
         self._backlogged = False
-        self._paused = False
         self._sock: Any = None
 
     # ------------------------------------------------------------------ protocol callbacks
@@ -318,19 +318,10 @@ class _Side(asyncio.Protocol):
         if self._turn is None:
             self._turn = asyncio.get_running_loop().call_soon(self._pass_turn)
 
-    def pause(self) -> None:
-        if not self._paused and self.transport is not None:
-            self._paused = True
-            with contextlib.suppress(Exception):
-                self.transport.pause_reading()
-
     def _resume(self) -> None:
         """Read again once nothing holds it: upstream connected, no backlog, no turn waiting."""
-        if (self._paused and not self._held and not self._backlogged and not self._rest and not self.eof
-                and not self.relay.ended):
-            self._paused = False
-            with contextlib.suppress(Exception):
-                self.transport.resume_reading()
+        if not self._held and not self._backlogged and not self._rest and not self.eof and not self.relay.ended:
+            self._resume_reading()
 
 
 # A read this short is counted for frame ends in one call; a longer one is cut a turn at a time.

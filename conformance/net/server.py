@@ -24,6 +24,7 @@ from ..protocol.codec import Framer, Oversized
 from ..protocol.framing import FrameSink
 from .tcp_service import (
     FRAMES_PER_TURN,
+    PausedReading,
     READ_CHUNK,
     ServiceThread,
     TcpService,
@@ -123,7 +124,7 @@ class VisionServer(TcpService):
             return f"{echo},3006\r".encode("ascii")
 
 
-class _Connection(asyncio.BufferedProtocol):
+class _Connection(PausedReading, asyncio.BufferedProtocol):
     """One client of a :class:`VisionServer`: reads at most ``READ_CHUNK`` bytes at a time, answers
     their complete frames in order, ``FRAMES_PER_TURN`` per loop turn (the socket is not read while
     a read's later turns wait: every other ready connection goes first), and ends once, by
@@ -146,7 +147,6 @@ class _Connection(asyncio.BufferedProtocol):
         self._next = 0
         self._read = 0                 # its length, counted in bytes_received once answered
         self._turn: asyncio.Handle | None = None
-        self._paused = False
         self._sock: Any = None
         self._idle: asyncio.TimerHandle | None = None    # the idle timeout's timer, when there is one
         self._idle_clock: Callable[[], float] = float
@@ -251,20 +251,13 @@ class _Connection(asyncio.BufferedProtocol):
             self._resume()
         else:
             self._next = stop
-            self._pause()
+            self.pause()
             self._turn = asyncio.get_running_loop().call_soon(self._answer_turn)
 
-    def _pause(self) -> None:
-        if not self._paused and self.transport is not None:
-            self._paused = True
-            with contextlib.suppress(Exception):
-                self.transport.pause_reading()
-
     def _resume(self) -> None:
-        if self._paused and not self._frames and not self.ended and self.transport is not None:
-            self._paused = False
-            with contextlib.suppress(Exception):
-                self.transport.resume_reading()
+        """Read again once the last read is answered (and the connection goes on)."""
+        if not self._frames and not self.ended:
+            self._resume_reading()
 
     def _check_idle(self) -> None:
         self._idle = None

@@ -83,6 +83,28 @@ def reset_transport(transport: asyncio.BaseTransport) -> None:
         transport.abort()  # type: ignore[attr-defined]
 
 
+class PausedReading:
+    """For an asyncio protocol with a ``transport``: reading paused and resumed at most once each
+    (``_paused`` says which), whatever the transport does meanwhile (one closing raises, and then
+    there is nothing to pause or resume). The server and the recording proxy pause a connection
+    while a read waits for its turns or its peer's backlog; each says when it may read again."""
+
+    transport: Any = None
+    _paused = False
+
+    def pause(self) -> None:
+        if not self._paused and self.transport is not None:
+            self._paused = True
+            with contextlib.suppress(Exception):
+                self.transport.pause_reading()
+
+    def _resume_reading(self) -> None:
+        if self._paused and self.transport is not None:
+            self._paused = False
+            with contextlib.suppress(Exception):
+                self.transport.resume_reading()
+
+
 def reset_pending(sock: Any) -> bool:
     """True when ``sock`` (a transport's ``socket`` extra) was reset or failed meanwhile. A protocol
     that paused reading to finish a read in turns asks this between turns: a paused socket is not
