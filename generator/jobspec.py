@@ -301,7 +301,7 @@ def _validated(doc: Any, positions: Positions | None, source: str | None) -> Job
     if not isinstance(doc, dict):
         raise JobSpecError.about(f"must be a mapping of keys, got {type_name(doc)}", source)
     doc = _normalise(doc)
-    problems = [] if _is_json_data(doc) else list(_plain_data_problems(doc, ()))
+    problems = list(_plain_data_problems(doc, ()))
     if not any(p.message.startswith("keys must be text") for p in problems):   # the schema needs text keys
         problems += schema_problems(_job_validator(), doc, positions, skip=[p.path for p in problems])
         problems += _python_problems(doc, {p.path for p in problems})
@@ -365,59 +365,44 @@ def _normalise(doc: dict) -> dict:
     return doc
 
 
-def _is_json_data(value: Any) -> bool:
-    """Whether _plain_data_problems finds nothing, answered without a path per value (the answer
-    for nearly every spec). Exact types: a subclass is left to _plain_data_problems to judge."""
-    kind = type(value)
-    if kind is dict:
-        for key, item in value.items():
-            if type(key) is not str or not _is_json_data(item):
-                return False
-        return True
-    if kind is list:
-        for item in value:
-            if not _is_json_data(item):
-                return False
-        return True
-    if kind is str:
-        return value.isascii() or _is_unicode_text(value)
-    if kind is float:
-        return math.isfinite(value)
-    return value is None or kind is int or kind is bool
-
-
-def _is_unicode_text(value: str) -> bool:
-    try:
-        value.encode("utf-8")
-    except UnicodeEncodeError:
-        return False
-    return True
-
-
 def _plain_data_problems(value: Any, path: tuple) -> Iterator[Problem]:
     """Only JSON data: string keys, finite numbers, UTF-8-encodable strings (JSON Schema cannot say
-    this: JSON has neither NaN nor other keys)."""
+    this: JSON has neither NaN nor other keys). A scalar inside a container is judged in the loop and
+    its path made only for a problem: a spec is mostly scalars, and nearly every spec has none."""
     if isinstance(value, dict):
-        for k, v in value.items():
-            if not isinstance(k, str):
-                yield Problem(path + (str(k),), f"keys must be text, got {type_name(k)}")
-            else:
-                yield from _plain_data_problems(v, path + (k,))
+        items: Any = value.items()
     elif isinstance(value, list):
-        for i, v in enumerate(value):
-            yield from _plain_data_problems(v, path + (i,))
-    elif isinstance(value, float):
-        if not math.isfinite(value):
-            yield Problem(path, "must be a finite number")
-    elif isinstance(value, str):
-        try:
-            value.encode("utf-8")
-        except UnicodeEncodeError:
-            yield Problem(path, "contains characters that are not valid Unicode text")
-    elif value is None or isinstance(value, (bool, int)):
-        pass
+        items = enumerate(value)
     else:
-        yield Problem(path, f"unsupported value of type {type_name(value)}")
+        problem = _scalar_problem(value)
+        if problem is not None:
+            yield Problem(path, problem)
+        return
+    keyed = isinstance(value, dict)
+    for k, v in items:
+        if keyed and not isinstance(k, str):
+            yield Problem(path + (str(k),), f"keys must be text, got {type_name(k)}")
+        elif isinstance(v, (dict, list)):
+            yield from _plain_data_problems(v, path + (k,))
+        else:
+            problem = _scalar_problem(v)
+            if problem is not None:
+                yield Problem(path + (k,), problem)
+
+
+def _scalar_problem(value: Any) -> str | None:
+    if isinstance(value, str):
+        if not value.isascii():
+            try:
+                value.encode("utf-8")
+            except UnicodeEncodeError:
+                return "contains characters that are not valid Unicode text"
+        return None
+    if isinstance(value, float):
+        return None if math.isfinite(value) else "must be a finite number"
+    if value is None or isinstance(value, (bool, int)):
+        return None
+    return f"unsupported value of type {type_name(value)}"
 
 
 # ------------------------------------------------------------------------ the schema
