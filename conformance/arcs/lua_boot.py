@@ -8,30 +8,76 @@ them. Nothing of the ARCS API is a plain global. Every simulated function checks
 binding does (count and type, an error naming the function and the argument, raised at the
 caller's line); every other catalogue name is a function that says it is not simulated.
 
-It also installs the instruction-count hook, trims host access, makes ``require("mm_arcs")``
-resolve to the library, and wraps every mm_* global when it is defined (in the plain globals or in a
-robot environment) so each outermost call becomes one ``call`` event. It runs no user code.
+It also installs the instruction-count hook, seals the program in (arcs/lua_sandbox.py builds the
+plain globals from an allow-list; lupa's ``python`` module goes; every Python callback is reached
+through a seal that turns a Python exception into its text), makes ``require("mm_arcs")`` resolve
+to the library, and wraps every mm_* global when it is defined (in the plain globals or in a robot
+environment) so each outermost call becomes one ``call`` event. It runs no user code.
+
+Host code here takes every standard function it uses as a local before any program runs, and
+never calls a method on a string, so nothing a program changes in its own tables reaches it.
 """
 from __future__ import annotations
 
 BOOT_LUA = r"""
-return function(py, cfg)
+return function(py_raw, cfg, build_sandbox, sandbox_names, make_patterns, pattern_c_limit)
   local sethook = debug.sethook
-  -- Not a security sandbox: just no files, processes or host Python for robot programs.
-  debug = { traceback = debug.traceback, getinfo = debug.getinfo }
-  io = nil
-  os = { time = os.time, clock = os.clock, date = os.date, difftime = os.difftime }
-  loadfile = nil
-  dofile = nil
-  package.loadlib = nil
-  package.cpath = ""
-  package.path = ""
-  python = nil
-  local G = _G
   local mtype, select, type, error, format, concat = math.type, select, type, error, string.format, table.concat
+  local pcall, tostring, pack, unpack, next = pcall, tostring, table.pack, table.unpack, next
+  local setmetatable, rawset, load = setmetatable, rawset, load
+
+  -- lupa's bridge goes first: nothing the program can reach leads to a Python object.
+  python = nil
+  package.loaded.python = nil
+  -- Every Python callback is called through a seal: a Python exception reaches Lua as its text,
+  -- never as the exception object (whose attributes would lead back into Python).
+  -- The results are checked too: a callback hands back plain values and Lua tables only, and a
+  -- Python object (a userdata to Lua) among them is refused instead of handed on.
+  local function seal(f)
+    return function(...)
+      local r = pack(pcall(f, ...))
+      if not r[1] then error(tostring(r[2]), 0) end
+      for i = 2, r.n do
+        if type(r[i]) == "userdata" then
+          error("arcsmm runtime: a Python object was about to reach the program; refused", 0)
+        end
+      end
+      return unpack(r, 2, r.n)
+    end
+  end
+  local py = {}
+  for name, f in next, py_raw do py[name] = seal(f) end
+
+  -- The budgets' hook (installed on the main thread at the end of the setup, which is not the
+  -- program's, and by the sandbox on every coroutine).
+  local count = cfg.interval
+  local hook
+  local function stop_now(stop)
+    -- From now on every instruction errors, so a pcall loop cannot outlive the stop.
+    count = 1
+    sethook(hook, "", 1)
+    error(stop, 0)
+  end
+  hook = function()
+    local stop = py.on_count(count)
+    if stop then stop_now(stop) end
+  end
+  -- C work done on the program's behalf (lua_patterns.py), in instruction equivalents: counted
+  -- with the instructions, and the budgets looked at once a hook interval's worth has gathered.
+  local charged = 0
+  local function charge(units)
+    charged = charged + units
+    if charged >= count then
+      local stop = py.on_count(charged)
+      charged = 0
+      if stop then stop_now(stop) end
+    end
+  end
+  local patterns = make_patterns(pattern_c_limit, charge)
+  local S = build_sandbox(sandbox_names, function(co) sethook(co, hook, "", count) end, patterns)
 
   -- print goes to the controller's log, not to our stdout.
-  print = function(...)
+  S.print = function(...)
     local parts = {}
     for i = 1, select("#", ...) do parts[i] = tostring((select(i, ...))) end
     py.log("print", concat(parts, "\t"))
@@ -84,10 +130,10 @@ return function(py, cfg)
   local take_error = py.take_error
   local function raising(impl)
     return function(...)
-      local r = table.pack(impl(...))
+      local r = pack(impl(...))
       local message = take_error()
       if message ~= nil then error(message, 2) end
-      return table.unpack(r, 1, r.n)
+      return unpack(r, 1, r.n)
     end
   end
 
@@ -124,13 +170,13 @@ return function(py, cfg)
   local function wrap(full, fn, env)
     local function wrapper(...)
       if depth > 0 then return fn(...) end
-      local args = table.pack(...)
+      local args = pack(...)
       depth = 1
-      local res = table.pack(pcall(fn, ...))
+      local res = pack(pcall(fn, ...))
       depth = 0
       if not res[1] then error(res[2], 0) end
       py.emit_call(full, args, res, env.g_mm_status, env.g_mm_last_error)
-      return table.unpack(res, 2, res.n)
+      return unpack(res, 2, res.n)
     end
     wrappers[wrapper] = full
     return wrapper
@@ -141,10 +187,10 @@ return function(py, cfg)
     end
     rawset(t, k, v)
   end
-  setmetatable(G, { __newindex = watch })
+  setmetatable(S, { __newindex = watch })
 
   -- The robot environment: the catalogue's globals, then the plain globals behind them.
-  local robot_api = setmetatable(build(cfg.globals), { __index = G })
+  local robot_api = setmetatable(build(cfg.globals), { __index = S })
   local env_mt = { __index = robot_api, __newindex = watch }
   local shared_env = setmetatable({}, env_mt)
 
@@ -165,44 +211,20 @@ return function(py, cfg)
   local aubo = { sched = sched, math = build(cfg.math), api = {}, realtime = {}, variable = {} }
   for name, f in pairs(build(cfg.aubo_functions)) do aubo[name] = f end
   aubo.print_globals = not_simulated("aubo.print_globals")
-  package.preload["aubo"] = function() return aubo end
+  local preload = S.package.preload
+  preload["aubo"] = function() return aubo end
 
   local library_source = cfg.library_source
-  package.preload[cfg.library_module] = function(...)
-    local chunk = assert(load(library_source, "@" .. cfg.library_module .. ".lua", "t"))
+  preload[cfg.library_module] = function(...)
+    local chunk, err = load(library_source, "@" .. cfg.library_module .. ".lua", "t", S)
+    if chunk == nil then error(err, 0) end
     return chunk(...)
   end
 
-  -- The budgets' hook last: the setup above is not the program's.
-  local count = cfg.interval
-  local hook
-  hook = function()
-    local stop = py.on_count()
-    if stop then
-      -- From now on every instruction errors, so a pcall loop cannot outlive the stop.
-      count = 1
-      sethook(hook, "", 1)
-      error(stop, 0)
-    end
-  end
   sethook(hook, "", count)
-  local co_create = coroutine.create
-  coroutine.create = function(f)
-    local co = co_create(f)
-    sethook(co, hook, "", count)
-    return co
-  end
-  coroutine.wrap = function(f)
-    local co = coroutine.create(f)
-    return function(...)
-      local r = table.pack(coroutine.resume(co, ...))
-      if not r[1] then error(r[2], 0) end
-      return table.unpack(r, 2, r.n)
-    end
-  end
 
   local function loader(source, name)
-    return load(source, "@" .. name, "t")
+    return load(source, "@" .. name, "t", S)
   end
   -- Diagnostics: evaluate where the program's globals are: in the robot environments handed out
   -- (the program's own first, as it selects before it loads a library), then the plain globals.

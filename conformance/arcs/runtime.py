@@ -26,6 +26,8 @@ from .api import LIBRARY_FILE, load_api, library_source
 from .bindings import global_entries, sched_entries, stub_entries
 from .kinematics import ToyArm, compose, invert
 from .lua_boot import BOOT_LUA
+from .lua_patterns import PATTERN_C_LIMIT, PATTERNS_LUA
+from .lua_sandbox import SANDBOX_LUA, sandbox_names
 from .motion import MotionQueue, RobotState
 from .sockets import RunTraceSink, SocketOpen, SocketTable
 from .variants import ControllerVariant, resolve
@@ -235,7 +237,7 @@ class ArcsRuntime:
     # -- setup -----------------------------------------------------------------------------------
     def _boot(self) -> Any:
         kwargs: dict[str, Any] = dict(unpack_returned_tuples=True, register_eval=False,
-                                      register_builtins=False)
+                                      register_builtins=False, attribute_filter=_refuse_attribute)
         if self.budgets.max_memory_bytes is not None:
             kwargs["max_memory"] = self.budgets.max_memory_bytes
         lua = lua53.LuaRuntime(**kwargs)
@@ -258,8 +260,12 @@ class ArcsRuntime:
             "library_module": LIBRARY_FILE.removesuffix(".lua"),
             "library_source": self.library_source,
         }
-        boot = lua.execute(BOOT_LUA)
-        loader, self._evaluate = boot(py, lua.table_from(cfg, recursive=True))
+        boot = lua.execute(BOOT_LUA, name="=arcsmm boot", mode="t")
+        build_sandbox = lua.execute(SANDBOX_LUA, name="=arcsmm sandbox", mode="t")
+        make_patterns = lua.execute(PATTERNS_LUA, name="=arcsmm patterns", mode="t")
+        loader, self._evaluate = boot(py, lua.table_from(cfg, recursive=True), build_sandbox,
+                                      lua.table_from(sandbox_names(), recursive=True), make_patterns,
+                                      PATTERN_C_LIMIT)
         return loader
 
     def _callbacks(self) -> dict[str, Callable[..., Any]]:
@@ -276,8 +282,10 @@ class ArcsRuntime:
         return table
 
     # -- budgets, stops, events ------------------------------------------------------------------
-    def _on_count(self) -> str | None:
-        self._instructions += self.hook_interval
+    def _on_count(self, instructions: int) -> str | None:
+        """The hook's tick (``instructions`` since the last: the hook interval, or 1 once stopping) or
+        a charge of C work in instruction equivalents; the stop message once a budget is spent."""
+        self._instructions += int(instructions)
         b = self.budgets
         if self._abort is None and b.max_instructions is not None and self._instructions > b.max_instructions:
             self._abort = _Abort("budget", "instructions",
@@ -627,20 +635,48 @@ class ArcsRuntime:
 
 
 # -- helpers -----------------------------------------------------------------------------------------
-def to_python(value: Any, _depth: int = 0) -> Any:
-    """A Lua value as JSON-ready Python: sequences → lists, other tables → dicts with str keys."""
-    if lua53.lua_type(value) == "table":
-        if _depth > 32:
-            return "<table nested too deep>"
-        items = list(value.items())
-        keys = [k for k, _ in items]
-        if all(isinstance(k, int) and not isinstance(k, bool) for k in keys) and sorted(keys) == list(
-                range(1, len(keys) + 1)):
-            return [to_python(v, _depth + 1) for _, v in sorted(items)]
-        return {str(k): to_python(v, _depth + 1) for k, v in items}
-    if lua53.lua_type(value) in ("function", "userdata", "thread"):
-        return f"<{lua53.lua_type(value)}>"
-    return value
+def _refuse_attribute(obj: Any, name: Any, is_setting: bool) -> Any:
+    """lupa's attribute filter: no attribute or item of a Python object is reachable from Lua. The
+    boot hands Lua no Python object to index; this holds should one slip through."""
+    raise AttributeError("no Python attribute is reachable from a robot program")
+
+
+TO_PYTHON_MAX_DEPTH = 32
+TO_PYTHON_MAX_VALUES = 100_000   # per conversion: a table shared many times over is a tree of 2^depth
+
+
+def to_python(value: Any) -> Any:
+    """A Lua value as JSON-ready Python: sequences → lists, other tables → dicts with str keys.
+
+    Bounded whatever the program built: tables nested deeper than TO_PYTHON_MAX_DEPTH, and every
+    value past the first TO_PYTHON_MAX_VALUES, read as a placeholder text (runs in Python, where
+    no instruction budget counts)."""
+    left = [TO_PYTHON_MAX_VALUES]
+
+    def convert(v: Any, depth: int) -> Any:
+        left[0] -= 1
+        kind = lua53.lua_type(v)
+        if kind == "table":
+            if depth > TO_PYTHON_MAX_DEPTH:
+                return "<table nested too deep>"
+            if left[0] <= 0:
+                return "<table too large>"
+            items = []
+            for item in v.items():
+                items.append(item)
+                left[0] -= 1
+                if left[0] <= 0:
+                    break
+            keys = [k for k, _ in items]
+            if all(isinstance(k, int) and not isinstance(k, bool) for k in keys) and sorted(keys) == list(
+                    range(1, len(keys) + 1)):
+                return [convert(x, depth + 1) for _, x in sorted(items)]
+            return {str(k): convert(x, depth + 1) for k, x in items}
+        if kind in ("function", "userdata", "thread"):
+            return f"<{kind}>"
+        return v
+
+    return convert(value, 0)
 
 
 def _six(value: Any) -> list[float] | None:
