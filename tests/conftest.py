@@ -1,7 +1,18 @@
-"""Shared fixtures: the simulated vision system on a free loopback port."""
+"""Shared fixtures: the simulated vision system on a free loopback port; Hypothesis profiles.
+
+Hypothesis runs derandomized and without an example database by default (profile ``ci``), so every
+clone runs exactly the examples CI ran, and a failure found once is not replayed from a local
+``.hypothesis/`` folder that CI never had. ``python -m pytest --hypothesis-profile thorough`` runs
+random examples, more of them where a test sets no count, and keeps what it finds (a nightly run).
+"""
 from __future__ import annotations
 
 import pytest
+from hypothesis import settings
+
+settings.register_profile("ci", derandomize=True, database=None, print_blob=True)
+settings.register_profile("thorough", derandomize=False, max_examples=1000, print_blob=True)
+settings.load_profile("ci")
 
 from arcsmm.conformance.scene_files import load_scene
 from arcsmm.conformance.net.server import ServerThread

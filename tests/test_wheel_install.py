@@ -21,6 +21,10 @@ from pathlib import Path
 
 import pytest
 
+from .support.network import skip_if_offline
+
+pytestmark = pytest.mark.network   # python -m build fetches its build backend into an isolated environment
+
 ROOT = Path(__file__).resolve().parents[1]
 # A cross-section that needs package data: scenes and schemas, templates, the Lua library.
 SUITE_FROM_WHEEL = ["net/test_server.py", "protocol/test_codec.py", "commands/test_run_command.py",
@@ -58,6 +62,8 @@ def wheel_env(tmp_path_factory):
     dist = base / "dist"
     build = subprocess.run([sys.executable, "-m", "build", "--wheel", "--outdir", str(dist), str(src)],
                            capture_output=True, text=True, timeout=300)
+    if build.returncode != 0:
+        skip_if_offline(build.stdout + build.stderr, "python -m build (its isolated build environment)")
     assert build.returncode == 0, build.stdout[-2000:] + build.stderr[-2000:]
     wheel = next(dist.glob("arcsmm-*.whl"))
     env_dir = base / "venv"

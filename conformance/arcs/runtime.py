@@ -126,6 +126,7 @@ class ArcsRuntime:
         stop_when: Callable[[dict[str, Any]], bool] | None = None,
         hook_interval: int = 1000,
         controller: ControllerVariant | str | None = None,
+        on_clock: Callable[[], None] | None = None,
     ) -> None:
         self.target = parse_target(target)
         self.trace = trace
@@ -133,6 +134,7 @@ class ArcsRuntime:
         self.budgets = budgets
         self.reply_grace_s = reply_grace_s
         self.peer_is_idle = peer_is_idle
+        self.on_clock = on_clock
         self.library_source = _read_library(library)
         self.arm = arm
         self.robot = RobotState(list(initial_joints if initial_joints is not None else arm.home))
@@ -407,14 +409,22 @@ class ArcsRuntime:
     # -- time --------------------------------------------------------------------------------------
     def _advance(self, seconds: float) -> None:
         """Let ``seconds`` pass on the clock; before a simulated jump, real bytes first: a reply on its
-        way must not be overtaken."""
+        way must not be overtaken. After it, a peer that times what it sends by this clock
+        (``on_clock``) sends what has come due, and that is taken in before the program reads."""
         if self.clock.simulated:
-            self._sockets.pump_all()
-            if self._sockets.any_pending() and not (self.peer_is_idle is not None and self.peer_is_idle()):
-                self._sockets.wait_for_reply(time.monotonic)
+            self._take_in_replies()
         self.clock.sleep(max(0.0, seconds))
+        if self.on_clock is not None:
+            self.on_clock()
+            if self.clock.simulated:
+                self._take_in_replies()
         self._motion.settle(self.clock.monotonic())
         self._check_sim_budget()
+
+    def _take_in_replies(self) -> None:
+        self._sockets.pump_all()
+        if self._sockets.any_pending() and not (self.peer_is_idle is not None and self.peer_is_idle()):
+            self._sockets.wait_for_reply(time.monotonic)
 
     def s_sleep(self, seconds: float) -> None:
         self._check_abort()

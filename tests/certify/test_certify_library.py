@@ -288,3 +288,20 @@ def test_every_case_runs_under_every_controller_variant_and_reports_each(tmp_pat
     assert names["robot/mm_open_socket/refused-unseen@strict"] == "PASS"
     assert names["robot/mm_open_socket/refused@codes"] == names["robot/mm_open_socket/refused@raising"] == "PASS"
     assert names["robot/mm_open_socket/refused-unseen@codes"] == "INAPPLICABLE"
+
+
+def test_a_slow_reply_takes_its_delay_on_the_runtimes_clock_not_the_wall_clock(tmp_path):
+    """The `slow` fault holds the second half of the reply until the runtime's simulated clock has
+    moved on by the delay, whatever the machine's load: the reply is complete exactly that long
+    after its request, under every variant, and the library polled in between."""
+    from arcsmm.conformance.certify.library.peer import SLOW_DELAY_S
+
+    runs = run_library_cases(cc.select(cc.cases("robot", "2.2"), ["robot/arcs-api/polled-reply"]),
+                             reference(tmp_path), "2.2", controllers="all")
+    assert len(runs) == 3
+    for run in runs:
+        assert run.verdict == "PASS", run.name
+        frames = [(w["dir"], w["text"], w["log_time"]) for w in run.wire]
+        asked = next(t for d, text, t in frames if d == "request" and text.startswith("102,"))
+        answered = next(t for d, text, t in frames if d == "response" and text.startswith("102,"))
+        assert answered - asked == round(SLOW_DELAY_S * 1e9), run.name

@@ -5,7 +5,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as hs
 from scipy.spatial.transform import Rotation
 
@@ -46,14 +46,24 @@ def test_a_non_unit_quaternion_is_normalised_and_a_zero_one_refused():
         poses.vision_pose_to_wire([0, 0, 0, 0, 0, 0, 0])
 
 
+# How far the wire pose may turn from the quaternion's rotation: within LOCK_TOLERANCE_DEG of gimbal
+# lock the canonical form snaps the middle angle onto the lock (by design, poses.rotation_to_euler),
+# which turns the pose by up to that much; elsewhere only rounding, far below 1e-9 degrees.
+WIRE_POSE_TOLERANCE_DEG = poses.LOCK_TOLERANCE_DEG + 1e-9
+
+
 @settings(max_examples=60, deadline=None)
 @given(finite, finite, finite, quat)
+@example(0.0, 0.0, 0.0, (1.0, 0.0, 1.0, 5.96e-08))     # a pitch of 90 - 3.4e-6 degrees (snapped onto 90)
+@example(0.0, 0.0, 0.0, (0.5, 0.5, 0.5, 0.5))
 def test_wire_pose_matches_scipy_rotation_of_flipped_quaternion(x, y, z, q):
     wire = poses.vision_pose_to_wire([x, y, z, *q])
     expected = Rotation.from_quat(np.array(q) / np.linalg.norm(q), scalar_first=True) * Rotation.from_euler(
         "x", 180, degrees=True)
     got = Rotation.from_euler("xyz", wire[3:], degrees=True)
-    assert math.degrees((expected.inv() * got).magnitude()) < 1e-6
+    turned = math.degrees((expected.inv() * got).magnitude())   # rotations compared, not angles
+    near_lock = abs(abs(wire[4]) - 90.0) < 1e-9
+    assert turned < (WIRE_POSE_TOLERANCE_DEG if near_lock else 1e-9)
     assert wire[:3] == (x + 0.0, y + 0.0, z + 0.0)
 
 

@@ -24,11 +24,14 @@ from arcsmm.conformance.trace.reader import open_trace
 from arcsmm.conformance.trace.writer import TraceWriter
 from arcsmm.conformance.protocol.clock import WallClock
 
+from ..support.network import skip_if_offline
+
 NODE_DIR = Path(__file__).parent / "node"
 T0 = 1_700_000_000_000_000_000
 
-pytestmark = pytest.mark.skipif(shutil.which("node") is None or shutil.which("npm") is None,
-                                reason="node and npm are not installed (Debian packages `nodejs`, `npm`)")
+pytestmark = [pytest.mark.network,   # the first run's `npm ci`; later runs use the cache offline
+              pytest.mark.skipif(shutil.which("node") is None or shutil.which("npm") is None,
+                                 reason="node and npm are not installed (Debian packages `nodejs`, `npm`)")]
 
 
 def _cache_dir() -> Path:
@@ -50,6 +53,8 @@ def ts_reader() -> Path:
                 shutil.copyfile(NODE_DIR / name, target / name)
             proc = subprocess.run(["npm", "ci", "--no-audit", "--no-fund", "--prefer-offline"], cwd=target,
                                   capture_output=True, text=True, timeout=600)
+            if proc.returncode != 0:
+                skip_if_offline(proc.stdout + proc.stderr, "npm ci")
             assert proc.returncode == 0, f"npm ci failed in {target}:\n{proc.stderr[-3000:]}"
             marker.write_text(time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()))
         shutil.copyfile(NODE_DIR / "read_trace.mjs", target / "read_trace.mjs")  # the script may change

@@ -2,9 +2,14 @@
 
 It answers every request frame with the reference model of the certification fixture, except
 where the case scripts a fault (an error code, an exact reply such as a wrong echo, a short reply,
-silence, a late reply, a closed socket). It logs what it did with each request, so the judge
-knows which local failures arcsmm caused, and it tells the simulated runtime when it has nothing
-more to say (so simulated time may jump at once). It judges nothing.
+silence, a late reply, a closed socket, a reply in two halves). It logs what it did with each
+request, so the judge knows which local failures arcsmm caused, and it tells the simulated runtime
+when it has nothing more to say (so simulated time may jump at once). It judges nothing.
+
+Faults that take time take it on the runtime's clock, never the wall clock: the second half of a
+``slow`` reply is held until the runtime's (simulated) clock reaches its time, and the runtime
+hands it over then (``release_due``, called after every advance of its clock). What the library
+under test sees therefore does not depend on the machine's load.
 """
 from __future__ import annotations
 
@@ -15,7 +20,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from ...vision.scene import Scene
-from ...protocol.clock import WallClock
+from ...protocol.clock import Clock, WallClock
 from ...vision.system import VisionSystem
 
 FAULT_KINDS = ("error", "reply", "silence", "late", "close", "short", "slow")
@@ -36,7 +41,7 @@ class Fault:
     text: str | None = None         # reply: the exact frame sent (\r added)
     then: str = "silence"           # short: after the cut-off bytes, "silence" or "close"
     local: bool | None = None       # reply: a local failure for the library (a wrong echo, garbage)
-    delay: float = SLOW_DELAY_S     # slow: wall seconds between the two halves of the right answer
+    delay: float = SLOW_DELAY_S     # slow: seconds of the runtime's clock between the two halves
 
     @classmethod
     def from_raw(cls, raw: dict[str, Any]) -> "Fault":
@@ -73,6 +78,7 @@ class _Conn:
     sock: socket.socket
     held: bytes | None = None       # a late reply, sent before the answer to the next request
     unframed: int = 0               # bytes sent after the last \r
+    send_lock: threading.Lock = field(default_factory=threading.Lock)
 
 
 @dataclass
@@ -80,6 +86,7 @@ class FixturePeer:
     profile: str
     faults: tuple[Fault, ...]
     scene: Scene                        # the certification fixture (loaded once per run by the caller)
+    clock: Clock = field(default_factory=WallClock)   # the runtime's: when a slow reply's rest is due
     actions: list[PeerAction] = field(default_factory=list)
 
     def __post_init__(self) -> None:
@@ -87,6 +94,7 @@ class FixturePeer:
         self._lock = threading.Condition()
         self._counts: dict[int, int] = {}
         self._handled = 0           # request frames fully dealt with
+        self._due: list[tuple[float, _Conn, bytes]] = []   # (clock time, connection, bytes) of slow replies
         self._framed_sent = 0       # bytes sent up to and including a \r
         self.connections = 0
         self._stop = threading.Event()
@@ -207,34 +215,20 @@ class FixturePeer:
         elif fault.do == "close":
             reply, keep_open = None, False
         elif fault.do == "slow":
-            # Half the answer now, the rest after the delay: the library must poll, and join the
-            # pieces (a read may deliver a partial message, or hold it until the \r: the variant's).
+            # Half the answer now, the rest once the runtime's clock has moved on by the delay: the
+            # library must poll, and join the pieces (a read may deliver a partial message, or
+            # hold it until the \r: the variant's).
             reply = self.model.handle_frame(frame)
             first = reply[: len(reply) // 2]
-            try:
-                conn.sock.sendall(out + first)
-            except OSError:
-                pass
-            time.sleep(fault.delay)
-            out, reply = b"", reply[len(first):]
+            with self._lock:
+                self._due.append((self.clock.monotonic() + fault.delay, conn, reply[len(first):]))
+            reply = first
         else:                           # silence
             reply = None
         out += reply or b""
-        sent_ok = True
-        if out:
-            try:
-                conn.sock.sendall(out)
-            except OSError:
-                sent_ok = False
+        sent_ok = self._send(conn, out)
         with self._lock:
             self.actions.append(PeerAction(conn.index, frame, cmd, fault, reply))
-            if sent_ok and out:
-                end = out.rfind(b"\r") + 1
-                if end:
-                    self._framed_sent += conn.unframed + end
-                    conn.unframed = len(out) - end
-                else:
-                    conn.unframed += len(out)
             self._handled += 1
             self._lock.notify_all()
         if not keep_open:
@@ -243,6 +237,36 @@ class FixturePeer:
             except OSError:
                 pass
         return keep_open and sent_ok
+
+    def _send(self, conn: _Conn, out: bytes) -> bool:
+        """Send ``out`` on ``conn`` and count its framed bytes (what ``idle`` compares)."""
+        if not out:
+            return True
+        with conn.send_lock:
+            try:
+                conn.sock.sendall(out)
+            except OSError:
+                return False
+            with self._lock:
+                end = out.rfind(b"\r") + 1
+                if end:
+                    self._framed_sent += conn.unframed + end
+                    conn.unframed = len(out) - end
+                else:
+                    conn.unframed += len(out)
+                self._lock.notify_all()
+        return True
+
+    # ------------------------------------------------------------------ the runtime's clock
+    def release_due(self) -> None:
+        """Send every held piece whose time the runtime's clock has reached (called by the runtime
+        after each advance of its clock, in its own thread, before the program reads again)."""
+        now = self.clock.monotonic()
+        with self._lock:
+            due = [d for d in self._due if d[0] <= now]
+            self._due = [d for d in self._due if d[0] > now]
+        for _, conn, data in sorted(due, key=lambda d: d[0]):
+            self._send(conn, data)
 
 
 __all__ = ["Fault", "FixturePeer", "PeerAction", "FAULT_KINDS"]

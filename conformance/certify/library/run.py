@@ -29,6 +29,7 @@ from ...arcs.trace import MemoryTrace
 from ...arcs.lua_compile import compile_error
 from ...arcs.variants import PRESETS, ControllerVariant, resolve
 from ...protocol import catalog as cat
+from ...protocol.clock import SimulatedClock
 from ..catalog import Case, RobotStep
 from .judge import judge_case
 from .steps import END_MARK, LOAD_MARK, STEP_MARK, StepResult
@@ -165,11 +166,14 @@ class _CaseDriver:
     def run(self) -> list[Finding]:
         steps = self.steps()
         first = len(steps) - len(self.case.steps)
-        with FixturePeer(self.profile.name, self.setup.faults, self.scene) as peer:
+        clock = SimulatedClock()   # the runtime's and the peer's: a fault's delay is on it
+        with FixturePeer(self.profile.name, self.setup.faults, self.scene, clock) as peer:
             target = _closed_port() if self.setup.closed_target else peer.address
-            runtime = ArcsRuntime(target, trace=self.trace, budgets=CASE_BUDGETS, reply_grace_s=REPLY_GRACE_S,
+            runtime = ArcsRuntime(target, trace=self.trace, clock=clock, budgets=CASE_BUDGETS,
+                                  reply_grace_s=REPLY_GRACE_S,
                                   peer_is_idle=lambda: peer.idle(self.trace.requests_sent, self.trace.framed_received),
-                                  library=self.source, initial_joints=self.setup.joints, controller=self.variant)
+                                  on_clock=peer.release_due, library=self.source,
+                                  initial_joints=self.setup.joints, controller=self.variant)
             outcome: RunOutcome | None = None
             stopped: str | None = None
             try:
