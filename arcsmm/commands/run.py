@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import collections
+import re
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -92,6 +93,7 @@ class Summary:
     controller: str = "strict"
     halted: bool = False                     # the program stopped itself (sched.halt)
     last_log: list[str] = field(default_factory=list)
+    job_verdict: str | None = None           # the verdict line: the job's, not only the trace's
 
     def render(self) -> str:
         codes = ", ".join(f"{code}×{n}" for code, n in sorted(self.statuses.items())) or "none"
@@ -104,9 +106,7 @@ class Summary:
         if self.halted and self.last_log:
             # The program logs why it halts; the halt itself only says sched.halt() was called.
             lines += [f"{'last log' if i == 0 else '':<10} {line.strip()}" for i, line in enumerate(self.last_log)]
-        verdict = self.verdict or "not checked"
-        if self.halted:
-            verdict += " (the trace conforms; the job HALTED)" if self.verdict == "PASS" else "; the job HALTED"
+        verdict = self.job_verdict or self.verdict or "not checked"
         lines += [
             f"cycles     {self.cycles}",
             f"picks      {self.picks}",
@@ -265,8 +265,39 @@ def execute(program: str, spec, name: str, profile: str, *, scene=None, trace_pa
         halted=outcome.status == "halted", last_log=list(sink.log.last),
         findings=[f"{f.rule} {f.verdict}: expected {f.expected}; observed {f.observed}" for f in failing[:10]],
     )
-    unplanned_halt = outcome.status == "error" or (outcome.status == "halted" and spec is None)
-    return RunResult(summary, EXIT_FINDINGS if unplanned_halt or failing else EXIT_OK)
+    summary.job_verdict, code = job_verdict(outcome.status, verdict, _cause(outcome, sink.log.last))
+    return RunResult(summary, code)
+
+
+# The verdict of a run is the job's (docs/contracts.md, "run: outcome and trace verdict"): PASS
+# only when the program completed (or ran the cycles asked for) and its trace conforms.
+FINISHED = frozenset({"completed", "stopped"})
+
+
+def job_verdict(outcome: str, trace_verdict: str, cause: str | None) -> tuple[str, int]:
+    """(the verdict line, the exit status) of one run from the program's outcome and its trace's
+    verdict; ``cause`` says why a program that did not finish stopped."""
+    trace = f"the trace: {trace_verdict}"
+    if trace_verdict == "ERROR":
+        return f"ERROR: the trace could not be judged ({trace})", EXIT_INTERNAL
+    if outcome not in FINISHED:
+        why = {"halted": "the job halted", "error": "the program stopped on a Lua error"}.get(outcome, outcome)
+        return f"FAIL: {why}" + (f": {cause}" if cause else "") + f" ({trace})", EXIT_FINDINGS
+    if trace_verdict == "FAIL":
+        return "FAIL: the trace does not conform", EXIT_FINDINGS
+    return trace_verdict, EXIT_OK
+
+
+def _cause(outcome: Any, last_log: Any) -> str | None:
+    """What stopped a program early: a Lua error's first line, or the last line it logged before
+    it halted (generated programs log why they halt)."""
+    if outcome.status == "error" and outcome.message:
+        return outcome.message.splitlines()[0]
+    lines = [_STAMP.sub("", str(line)).strip() for line in last_log if str(line).strip()]
+    return f"after it logged {lines[-1]!r}" if outcome.status == "halted" and lines else None
+
+
+_STAMP = re.compile(r"^\s*[+-]\d+\.\d+ s  ")   # ProgramLog's "+2.750 s  TEXT"
 
 
 def controller_variants(text: str | None):

@@ -66,9 +66,34 @@ def test_a_halt_the_job_asks_for_is_reported_not_a_crash(tmp_path, capsys):
     job_path.write_text(yaml.safe_dump(job))
     code = main(["run", str(job_path), "--scene", str(scene_path), "--trace", str(tmp_path / "t.mcap")])
     out = capsys.readouterr().out
-    assert code == 0
+    assert code == 1                      # the job did not do its work: a CI job must not go green
     assert "halted by the job's on_error policy" in out
+    verdict = next(line for line in out.splitlines() if line.startswith("verdict"))
+    assert verdict.startswith("verdict    FAIL: the job halted: after it logged") and "(the trace: PASS)" in verdict
     assert 102 not in request_codes(tmp_path / "t.mcap")     # no fetch after the failed start
+
+
+def test_a_program_that_stops_on_a_lua_error_fails_with_the_error_on_the_verdict_line(tmp_path, capsys):
+    program = tmp_path / "p.lua"
+    program.write_text('local sched = require("aubo").sched\nlocal _ENV = sched.select_robot(1)\n'
+                       'local x = nil\nx.y = 1\n')
+    assert main(["run", str(program), "-q", "--trace", str(tmp_path / "t.mcap")]) == 1
+    verdict = next(line for line in capsys.readouterr().out.splitlines() if line.startswith("verdict"))
+    assert verdict == ("verdict    FAIL: the program stopped on a Lua error: p.lua:4: attempt to index a nil "
+                       "value (local 'x') (the trace: PASS)")
+
+
+@pytest.mark.parametrize("outcome, trace, word, code", [
+    ("completed", "PASS", "PASS", 0), ("stopped", "PASS", "PASS", 0), ("completed", "NON_STRICT", "NON_STRICT", 0),
+    ("completed", "FAIL", "FAIL", 1), ("halted", "PASS", "FAIL", 1), ("error", "PASS", "FAIL", 1),
+    ("halted", "FAIL", "FAIL", 1), ("completed", "ERROR", "ERROR", 3), ("error", "ERROR", "ERROR", 3),
+])
+def test_the_verdict_of_a_run_is_the_jobs(outcome, trace, word, code):
+    """docs/contracts.md's table: outcome x trace verdict -> word, exit status."""
+    from arcsmm.commands.run import job_verdict
+    line, exit_code = job_verdict(outcome, trace, "why")
+    assert line.split(":")[0] == word and exit_code == code
+    assert ("why" in line) == (outcome in ("halted", "error") and trace != "ERROR")
 
 
 def test_an_unplanned_halt_in_a_program_exits_1(tmp_path, capsys):

@@ -189,10 +189,11 @@ def test_a_halting_job_says_so_in_its_summary_and_verdict(tmp_path, capsys):
     job["vision"]["project_id"] = 9                 # the demo scene has no project 9: 103 answers 1011
     path = tmp_path / "halt.yaml"
     path.write_text(yaml.safe_dump(job))
-    assert main(["run", str(path), "-q", "--scene", "demo", "--trace", str(tmp_path / "h.mcap")]) == 0
+    assert main(["run", str(path), "-q", "--scene", "demo", "--trace", str(tmp_path / "h.mcap")]) == 1
     out = capsys.readouterr().out
     assert "halted by the job's on_error policy" in out
-    assert "verdict    PASS (the trace conforms; the job HALTED)" in out
+    assert ("verdict    FAIL: the job halted: after it logged 'pick_parts: no retries left: halting' "
+            "(the trace: PASS)") in out
     last_log = out[out.index("last log"):out.index("cycles")]
     assert "103 switch recipe failed: status 1011 (project ID does not exist)" in last_log
     assert "no retries left: halting" in last_log
