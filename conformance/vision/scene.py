@@ -227,6 +227,8 @@ class Scene:
     euler: str = DEFAULT_CONVENTION
     description: str = ""
     document: Mapping[str, Any] = field(default_factory=lambda: MappingProxyType({}), compare=False)
+    # protocol.md §5: what later 105/205 replies of a fetch count the Vision Move position over.
+    vm_position: Literal["remaining", "absolute"] = "remaining"
 
     def to_json(self) -> str:
         """The validated document as JSON (the trace's ``scene.json`` attachment)."""
@@ -547,7 +549,7 @@ def _build(doc: dict, default_name: str) -> Scene:
     found.raise_any()
     return Scene(doc.get("name", default_name), doc.get("max_per_reply", cat.DEFAULT_MAX_PER_REPLY),
                  MappingProxyType(projects), viz, calib, system, errors, doc.get("euler", DEFAULT_CONVENTION),
-                 doc.get("description", ""), MappingProxyType(doc))
+                 doc.get("description", ""), MappingProxyType(doc), doc.get("vm_position", "remaining"))
 
 
 def _calibration_point(raw: dict, path: str) -> CalibrationPoint:

@@ -49,11 +49,16 @@ CALIB_NO_POINTS = 7002                 # 701,0 with a scene that has no calibrat
 PROPERTY_NOT_READABLE = 2041           # 207 on a read ID whose step/key no write line sets
 
 
-def vision_move_position(vm_index: int | None, cursor: int) -> int:
-    """The Vision Move position a path reply carries (protocol.md §2): 1-based over the
+def vision_move_position(vm_index: int | None, cursor: int, counted: str = "remaining") -> int:
+    """The Vision Move position a path reply carries (protocol.md §2, §5): 1-based over the
     waypoints from ``cursor`` on (the whole path for the first reply), 0 when the Vision Move
-    waypoint (0-based ``vm_index`` in the delivered path) is not among them."""
-    if vm_index is None or vm_index < cursor:
+    waypoint (0-based ``vm_index`` in the delivered path) is not among them. ``counted``
+    "absolute" (a scene's ``vm_position``): every reply repeats the position in the whole path."""
+    if vm_index is None:
+        return 0
+    if counted == "absolute":
+        return vm_index + 1
+    if vm_index < cursor:
         return 0
     return vm_index - cursor + 1
 
@@ -308,7 +313,7 @@ class VisionSystem:
             return m.CustomPoint(all_sent, self._wire_poses(items)[0], obj.label, obj.custom)
         joints = m.waypoints_are_joints(req)
         if cmd == 105:
-            return m.PathBatch(105, all_sent, vision_move_position(vm_index, start),
+            return m.PathBatch(105, all_sent, vision_move_position(vm_index, start, self.scene.vm_position),
                                tuple(m.Waypoint(w.pose(joints), w.label, self._eighth(w)) for w in items))
         (wp,) = items
         return self._plan_waypoint(111, all_sent, wp, joints, with_plan=True)
@@ -464,7 +469,7 @@ class VisionSystem:
         self._viz_fire(fetch_event(all_sent, VizEvent))
         if cmd == 205:
             joints = m.waypoints_are_joints(req)
-            return m.PathBatch(205, all_sent, vision_move_position(vm_index, start),
+            return m.PathBatch(205, all_sent, vision_move_position(vm_index, start, self.scene.vm_position),
                                tuple(m.Waypoint(w.pose(joints), w.label, self._eighth(w)) for w in items))
         joints, with_plan = m.VIZ_PLAN_FORMATS[req.format]
         (wp,) = items

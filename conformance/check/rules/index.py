@@ -12,6 +12,7 @@ from ...protocol.numbers import is_int_text, parse_int
 from ...protocol.framing import show_frame
 from ...trace.records import ProgramEventRecord
 from ..context import Exchange, RuleContext
+from ..findings import NON_STRICT
 from ...protocol.library_calls import FETCH_FUNCTIONS, STORE_READERS, Call
 from ..observed_vision import Cycle, VisionState, VizState, VmCheck
 from ...vision.state import VisionEvent, VizEvent, fetch_event
@@ -210,13 +211,24 @@ def after_response(ctx: RuleContext, ex: Exchange) -> None:
     if cycle is None or cycle.fetch_open:
         return
     total = cycle.fetch_delivered
+    first = next((c.position for c in cycle.vm_checks if c.before == 0), None)
     for check in cycle.vm_checks:
         limit = total - check.before
-        if check.position > limit:
-            ref = check.ref
-            ctx.report("IDX-004", ref.resp, f"Vision Move position 0 or within 1..{limit} (the waypoints it "
-                       "counts over)", f"{check.position}: {show_frame(ref.resp.data)}", index=ref.resp_index,
+        if check.position <= limit:
+            continue
+        ref = check.ref
+        expected = f"Vision Move position 0 or within 1..{limit} (the waypoints it counts over)"
+        observed = f"{check.position}: {show_frame(ref.resp.data)}"
+        if check.before > 0 and check.position == first and check.position <= total:
+            # protocol.md §5: a later reply counts over the remaining waypoints (Mech-Mind's TCP page);
+            # repeating the absolute position is the other reading seen (Mech-Mind's Dobot library
+            # reads the last reply's field 5, right only if every reply repeats it).
+            ctx.report("IDX-004", ref.resp, expected + ": a later reply counts over the waypoints that remain",
+                       observed + f" (the first reply's position in the whole path, repeated: the absolute "
+                       "reading, not the documented remaining one)", verdict=NON_STRICT, index=ref.resp_index,
                        exchange=ref)
+            continue
+        ctx.report("IDX-004", ref.resp, expected, observed, index=ref.resp_index, exchange=ref)
     ctx.vision.end_fetch(cycle)
 
 
