@@ -82,6 +82,23 @@ _MODULE_COMMANDS: dict[str, tuple[str, str, str | None, str, str]] = {
                     "Reassemble each TCP stream by sequence number, split it into frames on \\r, assign "
                     "directions by the vision system's port, keep the capture times and attach the original "
                     "capture."),
+    "deploy": ("arcsmm.commands.deploy", "add_deploy_arguments", "deploy_main",
+               "send a program (or a job's program) to an AUBO controller over its script protocol "
+               "(port 30002)",
+               "Send PROGRAM.lua, or the program generated from JOB.yaml, to the controller at --robot over AUBO's "
+               "script protocol (docs/spec/arcs-api.md section 4): in the script shape of AUBO's guide "
+               "(return function(api) ... end; a plain program is wrapped), line ends normalised, compiled as "
+               "Lua 5.3 first, followed by \\r\\n\\r\\n. Prints what it sent and where. Exit 0 sent; 2 for a "
+               "program that does not compile or a controller that cannot be reached. `arcsmm controller` is "
+               "a simulated controller to try it on."),
+    "controller": ("arcsmm.commands.controller", "add_controller_arguments", "controller_main",
+                   "a simulated ARCS controller on AUBO's script protocol: runs every script it is sent",
+                   "Listen on AUBO's script protocol (default 127.0.0.1:30002) and run each script received "
+                   "(text then \\r\\n\\r\\n) in the simulated ARCS runtime against the simulated vision system "
+                   "(--scene) or --target, recording and checking each as `arcsmm run` does (script N's trace: "
+                   "OUT.N.mcap) and printing its summary. One runtime serves every script, one connection after "
+                   "another. Prints `listening on <ip>:<port>` when ready; SIGINT / SIGTERM end it after the "
+                   "script under way. Exit 0 when every script passed, 1 otherwise."),
     "certify": ("arcsmm.commands.certify", "add_certify_arguments", None,
                 "run the certification catalogue against a vision system (--target) or a robot-side mm_* "
                 "library (--library); --merge reports into a matrix",
@@ -141,7 +158,7 @@ def build_parser(selected: str | None = None) -> argparse.ArgumentParser:
     # generate / lint own their argument parsers (arcsmm/commands/generate.py); listed here for --help.
     sub.add_parser("generate", add_help=False,
                    help="render an ARCS Lua program from a job spec: generate JOB.yaml [-o OUT.lua] "
-                        "[--library-mode embed|external]")
+                        "[--library-mode embed|external] [--shape plain|script]")
     sub.add_parser("lint", add_help=False,
                    help="compile a program as Lua 5.3 and lint it with luacheck when installed")
 
@@ -150,9 +167,10 @@ def build_parser(selected: str | None = None) -> argparse.ArgumentParser:
                        description="Generate the program (for a job spec), start the simulated vision system "
                                    "in-process (or use --target), run the program in a real Lua 5.3 with the "
                                    "ARCS API simulated on one clock, record every frame and program event, check "
-                                   "the trace and print a summary. Exit 0 when the run completed (or halted by "
-                                   "the job's own on_error policy) and the trace passes; 1 for an unplanned halt "
-                                   "or a failing trace; 2 for bad input; 3 when the program exceeded its budget.")
+                                   "the trace and print a summary. The verdict is the job's: exit 0 only when the "
+                                   "program finished and the trace passes; 1 for a halt (the job's own on_error "
+                                   "policy included), a Lua error or a failing trace; 2 for bad input; 3 when the "
+                                   "program exceeded its budget.")
     p.add_argument("program", metavar="JOB.yaml|PROGRAM.lua")
     p.add_argument("--scene", help="built-in scene (demo, certification) or a path (default: the demo scene "
                                    "under the job's project IDs)")

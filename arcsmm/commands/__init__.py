@@ -10,4 +10,5 @@ job_scene    the scene run derives from a job's project IDs
 generate     arcsmm generate and arcsmm lint
 import_pcap  arcsmm import-pcap    info         arcsmm info           schema   arcsmm schema
 completion   arcsmm completion (scripts generated from the parser)
+deploy       arcsmm deploy         controller   arcsmm controller (the script protocol's two ends)
 """

@@ -20,14 +20,24 @@ from ..generator.render import LIBRARY_MODES, RenderError, render_program
 EXIT_OK, EXIT_FINDINGS, EXIT_USAGE, EXIT_INTERNAL = 0, 1, 2, 3
 
 
-def generate(spec: JobSpec | str | Path, library_mode: str = "embed") -> str:
+SHAPES = ("plain", "script")
+
+
+def generate(spec: JobSpec | str | Path, library_mode: str = "embed", shape: str = "plain") -> str:
     """Render the program for a spec (a path to YAML / JSON, or a validated JobSpec).
 
+    ``shape``: "plain", a chunk (an AUBOScope script node or file), or "script", the shape of AUBO's
+    script protocol guide, ``return function(api) ... end`` (docs/spec/arcs-api.md §4).
     Raises JobSpecError for an invalid spec and RenderError when the result does not compile
     (a generator bug: every program is compiled before anyone sees it).
     """
+    from ..conformance.arcs.script_protocol import script_shape
+    if shape not in SHAPES:
+        raise ValueError(f"shape must be one of {', '.join(SHAPES)}, got {shape!r}")
     job = spec if isinstance(spec, JobSpec) else load_jobspec(spec)
     text = render_program(job, library_mode)
+    if shape == "script":
+        text = script_shape(text)
     error = compile_lua(text, f"{job.name}.lua")
     if error is not None:
         raise RenderError(f"generated program does not compile: {error}")
@@ -69,6 +79,10 @@ def generate_parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", help="write the program here (default: stdout)")
     p.add_argument("--library-mode", choices=LIBRARY_MODES, default="embed",
                    help="embed the mm_* library (default) or require(\"mm_arcs\")")
+    p.add_argument("--shape", choices=SHAPES, default="plain",
+                   help="plain: a chunk, for an AUBOScope script node or file (default); script: return "
+                        "function(api) ... end, the shape of AUBO's script protocol guide (arcsmm deploy "
+                        "wraps a plain program itself)")
     return p
 
 
@@ -80,7 +94,7 @@ def generate_main(argv: Sequence[str], stdout: TextIO | None = None, stderr: Tex
     except _UsageError as exc:
         return _fail(stderr, str(exc))
     try:
-        text = generate(args.job, args.library_mode)
+        text = generate(args.job, args.library_mode, args.shape)
     except JobSpecError as exc:
         # Every problem, one line each, FILE:LINE:COL first: the form editors and CI annotate.
         stderr.write("".join(f"{line}\n" for line in exc.lines()))

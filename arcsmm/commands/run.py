@@ -127,7 +127,8 @@ def _load_program(path: str, library_mode: str):
     source = Path(path)
     if source.suffix.lower() == ".lua":
         try:
-            return source.read_text(encoding="utf-8"), None, source.stem
+            # utf-8-sig: an editor's byte-order mark is no Lua (load refuses it).
+            return source.read_text(encoding="utf-8-sig"), None, source.stem
         except (OSError, UnicodeDecodeError) as exc:
             raise UsageError(f"{path}: cannot read: {getattr(exc, 'strerror', None) or exc}") from None
     spec = load_jobspec(path)
@@ -167,20 +168,64 @@ class RunResult:
     exit_code: int
 
 
+@dataclass
+class Bench:
+    """What a run talks to, on one clock: the simulated vision system in-process (simulated clock),
+    or ``target`` (wall clock). One bench may serve several runs (``arcsmm controller``)."""
+    clock: Any
+    host: str
+    port: int
+    server: ServerThread | None
+    scene: Any
+    realtime: bool
+
+    @classmethod
+    def start(cls, scene, profile: str, target: tuple[str, int] | None = None, realtime: bool = False) -> "Bench":
+        from ..conformance.vision.system import VisionSystem
+        realtime = bool(target or realtime)
+        clock = WallClock() if realtime else SimulatedClock()
+        if target:
+            return cls(clock, target[0], target[1], None, None, realtime)
+        server = ServerThread(VisionSystem(scene, profile=profile, clock=clock), "127.0.0.1", 0)
+        host, port = server.start()
+        return cls(clock, host, port, server, scene, realtime)
+
+    @property
+    def target(self) -> bool:
+        return self.server is None
+
+    def idle_after(self, sink: "CountingSink"):
+        """The in-process server's "nothing more to say" test for a run that counts in ``sink``
+        (from the server's counts at the run's start: earlier runs of the bench are settled)."""
+        if self.server is None:
+            return None
+        stats = self.server.server.stats
+        base_sent, base_received = stats.bytes_received, stats.bytes_sent
+        return lambda: self.server.server.quiescent(base_sent + sink.sent, base_received + sink.received)
+
+    def stop(self) -> None:
+        if self.server is not None:
+            self.server.stop()
+
+
 def execute(program: str, spec, name: str, profile: str, *, scene=None, trace_path: str,
             target: tuple[str, int] | None = None, realtime: bool = False,
             cycles: int | None = None, source_label: str | None = None,
             max_instructions: int | None = None, controller=None,
             split_size: int | None = None, split_every_s: float | None = None,
-            live: IO[str] | None = None) -> RunResult:
+            live: IO[str] | None = None, bench: Bench | None = None, runtime=None) -> RunResult:
     """Run ``program`` against ``scene`` (in-process) or ``target``; record, check, summarise.
     With ``split_size`` / ``split_every_s`` the trace is a series of parts, each checked.
-    ``live`` receives the program's log as it runs (and, on the wall clock, its progress)."""
+    ``live`` receives the program's log as it runs (and, on the wall clock, its progress).
+    ``bench`` and ``runtime`` (both or neither): run on these, kept by the caller across runs (the
+    robot's state and what earlier programs left open carry over); else made and ended here.
+    A program in the script shape of AUBO's guide (``return function(api) ... end``) is run as a
+    controller runs a received script: its returned function is called."""
     from ..conformance.report.checking import check_trace
     from ..conformance.trace.program_views import ViewChannels
     from ..conformance.trace.split import describe_paths, written_paths
-    from ..conformance.vision.system import VisionSystem
     from ..conformance.arcs.runtime import ArcsRuntime, BudgetExceeded, Budgets, ProgramError
+    from ..conformance.arcs.script_protocol import has_script_shape
     from .serve import open_trace
 
     if spec is None:
@@ -189,14 +234,11 @@ def execute(program: str, spec, name: str, profile: str, *, scene=None, trace_pa
         limit = cycles or DEFAULT_LOOP_CYCLES                 # the job loops forever
     else:
         limit = None                                          # the job counts its own cycles
-    realtime = bool(target or realtime)
-    clock = WallClock() if realtime else SimulatedClock()
-    server = None
-    if target:
-        host, port = target
-    else:
-        server = ServerThread(VisionSystem(scene, profile=profile, clock=clock), "127.0.0.1", 0)
-        host, port = server.start()
+    own_bench = bench is None
+    if bench is None:
+        bench = Bench.start(scene, profile, target, realtime)
+    clock, realtime, host, port, scene = bench.clock, bench.realtime, bench.host, bench.port, bench.scene
+    target = (host, port) if bench.target else None
     endpoint = format_address(host, port)
     try:
         trace = open_trace(trace_path, source="simulator", profile=profile, endpoint=endpoint,
@@ -210,7 +252,7 @@ def execute(program: str, spec, name: str, profile: str, *, scene=None, trace_pa
         # is where the runtime's queue will take the TCP (``runtime`` is bound below).
         views = ViewChannels(trace, lambda: runtime.planned_tcp_pose(), program=f"{name}.lua")
         sink = CountingSink(views, ProgramLog(clock.now_ns(), out=live, progress=realtime))
-        idle = (lambda: server.server.quiescent(sink.sent, sink.received)) if server else None
+        idle = bench.idle_after(sink)
         cycle_limit = CycleLimit(limit)
 
         def stop_when(event: dict) -> bool:
@@ -221,11 +263,14 @@ def execute(program: str, spec, name: str, profile: str, *, scene=None, trace_pa
                 return True
             return cycle_limit(event)
 
-        runtime = ArcsRuntime((host, port), trace=sink, clock=clock, realtime=realtime,
-                              peer_is_idle=idle, stop_when=stop_when, controller=controller,
-                              budgets=Budgets(max_instructions=max_instructions) if max_instructions else Budgets())
+        if runtime is None:
+            runtime = ArcsRuntime((host, port), trace=sink, clock=clock, realtime=realtime,
+                                  peer_is_idle=idle, stop_when=stop_when, controller=controller,
+                                  budgets=Budgets(max_instructions=max_instructions) if max_instructions else Budgets())
+        else:   # the caller's runtime, on this bench: this run's trace and hooks
+            runtime.trace, runtime.peer_is_idle, runtime.stop_when = sink, idle, stop_when
         try:
-            outcome = runtime.run(program, name=f"{name}.lua")
+            outcome = runtime.run(program, name=f"{name}.lua", entry_point=has_script_shape(program))
         except ProgramError as exc:
             raise UsageError(f"{source_label or name}: {exc}") from None
         except BudgetExceeded as exc:
@@ -237,8 +282,8 @@ def execute(program: str, spec, name: str, profile: str, *, scene=None, trace_pa
         finally:
             trace.close()
     finally:
-        if server is not None:
-            server.stop()
+        if own_bench:
+            bench.stop()
 
     paths = written_paths(trace, trace_path)
     if target and outcome.socket_opens and not any(o.ok for o in outcome.socket_opens):

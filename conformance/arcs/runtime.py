@@ -30,7 +30,7 @@ from .lua_patterns import PATTERN_C_LIMIT, PATTERNS_LUA
 from .lua_sandbox import SANDBOX_LUA, sandbox_names
 from .motion import MotionQueue, RobotState
 from .sockets import RunTraceSink, SocketOpen, SocketTable
-from .variants import ControllerVariant, resolve
+from .variants import SLOW_CALL_S, ControllerVariant, resolve
 
 log = logging.getLogger(__name__)
 
@@ -86,6 +86,10 @@ class _Abort:
     kind: Literal["halt", "stop", "budget"]
     budget: str | None
     message: str
+
+
+class _NotAScript(Exception):
+    """An entry-point run whose chunk returned no function."""
 
 
 class _AbortSignal(Exception):
@@ -149,6 +153,8 @@ class ArcsRuntime:
         self._lua: Any = None
         self._evaluate: Any = None
         self._sockets: SocketTable | None = None
+        # Names an earlier program of this runtime left open (arcs-api.md §3.8, stale_socket "open").
+        self._left_open: set[str] = set()
         self._motion = MotionQueue(self.robot)
         self._variables: dict[str, bytes | str] = {}
         self._pending_error: str | None = None
@@ -164,8 +170,13 @@ class ArcsRuntime:
         path = Path(path)
         return self.run(path.read_text(encoding="utf-8"), name=path.name)
 
-    def run(self, program: str, *, name: str = "program.lua") -> RunOutcome:
-        """Compile and execute ``program``; raises ProgramError or BudgetExceeded."""
+    def run(self, program: str, *, name: str = "program.lua", entry_point: bool = False) -> RunOutcome:
+        """Compile and execute ``program``; raises ProgramError or BudgetExceeded.
+
+        ``entry_point``: the program has the script shape of AUBO's guide (``return function(api)
+        ... end``, conformance/arcs/script_protocol.py): the chunk returns the program as a function,
+        which is then called, as a controller does with a script it received. What a controller
+        passes as ``api`` is not documented; the simulated one passes nothing."""
         self._events = []
         self._abort = None
         self._instructions = 0
@@ -183,7 +194,14 @@ class ArcsRuntime:
         status: str = "completed"
         message: str | None = None
         try:
-            chunk()
+            returned = _two(chunk())[0]
+            if entry_point:
+                if lua53.lua_type(returned) != "function":
+                    raise _NotAScript(f"{name}: a script must return its program as a function "
+                                      f"(return function(api) ... end); it returned {lua53.lua_type(returned) or 'nothing'}")
+                returned()
+        except _NotAScript as exc:
+            status, message = "error", str(exc)
         except lua53.LuaMemoryError:
             self._abort = self._abort or self._memory_abort()
         except Exception as exc:  # noqa: BLE001 - a Lua error of any kind ends the run
@@ -193,6 +211,8 @@ class ArcsRuntime:
                 else:
                     status, message = "error", self._explain(str(exc))
         finally:
+            if self.variant.stale_socket == "open":
+                self._left_open |= self._sockets.open_names()
             self._sockets.close_all()
             self._finish_motion()
         outcome_events = list(self._events)
@@ -346,8 +366,20 @@ class ArcsRuntime:
     def _returns(self, ok: bool) -> int | None:
         return (0 if ok else -1) if self.variant.returns == "code" else None
 
+    def _spend_call_time(self) -> None:
+        """A socket or named-variable call takes controller time under call_time "slow"."""
+        if self.variant.call_time == "slow":
+            self._advance(SLOW_CALL_S)
+
     def g_socketOpen(self, address: str, port: Any, name: str) -> int | None:
         self._check_abort()
+        self._spend_call_time()
+        if name in self._left_open:
+            # arcs-api.md §3.8: an earlier program left the name open, so nothing connects anew;
+            # the connection behind it is one the vision system has long dropped (sends go
+            # nowhere, reads stay empty) until the program closes the name.
+            log.info("socketOpen(%s:%s) as %r: the name is still open from an earlier program", address, port, name)
+            return 0 if self.variant.open_returns_code else None
         ok = self._sockets.open(address, int(port), name)
         if ok:
             return 0 if self.variant.open_returns_code else None
@@ -361,10 +393,13 @@ class ArcsRuntime:
 
     def g_socketClose(self, name: str) -> None:
         self._check_abort()
+        self._spend_call_time()
+        self._left_open.discard(name)
         self._sockets.close(name)
 
     def g_socketSendString(self, text: str, name: str) -> int | None:
         self._check_abort()
+        self._spend_call_time()
         return self._returns(self._sockets.send(_wire_bytes(text), name))
 
     def _store_read(self, variable: str, data: bytes | None) -> int:
@@ -377,18 +412,23 @@ class ArcsRuntime:
 
     def g_socketReadString(self, variable: str, name: str, prefix: str, suffix: str, interpret_escape: bool) -> int:
         self._check_abort()
+        self._spend_call_time()
         if interpret_escape:
             prefix, suffix = _unescape(prefix), _unescape(suffix)
         data = self._sockets.read(name, _wire_bytes(prefix), _wire_bytes(suffix),
-                                  hold_partial=self.variant.partial_read == "hold")
+                                  suffix_read=self.variant.suffix_read)
         return self._store_read(variable, data)
 
     def g_socketReadAllString(self, variable: str, name: str) -> int:
         self._check_abort()
+        self._spend_call_time()
         return self._store_read(variable, self._sockets.read(name))
 
     def g_socketHasConnected(self, name: str) -> bool:
         self._check_abort()
+        self._spend_call_time()
+        if name in self._left_open:
+            return self.variant.has_connected == "local_only"
         if not self._sockets.is_open(name):
             return False
         return self.variant.has_connected == "local_only" or not self._sockets.peer_has_closed(name)
@@ -396,14 +436,17 @@ class ArcsRuntime:
     # -- named variables -------------------------------------------------------------------------
     def g_getString(self, key: str, default_value: str) -> bytes | str:
         self._check_abort()
+        self._spend_call_time()
         return self._variables.get(key, default_value)
 
     def g_setString(self, key: str, value: str) -> None:
         self._check_abort()
+        self._spend_call_time()
         self._variables[key] = value
 
     def g_clearNamedVariable(self, key: str) -> None:
         self._check_abort()
+        self._spend_call_time()
         self._variables.pop(key, None)
 
     # -- time --------------------------------------------------------------------------------------

@@ -153,12 +153,14 @@ class SocketTable:
                 self._sink.frame(conn.conn, REQUEST, frame, self._now_ns())
         return True
 
-    def read(self, name: str, prefix: bytes = b"", suffix: bytes = b"", hold_partial: bool = False) -> bytes | None:
+    def read(self, name: str, prefix: bytes = b"", suffix: bytes = b"", suffix_read: str = "partial") -> bytes | None:
         """Take what is pending, never waiting; None when nothing is taken.
 
         ``prefix``: everything up to and including it is discarded (nothing is taken while it has
-        not arrived). ``suffix``: only up to and including it is taken, the rest stays buffered;
-        without it in the buffer, the partial message is taken — or, with ``hold_partial``, left.
+        not arrived). ``suffix`` (arcs-api.md §3.6, the variant's ``suffix_read``): "dropped" takes
+        the text before it and drops it, nothing until it has arrived; "kept" takes the text with
+        it, nothing until it has arrived; "partial" takes up to and including it, or all that is
+        there before it arrives. The rest stays buffered. Without a suffix, all that is pending.
         """
         conn = self._by_name.get(name)
         if conn is None:
@@ -174,16 +176,19 @@ class SocketTable:
         if suffix:
             end = buffer.find(suffix)
             if end >= 0:
-                data = bytes(buffer[: end + len(suffix)])
+                data = bytes(buffer[: end + (0 if suffix_read == "dropped" else len(suffix))])
                 del buffer[: end + len(suffix)]
                 return data
-            if hold_partial:
+            if suffix_read != "partial":
                 return None
         if not buffer:
             return None
         data = bytes(buffer)
         buffer.clear()
         return data
+
+    def open_names(self) -> set[str]:
+        return set(self._by_name)
 
     def is_open(self, name: str) -> bool:
         """Opened by the program and not closed by it."""

@@ -18,7 +18,7 @@ ALL = "all"
 
 @dataclass(frozen=True)
 class ControllerVariant:
-    """One controller's answers to the open points of arcs-api.md §3 (and two more, see docs)."""
+    """One controller's answers to the open points of arcs-api.md §3 (and one more, see docs)."""
 
     name: str
     # §3.1: socketOpen / socketSendString return nothing — or 0 on success and -1 on failure.
@@ -32,12 +32,22 @@ class ControllerVariant:
     # or present but only reporting whether the socket was opened locally (a close by the peer is
     # then seen only as silence).
     has_connected: Literal["absent", "tracks_peer", "local_only"] = "absent"
-    # Not in §3 but open all the same: whether sched.select_robot(1) hands out one environment
-    # table per robot or a new one on every call (each falling back to the plain globals).
+    # §3.6: socketReadString with a suffix stores the text before the suffix and drops the suffix,
+    # storing nothing until it has arrived (socket.h's own example); or stores the text with its
+    # suffix (nothing before it arrives); or stores whatever part has arrived (up to and including
+    # the suffix when it is there). With suffix "" every reading takes all that is pending.
+    suffix_read: Literal["dropped", "kept", "partial"] = "dropped"
+    # §3.7: whether sched.select_robot(1) hands out a new environment table on every call or one
+    # per robot (each falling back to the plain globals).
     select_robot: Literal["fresh", "shared"] = "fresh"
-    # Not in §3 either: a read with a suffix when only part of a message has arrived stores the
-    # part (and the rest arrives in later reads), or stores nothing until the suffix is there.
-    partial_read: Literal["deliver", "hold"] = "deliver"
+    # §3.8: a socket name an earlier program on the same controller left open is still open when
+    # the next program starts, so that its socketOpen of that name does not connect anew; or
+    # every program starts with no socket open.
+    stale_socket: Literal["open", "reusable"] = "open"
+    # Not in §3: how long an ARCS call takes on the controller's clock. "instant" takes none;
+    # "slow" gives every socket and named-variable call SLOW_CALL_S of controller time, so that a
+    # library that times out by counting its own sleeps waits longer than it meant to.
+    call_time: Literal["instant", "slow"] = "instant"
 
     def describe(self) -> str:
         parts = [f"{f.name}={getattr(self, f.name)}" for f in fields(self) if f.name != "name"]
@@ -48,15 +58,19 @@ class ControllerVariant:
         return self.returns == "code" or self.open_failure == "code"
 
 
+SLOW_CALL_S = 0.02   # call_time "slow": controller seconds per socket / named-variable call
+
 # The strictest reading is the default (arcs-api.md §3: nil returns, nothing visible on failure,
-# the stale variable kept, socketHasConnected absent), with the harsher reading of the two extra
-# points as well: a fresh environment per select_robot call, partial messages delivered.
+# the stale variable kept, socketHasConnected absent, the suffix dropped and nothing stored before
+# it, a fresh table per select_robot, a socket name left open).
 PRESETS: dict[str, ControllerVariant] = {
     "strict": ControllerVariant("strict"),
     "codes": ControllerVariant("codes", returns="code", open_failure="code", empty_read="clear",
-                               has_connected="tracks_peer", select_robot="shared", partial_read="hold"),
+                               has_connected="tracks_peer", suffix_read="kept", select_robot="shared",
+                               stale_socket="reusable", call_time="instant"),
     "raising": ControllerVariant("raising", returns="nil", open_failure="error", empty_read="clear",
-                                 has_connected="local_only", select_robot="shared", partial_read="deliver"),
+                                 has_connected="local_only", suffix_read="partial", select_robot="shared",
+                                 stale_socket="reusable", call_time="slow"),
 }
 
 AXES = tuple(f.name for f in fields(ControllerVariant) if f.name != "name")

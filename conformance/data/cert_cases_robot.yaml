@@ -25,7 +25,9 @@
 #                        not counted against the library
 # Case setup: `faults` (what the vision system does instead of answering; see cert_library_peer.py:
 # {cmd: CMD, do: error|reply|silence|late|close|short|slow, nth: N|all, code:, text:, local:, then:,
-# delay:}), `robot` ({joints: [rad x6], connect: false, target: closed}), `timeout` (the library's
+# delay:}), `robot` ({joints: [rad x6], connect: false, target: closed, earlier_program: connected:
+# first a program that loads the library, connects and ends without mm_close_socket, in the same
+# runtime}), `timeout` (the library's
 # receive timeout in simulated seconds, default 2), `controllers` ({AXIS: [READING, ...]}: the
 # controller variants the case is written for, conformance/arcs/variants.py; default all).
 # Every case runs once per controller variant (certify --controller), as CASE@VARIANT.
@@ -70,6 +72,13 @@ cases:
     steps:
       - {call: 'mm_start_vision(1, 0, 0)', sends: ["101,1,0,0,{z6}"], status: 1102}
       - {call: 'mm_get_vis_data(1)', status: 1100, returns: [any], rule: STS-007}
+
+  - id: robot/arcs-api/left-open-by-an-earlier-program
+    description: an earlier program on the same controller connected with the library and ended without mm_close_socket, so the socket name may still be open; the library closes the name before it opens it, and its commands reach the vision system (arcs-api.md §3.8)
+    rules: [STS-007]
+    robot: {earlier_program: connected}
+    steps:
+      - {call: 'mm_start_vision(1, 0, 0)', sends: ["101,1,0,0,{z6}"], status: 1102}
 
   - id: robot/mm_close_socket/not-undone
     description: after mm_close_socket a command fails with 3099 without sending; mm_open_socket reconnects
@@ -544,6 +553,14 @@ cases:
       - {call: 'mm_init_socket("192.168.10.20", 50000)'}
       - {call: 'mm_open_socket()'}
       - {call: 'mm_stop_viz()', status: 3099, waits: [9.9, 10.5]}
+
+  - id: robot/timeout/slow-calls
+    description: the receive timeout is measured on the controller's clock, not only by the library's own sleeps, so where every socket call takes time (controller call_time slow) a 10 s timeout still ends within 10 % of 10 s
+    rules: [STS-007]
+    timeout: 10
+    faults: [{cmd: 202, do: silence}]
+    steps:
+      - {call: 'mm_stop_viz()', status: 3099, waits: [10, 11]}
 
   - id: robot/timeout/mid-fetch
     description: a timeout on the second batch ends the fetch with 0 and 3099 and empties the store

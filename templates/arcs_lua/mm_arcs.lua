@@ -1,12 +1,12 @@
 -- mm_arcs.lua: the robot-side Mech-Mind Standard Interface library for AUBO ARCS (Lua 5.3).
 --
--- It implements every function of protocol.md §8 over the ARCS API of arcs-api.md and nothing
+-- It implements every function of protocol.md section 8 over the ARCS API of arcs-api.md and nothing
 -- else: it never moves the robot except inside mm_auto_calib, never halts, never raises for a
 -- status. Load it with require("mm_arcs") (it returns a small module table of helpers) or paste
 -- it into a program (docs/mm-library.md shows both).
 --
--- Decisions where protocol.md §8 is silent (docs/mm-library.md explains each):
---  * Environment: the robot API is not a plain global (arcs-api.md §1), so the library binds the
+-- Decisions where protocol.md section 8 is silent (docs/mm-library.md explains each):
+--  * Environment: the robot API is not a plain global (arcs-api.md section 1), so the library binds the
 --    robot environment itself. Its functions, g_mm_status and g_mm_last_error are published in the
 --    environment it was loaded in (the plain globals under require, the program's own when pasted)
 --    and in the robot environment, so a program finds them whichever table select_robot gives it.
@@ -14,15 +14,20 @@
 --    global MM_PROFILE (a string such as "2.2") is used, else "2.2". It decides 101 pose type 1
 --    (1.6: six joints), 106/206 (<= 2.0: no blockNum) and the 8th per-point value (<= 2.0 speed,
 --    >= 2.1 tool ID). It is read at every command.
---  * Controller API, only as documented (arcs-api.md §2-3): socketOpen / socketSendString
+--  * Controller API, only as documented (arcs-api.md section 2-3): socketOpen / socketSendString
 --    document no return value, so success is never inferred from one; a -1, a Lua error from
 --    socketOpen, or socketHasConnected() == false (where the controller has it) are failures
 --    seen at once, anything else shows as silence and ends at the receive timeout. Replies are
---    read with socketReadString into the named variable "mm_reply" (cleared before every read,
---    suffix "\r") and taken out with getString; partial reads are joined until the "\r".
+--    read with socketReadString into the named variable "mm_reply" (cleared before every read),
+--    with prefix "" and suffix "": controllers differ in what a suffix does (arcs-api.md section 3.6:
+--    dropped, kept, or a partial message stored), so the library keeps what it read and cuts
+--    each reply at its "\r" itself. The socket name is closed before it is opened: an earlier
+--    program may have left it open (arcs-api.md section 3.8).
 --  * Receive timeout: the library polls every MM_POLL_S seconds (global, default 0.01) with
---    sched.sleep and counts the time it slept; no clock function is needed. The timeout given to
---    mm_init_socket (default 10 s) bounds every receive.
+--    sched.sleep. The time waited is the controller's clock, getControlSystemTime() (ns,
+--    arcs-api.md section 2), where the controller has it, and never less than the time it slept (the
+--    fallback where it has not): calls themselves take time. The timeout given to mm_init_socket
+--    (default 10 s) bounds every receive.
 --  * g_mm_last_error: nil, or the cause of the last call's local communication failure:
 --    "connect" (open failed, send failed, peer gone, or no connection after mm_close_socket),
 --    "timeout" (no complete reply in time), "echo" (reply echoes another command), "parse"
@@ -90,12 +95,12 @@ if G.g_mm_status == nil then set_status(0) end
 set_error(nil)
 
 local cfg = { ip = nil, port = nil, timeout_s = DEFAULT_TIMEOUT_S, profile = nil }
-local conn = { open = false, wanted = false }
+local conn = { open = false, wanted = false, unread = "" }   -- unread: read past the last reply's \r
 local store = { points = {}, vis_index = 0 }
 
 -- Numbers ------------------------------------------------------------------------------------
 
--- The one float formatter (protocol.md §1 decision): at most six decimals, trailing zeros
+-- The one float formatter (protocol.md section 1 decision): at most six decimals, trailing zeros
 -- trimmed, at least one decimal, -0 -> 0.0, never an exponent. "%.6f" gives correctly rounded
 -- digits; the pattern takes the digits apart so a locale's decimal separator never leaks out.
 -- Returns nil for nan / inf.
@@ -141,7 +146,7 @@ local function trim(s)
   return (string.gsub(s, "^%s+", ""):gsub("%s+$", ""))
 end
 
--- Tolerant reading (protocol.md §1): spaces around a field, a leading +, -0, "180" for a float.
+-- Tolerant reading (protocol.md section 1): spaces around a field, a leading +, -0, "180" for a float.
 local function parse_int(field)
   if field == nil then return nil end
   local s = trim(field)
@@ -248,7 +253,7 @@ end
 
 -- Connection ---------------------------------------------------------------------------------
 
--- socketHasConnected exists on some controllers only (arcs-api.md §3): nil where it is absent.
+-- socketHasConnected exists on some controllers only (arcs-api.md section 3): nil where it is absent.
 local function peer_connected()
   local probe = socketHasConnected
   if probe == nil then return nil end
@@ -269,6 +274,9 @@ local function connect()
   if cfg.ip == nil or port == nil then
     return false
   end
+  -- An earlier program may have left the name open, and then socketOpen would not connect anew
+  -- (arcs-api.md section 3.8; AUBO's example_tcp_socket_client.lua closes first too).
+  pcall(socketClose, SOCKET_NAME)
   local ok, rc = pcall(socketOpen, tostring(cfg.ip), port, SOCKET_NAME)
   if not ok or (type(rc) == "number" and rc < 0) then
     conn.open = false
@@ -282,7 +290,7 @@ local function connect()
   return true
 end
 
--- A local communication failure (protocol.md §8): 3099, the cause, and the connection closed so
+-- A local communication failure (protocol.md section 8): 3099, the cause, and the connection closed so
 -- that a late reply is never read as the answer to a newer request.
 local function comm_failure(cause)
   set_status(ST_COMM_FAILURE)
@@ -291,16 +299,18 @@ local function comm_failure(cause)
   return nil
 end
 
--- What is pending, up to and including the next \r, or "" (never waits). The variable is cleared
--- first: a controller may leave the old text in it when nothing is pending.
+-- All that is pending, or "" (never waits). No suffix: what a controller does with one differs
+-- (arcs-api.md section 3.6), so replies are cut at their \r here. The variable is cleared first: a
+-- controller may leave the old text in it when nothing is pending.
 local function read_pending()
   setString(READ_VARIABLE, "")
-  socketReadString(READ_VARIABLE, SOCKET_NAME, "", FRAME_END, false)
+  socketReadString(READ_VARIABLE, SOCKET_NAME, "", "", false)
   return getString(READ_VARIABLE, "")
 end
 
 -- Drop anything left unread (a late reply, a stray \n) before a send.
 local function discard_unread()
+  conn.unread = ""
   for _ = 1, 1000 do
     setString(READ_VARIABLE, "")
     socketReadAllString(READ_VARIABLE, SOCKET_NAME)
@@ -314,16 +324,30 @@ local function poll_interval()
   return p
 end
 
--- Wait for one complete frame (up to its \r). Returns the frame text or nil and a cause.
+-- The controller's clock in seconds (getControlSystemTime, ns: arcs-api.md section 2), or nil where the
+-- controller has no such function or it gives no number.
+local function controller_seconds()
+  local clock = getControlSystemTime
+  if type(clock) ~= "function" then return nil end
+  local ok, ns = pcall(clock)
+  if ok and type(ns) == "number" then return ns / 1e9 end
+  return nil
+end
+
+-- Wait for one complete frame (up to its \r). Returns the frame text or nil and a cause. What
+-- was read past the \r stays in conn.unread for the next receive.
 local function receive_frame()
-  local buffer = ""
-  local waited = 0.0
+  local buffer = conn.unread
+  conn.unread = ""
+  local waited = 0.0      -- slept; the controller's clock, where it has one, counts the calls too
+  local started = controller_seconds()
   local step = poll_interval()
   local limit = tonumber(cfg.timeout_s) or DEFAULT_TIMEOUT_S
   while true do
     buffer = buffer .. read_pending()
     local cr = string.find(buffer, FRAME_END, 1, true)
     if cr ~= nil then
+      conn.unread = string.sub(buffer, cr + 1)
       return string.sub(buffer, 1, cr - 1)
     end
     if #buffer > MAX_FRAME_BYTES then
@@ -332,7 +356,10 @@ local function receive_frame()
     if peer_connected() == false then
       return nil, "connect"
     end
-    if waited >= limit then
+    local now = started and controller_seconds()
+    local elapsed = waited
+    if now ~= nil and now - started > elapsed then elapsed = now - started end
+    if elapsed >= limit then
       return nil, "timeout"
     end
     scheduler.sleep(step)
@@ -407,7 +434,7 @@ end
 
 -- Reply readers --------------------------------------------------------------------------------
 
--- A cursor over reply fields so layouts read top to bottom like protocol.md §4.
+-- A cursor over reply fields so layouts read top to bottom like protocol.md section 4.
 local function cursor(fields, start)
   return { f = fields, i = start, ok = true }
 end
@@ -511,7 +538,7 @@ local function read_plan(fields, with_plan)
   return { p }, all_sent, is_vm
 end
 
--- Fetch loop (protocol.md §3, §8): repeat the same request while all-sent = 0, store every
+-- Fetch loop (protocol.md section 3, section 8): repeat the same request while all-sent = 0, store every
 -- point, at most `cap` replies. Returns pose_num, vis_pose_index; 0, 0 after any failure.
 local function fetch(req, success_code, reader, cap, one_per_reply)
   store.points = {}
@@ -997,7 +1024,7 @@ for _, entry in ipairs(exports) do
   publish(entry[1], entry[2])
 end
 
--- Helpers for programs and tests (not part of protocol.md §8).
+-- Helpers for programs and tests (not part of protocol.md section 8).
 M.format_float = format_float
 M.format_int = format_int
 M.parse_float = parse_float

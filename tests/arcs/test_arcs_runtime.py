@@ -338,11 +338,13 @@ def test_controller_variants_are_named_presets_all_or_a_preset_with_readings_cha
             resolve(bad)
 
 
-@pytest.mark.parametrize("variant, expect", [
-    ("strict", (None, None, "old", None)),       # nil returns, the stale text kept, no socketHasConnected
-    ("codes", (0, 0, "", True)),                 # 0 / -1 returns, cleared, tracks the peer
+@pytest.mark.parametrize("variant, first, expect", [
+    # nil returns, the suffix dropped, the stale text kept, no socketHasConnected
+    ("strict", "101,1102", (None, None, "old", None)),
+    # 0 / -1 returns, the suffix kept, cleared, tracks the peer
+    ("codes", "101,1102\r", (0, 0, "", True)),
 ])
-def test_socket_readings_of_a_variant(variant, expect):
+def test_socket_readings_of_a_variant(variant, first, expect):
     with ScriptedPeer(["101,1102"]) as peer:
         outcome, _, rt = run('OPEN = socketOpen("h", 1, "s")\nSENT = socketSendString("101\\r", "s")\n'
                              'while getString("v", "") == "" do socketReadString("v", "s", "", "\\r", false) '
@@ -352,24 +354,61 @@ def test_socket_readings_of_a_variant(variant, expect):
                              'HAS = socketHasConnected and socketHasConnected("s")', controller=variant,
                              target=peer.address)
     assert outcome.status == "completed", outcome.message
-    assert rt.lua_eval("FIRST") == "101,1102\r"
+    assert rt.lua_eval("FIRST") == first
     opened, sent, after, has = expect
     assert (rt.lua_eval("OPEN"), rt.lua_eval("SENT"), rt.lua_eval("AFTER"), rt.lua_eval("HAS")) == \
         (opened, sent, after, has)
 
 
-def test_a_read_with_a_suffix_takes_one_message_and_leaves_the_rest():
+@pytest.mark.parametrize("suffix_read, expected", [
+    # socket.h's example: the suffix is dropped, and nothing is stored until it has arrived.
+    ("dropped", ["a", "b", "", "partial"]),
+    ("kept", ["a\r", "b\r", "", "partial"]),
+    ("partial", ["a\r", "b\r", "partial", ""]),
+])
+def test_a_read_with_a_suffix_takes_one_message_and_leaves_the_rest(suffix_read, expected):
     with ScriptedPeer([ScriptedReply("a\rb\rpartial", raw=True)]) as peer:
         outcome, _, rt = run('socketOpen("h", 1, "s")\nsocketSendString("x\\r", "s")\n'
                              'while getString("v", "") == "" do socketReadString("v", "s", "", "\\r", false) '
                              'sched.sleep(0.01) end\nA = getString("v", "")\n'
                              'socketReadString("v", "s", "", "\\\\r", true)\nB = getString("v", "")\n'
+                             'setString("v", "")\n'
                              'socketReadString("v", "s", "", "\\r", false)\nC = getString("v", "")\n'
-                             'socketReadAllString("w", "s")\nD = getString("w", "")', target=peer.address)
+                             'socketReadAllString("w", "s")\nD = getString("w", "")', target=peer.address,
+                             controller=f"strict:suffix_read={suffix_read}")
     assert outcome.status == "completed", outcome.message
     # interpret_escape turns the written-out \r of B's suffix into the character; without a \r the
-    # strict controller hands over the partial message; then nothing is left for socketReadAllString.
-    assert [rt.lua_eval(n) for n in "ABCD"] == ["a\r", "b\r", "partial", ""]
+    # partial message is stored or left for socketReadAllString, as the reading has it.
+    assert [rt.lua_eval(n) for n in "ABCD"] == expected
+
+
+def test_a_socket_name_an_earlier_program_left_open_does_not_connect_anew():
+    """arcs-api.md §3.8: under stale_socket "open" (the strict default) the second program's
+    socketOpen of the name does nothing and the name leads nowhere until it is closed; under
+    "reusable" it connects."""
+    first = 'socketOpen("h", 1, "s")\n'          # and the program ends without closing it
+    second = ('socketOpen("h", 1, "s")\nsocketSendString("101\\r", "s")\n'
+              'for i = 1, 50 do socketReadString("v", "s", "", "", false)\n'
+              '  if getString("v", "") ~= "" then break end sched.sleep(0.01) end\n'
+              'GOT = getString("v", "")\n')
+    closing = 'socketClose("s")\n' + second
+    for variant, program, got, opens in (("strict", second, "", 0), ("strict", closing, "101,1102\r", 1),
+                                         ("codes", second, "101,1102\r", 1)):
+        with ScriptedPeer(["101,1102"]) as peer:
+            rt = ArcsRuntime(peer.address, clock=SimulatedClock(), controller=variant)
+            assert rt.run(PROLOGUE + first).status == "completed"
+            outcome = rt.run(PROLOGUE + program)
+        assert outcome.status == "completed", outcome.message
+        assert rt.lua_eval("GOT") == got and sum(o.ok for o in outcome.socket_opens) == opens, (variant, program)
+
+
+def test_slow_calls_take_controller_time():
+    """call_time "slow": socket and named-variable calls take SLOW_CALL_S of the controller's clock."""
+    from arcsmm.conformance.arcs.variants import SLOW_CALL_S
+    program = 'T0 = getControlSystemTime()\nfor i = 1, 10 do getString("v", "") end\nT1 = getControlSystemTime()'
+    for variant, expected in (("strict", 0), ("strict:call_time=slow", round(10 * SLOW_CALL_S * 1e9))):
+        _, _, rt = run(program, controller=variant)
+        assert rt.lua_eval("T1") - rt.lua_eval("T0") == expected
 
 
 @pytest.mark.parametrize("program, hint", [

@@ -156,7 +156,7 @@ def test_connection_kept_after_a_timeout_is_frm_009(tmp_path):
 
 def test_library_that_never_returns_from_a_silent_receive_is_bounded(tmp_path):
     # A receive loop that ignores the timeout: the case ends on a budget, as a finding.
-    lib = patched(tmp_path, "notimeout", "    if waited >= limit then\n", "    if false then\n")
+    lib = patched(tmp_path, "notimeout", "    if elapsed >= limit then\n", "    if false then\n")
     started = time.monotonic()
     runs = certify(lib, prefixes=["robot/timeout/silence"])
     assert time.monotonic() - started < 30.0
@@ -240,7 +240,7 @@ def test_broken_duty_is_caught_with_its_rule(tmp_path, name, old, new, profile, 
 # variant whose reading it trips over, and what went wrong is in the finding.
 API_MISUSES = {
     "read-with-socket-name-only": (
-        '  socketReadString(READ_VARIABLE, SOCKET_NAME, "", FRAME_END, false)\n  return getString(READ_VARIABLE, "")',
+        '  socketReadString(READ_VARIABLE, SOCKET_NAME, "", "", false)\n  return getString(READ_VARIABLE, "")',
         '  return socketReadString(SOCKET_NAME)', "robot/mm_start_vision/pose-type-0", "strict",
         "socketReadString takes 5 arguments"),
     "global-sleep": ("    scheduler.sleep(step)\n", "    sleep(step)\n", "robot/arcs-api/polled-reply", "strict",
@@ -254,6 +254,20 @@ API_MISUSES = {
     # socketOpen documents no return value: taking nil for a failure never connects.
     "trusts-socketOpen-return": ('  if not ok or (type(rc) == "number" and rc < 0) then',
                                  "  if not ok or rc ~= 0 then", "robot/mm_open_socket/connect", "strict", "requests []"),
+    # socket.h's own example drops the suffix from the text it stores: a library that reads with
+    # suffix \r and waits for it in the text times out on every reply, and the finding says why.
+    "waits-for-a-kept-suffix": ('  socketReadString(READ_VARIABLE, SOCKET_NAME, "", "", false)',
+                                '  socketReadString(READ_VARIABLE, SOCKET_NAME, "", FRAME_END, false)',
+                                "robot/mm_start_vision/pose-type-0", "strict",
+                                "this controller drops the suffix from the text socketReadString stores"),
+    # A library that opens its socket name without closing it first keeps talking into the
+    # connection an earlier program left open (arcs-api.md §3.8).
+    "opens-without-closing-first": ("  pcall(socketClose, SOCKET_NAME)\n", "",
+                                    "robot/arcs-api/left-open-by-an-earlier-program", "strict",
+                                    "socketOpen of a name still open does not connect anew"),
+    # A library that counts only its own sleeps waits far beyond its timeout where calls take time.
+    "counts-only-its-sleeps": ("    if now ~= nil and now - started > elapsed then elapsed = now - started end\n", "",
+                               "robot/timeout/slow-calls", "raising", "it returned after"),
     # Where a read with nothing pending keeps the old text, a library that does not clear the
     # variable takes the first half of a reply twice.
     "stale-variable": (('    setString(READ_VARIABLE, "")\n    socketReadAllString',
@@ -292,8 +306,8 @@ def test_every_case_runs_under_every_controller_variant_and_reports_each(tmp_pat
 
 def test_a_slow_reply_takes_its_delay_on_the_runtimes_clock_not_the_wall_clock(tmp_path):
     """The `slow` fault holds the second half of the reply until the runtime's simulated clock has
-    moved on by the delay, whatever the machine's load: the reply is complete exactly that long
-    after its request, under every variant, and the library polled in between."""
+    moved on by the delay, whatever the machine's load: the reply is complete that long after its
+    request (to within one poll), under every variant, and the library polled in between."""
     from arcsmm.conformance.certify.library.peer import SLOW_DELAY_S
 
     runs = run_library_cases(cc.select(cc.cases("robot", "2.2"), ["robot/arcs-api/polled-reply"]),
@@ -304,4 +318,6 @@ def test_a_slow_reply_takes_its_delay_on_the_runtimes_clock_not_the_wall_clock(t
         frames = [(w["dir"], w["text"], w["log_time"]) for w in run.wire]
         asked = next(t for d, text, t in frames if d == "request" and text.startswith("102,"))
         answered = next(t for d, text, t in frames if d == "response" and text.startswith("102,"))
-        assert answered - asked == round(SLOW_DELAY_S * 1e9), run.name
+        # Taken in at the first advance of the clock that reaches the delay (calls take time under
+        # call_time "slow": at most one poll later).
+        assert round(SLOW_DELAY_S * 1e9) <= answered - asked <= round((SLOW_DELAY_S + 0.1) * 1e9), run.name

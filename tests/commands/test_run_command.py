@@ -156,9 +156,10 @@ def test_an_unreachable_target_is_bad_input_before_the_program_runs(tmp_path, ca
                                         f"connect (trace so far: {trace})"]
 
 
-def test_run_under_every_controller_variant_writes_one_trace_each(tmp_path, capsys):
+@pytest.mark.parametrize("kind", sorted(p.stem for p in EXAMPLES.glob("*.yaml")))
+def test_every_example_job_passes_under_every_controller_variant_one_trace_each(kind, tmp_path, capsys):
     from arcsmm.conformance.arcs.variants import PRESETS
-    job = EXAMPLES / "vision_pick.yaml"
+    job = EXAMPLES / f"{kind}.yaml"
     assert main(["run", str(job), "--controller", "all", "--trace", str(tmp_path / "t.mcap")]) == 0
     out = capsys.readouterr().out
     assert [line.split()[1] for line in out.splitlines() if line.startswith("controller")] == list(PRESETS)

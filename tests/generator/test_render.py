@@ -209,3 +209,25 @@ def test_joint_values_round_trip_through_the_program(joints):
     literal = re.search(r"^local CAPTURE_JPS_DEG = (.*)$", text, re.M).group(1)
     values = bytes_lua().execute("return " + literal)
     assert [values[i] for i in range(1, 7)] == pytest.approx(joints, abs=1e-6)
+
+
+def test_every_generated_program_and_every_template_is_pure_ascii():
+    """docs/job-spec.md: generated programs are ASCII (a controller's editor need not guess an
+    encoding); so is every template and the library they embed."""
+    from importlib import resources
+
+    from arcsmm.commands.generate import SHAPES, example_spec, generate
+    from arcsmm.generator.jobspec import KINDS
+    from arcsmm.generator.render import LIBRARY_MODES
+
+    examples = [k for k in KINDS if resources.files("arcsmm.generator.examples").joinpath(f"{k}.yaml").is_file()]
+    assert examples
+    for kind in examples:
+        for mode in LIBRARY_MODES:
+            for shape in SHAPES:
+                text = generate(example_spec(kind), mode, shape)
+                bad = [(n, line) for n, line in enumerate(text.splitlines(), 1) if not line.isascii()]
+                assert not bad, (kind, mode, shape, bad[:3])
+    for path in resources.files("arcsmm.templates.arcs_lua").iterdir():
+        if path.name.endswith((".lua", ".j2")):
+            assert path.read_bytes().isascii(), path.name

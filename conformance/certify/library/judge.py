@@ -113,7 +113,7 @@ def _judge_step(case: Case, profile: cat.Profile, step: Step, values: dict[str, 
         if res.status != want:
             how = "unchanged" if expect["status"] == "unchanged" else "set"
             out.append(_finding("STS-007", case, step, f"g_mm_status {want!r} ({how})",
-                                f"g_mm_status {res.status!r}"))
+                                f"g_mm_status {res.status!r}" + _unread_reply(case, step, res)))
     if "returns" in expect:
         problem = returns_problem(expect["returns"], res.values, profile)
         if problem is not None:
@@ -122,13 +122,34 @@ def _judge_step(case: Case, profile: cat.Profile, step: Step, values: dict[str, 
     return out
 
 
+def _unread_reply(case: Case, step: Step, res: StepResult) -> str:
+    """Why a library reported a local failure for a reply that did arrive: said when the peer sent
+    the whole reply to the step's last request and injected nothing, naming the controller reading
+    the library most likely tripped over (arcs-api.md §3.6)."""
+    last = step.actions[-1] if step.actions else None
+    if res.status != 3099 or last is None or last.fault is not None or not (last.reply or b"").endswith(b"\r"):
+        return ""
+    cause = (step.event or {}).get("error")
+    text = (f" ({cause})" if cause else "") + f", though the reply {last.reply.decode('latin-1')!r} arrived whole"
+    variant = case.setup.get("controller")
+    if getattr(variant, "suffix_read", None) == "dropped":
+        text += (": this controller drops the suffix from the text socketReadString stores (arcs-api.md "
+                 "§3.6, socket.h's example), so a library that waits for the \\r in what it read never "
+                 "sees one; read with suffix \"\" and cut each reply at \\r")
+    return text
+
+
 def _sends(case: Case, profile: cat.Profile, step: Step, expected: list[str], rule: str | None,
            fetch: bool) -> list[Finding]:
     got = [r.decode("latin-1") for r in step.requests]
     if len(got) != len(expected):
         many = len(got) > len(expected)
         default = ("SEQ-012" if many else "IDX-011") if fetch else "STS-007"
-        return [_finding(rule or default, case, step, f"requests {expected}", f"requests {got}")]
+        why = ""
+        if not got and (case.setup.get("robot") or {}).get("earlier_program"):
+            why = (" (nothing reached the vision system: an earlier program left the socket name open, and "
+                   "socketOpen of a name still open does not connect anew, arcs-api.md §3.8; close it first)")
+        return [_finding(rule or default, case, step, f"requests {expected}", f"requests {got}{why}")]
     for want, have in zip(expected, got):
         problem = request_problem(want, have, profile)
         if problem is not None:

@@ -121,6 +121,7 @@ class _Setup:
     joints: list[float] | None
     connect: bool
     closed_target: bool
+    earlier_program: bool           # a program that connected and ended without closing runs first
     timeout: float
     faults: tuple[Fault, ...]
 
@@ -129,7 +130,7 @@ class _Setup:
         robot = dict(case.setup.get("robot") or {})
         joints = robot.get("joints")
         return cls([float(v) for v in joints] if joints is not None else None, bool(robot.get("connect", True)),
-                   robot.get("target") == "closed", float(case.setup.get("timeout", DEFAULT_LIBRARY_TIMEOUT_S)),
+                   robot.get("target") == "closed", robot.get("earlier_program") == "connected", float(case.setup.get("timeout", DEFAULT_LIBRARY_TIMEOUT_S)),
                    tuple(Fault.from_raw(f) for f in case.setup.get("faults") or ()))
 
 
@@ -177,6 +178,8 @@ class _CaseDriver:
             outcome: RunOutcome | None = None
             stopped: str | None = None
             try:
+                if self.setup.earlier_program:
+                    runtime.run(earlier_program(self.setup.timeout, self.profile.name), name="earlier_program.lua")
                 outcome = runtime.run(program(steps, self.profile.name), name="certification_case.lua")
             except BudgetExceeded as exc:
                 stopped = str(exc)
@@ -191,6 +194,13 @@ class _CaseDriver:
         return judge_case(self.case, self.profile, self.trace.records, results[first:], first, actions,
                           _expected_values(self.setup.joints), stopped, load_error,
                           [(steps[i].call, results[i]) for i in range(first)])
+
+
+def earlier_program(timeout: float, profile: str) -> str:
+    """A program that connects with the library and ends without closing (arcs-api.md §3.8)."""
+    host, port = GIVEN_ADDRESS
+    return (f'MM_PROFILE = "{profile}"\nrequire("mm_arcs")\n'
+            f'mm_init_socket("{host}", {port}, {_lua_number(timeout)})\nmm_open_socket()\n')
 
 
 def program(steps: list[RobotStep], profile: str) -> str:
