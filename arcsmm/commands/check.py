@@ -41,6 +41,10 @@ def add_check_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--html", metavar="FILE", help="also write an HTML sequence-chart report")
     parser.add_argument("--annotate", metavar="OUT.mcap", help="write a copy of the (single) trace with the "
                         "findings on /arcsmm/finding (foxglove.Log)")
+    parser.add_argument("--series", action="store_true",
+                        help="the traces are the parts of one split recording (OUT_0000.mcap, OUT_0001.mcap, "
+                             "... in the order given): judge them as one conversation, one run, the state "
+                             "carried across the parts (docs/traces.md)")
     parser.add_argument("--list-rules", action="store_true", help="print the rule catalogue and exit")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     parser.set_defaults(handler=check_main)
@@ -64,12 +68,16 @@ class _Outcome:
     start_time: int | None = None             # the trace's start (not in the JSON run), for text reports
 
 
-def _check_one(path: str, profile: str | None, strict: bool, ignore: tuple[str, ...], annotate: bool) -> _Outcome:
-    from ..conformance.report.checking import check_trace
+def _check_one(path: str | tuple[str, ...], profile: str | None, strict: bool, ignore: tuple[str, ...],
+               annotate: bool) -> _Outcome:
+    """One trace, or (a tuple of paths) the parts of one split recording."""
+    from ..conformance.report.checking import check_series
     from ..conformance.trace.reader import TraceRefused
 
+    parts = path if isinstance(path, tuple) else (path,)
+    path = parts[0] if len(parts) == 1 else f"{parts[0]} .. {parts[-1]}"
     try:
-        checked = check_trace(path, profile=profile, strict=strict, ignore=ignore)
+        checked = check_series(parts, profile=profile, strict=strict, ignore=ignore)
     except TraceRefused as exc:
         return _Outcome(path, refused=str(exc))
     except Exception as exc:  # noqa: BLE001 - the harness failed: an ERROR run, exit 3
@@ -115,10 +123,13 @@ def check_main(args: argparse.Namespace) -> int:
     if not args.traces:
         raise UsageError("check needs at least one TRACE.mcap (or --list-rules)")
     ignore = _ignored(args.ignore)
-    if args.annotate and len(args.traces) != 1:
+    if args.annotate and (len(args.traces) != 1 or args.series):
         raise UsageError("--annotate takes exactly one trace")
-    jobs = worker_count(args.jobs, len(args.traces))
-    work = [(path, args.profile, args.strict, ignore, bool(args.annotate)) for path in args.traces]
+    if args.html and args.series:
+        raise UsageError("--html charts one trace at a time: without --series it charts each part")
+    items: list[str | tuple[str, ...]] = [tuple(args.traces)] if args.series else list(args.traces)
+    jobs = worker_count(args.jobs, len(items))
+    work = [(item, args.profile, args.strict, ignore, bool(args.annotate)) for item in items]
     outcomes: list[_Outcome] = []
     progress = _progress(len(work), not getattr(args, "no_progress", False))
     task = progress.add_task("check", total=len(work)) if progress is not None else None

@@ -221,7 +221,7 @@ def execute(program: str, spec, name: str, profile: str, *, scene=None, trace_pa
     robot's state and what earlier programs left open carry over); else made and ended here.
     A program in the script shape of AUBO's guide (``return function(api) ... end``) is run as a
     controller runs a received script: its returned function is called."""
-    from ..conformance.report.checking import check_trace
+    from ..conformance.report.checking import check_series
     from ..conformance.trace.program_views import ViewChannels
     from ..conformance.trace.split import describe_paths, written_paths
     from ..conformance.arcs.runtime import ArcsRuntime, BudgetExceeded, Budgets, ProgramError
@@ -293,7 +293,8 @@ def execute(program: str, spec, name: str, profile: str, *, scene=None, trace_pa
                          f"{describe_paths(paths)})")
     started, picks, moves = count_events(spec, outcome.events)
     done = min(started, limit) if limit is not None else started
-    runs = [check_trace(path, profile).run for path in paths]
+    # A split recording is one conversation: its parts are judged together (trace/series.py).
+    runs = [check_series(paths, profile).run]
     verdict = run_verdict([r.verdict for r in runs])
     failing = [f for r in runs for f in r.findings if f.verdict in ("FAIL", "ERROR")]
     if outcome.status == "stopped" and limit is not None:

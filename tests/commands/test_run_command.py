@@ -189,3 +189,18 @@ def test_run_split_every_writes_parts_that_each_check(tmp_path, capsys):
         assert check_trace(part).run.verdict == "PASS"
         codes += request_codes(part)
     assert codes.count(205) == 6
+
+
+def test_a_split_run_is_judged_as_one_conversation(tmp_path, capsys):
+    """vision_pick split every 10 s cuts its 102 fetch from the 101 before it: each part judged alone
+    fails (a fetch with no start), the run and `check --series` judge them together and pass."""
+    trace = tmp_path / "pick.mcap"
+    assert main(["run", str(EXAMPLES / "vision_pick.yaml"), "-q", "--trace", str(trace),
+                 "--split-every", "10"]) == 0
+    out = capsys.readouterr().out
+    parts = sorted(tmp_path.glob("pick_*.mcap"))
+    assert len(parts) >= 2 and "verdict    PASS" in out
+    assert "FAIL" in {check_trace(part).run.verdict for part in parts}        # alone, a part lacks its start
+    assert main(["check", "--series", *map(str, parts)]) == 0
+    assert "summary: PASS 1 (1 run)" in capsys.readouterr().out
+    assert main(["check", *map(str, parts)]) == 1

@@ -106,7 +106,7 @@ RULES: dict[str, Rule] = {r.id: r for r in [
     _rule('IDX-003', 'all-sent flag kept', 'MUST', 'vision', False,
           'A batch with all-sent 0 promises more: when the robot repeats that fetch in the same cycle it gets a further batch (or an error other than the command\'s "no result" code). After all-sent 1, a repeat without a new start gets the "no result" code, not a batch. A fetch the robot abandons is judged by SEQ-004, not here. 110/111/210 carry exactly one point per reply.'),
     _rule('IDX-004', 'Vision Move position within the path', 'MUST', 'vision', False,
-          'The Vision Move position is 0 or a 1-based position within the path (≤ the number of waypoints it counts over).'),
+          "The Vision Move position is 0 or a 1-based position within the path (≤ the number of waypoints it counts over). **[decision]** A later reply of a fetch that instead repeats the first reply's position in the whole path (the absolute reading, protocol.md §5) is `NON_STRICT`, its message naming both readings."),
     _rule('IDX-005', '203 / 204 index >= 1', 'MUST', 'robot', False,
           "203's exit N and 204's index N are ≥ 1 (they select N−1)."),
     _rule('IDX-006', 'mm_get_pos index within the fetch', 'MUST', 'robot', True,
