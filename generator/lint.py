@@ -1,5 +1,9 @@
 """Checks of a Lua program: compile with a real Lua 5.3 (lupa), then check its use of the ARCS API
-(lua_calls.py: argument counts, `sched` fields) and run luacheck when installed.
+(lua_calls.py: argument counts, `sched` fields; lua_globals.py: every global it reads is defined by
+it, standard Lua, an ARCS global or an mm_* name, with a "did you mean" from the catalogue) and run
+luacheck when installed, for its own warnings on top. The global check is ours and needs no
+luacheck, so lint never quietly weakens where luacheck is missing; where both run, luacheck's
+"accessing undefined variable" for a name ours reported on the same line is left out.
 
 Compiling never runs the program (`load(src, name, "t")` only). luacheck runs with `--std lua53`,
 `--allow-defined` (a global the program defines itself, e.g. `function waitForMotionComplete()`,
@@ -21,6 +25,7 @@ from pathlib import Path
 from ..conformance.arcs.api import load_api
 from ..conformance.arcs.lua_compile import compile_error
 from .lua_calls import check_calls
+from .lua_globals import undefined_globals
 from .lua_names import api_names
 from .lua_tokens import LuaTokenError, Token, tokenize
 
@@ -170,13 +175,34 @@ def _explained(message: str) -> str:
 
 
 def check_api_use(source: bytes | str, name: str) -> tuple[Finding, ...]:
-    """The ARCS API checks of lua_calls.py (argument counts, `sched` / `aubo` fields) as findings."""
+    """The ARCS API checks of lua_calls.py (argument counts, `sched` / `aubo` fields) and of
+    lua_globals.py (globals read that nothing defines) as findings."""
     text = _as_bytes(source).decode("latin-1")
     try:
         problems = check_calls(text, load_api())
+        unknown = undefined_globals(text)
     except LuaTokenError as exc:  # compiled, yet not tokenizable: say so rather than pass silently
         return (Finding(name, exc.line, f"cannot check the ARCS API use: {exc}", None, "arcs"),)
-    return tuple(Finding(name, p.line, p.message, None, "arcs") for p in problems)
+    found = [Finding(name, p.line, p.message, None, "arcs") for p in problems]
+    found += [Finding(name, u.line, f"(W113) accessing undefined variable '{u.name}'"
+                      + (f" ({u.hint})" if u.hint else ""), u.column, "arcs") for u in unknown]
+    return tuple(found)
+
+
+def _not_reported_twice(ours: tuple[Finding, ...], theirs: tuple[Finding, ...]) -> tuple[Finding, ...]:
+    """luacheck's undefined-variable findings for a name our check reported on the same line go."""
+    def key(f: Finding) -> tuple[int, str] | None:
+        m = _UNDEFINED_RE.match(_undefined_head(f.message))
+        return (f.line, m.group("name")) if m else None
+
+    reported = {key(f) for f in ours} - {None}
+    return tuple(f for f in theirs if key(f) not in reported)
+
+
+def _undefined_head(message: str) -> str:
+    """``(W113) accessing undefined variable 'x'`` without what a finding adds after it."""
+    end = message.find("'", message.find("'") + 1)
+    return message[:end + 1] if message.startswith("(W113)") and end > 0 else message
 
 
 def _in_order(findings: tuple[Finding, ...]) -> tuple[Finding, ...]:
@@ -188,13 +214,18 @@ def lint_source(text: bytes | str, name: str = "program.lua", use_luacheck: bool
     if error is not None:
         # A file that does not compile gets no other pass: its syntax error says it all.
         return LintResult(name, (error,), compiled=False)
-    api_findings = check_api_use(text, name)
+    api_findings = _in_order(check_api_use(text, name))
     if not use_luacheck:
-        return LintResult(name, api_findings, notes=("luacheck skipped",))
+        return LintResult(name, api_findings, notes=("luacheck skipped: compiled, ARCS calls and globals checked; "
+                                                     "luacheck's own warnings (unused and shadowed variables, "
+                                                     "unreachable code) not",))
     found = run_luacheck(text, name)
     if found is None:
-        return LintResult(name, api_findings, notes=("luacheck not installed: compiled only",))
-    return LintResult(name, _in_order(api_findings + found), luacheck_ran=True)
+        return LintResult(name, api_findings,
+                          notes=("luacheck not installed: compiled, ARCS calls and globals checked; luacheck's "
+                                 "own warnings (unused and shadowed variables, unreachable code) not checked "
+                                 "(Debian package lua-check)",))
+    return LintResult(name, _in_order(api_findings + _not_reported_twice(api_findings, found)), luacheck_ran=True)
 
 
 def lint_file(path: str | Path, use_luacheck: bool = True) -> LintResult:

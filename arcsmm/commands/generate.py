@@ -133,6 +133,7 @@ def lint_main(argv: Sequence[str], stdout: TextIO | None = None, stderr: TextIO 
     except _UsageError as exc:
         return _fail(stderr, str(exc))
     worst = EXIT_OK
+    warnings = errors = 0
     for path in args.program:
         try:
             result = lint_file(path, use_luacheck=not args.no_luacheck)
@@ -141,7 +142,13 @@ def lint_main(argv: Sequence[str], stdout: TextIO | None = None, stderr: TextIO 
         stdout.write(result.report())
         for note in result.notes:
             stderr.write(f"arcsmm: {path}: {note}\n")
+        errors += sum(1 for f in result.findings if f.tool == "lua")
+        warnings += sum(1 for f in result.findings if f.tool != "lua")
         if not result.ok:
             worst = EXIT_FINDINGS
+    # luacheck's own closing line, counted over every file and every check.
+    files = len(args.program)
+    stdout.write(f"\nTotal: {warnings} warning{'s' if warnings != 1 else ''} / {errors} error"
+                 f"{'s' if errors != 1 else ''} in {files} file{'s' if files != 1 else ''}\n")
     stdout.flush()
     return worst

@@ -78,12 +78,18 @@ textmsg(getString("v", ""))
 """
 
 
-def cli_lint(tmp_path, text: str, name: str = "program.lua") -> tuple[int, str, str]:
+def cli_lint(tmp_path, text: str, name: str = "program.lua", *options: str) -> tuple[int, str, str]:
+    """(exit status, the findings on stdout, stderr); the closing luacheck-style total line is
+    checked against the findings and left off."""
     path = tmp_path / name
     path.write_text(text, encoding="utf-8")
-    proc = subprocess.run([sys.executable, "-m", "arcsmm", "lint", str(path)], capture_output=True,
+    proc = subprocess.run([sys.executable, "-m", "arcsmm", "lint", *options, str(path)], capture_output=True,
                           text=True, timeout=60)
-    return proc.returncode, proc.stdout.replace(str(path), name), proc.stderr
+    out = proc.stdout.replace(str(path), name)
+    findings, _, total = out.rpartition("\n\nTotal: ") if "\n\nTotal: " in out else ("", "", out.removeprefix("\nTotal: "))
+    count = len(findings.splitlines()) if findings else 0
+    assert total.startswith(f"{count} warning"), out
+    return proc.returncode, findings + ("\n" if findings else ""), proc.stderr
 
 
 @needs_luacheck
@@ -153,7 +159,9 @@ def test_an_mm_global_set_for_the_other_side_is_not_unused():
 def test_the_argument_check_runs_without_luacheck(monkeypatch):
     monkeypatch.setattr(lint_module, "luacheck_path", lambda: None)
     result = lint_source(PROLOGUE + 'socketReadString("mm_socket")\n', "p.lua")
-    assert not result.luacheck_ran and result.notes == ("luacheck not installed: compiled only",)
+    assert not result.luacheck_ran and len(result.notes) == 1
+    assert result.notes[0].startswith("luacheck not installed: compiled, ARCS calls and globals checked; "
+                                      "luacheck's own warnings")
     assert [str(f) for f in result.findings] == [
         "p.lua:4: socketReadString takes 5 arguments (variable, socket_name, prefix, suffix, interpret_escape), got 1"]
     assert lint_source(GOOD, "p.lua").ok
@@ -277,3 +285,37 @@ def test_examples_ship_as_package_data_for_every_kind():
 
     for kind in KINDS:
         assert example_spec(kind) == load_jobspec(EXAMPLES / f"{kind}.yaml")
+
+
+@pytest.mark.parametrize("options", [("--no-luacheck",), ()], ids=["without-luacheck", "with-luacheck-if-installed"])
+def test_a_misspelled_arcs_name_is_reported_with_or_without_luacheck(tmp_path, options):
+    """The global check is arcsmm's own (generator/lua_globals.py): it never weakens without
+    luacheck, and each unknown name gets the catalogue's closest name."""
+    text = PROLOGUE + "movJ({0, 0, 0, 0, 0, 0}, 1, 1, 0, 0)\nsocketopen('h', 1, 's')\n"
+    code, out, err = cli_lint(tmp_path, text, "program.lua", *options)
+    assert code == 1
+    line = PROLOGUE.count("\n") + 1
+    assert f"program.lua:{line}:1: (W113) accessing undefined variable 'movJ' (did you mean moveJoint?)" in out
+    assert "'socketopen' (did you mean socketOpen?)" in out
+    assert out.count("movJ") == 1                          # luacheck's own W113 is not repeated
+    if options:
+        assert "luacheck skipped: compiled, ARCS calls and globals checked" in err
+
+
+def test_the_total_line_counts_every_file(tmp_path):
+    good, bad = tmp_path / "good.lua", tmp_path / "bad.lua"
+    good.write_text(PROLOGUE + "textmsg('x')\n", encoding="utf-8")
+    bad.write_text("local x = = 1\n", encoding="utf-8")
+    proc = subprocess.run([sys.executable, "-m", "arcsmm", "lint", "--no-luacheck", str(good), str(bad)],
+                          capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 1 and proc.stdout.endswith("\nTotal: 0 warnings / 1 error in 2 files\n")
+
+
+def test_the_project_library_and_every_generated_program_read_no_undefined_global():
+    from arcsmm.commands.generate import example_spec, generate
+    from arcsmm.conformance.arcs.api import library_source
+    from arcsmm.generator.lua_globals import undefined_globals
+    assert undefined_globals(library_source()) == []
+    for kind in ("vision_pick", "vision_path", "viz_path"):
+        for mode in ("embed", "external"):
+            assert undefined_globals(generate(example_spec(kind), mode)) == [], (kind, mode)

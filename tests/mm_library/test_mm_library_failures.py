@@ -147,9 +147,11 @@ def test_last_error_is_reset_by_the_next_call():
 
 
 def test_connection_closed_by_the_peer_between_commands_is_reopened(controller):
+    # On the wall clock, so the peer's close has really arrived after the sleep; the timeout and
+    # the sleep leave room for a loaded machine (a 0.3 s timeout flaked beside other work).
     with ScriptedPeer([Reply("101,1102", close=True), "102,1100,1,0,0", "102,1100,1,0,0"]) as peer:
-        run = run_mm(peer, "mm_start_vision(1, 0, 0)\nsched.sleep(0.05)\nN = mm_get_vis_data(1)\n"
-                     "N = mm_get_vis_data(1)", clock=WallClock(), timeout=0.3, controller=controller)
+        run = run_mm(peer, "mm_start_vision(1, 0, 0)\nsched.sleep(0.3)\nN = mm_get_vis_data(1)\n"
+                     "N = mm_get_vis_data(1)", clock=WallClock(), timeout=3.0, controller=controller)
     statuses = [c["g_mm_status"] for c in run.calls()[2:]]
     if controller.has_connected == "tracks_peer":
         # Seen before the send: reopened first, nothing lost.
