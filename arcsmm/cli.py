@@ -42,6 +42,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
 def _cmd_info(args: argparse.Namespace) -> int:
     from .commands.info import info_main
+    from .commands.input_kind import expect
+    expect(args.trace, ("trace", "other"), "an MCAP trace")
     return info_main(args.trace, args.format)
 
 
@@ -116,7 +118,7 @@ def build_parser(selected: str | None = None) -> argparse.ArgumentParser:
     """The parser; ``selected`` (the command in argv, "" for none) declares only that command's
     arguments among those declared by their own modules (None: all of them)."""
     from .conformance.trace.split import add_split_arguments   # light: parsing only, no mcap
-    parser = argparse.ArgumentParser(
+    parser = arguments.OneLineParser(
         prog="arcsmm",
         description="Generate AUBO ARCS robot programs for the Mech-Mind Standard Interface, and record, "
                     "check, replay and certify robot <-> vision conversations.",
@@ -125,7 +127,7 @@ def build_parser(selected: str | None = None) -> argparse.ArgumentParser:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     parser.add_argument("--version", action="version", version=f"arcsmm {__version__}")
-    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=arguments.OneLineParser)
 
     p = sub.add_parser("demo", help="the main job on embedded defaults: generate a sample pick program, run it "
                                     "against the simulated vision system, record and check the trace",
@@ -146,7 +148,7 @@ def build_parser(selected: str | None = None) -> argparse.ArgumentParser:
     p.add_argument("--scene", default="demo", help="built-in scene (demo, certification) or a YAML/JSON path "
                                                    "(default: %(default)s)")
     p.add_argument("--host", default="127.0.0.1", help="address to bind (default: %(default)s)")
-    p.add_argument("--port", type=int, default=50000, help="port; 0 picks a free one (default: %(default)s)")
+    p.add_argument("--port", type=arguments.port, default=50000, help="port; 0 picks a free one (default: %(default)s)")
     p.add_argument("--profile", type=arguments.profile, default="2.2", help="interface version (default: %(default)s)")
     p.add_argument("--trace", metavar="OUT.mcap", help="record every frame and connection event to this MCAP file")
     add_split_arguments(p, "--trace")
@@ -213,7 +215,7 @@ def build_parser(selected: str | None = None) -> argparse.ArgumentParser:
     p.set_defaults(handler=_cmd_info)
 
     p = sub.add_parser("schema", help="print a published JSON Schema (job specs, scenes)")
-    p.add_argument("which", choices=("job", "scene"))
+    p.add_argument("which", metavar="job|scene", choices=("job", "scene"))
     p.set_defaults(handler=_cmd_schema)
 
     p = sub.add_parser("completion", help="print a shell completion script (bash, zsh, fish)",

@@ -21,7 +21,8 @@ def load_scene(source: str | Path) -> Scene:
         text = path.read_text(encoding="utf-8")
     except FileNotFoundError:
         if path.suffix or len(path.parts) > 1:        # meant as a file
-            raise SceneError("", "cannot read scene file: No such file or directory", text_source) from None
+            raise SceneError("", f"scene file not found (a built-in scene is one of {', '.join(BUILTIN_SCENES)})",
+                             text_source) from None
         # a bare word is a mistyped built-in name more often than a file without a suffix
         close = difflib.get_close_matches(text_source, BUILTIN_SCENES, n=1)
         hint = f"; did you mean {close[0]}?" if close else ""

@@ -20,6 +20,43 @@ def host_port(text: str) -> tuple[str, int]:
     return host, value
 
 
+def port(text: str) -> int:
+    """A TCP port, 0-65535 (0: the system picks a free one)."""
+    if not text.strip().isdigit():
+        raise argparse.ArgumentTypeError(f"expected a port number 0-65535, got {text!r}")
+    value = int(text)
+    if not 0 <= value <= 65535:
+        raise argparse.ArgumentTypeError(f"port {value} is out of range 0-65535")
+    return value
+
+
+def with_did_you_mean(message: str) -> str:
+    """argparse's "invalid choice: 'X' (choose from ...)" with the closest choice named."""
+    import difflib
+    import re
+
+    m = re.search(r"invalid choice: '(?P<got>[^']*)' \(choose from (?P<choices>.*)\)", message)
+    if not m:
+        return message
+    choices = re.findall(r"'([^']*)'", m.group("choices")) or [c.strip() for c in m.group("choices").split(",")]
+    close = difflib.get_close_matches(m.group("got"), choices, n=1)
+    return message + (f"; did you mean {close[0]}?" if close else "")
+
+
+class OneLineParser(argparse.ArgumentParser):
+    """argparse whose usage errors are one line on stderr, exit 2: the reason, a "did you mean"
+    for a mistyped choice, and where the usage is (``--help``), never argparse's usage block."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        import sys
+
+        message = with_did_you_mean(message)
+        if "did you mean" not in message:
+            message += f" (`{self.prog} --help` shows the usage)"
+        sys.stderr.write(f"{self.prog}: error: {message}\n")
+        sys.exit(2)
+
+
 def positive_float(text: str) -> float:
     try:
         value = float(text)

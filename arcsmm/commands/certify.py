@@ -218,9 +218,12 @@ def _vision_runner(args: argparse.Namespace) -> tuple[RunFn | None, str]:
 
 
 def _library_runner(args: argparse.Namespace) -> tuple[RunFn | None, str]:
+    from .input_kind import expect
     path = args.library
-    if not os.path.isfile(path):
-        raise UsageError(f"--library {path}: no such file")
+    try:
+        expect(path, ("program", "other"), "an mm_* library (a Lua file)")
+    except UsageError as exc:
+        raise UsageError(f"--library {exc}") from None
     try:
         from ..conformance.certify.library.run import run_library_cases
     except ImportError as exc:

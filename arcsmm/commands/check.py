@@ -10,6 +10,7 @@ import argparse
 import importlib.util
 import os
 import sys
+from pathlib import Path
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from typing import Any, Sequence
@@ -74,17 +75,39 @@ def _check_one(path: str | tuple[str, ...], profile: str | None, strict: bool, i
     from ..conformance.report.checking import check_series
     from ..conformance.trace.reader import TraceRefused
 
+    from arcsmm.errors import UsageError
+    from .input_kind import expect
+
     parts = path if isinstance(path, tuple) else (path,)
     path = parts[0] if len(parts) == 1 else f"{parts[0]} .. {parts[-1]}"
     try:
+        for part in parts:
+            expect(part, ("trace", "other"), "an MCAP trace")
         checked = check_series(parts, profile=profile, strict=strict, ignore=ignore)
-    except TraceRefused as exc:
+    except (TraceRefused, UsageError) as exc:
         return _Outcome(path, refused=str(exc))
     except Exception as exc:  # noqa: BLE001 - the harness failed: an ERROR run, exit 3
         run = Run(path, {"TRC-001": ERROR}, [harness_error(exc, "the checker to read this trace")])
         return _Outcome(path, run.to_dict())
     return _Outcome(path, checked.run.to_dict(), checked.profile, list(checked.run.findings) if annotate else None,
                     start_time=checked.run.start_time)
+
+
+def _expand_directories(paths: Sequence[str]) -> list[str]:
+    """A directory stands for the ``*.mcap`` files in it, sorted by name (a split recording's parts
+    come in order); a directory with none is bad input."""
+    from arcsmm.errors import UsageError
+
+    out: list[str] = []
+    for path in paths:
+        if os.path.isdir(path):
+            found = sorted(str(p) for p in Path(path).glob("*.mcap") if p.is_file())
+            if not found:
+                raise UsageError(f"{path} is a directory with no *.mcap file in it")
+            out.extend(found)
+        else:
+            out.append(path)
+    return out
 
 
 def _ignored(values: Sequence[str]) -> tuple[str, ...]:
@@ -123,6 +146,7 @@ def check_main(args: argparse.Namespace) -> int:
     if not args.traces:
         raise UsageError("check needs at least one TRACE.mcap (or --list-rules)")
     ignore = _ignored(args.ignore)
+    args.traces = _expand_directories(args.traces)
     if args.annotate and (len(args.traces) != 1 or args.series):
         raise UsageError("--annotate takes exactly one trace")
     if args.html and args.series:

@@ -60,7 +60,8 @@ class _Parser(argparse.ArgumentParser):
     """argparse that reports usage errors as one line and exit code 2, without exiting."""
 
     def error(self, message: str) -> None:  # type: ignore[override]
-        raise _UsageError(message)
+        from .arguments import with_did_you_mean
+        raise _UsageError(with_did_you_mean(message))
 
 
 class _UsageError(Exception):
@@ -92,6 +93,12 @@ def generate_main(argv: Sequence[str], stdout: TextIO | None = None, stderr: Tex
     try:
         args = generate_parser().parse_args(list(argv))
     except _UsageError as exc:
+        return _fail(stderr, str(exc))
+    from arcsmm.errors import UsageError
+    from .input_kind import expect
+    try:
+        expect(args.job, ("spec", "other"), "a job spec (YAML or JSON; `arcsmm schema job` describes it)")
+    except UsageError as exc:
         return _fail(stderr, str(exc))
     try:
         text = generate(args.job, args.library_mode, args.shape)
@@ -134,10 +141,13 @@ def lint_main(argv: Sequence[str], stdout: TextIO | None = None, stderr: TextIO 
         return _fail(stderr, str(exc))
     worst = EXIT_OK
     warnings = errors = 0
+    from arcsmm.errors import UsageError
+    from .input_kind import expect
     for path in args.program:
         try:
+            expect(path, ("program", "other"), "a Lua program")
             result = lint_file(path, use_luacheck=not args.no_luacheck)
-        except LintInputError as exc:
+        except (LintInputError, UsageError) as exc:
             return _fail(stderr, str(exc))
         stdout.write(result.report())
         for note in result.notes:

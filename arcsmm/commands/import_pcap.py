@@ -31,6 +31,8 @@ def add_import_pcap_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def import_pcap_main(args: argparse.Namespace) -> int:
+    from .input_kind import expect
+    expect(args.capture, ("capture", "other"), "a pcap or pcapng capture")
     try:
         with open(args.capture, "rb") as f:
             capture = f.read()

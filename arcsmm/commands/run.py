@@ -123,7 +123,9 @@ class Summary:
 def _load_program(path: str, library_mode: str):
     """(program text, JobSpec or None, program name)."""
     from .generate import generate
+    from .input_kind import expect
     from ..generator.jobspec import load_jobspec
+    expect(path, ("program", "spec", "other"), "a Lua program or a job spec (YAML or JSON)")
     source = Path(path)
     if source.suffix.lower() == ".lua":
         try:

@@ -95,8 +95,10 @@ def resolve(spec: str | ControllerVariant | None) -> list[ControllerVariant]:
     name, _, overrides = text.partition(":")
     base = PRESETS.get(name)
     if base is None:
+        import difflib
+        close = difflib.get_close_matches(name, [*PRESETS, ALL], n=1)
         raise UnknownVariant(f"unknown controller variant {name!r}: choose one of "
-                             f"{', '.join([*PRESETS, ALL])}")
+                             f"{', '.join([*PRESETS, ALL])}" + (f"; did you mean {close[0]}?" if close else ""))
     if not overrides:
         return [base]
     changes: dict[str, str] = {}

@@ -257,7 +257,7 @@ def test_cli_converts_and_refuses_bad_input_with_one_line_and_exit_2(tmp_path: P
         assert "Traceback" not in proc.stderr
         assert not (tmp_path / "bad.mcap").exists()
     proc = _cli(str(tmp_path / "missing.pcap"), "-o", str(tmp_path / "bad.mcap"))
-    assert proc.returncode == 2 and "cannot read" in proc.stderr
+    assert proc.returncode == 2 and "not found" in proc.stderr
 
 
 @settings(max_examples=200, deadline=None)

@@ -264,7 +264,7 @@ def test_an_unknown_without_feature_exits_2_before_connecting():
 @pytest.mark.parametrize("argv, words", [
     ([], "--target"),                                                     # nothing to certify
     (["--target", "127.0.0.1:9", "--cases", "vision/nothing-like-this"], "no vision-side case"),
-    (["--library", "/nonexistent/mm.lua"], "no such file"),
+    (["--library", "/nonexistent/mm.lua"], "not found"),
     (["--merge", __file__], "not a JSON report"),
 ])
 def test_bad_arguments_exit_2_with_one_line(argv, words, capsys):

@@ -681,12 +681,26 @@ def test_missing_channels_are_a_trc001_fail(capsys, tmp_path: Path) -> None:
                                                               "/mm/vision_to_robot"]
 
 
-@pytest.mark.parametrize("what", ["missing", "directory"])
-def test_a_path_that_is_no_file_is_refused(capsys, tmp_path: Path, what: str) -> None:
+@pytest.mark.parametrize("what, words", [("missing", "not found"), ("directory", "a directory with no *.mcap file")])
+def test_a_path_that_is_no_trace_is_refused_without_a_rule_id(capsys, tmp_path: Path, what: str, words: str) -> None:
     path = tmp_path / "nothing.mcap" if what == "missing" else tmp_path
     code, out, err = check(capsys, str(path))
     assert code == 2 and out == ""
-    assert_one_line_error(err, "TRC-001", str(path))
+    assert_one_line_error(err, words, str(path))
+    assert "TRC-001" not in err           # no file of the trace's was read: no rule is concerned
+
+
+def test_a_directory_is_checked_as_its_traces_in_name_order(capsys, tmp_path: Path) -> None:
+    import shutil
+    golden = sorted(Path(str(p)) for p in GOLDEN.iterdir() if p.name.endswith(".mcap")
+                    and p.name.startswith(("FRM-001", "SEQ-001")))[:2]
+    assert len(golden) == 2
+    for n, source in enumerate(reversed(golden)):
+        shutil.copy(source, tmp_path / f"{n}_{source.name}")
+    (tmp_path / "notes.txt").write_text("not a trace", encoding="utf-8")
+    code, out, err = check(capsys, str(tmp_path), "--format", "json")
+    names = [Path(r["name"]).name for r in json.loads(out)["runs"]]
+    assert names == sorted(names) and len(names) == 2 and err == ""
 
 
 @pytest.mark.parametrize("annotate", [False, True], ids=["check", "annotate"])
@@ -698,14 +712,14 @@ def test_a_fifo_is_refused_in_one_line_without_blocking(tmp_path: Path, annotate
     proc = subprocess.run([sys.executable, "-m", "arcsmm", "check", str(fifo), *extra],
                           capture_output=True, text=True, timeout=30)
     assert proc.returncode == 2 and proc.stdout == ""
-    assert_one_line_error(proc.stderr, f"TRC-001: {fifo} is a FIFO (named pipe), not a regular file")
+    assert_one_line_error(proc.stderr, f"{fifo} is a FIFO (named pipe), not a regular file: give an MCAP trace")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["pipe.mcap"]
 
 
 def test_a_device_is_refused_naming_what_it_is(capsys) -> None:
     code, out, err = check(capsys, os.devnull)
     assert code == 2 and out == ""
-    assert_one_line_error(err, f"TRC-001: {os.devnull} is a character device, not a regular file")
+    assert_one_line_error(err, f"{os.devnull} is a character device, not a regular file: give an MCAP trace")
 
 
 def _flip_in_file(source: str, target: Path, needle: bytes, at: int = 2) -> Path:

@@ -138,8 +138,9 @@ def test_an_unknown_option_suggests_the_closest(capsys) -> None:
         cli.main(["run", "job.yaml", "--sene", "demo", "--cylces", "2"])
     assert capsys.readouterr().err.strip().endswith("did you mean --scene, --cycles?")
     with pytest.raises(SystemExit):
-        cli.main(["info", "a.mcap", "b.mcap"])            # no option to suggest: argparse's line alone
-    assert capsys.readouterr().err.strip().endswith("unrecognized arguments: b.mcap")
+        cli.main(["info", "a.mcap", "b.mcap"])            # no option to suggest: where the usage is
+    assert capsys.readouterr().err.strip().endswith("unrecognized arguments: b.mcap (`arcsmm info --help` "
+                                                    "shows the usage)")
 
 
 def test_an_unknown_command_suggests_the_closest(capsys) -> None:
@@ -156,7 +157,7 @@ def test_a_mistyped_built_in_scene_suggests_the_name(tmp_path) -> None:
     assert proc.stderr.strip().splitlines() == [
         "certificaton: not a built-in scene (demo, certification) and no such file; did you mean certification?"]
     proc = piped(["serve", "--scene", "missing.yaml", "--port", "0"], environment(), cwd=tmp_path)
-    assert proc.returncode == 2 and "cannot read scene file" in proc.stderr and "did you mean" not in proc.stderr
+    assert proc.returncode == 2 and "scene file not found" in proc.stderr and "did you mean" not in proc.stderr
 
 
 # ---------------------------------------------------------------------------- completion

@@ -199,7 +199,7 @@ def test_a_fifo_input_is_refused_without_blocking(tmp_path):
     os.mkfifo(fifo)
     proc = arcsmm("replay", str(fifo), "--against", f"127.0.0.1:{free_port()}", "--fast", timeout=30)
     assert proc.returncode == 2 and proc.stdout == ""
-    assert one_error_line(proc) == f"arcsmm: error: TRC-001: {fifo} is a FIFO (named pipe), not a regular file"
+    assert one_error_line(proc) == f"arcsmm: error: {fifo} is a FIFO (named pipe), not a regular file: give an MCAP trace"
 
 
 def test_a_damaged_scene_json_is_not_carried_into_the_new_trace(recorded, certification, tmp_path):

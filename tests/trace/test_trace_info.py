@@ -142,4 +142,5 @@ def test_info_refuses_a_path_that_is_not_a_regular_file_without_blocking(tmp_pat
     proc = subprocess.run([sys.executable, "-m", "arcsmm", "info", str(path)], capture_output=True, text=True,
                           timeout=30)
     assert proc.returncode == 2 and proc.stdout == ""
-    assert proc.stderr == f"arcsmm: error: TRC-001: {path} is a {what}, not a regular file\n"
+    # Not a trace problem (no file of a trace's was read): no rule ID, and what to give instead.
+    assert proc.stderr == f"arcsmm: error: {path} is a {what}, not a regular file: give an MCAP trace\n"

@@ -78,7 +78,7 @@ def test_scene_loads_from_yaml_and_json_paths(tmp_path):
 
 
 def test_missing_file_is_a_scene_error(tmp_path):
-    with pytest.raises(SceneError, match="cannot read"):
+    with pytest.raises(SceneError, match="scene file not found"):
         load_scene(tmp_path / "nope.yaml")
 
 
