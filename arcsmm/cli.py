@@ -40,6 +40,11 @@ def _cmd_run(args: argparse.Namespace) -> int:
     return run_main(args)
 
 
+def _epoch(text: str) -> int:
+    from .commands.run import parse_epoch
+    return parse_epoch(text)
+
+
 def _cmd_info(args: argparse.Namespace) -> int:
     from .commands.info import info_main
     from .commands.input_kind import expect
@@ -194,6 +199,9 @@ def build_parser(selected: str | None = None) -> argparse.ArgumentParser:
                         "socketOpen returns, whether socketHasConnected exists, ...; docs/arcs-runtime.md): "
                         "strict (default: the strictest reading), codes, raising, NAME:axis=value,... for one "
                         "reading changed, or all to run once under each (traces NAME.VARIANT.mcap)")
+    p.add_argument("--epoch", type=_epoch, metavar="TIME",
+                   help="where the simulated clock starts: nanoseconds since 1970 or an ISO 8601 date "
+                        "(default: now, so a viewer shows today's date; ARCSMM_EPOCH sets it too)")
     p.add_argument("-q", "--quiet", action="store_true",
                    help="do not show the program's log (textmsg lines, stamped with the run's clock) and, "
                         "on the wall clock, its mm_* calls while it runs; print the summary only")

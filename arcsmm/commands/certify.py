@@ -242,19 +242,22 @@ def _write_outputs(report: Report, args: argparse.Namespace) -> None:
 
     from ..conformance.report.terminal import for_stream
 
+    # -o FILE: the report goes there and nothing else to stdout (a script may read stdout); the
+    # human table then goes to stderr, with the progress lines. A machine format on stdout keeps
+    # stdout to itself too.
     to_file = bool(args.output) and args.output != "-"
-    if args.format == "text":
-        if to_file:
-            write_text(run_table(report), args.output)
+    if args.format == "text" and not to_file:
         sys.stdout.write(run_table(report, console=for_stream(sys.stdout)))
     else:
-        write_report(report, args.format, args.output)
-        # the human table goes where the machine report is not, coloured when that is a terminal
-        stream = sys.stdout if to_file else sys.stderr
-        stream.write(run_table(report, console=for_stream(stream)))
+        if args.format == "text":
+            write_text(run_table(report), args.output)
+        else:
+            write_report(report, args.format, args.output)
+        sys.stderr.write(run_table(report, console=for_stream(sys.stderr)))
     sys.stdout.flush()
     if args.html:
         write_html(build_matrix([(report.to_dict(), None)]), args.html)
+        print(f"arcsmm: wrote {args.html}", file=sys.stderr)
 
 
 def _list_main(args: argparse.Namespace, sides: list[str]) -> int:
@@ -298,9 +301,17 @@ def _merge_main(args: argparse.Namespace) -> int:
         raise UsageError("--merge: no case in the reports" + (f" matching {', '.join(args.cases)}" if args.cases else ""))
     if args.format == "junit":
         raise UsageError("--merge writes text or json (and --html); JUnit is per run")
-    _emit(matrix_json(matrix) if args.format == "json" else matrix_text(matrix), args.output)
+    if args.format == "json":
+        text = matrix_json(matrix)
+    elif args.output and args.output != "-":
+        text = matrix_text(matrix)                                  # a file: the fixed file width
+    else:
+        from ..conformance.report.terminal import for_stream
+        text = matrix_text(matrix, console=for_stream(sys.stdout))  # the terminal's width
+    _emit(text, args.output)
     if args.html:
         write_html(matrix, args.html)
+        print(f"arcsmm: wrote {args.html}", file=sys.stderr)
     for warning in matrix.warnings():
         print(f"arcsmm: warning: {warning}", file=sys.stderr)
     return 0

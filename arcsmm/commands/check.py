@@ -141,7 +141,8 @@ def check_main(args: argparse.Namespace) -> int:
     from arcsmm.errors import UsageError
 
     if args.list_rules:
-        sys.stdout.write(catalogue_text())
+        import shutil
+        sys.stdout.write(catalogue_text(shutil.get_terminal_size().columns if sys.stdout.isatty() else None))
         return 0
     if not args.traces:
         raise UsageError("check needs at least one TRACE.mcap (or --list-rules)")
@@ -193,6 +194,7 @@ def check_main(args: argparse.Namespace) -> int:
         _writing(args.annotate, write_annotated, checked[0].path, checked[0].findings, args.annotate)
     if args.html:
         _writing(args.html, _write_html, report, [o.path for o in checked], args.html)
+        print(f"arcsmm: wrote {args.html}", file=sys.stderr)
     if refused:
         return EXIT_REFUSED if report.exit_code() != 3 else 3
     return report.exit_code()

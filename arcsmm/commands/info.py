@@ -21,7 +21,9 @@ def info_main(path: str, fmt: str) -> int:
     except OSError as exc:  # e.g. the file vanished between open and the pass
         print(f"arcsmm: error: TRC-001: cannot read {path}: {exc.strerror or exc}", file=sys.stderr)
         return 2
-    text = json.dumps(to_json(summary), indent=2) + "\n" if fmt == "json" else render_text(summary)
+    import shutil
+    width = shutil.get_terminal_size((100, 24)).columns if sys.stdout.isatty() else 100
+    text = json.dumps(to_json(summary), indent=2) + "\n" if fmt == "json" else render_text(summary, width)
     # A peer or path from the file may hold characters the terminal cannot encode: escape them.
     encoding = sys.stdout.encoding or "utf-8"
     sys.stdout.write(text.encode(encoding, "backslashreplace").decode(encoding))

@@ -42,6 +42,21 @@ def add_record_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("-v", "--verbose", action="store_true", help="log every connection")
 
 
+UPSTREAM_PROBE_S = 1.0   # how long the start-up look at the upstream may take
+
+
+def _upstream_problem(host: str, port: int) -> str | None:
+    """Why the upstream cannot be reached now (one connection, closed at once), or None."""
+    import socket
+    try:
+        with socket.create_connection((host, port), timeout=UPSTREAM_PROBE_S):
+            return None
+    except socket.timeout:
+        return f"no answer within {UPSTREAM_PROBE_S:g} s"
+    except OSError as exc:
+        return exc.strerror or str(exc)
+
+
 def record_main(args: argparse.Namespace) -> int:
     """Run the proxy until SIGINT/SIGTERM; exit 0 with the trace closed."""
     from ..conformance.capture.proxy import RecordingProxy
@@ -49,8 +64,17 @@ def record_main(args: argparse.Namespace) -> int:
     from ..conformance.trace.format import TraceMetadata
     from ..conformance.trace.split import describe_paths, open_recording, written_paths
 
+    from ..conformance.net.server import is_loopback
+
     listen_host, listen_port = args.listen
     upstream_host, upstream_port = args.upstream
+    if not is_loopback(listen_host):
+        print(f"arcsmm: warning: listening on {format_address(listen_host, listen_port)}, beyond loopback: "
+              "any host that reaches this one can connect and be recorded", file=sys.stderr)
+    problem = _upstream_problem(upstream_host, upstream_port)
+    if problem is not None:
+        print(f"arcsmm: warning: the upstream {format_address(upstream_host, upstream_port)} does not answer "
+              f"({problem}); robots that connect are reset until it does", file=sys.stderr)
     meta = TraceMetadata(source="recorder", vision_endpoint=format_address(upstream_host, upstream_port),
                          interface_version=args.profile, max_per_reply=str(args.max_per_reply))
     trace = open_recording(args.output, meta, split_size=args.split_size, split_every_s=args.split_every)

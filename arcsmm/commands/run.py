@@ -170,6 +170,43 @@ class RunResult:
     exit_code: int
 
 
+EPOCH_VARIABLE = "ARCSMM_EPOCH"
+
+
+def parse_epoch(text: str) -> int:
+    """An epoch as nanoseconds since 1970 (an integer) or an ISO 8601 date and time (UTC unless it
+    says otherwise): ``1700000000000000000``, ``2026-12-24T08:00:00Z``, ``2026-12-24``."""
+    import argparse
+    import datetime
+
+    value = text.strip()
+    if value.isdigit():
+        return int(value)
+    try:
+        moment = datetime.datetime.fromisoformat(value.replace("Z", "+00:00"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected nanoseconds since 1970 or an ISO 8601 date, got {text!r}") from None
+    if moment.tzinfo is None:
+        moment = moment.replace(tzinfo=datetime.timezone.utc)
+    return int(moment.timestamp()) * 1_000_000_000 + moment.microsecond * 1000
+
+
+def simulated_epoch_ns() -> int:
+    """Where a simulated run's clock starts: the wall time now (to the millisecond), so a viewer
+    shows the day the run was made; ARCSMM_EPOCH (as --epoch takes it) fixes it for a repeatable
+    trace."""
+    import os
+    import time
+
+    fixed = os.environ.get(EPOCH_VARIABLE)
+    if fixed:
+        try:
+            return parse_epoch(fixed)
+        except Exception:   # noqa: BLE001 - argparse's error type: a bad variable is bad input
+            raise UsageError(f"{EPOCH_VARIABLE}={fixed!r}: expected nanoseconds since 1970 or an ISO 8601 date") from None
+    return time.time_ns() // 1_000_000 * 1_000_000
+
+
 @dataclass
 class Bench:
     """What a run talks to, on one clock: the simulated vision system in-process (simulated clock),
@@ -182,10 +219,12 @@ class Bench:
     realtime: bool
 
     @classmethod
-    def start(cls, scene, profile: str, target: tuple[str, int] | None = None, realtime: bool = False) -> "Bench":
+    def start(cls, scene, profile: str, target: tuple[str, int] | None = None, realtime: bool = False,
+              epoch_ns: int | None = None) -> "Bench":
+        """``epoch_ns``: where the simulated clock starts (default: now, or ARCSMM_EPOCH)."""
         from ..conformance.vision.system import VisionSystem
         realtime = bool(target or realtime)
-        clock = WallClock() if realtime else SimulatedClock()
+        clock = WallClock() if realtime else SimulatedClock(simulated_epoch_ns() if epoch_ns is None else epoch_ns)
         if target:
             return cls(clock, target[0], target[1], None, None, realtime)
         server = ServerThread(VisionSystem(scene, profile=profile, clock=clock), "127.0.0.1", 0)
@@ -215,7 +254,8 @@ def execute(program: str, spec, name: str, profile: str, *, scene=None, trace_pa
             cycles: int | None = None, source_label: str | None = None,
             max_instructions: int | None = None, controller=None,
             split_size: int | None = None, split_every_s: float | None = None,
-            live: IO[str] | None = None, bench: Bench | None = None, runtime=None) -> RunResult:
+            live: IO[str] | None = None, bench: Bench | None = None, runtime=None,
+            epoch_ns: int | None = None) -> RunResult:
     """Run ``program`` against ``scene`` (in-process) or ``target``; record, check, summarise.
     With ``split_size`` / ``split_every_s`` the trace is a series of parts, each checked.
     ``live`` receives the program's log as it runs (and, on the wall clock, its progress).
@@ -238,7 +278,7 @@ def execute(program: str, spec, name: str, profile: str, *, scene=None, trace_pa
         limit = None                                          # the job counts its own cycles
     own_bench = bench is None
     if bench is None:
-        bench = Bench.start(scene, profile, target, realtime)
+        bench = Bench.start(scene, profile, target, realtime, epoch_ns)
     clock, realtime, host, port, scene = bench.clock, bench.realtime, bench.host, bench.port, bench.scene
     target = (host, port) if bench.target else None
     endpoint = format_address(host, port)
@@ -253,7 +293,9 @@ def execute(program: str, spec, name: str, profile: str, *, scene=None, trace_pa
         # The viewing channels (Foxglove's log and 3D panels) beside the events; a motion's pose
         # is where the runtime's queue will take the TCP (``runtime`` is bound below).
         views = ViewChannels(trace, lambda: runtime.planned_tcp_pose(), program=f"{name}.lua")
-        sink = CountingSink(views, ProgramLog(clock.now_ns(), out=live, progress=realtime))
+        # -q on the wall clock: a terminal still sees where the program is, on one rewritten line.
+        status = sys.stderr if live is None and realtime and sys.stderr.isatty() else None
+        sink = CountingSink(views, ProgramLog(clock.now_ns(), out=live, progress=realtime, status=status))
         idle = bench.idle_after(sink)
         cycle_limit = CycleLimit(limit)
 
@@ -282,6 +324,7 @@ def execute(program: str, spec, name: str, profile: str, *, scene=None, trace_pa
             return RunResult(Summary(name, "budget exceeded", str(exc), 0, 0, 0, trace=written,
                                      controller=runtime.variant.name), EXIT_INTERNAL)
         finally:
+            sink.log.done()
             trace.close()
     finally:
         if own_bench:
@@ -380,7 +423,8 @@ def run_main(args: argparse.Namespace) -> int:
                          max_instructions=args.max_instructions, controller=variant,
                          split_size=getattr(args, "split_size", None),
                          split_every_s=getattr(args, "split_every", None),
-                         live=None if getattr(args, "quiet", False) else sys.stdout)
+                         live=None if getattr(args, "quiet", False) else sys.stdout,
+                         epoch_ns=getattr(args, "epoch", None))
         if several and variant is not variants[0]:
             sys.stdout.write("\n")
         sys.stdout.write(result.summary.render())

@@ -218,7 +218,8 @@ def matrix_text(matrix: Matrix, width: int = 160, console=None) -> str:
             table.add_row(*_plain("not run", *[str(n) for n in missing]))
         out.print(table)
         for column in matrix.columns:
-            out.print(Text(f"{column.label}: " + "; ".join(f"{k} {v}" for k, v in column.facts)), soft_wrap=True)
+            # Wrapped to the console's width (the terminal's on a terminal), not one long line.
+            out.print(Text(f"{column.label}: " + "; ".join(f"{k} {v}" for k, v in column.facts)))
         for warning in matrix.warnings():
             out.print(Text(f"warning: {warning}"))
 

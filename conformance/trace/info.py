@@ -1,10 +1,14 @@
-"""`arcsmm info`: what a trace holds — connections, frames per command and status, time span.
+"""`arcsmm info`: what a trace holds — the file (start, end and duration as dates, channels with
+their schema, encoding, message count and rate, compression, chunks, attachments, metadata, as `mcap
+info` shows them), and beside that the protocol: connections, frames per command and per status.
 
-One streamed pass over the trace, counters only, so memory does not grow with its length.
-It judges no rules (that is `check`) and prints only from :func:`info_main`.
+One streamed pass over the trace, counters only, so memory does not grow with its length; the
+connections table lists at most MAX_CONNECTION_ROWS (a trace of 50,000 connections renders as
+fast as its JSON). It judges no rules (that is `check`) and prints only from :func:`info_main`.
 """
 from __future__ import annotations
 
+import datetime
 import io
 from collections import Counter
 from dataclasses import dataclass, field
@@ -35,6 +39,18 @@ class DirectionCounts:
     by_status: Counter[int | None] = field(default_factory=Counter)
 
 
+MAX_CONNECTION_ROWS = 50
+
+
+@dataclass
+class ChannelInfo:
+    topic: str
+    schema: str | None
+    schema_encoding: str | None
+    message_encoding: str | None
+    messages: int
+
+
 @dataclass
 class InfoSummary:
     path: str
@@ -49,6 +65,10 @@ class InfoSummary:
     last_log_time: int | None
     attachments: list[str]
     problems: list[str]
+    channels: list[ChannelInfo] = field(default_factory=list)
+    compression: dict[str, int] | None = None   # chunks per compression; None: unknown (no summary)
+    chunks: int | None = None
+    metadata_records: list[str] | None = None
 
     @property
     def duration_s(self) -> float | None:
@@ -65,7 +85,9 @@ def summarize(trace: Trace) -> InfoSummary:
     findings = 0
     first: int | None = None
     last: int | None = None
-    for record in trace.records():
+    per_topic: Counter[str] = Counter()
+    for record in trace.records(views=True):
+        per_topic[getattr(record, "channel", None) or getattr(record, "topic", "?")] += 1
         first = record.log_time if first is None else min(first, record.log_time)
         last = record.log_time if last is None else max(last, record.log_time)
         if isinstance(record, FrameRecord):
@@ -89,12 +111,27 @@ def summarize(trace: Trace) -> InfoSummary:
             findings += 1
     # problems and truncated are complete only after the pass above and the attachments' CRC check
     attachments = [a.name for a in trace.attachments]
+    mcap = trace.mcap_summary
+    channels: list[ChannelInfo] = []
+    compression = chunks = metadata_records = None
+    if mcap is not None:
+        for channel in sorted(mcap.channels.values(), key=lambda c: c.id):
+            schema = mcap.schemas.get(channel.schema_id)
+            channels.append(ChannelInfo(channel.topic, schema.name if schema else None,
+                                        schema.encoding if schema else None, channel.message_encoding,
+                                        per_topic.get(channel.topic, 0)))
+        compression = dict(Counter(index.compression or "none" for index in mcap.chunk_indexes))
+        chunks = len(mcap.chunk_indexes)
+        metadata_records = [index.name for index in mcap.metadata_indexes]
+    else:   # no summary: what the pass saw
+        channels = [ChannelInfo(topic, None, None, None, n) for topic, n in sorted(per_topic.items())]
     return InfoSummary(
         path=trace.path, library=trace.library, metadata=trace.metadata.to_dict(),
         truncated=trace.truncated, connections=dict(sorted(connections.items())), frames=frames,
         program_events=events, findings=findings, first_log_time=first, last_log_time=last,
         attachments=attachments,
         problems=[f"{p.rule}: {p.message}" for p in trace.problems],
+        channels=channels, compression=compression, chunks=chunks, metadata_records=metadata_records,
     )
 
 
@@ -124,34 +161,69 @@ def to_json(summary: InfoSummary) -> dict[str, Any]:
             "first_log_time": summary.first_log_time,
             "last_log_time": summary.last_log_time,
             "duration_s": summary.duration_s,
+            "start": _date(summary.first_log_time),
+            "end": _date(summary.last_log_time),
         },
+        "channels": [{"topic": c.topic, "schema": c.schema, "schema_encoding": c.schema_encoding,
+                      "message_encoding": c.message_encoding, "messages": c.messages,
+                      "rate_hz": _rate(c.messages, summary.duration_s)} for c in summary.channels],
+        "compression": summary.compression,
+        "chunks": summary.chunks,
+        "metadata_records": summary.metadata_records,
         "attachments": summary.attachments,
         "problems": summary.problems,
     }
 
 
-def render_text(summary: InfoSummary) -> str:
-    """A human-readable report: rich tables rendered to plain text (no colour codes)."""
+def render_text(summary: InfoSummary, width: int = 100) -> str:
+    """A human-readable report: rich tables rendered to plain text (no colour codes), ``width``
+    columns wide (the terminal's, where there is one)."""
     out = io.StringIO()
     # ASCII boxes: the report must print on any terminal encoding, never raise UnicodeEncodeError.
-    console = Console(file=out, width=100, color_system=None, force_terminal=False, highlight=False,
-                      soft_wrap=True, emoji=False, markup=False)
+    console = Console(file=out, width=max(40, width), color_system=None, force_terminal=False, highlight=False,
+                      soft_wrap=False, emoji=False, markup=False)
     meta = summary.metadata
     console.print(f"trace {summary.path}  ({summary.library})")
-    console.print("  " + "  ".join(f"{key}={value}" for key, value in meta.items()))
     state = "TRUNCATED (footer missing or damaged; salvaged in file order)" if summary.truncated else "complete"
-    console.print(f"  file: {state}")
+    console.print(f"  file:        {state}")
     if summary.first_log_time is None:
-        console.print("  time span: no messages")
+        console.print("  time span:   no messages")
     else:
-        console.print(f"  time span: {summary.first_log_time} .. {summary.last_log_time} ns "
-                      f"({summary.duration_s:.3f} s)")
+        console.print(f"  start:       {_date(summary.first_log_time)}  ({summary.first_log_time} ns)")
+        console.print(f"  end:         {_date(summary.last_log_time)}  ({summary.last_log_time} ns)")
+        console.print(f"  duration:    {summary.duration_s:.3f} s")
+    if summary.compression is None:
+        console.print("  compression: unknown (no summary section)")
+    else:
+        kinds = ", ".join(f"{kind}: {n} chunk{'s' if n != 1 else ''}" for kind, n in sorted(summary.compression.items()))
+        console.print(f"  compression: {kinds or 'no chunks'}  ({summary.chunks} chunk{'s' if summary.chunks != 1 else ''})")
+    console.print(f"  attachments: {len(summary.attachments)}" + (f" ({', '.join(summary.attachments)})"
+                                                                 if summary.attachments else ""))
+    if summary.metadata_records is not None:
+        console.print(f"  metadata:    {len(summary.metadata_records)} ({', '.join(summary.metadata_records)})")
+    import textwrap
+    console.print(textwrap.fill("  ".join(f"{key}={value}" for key, value in meta.items()), width=max(40, width),
+                                initial_indent="  ", subsequent_indent="  ", break_on_hyphens=False))
+
+    table = Table(box=box.ASCII, title="channels", title_justify="left")
+    for column, justify in (("topic", "left"), ("schema", "left"), ("encoding", "left"), ("messages", "right"),
+                            ("rate", "right")):
+        table.add_column(column, justify=justify)   # type: ignore[arg-type]
+    for c in summary.channels:
+        encoding = "/".join(e for e in (c.message_encoding, c.schema_encoding) if e) or "-"
+        rate = _rate(c.messages, summary.duration_s)
+        table.add_row(c.topic, c.schema or "-", encoding, str(c.messages), "-" if rate is None else f"{rate:.2f} Hz")
+    console.print(table)
 
     table = Table(box=box.ASCII, title="connections", title_justify="left")
     for column in ("conn", "peer", "opened", "closed", "end"):
         table.add_column(column)
-    for c in summary.connections.values():
-        table.add_row(str(c.conn), c.peer or "-", _opt(c.opened), _opt(c.closed), c.end or "open")
+    rows = list(summary.connections.values())
+    for c in rows[:MAX_CONNECTION_ROWS]:
+        table.add_row(str(c.conn), c.peer or "-", _at(c.opened, summary.first_log_time),
+                      _at(c.closed, summary.first_log_time), c.end or "open")
+    if len(rows) > MAX_CONNECTION_ROWS:
+        table.add_row("...", f"and {len(rows) - MAX_CONNECTION_ROWS} more (--format json lists every one)", "", "", "")
     console.print(table)
 
     table = Table(box=box.ASCII, title="frames per command", title_justify="left")
@@ -178,11 +250,28 @@ def render_text(summary: InfoSummary) -> str:
             f"{kind} {count}" for kind, count in sorted(summary.program_events.items())))
     if summary.findings:
         console.print(f"  findings: {summary.findings}")
-    if summary.attachments:
-        console.print("  attachments: " + ", ".join(summary.attachments))
     for problem in summary.problems:
-        console.print(f"  problem: {problem}")
-    return out.getvalue()
+        console.print(f"  problem: {problem}", overflow="fold")
+    return "".join(line.rstrip() + "\n" for line in out.getvalue().splitlines())
+
+
+def _date(log_time: int | None) -> str | None:
+    """A log time (ns since 1970) as an ISO 8601 UTC date with milliseconds."""
+    if log_time is None:
+        return None
+    moment = datetime.datetime.fromtimestamp(log_time // 1_000_000_000, tz=datetime.timezone.utc)
+    return moment.strftime("%Y-%m-%dT%H:%M:%S") + f".{log_time % 1_000_000_000 // 1_000_000:03d}Z"
+
+
+def _rate(messages: int, duration_s: float | None) -> float | None:
+    return messages / duration_s if duration_s and messages > 1 else None
+
+
+def _at(log_time: int | None, start: int | None) -> str:
+    """When, since the trace's start (+SECONDS s)."""
+    if log_time is None:
+        return "-"
+    return f"+{(log_time - (start or log_time)) / 1e9:.3f} s"
 
 
 def _keyed(counter: Counter[int | None]) -> dict[str, int]:

@@ -177,6 +177,12 @@ class Trace:
     def __iter__(self) -> Iterator[TraceRecord]:
         return self.records()
 
+    @property
+    def mcap_summary(self) -> Summary | None:
+        """The MCAP summary section (channels, schemas, statistics, chunk and attachment indexes),
+        or None for a file without a sound one (a truncated or salvaged trace)."""
+        return self._summary
+
     def records(self, views: bool = False) -> Iterator[TraceRecord]:
         """Every message on the trace's topics, in file order (= causal order), as typed records.
 

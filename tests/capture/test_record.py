@@ -554,3 +554,22 @@ def test_cli_refuses_a_bad_split_size_in_one_line(tmp_path: Path) -> None:
                           capture_output=True, text=True, timeout=30)
     assert proc.returncode == 2 and "--split-size" in proc.stderr and "Traceback" not in proc.stderr
     assert not list(tmp_path.iterdir())
+
+
+def test_cli_warns_at_start_when_the_upstream_is_down_and_serves_anyway(tmp_path: Path) -> None:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        dead = s.getsockname()
+    proc, (host, port) = _start_cli(tmp_path, dead)
+    try:
+        with socket.create_connection((host, port), timeout=5):
+            pass                              # the proxy accepts; the robot is reset, not hung
+        proc.send_signal(signal.SIGTERM)
+        _, stderr = proc.communicate(timeout=10)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 0
+    warning = next(line for line in stderr.splitlines() if "warning" in line)
+    assert warning == (f"arcsmm: warning: the upstream 127.0.0.1:{dead[1]} does not answer (Connection refused); "
+                       "robots that connect are reset until it does")

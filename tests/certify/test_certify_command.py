@@ -112,12 +112,13 @@ def test_the_simulated_server_passes_every_case_of_the_profile(good):
     assert [line.split()[-3] for line in progress] == expected
     assert all(" PASS " in line for line in progress)
     assert progress[-1].startswith(f"[{len(expected)}/{len(expected)}]")
-    # ... then the table on stdout (the JSON went to -o): every case with its verdict and rules
-    rows = {line.split()[0]: line.split()[1:] for line in proc.stdout.splitlines() if line.startswith("vision/")}
+    # ... then the table, on stderr too (the JSON went to -o, and nothing else goes to stdout)
+    assert proc.stdout == ""
+    rows = {line.split()[0]: line.split()[1:] for line in proc.stderr.splitlines() if line.startswith("vision/")}
     assert list(rows) == expected
     assert all(cols[0] == "PASS" for cols in rows.values())
     assert "STS-001" in " ".join(rows["vision/101/start"])
-    assert f"summary: PASS {len(expected)} ({len(expected)} cases)" in proc.stdout
+    assert f"summary: PASS {len(expected)} ({len(expected)} cases)" in proc.stderr
 
 
 @pytest.mark.slow
@@ -167,9 +168,10 @@ def test_a_broken_vision_system_exits_1_and_the_json_names_the_rule(broken):
     assert finding["rule"] == "STS-001" and finding["side"] == "vision" and finding["case"] == "vision/101/start"
     assert "101,1103" in finding["observed"]
     assert {"dir": "response", "text": "101,1103\r"}.items() <= start["wire"][1].items()
-    # the table on stdout shows the failing rule and the finding
-    assert re.search(r"vision/101/start\s+FAIL\s+STS-001 FAIL", proc.stdout)
-    assert "observed: 101,1103" in proc.stdout
+    # the table (on stderr: -o took the report, stdout stays empty) shows the failing rule and the finding
+    assert proc.stdout == ""
+    assert re.search(r"vision/101/start\s+FAIL\s+STS-001 FAIL", proc.stderr)
+    assert "observed: 101,1103" in proc.stderr
 
 
 def test_strict_fails_a_should_violation(broken_server, capsys):

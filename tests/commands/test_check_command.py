@@ -856,3 +856,12 @@ def test_installed_console_command_checks_a_trace(golden, tmp_path: Path) -> Non
     validate_report(report)
     assert report["command_line"] == f"arcsmm check {trace} --format json -o {out_file}"
     assert [f["rule"] for f in report["runs"][0]["findings"]] == ["IDX-009"]
+
+
+def test_list_rules_follows_the_terminal_width() -> None:
+    from arcsmm.conformance.check.rules.catalog import RULES, catalogue_text
+    for width in (60, 100):
+        text = catalogue_text(width)
+        assert max(len(line) for line in text.splitlines()) <= width
+        assert all(f"  {rule_id}  " in text for rule_id in RULES)
+    assert any(len(line) > 100 for line in catalogue_text().splitlines())   # a pipe gets whole lines

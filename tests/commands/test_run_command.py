@@ -204,3 +204,20 @@ def test_a_split_run_is_judged_as_one_conversation(tmp_path, capsys):
     assert main(["check", "--series", *map(str, parts)]) == 0
     assert "summary: PASS 1 (1 run)" in capsys.readouterr().out
     assert main(["check", *map(str, parts)]) == 1
+
+
+def test_quiet_on_the_wall_clock_a_terminal_gets_one_rewritten_status_line():
+    """run -q against a target: each mm_* call rewrites one line on the terminal (the retries of a
+    job whose vision system does not answer show), and it is cleared before the summary."""
+    import io
+
+    from arcsmm.commands.program_log import ProgramLog
+    status = io.StringIO()
+    log = ProgramLog(0, out=None, progress=False, status=status)
+    log.event({"kind": "call", "name": "mm_start_vision", "g_mm_status": 3099, "error": "timeout"}, 10_000_000_000)
+    log.event({"kind": "call", "name": "mm_start_vision", "g_mm_status": 3099, "error": "timeout"}, 20_000_000_000)
+    log.event({"kind": "log", "args": ["retrying"]}, 20_000_000_000)
+    log.done()
+    assert status.getvalue() == ("\r\x1b[2K  +10.000 s  [mm_start_vision → 3099 (timeout)]"
+                                 "\r\x1b[2K  +20.000 s  [mm_start_vision → 3099 (timeout)]\r\x1b[2K")
+    assert list(log.last) == ["  +20.000 s  retrying"]

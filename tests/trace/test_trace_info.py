@@ -144,3 +144,57 @@ def test_info_refuses_a_path_that_is_not_a_regular_file_without_blocking(tmp_pat
     assert proc.returncode == 2 and proc.stdout == ""
     # Not a trace problem (no file of a trace's was read): no rule ID, and what to give instead.
     assert proc.stderr == f"arcsmm: error: {path} is a {what}, not a regular file: give an MCAP trace\n"
+
+
+def test_info_shows_what_mcap_info_shows_beside_the_protocol(tmp_path: Path) -> None:
+    """Start, end and duration as dates; per channel topic, schema, encoding, messages and rate;
+    compression, chunks, attachments and metadata records (issue: info behind `mcap info`)."""
+    path = tmp_path / "t.mcap"
+    _write(path)
+    summary = summarize(open_trace(path))
+    data = to_json(summary)
+    assert data["time_span"]["start"] == "2023-11-14T22:13:20.000Z"
+    assert data["time_span"]["end"] == "2023-11-14T22:13:20.009Z"
+    channels = {c["topic"]: c for c in data["channels"]}
+    assert channels["/mm/robot_to_vision"] == {"topic": "/mm/robot_to_vision", "schema": "arcsmm.Frame",
+                                               "schema_encoding": "jsonschema", "message_encoding": "json",
+                                               "messages": 5, "rate_hz": pytest.approx(5 / 0.009000001)}
+    assert channels["/mm/connection"]["messages"] == 3 and channels["/arcs/event"]["messages"] == 2
+    assert sum(data["compression"].values()) == data["chunks"] >= 1
+    assert data["metadata_records"] == ["arcsmm.trace"] and data["attachments"] == ["program.lua"]
+    text = render_text(summary, width=90)
+    for words in ("start:       2023-11-14T22:13:20.000Z", "duration:    0.009 s", "compression: ",
+                  "| /mm/robot_to_vision | arcsmm.Frame", "json/jsonschema", "attachments: 1 (program.lua)"):
+        assert words in text, words
+    assert max(len(line) for line in text.splitlines()) <= 90
+
+
+def test_the_text_connections_table_is_bounded_however_many_connections(tmp_path: Path) -> None:
+    path = tmp_path / "many.mcap"
+    writer = TraceWriter(path, METADATA)
+    for conn in range(1, 301):
+        writer.connection(conn, "open", f"127.0.0.1:{40000 + conn}", T0 + conn * 1000)
+        writer.connection(conn, "close", f"127.0.0.1:{40000 + conn}", T0 + conn * 1000 + 500)
+    writer.close()
+    summary = summarize(open_trace(path))
+    text = render_text(summary)
+    assert "and 250 more (--format json lists every one)" in text
+    assert len(to_json(summary)["connections"]) == 300
+
+
+def test_a_simulated_run_starts_its_clock_at_the_wall_time_unless_told(tmp_path: Path, monkeypatch) -> None:
+    import time
+
+    from arcsmm.cli import main
+    program = tmp_path / "p.lua"
+    program.write_text("local _ENV = require('aubo').sched.select_robot(1)\ntextmsg('hi')\n", encoding="utf-8")
+    monkeypatch.delenv("ARCSMM_EPOCH", raising=False)
+    before = time.time_ns()
+    assert main(["run", str(program), "-q", "--trace", str(tmp_path / "now.mcap")]) == 0
+    start = summarize(open_trace(tmp_path / "now.mcap")).first_log_time
+    assert before - 1_000_000_000 <= start <= time.time_ns()
+    assert main(["run", str(program), "-q", "--trace", str(tmp_path / "fixed.mcap"), "--epoch", "2026-01-02T03:04:05Z"]) == 0
+    assert summarize(open_trace(tmp_path / "fixed.mcap")).first_log_time == 1767323045_000_000_000
+    monkeypatch.setenv("ARCSMM_EPOCH", "1700000000000000000")
+    assert main(["run", str(program), "-q", "--trace", str(tmp_path / "env.mcap")]) == 0
+    assert summarize(open_trace(tmp_path / "env.mcap")).first_log_time == 1_700_000_000_000_000_000

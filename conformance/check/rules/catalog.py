@@ -146,14 +146,22 @@ RULES: dict[str, Rule] = {r.id: r for r in [
 RULE_IDS: tuple[str, ...] = tuple(RULES)
 
 
-def catalogue_text() -> str:
-    """The catalogue as plain text, one rule per paragraph (``arcsmm check --list-rules``)."""
+def catalogue_text(width: int | None = None) -> str:
+    """The catalogue as plain text, one rule per paragraph (``arcsmm check --list-rules``); with
+    ``width`` (a terminal's), each paragraph wrapped to it under its rule ID."""
+    import textwrap
+
     lines: list[str] = []
     for group, title in GROUPS.items():
         lines.append(f"{group} — {title}")
         for r in RULES.values():
             if r.group == group:
                 need = " [program]" if r.program else ""
-                lines.append(f"  {r.id}  {r.level:<6} {r.side:<6}{need}  {r.title}: {r.text}")
+                line = f"  {r.id}  {r.level:<6} {r.side:<6}{need}  {r.title}: {r.text}"
+                if width is None:
+                    lines.append(line)
+                else:
+                    lines.extend(textwrap.wrap(line, width=max(40, width), subsequent_indent=" " * 11,
+                                               break_on_hyphens=False, break_long_words=False))
         lines.append("")
     return "\n".join(lines)
