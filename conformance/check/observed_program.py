@@ -56,7 +56,7 @@ class ObservedProgram:
     pending_start: tuple[int, tuple[float, ...]] | None = None   # VAL-003: predefined joints sent
     point: StoredPoint | None = None         # the last point a store reader returned (VAL-004)
     stale_point: StoredPoint | None = None   # a point from before a failed fetch (STS-008)
-    motion: tuple[str, list[Any]] | None = None   # the last motion since that point
+    motion: tuple[str, list[Any], Any] | None = None   # the last motion since that point (name, args, record)
 
     def note_exchange(self, request: m.Request, response: m.Response, status: int | None) -> None:
         """A request the library sent and the reply it got (between two call events)."""
@@ -92,7 +92,7 @@ class ObservedProgram:
                 self.last_tool_pose = values
         elif rec.kind == "motion":
             if self.point is not None or self.stale_point is not None:
-                self.motion = (rec.name, list(rec.args))
+                self.motion = (rec.name, list(rec.args), rec)
         elif rec.kind == "io" and _switches_on(rec.args):
             self.point = None
             self.motion = None
@@ -146,6 +146,28 @@ def _switches_on(args: list[Any]) -> bool:
 
 POSITION_TOLERANCE_MM = 0.001        # VAL-004
 ANGLE_TOLERANCE_DEG = 0.0001
+
+
+def motion_difference(point: StoredPoint, name: str, args: list[Any]) -> str:
+    """How a motion's target (m / rad) differs from ``point``, in the point's units (mm / deg):
+    ``x off by 5.000 mm, rz off by 0.500 deg`` (only the values beyond the tolerances)."""
+    import math
+
+    target = _six(args[0]) if args else None
+    if target is None:
+        return "no target to compare"
+    if point.joints:
+        got = [math.degrees(v) for v in target]
+        names, units, tolerance = [f"j{i}" for i in range(1, 7)], ["deg"] * 6, [ANGLE_TOLERANCE_DEG] * 6
+    else:
+        got = [v * 1000.0 for v in target[:3]] + [math.degrees(v) for v in target[3:]]
+        names, units = ["x", "y", "z", "rx", "ry", "rz"], ["mm"] * 3 + ["deg"] * 3
+        tolerance = [POSITION_TOLERANCE_MM] * 3 + [ANGLE_TOLERANCE_DEG] * 3
+    off = [f"{n} off by {g - p:+.3f} {u}" for n, u, g, p, t in zip(names, units, got, point.pose, tolerance)
+           if abs(g - p) > t]
+    shown = ", ".join(f"{g:.3f}" for g in got)
+    return f"{name} to [{shown}] ({'mm, deg' if not point.joints else 'deg'}): " + (", ".join(off) or
+                                                                                   "the orientation differs")
 
 
 def motion_matches(point: StoredPoint, name: str, args: list[Any]) -> bool | None:

@@ -23,6 +23,7 @@ from arcsmm import __version__
 
 # Worst first; a group's tally counts cells per verdict.
 _SEVERITY = (ERROR, FAIL, TRUNCATED, NON_STRICT, INAPPLICABLE, PASS)
+_NOT_PASSED = frozenset((ERROR, FAIL, TRUNCATED, NON_STRICT))   # what the report lists first
 MISSING = "—"                        # the case was not run for that implementation
 
 
@@ -314,10 +315,19 @@ def render_html(matrix: Matrix, title: str = "arcsmm certification") -> str:
                    f"<dl>{facts}</dl></div>")
     out.append("</div>")
     out.extend(f"<div class=\"warning\">{_e(w)}</div>" for w in matrix.warnings())
-    out.append("</header><main><h2>Matrix</h2><table class=\"matrix\"><thead><tr><th>case</th>")
+    rows = {case: index for index, case in enumerate(matrix.cases)}
+    # What needs looking at comes first: every case that did not pass, linked to its details.
+    failing = [(col, column, case, matrix.verdict(column, case)) for col, column in enumerate(matrix.columns)
+               for case in matrix.cases if matrix.verdict(column, case) in _NOT_PASSED]
+    out.append("</header><main>")
+    if failing:
+        out.append(f"<h2>Failures ({len(failing)})</h2><ul class=\"failures\">")
+        out.extend(f"<li><span class=\"badge {_verdict_class(v)}\">{_e(v)}</span> <a href=\"#{_anchor(col, rows[case])}\">"
+                   f"<code>{_e(case)}</code></a> — {_e(column.label)}</li>" for col, column, case, v in failing)
+        out.append("</ul>")
+    out.append("<h2>Matrix</h2><table class=\"matrix\"><thead><tr><th>case</th>")
     out.extend(f"<th class=\"impl-head\" data-impl=\"{_e(c.label)}\">{_e(c.label)}</th>" for c in matrix.columns)
     out.append("</tr></thead><tbody>")
-    rows = {case: index for index, case in enumerate(matrix.cases)}
     for group, cases in matrix.groups():
         tallies = []
         for column in matrix.columns:
@@ -341,7 +351,9 @@ def render_html(matrix: Matrix, title: str = "arcsmm certification") -> str:
     out.append("</tbody></table>")
     for col, column in enumerate(matrix.columns):
         out.append(f"<h2>{_e(column.label)}: cases</h2>")
-        for case in matrix.cases:
+        # Failures first here too, then the rest in catalogue order.
+        ordered = sorted(matrix.cases, key=lambda case: matrix.verdict(column, case) not in _NOT_PASSED)
+        for case in ordered:
             run = column.runs.get(case)
             if run is not None:
                 out.append(_run_html(col, rows[case], column, case, run))

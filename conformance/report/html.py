@@ -374,10 +374,20 @@ def _run_html(run: Mapping[str, Any], number: int, trace: str | None) -> tuple[s
     unplaced = _attach_findings(rows, findings)
     verdict = str(run.get("verdict", ""))
     results = run.get("rule_results") or {}
-    rule_chips = "".join(
-        f'<span class="chip v-{_esc(v)}" data-rule="{_esc(rule)}" data-result="{_esc(v)}" '
-        f'title="{_esc(rule_description(rule))}">{_esc(rule)} <small>{_esc(v)}</small></span>'
-        for rule, v in sorted(results.items()))
+    def chip(rule: str, v: str) -> str:
+        return (f'<span class="chip v-{_esc(v)}" data-rule="{_esc(rule)}" data-result="{_esc(v)}" '
+                f'title="{_esc(rule_description(rule))}">{_esc(rule)} <small>{_esc(v)}</small></span>')
+
+    # Fifty chips would push the chart below the fold: one summary line (the rules that did not
+    # pass named in it), the whole set one click away.
+    tally: dict[str, int] = {}
+    for v in results.values():
+        tally[str(v)] = tally.get(str(v), 0) + 1
+    not_passed = "".join(chip(rule, v) for rule, v in sorted(results.items())
+                         if v not in ("PASS", "INAPPLICABLE"))
+    counts_line = " · ".join(f"{n} {v}" for v, n in sorted(tally.items(), key=lambda kv: -kv[1]))
+    rule_chips = (f'<details class="rules"><summary>{len(results)} rules: {_esc(counts_line)} {not_passed}'
+                  f'</summary>{"".join(chip(rule, v) for rule, v in sorted(results.items()))}</details>')
     exchanges = sum(1 for r in rows if r.kind == "exchange")
     programs = sum(1 for r in rows if r.kind == "program")
     with_findings = sum(1 for r in rows if r.verdict not in ("PASS", "INAPPLICABLE"))
@@ -407,7 +417,7 @@ def _run_html(run: Mapping[str, Any], number: int, trace: str | None) -> tuple[s
                f'data-run="{_esc(run.get("name"))}" data-verdict="{_esc(verdict)}">'
                f'<header><h2><span class="badge v-{_esc(verdict)}">{_esc(verdict)}</span> {_esc(run.get("name"))}</h2>'
                f'{description}<p class="facts">{_esc(" · ".join(facts))}</p>'
-               f'<div class="rules">{rule_chips}</div></header>{general}'
+               f'{rule_chips}</header>{general}'
                f'<div class="chart"><div class="lanehead"><span></span>{lane_title}<span class="lanetitles">'
                f'<span>Robot (client)</span><span>Vision system (server)</span></span><span>Findings</span></div>'
                f'{body}</div></section>')

@@ -336,10 +336,13 @@ def _assert_robot_lane(parsed: _Page, corpus: dict) -> None:
     assert times == sorted(times) and times[close] - times[fetch] > 38_000_000_000
     assert f"{corpus['pick_events']} program events shown" in parsed.facts[corpus["pick"]]
     assert "0 with findings" in parsed.facts[corpus["pick"]]
-    # Program-side findings sit on the event they name; the header counts them; links lead there.
-    for trace, rule, sequence in ((corpus["sts"], "STS-008", "3"), (corpus["val"], "VAL-004", "4")):
+    # Program-side findings sit on the event that caused them (VAL-004: the wrong moveLine, not the
+    # gripper switching on after it); the header counts them; links lead there.
+    for trace, rule, sequence in ((corpus["sts"], "STS-008", "3"), (corpus["val"], "VAL-004", "3")):
         (row,) = [r for r in parsed.all_rows[trace] if r.get("data-program") == sequence]
         assert row["data-verdict"] == "FAIL" and row["data-rules"] == rule, row
+        if rule == "VAL-004":
+            assert row["data-kind"] == "motion" and row["data-name"] == "moveLine", row
         assert "1 with findings" in parsed.facts[trace]
         table_link = [a for a in parsed.links if a.get("data-rule") == rule and "chip" in a.get("class", "")]
         assert [a["href"] for a in table_link] == [f"#{row['id']}"]
@@ -382,7 +385,7 @@ def test_vision_pick_report_in_headless_chromium_shows_the_picks_and_the_table_s
     # The script linked both program findings from the header and counted every row kind.
     sts_row = next(r for r in parsed.all_rows[pick_corpus["sts"]] if r.get("data-program") == "3")
     failing = {a["data-target"]: a["href"] for a in parsed.links if "failing-link" in a.get("class", "")}
-    assert failing == {f"{pick_corpus['sts']}#p3": f"#{sts_row['id']}", f"{pick_corpus['val']}#p4": "#r3p4"}
+    assert failing == {f"{pick_corpus['sts']}#p3": f"#{sts_row['id']}", f"{pick_corpus['val']}#p3": "#r3p3"}
     assert parsed.body.get("data-failing") == "2"
     summary = f"{pick_corpus['exchanges']} exchanges, {pick_corpus['events']} program events, 2 with findings"
     assert re.search(f'id="js-summary"[^>]*>{summary}<', proc.stdout)
@@ -424,3 +427,52 @@ def test_wire_view_writes_frames_as_findings_do_with_the_terminator(tmp_path: Pa
     page = render_html(data, [str(path)])
     assert "<code>901\\x09\\xe9\\r</code>" in page
     assert "<code>901,9100,1,1,1\\r</code>" in page
+
+
+_MEASURE = """<script>
+window.addEventListener('load', function () {
+  var chart = document.querySelector('.chart, table.matrix');
+  document.body.setAttribute('data-overflow', document.documentElement.scrollWidth > window.innerWidth + 1 ? 'yes' : 'no');
+  document.body.setAttribute('data-chart-top', chart ? Math.round(chart.getBoundingClientRect().top) : -1);
+  var first = document.querySelector('main h2');
+  document.body.setAttribute('data-first-heading', first ? first.textContent : '');
+});
+</script></body>"""
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(_chromium() is None, reason="Chromium is not installed (Debian package `chromium`)")
+@pytest.mark.parametrize("width", [1400, 800])
+def test_both_reports_fit_the_window_and_point_at_the_cause_at_each_width(tmp_path: Path, width: int) -> None:
+    """Screenshots of the check and certify reports at 1400x1000 and 800x1000: nothing runs off
+    the right edge, the check's chart starts above the fold (its fifty rule badges fold into one
+    line), and the certify report begins with its failures."""
+    from arcsmm.cli import main
+    golden = resources.files("arcsmm.traces")
+    traces = [str(golden.joinpath(n)) for n in ("VAL-004_moves_elsewhere.mcap", "SEQ-001_fetch_without_start.mcap")]
+    check_page, cert_page = tmp_path / "check.html", tmp_path / "cert.html"
+    assert main(["check", *traces, "--html", str(check_page), "-o", str(tmp_path / "r.json")]) == 1
+    library = tmp_path / "waits_for_cr.lua"
+    from arcsmm.conformance.arcs.api import library_source
+    library.write_text(library_source().replace('  socketReadString(READ_VARIABLE, SOCKET_NAME, "", "", false)',
+                                                '  socketReadString(READ_VARIABLE, SOCKET_NAME, "", FRAME_END, false)'),
+                       encoding="utf-8")
+    assert main(["certify", "--library", str(library), "--cases", "robot/mm_start_vision/pose-type-0",
+                 "--controller", "strict", "--html", str(cert_page), "-o", str(tmp_path / "c.json")]) == 1
+    for page, kind in ((check_page, "check"), (cert_page, "cert")):
+        measured = tmp_path / f"{kind}-measured.html"
+        measured.write_text(page.read_text(encoding="utf-8").replace("</body>", _MEASURE), encoding="utf-8")
+        proc = _browser(tmp_path, "--dump-dom", f"--window-size={width},1000", measured.as_uri())
+        assert proc.returncode == 0, proc.stderr[-2000:]
+        body = re.search(r"<body[^>]*>", proc.stdout).group(0)
+        assert 'data-overflow="no"' in body, (kind, width, body)
+        top = int(re.search(r'data-chart-top="(-?\d+)"', body).group(1))
+        assert 0 < top < 1000, (kind, width, top)
+        if kind == "cert":
+            assert 'data-first-heading="Failures (1)"' in body
+            assert "this controller drops the suffix" in proc.stdout
+        else:
+            assert "x off by +5.000 mm" in proc.stdout and "details class=\"rules\"" in proc.stdout
+        shot = tmp_path / f"{kind}-{width}.png"
+        proc = _browser(tmp_path, f"--screenshot={shot}", f"--window-size={width},1000", page.as_uri())
+        assert proc.returncode == 0 and shot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

@@ -11,7 +11,7 @@ from typing import Sequence
 from ...protocol import messages as m
 from ...trace.records import ProgramEventRecord
 from ..context import Exchange, RuleContext
-from ..observed_program import START_CALLS, _switches_on, motion_matches
+from ..observed_program import START_CALLS, _switches_on, motion_difference, motion_matches
 from ...protocol.library_calls import Call
 from ...protocol.poses import rotation_angle_deg
 from ...protocol.framing import show_frame
@@ -184,12 +184,13 @@ def on_event(ctx: RuleContext, rec: ProgramEventRecord, call: Call | None) -> No
         # VAL-004, concretely: the move that precedes the gripper switching on equals the point.
         if prog.point is None or prog.motion is None:
             return
-        name, args = prog.motion
+        name, args, motion_record = prog.motion
         match = motion_matches(prog.point, name, args)
         if match is None:
             return
         ctx.judged("VAL-004")
         if not match:
+            # On the motion's own record (the cause), in the point's units with the difference.
             unit = "joints (deg)" if prog.point.joints else "pose (mm, deg)"
-            ctx.report("VAL-004", rec, f"{name} to the fetched {unit} {list(prog.point.pose)}",
-                       f"{name}({args[0] if args else None!r}) before {rec.name}({rec.args})", side="robot")
+            ctx.report("VAL-004", motion_record, f"{name} to the fetched {unit} {list(prog.point.pose)}",
+                       f"{motion_difference(prog.point, name, args)}; then {rec.name}({rec.args})", side="robot")
