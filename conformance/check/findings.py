@@ -24,6 +24,16 @@ FINDING_KEYS = ("rule", "verdict", "level", "side", "conn", "channel", "sequence
                 "case", "expected", "observed")
 
 
+MAX_FINDING_TEXT = 600   # characters of a finding's expected / observed
+
+
+def clipped(text: str | None, limit: int = MAX_FINDING_TEXT) -> str | None:
+    """``text`` as a finding shows it: at most ``limit`` characters, then how many more there were."""
+    if text is None or len(text) <= limit:
+        return text
+    return f"{text[:limit]}... ({len(text) - limit} more characters)"
+
+
 @dataclass(frozen=True)
 class Finding:
     rule: str
@@ -39,6 +49,13 @@ class Finding:
     observed: str | None = None
     # Position of the offending record in file order (for --annotate); not part of the report.
     index: int | None = field(default=None, compare=False)
+
+    def __post_init__(self) -> None:
+        # A report is bounded whatever the wire held: a 64 KB frame is not copied whole into one.
+        for name in ("expected", "observed"):
+            value = getattr(self, name)
+            if isinstance(value, str) and len(value) > MAX_FINDING_TEXT:
+                object.__setattr__(self, name, clipped(value))
 
     def to_dict(self) -> dict[str, Any]:
         return {key: getattr(self, key) for key in FINDING_KEYS}

@@ -10,8 +10,13 @@ from __future__ import annotations
 import math
 import re
 
-_INT_RE = re.compile(r"[+-]?[0-9]+")
-_FLOAT_TEXT = r"[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)"
+# No number the protocol can mean has more than MAX_DIGITS digits on either side of its point (a
+# status has 4, a pose field at most a dozen): a longer field is no number (FRM-002), and is never
+# handed to int(), which refuses more than 4300 digits with an exception.
+MAX_DIGITS = 20
+MAX_NUMBER_CHARS = 2 * MAX_DIGITS + 2      # sign, digits, point, digits
+_INT_RE = re.compile(r"[+-]?[0-9]{1,%d}" % MAX_DIGITS)
+_FLOAT_TEXT = r"[+-]?(?:[0-9]{1,%d}(?:\.[0-9]{0,%d})?|\.[0-9]{1,%d})" % (MAX_DIGITS, MAX_DIGITS, MAX_DIGITS)
 _FLOAT_RE = re.compile(_FLOAT_TEXT)
 # Fields joined by commas, each a plain decimal number with no space around it: the frames a
 # well-behaved peer sends. One match here stands for one is_float_text per field (the checker
@@ -22,7 +27,7 @@ _PLAIN_NUMBERS_RE = re.compile(f"{_FLOAT_TEXT}(?:,{_FLOAT_TEXT})*")
 # quantifiers (numbers each followed by ",", then the last followed by \r): the same language as
 # _FLOAT_TEXT joined by commas (no part of a number can be given back to make a match), read about
 # twice as fast (tests/protocol/test_plain_layouts.py holds the two equal).
-_NUMBER_POSSESSIVE = rb"[+-]?+(?:[0-9]++(?:\.[0-9]*+)?+|\.[0-9]++)"
+_NUMBER_POSSESSIVE = rb"[+-]?+(?:[0-9]{1,%d}+(?:\.[0-9]{0,%d}+)?+|\.[0-9]{1,%d}+)" % (MAX_DIGITS, MAX_DIGITS, MAX_DIGITS)
 _PLAIN_FRAME_RE = re.compile(rb"(?:%s,)*+%s\r" % (_NUMBER_POSSESSIVE, _NUMBER_POSSESSIVE))
 
 MAX_DECIMALS = 6
@@ -56,7 +61,7 @@ def format_int(value: int) -> str:
 
 
 def is_int_text(field: str) -> bool:
-    if field.isdigit() and field.isascii():      # the common case, without a regex
+    if field.isdigit() and field.isascii() and len(field) <= MAX_DIGITS:   # the common case, without a regex
         return True
     return _INT_RE.fullmatch(field.strip()) is not None
 
@@ -77,13 +82,20 @@ def is_plain_frame(data: bytes) -> bool:
     return _PLAIN_FRAME_RE.fullmatch(data) is not None
 
 
+def _not_a_number(field: str, what: str) -> str:
+    if len(field) > MAX_NUMBER_CHARS:
+        return (f"a field of {len(field)} characters ({field[:12]!r}...) is longer than any number the protocol "
+                f"can mean ({MAX_DIGITS} digits)")
+    return f"{field!r} is not {what}"
+
+
 def parse_int(field: str) -> int:
     """Read an integer field; a decimal point or exponent is not an integer (FRM-002)."""
-    if field.isdigit() and field.isascii():      # the common case, without a regex
+    if field.isdigit() and field.isascii() and len(field) <= MAX_DIGITS:   # the common case, without a regex
         return int(field)
     text = field.strip()
     if _INT_RE.fullmatch(text) is None:
-        raise NumberFormatError(f"{field!r} is not an integer")
+        raise NumberFormatError(_not_a_number(field, "an integer"))
     return int(text)
 
 
@@ -110,7 +122,7 @@ def parse_float(field: str) -> float:
     """Read a pose or dimension field: plain decimal text, no exponent, finite."""
     text = field.strip()
     if _FLOAT_RE.fullmatch(text) is None:
-        raise NumberFormatError(f"{field!r} is not a decimal number")
+        raise NumberFormatError(_not_a_number(field, "a decimal number"))
     value = float(text)
     if not math.isfinite(value):  # pragma: no cover - regex already excludes these
         raise NumberFormatError(f"{field!r} is not finite")

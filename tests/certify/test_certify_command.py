@@ -462,3 +462,22 @@ def test_merge_can_select_cases(good, broken, capsys):
     data = json.loads(capsys.readouterr().out)
     assert [c["id"] for c in data["cases"]] == ["vision/101/start"]
     assert certify(["--merge", str(good[1]), "--cases", "vision/nothing"]) == 2
+
+
+def test_a_target_that_sends_a_field_of_5000_digits_gets_a_framing_finding_not_an_error(tmp_path, capsys):
+    """Python's int() refuses more than 4,300 digits with an exception; such a field is no number the
+    protocol can mean, so it is an FRM finding and exit 1, never a harness ERROR (exit 3)."""
+    class Digits(Broken):
+        def handle_frame(self, frame: bytes) -> bytes:
+            return self.model.handle_frame(frame).replace(b",", b"," + b"9" * 5000 + b",", 1)
+
+    path = tmp_path / "r.json"
+    with ServerThread(Digits(), "127.0.0.1", 0) as server:
+        host, port = server.address
+        code = certify(["--target", f"{host}:{port}", "--cases", "vision/101/start", "--timeout", "1",
+                        "--format", "json", "-o", str(path), "--no-progress"])
+    assert code == 1, capsys.readouterr().err
+    (run,) = json.loads(path.read_text())["runs"]
+    assert run["verdict"] == "FAIL" and "ERROR" not in run["rule_results"].values()
+    assert {f["rule"] for f in run["findings"]} <= {"FRM-002", "FRM-006", "STS-001"}
+    assert all(len(f["observed"] or "") < 1000 for f in run["findings"])

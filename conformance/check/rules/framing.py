@@ -17,6 +17,7 @@ from ...protocol.framing import show_frame
 from ...protocol.numbers import are_plain_numbers, first_int, is_float_text, is_int_text, is_plain_frame
 from ...trace.records import FrameRecord
 from ..context import Exchange, RuleContext
+from ..findings import clipped
 
 _WHITESPACE = re.compile(r"\s")    # a cheap test before FRM-008 looks field by field
 
@@ -68,7 +69,8 @@ def judge_frame(ctx: RuleContext, rec: FrameRecord, fields: list[str], cmd: int 
             continue
         if position == 0 and not is_int_text(value) or not is_float_text(value):
             kind = "an integer command code" if position == 0 else "a decimal number"
-            ctx.report("FRM-002", rec, f"field {position} {kind}", f"{value.strip()!r} in {show_frame(data)}")
+            ctx.report("FRM-002", rec, f"field {position} {kind}",
+                       f"{clipped(repr(value.strip()), 120)} in {show_frame(data)}")
             _mark_syntax(ctx)
             break
     return False
