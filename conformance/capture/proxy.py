@@ -18,6 +18,8 @@ from typing import Any
 
 from ..protocol.clock import Clock, WallClock
 from ..protocol.framing import FrameSplitter
+
+MAX_RECORDED_FRAME = 64 * 1024   # bytes of one frame the recorder keeps (docs/record.md)
 from ..net.server import LiveTraceSink, format_address
 from ..net.tcp_service import (
     FRAMES_PER_TURN,
@@ -199,7 +201,9 @@ class _Side(PausedReading, asyncio.Protocol):
         self.direction = direction
         self.other: _Side = self
         self.transport: asyncio.Transport | None = None
-        self.splitter = FrameSplitter()
+        # A frame longer than MAX_RECORDED_FRAME is recorded as its head, marked overlong: memory
+        # stays flat whatever a peer sends without \r (the bytes themselves are all relayed).
+        self.splitter = FrameSplitter(MAX_RECORDED_FRAME)
         self.eof = False
         self._rest = b""               # read, not passed on yet: waits for its turn
         self._rest_at = 0

@@ -40,11 +40,24 @@ def show_frame(data: bytes | str | None, *, terminator: bool = False) -> str:
     return text + "\\r" if terminator and ended else text
 
 
-class FrameSplitter:
-    """Feed chunks as they arrive; get back every frame they complete, each ending in ``\\r``."""
+class Overlong(bytes):
+    """The first ``max_frame`` bytes of a frame longer than that (a recorder keeps no more of one):
+    recorded as a partial frame marked ``overlong`` (docs/record.md); the rest is relayed, not kept."""
 
-    def __init__(self) -> None:
+
+class FrameSplitter:
+    """Feed chunks as they arrive; get back every frame they complete, each ending in ``\\r``.
+
+    With ``max_frame``, a frame longer than that is returned once, as an :class:`Overlong` of its
+    first ``max_frame`` bytes, as soon as that many have arrived; the rest of it, up to and with its
+    ``\\r``, is counted and dropped. So what the splitter holds never exceeds ``max_frame`` bytes,
+    whatever a peer sends without a terminator."""
+
+    def __init__(self, max_frame: int | None = None) -> None:
         self._buffer = bytearray()
+        self._max = max_frame
+        self._dropping = False       # inside an overlong frame, after its head was returned
+        self.dropped = 0             # bytes of overlong frames not kept, in all
 
     @property
     def pending(self) -> bytes:
@@ -52,6 +65,8 @@ class FrameSplitter:
         return bytes(self._buffer)
 
     def feed(self, data: bytes) -> list[bytes]:
+        if self._max is not None:
+            return self._feed_bounded(data)
         if not self._buffer and data[-1:] == b"\r" and data.find(b"\r") == len(data) - 1:
             return [data]       # the usual piece on a live connection: exactly one whole frame
         frames: list[bytes] = []
@@ -69,6 +84,41 @@ class FrameSplitter:
             start = end + 1
         if start < len(data):
             self._buffer += data[start:]
+        return frames
+
+    def _feed_bounded(self, data: bytes) -> list[bytes]:
+        limit = self._max
+        assert limit is not None
+        frames: list[bytes] = []
+        start = 0
+        while start < len(data):
+            end = data.find(b"\r", start)
+            if self._dropping:
+                stop = len(data) if end < 0 else end + 1
+                self.dropped += stop - start
+                start = stop
+                if end >= 0:
+                    self._dropping = False
+                continue
+            piece = data[start:] if end < 0 else data[start:end + 1]
+            if len(self._buffer) + len(piece) > limit:
+                head = bytes(self._buffer) + piece[:limit - len(self._buffer)]
+                self.dropped += len(self._buffer) + len(piece) - limit
+                self._buffer.clear()
+                frames.append(Overlong(head))
+                self._dropping = end < 0          # the frame goes on: drop up to its \r
+                start = len(data) if end < 0 else end + 1
+                continue
+            if end < 0:
+                self._buffer += piece
+                break
+            if self._buffer:
+                self._buffer += piece
+                frames.append(bytes(self._buffer))
+                self._buffer.clear()
+            else:
+                frames.append(bytes(piece))
+            start = end + 1
         return frames
 
     def take_pending(self) -> bytes:

@@ -100,6 +100,8 @@ FRAME_SCHEMA: dict[str, Any] = {
         "text": {"type": "string", "description": "the frame's exact bytes as ASCII, including its \\r"},
         "b64": {"type": "string", "contentEncoding": "base64", "description": "the frame's bytes when not ASCII"},
         "partial": {"type": "boolean", "description": "cut off by a connection close, no terminator"},
+        "overlong": {"type": "boolean", "description": "with partial: the first bytes of a frame longer than a "
+                                                       "recorder keeps (the rest was relayed, not recorded)"},
         "cmd": {**_NULLABLE_INT, "description": "command code parsed from the frame"},
         "status": {**_NULLABLE_INT, "description": "status code of a response; null for 601"},
     },

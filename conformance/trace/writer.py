@@ -21,6 +21,7 @@ from arcsmm import __version__
 from arcsmm.errors import BadInput
 
 from ..protocol.codec import frame_annotation
+from ..protocol.framing import Overlong
 from .format import (
     ATTACHMENT_MEDIA_TYPES,
     CHANNEL_BY_TOPIC,
@@ -173,6 +174,9 @@ class TraceWriter:
         ``annotation`` stores this ``(cmd, status)`` instead of the annotator's: a copy keeps its
         source's annotations, right or wrong (TRC-005), and a test can write a wrong one.
         Returns the message's sequence number on its channel."""
+        overlong = isinstance(data, Overlong)      # a recorder's cut: partial, and marked so
+        if overlong:
+            partial = True
         if annotation is None and type(data) is bytes and type(conn) is int and conn > 0:
             # The codec's annotation is a pure function of the frame, and a robot repeats its
             # requests, a server its answers: everything after "conn" is remembered per frame.
@@ -185,7 +189,9 @@ class TraceWriter:
         _check_conn(conn)
         if type(data) is not bytes:
             data = bytes(data)
-        if annotation is None and self._annotate is frame_annotation and len(data) <= FRAME_MEMO_BYTES:
+        if overlong:
+            tail = frame_payload_tail(data, partial, *self._annotation(data, direction), overlong=True)
+        elif annotation is None and self._annotate is frame_annotation and len(data) <= FRAME_MEMO_BYTES:
             tail = frame_payload_tail(data, partial, *self._annotation(data, direction))
             if len(self._frame_tails) >= FRAME_MEMO_LIMIT:
                 self._frame_tails.clear()
@@ -408,13 +414,14 @@ def frame_payload(conn: int, data: bytes, partial: bool, cmd: int | None, status
     return b'{"conn":%d,' % conn + frame_payload_tail(data, partial, cmd, status)
 
 
-def frame_payload_tail(data: bytes, partial: bool, cmd: int | None, status: int | None) -> bytes:
+def frame_payload_tail(data: bytes, partial: bool, cmd: int | None, status: int | None,
+                       overlong: bool = False) -> bytes:
     """:func:`frame_payload` after ``{"conn":N,``: the part that depends on the frame alone."""
     if data.isascii():
         body = '"text":' + encode_basestring_ascii(data.decode("ascii"))
     else:
         body = '"b64":"' + base64.b64encode(data).decode("ascii") + '"'
-    flag = '"partial":true,' if partial else ""
+    flag = ('"partial":true,' if partial else "") + ('"overlong":true,' if overlong else "")
     return f'{body},{flag}"cmd":{_json_int(cmd)},"status":{_json_int(status)}}}'.encode("ascii")
 
 

@@ -573,3 +573,81 @@ def test_cli_warns_at_start_when_the_upstream_is_down_and_serves_anyway(tmp_path
     warning = next(line for line in stderr.splitlines() if "warning" in line)
     assert warning == (f"arcsmm: warning: the upstream 127.0.0.1:{dead[1]} does not answer (Connection refused); "
                        "robots that connect are reset until it does")
+
+
+def test_the_frame_splitter_holds_at_most_its_limit_whatever_arrives_without_a_terminator() -> None:
+    from arcsmm.conformance.protocol.framing import FrameSplitter, Overlong
+    splitter = FrameSplitter(1000)
+    heads = []
+    for _ in range(200):                                   # 200 x 64 KiB of digits, no \r
+        heads += splitter.feed(b"9" * 65536)
+        assert len(splitter.pending) <= 1000
+    assert len(heads) == 1 and isinstance(heads[0], Overlong) and heads[0] == b"9" * 1000
+    assert splitter.feed(b"99\r101,1102\r") == [b"101,1102\r"]     # the rest dropped up to its \r
+    assert splitter.dropped == 200 * 65536 - 1000 + 3
+    assert splitter.feed(b"x" * 999 + b"\r") == [b"x" * 999 + b"\r"]   # within the limit: whole
+    (head,) = splitter.feed(b"y" * 1500 + b"\r")                     # a whole frame over it: its head
+    assert isinstance(head, Overlong) and len(head) == 1000 and splitter.pending == b""
+
+
+@pytest.mark.slow
+def test_record_stays_flat_under_a_stream_without_terminator_and_the_check_names_it(tmp_path: Path) -> None:
+    """200 MB sent without a \\r: every byte is relayed (to an upstream that takes anything), the
+    recorder's memory does not grow with it, SIGTERM ends it at once, and the trace holds the frame's
+    first 64 KiB marked overlong, which check reports as FRM-001."""
+    import threading
+    upstream = socket.create_server(("127.0.0.1", 0))
+    relayed = [0]
+
+    def swallow() -> None:
+        while True:                    # the recorder's look at its upstream at start comes first
+            try:
+                conn, _ = upstream.accept()
+            except OSError:
+                return
+            with conn:
+                while True:
+                    data = conn.recv(1 << 20)
+                    if not data:
+                        break
+                    relayed[0] += len(data)
+                    if data.endswith(b"901\r"):
+                        conn.sendall(b"901,9100,1,1,1\r")
+
+    threading.Thread(target=swallow, daemon=True).start()
+    proc, (host, port) = _start_cli(tmp_path, upstream.getsockname())
+
+    def rss_kib() -> int:
+        for line in Path(f"/proc/{proc.pid}/status").read_text().splitlines():
+            if line.startswith("VmRSS:"):
+                return int(line.split()[1])
+        return 0
+
+    try:
+        sock = socket.create_connection((host, port), timeout=10)
+        sock.sendall(b"901\r")
+        assert sock.recv(100).endswith(b"\r")
+        before = rss_kib()
+        chunk = b"9" * (1 << 20)
+        for _ in range(200):
+            sock.sendall(chunk)
+        time.sleep(0.5)
+        grown = rss_kib() - before
+        started = time.monotonic()
+        proc.send_signal(signal.SIGTERM)
+        proc.communicate(timeout=30)
+        assert time.monotonic() - started < 10
+        sock.close()
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+        upstream.close()
+    assert proc.returncode == 0
+    assert grown < 64 * 1024, f"RSS grew by {grown} KiB"
+    assert relayed[0] >= 150 * (1 << 20)                 # relayed, not held back
+    trace = tmp_path / "cli.mcap"
+    assert not open_trace(trace).truncated
+    from arcsmm.conformance.report.checking import check_trace
+    run = check_trace(trace).run
+    overlong = [f for f in run.findings if f.rule == "FRM-001" and "overlong" in (f.observed or "")]
+    assert overlong and "65536 bytes the recorder keeps" in overlong[0].observed

@@ -56,7 +56,13 @@ def judge_frame(ctx: RuleContext, rec: FrameRecord, fields: list[str], cmd: int 
     body = data[:-1] if data.endswith(b"\r") and not rec.partial else data
     if rec.partial or not data.endswith(b"\r"):
         # Precedence 6: bytes that arrived without \r are FRM-001 (nothing at all is FRM-003).
-        ctx.report("FRM-001", rec, "a message ending with \\r", f"{show_frame(data)} (no terminator)")
+        if rec.partial and rec.raw.get("overlong") is True:
+            # The explanation first: the frame is 64 KB, and a finding shows its first 600 characters.
+            ctx.report("FRM-001", rec, "a message ending with \\r",
+                       f"no terminator within the {len(data)} bytes the recorder keeps of a frame (an overlong "
+                       f"message; its rest was relayed, not recorded): {show_frame(data)}")
+        else:
+            ctx.report("FRM-001", rec, "a message ending with \\r", f"{show_frame(data)} (no terminator)")
     elif codec.CONTROL_BYTES.search(body):
         ctx.report("FRM-001", rec, "no control characters inside a message", show_frame(data))
     text = ",".join(fields)
