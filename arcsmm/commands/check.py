@@ -46,6 +46,10 @@ def add_check_arguments(parser: argparse.ArgumentParser) -> None:
                         help="the traces are the parts of one split recording (OUT_0000.mcap, OUT_0001.mcap, "
                              "... in the order given): judge them as one conversation, one run, the state "
                              "carried across the parts (docs/traces.md)")
+    from ..conformance.trace.split import parse_size
+    parser.add_argument("--max-chunk-size", type=parse_size, metavar="SIZE",
+                        help="what one MCAP chunk may inflate to (default 64M); a larger one is damage "
+                             "(TRC-001), so a decompression bomb is refused at once")
     parser.add_argument("--list-rules", action="store_true", help="print the rule catalogue and exit")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     parser.set_defaults(handler=check_main)
@@ -70,7 +74,7 @@ class _Outcome:
 
 
 def _check_one(path: str | tuple[str, ...], profile: str | None, strict: bool, ignore: tuple[str, ...],
-               annotate: bool) -> _Outcome:
+               annotate: bool, max_chunk_bytes: int | None = None) -> _Outcome:
     """One trace, or (a tuple of paths) the parts of one split recording."""
     from ..conformance.report.checking import check_series
     from ..conformance.trace.reader import TraceRefused
@@ -83,7 +87,7 @@ def _check_one(path: str | tuple[str, ...], profile: str | None, strict: bool, i
     try:
         for part in parts:
             expect(part, ("trace", "other"), "an MCAP trace")
-        checked = check_series(parts, profile=profile, strict=strict, ignore=ignore)
+        checked = check_series(parts, profile=profile, strict=strict, ignore=ignore, max_chunk_bytes=max_chunk_bytes)
     except (TraceRefused, UsageError) as exc:
         return _Outcome(path, refused=str(exc))
     except Exception as exc:  # noqa: BLE001 - the harness failed: an ERROR run, exit 3
@@ -154,7 +158,7 @@ def check_main(args: argparse.Namespace) -> int:
         raise UsageError("--html charts one trace at a time: without --series it charts each part")
     items: list[str | tuple[str, ...]] = [tuple(args.traces)] if args.series else list(args.traces)
     jobs = worker_count(args.jobs, len(items))
-    work = [(item, args.profile, args.strict, ignore, bool(args.annotate)) for item in items]
+    work = [(item, args.profile, args.strict, ignore, bool(args.annotate), args.max_chunk_size) for item in items]
     outcomes: list[_Outcome] = []
     progress = _progress(len(work), not getattr(args, "no_progress", False))
     task = progress.add_task("check", total=len(work)) if progress is not None else None

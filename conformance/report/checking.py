@@ -58,12 +58,13 @@ def check_trace(path: str | os.PathLike[str], profile: str | None = None, strict
 
 
 def check_series(paths: Sequence[str | os.PathLike[str]], profile: str | None = None, strict: bool = False,
-                 ignore: Iterable[str] = (), name: str | None = None, use_scene: bool = True) -> CheckedTrace:
+                 ignore: Iterable[str] = (), name: str | None = None, use_scene: bool = True,
+                 max_chunk_bytes: int | None = None) -> CheckedTrace:
     """Check the parts of one split recording, in the order given, as one conversation
     (trace/series.py): the vision system's state, a fetch under way, an unanswered request carry
     across the parts. The profile, batch limit and scene are the first part's; every part's
     problems count; the recording is complete when its last part is. One path: one trace."""
-    traces = [open_trace(path) for path in paths]
+    traces = [open_trace(path, max_chunk_bytes) for path in paths]
     first = traces[0]
     prof = trace_profile(first, profile)
     for trace in traces:

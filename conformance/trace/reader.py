@@ -87,6 +87,10 @@ class TraceRefused(BadInput):
         self.reason = reason
 
 
+class _Garbage(ValueError):
+    """Bytes in the data section that no MCAP writer writes."""
+
+
 class _TopLevelRecords(StreamReader):
     """mcap's StreamReader, minus the parsing of message-index records.
 
@@ -98,6 +102,10 @@ class _TopLevelRecords(StreamReader):
     ``_read_record``; an mcap without that method would parse the indexes, which is only slower.)"""
 
     def _read_record(self, opcode: int, length: int) -> Any:
+        if opcode == 0x00:
+            # MCAP reserves opcode 0: no writer makes one. A data section of zeros (or other garbage
+            # read as 9-byte empty records) is refused at its first such record, not walked to its end.
+            raise _Garbage("the data section holds no records here: opcode 0x00 (garbage after the magic)")
         if opcode != Opcode.MESSAGE_INDEX:
             return super()._read_record(opcode, length)
         stream = self._stream
@@ -146,6 +154,7 @@ class Trace:
     def __init__(self, path: str, header: Header, metadata: TraceMetadata, summary: Summary | None,
                  truncated: bool) -> None:
         self.path = path
+        self.max_chunk_bytes = MAX_CHUNK_BYTES   # what one chunk may inflate to (open_trace's argument)
         self.library = header.library
         self.profile = header.profile
         self.metadata = metadata
@@ -197,7 +206,7 @@ class Trace:
             try:
                 for top in stream.records:
                     if isinstance(top, Chunk):
-                        inner: Any = _chunk_records(top)
+                        inner: Any = _chunk_records(top, self.max_chunk_bytes)
                     elif isinstance(top, (DataEnd, Footer)):
                         reached_end = True
                         break  # the summary section repeats what we have; messages are done
@@ -328,8 +337,8 @@ class Trace:
             while True:
                 try:
                     opcode, length = _RECORD_HEAD.unpack(_exactly(raw, _RECORD_HEAD.size))
-                    if opcode in (Opcode.DATA_END, Opcode.FOOTER):
-                        return
+                    if opcode in (Opcode.DATA_END, Opcode.FOOTER) or opcode == 0x00:
+                        return   # (opcode 0: garbage, which the records pass reports; not walked here)
                     if length > limit:
                         return   # a corrupt length: the rest is not readable
                     if opcode != Opcode.ATTACHMENT:
@@ -375,6 +384,9 @@ def _parse_attachment(body: bytes) -> AttachmentRecord:
                             bytes(record.data), damaged)
 
 
+MAX_CHUNK_BYTES = 64 * 1024 * 1024   # what one chunk may inflate to (arcsmm's writer makes ~1 MiB ones)
+
+
 class _ChunkDamaged(ValueError):
     """A chunk whose payload does not decompress, fails its CRC, or holds a cut record."""
 
@@ -388,18 +400,39 @@ class _Message(NamedTuple):
     data: bytes
 
 
-def _chunk_records(chunk: Chunk) -> Iterator[_Message | Channel | Schema]:
+def _inflated(chunk: Chunk, limit: int) -> bytes:
+    """A chunk's records, inflated no further than it declares and than ``limit``: a decompression
+    bomb (89 KB that inflate to 1 GiB) is refused before anything is allocated for it."""
+    declared = chunk.uncompressed_size
+    if declared > limit:
+        raise _ChunkDamaged(f"a chunk that declares {declared} bytes uncompressed, more than the {limit} a "
+                            "chunk may hold here (check --max-chunk-size raises the limit)")
+    if chunk.compression == "zstd":
+        # zstd trusts the content size in the frame's own header over max_output_size: look first.
+        content = zstandard.frame_content_size(chunk.data)
+        if content > declared:
+            raise _ChunkDamaged(f"a zstd chunk whose frame says {content} bytes, more than the {declared} "
+                                "its header declares")
+        return zstandard.decompress(chunk.data, max_output_size=max(declared, 1))
+    if chunk.compression == "lz4":
+        inflater = lz4.frame.LZ4FrameDecompressor()
+        data = inflater.decompress(chunk.data, max_length=declared + 1)
+        if len(data) > declared or not inflater.eof:
+            raise _ChunkDamaged(f"an lz4 chunk that inflates past the {declared} bytes its header declares")
+        return data
+    if chunk.compression == "":
+        return chunk.data
+    raise _ChunkDamaged(f"unsupported chunk compression {chunk.compression!r}")
+
+
+def _chunk_records(chunk: Chunk, limit: int = MAX_CHUNK_BYTES) -> Iterator[_Message | Channel | Schema]:
     """The records inside one chunk, CRC-checked first.
 
     mcap's ``breakup_chunk`` reads every message field by field; at 200,000 frames that was
     the reader's main cost, so messages are unpacked here with one ``struct`` call each
     (layout: MCAP spec, Message record). Schemas and channels use mcap's own record parsers."""
-    if chunk.compression == "zstd":
-        data = zstandard.decompress(chunk.data, max_output_size=chunk.uncompressed_size)
-    elif chunk.compression == "lz4":
-        data = lz4.frame.decompress(chunk.data)
-    elif chunk.compression == "":
-        data = chunk.data
+    if chunk.compression in ("zstd", "lz4", ""):
+        data = _inflated(chunk, limit)
     else:
         raise _ChunkDamaged(f"unsupported chunk compression {chunk.compression!r}")
     if len(data) != chunk.uncompressed_size:
@@ -553,9 +586,10 @@ def _view(topic: str, message: Message) -> ViewRecord | None:
 
 # --- opening -----------------------------------------------------------------------------------
 
-def open_trace(path: str | os.PathLike[str]) -> Trace:
+def open_trace(path: str | os.PathLike[str], max_chunk_bytes: int | None = None) -> Trace:
     """Open a trace for reading. Raises :class:`TraceRefused` (TRC-001) for a file that cannot
-    be read, is not MCAP, or has no valid ``arcsmm.trace`` metadata."""
+    be read, is not MCAP, or has no valid ``arcsmm.trace`` metadata. ``max_chunk_bytes``: what one
+    chunk may inflate to (default MAX_CHUNK_BYTES, 64 MiB); a larger one is damage (TRC-001)."""
     path = os.fspath(path)
     with open_regular(path) as raw:
         try:
@@ -575,7 +609,10 @@ def open_trace(path: str | os.PathLike[str]) -> Trace:
         metadata = TraceMetadata.from_dict(values)
     except TraceMetadataError as exc:
         raise TraceRefused(f"{path}: {exc}") from None
-    return Trace(path, header, metadata, summary, truncated)
+    trace = Trace(path, header, metadata, summary, truncated)
+    if max_chunk_bytes is not None:
+        trace.max_chunk_bytes = max_chunk_bytes
+    return trace
 
 
 _NOT_REGULAR = ((stat.S_ISDIR, "a directory"), (stat.S_ISFIFO, "a FIFO (named pipe)"),
