@@ -481,3 +481,69 @@ def test_a_target_that_sends_a_field_of_5000_digits_gets_a_framing_finding_not_a
     assert run["verdict"] == "FAIL" and "ERROR" not in run["rule_results"].values()
     assert {f["rule"] for f in run["findings"]} <= {"FRM-002", "FRM-006", "STS-001"}
     assert all(len(f["observed"] or "") < 1000 for f in run["findings"])
+
+
+class _Trickle:
+    """A target that answers correctly, one byte every ``gap`` seconds (or streams digits forever)."""
+
+    def __init__(self, gap: float = 0.2, digits: bool = False) -> None:
+        import socket as socket_module
+        import threading
+        self.model = VisionSystem("certification", PROFILE, clock=WallClock())
+        self.server = socket_module.create_server(("127.0.0.1", 0))
+        self.address = self.server.getsockname()
+        self.gap, self.digits, self.stop = gap, digits, threading.Event()
+        threading.Thread(target=self._accept, daemon=True).start()
+
+    def _accept(self) -> None:
+        import threading
+        while not self.stop.is_set():
+            try:
+                conn, _ = self.server.accept()
+            except OSError:
+                return
+            threading.Thread(target=self._serve, args=(conn,), daemon=True).start()
+
+    def _serve(self, conn) -> None:
+        buffer = b""
+        with conn:
+            try:
+                while not self.stop.is_set():
+                    data = conn.recv(4096)
+                    if not data:
+                        return
+                    buffer += data
+                    while b"\r" in buffer:
+                        frame, _, buffer = buffer.partition(b"\r")
+                        if self.digits:
+                            while not self.stop.is_set():
+                                conn.sendall(b"9" * 65536)
+                        for byte in self.model.handle_frame(frame + b"\r"):
+                            conn.sendall(bytes([byte]))
+                            time.sleep(self.gap)
+            except OSError:
+                return
+
+    def close(self) -> None:
+        self.stop.set()
+        self.server.close()
+
+
+@pytest.mark.parametrize("digits", [False, True], ids=["a-byte-at-a-time", "digits-without-end"])
+def test_a_slow_or_endless_target_costs_at_most_one_timeout_a_case(tmp_path, capsys, digits):
+    """--timeout is the whole reply's budget and a reply holds at most 1 MiB: a target that sends a
+    byte at a time, or digits without a \\r, is judged (FRM findings, exit 1) within cases x timeout."""
+    target = _Trickle(digits=digits)
+    path = tmp_path / "r.json"
+    started = time.monotonic()
+    try:
+        code = certify(["--target", f"{target.address[0]}:{target.address[1]}", "--cases", "vision/901",
+                        "--timeout", "1", "--format", "json", "-o", str(path), "--no-progress"])
+    finally:
+        target.close()
+    took = time.monotonic() - started
+    runs = json.loads(path.read_text())["runs"]
+    assert code == 1, capsys.readouterr().err
+    assert took <= len(runs) * 1.0 + 3.0, took
+    assert {r["verdict"] for r in runs} == {"FAIL"}
+    assert any(f["rule"].startswith("FRM-") for r in runs for f in r["findings"])

@@ -232,6 +232,10 @@ class _CaseDriver:
             self.judge.start_sent(request, reply)
             if not self.judge.exchange(ex):
                 return None
+            if reply.kind == "partial":
+                # A reply that did not end in time (or passed MAX_REPLY_BYTES) ends the case: its
+                # findings stand, and a target that sends a byte a second costs one timeout a case.
+                return None
             replies.append(reply)
         return replies
 

@@ -45,6 +45,11 @@ class WireLog:
         return len(self.entries) - 1
 
 
+# What one reply may hold before it is cut: no reply layout comes near it (a 30-point batch is some
+# 3 KB), and a target that streams digits without a \r must not grow a case's memory.
+MAX_REPLY_BYTES = 1 << 20
+
+
 class CaseConnection:
     """One TCP connection of a case. ``conn`` numbers connections within the case from 1.
 
@@ -74,14 +79,16 @@ class CaseConnection:
         return True
 
     def read_frame(self, timeout: float) -> Reply:
-        """Wait at most ``timeout`` seconds for the next ``\\r``-terminated frame."""
+        """Wait at most ``timeout`` seconds for the next ``\\r``-terminated frame: the whole reply's
+        budget, however slowly its bytes come. At most MAX_REPLY_BYTES are held: a target that
+        streams digits without a ``\\r`` gets its first MAX_REPLY_BYTES back as a partial reply."""
         deadline = time.monotonic() + timeout
         while True:
             frame = self._take_frame()
             if frame is not None:
                 return Reply("frame", frame, self.log.add("response", self.conn, frame))
             left = deadline - time.monotonic()
-            if left <= 0 or self.closed_by_peer:
+            if left <= 0 or self.closed_by_peer or len(self._buffer) >= MAX_REPLY_BYTES:
                 break
             self._sock.settimeout(left)
             try:
@@ -96,7 +103,7 @@ class CaseConnection:
                 break
             self._buffer += chunk
         if self._buffer:
-            data = bytes(self._buffer)
+            data = bytes(self._buffer[:MAX_REPLY_BYTES])
             self._buffer.clear()
             return Reply("partial", data, self.log.add("response", self.conn, data, partial=True))
         return Reply("closed" if self.closed_by_peer else "silent")
