@@ -43,17 +43,55 @@ def _bounded_int(text: str) -> int:
     return int(text)
 
 
+def _refuse_yaml11_number(loader: Any, node: Any) -> None:
+    """YAML 1.1 reads `1:30` as 90 (base 60) and `1_000` as 1000: a job spec or scene that means
+    either writes the number itself; one that meant text quotes it. Refused, not guessed."""
+    text = str(node.value)
+    if ":" in text:
+        read = (yaml.SafeLoader.construct_yaml_float if "." in text else yaml.SafeLoader.construct_yaml_int)(loader, node)
+        raise DataLimitError(f"{text!r} is a YAML 1.1 base-60 number (it would read as {read}): write the "
+                             "number itself, or quote it if it is text", _position(node))
+    if "_" in text:
+        raise DataLimitError(f"{text!r} has underscores, which YAML 1.1 drops (it would read as "
+                             f"{text.replace('_', '')}): write the number without them, or quote it if it is text",
+                             _position(node))
+
+
 class _BoundedLoader(yaml.SafeLoader):
-    """safe_load with bounded integers (size and depth are checked on the result)."""
+    """safe_load with bounded integers (size and depth are checked on the result), no YAML 1.1
+    base-60 or underscored numbers, and no key twice in one mapping."""
 
     def construct_yaml_int(self, node: Any) -> int:
+        _refuse_yaml11_number(self, node)
         digits = str(node.value).lstrip("+-").replace("_", "")
         if len(digits) > MAX_INT_DIGITS:
             raise DataLimitError(f"an integer of {len(digits)} digits (at most {MAX_INT_DIGITS})", _position(node))
         return yaml.SafeLoader.construct_yaml_int(self, node)
 
+    def construct_yaml_float(self, node: Any) -> float:
+        _refuse_yaml11_number(self, node)
+        return yaml.SafeLoader.construct_yaml_float(self, node)
+
+    def construct_mapping(self, node: Any, deep: bool = False) -> Any:
+        seen: set[Any] = set()
+        for key_node, _ in node.value:
+            if key_node.tag == "tag:yaml.org,2002:merge":
+                continue            # a merge key's values are overridden on purpose
+            key = (key_node.tag, key_node.value) if isinstance(key_node, yaml.ScalarNode) else None
+            if key is None:
+                continue            # a collection as a key: PyYAML refuses it itself
+            if key in seen:
+                raise DataLimitError(_twice(key_node.value), _position(key_node))
+            seen.add(key)
+        return yaml.constructor.SafeConstructor.construct_mapping(self, node, deep=deep)
+
+
+def _twice(key: Any) -> str:
+    return f"key {key!r} appears twice in one mapping (YAML would keep the last and drop the first): say it once"
+
 
 _BoundedLoader.add_constructor("tag:yaml.org,2002:int", _BoundedLoader.construct_yaml_int)
+_BoundedLoader.add_constructor("tag:yaml.org,2002:float", _BoundedLoader.construct_yaml_float)
 
 # libyaml's parser when PyYAML was built with it (its wheels are): ~5x faster than the pure-Python
 # one on a job spec, the same nodes; what becomes a value is the same Python constructor. A
@@ -63,8 +101,11 @@ _FastBoundedLoader: Any = None
 if hasattr(yaml, "CSafeLoader"):
     class _FastBoundedLoader(yaml.CSafeLoader):  # type: ignore[no-redef]
         construct_yaml_int = _BoundedLoader.construct_yaml_int
+        construct_yaml_float = _BoundedLoader.construct_yaml_float
+        construct_mapping = _BoundedLoader.construct_mapping
 
     _FastBoundedLoader.add_constructor("tag:yaml.org,2002:int", _FastBoundedLoader.construct_yaml_int)
+    _FastBoundedLoader.add_constructor("tag:yaml.org,2002:float", _FastBoundedLoader.construct_yaml_float)
 
 # What libyaml's parser asks the Python resolver for every scalar depends on the scalar's text
 # alone when no path resolver is registered (SafeLoader registers none), so the answer for a short
@@ -109,9 +150,11 @@ def _plain_float(loader: Any, node: yaml.ScalarNode) -> float:
     # underscores between digits, exponent); what it refuses (.inf, .nan, `1:30.5`, `1__0.5`) goes
     # to SafeLoader's constructor.
     try:
-        return float(node.value)
+        if "_" not in node.value:
+            return float(node.value)
     except ValueError:
-        return yaml.SafeLoader.construct_yaml_float(loader, node)
+        pass
+    return _BoundedLoader.construct_yaml_float(loader, node)
 
 
 _PLAIN_SCALARS: dict[str, Any] = {
@@ -166,6 +209,8 @@ def _construct_plain(loader: Any, root: yaml.Node) -> Any:
                 if key_node.__class__ is not _SCALAR or key_node.tag not in scalars:
                     raise _NotPlain("a key that is not a plain scalar (or a merge key)")
                 key = key_node.value if key_node.tag == _STR else scalar(key_node)
+                if key in out:
+                    raise DataLimitError(_twice(key), _position(key_node))
                 if value_node.__class__ is _SCALAR and value_node.tag == _STR:
                     out[key] = value_node.value
                 else:

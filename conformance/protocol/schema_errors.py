@@ -25,7 +25,7 @@ from .bounded_data import Position, Positions
 
 FieldPath = tuple[str | int, ...]   # keys and list indexes, from the document's root
 _VALUE_LIMIT = 60        # a quoted value in a message; a scene's can be megabytes
-_MESSAGE_LIMIT = 300
+_MESSAGE_LIMIT = 300   # characters of one problem's message
 
 
 @dataclass(frozen=True)
@@ -35,6 +35,12 @@ class Problem:
     message: str
     position: Position | None = None
     suggestion: str | None = None      # an unknown key's likely meaning ("project_id" for "projetc_id")
+
+    def __post_init__(self) -> None:
+        # One line of a report whatever the document held: a 100,000-digit value is not quoted whole.
+        if len(self.message) > _MESSAGE_LIMIT:
+            object.__setattr__(self, "message", f"{self.message[:_MESSAGE_LIMIT]}... ({len(self.message) - _MESSAGE_LIMIT} "
+                                                "more characters)")
 
     @property
     def field(self) -> str:

@@ -281,6 +281,9 @@ def scene_from_document(doc: Any, source: str = "<scene>", default_name: str = "
         doc = _normalize_keys(doc, source)
     except SceneError as exc:
         raise SceneError(located(exc.problems, positions), source=source) from None
+    unbounded = _unbounded_numbers(doc)
+    if unbounded:
+        raise SceneError(located(unbounded, positions), source=source)
     problems = schema_problems(_scene_validator(), doc, positions)
     if problems:
         raise SceneError(located(problems, positions), source=source)
@@ -288,6 +291,29 @@ def scene_from_document(doc: Any, source: str = "<scene>", default_name: str = "
         return _build(doc, default_name)
     except SceneError as exc:       # the rules a schema cannot say: every problem, as the schema's
         raise SceneError(located([_placed(p, positions) for p in exc.problems], positions), source=source) from None
+
+
+# No quantity a scene describes comes near this (poses are mm, speeds %, times s): a larger number,
+# or one that is not finite (.nan, .inf), is a typing slip, and would overflow the pose maths.
+MAX_SCENE_MAGNITUDE = 1e9
+
+
+def _unbounded_numbers(doc: Any) -> list[Problem]:
+    """Every number of the document that is not finite or beyond MAX_SCENE_MAGNITUDE (a schema's
+    minimum / maximum let NaN through: every comparison with it is false)."""
+    problems: list[Problem] = []
+    todo: list[tuple[tuple[Any, ...], Any]] = [((), doc)]
+    while todo and len(problems) < 50:
+        path, value = todo.pop()
+        if isinstance(value, dict):
+            todo.extend((path + (k,), v) for k, v in value.items())
+        elif isinstance(value, list):
+            todo.extend((path + (i,), v) for i, v in enumerate(value))
+        elif isinstance(value, float) and not (math.isfinite(value) and abs(value) <= MAX_SCENE_MAGNITUDE):
+            problems.append(Problem(path, f"must be a finite number within +-{MAX_SCENE_MAGNITUDE:g}, got {value!r}"))
+        elif isinstance(value, int) and not isinstance(value, bool) and abs(value) > MAX_SCENE_MAGNITUDE:
+            problems.append(Problem(path, f"must be within +-{MAX_SCENE_MAGNITUDE:g}, got {value}"))
+    return sorted(problems, key=lambda p: tuple(str(x) for x in p.path))
 
 
 def _placed(problem: Problem, positions: Positions | None) -> Problem:

@@ -46,18 +46,17 @@ def test_any_dumped_data_loads_as_pyyaml_loads_it(data, flow):
 
 
 @pytest.mark.parametrize("text", [
-    "a: 017\nb: 0x1F\nc: 0b101\nd: 1_000\ne: 1:30\nf: -0o7\ng: 0\nh: -5\ni: +5\nj: 00\n"
+    "a: 017\nb: 0x1F\nc: 0b101\nf: -0o7\ng: 0\nh: -5\ni: +5\nj: 00\n"
     "k: 12345678901234567890\n",                                            # YAML 1.1 integers
-    "a: 1.5\nb: .inf\nc: -.Inf\nd: .nan\ne: 1_0.5\nf: 6.8523015e+5\ng: 190:20:30.15\nh: +.5\n"
-    "i: 1__0.5\nj: 1_.5\nk: 00.5\nl: 1.\nm: -1.5E-3\nn: -0.0\no: 1e3\n",
+    "a: 1.5\nb: .inf\nc: -.Inf\nd: .nan\nf: 6.8523015e+5\nh: +.5\n"
+    "k: 00.5\nl: 1.\nm: -1.5E-3\nn: -0.0\no: 1e3\n",
     "a: yes\nb: No\nc: on\nd: OFF\ne: ~\nf: null\ng:\nh: ''\ni: 'yes'\n",
-    "1: one\n2.5: two\ntrue: three\n~: four\n",                              # scalar keys of every kind
+    "3: one\n2.5: two\ntrue: three\n~: four\n",                              # scalar keys of every kind
     "a: &x [1, 2]\nb: *x\nc: {k: *x}\n",                                    # aliases
     "base: &b {x: 1, y: 2}\nderived:\n  <<: *b\n  y: 3\n",                  # a merge key
     "a: 2001-12-14\nb: !!binary aGVsbG8=\nc: !!set {x, y}\nd: !!str 12\ne: !!float 1\n",   # explicit tags
-    "a: b\na: c\n",                                                         # the last duplicate wins
     "? [1, 2]\n: x\n",
-], ids=["integers", "floats", "booleans and nulls", "keys", "aliases", "merge", "tags", "duplicate", "list key"])
+], ids=["integers", "floats", "booleans and nulls", "keys", "aliases", "merge", "tags", "list key"])
 def test_yaml_of_every_kind_loads_as_pyyaml_loads_it(text):
     try:
         expected = typed(yaml.load(text, Loader=yaml.SafeLoader))  # noqa: S506 - SafeLoader
@@ -132,3 +131,21 @@ def test_an_integer_too_long_is_refused_with_its_position():
     with pytest.raises(DataLimitError) as info:
         load_yaml("a: 1\nb: " + "9" * 31 + "\n")
     assert info.value.position == bounded_data.Position(2, 4)
+
+
+@pytest.mark.parametrize("text, words", [
+    ("cycles: 1:30\n", "base-60 number (it would read as 90)"),
+    ("t: 190:20:30.15\n", "base-60 number (it would read as 685230.15)"),
+    ("n: 1_000\n", "has underscores, which YAML 1.1 drops (it would read as 1000)"),
+    ("x: 1_0.5\n", "has underscores"),
+    ("a: b\na: c\n", "key 'a' appears twice in one mapping"),
+    ("m:\n  k: 1\n  k: 2\n", "key 'k' appears twice"),
+    ("base: &b {x: 1}\nd:\n  <<: *b\n  y: 1\n  y: 2\n", "key 'y' appears twice"),   # via PyYAML's path
+])
+def test_yaml_1_1_quirks_are_refused_naming_what_they_would_have_read_as(text, words):
+    """YAML 1.1 reads 1:30 as 90 and 1_000 as 1000, and keeps the last of two equal keys: a job
+    spec or scene that says so is refused with its position, never read silently."""
+    import re
+    with pytest.raises(DataLimitError, match=re.escape(words)) as info:
+        load_yaml(text)
+    assert info.value.position is not None

@@ -12,6 +12,8 @@ from arcsmm.conformance.protocol import poses
 from arcsmm.conformance.vision.scene import SceneError, parse_scene, scene_from_document, schema
 from arcsmm.conformance.scene_files import load_scene
 from arcsmm.conformance.vision.system import VisionSystem
+
+DATA = Path(__file__).resolve().parents[2] / "conformance" / "data"
 from arcsmm.conformance.protocol.clock import WallClock
 
 Z6 = ",".join(["0"] * 6)
@@ -270,3 +272,27 @@ def test_every_problem_past_the_schema_is_reported_in_one_run():
         "s.yaml:12:20: viz.property_config line 3: config ID 1 is already a write ID",
         "s.yaml:17:15: errors[0].command: 601 never answers an error (protocol.md §4)",
     ]
+
+
+@pytest.mark.parametrize("old, new, words", [
+    ("speed: 50, label: 0}", "speed: .nan, label: 0}", "path[0].speed: must be a finite number within +-1e+09, got nan"),
+    ("0.92388, 0, 0, -0.382683]", "1.0e+300, 0, 0, -0.382683]", "objects[0].pose[3]: must be a finite number"),
+    ("max_per_reply: 20", "max_per_reply: 20\nmax_per_reply: 10", "key 'max_per_reply' appears twice"),
+])
+def test_scene_numbers_are_finite_and_bounded_and_keys_said_once(old, new, words):
+    """NaN passes every minimum and maximum of a schema, 1e300 overflows the pose maths: both are
+    refused at load with their place, as is a key written twice (YAML would keep the last)."""
+    text = (DATA / "scene_certification.yaml").read_text(encoding="utf-8")
+    assert text.count(old) >= 1
+    with pytest.raises(SceneError) as info:
+        parse_scene(text.replace(old, new, 1), "s.yaml")
+    lines = info.value.lines()
+    assert any(words in line and line.startswith("s.yaml:") for line in lines), lines
+
+
+def test_a_property_config_of_100000_digits_is_one_bounded_line():
+    text = (DATA / "scene_certification.yaml").read_text(encoding="utf-8")
+    text = text.replace("property_config: |\n", "property_config: |\n    a.b=" + "9" * 100_000 + "\n", 1)
+    with pytest.raises(SceneError) as info:
+        parse_scene(text, "s.yaml")
+    assert all(len(line) < 500 for line in info.value.lines())
