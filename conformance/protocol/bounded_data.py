@@ -280,6 +280,9 @@ class Positions:
     def __init__(self, root: yaml.Node | None = None, text: str | None = None) -> None:
         self._root = root
         self._text = text
+        # Each mapping's keys, indexed when first looked into: a document with 200,000 problems is
+        # placed in linear time, not by scanning its mapping once per problem.
+        self._keys: dict[yaml.MappingNode, dict[str, tuple[yaml.Node, yaml.Node]]] = {}
 
     def _node(self) -> yaml.Node | None:
         if self._root is None and self._text is not None:
@@ -309,9 +312,12 @@ class Positions:
         for part in path:
             child = key_node = None
             if isinstance(node, yaml.MappingNode):
-                for k, v in node.value:          # the last of duplicate keys wins, as in the loaded data
-                    if isinstance(k, yaml.ScalarNode) and k.value == str(part):
-                        key_node, child = k, v
+                index = self._keys.get(node)
+                if index is None:
+                    # the last of duplicate keys wins, as in the loaded data
+                    index = self._keys[node] = {k.value: (k, v) for k, v in node.value
+                                                if isinstance(k, yaml.ScalarNode)}
+                key_node, child = index.get(str(part), (None, None))
             elif isinstance(node, yaml.SequenceNode) and isinstance(part, int) and 0 <= part < len(node.value):
                 child = node.value[part]
             if child is None:

@@ -26,6 +26,7 @@ from .bounded_data import Position, Positions
 FieldPath = tuple[str | int, ...]   # keys and list indexes, from the document's root
 _VALUE_LIMIT = 60        # a quoted value in a message; a scene's can be megabytes
 _MESSAGE_LIMIT = 300   # characters of one problem's message
+MAX_PROBLEM_LINES = 50  # problems the command line prints, then "and N more"
 
 
 @dataclass(frozen=True)
@@ -66,10 +67,17 @@ class DocumentError(BadInput, ValueError):
         self.problems = tuple(problems)
         self.source = source
         # One line where one is shown (a finding, a log line); the command line prints lines().
-        super().__init__("; ".join(self.lines()))
+        super().__init__("; ".join(self.lines(limit=5)))
 
-    def lines(self) -> list[str]:
-        return [p.line(self.source, self.root) for p in self.problems]
+    def lines(self, limit: int = MAX_PROBLEM_LINES) -> list[str]:
+        """One line per problem, the first ``limit`` of them, then how many more there are."""
+        shown = [p.line(self.source, self.root) for p in self.problems[:limit]]
+        more = len(self.problems) - len(shown)
+        if more > 0:
+            where = f"{self.source}: " if self.source else ""
+            shown.append(f"{where}and {more} more problem{'s' if more != 1 else ''} (fix these first; the "
+                         "count is of the whole document)")
+        return shown
 
 
 def path_text(parts: Iterable[str | int]) -> str:
@@ -146,8 +154,10 @@ def describe(err: jsonschema.ValidationError, positions: Positions | None = None
         allowed = list(err.schema.get("properties", {}))
         extra = [k for k in inst if k not in allowed and not _matches_pattern(k, err.schema)]
         out = []
-        for key in extra:
-            close = closest(key, allowed)
+        for n, key in enumerate(extra):
+            # A "did you mean" for the keys a reader sees (the first lines): difflib for 200,000
+            # unknown keys would take most of a minute, for lines nobody is shown.
+            close = closest(key, allowed) if n < MAX_PROBLEM_LINES else None
             tip = f" (did you mean {close!r}?)" if close else (f" (known keys: {', '.join(allowed)})" if allowed else "")
             out.append(Problem(path + (key,), custom or f"unknown key{tip}",
                                positions.key(path + (key,)) if positions else None, close))

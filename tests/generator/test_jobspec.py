@@ -406,3 +406,22 @@ def test_the_schema_alone_and_generate_agree_on_every_spec_of_the_suite(tmp_path
         if editor.is_valid(yaml.safe_load(path.read_text("utf-8"))) != accepted_by_generate:
             disagree[case] = accepted_by_generate
     assert disagree == {case: False for case in EDITOR_IS_SILENT}
+
+
+def test_many_problems_are_found_in_linear_time_and_the_first_50_are_printed():
+    """Position lookup is indexed (no scan of a mapping per problem) and the output is capped: a spec
+    with 50,000 unknown keys (20,000 took 70 s before) gives 50 lines and "and N more"."""
+    import time
+
+    from arcsmm.generator.jobspec import JobSpecError, parse_jobspec
+    base = (EXAMPLES / "vision_pick.yaml").read_text(encoding="utf-8")
+    text = base + "".join(f"unknown_key_{i}: 1\n" for i in range(50_000))
+    started = time.monotonic()
+    with pytest.raises(JobSpecError) as info:
+        parse_jobspec(text, source="many.yaml")
+    lines = info.value.lines()
+    assert time.monotonic() - started < 20
+    assert len(lines) == 51 and lines[-1] == ("many.yaml: and 49950 more problems (fix these first; the count "
+                                              "is of the whole document)")
+    assert lines[0].startswith("many.yaml:") and "unknown_key_0: unknown key" in lines[0]
+    assert len(str(info.value)) < 2000
