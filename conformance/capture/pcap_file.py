@@ -144,6 +144,8 @@ def _read_pcapng(data: bytes) -> Iterator[Packet]:
 
 
 def _interface(body: bytes, order: str) -> _Interface:
+    if len(body) < 8:
+        raise CaptureError(f"pcapng interface description block of {len(body) + 12} bytes is too short (at least 20)")
     link_type, _reserved, snaplen = struct.unpack(order + "HHI", body[:8])
     units, offset = 1_000_000, 0  # default resolution: microseconds
     for code, value in _options(body[8:], order):
@@ -152,6 +154,11 @@ def _interface(body: bytes, order: str) -> _Interface:
             units = (2 ** exponent) if value[0] & 0x80 else (10 ** exponent)
         elif code == OPT_IF_TSOFFSET and len(value) >= 8:
             offset = struct.unpack(order + "q", value[:8])[0]
+    if offset < 0:
+        raise CaptureError(f"pcapng interface has a negative if_tsoffset ({offset} s): its packets would be "
+                           "timed before 1970")
+    if units > 10 ** 18:
+        raise CaptureError(f"pcapng interface has an if_tsresol of {units} units a second, finer than any clock")
     return _Interface(link_type, snaplen, units, offset)
 
 
@@ -171,12 +178,22 @@ def _interface_at(interfaces: list[_Interface], index: int) -> _Interface:
     return interfaces[index]
 
 
+MAX_TIMESTAMP_NS = (1 << 63) - 1    # a trace's log times are unsigned 64-bit; 2262 is far enough
+
+
 def _timestamp(iface: _Interface, high: int, low: int) -> int:
-    return iface.offset_s * 1_000_000_000 + _ns((high << 32) | low, iface.units_per_s)
+    ns = iface.offset_s * 1_000_000_000 + _ns((high << 32) | low, iface.units_per_s)
+    if not 0 <= ns <= MAX_TIMESTAMP_NS:
+        raise CaptureError(f"a packet timed {ns / 1e9:.0f} s after 1970, past the year 2262: its interface's "
+                           f"if_tsresol ({iface.units_per_s} units a second) or if_tsoffset must be wrong")
+    return ns
 
 
 def _packet(block_type: int, body: bytes, order: str, interfaces: list[_Interface], last_ts: int,
             cut: bool = False) -> Packet:
+    need = 4 if block_type == PCAPNG_SPB else 20
+    if len(body) < need:
+        raise CaptureError(f"pcapng packet block of {len(body) + 12} bytes is too short (at least {need + 12})")
     if block_type == PCAPNG_SPB:
         # A simple packet block has no interface id (always 0) and no timestamp: it inherits the
         # previous packet's time, the best the file can tell.

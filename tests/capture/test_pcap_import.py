@@ -289,3 +289,64 @@ def test_any_segmentation_order_and_duplication_reassembles_the_stream(data, cut
     delivered = b"".join(e.data for e in events if e.kind == "data")
     assert delivered == data
     assert [e.kind for e in events if e.kind != "data"] == ["open", "half_close"]
+
+
+def _pcapng_block(order: str, block_type: int, body: bytes) -> bytes:
+    import struct
+    body += b"\0" * (-len(body) % 4)
+    return struct.pack(order + "II", block_type, len(body) + 12) + body + struct.pack(order + "I", len(body) + 12)
+
+
+@pytest.mark.parametrize("name, mutate, words", [
+    # Microsecond timestamps read as seconds: 1.7e15 s, which no trace can hold (it was struct.error).
+    ("tsresol in seconds", lambda b: b.replace(b"\x09\x00\x01\x00\x06", b"\x09\x00\x01\x00\x00"),
+     "past the year 2262"),
+    ("negative tsoffset", "tsoffset", "negative if_tsoffset"),
+    ("short packet block", "short_epb", "packet block of 16 bytes is too short"),
+    ("short interface block", "short_idb", "interface description block of 16 bytes is too short"),
+])
+def test_a_malformed_pcapng_header_field_is_one_line_and_leaves_no_output(tmp_path: Path, name, mutate, words) -> None:
+    import struct
+    conv = Conversation()
+    capture = pcapng_file([(0, ts, frame) for ts, frame in _timed(_clean_conversation(conv), conv)], [(1, 6)])
+    shb_end = struct.unpack("<I", capture[4:8])[0]
+    if mutate == "tsoffset":
+        idb = _pcapng_block("<", 1, struct.pack("<HHI", 1, 0, 0) + struct.pack("<HH", 14, 8)
+                            + struct.pack("<q", -5) + struct.pack("<HH", 0, 0))
+        capture = capture[:shb_end] + idb + capture[shb_end:]
+    elif mutate == "short_epb":
+        capture = capture[:shb_end] + _pcapng_block("<", 1, struct.pack("<HHI", 1, 0, 0)) \
+            + _pcapng_block("<", 6, b"\0" * 4)
+    elif mutate == "short_idb":
+        capture = capture[:shb_end] + _pcapng_block("<", 1, b"\0" * 4)
+    else:
+        capture = mutate(capture)
+    out = tmp_path / "out.mcap"
+    with pytest.raises(BadInput, match=words):
+        import_capture(capture, str(out))
+    assert not out.exists()
+
+
+@settings(max_examples=150, deadline=None)
+@given(st.data())
+def test_any_damage_to_a_capture_header_is_a_refusal_or_a_trace_never_a_crash(tmp_path_factory, data) -> None:
+    """Random bytes written over the headers (the section header, interface blocks, each packet
+    block's fixed fields) of a pcapng or pcap: the import converts it or refuses it with a
+    CaptureError, and a refusal leaves no output file."""
+    conv = Conversation()
+    timed = _timed(_clean_conversation(conv), conv)
+    if data.draw(st.booleans(), label="pcapng"):
+        capture = bytearray(pcapng_file([(0, ts, frame) for ts, frame in timed], [(1, data.draw(st.sampled_from([3, 6, 9, 0x80 | 10, 0x80 | 20]), label="tsresol"))]))
+    else:
+        capture = bytearray(pcap_file([(ts, frame) for ts, frame in timed]))
+    for _ in range(data.draw(st.integers(1, 4), label="writes")):
+        at = data.draw(st.integers(0, min(len(capture) - 1, 200)), label="offset")
+        patch = data.draw(st.binary(min_size=1, max_size=8), label="bytes")
+        capture[at:at + len(patch)] = patch
+    out = tmp_path_factory.mktemp("fuzz") / "out.mcap"
+    try:
+        import_capture(bytes(capture), str(out))
+    except BadInput:
+        assert not out.exists()
+    else:
+        assert out.exists()
