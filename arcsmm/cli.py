@@ -47,7 +47,7 @@ def _epoch(text: str) -> int:
 
 def _cmd_info(args: argparse.Namespace) -> int:
     from .commands.info import info_main
-    from .commands.input_kind import expect
+    from .input_files import expect
     expect(args.trace, ("trace", "other"), "an MCAP trace")
     return info_main(args.trace, args.format)
 
@@ -270,6 +270,15 @@ _DELEGATED = {
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    # A path that is not UTF-8 (or any text the terminal's encoding lacks) is shown escaped, never
+    # an encoding error: stdout is strict by default, stderr already escapes.
+    for stream in (sys.stdout, sys.stderr):
+        reconfigure = getattr(stream, "reconfigure", None)
+        if reconfigure is not None:
+            try:
+                reconfigure(errors="backslashreplace")
+            except (ValueError, OSError):   # a closed or detached stream: leave it
+                pass
     try:
         return _main(list(sys.argv[1:] if argv is None else argv))
     except ImportError as exc:  # loading the command's module (building the parser, a delegated command)

@@ -16,9 +16,13 @@ def load_scene(source: str | Path) -> Scene:
     text_source = str(source)
     if text_source in BUILTIN_SCENES:
         return builtin_scene(text_source)
+    from arcsmm.input_files import kind_of, read_input   # the one opener: regular files only, bounded
+
     path = Path(source)
     try:
-        text = path.read_text(encoding="utf-8")
+        if kind_of(path) == "missing":
+            raise FileNotFoundError(path)
+        text = read_input(path, "scene", ("spec", "other"), "a scene (YAML or JSON)").decode("utf-8")
     except FileNotFoundError:
         if path.suffix or len(path.parts) > 1:        # meant as a file
             raise SceneError("", f"scene file not found (a built-in scene is one of {', '.join(BUILTIN_SCENES)})",
@@ -28,6 +32,8 @@ def load_scene(source: str | Path) -> Scene:
         hint = f"; did you mean {close[0]}?" if close else ""
         raise SceneError("", f"not a built-in scene ({', '.join(BUILTIN_SCENES)}) and no such file{hint}",
                          text_source) from None
+    except UnicodeDecodeError as exc:
+        raise SceneError("", f"not UTF-8 text (byte {exc.start})", text_source) from None
     except OSError as exc:
         raise SceneError("", f"cannot read scene file: {exc.strerror or exc}", text_source) from None
     fmt = "json" if path.suffix.lower() == ".json" else "yaml"

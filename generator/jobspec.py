@@ -23,6 +23,7 @@ from typing import Any, Iterator, Mapping, Sequence
 import orjson
 import yaml
 
+from arcsmm.errors import UsageError
 from arcsmm.conformance.protocol.bounded_data import (
     DataLimitError,
     Position,
@@ -255,11 +256,16 @@ def schema_text() -> str:
 # ------------------------------------------------------------------------------ loading
 def load_jobspec(path: str | Path) -> JobSpec:
     """Read a .yaml / .yml / .json file and validate it."""
+    from arcsmm.input_files import printable, read_input   # the one opener: regular files only, bounded
+
     p = Path(path)
     try:
-        raw = p.read_bytes()
-    except OSError as exc:
-        raise JobSpecError.about(f"cannot read: {exc.strerror or exc}", str(p)) from None
+        raw = read_input(p, "job spec", ("spec", "other"), "a job spec (YAML or JSON)")
+    except UsageError as exc:    # as a spec error of the file, as every other problem of it is
+        message = str(exc)
+        shown = printable(p)
+        raise JobSpecError.about(message[len(shown):].lstrip(": ") if message.startswith(shown) else message,
+                                 shown) from None
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError:

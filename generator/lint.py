@@ -229,9 +229,8 @@ def lint_source(text: bytes | str, name: str = "program.lua", use_luacheck: bool
 
 
 def lint_file(path: str | Path, use_luacheck: bool = True) -> LintResult:
+    from arcsmm.input_files import read_input   # the one opener: regular files only, bounded
+
     p = Path(path)
-    try:
-        data = p.read_bytes()
-    except OSError as exc:
-        raise LintInputError(f"{p}: cannot read: {exc.strerror or exc}") from None
+    data = read_input(p, "program", ("program", "other"), "a Lua program")
     return lint_source(data, str(p), use_luacheck)

@@ -11,5 +11,4 @@ generate     arcsmm generate and arcsmm lint
 import_pcap  arcsmm import-pcap    info         arcsmm info           schema   arcsmm schema
 completion   arcsmm completion (scripts generated from the parser)
 deploy       arcsmm deploy         controller   arcsmm controller (the script protocol's two ends)
-input_kind   what kind of file a path is, so a wrong one gets one line saying what to do
 """

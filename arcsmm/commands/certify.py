@@ -218,7 +218,7 @@ def _vision_runner(args: argparse.Namespace) -> tuple[RunFn | None, str]:
 
 
 def _library_runner(args: argparse.Namespace) -> tuple[RunFn | None, str]:
-    from .input_kind import expect
+    from ..input_files import expect
     path = args.library
     try:
         expect(path, ("program", "other"), "an mm_* library (a Lua file)")

@@ -80,7 +80,7 @@ def _check_one(path: str | tuple[str, ...], profile: str | None, strict: bool, i
     from ..conformance.trace.reader import TraceRefused
 
     from arcsmm.errors import UsageError
-    from .input_kind import expect
+    from ..input_files import expect
 
     parts = path if isinstance(path, tuple) else (path,)
     path = parts[0] if len(parts) == 1 else f"{parts[0]} .. {parts[-1]}"

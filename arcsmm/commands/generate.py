@@ -95,7 +95,7 @@ def generate_main(argv: Sequence[str], stdout: TextIO | None = None, stderr: Tex
     except _UsageError as exc:
         return _fail(stderr, str(exc))
     from arcsmm.errors import UsageError
-    from .input_kind import expect
+    from ..input_files import expect
     try:
         expect(args.job, ("spec", "other"), "a job spec (YAML or JSON; `arcsmm schema job` describes it)")
     except UsageError as exc:
@@ -142,7 +142,7 @@ def lint_main(argv: Sequence[str], stdout: TextIO | None = None, stderr: TextIO 
     worst = EXIT_OK
     warnings = errors = 0
     from arcsmm.errors import UsageError
-    from .input_kind import expect
+    from ..input_files import expect, printable
     for path in args.program:
         try:
             expect(path, ("program", "other"), "a Lua program")
@@ -151,7 +151,7 @@ def lint_main(argv: Sequence[str], stdout: TextIO | None = None, stderr: TextIO 
             return _fail(stderr, str(exc))
         stdout.write(result.report())
         for note in result.notes:
-            stderr.write(f"arcsmm: {path}: {note}\n")
+            stderr.write(f"arcsmm: {printable(path)}: {note}\n")
         errors += sum(1 for f in result.findings if f.tool == "lua")
         warnings += sum(1 for f in result.findings if f.tool != "lua")
         if not result.ok:

@@ -31,13 +31,8 @@ def add_import_pcap_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def import_pcap_main(args: argparse.Namespace) -> int:
-    from .input_kind import expect
-    expect(args.capture, ("capture", "other"), "a pcap or pcapng capture")
-    try:
-        with open(args.capture, "rb") as f:
-            capture = f.read()
-    except OSError as exc:
-        raise UsageError(f"cannot read {args.capture}: {exc.strerror or exc}") from None
+    from ..input_files import read_input
+    capture = read_input(args.capture, "capture", ("capture", "other"), "a pcap or pcapng capture")
     try:
         result = import_capture(capture, args.output, port=args.port, profile=args.profile,
                                 max_per_reply=args.max_per_reply,

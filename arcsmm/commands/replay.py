@@ -65,7 +65,7 @@ def add_replay_arguments(parser: argparse.ArgumentParser) -> None:
 def replay_main(args: argparse.Namespace) -> int:
     """Run one replay; returns the exit status (raises UsageError for bad input: exit 2)."""
     _check_combination(args)   # before the imports below (scipy): a usage error is answered at once
-    from .input_kind import expect
+    from ..input_files import expect
     expect(args.trace, ("trace", "other"), "an MCAP trace")
     from ..conformance.replay.session import (
         AgainstOptions,

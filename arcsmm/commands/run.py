@@ -123,16 +123,17 @@ class Summary:
 def _load_program(path: str, library_mode: str):
     """(program text, JobSpec or None, program name)."""
     from .generate import generate
-    from .input_kind import expect
+    from ..input_files import expect, printable, read_input
     from ..generator.jobspec import load_jobspec
     expect(path, ("program", "spec", "other"), "a Lua program or a job spec (YAML or JSON)")
     source = Path(path)
     if source.suffix.lower() == ".lua":
+        data = read_input(source, "program", ("program", "other"), "a Lua program")
         try:
             # utf-8-sig: an editor's byte-order mark is no Lua (load refuses it).
-            return source.read_text(encoding="utf-8-sig"), None, source.stem
-        except (OSError, UnicodeDecodeError) as exc:
-            raise UsageError(f"{path}: cannot read: {getattr(exc, 'strerror', None) or exc}") from None
+            return data.decode("utf-8-sig"), None, source.stem
+        except UnicodeDecodeError as exc:
+            raise UsageError(f"{printable(path)}: not UTF-8 text (byte {exc.start})") from None
     spec = load_jobspec(path)
     return generate(spec, library_mode), spec, spec.name
 

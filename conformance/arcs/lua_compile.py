@@ -34,7 +34,7 @@ def compile_error(source: bytes | str, name: str) -> CompileError | None:
     """The first syntax error of ``source`` (reported under ``name``), or None when it compiles."""
     data = source.encode("utf-8") if isinstance(source, str) else source
     # "=name" makes Lua report errors as "name:line:" instead of '[string "..."]:line:'.
-    ok, err = _lua_load()(data, ("=" + name).encode("utf-8"))
+    ok, err = _lua_load()(data, ("=" + name).encode("utf-8", "surrogateescape"))   # a name that is not UTF-8
     if ok:
         return None
     text = err.decode("utf-8", "replace") if isinstance(err, bytes) else str(err)

@@ -259,7 +259,7 @@ def test_not_a_mapping_and_broken_yaml_are_spec_errors(tmp_path):
                                   "']', but got '<stream end>'"]
     with pytest.raises(JobSpecError) as info:
         load_jobspec(tmp_path / "missing.yaml")
-    assert "cannot read" in info.value.message
+    assert info.value.message == "not found"
 
 
 def test_yaml_object_tags_are_refused():

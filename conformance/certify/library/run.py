@@ -21,7 +21,7 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any, Iterable
 
-from arcsmm.errors import BadInput
+from arcsmm.errors import BadInput, UsageError
 
 from ...arcs.kinematics import ToyArm
 from ...arcs.runtime import ArcsRuntime, BudgetExceeded, Budgets, ProgramError, RunOutcome, to_python
@@ -55,12 +55,15 @@ class LibraryRefused(BadInput):
 
 def load_library(path: str | Path) -> str:
     """The library's source; :class:`LibraryRefused` (one line) when unreadable or not Lua 5.3."""
+    from arcsmm.input_files import read_input   # the one opener: regular files only, bounded
+
     p = Path(path)
     try:
-        source = p.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else type(exc).__name__
-        raise LibraryRefused(f"--library {p}: cannot read the file ({reason})") from None
+        source = read_input(p, "library", ("program", "other"), "an mm_* library (a Lua file)").decode("utf-8")
+    except UsageError as exc:
+        raise LibraryRefused(f"--library {exc}") from None
+    except UnicodeDecodeError as exc:
+        raise LibraryRefused(f"--library {p}: cannot read the file (not UTF-8 text, byte {exc.start})") from None
     problem = compile_error(source, p.name)       # the same Lua 5.3 compile check as `arcsmm lint`
     if problem is not None:
         raise LibraryRefused(f"--library {p}: does not compile as Lua 5.3: {' '.join(str(problem).split())}")

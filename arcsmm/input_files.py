@@ -1,4 +1,5 @@
-"""What kind of file a path is, so that a wrong one gets one line saying what to do with it.
+"""Every file the tool reads: what kind it is, refused in one line when it is the wrong one, and
+read bounded (the one opener of job specs, programs, scenes, libraries and captures).
 
 A user gives `generate` a program, `run` a trace, `check` a job spec: the error then names what the
 file is and which command takes it, instead of a parser's complaint about its contents. Only the
@@ -67,12 +68,50 @@ def expect(path: str | os.PathLike[str], wanted: tuple[str, ...], what: str) -> 
     """Refuse ``path`` in one line (UsageError, exit 2) when it is missing, not a file, or plainly
     of another kind than ``wanted`` (``what`` names what the command needs, e.g. "a job spec")."""
     kind = kind_of(path)
+    shown = printable(path)
     if kind == "missing":
-        raise UsageError(f"{path}: not found")
+        raise UsageError(f"{shown}: not found")
     if kind == "directory":
-        raise UsageError(f"{path} is a directory, not a regular file: give {what}")
+        raise UsageError(f"{shown} is a directory, not a regular file: give {what}")
     if kind in SPECIAL.values() or kind == "special":
-        raise UsageError(f"{path} is {'not a regular file' if kind == 'special' else kind + ', not a regular file'}: "
+        raise UsageError(f"{shown} is {'not a regular file' if kind == 'special' else kind + ', not a regular file'}: "
                          f"give {what}")
+    if kind == "unreadable":
+        raise UsageError(f"{shown}: cannot be read (permission denied?)")
     if kind in WHAT and kind not in wanted:
-        raise UsageError(f"{path} is {WHAT[kind]}; this command needs {what}")
+        raise UsageError(f"{shown} is {WHAT[kind]}; this command needs {what}")
+
+
+# What each kind of input may hold at most (docs/contracts.md, "Input files"): far beyond any real
+# one, and far below what would exhaust the machine. Traces are streamed, never read whole.
+MAX_BYTES = {
+    "job spec": 16 << 20,
+    "program": 16 << 20,
+    "scene": 16 << 20,
+    "library": 16 << 20,
+    "capture": 1 << 30,
+}
+
+
+def read_input(path: str | os.PathLike[str], kind: str, wanted: tuple[str, ...], what: str) -> bytes:
+    """The bytes of an input file of ``kind`` (a key of MAX_BYTES), refused in one line
+    (UsageError, exit 2) when :func:`expect` refuses it, when it cannot be read, or when it holds
+    more than MAX_BYTES[kind]; never opened when it is not a regular file."""
+    expect(path, wanted, what)
+    limit = MAX_BYTES[kind]
+    try:
+        with open(path, "rb") as f:
+            data = f.read(limit + 1)
+    except OSError as exc:
+        raise UsageError(f"{printable(path)}: cannot read: {exc.strerror or exc}") from None
+    if len(data) > limit:
+        raise UsageError(f"{printable(path)}: more than {limit >> 20} MiB, more than a {kind} can be "
+                         f"(the limit: arcsmm/input_files.py)")
+    return data
+
+
+def printable(path: str | os.PathLike[str]) -> str:
+    """A path as it can be shown on any terminal: bytes that are not text in the file system's
+    encoding (a name that is not UTF-8) as \\xNN escapes, never an encoding error."""
+    text = os.fsdecode(path) if not isinstance(path, str) else path
+    return text.encode("utf-8", "surrogateescape").decode("utf-8", "backslashreplace")
