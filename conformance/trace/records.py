@@ -6,7 +6,7 @@ certification judges). Nothing changes a record once made.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, Union
 
 from .format import DIRECTION_TOPIC
@@ -24,11 +24,11 @@ class TraceProblem:
     log_time: int | None = None
 
 
-@dataclass(slots=True)
+@dataclass(frozen=True, slots=True)
 class FrameRecord:
-    """One frame as the trace holds it. Read-only by convention, not frozen: a frozen dataclass
-    sets each of its twelve fields through ``object.__setattr__``, which made building one cost about
-    three times as much (1.5 µs more, some 3 % of checking a frame; one is made for every frame)."""
+    """One frame as the trace holds it; nothing changes a record once made (frozen, as every other
+    record is: an assignment raises, and a frame hashes). A frozen dataclass costs about 1.5 µs more
+    to build, a few per cent of checking a frame: a verdict's inputs that cannot change are worth it."""
     conn: int
     direction: str  # "request" | "response"
     channel: str
@@ -39,7 +39,7 @@ class FrameRecord:
     partial: bool
     cmd: int | None
     status: int | None
-    raw: dict[str, Any]
+    raw: dict[str, Any] = field(compare=False)   # the message as decoded: not part of equality or hash
     publish_time: int = 0
 
     @classmethod
@@ -60,7 +60,7 @@ class ConnectionRecord:
     channel: str
     sequence: int
     log_time: int
-    raw: dict[str, Any]
+    raw: dict[str, Any] = field(compare=False)   # the message as decoded: not part of equality or hash
 
 
 @dataclass(frozen=True, slots=True)
@@ -75,7 +75,7 @@ class ProgramEventRecord:
     channel: str
     sequence: int
     log_time: int
-    raw: dict[str, Any]
+    raw: dict[str, Any] = field(compare=False)   # the message as decoded: not part of equality or hash
 
 
 @dataclass(frozen=True, slots=True)
@@ -89,7 +89,7 @@ class FindingRecord:
     channel: str
     sequence: int
     log_time: int
-    raw: dict[str, Any]
+    raw: dict[str, Any] = field(compare=False)   # the message as decoded: not part of equality or hash
 
 
 TraceRecord = Union[FrameRecord, ConnectionRecord, ProgramEventRecord, FindingRecord]
