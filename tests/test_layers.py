@@ -48,6 +48,16 @@ PURE = ("protocol", "vision", "check")
 FORBIDDEN_IN_PURE = {"socket", "asyncio", "selectors", "ssl", "subprocess", "multiprocessing", "pathlib",
                      "shutil", "tempfile", "mcap", "lz4", "zstandard", "rich", "lupa"}
 FILE_CALLS = {"open", "read_text", "read_bytes", "write_text", "write_bytes"}
+# Modules whose `open` opens a file (os.open, io.open, gzip.open, ...): `X.open(...)` with one of these
+# as X is a file read; a method called open on anything else (a resource, a socket) is not judged here.
+OPENING_MODULES = {"os", "io", "gzip", "bz2", "lzma", "codecs", "builtins", "tarfile", "zipfile", "shelve",
+                   "dbm", "mmap", "tempfile", "pathlib", "Path"}
+# Within a layer, the modules of another it may import when not all of it (docs/architecture.md:
+# check reads records and the format of a trace, never its files).
+ONLY_MODULES = {("check", "trace"): {"arcsmm.conformance.trace.records", "arcsmm.conformance.trace.format"}}
+# What the comment on a function-level import must say: why it is lazy.
+REASON_WORDS = ("start-up", "startup", "cycle", "circular", "lazy", "only", "load", "optional", "heavy",
+                "slow", "opener", "when", "import time")
 # Package data (schemas, built-in scenes, the catalogues) is part of the program, not input: the pure
 # core may read it through importlib.resources, and nothing else.
 PACKAGE_DATA_READERS = {"resources"}
@@ -117,7 +127,8 @@ def _imports(module: str, path: Path) -> list[Import]:
         if isinstance(node, ast.ImportFrom) and node.module == "__future__":
             continue
         before = lines[node.lineno - 2].strip() if node.lineno > 1 else ""
-        commented = "#" in lines[node.lineno - 1] or before.startswith("#")
+        comment = (lines[node.lineno - 1].partition("#")[2] + " " + (before[1:] if before.startswith("#") else "")).lower()
+        commented = any(word in comment for word in REASON_WORDS)   # a "#" alone says nothing
         for target in targets:
             out.append(Import(module, target, node.lineno, node.lineno in function_lines, commented))
     return out
@@ -139,6 +150,9 @@ def test_every_package_imports_only_the_layers_below_it():
             continue
         if theirs not in ALLOWED.get(mine, set()):
             wrong.append(f"{_where(imp)} ({mine} -> {theirs})")
+        elif (mine, theirs) in ONLY_MODULES and imp.target not in ONLY_MODULES[(mine, theirs)] \
+                and not imp.target.endswith(f".{theirs}"):
+            wrong.append(f"{_where(imp)} ({mine} may import only {sorted(ONLY_MODULES[(mine, theirs)])} of {theirs})")
     assert not wrong, "imports against the layers of docs/architecture.md:\n" + "\n".join(wrong)
 
 
@@ -156,6 +170,16 @@ def test_no_import_cycle_between_modules():
             # `from package import x` runs package/__init__ first; that edge is real too.
     cycle = _find_cycle(graph)
     assert cycle is None, "import cycle: " + " -> ".join(cycle or [])
+
+
+def test_no_two_modules_import_each_other_even_lazily():
+    """A function-level import hides a cycle from the interpreter, not from the design: two modules
+    that need each other share something that belongs in a third (report/formats.py and
+    report/certification.py did, through group_of)."""
+    edges = {(imp.importer, imp.target) for imp in OWN if imp.target != imp.importer}
+    mutual = sorted(f"{a} <-> {b}" for a, b in edges if (b, a) in edges and a < b
+                    and not b.startswith(a + ".") and not a.startswith(b + "."))
+    assert not mutual, "modules that import each other:\n" + "\n".join(mutual)
 
 
 def test_no_cycle_between_packages():
@@ -176,7 +200,8 @@ LAZY_BY_DESIGN = ("cli", "commands")
 
 
 def test_function_level_imports_of_arcsmm_modules_say_why():
-    """Elsewhere a lazy import exists for start-up time only, and says so in a comment."""
+    """Elsewhere a lazy import exists for a reason (start-up time, a cycle, an optional dependency),
+    and its comment names it: a "#" alone is no reason."""
     silent = [_where(imp) for imp in OWN if imp.in_function and not imp.commented
               and group(imp.importer) not in LAZY_BY_DESIGN]
     assert not silent, ("function-level imports without a comment saying why (start-up time?):\n"
@@ -209,7 +234,11 @@ def test_the_pure_core_opens_no_file(layer):
             # open(...) the builtin; path.read_text() and the like (a method called `open` is not a file)
             name = func.id if isinstance(func, ast.Name) else func.attr if isinstance(func, ast.Attribute) else ""
             if isinstance(func, ast.Attribute) and name == "open":
-                continue
+                receiver = func.value
+                opened_by = receiver.id if isinstance(receiver, ast.Name) else (
+                    receiver.func.id if isinstance(receiver, ast.Call) and isinstance(receiver.func, ast.Name) else "")
+                if opened_by not in OPENING_MODULES:
+                    continue      # a method called open on something else (a resource, a socket)
             if name in FILE_CALLS and not _reads_package_data(func):
                 wrong.append(f"{path.relative_to(ROOT)}:{node.lineno} calls {name}()")
     assert not wrong, f"{layer}/ must read no file (package data through importlib.resources only):\n" + \

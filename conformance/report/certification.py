@@ -18,7 +18,8 @@ from typing import Any, Iterable, Mapping, Sequence
 from ..check.findings import ERROR, FAIL, INAPPLICABLE, NON_STRICT, PASS, TRUNCATED, Finding
 from ..protocol.framing import show_frame
 from . import static, terminal
-from .formats import SUMMARY_KEYS, Report, print_finding, rule_description, summary_text, wire_origin, write_text
+from .formats import (SUMMARY_KEYS, Report, group_of, print_finding, rule_description, summary_text, wire_origin,
+                      write_text)
 from arcsmm import __version__
 
 # Worst first; a group's tally counts cells per verdict.
@@ -74,12 +75,6 @@ class Matrix:
             if len(values) > 1:
                 out.append(f"the reports were made with different {what}: {', '.join(sorted(values))}")
         return out
-
-
-def group_of(case_id: str) -> str:
-    """``vision/102/batches`` → ``vision/102``; ``robot/timeout/late-reply`` → ``robot/timeout``."""
-    parts = case_id.split("/")
-    return "/".join(parts[:2]) if len(parts) > 2 else parts[0]
 
 
 def column_label(report: Mapping[str, Any], source: str | None = None) -> str:

@@ -133,6 +133,13 @@ class Report:
 
 
 # ---------------------------------------------------------------------------------- writers
+
+def group_of(case_id: str) -> str:
+    """A certification case's group: ``vision/102/batches`` → ``vision/102``; ``robot/timeout/late-reply``
+    → ``robot/timeout`` (the JUnit suites here, the matrix's groups in report/certification.py)."""
+    parts = case_id.split("/")
+    return "/".join(parts[:2]) if len(parts) > 2 else parts[0]
+
 def to_json(report: Report) -> str:
     return json.dumps(report.to_dict(), indent=2) + "\n"
 
@@ -340,7 +347,6 @@ def _rule_cases(report: Report, run: Run) -> list[tuple[ET.Element, str]]:
 
 def _certify_case(report: Report, run: Run) -> tuple[ET.Element, str]:
     """certify: one testcase per case, named by its ID, its description as the h2spec-style label."""
-    from .certification import group_of   # certification imports this module: no cycle at load time
     case = ET.Element("testcase", classname=group_of(run.name), name=run.name)
     if run.description:
         _property(case, "description", run.description)
@@ -357,7 +363,6 @@ def to_junit(report: Report) -> str:
     catalogue version): a testsuite per case group, a testcase per case."""
     suites = ET.Element("testsuites", name=report.tool)
     if report.catalogue_version:
-        from .certification import group_of   # certification imports this module: no cycle at load time
         groups: dict[str, list[tuple[ET.Element, str]]] = {}
         for run in report.runs:
             groups.setdefault(group_of(run.name), []).append(_certify_case(report, run))
