@@ -99,15 +99,9 @@ def on_response_shape(ctx: RuleContext, ex: Exchange) -> None:
         _vision_move_tail(ctx, ex, fields[13:], has_plan)
 
 
-# Every entry a DO list may hold, written plainly: a list of only these has no bad entry, known
-# with one set test instead of reading 64 numbers (other spellings, "+5" or "007", are read).
-_PLAIN_DO_ENTRIES = frozenset(str(value) for value in range(-1, 1000))
-
-
 def _bad_do_entries(entries: list[str]) -> list[str]:
-    """The integer entries outside -1 and 0-999 (IDX-007; an entry that is no integer is FRM-002's)."""
-    if _PLAIN_DO_ENTRIES.issuperset(entries):
-        return []
+    """IDX-007: each entry is -1 or 0-999; the integer entries that are not (an entry that is no
+    integer is FRM-002's)."""
     return [e for e in entries if is_int_text(e) and not (parse_int(e) == -1 or 0 <= parse_int(e) <= 999)]
 
 

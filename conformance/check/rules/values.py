@@ -62,39 +62,17 @@ def _response_parts(request: m.Request, response: m.Response) -> list[tuple[str,
 
 
 def _range_problem(parts: list[tuple[str, Sequence[float]]]) -> str | None:
+    """VAL-001, as rules.md says it: every pose value is finite; joint values within +-360 degrees;
+    Euler angles within +-360 degrees. The first problem found, or None."""
     for kind, values in parts:
-        if not _within(kind, values):
-            break
-    else:
-        return None             # the common case, tested with builtins only; else say what is wrong
-    for kind, values in parts:
-        if any(not math.isfinite(v) for v in values):
+        if not all(math.isfinite(v) for v in values):
             return f"non-finite value in {list(values)}"
         angles = values if kind == "joints" else values[3:6]
-        bad = [v for v in angles if abs(v) > ANGLE_LIMIT]
+        bad = [v for v in angles if not -ANGLE_LIMIT <= v <= ANGLE_LIMIT]
         if bad:
             what = "joint values" if kind == "joints" else "Euler angles"
             return f"{what} {bad} outside ±360°"
     return None
-
-
-def _within(kind: str, values: Sequence[float]) -> bool:
-    """No problem for :func:`_range_problem` to name: every value finite (a NaN or an infinity makes
-    the sum one; a sum that overflows sends the values to the exact test), angles within ±360°."""
-    if not values:
-        return True
-    if not math.isfinite(sum(values)):
-        return False
-    if len(values) == 6:
-        # A pose of six, the common part (20 per batch): its angles compared one by one, without a
-        # slice and two calls (every value is finite here: the comparisons say what min / max would).
-        lim = ANGLE_LIMIT
-        if kind == "joints" and not (-lim <= values[0] <= lim and -lim <= values[1] <= lim
-                                     and -lim <= values[2] <= lim):
-            return False
-        return -lim <= values[3] <= lim and -lim <= values[4] <= lim and -lim <= values[5] <= lim
-    angles = values if kind == "joints" else values[3:6]
-    return not angles or (-ANGLE_LIMIT <= min(angles) and max(angles) <= ANGLE_LIMIT)
 
 
 # ------------------------------------------------------------------------------- requests

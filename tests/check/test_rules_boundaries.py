@@ -1,0 +1,129 @@
+"""VAL-001, IDX-001 and IDX-007 at their edges (docs/spec/rules.md; layouts in protocol.md §4).
+
+Expected findings are written here by hand from each rule's sentence, never produced by the checker:
+the limit itself passes, one step past it fails, on both sides.
+
+- VAL-001: "Every pose value is finite; joint values within ±360°; Euler angles within ±360°."
+- IDX-001: "A 102/105/205 reply carries 0 < n ≤ the batch limit (20 by default; the trace metadata
+  may declare 1–30)."
+- IDX-007: "A DO list has exactly 64 entries, each −1 or 0–999."
+"""
+from __future__ import annotations
+
+import pytest
+
+from ..support.in_memory import check_conversation
+
+ZEROS = ",".join(["0.0"] * 6)
+START = (f"101,1,0,0,{ZEROS}", "101,1102")
+VIZ_START = (f"201,0,{ZEROS}", "201,2103")
+
+
+def verdicts(conversation, rule: str, max_per_reply: int = 20) -> list[str]:
+    return [f.verdict for f in check_conversation(conversation, max_per_reply=max_per_reply) if f.rule == rule]
+
+
+def poses(n: int, a: float = 180.0, b: float = 0.0, c: float = 0.0) -> str:
+    """n pose entries of a 102 reply: x,y,z,a,b,c,label,8th."""
+    return ",".join(f"{100.0 + i},0.0,300.0,{a!r},{b!r},{c!r},1,0" for i in range(n))
+
+
+# ---------------------------------------------------------------------------------------- VAL-001
+@pytest.mark.parametrize("angle, expected", [
+    (360.0, []), (-360.0, []),                      # the limit
+    (360.000001, ["FAIL"]), (-360.000001, ["FAIL"]),  # just past it
+    (359.999999, []), (0.0, []),
+    (720.0, ["FAIL"]),
+])
+@pytest.mark.parametrize("which", ["a", "b", "c"])
+def test_val_001_euler_angles_of_a_vision_result(angle, expected, which):
+    reply = f"102,1100,1,1,0,{poses(1, **{which: angle})}"
+    assert verdicts([START, ("102,1", reply)], "VAL-001") == expected
+
+
+@pytest.mark.parametrize("x, expected", [(1e9, []), (-1e9, []), (360.5, []), (-4000.0, [])])
+def test_val_001_positions_are_not_angles(x, expected):
+    # x, y, z are millimetres: only finiteness applies to them, not the ±360 of the angles.
+    reply = f"102,1100,1,1,0,{x!r},{x!r},{x!r},180.0,0.0,0.0,1,0"
+    assert verdicts([START, ("102,1", reply)], "VAL-001") == expected
+
+
+@pytest.mark.parametrize("joint, expected", [
+    (360.0, []), (-360.0, []), (360.000001, ["FAIL"]), (-360.000001, ["FAIL"]), (-361.0, ["FAIL"]),
+])
+@pytest.mark.parametrize("position", range(6))
+def test_val_001_joint_values_of_a_start_request(joint, expected, position):
+    # 101 pose type 3: six predefined joint values.
+    joints = ",".join(repr(joint) if i == position else "10.0" for i in range(6))
+    assert verdicts([(f"101,1,0,3,{joints}", "101,1102")], "VAL-001") == expected
+
+
+@pytest.mark.parametrize("value", ["nan", "inf", "-inf", "1e400"])
+def test_val_001_a_value_that_is_not_finite_fails(value):
+    reply = f"102,1100,1,1,0,100.0,0.0,{value},180.0,0.0,0.0,1,0"
+    found = check_conversation([START, ("102,1", reply)])
+    # Not finite is a VAL-001 FAIL, or (where the text is no number the protocol allows) the framing
+    # rule's: either way the reply does not pass.
+    assert [f for f in found if f.rule == "VAL-001" or f.rule.startswith("FRM")], found
+    assert all(f.verdict == "FAIL" for f in found if f.rule == "VAL-001")
+
+
+# ---------------------------------------------------------------------------------------- IDX-001
+@pytest.mark.parametrize("n, expected", [
+    (1, []), (20, []),                          # 0 < n ≤ 20
+    (21, ["FAIL"]),                             # the limit + 1
+])
+def test_idx_001_the_default_batch_limit(n, expected):
+    reply = f"102,1100,1,{n},0,{poses(n)}"
+    assert verdicts([START, ("102,1", reply)], "IDX-001") == expected
+
+
+def test_idx_001_a_reply_of_no_pose_fails():
+    assert verdicts([START, ("102,1", "102,1100,1,0,0")], "IDX-001") == ["FAIL"]
+
+
+@pytest.mark.parametrize("limit, n, expected", [
+    (30, 30, []), (30, 31, ["FAIL"]), (1, 1, []), (1, 2, ["FAIL"]), (5, 6, ["FAIL"]),
+])
+def test_idx_001_a_declared_batch_limit(limit, n, expected):
+    reply = f"102,1100,1,{n},0,{poses(n)}"
+    assert verdicts([START, ("102,1", reply)], "IDX-001", max_per_reply=limit) == expected
+
+
+@pytest.mark.parametrize("n, expected", [(20, []), (21, ["FAIL"])])
+def test_idx_001_a_planned_path(n, expected):
+    waypoints = ",".join(f"{100.0 + i},0.0,300.0,180.0,0.0,0.0,0,0" for i in range(n))
+    reply = f"105,1103,1,{n},0,{waypoints}"
+    assert verdicts([START, ("105,1,2", reply)], "IDX-001") == expected
+
+
+# ---------------------------------------------------------------------------------------- IDX-007
+def do_list(entries: list[str]) -> str:
+    return ",".join(entries)
+
+
+@pytest.mark.parametrize("entry, expected", [
+    ("-1", []), ("0", []), ("999", []),          # the values allowed
+    ("-2", ["FAIL"]), ("1000", ["FAIL"]),       # one past them
+])
+def test_idx_007_each_entry(entry, expected):
+    entries = ["-1"] * 64
+    entries[37] = entry
+    path = ("105,1,2", f"105,1103,1,1,0,{poses(1)}")
+    reply = f"106,1106,{do_list(entries)}"
+    assert verdicts([START, path, ("106,1,1", reply)], "IDX-007") == expected
+
+
+@pytest.mark.parametrize("count, expected", [(64, []), (63, ["FAIL"]), (65, ["FAIL"])])
+def test_idx_007_exactly_64_entries(count, expected):
+    path = ("105,1,2", f"105,1103,1,1,0,{poses(1)}")
+    reply = f"106,1106,{do_list(['5'] * count)}"
+    assert verdicts([START, path, ("106,1,1", reply)], "IDX-007") == expected
+
+
+@pytest.mark.parametrize("entry, expected", [("999", []), ("1000", ["FAIL"]), ("-2", ["FAIL"])])
+def test_idx_007_the_viz_do_list(entry, expected):
+    entries = ["0"] * 64
+    entries[0] = entry
+    fetch = ("205,1", f"205,2100,1,1,0,{poses(1)}")
+    assert verdicts([VIZ_START, fetch, ("206,1", f"206,2102,{do_list(entries)}")], "IDX-007") == expected
