@@ -344,6 +344,9 @@ local function receive_frame()
   local step = poll_interval()
   local limit = tonumber(cfg.timeout_s) or DEFAULT_TIMEOUT_S
   while true do
+    -- Asked before the read: a reply that arrives together with the peer's close (sent, then
+    -- closed) is then read below before the close counts as a failure.
+    local closed = peer_connected() == false
     buffer = buffer .. read_pending()
     local cr = string.find(buffer, FRAME_END, 1, true)
     if cr ~= nil then
@@ -353,7 +356,7 @@ local function receive_frame()
     if #buffer > MAX_FRAME_BYTES then
       return nil, "parse"
     end
-    if peer_connected() == false then
+    if closed then
       return nil, "connect"
     end
     local now = started and controller_seconds()

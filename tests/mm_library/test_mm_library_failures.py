@@ -164,6 +164,30 @@ def test_connection_closed_by_the_peer_between_commands_is_reopened(controller):
         assert peer.request_conns == [1, 2]
 
 
+def test_a_reply_sent_just_before_the_peer_closes_is_read(controller, monkeypatch):
+    # The race the test above once lost on a loaded machine, made certain: the library's read comes
+    # up empty, and by the time it asks socketHasConnected the reply and the close have both
+    # arrived. What the peer sent before it closed is still the answer.
+    from arcsmm.conformance.arcs.sockets import SocketTable
+    real_read = SocketTable.read
+    missed = []
+
+    def read_just_before_the_reply(self, name, *args, **kwargs):
+        if not missed and self.is_open(name) and self._by_name[name].requests:
+            deadline = time.monotonic() + 5.0
+            while not self.peer_has_closed(name) and time.monotonic() < deadline:
+                time.sleep(0.005)
+            missed.append(name)
+            return None
+        return real_read(self, name, *args, **kwargs)
+
+    monkeypatch.setattr(SocketTable, "read", read_just_before_the_reply)
+    with ScriptedPeer([Reply("101,1102", close=True)]) as peer:
+        run = run_mm(peer, "mm_start_vision(1, 0, 0)", controller=controller, timeout=3.0)
+    assert missed
+    assert (run.last_call()["g_mm_status"], run.last_call()["error"]) == (1102, None)
+
+
 def test_a_reply_arriving_in_pieces_is_joined_under_every_variant(controller):
     # On the wall clock a read may take half a reply (or, on some controllers, hold it until the \r).
     with ScriptedPeer([Reply("101,1102", split_s=0.1), Reply("102,1100,1,0,0", split_s=0.1)]) as peer:
