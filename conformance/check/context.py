@@ -71,7 +71,6 @@ class RuleContext:
         self.out: list[Finding] = []
         self.index = 0                       # file position of the record being fed
         self._module_state: dict[str, Any] = {}
-        self._judged_groups: set[frozenset[str]] = set()
 
     def state(self, key: str, factory: Callable[[], T]) -> T:
         """Per-module bookkeeping (e.g. TRC-002's last sequence per channel), made on first use."""
@@ -80,19 +79,11 @@ class RuleContext:
             value = self._module_state[key] = factory()
         return value
 
-    def judged(self, rule_id: str) -> None:
-        """The rule had something to judge (PASS unless a finding says otherwise)."""
-        if self.results[rule_id] == INAPPLICABLE:
-            self.results[rule_id] = PASS
-
-    def judged_all(self, rule_ids: frozenset[str]) -> None:
-        """:meth:`judged` for each of ``rule_ids`` (a module constant: the rules judged on every
-        frame). Once a rule is judged, judging it again changes nothing (a report never makes it
-        INAPPLICABLE again), so after the first call for a group only a set lookup is left."""
-        if rule_ids not in self._judged_groups:
-            for rule_id in rule_ids:
-                self.judged(rule_id)
-            self._judged_groups.add(rule_ids)
+    def judged(self, *rule_ids: str) -> None:
+        """Each rule had something to judge (PASS unless a finding says otherwise)."""
+        for rule_id in rule_ids:
+            if self.results[rule_id] == INAPPLICABLE:
+                self.results[rule_id] = PASS
 
     def report(self, rule_id: str, record: object, expected: str | None, observed: str | None, *,
                side: str | None = None, conn: int | None = None, verdict: str | None = None,

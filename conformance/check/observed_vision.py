@@ -7,7 +7,6 @@ availability). It judges nothing and emits no findings; bounded: a few values pe
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from enum import Enum
 from typing import Any
 
 from ..protocol import catalog as cat
@@ -33,19 +32,6 @@ from ..vision.state import (
 
 MAX_TRACKED_PROJECTS = 200     # valid IDs are 1-99; a hostile trace must not grow this without bound
 _VIZ_PATH_FAMILIES = frozenset({"viz_path", "viz_plan"})   # Mech-Viz fetches that make 206 answerable
-
-
-def force(machine: StateMachine, event: Enum) -> None:
-    """Fire ``event``; when the table forbids it (the peer broke a rule, already reported),
-    move to where the event leads from any state that allows it, so checking can go on."""
-    if machine.allows(event):
-        machine.fire(event)
-        return
-    for row in machine.table.values():
-        if event in row:
-            machine.state = row[event]
-            machine.last_event = event
-            return
 
 
 @dataclass
@@ -148,11 +134,11 @@ class ObservedVision:
         if cmd == 101:
             cycle = self.project(request.project)
             if error:
-                force(cycle.machine, VisionEvent.START_FAILED)
+                cycle.machine.force(VisionEvent.START_FAILED)
                 cycle.restart()
                 cycle.start_failed = True
             else:
-                force(cycle.machine, VisionEvent.START)
+                cycle.machine.force(VisionEvent.START)
                 cycle.restart()
                 cycle.start_failed = False
                 cycle.expected = request.expected
@@ -161,17 +147,17 @@ class ObservedVision:
             self._fetch_reply(self.project(request.project), cmd, response, VisionEvent, PATH_FAMILIES)
         elif cmd == 201:
             event = VizEvent.START_FAILED if error else VizEvent.START
-            force(self.viz.machine, event)
+            self.viz.machine.force(event)
             self.viz.restart()
             self.viz.start_failed = error
             if event in VIZ_DO_LIST_CLEARED_BY:
                 self.viz_do_list = False
             self.last_start_ok = not error
         elif cmd == 202 and not error:
-            force(self.viz.machine, VizEvent.STOP)
+            self.viz.machine.force(VizEvent.STOP)
             self.viz.fetch_open = False
         elif cmd in (203, 204) and not error:
-            force(self.viz.machine, VizEvent.SET_BRANCH if cmd == 203 else VizEvent.SET_INDEX)
+            self.viz.machine.force(VizEvent.SET_BRANCH if cmd == 203 else VizEvent.SET_INDEX)
         elif cmd in cat.VIZ_FETCHES:
             self._fetch_reply(self.viz, cmd, response, VizEvent, _VIZ_PATH_FAMILIES)
         elif cmd == 701:
@@ -182,7 +168,7 @@ class ObservedVision:
         spec = cat.COMMANDS[cmd]
         if isinstance(response, m.ErrorReply):
             if response.status in spec.no_result:
-                force(cycle.machine, events.NO_RESULT)
+                cycle.machine.force(events.NO_RESULT)
             cycle.fetch_open = False
             cycle.fetch_over = True
             cycle.fetch_delivered = 0
@@ -190,7 +176,7 @@ class ObservedVision:
             return
         all_sent = getattr(response, "all_sent", 1)
         event = fetch_event(all_sent, events)
-        force(cycle.machine, event)
+        cycle.machine.force(event)
         items = m.items_in(response) or 0
         cycle.delivered += items
         cycle.fetch_delivered += items
@@ -213,18 +199,18 @@ class ObservedVision:
         if isinstance(response, m.ErrorReply):
             # Any error ends a loop in progress (701,2 answers 7004 and the loop ends).
             if self.calib.state is CalibState.MOVING:
-                force(self.calib, CalibEvent.FAILED_TO_REACH)
+                self.calib.force(CalibEvent.FAILED_TO_REACH)
             return
         if not isinstance(response, m.CalibrationStep):
             return
         if status == 0:
-            force(self.calib, CalibEvent.START)
+            self.calib.force(CalibEvent.START)
             if response.calib_state == 1:
-                force(self.calib, CalibEvent.REACHED_LAST)
+                self.calib.force(CalibEvent.REACHED_LAST)
         elif status == 1:
-            force(self.calib, CalibEvent.REACHED_LAST if response.calib_state == 1 else CalibEvent.REACHED_NEXT)
+            self.calib.force(CalibEvent.REACHED_LAST if response.calib_state == 1 else CalibEvent.REACHED_NEXT)
         elif status == 2:
-            force(self.calib, CalibEvent.FAILED_TO_REACH)
+            self.calib.force(CalibEvent.FAILED_TO_REACH)
 
 
-__all__ = ["ObservedVision", "Cycle", "VmCheck", "force", "VisionState", "VizState", "CalibState"]
+__all__ = ["ObservedVision", "Cycle", "VmCheck", "VisionState", "VizState", "CalibState"]

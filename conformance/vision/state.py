@@ -194,7 +194,22 @@ class StateMachine(Generic[S, E]):
         row = self.table[self.state]
         if event not in row:
             raise TransitionError(self.name, self.state, event)
-        self.state = row[event]
+        return self._enter(row[event], event)
+
+    def force(self, event: E) -> S:
+        """What an observer of a peer does (the checker): fire ``event``, and where the table
+        forbids it here (the peer broke a rule, already reported) take the transition the table
+        gives it from the first state that allows it, so that checking goes on from where the
+        peer evidently is. An event no state allows changes nothing."""
+        if self.allows(event):
+            return self.fire(event)
+        for row in self.table.values():
+            if event in row:
+                return self._enter(row[event], event)
+        return self.state
+
+    def _enter(self, state: S, event: E) -> S:
+        self.state = state
         self.history_len += 1
         self.last_event = event
         return self.state

@@ -122,8 +122,6 @@ class VisionSystem:
         # what a reply is made of -> the reply object; (reply, request frame) -> the reply's bytes.
         self._parsed: dict[bytes, m.Request] = {}
         self._wire_cache: dict[tuple[float, ...], tuple[float, ...]] = {}
-        self._replies: dict[tuple, m.Response] = {}
-        self._formatted: dict[tuple[int, bytes], tuple[m.Response, bytes]] = {}
         self.reset()
 
     def reset(self) -> None:
@@ -171,19 +169,7 @@ class VisionSystem:
                     return exc.reply()
             if len(frame) <= MEMO_FRAME:
                 _remember(self._parsed, frame, request)
-        response = self.handle(request)
-        # The model hands out the very same response object for a reply it has given before
-        # (``_reply``); its bytes for this request frame are then formatted once. The key holds
-        # the object's identity, checked with ``is``: never an equal one (1 == 1.0, yet they are
-        # written differently). The entry keeps the object alive, so its id is not reused.
-        key = (id(response), frame)
-        known = self._formatted.get(key)
-        if known is not None and known[0] is response:
-            return known[1]
-        data = codec.format_response(response, self.profile, request)
-        if len(frame) <= MEMO_FRAME:
-            _remember(self._formatted, key, (response, data))
-        return data
+        return codec.format_response(self.handle(request), self.profile, request)
 
     def state_snapshot(self) -> dict[str, Any]:
         """A read-only copy of the protocol state, for tests and the checker."""
@@ -218,17 +204,8 @@ class VisionSystem:
             self._projects[pid] = _VisionProjectState(_Cycle(vision_cycle(pid)))
         return self._projects[pid]
 
-    def _reply(self, key: tuple, build: Callable[[], m.Response]) -> m.Response:
-        """The response ``build`` makes, built once per ``key`` (which must determine it exactly):
-        the same object every time, so handle_frame formats its bytes once."""
-        reply = self._replies.get(key)
-        if reply is None:
-            reply = build()
-            _remember(self._replies, key, reply)
-        return reply
-
     def _ack(self, cmd: int) -> m.Response:
-        return self._reply(("ack", cmd), lambda: m.Ack(cmd, cat.success_code(cmd)))
+        return m.Ack(cmd, cat.success_code(cmd))
 
     def _eighth(self, item: VisionObject | PathWaypoint) -> int | float:
         return item.tool_id if self.profile.eighth == "tool_id" else item.speed
@@ -305,9 +282,8 @@ class VisionSystem:
         start, all_sent, items = self._batch(cycle, cmd)
         cycle.machine.fire(fetch_event(all_sent, VisionEvent))
         if cmd == 102:
-            # Scene objects live as long as the scene: their ids name them exactly.
-            return self._reply((102, all_sent, *map(id, items)), lambda: m.VisionPoints(all_sent, tuple(
-                m.VisionPoint(p, o.label, self._eighth(o)) for p, o in zip(self._wire_poses(items), items))))
+            return m.VisionPoints(all_sent, tuple(
+                m.VisionPoint(p, o.label, self._eighth(o)) for p, o in zip(self._wire_poses(items), items)))
         if cmd == 110:
             (obj,) = items
             return m.CustomPoint(all_sent, self._wire_poses(items)[0], obj.label, obj.custom)

@@ -614,9 +614,9 @@ def test_reset_forgets_everything(vs22):
 
 
 def test_remembered_replies_are_exact_where_equal_values_are_written_differently():
-    # The model remembers reply objects and their bytes (a robot repeats itself). Runs 1 and 2
-    # deliver speeds 80 and 80.0: equal values, equal replies under ==, to the same request frame,
-    # yet written "80" and "80.0". Each run must keep its own bytes, cycle after cycle.
+    # Runs 1 and 2 deliver speeds 80 and 80.0: equal values, equal replies under ==, to the same
+    # request frame, yet written "80" and "80.0". Each run keeps its own bytes, cycle after cycle
+    # (no memo of replies may take one for the other).
     def run(speed):
         return {"objects": [{"pose": [800, 0, 120, 1, 0, 0, 0], "speed": speed}]}
     scene = scene_from_document({"projects": {1: {"output": "vision_points", "runs": [run(80), run(80.0)]}}})

@@ -23,10 +23,10 @@ _WHITESPACE = re.compile(r"\s")    # a cheap test before FRM-008 looks field by 
 
 _INTEGER_WORDS = ("is not an integer", "negative count")
 
-# Rules every frame, request or response gives something to judge (marked once: ctx.judged_all).
-_FRAME_RULES = frozenset({"FRM-001", "FRM-008", "FRM-002"})
-_COMMAND_RULES = frozenset({"FRM-007", "FRM-005"})     # a request whose command code is an integer
-_ECHO_RULES = frozenset({"FRM-003", "FRM-004"})         # a response to a request with an integer command
+# Rules every frame, request or response gives something to judge.
+_FRAME_RULES = ("FRM-001", "FRM-008", "FRM-002")
+_COMMAND_RULES = ("FRM-007", "FRM-005")     # a request whose command code is an integer
+_ECHO_RULES = ("FRM-003", "FRM-004")         # a response to a request with an integer command
 
 
 def read_frame(rec: FrameRecord) -> tuple[list[str], int | None, bool]:
@@ -49,7 +49,7 @@ def read_frame(rec: FrameRecord) -> tuple[list[str], int | None, bool]:
 def judge_frame(ctx: RuleContext, rec: FrameRecord, fields: list[str], cmd: int | None, clean: bool) -> bool:
     """FRM-001, FRM-008 and FRM-002's field syntax of a frame :func:`read_frame` read; returns whether
     every field is a plain decimal number (the codec then reads it on its fast path)."""
-    ctx.judged_all(_FRAME_RULES)
+    ctx.judged(*_FRAME_RULES)
     if clean:
         return True
     data: bytes = rec.data
@@ -119,7 +119,7 @@ def on_request(ctx: RuleContext, ex: Exchange, pending: deque[Exchange]) -> None
                    f"connection {ex.conn}", show_frame(rec.data), exchange=ex)
     if ex.cmd is None:
         return   # FRM-002 said it: a first field that is not an integer (the echo is 0)
-    ctx.judged_all(_COMMAND_RULES)
+    ctx.judged(*_COMMAND_RULES)
     parsed = ctx.state("framing", _FramingState).parsed
     ex.request = parsed.get(rec.data)   # the same bytes (a whole frame, not cut) read to the same fields
     if ex.request is not None:
@@ -161,7 +161,7 @@ def on_response(ctx: RuleContext, ex: Exchange) -> bool:
     if ex.cmd is None:
         ctx.judged("FRM-003")
         return ex.resp_cmd is not None   # FRM-004 not judged: the echo of a garbage request is 0
-    ctx.judged_all(_ECHO_RULES)
+    ctx.judged(*_ECHO_RULES)
     if ex.resp_cmd is not None and ex.resp_cmd != ex.cmd:
         ctx.report("FRM-004", ex.resp, f"a response echoing {ex.cmd}", show_frame(ex.resp.data), exchange=ex)
         return False

@@ -14,9 +14,9 @@ from ...trace.records import ConnectionRecord, FrameRecord, TraceProblem, TraceR
 from ..context import RuleContext
 
 
-# TRC-002 and TRC-005 judge every frame, TRC-004 every frame on a connection (ctx.judged_all).
-_FRAME_RULES = frozenset({"TRC-002", "TRC-005"})
-_CONNECTED_FRAME_RULES = _FRAME_RULES | {"TRC-004"}
+# TRC-002 and TRC-005 judge every frame, TRC-004 every frame on a connection.
+_FRAME_RULES = ("TRC-002", "TRC-005")
+_CONNECTED_FRAME_RULES = (*_FRAME_RULES, "TRC-004")
 
 
 @dataclass
@@ -49,7 +49,7 @@ def on_frame(ctx: RuleContext, rec: FrameRecord, fields: list[str], cmd: int | N
     them too)."""
     st = _state(ctx)
     st.last_record = rec
-    ctx.judged_all(_FRAME_RULES if rec.conn is None else _CONNECTED_FRAME_RULES)
+    ctx.judged(*(_FRAME_RULES if rec.conn is None else _CONNECTED_FRAME_RULES))
     _sequence(ctx, st, rec)
     if rec.conn is not None:
         _log_time(ctx, st, rec, rec.conn)
