@@ -5,7 +5,8 @@
 The traces (bench/realistic.py) are cycles as a cell runs them: 101 + 601 + 102 batches of 20
 points, a 105 path, Mech-Viz 205 paths + 206 + 210 waypoints with plan data: N = 1,000,000 frames
 by default and N / 10. The floor: the ``mcap`` package's reader plus ``json.loads`` of every
-message of the same file, the least any checker must do. On the N / 10 trace the check and the
+message of the same file, the least any checker must do. A dense trace too (issue 21): 101 and
+five 102 replies of 20 poses each, the heaviest common case, against its own floor. On the N / 10 trace the check and the
 floor are timed interleaved, median of five; the N-frame trace too, each check by a fresh process
 that also reports its peak RSS (about 7 minutes for the five). Memory: the largest of those peaks
 against the one of a fresh process checking N / 10 frames (flat: the checker holds per-connection
@@ -24,7 +25,7 @@ from pathlib import Path
 from mcap.reader import make_reader
 
 from benchlib import arguments, figure, finish, interleaved, median_time, peak_rss_mib
-from realistic import write_trace
+from realistic import write_dense_trace, write_trace
 
 from arcsmm.conformance.report.checking import check_trace
 
@@ -58,12 +59,15 @@ def main() -> int:
         return 0
     frames = args.frames or (1_500 if args.smoke else 1_000_000)
     with tempfile.TemporaryDirectory() as tmp:
-        big, small = Path(tmp) / "big.mcap", Path(tmp) / "small.mcap"
+        big, small, dense = Path(tmp) / "big.mcap", Path(tmp) / "small.mcap", Path(tmp) / "dense.mcap"
         frames = write_trace(big, frames)
         small_frames = write_trace(small, frames // 10)
-        run = check_trace(small).run
-        assert run.verdict == "PASS" and run.frames == small_frames, (run.verdict, run.frames)
-        times = interleaved({"floor": lambda: floor(small), "check": lambda: checked(small)},
+        dense_frames = write_dense_trace(dense, frames // 10)
+        for trace, count in ((small, small_frames), (dense, dense_frames)):
+            run = check_trace(trace).run
+            assert run.verdict == "PASS" and run.frames == count, (trace.name, run.verdict, run.frames)
+        times = interleaved({"floor": lambda: floor(small), "check": lambda: checked(small),
+                             "dense floor": lambda: floor(dense), "dense check": lambda: checked(dense)},
                             repeats=3 if args.smoke else 5)
         # The big trace in turn too (floor, check, floor, check, ...): one run of each moved with the
         # machine's speed, which drifts by a third over a minute here. Each check is a fresh process
@@ -81,6 +85,8 @@ def main() -> int:
         figure(f"check {small_frames:,} frames (median of {3 if args.smoke else 5})", times["check"], "s",
                times["floor"], "<= 3"),
         figure("check per frame", times["check"] / small_frames * 1e6, "µs", times["floor"] / small_frames * 1e6),
+        figure(f"check {dense_frames:,} frames, 5 of 6 replies 20 poses (median of {3 if args.smoke else 5})",
+               times["dense check"], "s", times["dense floor"], "<= 3"),
         figure(f"check {frames:,} frames (median of {len(big_checks)}, fresh processes)", big_check, "s", big_floor,
                "<= 3"),
         figure(f"peak RSS checking {frames:,} vs {small_frames:,} frames", rss_big, "MiB", rss_small, "<= 1.2"),

@@ -44,17 +44,38 @@ class _Recorder:
     fetch_all = SyntheticTrace.fetch_all
 
 
+def _dense_cycle() -> list[tuple[str, str]]:
+    """101, then 102 answered with five full batches of 20 poses (the last with all-sent 1): five
+    of every six replies carry 20 poses, the checker's heaviest common case."""
+    from arcsmm.conformance.protocol import codec
+    from arcsmm.conformance.protocol import messages as m
+    points = tuple(m.VisionPoint((800.0 + i, -240.5, 120.25, 180.0, 0.0, 45.0 + i), 1, 0) for i in range(20))
+    batch = [("102,1", codec.format_response(m.VisionPoints(all_sent, points), "2.2").decode("ascii").rstrip("\r"))
+             for all_sent in (0, 0, 0, 0, 1)]
+    return [(f"101,1,0,0,{Z6}", "101,1102"), *batch]
+
+
+def write_dense_trace(path: Path, frames: int) -> int:
+    """Like :func:`write_trace`, of dense cycles (:func:`_dense_cycle`)."""
+    with SyntheticTrace(path) as t:
+        return _write_cycles(t, frames, _dense_cycle())
+
+
 def write_trace(path: Path, frames: int) -> int:
     """Write about ``frames`` frames (whole cycles, on one connection); returns the frame count."""
     with SyntheticTrace(path) as t:
         rec = _Recorder(t)
         _cycle(rec)  # type: ignore[arg-type]
-        per_cycle = rec.frames
-        cycles = max(1, round(frames / (2 * len(per_cycle))))
-        t.open()
-        for _ in range(cycles):
-            for request, answer in per_cycle:
-                t.request(request)
-                t.response(answer)
-        t.close()
+        return _write_cycles(t, frames, rec.frames)
+
+
+def _write_cycles(t: SyntheticTrace, frames: int, per_cycle: list[tuple[str, str]]) -> int:
+    """About ``frames`` frames of ``per_cycle`` repeated, on one connection; the frame count."""
+    cycles = max(1, round(frames / (2 * len(per_cycle))))
+    t.open()
+    for _ in range(cycles):
+        for request, answer in per_cycle:
+            t.request(request)
+            t.response(answer)
+    t.close()
     return cycles * 2 * len(per_cycle)

@@ -3,7 +3,6 @@
 catalog       commands, their request/response layouts, success codes and profiles (one source)
 messages      typed requests and responses
 codec         parse and format frames by the catalogue's layouts; ``Framer`` for live streams
-plain_layouts the catalogue's layouts compiled into readers of plain frames (the codec's fast path)
 numbers       the interface's number syntax (tolerant parsing, strict formatting)
 status        status codes and their meanings
 poses         pose conventions and conversions (scipy, loaded on first use)

@@ -77,9 +77,11 @@ def get_profile(name: str | Profile | None) -> Profile:
 
 
 # ------------------------------------------------------------------------ layout language
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class LayoutContext:
-    """What a layout may depend on besides its own earlier fields."""
+    """What a layout may depend on besides its own earlier fields. Not frozen: the reader makes
+    one per condition it tests (a frozen dataclass costs twice as much to make), and no layout
+    changes one."""
     profile: Profile
     request: Any = None              # the request a response answers, when known
     status: int | None = None        # the response's status field

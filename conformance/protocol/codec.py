@@ -10,15 +10,13 @@ from __future__ import annotations
 import dataclasses
 import re
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Callable
 
 from . import catalog as cat
 from . import messages as m
 from .catalog import Count, Field, Items, LayoutContext, Profile, Rest, Vector, When, get_profile
-from .plain_layouts import LiveContext, read_plain
 from .numbers import (
     NumberFormatError,
-    are_plain_numbers,
     format_float,
     format_int,
     format_number,
@@ -86,19 +84,21 @@ def split_fields(data: bytes | str, tolerant: bool = False) -> list[str]:
     return text.split(",")
 
 
-def _read(kind: str, token: str) -> Any:
-    if kind == "int":
-        return parse_int(token)
-    if kind == "float":
-        return parse_float(token)
-    if kind == "num":
-        return parse_number(token)
-    if kind == "raw":
-        return token
+def _read_text(token: str) -> str:
     value = token.strip()
     if not value:
         raise NumberFormatError("empty field")
     return value
+
+
+# A field's kind (catalog.Kind) -> how its token reads.
+_READERS: dict[str, Callable[[str], Any]] = {
+    "int": parse_int, "float": parse_float, "num": parse_number, "raw": lambda token: token, "text": _read_text,
+}
+
+
+def _read(kind: str, token: str) -> Any:
+    return _READERS[kind](token)
 
 
 def _write(kind: str, value: Any) -> str:
@@ -112,9 +112,8 @@ def _write(kind: str, value: Any) -> str:
 
 
 # ---------------------------------------------------------------------- layout reader
-# The general reader: one element and one field at a time, every token validated, every error
-# named. A plain frame (the common case) is read by the layout's compiled reader
-# (``plain_layouts``) instead; this one reads the rest, and whatever the compiled reader hands back.
+# The one reader of frames: the catalogue's layout interpreted element by element, every token
+# validated, every error named.
 class _Cursor:
     """The tokens of one frame and the position reached."""
 
@@ -152,7 +151,18 @@ class _Cursor:
         return value
 
     def take_run(self, kind: str, name: str, count: int) -> tuple:
-        """``count`` values of one kind (a vector, trailing values)."""
+        """``count`` values of one kind (a vector, trailing values): read in one pass by the same
+        per-token reader as :meth:`take`; where one of them fails, read again one at a time so
+        that the error names the field."""
+        pos, end = self.pos, self.pos + count
+        if end <= len(self.tokens):
+            try:
+                values = tuple(map(_READERS[kind], self.tokens[pos:end]))
+            except NumberFormatError:
+                pass
+            else:
+                self.pos = end
+                return values
         return tuple([self.take(kind, name, i) for i in range(count)])
 
 
@@ -207,24 +217,15 @@ def _parse_elements(elements: tuple, cur: _Cursor, values: dict, attrs: dict, ct
 
 
 def _live(ctx: LayoutContext, cur: _Cursor) -> LayoutContext:
-    """The context as a conditional element sees it while parsing: with the tokens left."""
-    return LayoutContext(ctx.profile, ctx.request, ctx.status, cur.remaining)
+    """The context as a conditional element sees it while parsing: with the tokens left. Every
+    parse makes its own context (``_parse_layout``'s callers), so it is brought up to date in place."""
+    ctx.remaining = cur.remaining
+    return ctx
 
 
-# Reference behaviour switch for the tests: False makes every frame take the general reader.
-PLAIN_FAST_PATH = True
-
-
-def _parse_layout(layout: tuple, tokens: list[str], ctx: LayoutContext, echo: int, side: str,
-                  plain: bool | None = None) -> dict:
+def _parse_layout(layout: tuple, tokens: list[str], ctx: LayoutContext, echo: int, side: str) -> dict:
     """The attributes ``layout`` reads from ``tokens`` (a frame's fields after its command code,
-    and after its status for a response). ``plain``: the caller already knows every field of the
-    frame is a plain number (None: find out here)."""
-    # A frame without fields has nothing to convert: the compiled reader reads it too.
-    if PLAIN_FAST_PATH and (plain or not tokens or are_plain_numbers(",".join(tokens))):
-        attrs = read_plain(layout, tokens, ctx)
-        if attrs is not None:
-            return attrs
+    and after its status for a response)."""
     what = f"{echo} {side}"
     cur = _Cursor(tokens, 0, 1 if side == "request" else 2, echo, what)
     values: dict = {}
@@ -276,10 +277,8 @@ def parse_request(data: bytes | str, profile: Profile | str | None = None, toler
     return parse_request_fields(split_fields(data, tolerant), profile)
 
 
-def parse_request_fields(fields: list[str], profile: Profile | str | None = None,
-                         plain: bool | None = None) -> m.Request:
-    """:func:`parse_request` on a frame already split (the checker reads every frame's fields once);
-    ``plain`` True when the caller already found every field a plain number (``are_plain_numbers``)."""
+def parse_request_fields(fields: list[str], profile: Profile | str | None = None) -> m.Request:
+    """:func:`parse_request` on a frame already split (the checker splits every frame once)."""
     prof = get_profile(profile)
     cmd = _first_field(fields)
     spec = cat.COMMANDS.get(cmd)
@@ -287,19 +286,8 @@ def parse_request_fields(fields: list[str], profile: Profile | str | None = None
         raise UnknownCommand(f"command {cmd} is not defined in profile {prof.name}", cmd, 0)
     if not spec.modelled:
         return m.OtherRequest(cmd, tuple(f.strip() for f in fields[1:]))
-    attrs = _parse_layout(spec.request_layout, fields[1:], _request_context(prof), cmd, "request", plain)
+    attrs = _parse_layout(spec.request_layout, fields[1:], LayoutContext(prof), cmd, "request")
     return spec.request(**attrs)
-
-
-_REQUEST_CONTEXTS: dict[int, tuple[Profile, LayoutContext]] = {}
-
-
-def _request_context(prof: Profile) -> LayoutContext:
-    """``LayoutContext(prof)``, made once per profile (a request's layout reads nothing else)."""
-    entry = _REQUEST_CONTEXTS.get(id(prof))
-    if entry is None or entry[0] is not prof:
-        entry = _REQUEST_CONTEXTS[id(prof)] = (prof, LayoutContext(prof))
-    return entry[1]
 
 
 def format_request(request: m.Request, profile: Profile | str | None = None) -> bytes:
@@ -321,35 +309,27 @@ def parse_response(data: bytes | str, profile: Profile | str | None = None, requ
 
 
 def parse_response_fields(fields: list[str], profile: Profile | str | None = None,
-                          request: m.Request | None = None, plain: bool | None = None, *,
-                          cmd: int | None = None, status: int | None = None) -> m.Response:
-    """:func:`parse_response` on a frame already split; ``plain`` as for :func:`parse_request_fields`.
-    ``cmd`` and ``status``: the first two fields as integers when the caller already read them
-    (``numbers.first_int`` of each, as the checker does for every frame), so they are not read twice;
-    None: read here (a field that is not an integer is then reported as always)."""
+                          request: m.Request | None = None) -> m.Response:
+    """:func:`parse_response` on a frame already split (the checker splits every frame once)."""
     prof = get_profile(profile)
-    if cmd is None:
-        cmd = _first_field(fields)
+    cmd = _first_field(fields)
     spec = cat.COMMANDS.get(cmd)
     if spec is None:
         return m.OtherResponse(cmd, tuple(f.strip() for f in fields[1:]))
     if not spec.status_field:
-        attrs = _parse_layout(spec.response_layout, fields[1:], LayoutContext(prof, request), cmd, "response", plain)
+        attrs = _parse_layout(spec.response_layout, fields[1:], LayoutContext(prof, request), cmd, "response")
         return spec.response(**attrs)
     if len(fields) < 2:
         raise MalformedFrame(f"{cmd} response has no status field", cmd, 1)
-    if status is None:
-        try:
-            status = parse_int(fields[1])
-        except NumberFormatError as exc:
-            raise MalformedFrame(f"{cmd} response: status: {exc}", cmd, 1) from None
+    try:
+        status = parse_int(fields[1])
+    except NumberFormatError as exc:
+        raise MalformedFrame(f"{cmd} response: status: {exc}", cmd, 1) from None
     if status not in spec.success:
         return m.ErrorReply(cmd, status, tuple(f.strip() for f in fields[2:]))
     if not spec.modelled:
         return m.OtherResponse(cmd, tuple(f.strip() for f in fields[1:]))
-    # The layout reads the context's attributes only: a LiveContext is a LayoutContext made cheaply.
-    ctx = LiveContext(prof, request, status, None)
-    attrs = _parse_layout(spec.response_layout, fields[2:], ctx, cmd, "response", plain)
+    attrs = _parse_layout(spec.response_layout, fields[2:], LayoutContext(prof, request, status), cmd, "response")
     takes_cmd, takes_status = _echoed_fields(spec.response)
     if takes_cmd:
         attrs["cmd"] = cmd

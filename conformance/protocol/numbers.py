@@ -20,13 +20,13 @@ _FLOAT_TEXT = r"[+-]?(?:[0-9]{1,%d}(?:\.[0-9]{0,%d})?|\.[0-9]{1,%d})" % (MAX_DIG
 _FLOAT_RE = re.compile(_FLOAT_TEXT)
 # Fields joined by commas, each a plain decimal number with no space around it: the frames a
 # well-behaved peer sends. One match here stands for one is_float_text per field (the checker
-# and the codec skip their per-field work for such a frame; any other frame takes the slow path).
+# skips its framing rules' per-field work for such a frame; any other frame is read field by field).
 _PLAIN_NUMBERS_RE = re.compile(f"{_FLOAT_TEXT}(?:,{_FLOAT_TEXT})*")
 # The same for a whole frame as it arrives, bytes with its one \r: the checker's test that a frame
 # breaks none of FRM-001 / FRM-002 / FRM-008 before it decodes it. Written with possessive
 # quantifiers (numbers each followed by ",", then the last followed by \r): the same language as
 # _FLOAT_TEXT joined by commas (no part of a number can be given back to make a match), read about
-# twice as fast (tests/protocol/test_plain_layouts.py holds the two equal).
+# twice as fast (tests/protocol/test_numbers.py holds the two equal).
 _NUMBER_POSSESSIVE = rb"[+-]?+(?:[0-9]{1,%d}+(?:\.[0-9]{0,%d}+)?+|\.[0-9]{1,%d}+)" % (MAX_DIGITS, MAX_DIGITS, MAX_DIGITS)
 _PLAIN_FRAME_RE = re.compile(rb"(?:%s,)*+%s\r" % (_NUMBER_POSSESSIVE, _NUMBER_POSSESSIVE))
 
@@ -123,7 +123,5 @@ def parse_float(field: str) -> float:
     text = field.strip()
     if _FLOAT_RE.fullmatch(text) is None:
         raise NumberFormatError(_not_a_number(field, "a decimal number"))
-    value = float(text)
-    if not math.isfinite(value):  # pragma: no cover - regex already excludes these
-        raise NumberFormatError(f"{field!r} is not finite")
-    return value + 0.0  # folds -0.0 to 0.0
+    # Finite by construction: the pattern allows at most MAX_DIGITS digits before the point.
+    return float(text) + 0.0  # folds -0.0 to 0.0

@@ -1,5 +1,5 @@
 """The checker's fast paths change no finding: a clean frame read without the framing rules'
-field-by-field work, the compiled layout readers, a request frame not parsed twice. With all of them
+field-by-field work, a request frame not parsed twice. With all of them
 switched off the checker gives, finding for finding, what it gives with them on."""
 from __future__ import annotations
 
@@ -8,7 +8,6 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from arcsmm.conformance.check.rules import framing
-from arcsmm.conformance.protocol import codec
 
 from ..support.in_memory import check_conversation
 from ..support.strategies import MUTATIONS
@@ -64,7 +63,6 @@ def _without_fast_paths(conversation, profile):
     with pytest.MonkeyPatch.context() as patch:
         patch.setattr(framing, "is_plain_frame", lambda data: False)      # every frame read field by field
         patch.setattr(framing, "MAX_PARSED_REQUEST_BYTES", -1)            # every request parsed afresh
-        patch.setattr(codec, "PLAIN_FAST_PATH", False)                    # the general layout reader only
         return _findings(conversation, profile)
 
 

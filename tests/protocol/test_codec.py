@@ -282,44 +282,13 @@ def test_speed_values_round_trip(data):
     assert codec.parse_response(codec.format_response(plan, profile), profile) == plan
 
 
-# ------------------------------------------------------- the plain-number fast path = the reference
-
-def _reference(parse, frame, profile, *args):
-    codec.PLAIN_FAST_PATH = False
-    try:
-        return parse_outcome(parse, frame, profile, *args)
-    finally:
-        codec.PLAIN_FAST_PATH = True
-
-
-@settings(max_examples=300, deadline=None)
-@given(mutated_frames())
-def test_fast_path_accepts_and_refuses_exactly_what_the_reference_path_does(case):
-    frame, parse, profile, extra = case
-    assert parse_outcome(parse, frame, profile, *extra) == _reference(parse, frame, profile, *extra)
-
-
-@settings(max_examples=150, deadline=None)
-@given(st.binary(max_size=120), profiles)
-def test_fast_path_matches_the_reference_on_arbitrary_bytes(data, profile):
-    for parse in (codec.parse_request, codec.parse_response):
-        assert parse_outcome(parse, data, profile) == _reference(parse, data, profile)
-
-
-def test_the_fast_path_is_taken_for_plain_frames(monkeypatch):
-    # A guard that the comparison above compares two different paths: the reference read is slow.
-    calls = []
-    real = codec._read
-    monkeypatch.setattr(codec, "_read", lambda kind, token: calls.append(token) or real(kind, token))
-    frame = codec.format_response(m.VisionPoints(0, (m.VisionPoint((1.0, 2.0, 3.0, 4.0, 5.0, 6.0), 1, 0),)))
-    fast = codec.parse_response(frame)
-    assert calls == []
-    codec.PLAIN_FAST_PATH = False
-    try:
-        assert codec.parse_response(frame) == fast
-    finally:
-        codec.PLAIN_FAST_PATH = True
-    assert len(calls) >= 8
+# ------------------------------------------------------- a run of values read in one pass
+def test_a_bad_value_in_a_run_is_named_by_its_position():
+    # take_run reads a vector in one pass; a value that does not read is named as field by field.
+    frame = "102,1100,1,1,0,1.0,2.0,3.0,x,5.0,6.0,1,0"
+    with pytest.raises(codec.MalformedFrame) as caught:
+        codec.parse_response(frame, "2.2")
+    assert "[3]" in str(caught.value) and caught.value.position == 8
 
 
 def test_every_message_class_names_its_command_once():

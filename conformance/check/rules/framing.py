@@ -125,7 +125,7 @@ def on_request(ctx: RuleContext, ex: Exchange, pending: deque[Exchange]) -> None
     if ex.request is not None:
         return
     try:
-        ex.request = codec.parse_request_fields(ex.fields, ctx.profile, ex.plain)
+        ex.request = codec.parse_request_fields(ex.fields, ctx.profile)
     except codec.UnknownCommand:
         ctx.report("FRM-007", rec, f"a command profile {ctx.profile.name} defines", show_frame(rec.data), exchange=ex)
     except codec.FrameError as exc:
@@ -173,8 +173,7 @@ def parse_response(ctx: RuleContext, ex: Exchange) -> None:
     rec = ex.resp
     spec = cat.COMMANDS.get(ex.resp_cmd)
     try:
-        ex.response = codec.parse_response_fields(ex.resp_fields, ctx.profile, ex.request, ex.resp_plain,
-                                                  cmd=ex.resp_cmd, status=ex.status)   # read once, in answer()
+        ex.response = codec.parse_response_fields(ex.resp_fields, ctx.profile, ex.request)
     except codec.FrameError as exc:
         text = str(exc)
         if ex.claimed & {"IDX-007", "IDX-008", "IDX-010"}:
