@@ -11,6 +11,7 @@ from __future__ import annotations
 import datetime as _dt
 import html
 import os
+import re
 from collections import deque
 from dataclasses import dataclass, field
 from typing import Any, Iterable, Iterator, Mapping, Sequence
@@ -212,7 +213,34 @@ def _finding_html(f: Mapping[str, Any]) -> str:
             f'<span class="where">{_esc(", ".join(where))}</span></li>')
 
 
-def _frame_html(frame: FrameView | None, direction: str) -> str:
+# Where a finding names the field it is about: FRM-002's "field N ..." (expected) or a codec
+# error's "(field N)" (observed). Positions count from 0, the command code.
+_NAMED_FIELD = re.compile(r"^field (\d+)\b|\(field (\d+)\)")
+
+
+def _offending_fields(frame: FrameView, findings: Sequence[Mapping[str, Any]]) -> set[int]:
+    """The positions of ``frame``'s fields its findings name."""
+    positions = set()
+    for f in findings:
+        if (f.get("channel"), f.get("sequence")) != (frame.channel, frame.sequence):
+            continue
+        for text in (f.get("expected"), f.get("observed")):
+            for match in _NAMED_FIELD.finditer(text or ""):
+                positions.add(int(match.group(1) or match.group(2)))
+    return positions
+
+
+def _frame_code(frame: FrameView, marked: set[int]) -> str:
+    """The frame as findings show it, each field a finding names in a <mark>."""
+    shown = show_frame(frame.data, terminator=True)
+    if not marked:
+        return f"<code>{_esc(shown)}</code>"
+    fields = shown.split(",")
+    return "<code>" + ",".join(f'<mark class="offending" title="field {i}">{_esc(text)}</mark>' if i in marked
+                               else _esc(text) for i, text in enumerate(fields)) + "</code>"
+
+
+def _frame_html(frame: FrameView | None, direction: str, findings: Sequence[Mapping[str, Any]] = ()) -> str:
     if frame is None:
         missing = "no request" if direction == "request" else "no response"
         return f'<div class="msg {direction} missing">{missing}</div>'
@@ -226,7 +254,7 @@ def _frame_html(frame: FrameView | None, direction: str) -> str:
     partial = ' <span class="partial">partial</span>' if frame.partial else ""
     return (f'<div class="msg {direction}" data-sequence="{frame.sequence}">'
             f'<span class="label">{_esc(label)}</span>{partial}'
-            f'<code>{_esc(show_frame(frame.data, terminator=True))}</code></div>')
+            f'{_frame_code(frame, _offending_fields(frame, findings))}</div>')
 
 
 
@@ -279,7 +307,8 @@ def _row_html(row: Row, start: int | None, run_number: int, program_lane: bool) 
                 f'<div class="lanes"><div class="eventline">connection {_esc(row.event)}'
                 f'{" from " + _esc(row.peer) if row.peer else ""}</div></div>{tail}')
     return (f'<div class="row exchange v-{verdict}" data-exchange="{row.index}" {common}>{meta}{prog}'
-            f'<div class="lanes">{_frame_html(row.request, "request")}{_frame_html(row.response, "response")}</div>'
+            f'<div class="lanes">{_frame_html(row.request, "request", row.findings)}'
+            f'{_frame_html(row.response, "response", row.findings)}</div>'
             f'{tail}')
 
 

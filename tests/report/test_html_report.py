@@ -429,6 +429,18 @@ def test_wire_view_writes_frames_as_findings_do_with_the_terminator(tmp_path: Pa
     assert "<code>901,9100,1,1,1\\r</code>" in page
 
 
+def test_the_field_a_finding_names_is_highlighted_in_its_frame(tmp_path: Path) -> None:
+    # FRM-002 names field 8 of the 102 reply (the 4th pose value, "x"): that field, and no other
+    # field nor the request, is marked in the page.
+    path, page = tmp_path / "bad_field.mcap", tmp_path / "bad_field.html"
+    _trace(path, [(1, b"101,1,0,0,0,0,0,0,0,0\r", b"101,1102\r"),
+                  (2, b"102,1\r", b"102,1100,1,1,0,1.0,2.0,3.0,x,5.0,6.0,1,0\r")])
+    assert main(["check", str(path), "--html", str(page), "-o", str(tmp_path / "r.json")]) == 1
+    text = page.read_text(encoding="utf-8")
+    assert re.findall(r'<mark class="offending" title="field (\d+)">([^<]*)</mark>', text) == [("8", "x")]
+    assert "<code>102,1100,1,1,0,1.0,2.0,3.0,<mark" in text
+
+
 _MEASURE = """<script>
 window.addEventListener('load', function () {
   var chart = document.querySelector('.chart, table.matrix');
