@@ -81,7 +81,7 @@ def main() -> int:
     render_sample = median_time(lambda: [template.render(**context) for template, context in jobs[:len(lint_sample)]])
     figures = [
         figure(f"generate {count:,} specs (validate + render)", times["generate"], "s", times["bare"], "<= 2"),
-        figure(f"  of which validation", times["validate"], "s", times["bare"]),
+        figure("  of which validation", times["validate"], "s", times["bare"]),
         figure("lint per program (reported alone)", lint / len(lint_sample) * 1e3, "ms",
                render_sample / len(lint_sample) * 1e3),
     ]

@@ -312,7 +312,7 @@ def test_the_total_line_counts_every_file(tmp_path):
 
 
 def test_the_project_library_and_every_generated_program_read_no_undefined_global():
-    from arcsmm.commands.generate import example_spec, generate
+    from arcsmm.commands.generate import example_spec
     from arcsmm.conformance.arcs.api import library_source
     from arcsmm.generator.lua_globals import undefined_globals
     assert undefined_globals(library_source()) == []

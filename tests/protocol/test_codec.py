@@ -10,8 +10,7 @@ from arcsmm.conformance.protocol import codec
 from arcsmm.conformance.protocol import messages as m
 from arcsmm.conformance.protocol.numbers import format_float, parse_float
 
-from ..support.parse_outcome import parse_outcome
-from ..support.strategies import error_replies, mutated_frames, profiles, requests, responses
+from ..support.strategies import error_replies, profiles, requests, responses
 
 
 @settings(max_examples=300, deadline=None)
@@ -153,7 +152,7 @@ def test_start_vision_pose_length_depends_on_pose_type_and_profile():
     with pytest.raises(codec.MalformedFrame, match="too many"):
         codec.parse_request(f"101,1,0,1,{twelve}\r", "1.6")
     with pytest.raises(codec.MalformedFrame, match="too few"):
-        codec.parse_request(f"101,1,0,2,1.0,2.0\r", "2.2")
+        codec.parse_request("101,1,0,2,1.0,2.0\r", "2.2")
 
 
 def test_out_of_range_pose_type_still_parses_so_the_server_can_answer_1026():

@@ -218,7 +218,7 @@ def after_response(ctx: RuleContext, ex: Exchange) -> None:
             # repeating the absolute position is the other reading seen (Mech-Mind's Dobot library
             # reads the last reply's field 5, right only if every reply repeats it).
             ctx.report("IDX-004", ref.resp, expected + ": a later reply counts over the waypoints that remain",
-                       observed + f" (the first reply's position in the whole path, repeated: the absolute "
+                       observed + " (the first reply's position in the whole path, repeated: the absolute "
                        "reading, not the documented remaining one)", verdict=NON_STRICT, index=ref.resp_index,
                        exchange=ref)
             continue
