@@ -144,7 +144,7 @@ class _Cursor:
             raise MalformedFrame(f"{self.what}: too few fields, {_name(name, index)} missing", self.echo,
                                  self.offset + pos)
         try:
-            value = _read(kind, self.tokens[pos])
+            value = _READERS[kind](self.tokens[pos])
         except NumberFormatError as exc:
             raise MalformedFrame(f"{self.what}: {_name(name, index)}: {exc}", self.echo, self.offset + pos) from None
         self.pos = pos + 1
@@ -191,13 +191,14 @@ def _parse_elements(elements: tuple, cur: _Cursor, values: dict, attrs: dict, ct
             if count < 0:
                 raise MalformedFrame(f"{cur.what}: negative count {el.count}={count}", cur.echo)
             items = []
+            sub = _Cursor(cur.tokens, cur.pos, cur.offset, cur.echo, None)   # one per batch, moved along
             for i in range(count):
                 item_values: dict = {}
                 item_attrs: dict = {}
-                sub = _Cursor(cur.tokens, cur.pos, cur.offset, cur.echo, (cur, el.name, i))
+                sub._what = (cur, el.name, i)
                 _parse_elements(el.item, sub, item_values, item_attrs, ctx)
-                cur.pos = sub.pos
                 items.append(el.factory(**item_attrs))
+            cur.pos = sub.pos
             attrs[el.name] = values[el.name] = tuple(items)
         elif kind is Rest:
             count = cur.remaining if el.count is None else values[el.count]
