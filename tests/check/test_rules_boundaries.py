@@ -127,3 +127,34 @@ def test_idx_007_the_viz_do_list(entry, expected):
     entries[0] = entry
     fetch = ("205,1", f"205,2100,1,1,0,{poses(1)}")
     assert verdicts([VIZ_START, fetch, ("206,1", f"206,2102,{do_list(entries)}")], "IDX-007") == expected
+
+
+# ---------------------------------------------------------------------------------------- IDX-009
+# "Project ID 1–99, recipe 1–99, pose type within the profile's range, expectedCount ≥ 0, ..."
+@pytest.mark.parametrize("recipe, expected", [(1, []), (99, []), (0, ["FAIL"]), (100, ["FAIL"])])
+def test_idx_009_recipe(recipe, expected):
+    assert verdicts([(f"103,1,{recipe}", "103,1107")], "IDX-009") == expected
+
+
+@pytest.mark.parametrize("project, expected", [(1, []), (99, []), (0, ["FAIL"]), (100, ["FAIL"])])
+def test_idx_009_project(project, expected):
+    assert verdicts([(f"101,{project},0,0,{ZEROS}", "101,1102")], "IDX-009") == expected
+
+
+@pytest.mark.parametrize("profile, pose_type, expected", [
+    # protocol.md §7: 101 pose type 0-3 from 1.8 on, 0-2 in 1.6 (1 = six current joints there).
+    ("2.2", 0, []), ("2.2", 1, []), ("2.2", 3, []), ("2.2", 4, ["FAIL"]),
+    ("2.1", 1, []), ("2.1", 3, []), ("2.1", 4, ["FAIL"]),
+    ("1.8", 1, []), ("1.8", 3, []), ("1.8", 4, ["FAIL"]),
+    ("1.6", 1, []), ("1.6", 2, []), ("1.6", 3, ["FAIL"]),
+])
+def test_idx_009_start_pose_type(profile, pose_type, expected):
+    pose = {0: ZEROS, 1: ",".join(["1.0"] * (6 if profile == "1.6" else 12)), 2: ",".join(["1.0"] * 6),
+            3: ",".join(["1.0"] * 6), 4: ",".join(["1.0"] * 6)}[pose_type]
+    found = check_conversation([(f"101,1,0,{pose_type},{pose}", "101,1102")], profile=profile)
+    assert [f.verdict for f in found if f.rule == "IDX-009"] == expected
+
+
+@pytest.mark.parametrize("expected_count, expected", [(0, []), (-1, ["FAIL"])])
+def test_idx_009_expected_count(expected_count, expected):
+    assert verdicts([(f"101,1,{expected_count},0,{ZEROS}", "101,1102")], "IDX-009") == expected
