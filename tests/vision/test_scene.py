@@ -124,6 +124,10 @@ def _err(doc) -> SceneError:
     ({"errors": [{"command": 601, "status": 3006}]}, "errors[0].command", "never answers"),
     ({"errors": [{"command": 101, "status": 1102}]}, "errors[0].status", "not an error code"),
     ({"errors": [{"command": 205, "status": 1023}]}, "errors[0].status", "2001"),
+    # 3097-3099 are robot-local (protocol.md §6): no scene may send one, on any command.
+    ({"errors": [{"command": 205, "status": 3097}]}, "errors[0].status", "not an error code"),
+    ({"errors": [{"command": 102, "status": 3097}]}, "errors[0].status", "not an error code"),
+    ({"errors": [{"command": 701, "status": 3099}]}, "errors[0].status", "not an error code"),
     ({"errors": [{"command": 205, "project": 1, "status": 2004}]}, "errors[0].project", "no project"),
     ({"errors": [{"command": 102, "run": 1, "status": 1002}]}, "errors[0].run", "give 'project'"),
     ({"errors": [{"command": 101}]}, "errors[0].status", "is required"),

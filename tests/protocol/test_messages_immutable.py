@@ -1,0 +1,37 @@
+"""Typed messages and the catalogue's layout elements are values: nothing changes one once made
+(the checker, the reference model and the codec share them freely)."""
+from __future__ import annotations
+
+import dataclasses
+import inspect
+
+import pytest
+
+from arcsmm.conformance.protocol import catalog
+from arcsmm.conformance.protocol import messages as m
+
+
+def _dataclasses(module):
+    return [obj for _, obj in inspect.getmembers(module, inspect.isclass)
+            if dataclasses.is_dataclass(obj) and obj.__module__ == module.__name__]
+
+
+MESSAGE_CLASSES = _dataclasses(m)
+LAYOUT_CLASSES = [catalog.Field, catalog.Count, catalog.Vector, catalog.Items, catalog.Rest, catalog.When]
+
+
+def test_there_are_messages_to_look_at():
+    assert len(MESSAGE_CLASSES) >= 30 and m.VisionPoints in MESSAGE_CLASSES
+
+
+@pytest.mark.parametrize("cls", MESSAGE_CLASSES + LAYOUT_CLASSES, ids=lambda c: c.__name__)
+def test_every_message_and_layout_element_is_frozen(cls):
+    assert cls.__dataclass_params__.frozen, cls.__name__
+
+
+def test_assigning_to_a_message_raises():
+    points = m.VisionPoints(1, (m.VisionPoint((1.0, 2.0, 3.0, 4.0, 5.0, 6.0), 1, 0),))
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        points.all_sent = 0
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        points.points[0].label = 2
