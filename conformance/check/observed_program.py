@@ -13,7 +13,7 @@ from ..protocol import catalog as cat
 from ..protocol import messages as m
 from ..protocol.library_calls import FETCH_FUNCTIONS, JOINT_READERS, STORE_READERS, Call
 
-START_CALLS = {"mm_start_vision": 101, "mm_start_viz": 201}
+START_CALLS = frozenset({"mm_start_vision", "mm_start_viz"})   # the calls that send 101 / 201
 MAX_STORE = cat.BATCH_FETCH_CAP * cat.MAX_PER_REPLY_LIMIT     # the most one fetch can deliver
 
 

@@ -55,8 +55,7 @@ class Cycle:
     delivered: int = 0                   # points delivered over the cycle
     fetch_delivered: int = 0             # items delivered by the current fetch
     vm_checks: list[VmCheck] = field(default_factory=list)
-    set_branch: bool = False             # Viz: 203 sent in this cycle (SEQ-007)
-    set_index: bool = False
+    set_branch: bool = False             # Viz: 203 sent in this cycle (SEQ-007: a 204 after it)
     last_fetch: FrameRecord | None = None   # the last fetch request (end-of-trace findings)
 
     def restart(self) -> None:
@@ -64,7 +63,7 @@ class Cycle:
         self.fetch_open = self.fetch_over = self.path_done = False
         self.delivered = self.fetch_delivered = 0
         self.vm_checks = []
-        self.set_branch = self.set_index = False
+        self.set_branch = False
 
 
 class ObservedVision:
@@ -122,8 +121,6 @@ class ObservedVision:
                 cycle.family_cmd = cmd
         if cmd == 203:
             cycle.set_branch = True
-        elif cmd == 204:
-            cycle.set_index = True
 
     def note_response(self, request: m.Request | None, response: m.Response | None) -> None:
         """Fire the tables with what the vision system answered."""
