@@ -149,3 +149,22 @@ def test_yaml_1_1_quirks_are_refused_naming_what_they_would_have_read_as(text, w
     with pytest.raises(DataLimitError, match=re.escape(words)) as info:
         load_yaml(text)
     assert info.value.position is not None
+
+
+@pytest.mark.parametrize("text, values", [
+    ("[" + ", ".join(["1"] * 9) + "]", 10),          # the root and its 9 items
+    ("{a: [1, 2], b: x}", 5),                       # root, the list, its 2 items, x (keys aside)
+    ("[[1, 2], [3]]", 6),
+])
+def test_the_value_bound_counts_every_value_once_at_its_edge(monkeypatch, text, values):
+    # "more than MAX_NODES values": exactly MAX_NODES loads, one fewer allowed refuses; the loader's
+    # running count and check_depth's walk agree.
+    from arcsmm.conformance.protocol import bounded_data
+    monkeypatch.setattr(bounded_data, "MAX_NODES", values)
+    doc = bounded_data.load_yaml(text)
+    bounded_data.check_depth(doc, max_nodes=values)
+    monkeypatch.setattr(bounded_data, "MAX_NODES", values - 1)
+    with pytest.raises(bounded_data.DataLimitError):
+        bounded_data.load_yaml(text)
+    with pytest.raises(bounded_data.DataLimitError):
+        bounded_data.check_depth(doc, max_nodes=values - 1)
