@@ -1,0 +1,79 @@
+"""The checker's picture of the vision system (ObservedVision) is the reference model's own state,
+frame after frame: the same random conversations drive VisionSystem and the checker, and after
+every exchange each Mech-Vision project, the Mech-Viz run and the calibration loop are in the
+same state on both sides (issue 21: the two share the transition tables; this holds them to the
+same states, not only the same transitions)."""
+from __future__ import annotations
+
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from arcsmm.conformance.check.engine import Checker
+from arcsmm.conformance.protocol import catalog as cat
+from arcsmm.conformance.protocol.clock import SimulatedClock
+from arcsmm.conformance.trace.format import TOPIC_CONNECTION
+from arcsmm.conformance.trace.records import ConnectionRecord, FrameRecord
+from arcsmm.conformance.scene_files import load_scene
+from arcsmm.conformance.vision.state import VisionState
+from arcsmm.conformance.vision.system import VisionSystem
+
+CERT = load_scene("certification")
+Z6 = ",".join(["0"] * 6)
+P6 = "800.0,-240.0,120.0,180.0,0.0,45.0"
+# What a robot sends on the certification scene, good and bad orders alike (projects 1-3, every
+# fetch family, Mech-Viz, the calibration loop). Not here: a start the model refuses before
+# accepting it (an unknown project, a pose type out of range, a negative expectedCount). The model
+# then keeps the state it had; the checker, which sees only "101 failed", records a failed start.
+# That divergence is known and open (see the closing note of 2026-12-24).
+REQUESTS = [
+    f"101,1,0,0,{Z6}", f"101,2,0,0,{Z6}", f"101,3,0,0,{Z6}",
+    "102,1", "102,2", "102,3", "105,3,1", "105,1,2", "110,2", "111,3,1", "106,3,1", "106,1,1",
+    f"201,0,{Z6}", "202", "203,1,1", "204,1,1", "205,1", "206,1", "210,3", "210,1",
+    f"701,0,{P6},{Z6}", f"701,1,{P6},{Z6}", f"701,2,{P6},{Z6}", "601", "901",
+]
+
+
+def _states(checker: Checker, model: VisionSystem, pids) -> tuple[dict, dict]:
+    snap = model.state_snapshot()
+    seen = checker.ctx.vision
+    model_side = {("project", pid): snap["projects"][pid]["state"] if pid in snap["projects"] else VisionState.IDLE
+                  for pid in pids}
+    checker_side = {("project", pid): seen.projects[pid].machine.state if pid in seen.projects else VisionState.IDLE
+                    for pid in pids}
+    model_side["viz"], checker_side["viz"] = snap["viz"]["state"], seen.viz.machine.state
+    model_side["calibration"], checker_side["calibration"] = snap["calibration"]["state"], seen.calib.state
+    return model_side, checker_side
+
+
+def _drive(requests, profile):
+    """Feed the requests to the model and its exchanges to the checker; assert equal states after
+    each exchange; return the last states."""
+    model = VisionSystem(CERT, profile, clock=SimulatedClock())
+    checker = Checker(cat.get_profile(profile), 20, scene=CERT)
+    t = 1_700_000_000_000_000_000
+    checker.feed(ConnectionRecord(1, "open", "127.0.0.1:40000", TOPIC_CONNECTION, 1, t, {}))
+    pids = (1, 2, 3)
+    model_side: dict = {}
+    for number, text in enumerate(requests, 1):
+        request = (text + "\r").encode("ascii")
+        response = model.handle_frame(request)
+        t += 1_000_000
+        checker.feed(FrameRecord.of(1, "request", number, t, request))
+        t += 1_000_000
+        checker.feed(FrameRecord.of(1, "response", number, t, response))
+        model_side, checker_side = _states(checker, model, pids)
+        assert checker_side == model_side, (requests[:number], response)
+    return model_side
+
+
+@settings(max_examples=150, deadline=None)
+@given(st.lists(st.sampled_from(REQUESTS), min_size=1, max_size=30), st.sampled_from(["2.2", "2.1", "1.8"]))
+def test_observed_states_are_the_models_after_every_exchange(requests, profile):
+    _drive(requests, profile)
+
+
+def test_the_comparison_sees_states_other_than_idle():
+    # A guard that the property compares something: a run that leaves states behind.
+    last = _drive([f"101,1,0,0,{Z6}", "102,1", f"201,0,{Z6}", "205,1", "205,1", f"701,0,{P6},{Z6}"], "2.2")
+    assert last[("project", 1)] is not VisionState.IDLE
+    assert len({str(v) for v in last.values()}) >= 3, last
