@@ -30,7 +30,6 @@ class Exchange:
     req_index: int
     fields: list[str]                    # request fields, read tolerantly (FRM-001)
     cmd: int | None                      # the request's first field when it is an integer
-    plain: bool = False                  # every request field a plain decimal number (FRM-002, FRM-008)
     request: m.Request | None = None     # None when the request could not be parsed
     expected: m.Response | None = None   # the reference model's answer (scene known)
     expected_status: int | None = None
@@ -38,7 +37,7 @@ class Exchange:
     resp_index: int | None = None
     resp_fields: list[str] = field(default_factory=list)
     resp_cmd: int | None = None
-    resp_plain: bool = False
+    resp_plain: bool = False             # every response field a plain decimal number (no space to strip)
     response: m.Response | None = None   # None when the response could not be parsed
     claimed: set[str] = field(default_factory=set)   # rules already reported for this exchange
     status: int | None = None            # the response's status field as sent (see response_status)

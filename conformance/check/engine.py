@@ -121,7 +121,7 @@ class Checker:
                 state.pending.popleft()
             return
         if rec.direction == "request":
-            ex = Exchange(rec.conn, rec, ctx.index, fields, cmd, plain)
+            ex = Exchange(rec.conn, rec, ctx.index, fields, cmd)
             rules_framing.on_request(ctx, ex, state.pending)
             state.pending.append(ex)
             if ex.request is not None:

@@ -97,10 +97,6 @@ _READERS: dict[str, Callable[[str], Any]] = {
 }
 
 
-def _read(kind: str, token: str) -> Any:
-    return _READERS[kind](token)
-
-
 def _write(kind: str, value: Any) -> str:
     if kind == "int":
         return format_int(value)

@@ -65,30 +65,10 @@ class FrameSplitter:
         return bytes(self._buffer)
 
     def feed(self, data: bytes) -> list[bytes]:
-        if self._max is not None:
-            return self._feed_bounded(data)
-        if not self._buffer and data[-1:] == b"\r" and data.find(b"\r") == len(data) - 1:
-            return [data]       # the usual piece on a live connection: exactly one whole frame
-        frames: list[bytes] = []
-        start = 0
-        while True:
-            end = data.find(b"\r", start)
-            if end < 0:
-                break
-            if self._buffer:
-                self._buffer += data[start:end + 1]
-                frames.append(bytes(self._buffer))
-                self._buffer.clear()
-            else:
-                frames.append(bytes(data[start:end + 1]))
-            start = end + 1
-        if start < len(data):
-            self._buffer += data[start:]
-        return frames
-
-    def _feed_bounded(self, data: bytes) -> list[bytes]:
         limit = self._max
-        assert limit is not None
+        if (not self._buffer and not self._dropping and data[-1:] == b"\r" and data.find(b"\r") == len(data) - 1
+                and (limit is None or len(data) <= limit)):
+            return [data]       # the usual piece on a live connection: exactly one whole frame
         frames: list[bytes] = []
         start = 0
         while start < len(data):
@@ -101,7 +81,7 @@ class FrameSplitter:
                     self._dropping = False
                 continue
             piece = data[start:] if end < 0 else data[start:end + 1]
-            if len(self._buffer) + len(piece) > limit:
+            if limit is not None and len(self._buffer) + len(piece) > limit:
                 head = bytes(self._buffer) + piece[:limit - len(self._buffer)]
                 self.dropped += len(self._buffer) + len(piece) - limit
                 self._buffer.clear()

@@ -48,7 +48,7 @@ def read_frame(rec: FrameRecord) -> tuple[list[str], int | None, bool]:
 
 def judge_frame(ctx: RuleContext, rec: FrameRecord, fields: list[str], cmd: int | None, clean: bool) -> bool:
     """FRM-001, FRM-008 and FRM-002's field syntax of a frame :func:`read_frame` read; returns whether
-    every field is a plain decimal number (the codec then reads it on its fast path)."""
+    every field is a plain decimal number (a response's fields are then read without stripping)."""
     ctx.judged(*_FRAME_RULES)
     if clean:
         return True
