@@ -48,14 +48,20 @@ def test_a_non_unit_quaternion_is_normalised_and_a_zero_one_refused():
 
 # How far the wire pose may turn from the quaternion's rotation: within LOCK_TOLERANCE_DEG of gimbal
 # lock the canonical form snaps the middle angle onto the lock (by design, poses.rotation_to_euler),
-# which turns the pose by up to that much; elsewhere only rounding, far below 1e-9 degrees.
-WIRE_POSE_TOLERANCE_DEG = poses.LOCK_TOLERANCE_DEG + 1e-9
+# which turns the pose by up to that much. Elsewhere only scipy's as_euler rounding, which is not
+# always below 1e-9 degrees: for q = (0, 0, 1e-9, 1) it drops the 2e-9 rad tilt (1.1e-7 degrees; the
+# example below). AS_EULER_PRECISION_DEG, sqrt(machine epsilon) radians, bounds that and stays
+# below the wire's resolution (numbers.MAX_DECIMALS = 6: 1e-6 degrees), so every turn the wire
+# could carry is still caught.
+AS_EULER_PRECISION_DEG = math.degrees(math.sqrt(np.finfo(float).eps))
+WIRE_POSE_TOLERANCE_DEG = poses.LOCK_TOLERANCE_DEG + AS_EULER_PRECISION_DEG
 
 
 @settings(max_examples=60, deadline=None)
 @given(finite, finite, finite, quat)
 @example(0.0, 0.0, 0.0, (1.0, 0.0, 1.0, 5.96e-08))     # a pitch of 90 - 3.4e-6 degrees (snapped onto 90)
 @example(0.0, 0.0, 0.0, (0.5, 0.5, 0.5, 0.5))
+@example(0.0, 0.0, 0.0, (0.0, 0.0, 1e-09, 1.0))       # as_euler drops a 2e-9 rad tilt (see above)
 def test_wire_pose_matches_scipy_rotation_of_flipped_quaternion(x, y, z, q):
     wire = poses.vision_pose_to_wire([x, y, z, *q])
     expected = Rotation.from_quat(np.array(q) / np.linalg.norm(q), scalar_first=True) * Rotation.from_euler(
@@ -63,7 +69,7 @@ def test_wire_pose_matches_scipy_rotation_of_flipped_quaternion(x, y, z, q):
     got = Rotation.from_euler("xyz", wire[3:], degrees=True)
     turned = math.degrees((expected.inv() * got).magnitude())   # rotations compared, not angles
     near_lock = abs(abs(wire[4]) - 90.0) < 1e-9
-    assert turned < (WIRE_POSE_TOLERANCE_DEG if near_lock else 1e-9)
+    assert turned < (WIRE_POSE_TOLERANCE_DEG if near_lock else AS_EULER_PRECISION_DEG)
     assert wire[:3] == (x + 0.0, y + 0.0, z + 0.0)
 
 
