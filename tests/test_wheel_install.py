@@ -88,11 +88,14 @@ def wheel_env(tmp_path_factory):
 
 def _dependency_folders() -> list[str]:
     """The site-packages folders this interpreter imports the suite's dependencies from, in its
-    own order (a venv's, a conda env's, the system's, the user's), never the source tree."""
+    own order (a venv's, a conda env's, the system's, the user's), never the source tree itself.
+    A venv made inside the clone (as the README's fresh-environment check does) is kept: its
+    site-packages is where the dependencies are, and an editable arcsmm there stays inactive
+    (plain path lines run no .pth), which the first test asserts."""
     folders = [*site.getsitepackages(), *([site.getusersitepackages()] if site.ENABLE_USER_SITE else [])]
     folders = [f for f in sys.path if f in folders] + [f for f in folders if f not in sys.path]
     return [f for f in dict.fromkeys(folders)
-            if os.path.isdir(f) and not Path(f).resolve().is_relative_to(ROOT)]
+            if os.path.isdir(f) and Path(f).resolve() != ROOT]
 
 
 def _run(python: Path, args: list[str], cwd: Path, timeout: float = 300) -> subprocess.CompletedProcess:
