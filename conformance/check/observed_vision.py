@@ -13,10 +13,12 @@ from ..protocol import catalog as cat
 from ..protocol import messages as m
 from ..trace.records import FrameRecord
 from ..vision.state import (
-    PATH_FAMILIES,
+    FETCH_OPEN_STATES,
     VIZ_DO_LIST_CLEARED_BY,
     VIZ_DO_LIST_SET_BY,
     VIZ_RUNNING_STATES,
+    VIZ_START_REFUSALS,
+    VISION_START_REFUSALS,
     CalibEvent,
     CalibState,
     StateMachine,
@@ -27,11 +29,11 @@ from ..vision.state import (
     calibration_loop,
     fetch_event,
     vision_cycle,
+    vision_do_list_ready,
     viz_run,
 )
 
 MAX_TRACKED_PROJECTS = 200     # valid IDs are 1-99; a hostile trace must not grow this without bound
-_VIZ_PATH_FAMILIES = frozenset({"viz_path", "viz_plan"})   # Mech-Viz fetches that make 206 answerable
 
 
 @dataclass
@@ -48,9 +50,9 @@ class Cycle:
     machine: StateMachine
     start_failed: bool = False           # the last start failed (STS-005 / STS-006)
     family_cmd: int | None = None        # the fetch command the robot chose in this cycle
-    fetch_open: bool = False             # the last fetch reply had all-sent 0
+    delivered_family: str | None = None  # the fetch family of the cycle's first batch (as the model's)
     fetch_over: bool = False             # the cycle's fetch ended (all-sent 1 or an error)
-    path_done: bool = False              # a path fetch completed in this cycle (106, SEQ-009)
+    abandon_reported: bool = False       # SEQ-004 was reported for the open fetch: one observation
     expected: int = 0                    # expectedCount of the 101 (IDX-002)
     delivered: int = 0                   # points delivered over the cycle
     fetch_delivered: int = 0             # items delivered by the current fetch
@@ -58,9 +60,19 @@ class Cycle:
     set_branch: bool = False             # Viz: 203 sent in this cycle (SEQ-007: a 204 after it)
     last_fetch: FrameRecord | None = None   # the last fetch request (end-of-trace findings)
 
+    @property
+    def fetch_open(self) -> bool:
+        """The fetch's last reply was a batch with all-sent 0: the robot owes a repeat (SEQ-004)."""
+        return self.machine.state in FETCH_OPEN_STATES
+
+    @property
+    def path_done(self) -> bool:
+        """(Mech-Vision) a path fetch completed in this cycle: 106 is answerable (SEQ-009)."""
+        return vision_do_list_ready(self.machine.state, self.delivered_family)
+
     def restart(self) -> None:
-        self.family_cmd = None
-        self.fetch_open = self.fetch_over = self.path_done = False
+        self.family_cmd = self.delivered_family = None
+        self.fetch_over = self.abandon_reported = False
         self.delivered = self.fetch_delivered = 0
         self.vm_checks = []
         self.set_branch = False
@@ -130,7 +142,9 @@ class ObservedVision:
         error = isinstance(response, m.ErrorReply)
         if cmd == 101:
             cycle = self.project(request.project)
-            if error:
+            if error and response.status in VISION_START_REFUSALS:
+                cycle.start_failed = True      # refused before it was accepted: the cycle stays as it was
+            elif error:
                 cycle.machine.force(VisionEvent.START_FAILED)
                 cycle.restart()
                 cycle.start_failed = True
@@ -141,7 +155,9 @@ class ObservedVision:
                 cycle.expected = request.expected
                 self.last_start_ok = True
         elif cmd in cat.VISION_FETCHES:
-            self._fetch_reply(self.project(request.project), cmd, response, VisionEvent, PATH_FAMILIES)
+            self._fetch_reply(self.project(request.project), cmd, response, VisionEvent)
+        elif cmd == 201 and error and response.status in VIZ_START_REFUSALS:
+            self.viz.start_failed = True       # refused before it was accepted: the run stays as it was
         elif cmd == 201:
             event = VizEvent.START_FAILED if error else VizEvent.START
             self.viz.machine.force(event)
@@ -152,21 +168,17 @@ class ObservedVision:
             self.last_start_ok = not error
         elif cmd == 202 and not error:
             self.viz.machine.force(VizEvent.STOP)
-            self.viz.fetch_open = False
         elif cmd in (203, 204) and not error:
             self.viz.machine.force(VizEvent.SET_BRANCH if cmd == 203 else VizEvent.SET_INDEX)
         elif cmd in cat.VIZ_FETCHES:
-            self._fetch_reply(self.viz, cmd, response, VizEvent, _VIZ_PATH_FAMILIES)
+            self._fetch_reply(self.viz, cmd, response, VizEvent)
         elif cmd == 701:
             self._calibration(request, response)
 
-    def _fetch_reply(self, cycle: Cycle, cmd: int, response: m.Response, events: type,
-                     path_families: frozenset[str]) -> None:
+    def _fetch_reply(self, cycle: Cycle, cmd: int, response: m.Response, events: type) -> None:
         spec = cat.COMMANDS[cmd]
         if isinstance(response, m.ErrorReply):
-            if response.status in spec.no_result:
-                cycle.machine.force(events.NO_RESULT)
-            cycle.fetch_open = False
+            cycle.machine.force(events.NO_RESULT if response.status in spec.no_result else events.FETCH_ERROR)
             cycle.fetch_over = True
             cycle.fetch_delivered = 0
             cycle.vm_checks = []
@@ -174,16 +186,15 @@ class ObservedVision:
         all_sent = getattr(response, "all_sent", 1)
         event = fetch_event(all_sent, events)
         cycle.machine.force(event)
+        cycle.abandon_reported = False
+        cycle.delivered_family = cycle.delivered_family or spec.fetch
         items = m.items_in(response) or 0
         cycle.delivered += items
         cycle.fetch_delivered += items
-        cycle.fetch_open = all_sent != 1
         if all_sent == 1:
             cycle.fetch_over = True
-            if spec.fetch in path_families:
-                cycle.path_done = True
-                if cycle is self.viz and event in VIZ_DO_LIST_SET_BY:
-                    self.viz_do_list = True
+        if cycle is self.viz and event in VIZ_DO_LIST_SET_BY:
+            self.viz_do_list = True
 
     def end_fetch(self, cycle: Cycle) -> None:
         """After the last reply of a fetch was judged: the next fetch counts afresh."""

@@ -35,6 +35,7 @@ class VisionState(_Symbol):
     IDLE = "idle"                  # the project was never started (a fetch answers 1020)
     STARTED = "started"            # 101 succeeded, nothing fetched yet
     FETCHING = "fetching"          # a batch with all-sent 0 was delivered: more remain
+    INTERRUPTED = "interrupted"    # an error ended a fetch that promised more: they remain, a repeat resumes
     DELIVERED = "delivered"        # the batch with all-sent 1 was delivered: nothing left (1002)
     FAILED = "failed"              # the last 101 failed: the cycle has nothing to deliver (1002)
 
@@ -45,6 +46,7 @@ class VisionEvent(_Symbol):
     BATCH = "batch"                # a fetch reply with all-sent 0
     LAST_BATCH = "last_batch"      # a fetch reply with all-sent 1
     NO_RESULT = "no_result"        # a fetch answered the no-result code (1020 / 1002)
+    FETCH_ERROR = "fetch_error"    # a fetch answered any other error (the fetch ends; nothing is taken)
 
 
 VISION_TRANSITIONS: Mapping[VisionState, Mapping[VisionEvent, VisionState]] = {
@@ -53,6 +55,7 @@ VISION_TRANSITIONS: Mapping[VisionState, Mapping[VisionEvent, VisionState]] = {
         VisionEvent.START: VisionState.STARTED,
         VisionEvent.START_FAILED: VisionState.FAILED,
         VisionEvent.NO_RESULT: VisionState.IDLE,
+        VisionEvent.FETCH_ERROR: VisionState.IDLE,
     },
     # NO_RESULT in STARTED: the run produced nothing (project 2 of the fixture answers 1002).
     VisionState.STARTED: {
@@ -61,26 +64,46 @@ VISION_TRANSITIONS: Mapping[VisionState, Mapping[VisionEvent, VisionState]] = {
         VisionEvent.BATCH: VisionState.FETCHING,
         VisionEvent.LAST_BATCH: VisionState.DELIVERED,
         VisionEvent.NO_RESULT: VisionState.STARTED,
+        VisionEvent.FETCH_ERROR: VisionState.STARTED,
     },
-    # No NO_RESULT here: all-sent 0 promised more (IDX-003).
+    # No NO_RESULT here: all-sent 0 promised more (IDX-003). The robot owes a repeat (SEQ-004).
     VisionState.FETCHING: {
         VisionEvent.START: VisionState.STARTED,
         VisionEvent.START_FAILED: VisionState.FAILED,
         VisionEvent.BATCH: VisionState.FETCHING,
         VisionEvent.LAST_BATCH: VisionState.DELIVERED,
+        VisionEvent.FETCH_ERROR: VisionState.INTERRUPTED,
+    },
+    # The promise of all-sent 0 still holds (no NO_RESULT, IDX-003), but the robot, which stops at an
+    # error (IDX-011), owes no repeat: abandoning the fetch now is not SEQ-004.
+    VisionState.INTERRUPTED: {
+        VisionEvent.START: VisionState.STARTED,
+        VisionEvent.START_FAILED: VisionState.FAILED,
+        VisionEvent.BATCH: VisionState.FETCHING,
+        VisionEvent.LAST_BATCH: VisionState.DELIVERED,
+        VisionEvent.FETCH_ERROR: VisionState.INTERRUPTED,
     },
     # No BATCH here: after all-sent 1 a repeat gets the no-result code (IDX-003, SEQ-012).
     VisionState.DELIVERED: {
         VisionEvent.START: VisionState.STARTED,
         VisionEvent.START_FAILED: VisionState.FAILED,
         VisionEvent.NO_RESULT: VisionState.DELIVERED,
+        VisionEvent.FETCH_ERROR: VisionState.DELIVERED,
     },
     VisionState.FAILED: {
         VisionEvent.START: VisionState.STARTED,
         VisionEvent.START_FAILED: VisionState.FAILED,
         VisionEvent.NO_RESULT: VisionState.FAILED,
+        VisionEvent.FETCH_ERROR: VisionState.FAILED,
     },
 }
+
+# A start answered one of these codes was refused before it was accepted (protocol.md §3 decision):
+# unknown project, negative expectedCount, pose type out of range; for Mech-Viz, pose type out of
+# range or no auto-loaded project. The cycle (the run) stays as it was: no event fires. Every other
+# error answering a start is START_FAILED. The robot still made a failed start (STS-005 / STS-006).
+VISION_START_REFUSALS = frozenset({1011, 1005, 1026})
+VIZ_START_REFUSALS = frozenset({2012, 2014})
 
 # The no-result code a Mech-Vision fetch answers in each state that has nothing to deliver
 # (protocol.md §3 decision: never started 1020, started with nothing left 1002).
@@ -92,11 +115,18 @@ VISION_NO_RESULT_CODE: Mapping[VisionState, int] = {
 PATH_FAMILIES = frozenset({"vision_path", "vision_plan"})
 
 
+def vision_do_list_ready(state: VisionState, family: str | None) -> bool:
+    """106 is answerable: the cycle's fetch, of a path family (``family``: that of the cycle's first
+    delivered reply), delivered its last batch (SEQ-009)."""
+    return state is VisionState.DELIVERED and family in PATH_FAMILIES
+
+
 # ---------------------------------------------------------------------------- Mech-Viz
 class VizState(_Symbol):
     IDLE = "idle"                  # not running: never started, after 202, or after a failed 201
     RUNNING = "running"            # 201 succeeded, nothing fetched yet
     FETCHING = "fetching"          # a batch with all-sent 0 was delivered
+    INTERRUPTED = "interrupted"    # an error ended a fetch that promised more (as VisionState.INTERRUPTED)
     PATH_DONE = "path_done"        # the batch with all-sent 1 was delivered; still running until 202
 
 
@@ -109,13 +139,14 @@ class VizEvent(_Symbol):
     BATCH = "batch"
     LAST_BATCH = "last_batch"
     NO_RESULT = "no_result"        # a Viz fetch answered 2022
+    FETCH_ERROR = "fetch_error"    # a Viz fetch answered any other error
 
 
 # Whatever the state: 201 (re)starts the run, a failed 201 or a 202 ends it.
 _VIZ_ALWAYS = {VizEvent.START: VizState.RUNNING, VizEvent.START_FAILED: VizState.IDLE, VizEvent.STOP: VizState.IDLE}
 VIZ_TRANSITIONS: Mapping[VizState, Mapping[VizEvent, VizState]] = {
     # No SET_BRANCH / SET_INDEX: 203 → 2019, 204 → 2028 while not running (SEQ-006).
-    VizState.IDLE: {**_VIZ_ALWAYS, VizEvent.NO_RESULT: VizState.IDLE},
+    VizState.IDLE: {**_VIZ_ALWAYS, VizEvent.NO_RESULT: VizState.IDLE, VizEvent.FETCH_ERROR: VizState.IDLE},
     VizState.RUNNING: {
         **_VIZ_ALWAYS,
         VizEvent.SET_BRANCH: VizState.RUNNING,
@@ -123,6 +154,7 @@ VIZ_TRANSITIONS: Mapping[VizState, Mapping[VizEvent, VizState]] = {
         VizEvent.BATCH: VizState.FETCHING,
         VizEvent.LAST_BATCH: VizState.PATH_DONE,
         VizEvent.NO_RESULT: VizState.RUNNING,
+        VizEvent.FETCH_ERROR: VizState.RUNNING,
     },
     VizState.FETCHING: {
         **_VIZ_ALWAYS,
@@ -130,15 +162,30 @@ VIZ_TRANSITIONS: Mapping[VizState, Mapping[VizEvent, VizState]] = {
         VizEvent.SET_INDEX: VizState.FETCHING,
         VizEvent.BATCH: VizState.FETCHING,
         VizEvent.LAST_BATCH: VizState.PATH_DONE,
+        VizEvent.FETCH_ERROR: VizState.INTERRUPTED,
+    },
+    VizState.INTERRUPTED: {
+        **_VIZ_ALWAYS,
+        VizEvent.SET_BRANCH: VizState.INTERRUPTED,
+        VizEvent.SET_INDEX: VizState.INTERRUPTED,
+        VizEvent.BATCH: VizState.FETCHING,
+        VizEvent.LAST_BATCH: VizState.PATH_DONE,
+        VizEvent.FETCH_ERROR: VizState.INTERRUPTED,
     },
     VizState.PATH_DONE: {
         **_VIZ_ALWAYS,
         VizEvent.SET_BRANCH: VizState.PATH_DONE,
         VizEvent.SET_INDEX: VizState.PATH_DONE,
         VizEvent.NO_RESULT: VizState.PATH_DONE,
+        VizEvent.FETCH_ERROR: VizState.PATH_DONE,
     },
 }
-VIZ_RUNNING_STATES = frozenset({VizState.RUNNING, VizState.FETCHING, VizState.PATH_DONE})
+VIZ_RUNNING_STATES = frozenset({VizState.RUNNING, VizState.FETCHING, VizState.INTERRUPTED, VizState.PATH_DONE})
+# A fetch's last reply was a batch with all-sent 0: the robot owes the same fetch again (SEQ-004).
+FETCH_OPEN_STATES = frozenset({VisionState.FETCHING, VizState.FETCHING})
+# A fetch in progress or able to go on: what a fetch may take items from (IDX-003 judges the promise).
+VISION_FETCHABLE_STATES = frozenset({VisionState.STARTED, VisionState.FETCHING, VisionState.INTERRUPTED})
+VIZ_FETCHABLE_STATES = frozenset({VizState.RUNNING, VizState.FETCHING, VizState.INTERRUPTED})
 
 # 206 answers the DO list of the last completed Viz fetch until the next 201, also after 202
 # (protocol.md §4 decision). These events set / clear that availability.

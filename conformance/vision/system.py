@@ -24,17 +24,20 @@ from .state import (
     VISION_NO_RESULT_CODE,
     VIZ_DO_LIST_CLEARED_BY,
     VIZ_DO_LIST_SET_BY,
+    VIZ_FETCHABLE_STATES,
     VIZ_RUNNING_STATES,
+    VIZ_START_REFUSALS,
+    VISION_FETCHABLE_STATES,
+    VISION_START_REFUSALS,
     CalibEvent,
     CalibState,
     StateMachine,
     VisionEvent,
-    VisionState,
     VizEvent,
-    VizState,
     calibration_loop,
     fetch_event,
     vision_cycle,
+    vision_do_list_ready,
     viz_run,
 )
 
@@ -237,6 +240,7 @@ class VisionSystem:
 
     def _start_vision(self, req: m.StartVision) -> m.Response:
         project = self._project(req.project)
+        # Refused before it is accepted (VISION_START_REFUSALS): the cycle stays as it was.
         if project is None:
             return m.ErrorReply(101, 1011)
         if req.expected < 0:
@@ -248,6 +252,8 @@ class VisionSystem:
         cycle.runs += 1
         fault = self._fault(101, req.project, cycle.runs)
         if fault:
+            if fault.status in VISION_START_REFUSALS:
+                return fault                  # a scene's refusal means what the code means
             cycle.discard()                   # the new 101 still discards the old cycle's results
             cycle.machine.fire(VisionEvent.START_FAILED)
             return fault
@@ -265,19 +271,19 @@ class VisionSystem:
         project = self._project(req.project)
         if project is None:
             return m.ErrorReply(cmd, 1011)
+        cycle = self._project_state(req.project).cycle
         family = cat.command(cmd).fetch
         if (family in PATH_FAMILIES) != project.path_planning:
-            return m.ErrorReply(cmd, 1016)   # the Output step offers no such port
+            return self._fetch_error(cycle, m.ErrorReply(cmd, 1016))   # the Output step offers no such port
         if family in PATH_FAMILIES and req.pose_type not in WAYPOINT_POSE_TYPES:
-            return m.ErrorReply(cmd, BAD_VISION_WAYPOINT_POSE_TYPE)
-        cycle = self._project_state(req.project).cycle
-        if cycle.machine.state not in (VisionState.STARTED, VisionState.FETCHING) or cycle.cursor >= len(cycle.items):
+            return self._fetch_error(cycle, m.ErrorReply(cmd, BAD_VISION_WAYPOINT_POSE_TYPE))
+        if cycle.machine.state not in VISION_FETCHABLE_STATES or cycle.cursor >= len(cycle.items):
             code = VISION_NO_RESULT_CODE[cycle.machine.state]
             cycle.machine.fire(VisionEvent.NO_RESULT)
             return m.ErrorReply(cmd, code)
         fault = self._fault(cmd, req.project, cycle.runs)
         if fault:
-            return fault
+            return self._fetch_error(cycle, fault)
         vm_index = cycle.vm_index()
         start, all_sent, items = self._batch(cycle, cmd)
         cycle.machine.fire(fetch_event(all_sent, VisionEvent))
@@ -293,6 +299,13 @@ class VisionSystem:
                                tuple(m.Waypoint(w.pose(joints), w.label, self._eighth(w)) for w in items))
         (wp,) = items
         return self._plan_waypoint(111, all_sent, wp, joints, with_plan=True)
+
+    @staticmethod
+    def _fetch_error(cycle: _Cycle, reply: m.ErrorReply) -> m.ErrorReply:
+        """A fetch answered an error (not the no-result code): the fetch ends, nothing is taken;
+        a fetch that promised more is INTERRUPTED, and a repeat resumes it."""
+        cycle.machine.fire(VisionEvent.FETCH_ERROR)
+        return reply
 
     def _wire_poses(self, objects: tuple[VisionObject, ...]) -> list[tuple[float, ...]]:
         # Converted at delivery, as Mech-Vision does before sending (flip 180° about X, then Euler).
@@ -351,7 +364,7 @@ class VisionSystem:
         cycle = self._project_state(req.project).cycle
         # Only after a completed path fetch since the last 101 (SEQ-009); blockNum selects
         # nothing here: the scene holds one DO list per run [decision].
-        if cycle.machine.state is not VisionState.DELIVERED or cycle.family not in PATH_FAMILIES:
+        if not vision_do_list_ready(cycle.machine.state, cycle.family):
             return m.ErrorReply(106, 1008)
         fault = self._fault(106, req.project, cycle.runs)
         if fault:
@@ -366,10 +379,15 @@ class VisionSystem:
         elif event in VIZ_DO_LIST_CLEARED_BY:
             self._viz.do_list_ready = False
 
+    def _viz_fetch_error(self, reply: m.ErrorReply) -> m.ErrorReply:
+        self._viz_fire(VizEvent.FETCH_ERROR)      # as _fetch_error, for the Mech-Viz run
+        return reply
+
     def _viz_running(self) -> bool:
         return self._viz.cycle.machine.state in VIZ_RUNNING_STATES
 
     def _start_viz(self, req: m.StartViz) -> m.Response:
+        # Refused before it is accepted (VIZ_START_REFUSALS): the run stays as it was.
         if req.pose_type not in self.profile.viz_pose_types:
             return m.ErrorReply(201, 2012)
         viz = self.scene.viz
@@ -377,9 +395,11 @@ class VisionSystem:
             return m.ErrorReply(201, 2014)
         cycle = self._viz.cycle
         cycle.runs += 1
+        fault = self._fault(201, None, cycle.runs)
+        if fault and fault.status in VIZ_START_REFUSALS:
+            return fault                      # a scene's refusal means what the code means
         self._viz.branch_queue.clear()
         self._viz.indexes.clear()
-        fault = self._fault(201, None, cycle.runs)
         if fault:
             cycle.discard()
             self._viz_fire(VizEvent.START_FAILED)
@@ -430,16 +450,16 @@ class VisionSystem:
     def _viz_fetch(self, req: m.GetVizPath | m.GetVizPlanData) -> m.Response:
         cmd = m.command_of(req)
         if cmd == 205 and req.pose_type not in WAYPOINT_POSE_TYPES:
-            return m.ErrorReply(205, BAD_VIZ_WAYPOINT_POSE_TYPE)
+            return self._viz_fetch_error(m.ErrorReply(205, BAD_VIZ_WAYPOINT_POSE_TYPE))
         if cmd == 210 and req.format not in m.VIZ_PLAN_FORMATS:
-            return m.ErrorReply(210, BAD_VIZ_WAYPOINT_POSE_TYPE)
+            return self._viz_fetch_error(m.ErrorReply(210, BAD_VIZ_WAYPOINT_POSE_TYPE))
         cycle = self._viz.cycle
-        if cycle.machine.state not in (VizState.RUNNING, VizState.FETCHING) or cycle.cursor >= len(cycle.items):
+        if cycle.machine.state not in VIZ_FETCHABLE_STATES or cycle.cursor >= len(cycle.items):
             self._viz_fire(VizEvent.NO_RESULT)
             return m.ErrorReply(cmd, 2022)
         fault = self._fault(cmd, None, cycle.runs)
         if fault:
-            return fault
+            return self._viz_fetch_error(fault)
         vm_index = cycle.vm_index()
         start, all_sent, items = self._batch(cycle, cmd)
         self._viz_fire(fetch_event(all_sent, VizEvent))

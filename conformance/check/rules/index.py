@@ -175,8 +175,8 @@ def _promise(ctx: RuleContext, ex: Exchange, cycle: Cycle) -> None:
     viz = ex.cmd in cat.VIZ_FETCHES
     events = VizEvent if viz else VisionEvent
     state = cycle.machine.state
-    promised = state in ((VizState.FETCHING, VizState.PATH_DONE) if viz else
-                         (VisionState.FETCHING, VisionState.DELIVERED))
+    promised = state in ((VizState.FETCHING, VizState.INTERRUPTED, VizState.PATH_DONE) if viz else
+                         (VisionState.FETCHING, VisionState.INTERRUPTED, VisionState.DELIVERED))
     if not promised:
         return
     spec = cat.COMMANDS[ex.cmd]

@@ -117,10 +117,10 @@ def _viz_fetch(ctx: RuleContext, ex: Exchange) -> None:
 def _abandon(ctx: RuleContext, ex: Exchange, cycle: Cycle, what: str) -> None:
     """SEQ-004: a new start (or 202) while a fetch promised more (all-sent 0)."""
     ctx.judged("SEQ-004")
-    if cycle.fetch_open:
+    if cycle.fetch_open and not cycle.abandon_reported:
         ctx.report("SEQ-004", ex.req, f"the same fetch repeated until all-sent 1 for {what}",
                    f"{show_frame(ex.req.data)} before all-sent 1", exchange=ex)
-        cycle.fetch_open = False    # one observation: the abandoned fetch
+        cycle.abandon_reported = True    # one observation: the abandoned fetch
 
 
 def on_finish(ctx: RuleContext) -> None:
@@ -128,7 +128,7 @@ def on_finish(ctx: RuleContext) -> None:
     vision = ctx.vision
     cycles = [(f"project {pid}", c) for pid, c in sorted(vision.projects.items())] + [("Mech-Viz", vision.viz)]
     for what, cycle in cycles:
-        if cycle.fetch_open:
+        if cycle.fetch_open and not cycle.abandon_reported:
             ctx.judged("SEQ-004")
             ctx.report("SEQ-004", cycle.last_fetch, f"the fetch for {what} repeated until all-sent 1",
                        "the trace ended after a batch with all-sent 0", side="robot", index=None)
