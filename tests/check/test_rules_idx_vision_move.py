@@ -39,11 +39,11 @@ def idx_004(conversation) -> list[str]:
     (23, 24, ["FAIL"]),             # neither reading
     (0, -1, ["FAIL"]),              # not 0 or 1-based
 ])
-def test_vision_move_position_edges(first, later, expected):
+def test_idx_004_vision_move_position_edges(first, later, expected):
     assert idx_004(fetch(first, later)) == expected
 
 
-def test_the_repeated_absolute_position_names_both_readings():
+def test_idx_004_the_repeated_absolute_position_names_both_readings():
     (finding,) = [f for f in check_conversation(fetch(23, 23)) if f.rule == "IDX-004"]
     assert "remain" in finding.expected and "absolute" in finding.observed and "remaining" in finding.observed
 
@@ -54,7 +54,7 @@ def test_the_repeated_absolute_position_names_both_readings():
     # every reply says 3; the second (3 waypoints remain) passes, the third (1 remains) repeats.
     ("absolute", ["NON_STRICT"]),
 ])
-def test_the_simulated_vision_system_serves_either_reading_and_the_checker_tells_them_apart(reading, expected):
+def test_idx_004_the_simulated_vision_system_serves_either_reading_and_the_checker_tells_them_apart(reading, expected):
     import dataclasses
 
     from arcsmm.conformance.protocol.clock import SimulatedClock
