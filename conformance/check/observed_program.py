@@ -58,6 +58,18 @@ class ObservedProgram:
     stale_point: StoredPoint | None = None   # a point from before a failed fetch (STS-008)
     motion: tuple[str, list[Any], Any] | None = None   # the last motion since that point (name, args, record)
 
+    def stored_position(self, index: Any) -> int | None:
+        """The 1-based position a store read of ``index`` selects: a whole number within
+        1..pose_num, else None. A Lua float with an integral value is that integer (Lua 5.3+ keys
+        ``t[2.0]`` as ``t[2]``), and an event records a Lua float as a JSON float."""
+        if isinstance(index, bool) or not isinstance(index, (int, float)):
+            return None
+        if isinstance(index, float):
+            if not index.is_integer():
+                return None
+            index = int(index)
+        return index if 1 <= index <= len(self.store) else None
+
     def note_exchange(self, request: m.Request, response: m.Response, status: int | None) -> None:
         """A request the library sent and the reply it got (between two call events)."""
         cmd = m.command_of(request)

@@ -46,14 +46,10 @@ def test_idx_006_index_i_yields_the_i_th_point(index, returned, expected):
 
 # A Lua number with an integral value is an index (`store[2.0]` is `store[2]`; the library reads it
 # with math.tointeger); a trace records it as the JSON number 2.0.
-FLOAT_INDEX = "checker disagrees with rules.md: an integral Lua float index (2.0, 3.0) lies within " \
-    "1..pose_num and yields that point, but the checker takes only an integer for an index"
-
-
+# A number that is not whole (2.5) selects nothing.
 @pytest.mark.parametrize("index, point, expected", [
-    pytest.param(2.0, STORE[1], [], marks=pytest.mark.xfail(strict=True, reason=FLOAT_INDEX)),
-    pytest.param(3.0, STORE[2], [], marks=pytest.mark.xfail(strict=True, reason=FLOAT_INDEX)),
-    (4.0, None, ["FAIL"]), (0.0, None, ["FAIL"]),
+    (2.0, STORE[1], []), (3.0, STORE[2], []),
+    (4.0, None, ["FAIL"]), (0.0, None, ["FAIL"]), (2.5, None, ["FAIL"]),
 ])
 def test_idx_006_an_index_written_as_a_float(index, point, expected):
     status = 1100 if point is not None else 3098

@@ -135,17 +135,13 @@ def test_sts_007_a_store_index_outside_1_to_pose_num_leaves_3098(index, g_mm_sta
 # A Lua number with an integral value is an index: `store[2.0]` is `store[2]` in Lua 5.3+, and the
 # library takes it so (protocol.md §8; mm_arcs.lua reads it with math.tointeger). A trace records
 # such an argument as the JSON number 2.0; it lies within 1..pose_num all the same.
-FLOAT_INDEX = "checker disagrees with rules.md: index 2.0 (a Lua float) lies within 1..pose_num, but the checker " \
-    "takes only an integer for an index and expects 3098"
-
-
 @pytest.mark.parametrize("index, g_mm_status, expected", [
-    pytest.param(2.0, 1100, [], marks=pytest.mark.xfail(strict=True, reason=FLOAT_INDEX)),
-    pytest.param(2.0, 3098, ["FAIL"], marks=pytest.mark.xfail(strict=True, reason=FLOAT_INDEX)),
+    (2.0, 1100, []), (2.0, 3098, ["FAIL"]),
     (4.0, 3098, []), (4.0, 1100, ["FAIL"]), (0.0, 3098, []),
+    (2.5, 3098, []), (2.5, 1100, ["FAIL"]),          # not a whole number: outside
 ])
 def test_sts_007_an_index_written_as_a_float(index, g_mm_status, expected):
-    point = STORE[int(index) - 1] if 1 <= index <= 3 else None
+    point = STORE[int(index) - 1] if float(index).is_integer() and 1 <= index <= 3 else None
     assert verdicts(FETCHED + [read("mm_get_pos", index, point, g_mm_status)], "STS-007") == expected
 
 

@@ -245,9 +245,9 @@ def _store_read(ctx: RuleContext, rec: ProgramEventRecord, call: Call) -> None:
     if prog.store_failed:
         return                      # STS-008 (use after a failed fetch)
     ctx.judged("IDX-006")
-    index = call.args[0] if call.args else None
     store = prog.store
-    if not (isinstance(index, int) and not isinstance(index, bool) and 1 <= index <= len(store)):
+    index = prog.stored_position(call.args[0] if call.args else None)
+    if index is None:
         ctx.report("IDX-006", rec, f"an index within 1..{len(store)} (pose_num of the last fetch)",
                    f"{rec.name}({', '.join(map(repr, rec.args))})", side="robot")
         return

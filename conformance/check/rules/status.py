@@ -113,7 +113,7 @@ def _g_mm_status(ctx: RuleContext, rec: ProgramEventRecord, call: Call) -> None:
         expected, why = st.COMM_FAILURE, f"3099 (local communication failure: {call.error})"
     elif call.name in STORE_READERS:
         index = call.args[0] if call.args else None
-        if isinstance(index, int) and not isinstance(index, bool) and 1 <= index <= len(prog.store):
+        if prog.stored_position(index) is not None:
             expected, why = unchanged, "unchanged (index within 1..pose_num)"
         else:
             expected, why = st.INDEX_OUT_OF_RANGE, f"3098 (index {index!r} outside 1..{len(prog.store)})"
