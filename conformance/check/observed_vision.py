@@ -215,10 +215,12 @@ class ObservedVision:
             self.calib.force(CalibEvent.START)
             if response.calib_state == 1:
                 self.calib.force(CalibEvent.REACHED_LAST)
-        elif status == 1:
+        elif status in (1, 2):
+            # A continuation answered with a step: the reply's calibState says whether the loop goes
+            # on, also after 701,2 (a system that skips the point it could not reach; the reference
+            # answers 701,2 with 7004 instead, the error branch above). SEQ-011: "continues with 1 or
+            # 2 after each calibState 0".
             self.calib.force(CalibEvent.REACHED_LAST if response.calib_state == 1 else CalibEvent.REACHED_NEXT)
-        elif status == 2:
-            self.calib.force(CalibEvent.FAILED_TO_REACH)
 
 
 __all__ = ["ObservedVision", "Cycle", "VmCheck", "VisionState", "VizState", "CalibState"]

@@ -202,9 +202,9 @@ class CalibState(_Symbol):
 
 class CalibEvent(_Symbol):
     START = "start"                # 701,0 (restarts the loop from any state)
-    REACHED_NEXT = "reached_next"  # 701,1 and another point follows
-    REACHED_LAST = "reached_last"  # 701,1 after the last point: calibState 1
-    FAILED_TO_REACH = "failed"     # 701,2: answered 7004, the loop ends
+    REACHED_NEXT = "reached_next"  # a continuation (701,1, or 701,2) answered another point: calibState 0
+    REACHED_LAST = "reached_last"  # a continuation answered calibState 1: the loop is finished
+    FAILED_TO_REACH = "failed"     # a continuation answered an error (the reference: 701,2 → 7004)
 
 
 CALIB_TRANSITIONS: Mapping[CalibState, Mapping[CalibEvent, CalibState]] = {

@@ -604,17 +604,14 @@ def test_seq_010_the_start_on_another_connection(steps, expected):
 # (MUST: FAIL) 701 is `701,calibStatus,flange P6,joints P6` → `701,7101,calibState,...`
 # (protocol.md §4: calibStatus 0 start, 1 reached, 2 failed to reach; calibState 0 in progress,
 # 1 finished).
-SEQ_011_AFTER_2 = (
-    "checker disagrees with rules.md: SEQ-011 'continues with 1 or 2 after each calibState 0'; a 701,2 "
-    "answered 701,7101 with calibState 0 leaves the loop in progress (a further 1 or 2 is due, and the loop "
-    "is unfinished if the trace ends there), but the checker ends the loop at every 701,2 whatever the reply")
+# A 701,2 answered 701,7101 with calibState 0 leaves the loop in progress: "continues with 1 or 2
+# after each calibState 0" (a further 1 or 2 is due; unfinished if the trace ends there).
 
 
 @pytest.mark.parametrize("conversation, expected", [
     ([calib(0, 0), calib(1, 1)], []),                       # start, one point, finished
     ([calib(0, 1)], []),                                    # finished at once
-    pytest.param([calib(0, 0), calib(2, 0), calib(1, 1)], [],  # 2 after calibState 0, answered calibState 0
-                 marks=pytest.mark.xfail(strict=True, reason=SEQ_011_AFTER_2)),
+    ([calib(0, 0), calib(2, 0), calib(1, 1)], []),          # 2 after calibState 0, answered calibState 0
     ([calib(0, 0), calib(1, 0), calib(1, 0), calib(1, 1)], []),
     ([calib(0, 0), STATUS, calib(1, 1)], []),               # another command in between
     ([calib(0, 1), calib(0, 1)], []),                       # a new loop after calibState 1: a start
@@ -630,8 +627,7 @@ SEQ_011_AFTER_2 = (
     ([calib(0, 0), calib(1, 1), calib(1, 1)], ["FAIL"]),
     ([calib(0, 0)], ["FAIL"]),                              # unfinished at the end of the trace
     ([calib(0, 0), calib(1, 0)], ["FAIL"]),
-    pytest.param([calib(0, 0), calib(2, 0)], ["FAIL"],      # the last reply: calibState 0, in progress
-                 marks=pytest.mark.xfail(strict=True, reason=SEQ_011_AFTER_2)),
+    ([calib(0, 0), calib(2, 0)], ["FAIL"]),                 # the last reply: calibState 0, in progress
     ([calib(0, 0), calib(1, 1), calib(0, 0)], ["FAIL"]),    # the second loop unfinished
 ])
 def test_seq_011_one_connection(conversation, expected):
@@ -646,8 +642,7 @@ def test_seq_011_unfinished_only_counts_in_a_complete_trace(complete, expected):
 
 @pytest.mark.parametrize("steps, expected", [
     ([*on(1, calib(0, 0)), *on(2, calib(1, 1))], []),                   # continued on connection 2
-    pytest.param([*on(1, calib(0, 0)), *on(2, calib(2, 0)), *on(3, calib(1, 1))], [],
-                 marks=pytest.mark.xfail(strict=True, reason=SEQ_011_AFTER_2)),
+    ([*on(1, calib(0, 0)), *on(2, calib(2, 0)), *on(3, calib(1, 1))], []),
     ([*on(1, calib(0, 0)), *on(2, calib(1, 0)), *on(3, calib(1, 1))], []),
     ([*on(1, calib(0, 1)), *on(2, calib(1, 1))], ["FAIL"]),             # finished on connection 1
     ([*on(1, calib(0, 0)), *on(2, calib(1, 0))], ["FAIL"]),             # unfinished across both
