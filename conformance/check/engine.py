@@ -157,6 +157,7 @@ class Checker:
         if rec.event == "open":
             self._conn(rec.conn)
             return
+        self.ctx.vision.note_close(rec.conn)
         state = self.conns.pop(rec.conn, None)
         if state is not None:
             for ex in state.pending:

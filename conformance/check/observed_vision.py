@@ -86,9 +86,10 @@ class ObservedVision:
         self.viz = Cycle(viz_run())
         self.viz_do_list = False          # 206 answerable (protocol.md §4 decision)
         self.calib = calibration_loop()
-        # SEQ-010: was the last request a start that succeeded?
-        self.last_request_cmd: int | None = None
+        # SEQ-010: did the last start succeed, and which connections sent a request since (each
+        # one's last command)? Per connection: the 601 is "the first request on that connection".
         self.last_start_ok = False
+        self.since_start: dict[int, int | None] = {}
         self.calib_ref: FrameRecord | None = None   # the last 701 request
 
     # --- lookups -------------------------------------------------------------------------------
@@ -118,8 +119,8 @@ class ObservedVision:
     # --- updates -------------------------------------------------------------------------------
     def note_request(self, request: m.Request | None, cmd: int | None, ref: FrameRecord | None = None) -> None:
         """Request-side bookkeeping (the robot's choices), after the request rules ran."""
-        self.last_request_cmd = cmd
-        self.last_start_ok = False
+        if ref is not None:
+            self.since_start[ref.conn] = cmd
         if request is None:
             return
         if cmd == 701:
@@ -142,6 +143,7 @@ class ObservedVision:
         error = isinstance(response, m.ErrorReply)
         if cmd == 101:
             cycle = self.project(request.project)
+            self._started(not error)
             if error and response.status in VISION_START_REFUSALS:
                 cycle.start_failed = True      # refused before it was accepted: the cycle stays as it was
             elif error:
@@ -153,19 +155,19 @@ class ObservedVision:
                 cycle.restart()
                 cycle.start_failed = False
                 cycle.expected = request.expected
-                self.last_start_ok = True
         elif cmd in cat.VISION_FETCHES:
             self._fetch_reply(self.project(request.project), cmd, response, VisionEvent)
         elif cmd == 201 and error and response.status in VIZ_START_REFUSALS:
+            self._started(False)
             self.viz.start_failed = True       # refused before it was accepted: the run stays as it was
         elif cmd == 201:
+            self._started(not error)
             event = VizEvent.START_FAILED if error else VizEvent.START
             self.viz.machine.force(event)
             self.viz.restart()
             self.viz.start_failed = error
             if event in VIZ_DO_LIST_CLEARED_BY:
                 self.viz_do_list = False
-            self.last_start_ok = not error
         elif cmd == 202 and not error:
             self.viz.machine.force(VizEvent.STOP)
         elif cmd in (203, 204) and not error:
@@ -174,6 +176,15 @@ class ObservedVision:
             self._fetch_reply(self.viz, cmd, response, VizEvent)
         elif cmd == 701:
             self._calibration(request, response)
+
+    def _started(self, ok: bool) -> None:
+        self.last_start_ok = ok
+        if ok:
+            self.since_start.clear()
+
+    def note_close(self, conn: int) -> None:
+        """A connection ended: it sends nothing more (and the map stays as small as the open set)."""
+        self.since_start.pop(conn, None)
 
     def _fetch_reply(self, cycle: Cycle, cmd: int, response: m.Response, events: type) -> None:
         spec = cat.COMMANDS[cmd]

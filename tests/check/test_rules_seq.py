@@ -585,11 +585,9 @@ def test_seq_010_one_connection(conversation, expected):
     ([*on(1, VIZ_START), *on(2, NOTIFY)], []),
     ([*on(1, START), *on(2, fetch("102"), NOTIFY)], ["NON_STRICT"]),  # second on connection 2
     ([*on(1, VIZ_START), *on(2, SET_INDEX), *on(2, NOTIFY)], ["NON_STRICT"]),
-    pytest.param([*on(1, START), *on(2, STATUS), *on(1, NOTIFY)], [],  # the request in between was elsewhere
-                 marks=pytest.mark.xfail(strict=True, reason=(
-                     "checker disagrees with rules.md: SEQ-010 says the 601 is 'the first request on that "
-                     "connection' after the start; on connection 1 it is (101 then 601), the 901 came on "
-                     "connection 2, but the checker counts the last request of any connection"))),
+    ([*on(1, START), *on(2, STATUS), *on(1, NOTIFY)], []),          # the request in between was elsewhere
+    # "the first request on that connection": the 601's own connection has sent nothing since the start.
+    ([*on(1, START, fetch("102")), *on(2, NOTIFY)], []),
     ([*on(2, STATUS), *on(1, START), *on(2, NOTIFY)], []),          # conn 2's request came before the 101
     ([*on(2, STATUS), *on(1, START), *on(2, STATUS, NOTIFY)], ["NON_STRICT"]),  # ... and one after it
     ([*on(1, START, NOTIFY), *on(2, fetch("102"))], []),

@@ -62,9 +62,13 @@ def on_request(ctx: RuleContext, ex: Exchange) -> None:
                        show_frame(rec.data), exchange=ex)
     elif cmd == 601:
         ctx.judged("SEQ-010")
+        expected = f"601 as the first request on connection {ex.conn} after the cycle's successful 101 or 201"
         if not vision.last_start_ok:
-            ctx.report("SEQ-010", rec, "601 as the first request after the cycle's successful 101 or 201",
-                       f"{show_frame(rec.data)} after {vision.last_request_cmd}", exchange=ex)
+            ctx.report("SEQ-010", rec, expected, f"{show_frame(rec.data)} with no successful start before it",
+                       exchange=ex)
+        elif ex.conn in vision.since_start:
+            ctx.report("SEQ-010", rec, expected,
+                       f"{show_frame(rec.data)} after {vision.since_start[ex.conn]} on that connection", exchange=ex)
     elif cmd == 701:
         ctx.judged("SEQ-011")
         status = request.calib_status
