@@ -151,6 +151,8 @@ class Checker:
         ctx.vision.note_response(ex.request, ex.response)
         if ex.request is not None:
             rules_index.after_response(ctx, ex)
+            rules_values.after_response(ctx, ex)
+            ctx.vision.end_fetch(ex.request)
             ctx.program.note_exchange(ex.request, ex.response, ex.status)
 
     def _connection(self, rec: ConnectionRecord) -> None:

@@ -42,6 +42,7 @@ class VmCheck:
     position: int
     before: int                  # waypoints delivered by earlier replies of the fetch
     ref: Any                     # the reply's context.Exchange (not imported: context imports this module)
+    model_position: int | None = None   # the reference model's position, where a scene is known (VAL-005)
 
 
 @dataclass
@@ -207,9 +208,12 @@ class ObservedVision:
         if cycle is self.viz and event in VIZ_DO_LIST_SET_BY:
             self.viz_do_list = True
 
-    def end_fetch(self, cycle: Cycle) -> None:
-        """After the last reply of a fetch was judged: the next fetch counts afresh."""
-        if not cycle.fetch_open:
+    def end_fetch(self, request: m.Request) -> None:
+        """After a reply was judged: where it ended its fetch, the next fetch counts afresh."""
+        if m.command_of(request) not in cat.FETCH_COMMANDS:
+            return
+        cycle = self.cycle_of(request)
+        if cycle is not None and not cycle.fetch_open:
             cycle.fetch_delivered = 0
             cycle.vm_checks = []
 

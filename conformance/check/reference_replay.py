@@ -39,12 +39,16 @@ class ReferenceReplay:
             return
         ex.expected_status = codec.frame_annotation(self.model.handle_frame(ex.req.data), "response")[1]
 
-    def difference(self, expected: m.Response, observed: m.Response, request: m.Request) -> tuple[str, str] | None:
-        """The first value where the observed response differs from the model's, or None."""
+    def difference(self, expected: m.Response, observed: m.Response, request: m.Request,
+                   skip: frozenset[str] = frozenset()) -> tuple[str, str] | None:
+        """The first value where the observed response differs from the model's, or None; the
+        fields named in ``skip`` are compared elsewhere."""
         if type(expected) is not type(observed):
             return type(expected).__name__, type(observed).__name__
         joints = m.waypoints_are_joints(request)
         for name, want, got in _values(expected, observed):
+            if name in skip:
+                continue
             problem = self._compare(name, want, got, joints)
             if problem is not None:
                 return problem

@@ -330,17 +330,13 @@ def test_val_005_calibration_of_a_full_scene(reply, expected):
 # one, position 1; the reply repeats 2) is its NON_STRICT, which VAL-005 must not turn into a FAIL.
 ABSOLUTE_READING = [START_3, ("105,3,1", "105,1103,0,1,2,10.0,20.0,30.0,40.0,50.0,60.0,0,1"),
                     ("105,3,1", "105,1103,1,1,2,15.0,25.0,35.0,45.0,55.0,180.0,3,1")]
-IDX_004_TOO = ("checker disagrees with rules.md precedence 5: the Vision Move position IDX-004 judges is "
-               "reported a second time as a VAL-005 FAIL (vision_move_pos differs from the model's)")
 @pytest.mark.parametrize("conversation, other_rule", [
     ([START, ("102,1", "102,1002")], "STS-004"),                       # the model has a point: a status
     ([START, ("102,1", "102,1100,1,0,0")], "IDX-001"),                 # n = 0 where the model has 1
     ([START, ("102,1", reply_102()[:-2])], "FRM-006"),                 # a field missing
     ([START, ("110,1", reply_110("1.5,2.5,9", n="2"))], "IDX-010"),    # N = 2, three elements follow
-    pytest.param([START_3, ("105,3,1", f"105,1103,1,2,3,{JOINTS}")], "IDX-004",    # a position past the path
-                 marks=pytest.mark.xfail(strict=True, reason=IDX_004_TOO)),
-    pytest.param(ABSOLUTE_READING, "IDX-004",                          # the absolute reading: NON_STRICT
-                 marks=pytest.mark.xfail(strict=True, reason=IDX_004_TOO)),
+    ([START_3, ("105,3,1", f"105,1103,1,2,3,{JOINTS}")], "IDX-004"),  # a position past the path
+    (ABSOLUTE_READING, "IDX-004"),                                     # the absolute reading: NON_STRICT
     (fetch_111(PLAN_3.rsplit(",", 1)[0]), "IDX-008"),                  # 20 plan values
     (fetch_111(PLAN_3.replace("3,", "3.5,", 1)), "IDX-008"),           # a label that is no integer
     (do_list_106(second="1000"), "IDX-007"),                           # a DO entry out of range

@@ -223,7 +223,6 @@ def after_response(ctx: RuleContext, ex: Exchange) -> None:
                        exchange=ref)
             continue
         ctx.report("IDX-004", ref.resp, expected, observed, index=ref.resp_index, exchange=ref)
-    ctx.vision.end_fetch(cycle)
 
 
 # ------------------------------------------------------------------------- program events

@@ -138,10 +138,49 @@ def on_response(ctx: RuleContext, ex: Exchange) -> None:
         if ex.claimed:
             return        # precedence 5: VAL-005 only for what no other rule covers
         ctx.judged("VAL-005")
-        difference = ctx.replay.difference(ex.expected, ex.response, ex.request)
+        check = _pending_vision_move(ctx, ex)
+        skip = frozenset()
+        if check is not None:
+            # IDX-004 judges this position when the fetch completes; VAL-005 compares it then, where
+            # IDX-004 did not report it (after_response).
+            check.model_position = ex.expected.vision_move_pos
+            skip = _VISION_MOVE_FIELD
+        difference = ctx.replay.difference(ex.expected, ex.response, ex.request, skip)
         if difference is not None:
-            ctx.report("VAL-005", ex.resp, f"{difference[0]} (reference model)", f"{difference[1]} in "
-                       f"{show_frame(ex.resp.data)[:120]}", exchange=ex)
+            _report_difference(ctx, ex, *difference)
+
+
+_VISION_MOVE_FIELD = frozenset({"vision_move_pos"})
+
+
+def _pending_vision_move(ctx: RuleContext, ex: Exchange):
+    """The IDX-004 check waiting on this reply's Vision Move position, if there is one."""
+    if not isinstance(ex.expected, m.PathBatch) or not isinstance(ex.response, m.PathBatch):
+        return None
+    cycle = ctx.vision.cycle_of(ex.request)
+    checks = cycle.vm_checks if cycle is not None else ()
+    return checks[-1] if checks and checks[-1].ref is ex else None
+
+
+def _report_difference(ctx: RuleContext, ex: Exchange, expected: str, observed: str) -> None:
+    ctx.report("VAL-005", ex.resp, f"{expected} (reference model)", f"{observed} in {show_frame(ex.resp.data)[:120]}",
+               index=ex.resp_index, exchange=ex)
+
+
+def after_response(ctx: RuleContext, ex: Exchange) -> None:
+    """When a fetch completed and IDX-004 judged its Vision Move positions: VAL-005 for a position
+    IDX-004 did not report that differs from the reference model's (one observation, one finding)."""
+    if ctx.replay is None or not isinstance(ex.response, m.PathBatch):
+        return
+    cycle = ctx.vision.cycle_of(ex.request)
+    if cycle is None or cycle.fetch_open:
+        return
+    for check in cycle.vm_checks:
+        ref = check.ref
+        if check.model_position is None or check.model_position == check.position or "IDX-004" in ref.claimed:
+            continue
+        if "VAL-005" not in ref.claimed:
+            _report_difference(ctx, ref, f"vision_move_pos={check.model_position}", f"{check.position}")
 
 
 # ------------------------------------------------------------------------- program events
