@@ -113,6 +113,8 @@ class Checker:
     def _frame(self, rec: FrameRecord, fields: list[str], cmd: int | None, clean: bool) -> None:
         ctx = self.ctx
         plain = rules_framing.judge_frame(ctx, rec, fields, cmd, clean)
+        if not clean and rules_framing.is_empty_frame(rec, fields):
+            return
         state = self.conns.get(rec.conn) or self._conn(rec.conn)
         if rec.partial:
             # A frame cut off by a close is FRM-001 alone (precedence 6): its content is not read.

@@ -151,15 +151,10 @@ def test_frm_001_not_exactly_one_terminator_in_a_frame(data):
     assert sides(found, "FRM-001") == ["robot"]
 
 
-EMPTY_FRAME_XFAIL = pytest.mark.xfail(strict=True, reason=(
-    "checker disagrees with rules.md: an extra \\r (recorded as an empty frame) breaks FRM-001's "
-    "'exactly one \\r', but the checker reads the empty frame as a request with an empty command "
-    "field (FRM-002, robot)"))
-
-
 @pytest.mark.parametrize("extra, expected", [
     # An extra "\r" after a frame ("102,1\r\r"): a recorder splits it off as an empty frame.
-    pytest.param("\r", ["FAIL"], marks=EMPTY_FRAME_XFAIL),
+    ("\r", ["FAIL"]),
+    ("\n\r", ["FAIL"]),          # "\r\n\r": the "\n" ignored, then an empty frame
     ("\n102,1\r", ["FAIL"]),    # "\r\n": the "\n" begins the next frame
     ("\n", ["FAIL"]),           # ... or is all that follows (cut off by the close)
 ])
@@ -180,15 +175,16 @@ def test_frm_001_a_second_ordinary_request_is_no_extra_terminator():
     assert of(found, "FRM-001") == []
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "checker disagrees with protocol.md §1 ('A \\n right after a \\r is ignored, and so is an empty "
-    "frame'): the checker takes the empty frame of an extra \\r for a request, so the vision system "
-    "that ignores it, as the reference server does, gets FRM-003 FAIL (unanswered at the close) and "
-    "the robot FRM-009 FAIL; expected FRM-001 FAIL for the robot alone"))
 def test_frm_001_an_extra_terminator_is_the_robots_alone():
     # "102,1\r\r": the vision system answers the 102 and ignores the empty frame (protocol.md §1).
     found = wire(opened(), rq(START_R), rs(STARTED_R), rq(FETCH_R), rq("\r"), rs(FETCHED_R), closed())
     assert [(f.rule, f.verdict, f.side) for f in found if f.verdict != "PASS"] == [("FRM-001", "FAIL", "robot")]
+
+
+def test_frm_001_an_empty_response_frame_is_the_vision_systems_and_pairs_with_nothing():
+    # "102,1100,...\r\r" from the vision side: the extra \r is its FRM-001, not an unsolicited reply.
+    found = wire(opened(), rq(START_R), rs(STARTED_R), rq(FETCH_R), rs(FETCHED_R), rs("\r"), closed())
+    assert [(f.rule, f.verdict, f.side) for f in found if f.verdict != "PASS"] == [("FRM-001", "FAIL", "vision")]
 
 
 # ---------------------------------------------------------------------------------------- FRM-002

@@ -46,6 +46,13 @@ def read_frame(rec: FrameRecord) -> tuple[list[str], int | None, bool]:
     return fields, first_int(fields), False
 
 
+def is_empty_frame(rec: FrameRecord, fields: list[str]) -> bool:
+    """An extra ``\\r`` (perhaps after a ``\\n``): a terminated frame with nothing in it but
+    control characters. It is no message: protocol.md §1 has a reader ignore it, so it is neither
+    a request to answer nor a response to pair (FRM-001 reports it)."""
+    return not rec.partial and fields == [""]
+
+
 def judge_frame(ctx: RuleContext, rec: FrameRecord, fields: list[str], cmd: int | None, clean: bool) -> bool:
     """FRM-001, FRM-008 and FRM-002's field syntax of a frame :func:`read_frame` read; returns whether
     every field is a plain decimal number (a response's fields are then read without stripping)."""
@@ -53,6 +60,10 @@ def judge_frame(ctx: RuleContext, rec: FrameRecord, fields: list[str], cmd: int 
     if clean:
         return True
     data: bytes = rec.data
+    if is_empty_frame(rec, fields):
+        ctx.report("FRM-001", rec, "exactly one \\r ending each message",
+                   f"{show_frame(data)} (an empty frame: one \\r too many; a reader ignores it)")
+        return True
     body = data[:-1] if data.endswith(b"\r") and not rec.partial else data
     if rec.partial or not data.endswith(b"\r"):
         # Precedence 6: bytes that arrived without \r are FRM-001 (nothing at all is FRM-003).
