@@ -197,7 +197,14 @@ _POINT_ITEM = (Vector("pose", P6), Field("label"),
 _PATH_BATCH = (Field("all_sent"), Count("n", of="waypoints"), Field("vision_move_pos"),
                Items("waypoints", "n", _POINT_ITEM, m.Waypoint))
 
+# After plan data the custom-data count may be absent (a waypoint that ends after its plan data:
+# N = 0, protocol.md §4 111 decision); without plan data (210 formats 1/2) N is required.
 _PLAN_TAIL = (Count("n_custom", of="custom", optional_at_end=True), Rest("custom", "num", count="n_custom"))
+_CUSTOM_TAIL = (Count("n_custom", of="custom"), Rest("custom", "num", count="n_custom"))
+
+
+def _no_plan_read(v: dict, ctx: LayoutContext) -> bool:
+    return v.get("plan") is None
 
 
 # ------------------------------------------------------------------------------ commands
@@ -321,9 +328,9 @@ COMMANDS: dict[int, Command] = {c.code: c for c in [
             response_layout=(Field("all_sent"), Field("is_vision_move"), Vector("pose", P6), Field("move_type"),
                              Field("tool_id"), Field("speed", "num"),
                              When(_is_vision_move,
-                                  (When(_viz_plan_has_plan, (Vector("plan", PLAN_DATA_LEN, "num"),),
-                                        {"plan": None}),)
-                                  + _PLAN_TAIL,
+                                  (When(_viz_plan_has_plan, (Vector("plan", PLAN_DATA_LEN, "num"),) + _PLAN_TAIL,
+                                        {"plan": None}),
+                                   When(_no_plan_read, _CUSTOM_TAIL)),
                                   {"plan": None, "custom": ()})),
             success=(2100,), fetch="viz_plan", per_reply="single", no_result=(2022,), feature="210"),
     Command(code=200, name="trigger Mech-Viz and fetch path (one-shot)", system="viz", success=(2100,),

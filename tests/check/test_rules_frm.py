@@ -638,10 +638,8 @@ def test_frm_006_plan_data_of_20_values_goes_to_idx_008(conversation):
     (2, f"210,2100,1,1,{WAYPOINT},0", []),
     # Formats 1/2 carry no plan data: their Vision Move waypoint needs its N (IDX-010's "N = 0" is
     # for "a 111/210 Vision Move waypoint that ends after its plan data", formats 3/4).
-    pytest.param(1, f"210,2100,1,1,{WAYPOINT}", ["FAIL"], marks=pytest.mark.xfail(strict=True, reason=(
-        "checker disagrees with rules.md / protocol.md §4: a 210 format 1/2 Vision Move waypoint without "
-        "its N (one field fewer than `...,speed,N,e1..eN`) passes FRM-006; only one that ends after its "
-        "plan data (formats 3/4, and 111) has N = 0"))),
+    (1, f"210,2100,1,1,{WAYPOINT}", ["FAIL"]),
+    (2, f"210,2100,1,1,{WAYPOINT}", ["FAIL"]),
     (3, f"210,2100,1,0,{WAYPOINT}", []),
     (3, f"210,2100,1,0,{WAYPOINT},0", ["FAIL"]),
     (4, f"210,2100,1,1,{WAYPOINT},{PLAN},1,7.0", []),
