@@ -57,9 +57,11 @@ class UnknownCommand(FrameError):
 
 
 # --------------------------------------------------------------------------- fields
-def _text_of(data: bytes | str) -> str:
+def _text_of(data: bytes | str, tolerant: bool = False) -> str:
     if isinstance(data, str):
         return data
+    if tolerant:
+        return data.decode("latin-1")     # a byte that is no ASCII stays a character no number reads
     try:
         return data.decode("ascii")
     except UnicodeDecodeError:
@@ -69,10 +71,10 @@ def _text_of(data: bytes | str) -> str:
 def split_fields(data: bytes | str, tolerant: bool = False) -> list[str]:
     """Split one frame into fields. The terminator, if present, is removed.
 
-    ``tolerant`` drops other control characters (how later rules read a frame that broke
-    FRM-001); otherwise they make the frame malformed.
+    ``tolerant`` drops other control characters and reads any byte (how later rules read a frame
+    that broke FRM-001); otherwise they make the frame malformed.
     """
-    text = _text_of(data)
+    text = _text_of(data, tolerant)
     if text.endswith("\r"):
         text = text[:-1]
     if CONTROL_CHARACTERS.search(text):
@@ -271,11 +273,7 @@ def _first_field(fields: list[str]) -> int:
 # -------------------------------------------------------------------------- requests
 def parse_request(data: bytes | str, profile: Profile | str | None = None, tolerant: bool = False) -> m.Request:
     """One request frame (with or without its ``\\r``) → a typed request."""
-    return parse_request_fields(split_fields(data, tolerant), profile)
-
-
-def parse_request_fields(fields: list[str], profile: Profile | str | None = None) -> m.Request:
-    """:func:`parse_request` on a frame already split (the checker splits every frame once)."""
+    fields = split_fields(data, tolerant)
     prof = get_profile(profile)
     cmd = _first_field(fields)
     spec = cat.COMMANDS.get(cmd)
@@ -302,12 +300,7 @@ def parse_response(data: bytes | str, profile: Profile | str | None = None, requ
                    tolerant: bool = False) -> m.Response:
     """One response frame → a typed response. ``request`` (the one it answers) resolves
     layouts that depend on it (210's format); without it the shape decides."""
-    return parse_response_fields(split_fields(data, tolerant), profile, request)
-
-
-def parse_response_fields(fields: list[str], profile: Profile | str | None = None,
-                          request: m.Request | None = None) -> m.Response:
-    """:func:`parse_response` on a frame already split (the checker splits every frame once)."""
+    fields = split_fields(data, tolerant)
     prof = get_profile(profile)
     cmd = _first_field(fields)
     spec = cat.COMMANDS.get(cmd)

@@ -41,8 +41,7 @@ def read_frame(rec: FrameRecord) -> tuple[list[str], int | None, bool]:
         cmd = int(first) if first.isdigit() else first_int(fields)   # plain, so ASCII: isdigit is 0-9
         if cmd is not None:
             return fields, cmd, True
-    body = data[:-1] if data.endswith(b"\r") and not rec.partial else data
-    fields = codec.CONTROL_BYTES.sub(b"", body).decode("latin-1").split(",")   # later rules read it tolerantly
+    fields = codec.split_fields(data, tolerant=True)   # later rules read it tolerantly, as the codec does
     return fields, first_int(fields), False
 
 
@@ -136,7 +135,7 @@ def on_request(ctx: RuleContext, ex: Exchange, pending: deque[Exchange]) -> None
     if ex.request is not None:
         return
     try:
-        ex.request = codec.parse_request_fields(ex.fields, ctx.profile)
+        ex.request = codec.parse_request(rec.data, ctx.profile, tolerant=True)
     except codec.UnknownCommand:
         ctx.report("FRM-007", rec, f"a command profile {ctx.profile.name} defines", show_frame(rec.data), exchange=ex)
     except codec.FrameError as exc:
@@ -184,7 +183,7 @@ def parse_response(ctx: RuleContext, ex: Exchange) -> None:
     rec = ex.resp
     spec = cat.COMMANDS.get(ex.resp_cmd)
     try:
-        ex.response = codec.parse_response_fields(ex.resp_fields, ctx.profile, ex.request)
+        ex.response = codec.parse_response(rec.data, ctx.profile, ex.request, tolerant=True)
     except codec.FrameError as exc:
         text = str(exc)
         if ex.claimed & {"IDX-007", "IDX-008", "IDX-010"}:
