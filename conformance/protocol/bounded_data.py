@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import json
 from dataclasses import dataclass
-from typing import Any, Sequence
+from typing import Any, Iterable, Sequence
 
 import yaml
 
@@ -182,7 +182,7 @@ def _construct_plain(loader: Any, root: yaml.Node) -> Any:
     remaining = MAX_NODES - 1      # the root; each container counts its items, keys aside as check_depth does
     scalars = _PLAIN_SCALARS
 
-    def scalar(node: yaml.ScalarNode) -> Any:
+    def scalar(node: yaml.Node) -> Any:   # a ScalarNode (the caller tests its class, a narrowing mypy cannot see)
         make = scalars.get(node.tag)
         if make is None:
             raise _NotPlain(node.tag)
@@ -243,6 +243,7 @@ def check_depth(doc: Any, limit: int = MAX_DEPTH, max_nodes: int = MAX_NODES) ->
         seen += 1
         if seen > max_nodes:
             raise DataLimitError(f"more than {max_nodes} values once YAML aliases are expanded")
+        children: Iterable[Any]
         if isinstance(value, dict):
             children = value.values()
         elif isinstance(value, list):

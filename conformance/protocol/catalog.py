@@ -362,7 +362,3 @@ def command(cmd: int) -> Command:
 
 def success_code(cmd: int, profile: Profile | str | None = None) -> int | None:
     return COMMANDS[cmd].success_code(get_profile(profile))
-
-
-def request_class_command(cls: type) -> Command:
-    return COMMANDS[cls.CMD]

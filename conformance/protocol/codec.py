@@ -226,7 +226,7 @@ def _parse_layout(layout: tuple, tokens: list[str], ctx: LayoutContext, echo: in
     what = f"{echo} {side}"
     cur = _Cursor(tokens, 0, 1 if side == "request" else 2, echo, what)
     values: dict = {}
-    attrs = {}
+    attrs: dict = {}
     _parse_elements(layout, cur, values, attrs, ctx)
     if cur.remaining:
         raise MalformedFrame(f"{what}: {cur.remaining} field(s) too many", echo, cur.offset + cur.pos)
@@ -281,10 +281,12 @@ def parse_request_fields(fields: list[str], profile: Profile | str | None = None
     spec = cat.COMMANDS.get(cmd)
     if spec is None or not prof.defines(cmd):
         raise UnknownCommand(f"command {cmd} is not defined in profile {prof.name}", cmd, 0)
-    if not spec.modelled:
+    layout, cls = spec.request_layout, spec.request
+    if layout is None:   # not spec.modelled
         return m.OtherRequest(cmd, tuple(f.strip() for f in fields[1:]))
-    attrs = _parse_layout(spec.request_layout, fields[1:], LayoutContext(prof), cmd, "request")
-    return spec.request(**attrs)
+    assert cls is not None   # a modelled command has both (tests/protocol/test_catalog.py)
+    attrs = _parse_layout(layout, fields[1:], LayoutContext(prof), cmd, "request")
+    return cls(**attrs)
 
 
 def format_request(request: m.Request, profile: Profile | str | None = None) -> bytes:
@@ -293,7 +295,9 @@ def format_request(request: m.Request, profile: Profile | str | None = None) -> 
     if isinstance(request, m.OtherRequest):
         return (",".join([str(cmd), *request.fields]) + "\r").encode("ascii")
     out = [format_int(cmd)]
-    _format_elements(cat.COMMANDS[cmd].request_layout, _shallow(request), LayoutContext(prof), out)
+    layout = cat.COMMANDS[cmd].request_layout
+    assert layout is not None   # a typed request other than OtherRequest: a modelled command
+    _format_elements(layout, _shallow(request), LayoutContext(prof), out)
     return (",".join(out) + "\r").encode("ascii")
 
 
@@ -313,9 +317,11 @@ def parse_response_fields(fields: list[str], profile: Profile | str | None = Non
     spec = cat.COMMANDS.get(cmd)
     if spec is None:
         return m.OtherResponse(cmd, tuple(f.strip() for f in fields[1:]))
+    layout, cls = spec.response_layout, spec.response
     if not spec.status_field:
-        attrs = _parse_layout(spec.response_layout, fields[1:], LayoutContext(prof, request), cmd, "response")
-        return spec.response(**attrs)
+        assert layout is not None and cls is not None   # 601, modelled
+        attrs = _parse_layout(layout, fields[1:], LayoutContext(prof, request), cmd, "response")
+        return cls(**attrs)
     if len(fields) < 2:
         raise MalformedFrame(f"{cmd} response has no status field", cmd, 1)
     try:
@@ -326,13 +332,14 @@ def parse_response_fields(fields: list[str], profile: Profile | str | None = Non
         return m.ErrorReply(cmd, status, tuple(f.strip() for f in fields[2:]))
     if not spec.modelled:
         return m.OtherResponse(cmd, tuple(f.strip() for f in fields[1:]))
-    attrs = _parse_layout(spec.response_layout, fields[2:], LayoutContext(prof, request, status), cmd, "response")
-    takes_cmd, takes_status = _echoed_fields(spec.response)
+    assert layout is not None and cls is not None   # modelled: both set (tests/protocol/test_catalog.py)
+    attrs = _parse_layout(layout, fields[2:], LayoutContext(prof, request, status), cmd, "response")
+    takes_cmd, takes_status = _echoed_fields(cls)
     if takes_cmd:
         attrs["cmd"] = cmd
     if takes_status:
         attrs["status"] = status
-    return spec.response(**attrs)
+    return cls(**attrs)
 
 
 _ECHOED: dict[type, tuple[bool, bool]] = {}
@@ -364,7 +371,9 @@ def format_response(response: m.Response, profile: Profile | str | None = None,
             status = attrs.pop("status", None) or spec.success_code(prof)
             out.append(format_int(status))
         attrs.pop("cmd", None)
-        _format_elements(spec.response_layout, attrs, LayoutContext(prof, request, status), out)
+        layout = spec.response_layout
+        assert layout is not None   # a typed response other than ErrorReply / OtherResponse: modelled
+        _format_elements(layout, attrs, LayoutContext(prof, request, status), out)
     return (",".join(out) + "\r").encode("ascii")
 
 

@@ -50,8 +50,9 @@ def format_float(value: float) -> str:
     return f"{whole}.{frac}"
 
 
-def format_int(value: int) -> str:
-    """Write an integer field (command, id, count, flag, status): bare decimal digits."""
+def format_int(value: object) -> str:
+    """Write an integer field (command, id, count, flag, status): bare decimal digits. Takes any
+    value and refuses (NumberFormatError) one that is not an integer or an integral float."""
     if isinstance(value, bool) or not isinstance(value, int):
         if isinstance(value, float) and value.is_integer():
             value = int(value)

@@ -10,7 +10,7 @@ import functools
 import math
 import warnings
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Sequence
+from typing import TYPE_CHECKING, Literal, Sequence
 
 import numpy as np
 
@@ -27,11 +27,15 @@ def _rotation_class() -> "type[Rotation]":
 # ----------------------------------------------------------------------------- conventions
 
 
+# The axis sequences of CONVENTIONS, as scipy's Rotation spells them.
+EulerSeq = Literal["xyz", "ZYX", "ZYZ"]
+
+
 @dataclass(frozen=True)
 class EulerConvention:
     """One Euler convention as scipy spells it (lower case = extrinsic/static, upper = intrinsic)."""
     name: str
-    seq: str
+    seq: EulerSeq
     lock_middle: tuple[float, ...]   # middle-angle values (deg) where the first and third axes align
     description: str
 

@@ -146,13 +146,14 @@ def describe(err: jsonschema.ValidationError, positions: Positions | None = None
     at = positions.value if positions else None
     custom = _custom(err)
     if v == "required":
-        missing = [k for k in err.validator_value if isinstance(inst, dict) and k not in inst]
+        names = err.validator_value if isinstance(err.validator_value, list) else []   # a list in a valid schema
+        missing = [k for k in names if isinstance(inst, dict) and k not in inst]
         parent = positions.key(path) if positions and path else (positions.value(path) if positions else None)
         return [Problem(path + (k,), _strip_name(custom, k) if custom else "is required", parent)
                 for k in missing]
     if v == "additionalProperties" and isinstance(inst, dict):
-        allowed = list(err.schema.get("properties", {}))
-        extra = [k for k in inst if k not in allowed and not _matches_pattern(k, err.schema)]
+        allowed = list(_schema(err).get("properties", {}))
+        extra = [k for k in inst if k not in allowed and not _matches_pattern(k, _schema(err))]
         out = []
         for n, key in enumerate(extra):
             # A "did you mean" for the keys a reader sees (the first lines): difflib for 200,000
@@ -164,7 +165,7 @@ def describe(err: jsonschema.ValidationError, positions: Positions | None = None
         return out
     if "propertyNames" in err.relative_schema_path:
         # Errors of propertyNames are about a key, reported at its object: name the key itself.
-        expected = err.schema.get("description", "another key")
+        expected = _schema(err).get("description", "another key")
         return [Problem(path + (str(inst),), custom or f"{inst!r} is not a valid key here: expected {expected}",
                         positions.key(path + (str(inst),)) if positions else None)]
     if custom and v == "not" and err.validator_value == {}:     # `not: {}`: the key must be absent
@@ -174,8 +175,14 @@ def describe(err: jsonschema.ValidationError, positions: Positions | None = None
     return [Problem(path, custom or _message(err, path), at(path) if at else None)]
 
 
+def _schema(err: jsonschema.ValidationError) -> dict:
+    """The schema object the failed keyword is in (jsonschema's type allows a boolean schema, which
+    has no keywords to fail, and its unset sentinel)."""
+    return err.schema if isinstance(err.schema, dict) else {}
+
+
 def _custom(err: jsonschema.ValidationError) -> str | None:
-    schema = err.schema if isinstance(err.schema, dict) else {}
+    schema = _schema(err)
     if err.validator == "pattern" and isinstance(schema.get("patternErrorMessage"), str):
         return schema["patternErrorMessage"]
     text = schema.get("errorMessage")
@@ -201,14 +208,14 @@ def _message(err: jsonschema.ValidationError, path: FieldPath) -> str:
             return f"must be an integer, got {show(inst)} (write it without the decimal point)"
         return f"must be {_article(err.validator_value)}, got {type_name(inst)}"
     if v == "enum":
-        choices = err.validator_value
+        choices = err.validator_value if isinstance(err.validator_value, list) else []   # a list in a valid schema
         shown = ", ".join(show(x) for x in choices if not isinstance(x, float)) or ", ".join(map(show, choices))
         return f"must be one of {shown}, got {show(inst)}{did_you_mean(inst, choices)}"
     if v == "const":
         return f"must be {show(err.validator_value)}, got {show(inst)}"
     if v in ("minItems", "maxItems") and isinstance(inst, list):
-        lo = err.schema.get("minItems")
-        hi = err.schema.get("maxItems")
+        lo = _schema(err).get("minItems")
+        hi = _schema(err).get("maxItems")
         want = f"exactly {lo}" if lo == hi else (f"at least {lo}" if v == "minItems" else f"at most {hi}")
         what = "joint values" if field.endswith("jps_deg") or field.endswith("joints") else "values"
         return f"needs {want} {what}, got {len(inst)}"
@@ -268,7 +275,7 @@ def _article(t: Any) -> str:
     names = {"integer": "an integer", "number": "a number", "string": "a string", "boolean": "true or false",
              "array": "a list", "object": "a mapping", "null": "null"}
     if isinstance(t, list):
-        return " or ".join(names.get(x, x) for x in t)
+        return " or ".join(names.get(x, str(x)) for x in t)
     return names.get(t, str(t))
 
 
