@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 from functools import lru_cache
 from importlib import resources
 from types import MappingProxyType
-from typing import Any, Literal, Mapping, Sequence
+from typing import Any, Iterable, Literal, Mapping, Sequence
 
 import yaml
 
@@ -424,7 +424,7 @@ def _waypoint(raw: dict, path: str) -> PathWaypoint:
         plan = tuple(int(v) if i < 10 else v for i, v in enumerate(plan))
     for name, values in (raw.get("custom") or {}).items():
         _finite(values, f"{path}.custom.{name}")
-    return PathWaypoint(tuple(float(v) for v in joints), tuple(float(v) for v in tcp), raw.get("motion_type", 1),
+    return PathWaypoint(_pose6(joints), _pose6(tcp), raw.get("motion_type", 1),
                         raw.get("tool_id", 0), raw.get("speed", 100), raw.get("label", 0), vm, plan,
                         _ports(raw.get("custom")))
 
@@ -579,8 +579,14 @@ def _build(doc: dict, default_name: str) -> Scene:
 
 
 def _calibration_point(raw: dict, path: str) -> CalibrationPoint:
-    return CalibrationPoint(tuple(map(float, _finite(raw["flange"], f"{path}.flange"))),
-                            tuple(map(float, _finite(raw["joints"], f"{path}.joints"))))
+    return CalibrationPoint(_pose6(_finite(raw["flange"], f"{path}.flange")),
+                            _pose6(_finite(raw["joints"], f"{path}.joints")))
+
+
+def _pose6(values: Iterable[float]) -> Pose6:
+    """Six floats (the schema holds these lists to six numbers before the scene is built)."""
+    a, b, c, d, e, f = map(float, values)
+    return a, b, c, d, e, f
 
 
 def _thaw(obj: Any) -> Any:

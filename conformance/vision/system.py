@@ -205,7 +205,9 @@ class VisionSystem:
         return self._projects[pid]
 
     def _ack(self, cmd: int) -> m.Response:
-        return m.Ack(cmd, cat.success_code(cmd))
+        code = cat.success_code(cmd)
+        assert code is not None   # the commands acked (101, 103, 501, 201-204, 208) each have one
+        return m.Ack(cmd, code)
 
     def _eighth(self, item: VisionObject | PathWaypoint) -> int | float:
         return item.tool_id if self.profile.eighth == "tool_id" else item.speed
@@ -429,9 +431,9 @@ class VisionSystem:
 
     def _viz_fetch(self, req: m.GetVizPath | m.GetVizPlanData) -> m.Response:
         cmd = m.command_of(req)
-        if cmd == 205 and req.pose_type not in WAYPOINT_POSE_TYPES:
+        if isinstance(req, m.GetVizPath) and req.pose_type not in WAYPOINT_POSE_TYPES:   # 205
             return m.ErrorReply(205, BAD_VIZ_WAYPOINT_POSE_TYPE)
-        if cmd == 210 and req.format not in m.VIZ_PLAN_FORMATS:
+        if isinstance(req, m.GetVizPlanData) and req.format not in m.VIZ_PLAN_FORMATS:   # 210
             return m.ErrorReply(210, BAD_VIZ_WAYPOINT_POSE_TYPE)
         cycle = self._viz.cycle
         if cycle.machine.state not in (VizState.RUNNING, VizState.FETCHING) or cycle.cursor >= len(cycle.items):
@@ -443,7 +445,7 @@ class VisionSystem:
         vm_index = cycle.vm_index()
         start, all_sent, items = self._batch(cycle, cmd)
         self._viz_fire(fetch_event(all_sent, VizEvent))
-        if cmd == 205:
+        if isinstance(req, m.GetVizPath):   # 205
             joints = m.waypoints_are_joints(req)
             return m.PathBatch(205, all_sent, vision_move_position(vm_index, start, self.scene.vm_position),
                                tuple(m.Waypoint(w.pose(joints), w.label, self._eighth(w)) for w in items))
@@ -468,7 +470,9 @@ class VisionSystem:
         fault = self._fault(207, None, self._viz.cycle.runs)
         if fault:
             return fault
-        return m.PropertyValue(self._properties[target])
+        value = self._properties[target]
+        assert not isinstance(value, str)   # a scene that reads a key some line writes as text is refused
+        return m.PropertyValue(value)
 
     def _set_property(self, req: m.SetProperty) -> m.Response:
         lines = self.scene.viz.property_config.writes.get(req.config_id)
