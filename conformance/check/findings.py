@@ -62,7 +62,9 @@ class Finding:
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> "Finding":
-        return cls(**{key: data.get(key) for key in FINDING_KEYS})
+        # A JSON finding's values, each as its field holds it; a key missing is None.
+        values: dict[str, Any] = {key: data.get(key) for key in FINDING_KEYS}
+        return cls(**values)
 
 
 def run_verdict(rule_results: Mapping[str, str] | Iterable[str]) -> str:

@@ -129,6 +129,7 @@ class ObservedVision:
         cmd = m.command_of(request)
         error = isinstance(response, m.ErrorReply)
         if cmd == 101:
+            assert isinstance(request, m.StartVision)   # the codec builds 101's own class
             cycle = self.project(request.project)
             if error:
                 cycle.machine.force(VisionEvent.START_FAILED)
@@ -141,7 +142,7 @@ class ObservedVision:
                 cycle.expected = request.expected
                 self.last_start_ok = True
         elif cmd in cat.VISION_FETCHES:
-            self._fetch_reply(self.project(request.project), cmd, response, VisionEvent, PATH_FAMILIES)
+            self._fetch_reply(self.project(m.project_of(request)), cmd, response, VisionEvent, PATH_FAMILIES)
         elif cmd == 201:
             event = VizEvent.START_FAILED if error else VizEvent.START
             self.viz.machine.force(event)
@@ -158,9 +159,10 @@ class ObservedVision:
         elif cmd in cat.VIZ_FETCHES:
             self._fetch_reply(self.viz, cmd, response, VizEvent, _VIZ_PATH_FAMILIES)
         elif cmd == 701:
+            assert isinstance(request, m.AutoCalibrate)   # the codec builds 701's own class
             self._calibration(request, response)
 
-    def _fetch_reply(self, cycle: Cycle, cmd: int, response: m.Response, events: type,
+    def _fetch_reply(self, cycle: Cycle, cmd: int, response: m.Response, events: type[VisionEvent] | type[VizEvent],
                      path_families: frozenset[str]) -> None:
         spec = cat.COMMANDS[cmd]
         if isinstance(response, m.ErrorReply):

@@ -99,7 +99,7 @@ _BoundedLoader.add_constructor("tag:yaml.org,2002:float", _BoundedLoader.constru
 # '<stream end>'") and is the one users have always seen.
 _FastBoundedLoader: Any = None
 if hasattr(yaml, "CSafeLoader"):
-    class _FastBoundedLoader(yaml.CSafeLoader):  # type: ignore[no-redef]
+    class _FastBoundedLoader(yaml.CSafeLoader):  # type: ignore[no-redef]  # the Any above, None without libyaml
         construct_yaml_int = _BoundedLoader.construct_yaml_int
         construct_yaml_float = _BoundedLoader.construct_yaml_float
         construct_mapping = _BoundedLoader.construct_mapping

@@ -7,7 +7,7 @@ the checker consume them. Field names here are the names used by the command lay
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import ClassVar, Union
+from typing import ClassVar, Union, overload
 
 Pose = tuple[float, ...]
 Num = Union[int, float]
@@ -170,6 +170,21 @@ Request = Union[
     ReadProperty, SetProperty, GetVizPlanData, GetNotify, AutoCalibrate, GetSystemStatus, OtherRequest,
 ]
 
+# The requests addressed to one Mech-Vision project: each one's first field is its project ID.
+ProjectRequest = Union[StartVision, GetVisionResult, SwitchRecipe, GetVisionPath, GetVisionDoList, GetCustomData,
+                       GetVisionPlanPath, SetBoxSize]
+PROJECT_REQUESTS = (StartVision, GetVisionResult, SwitchRecipe, GetVisionPath, GetVisionDoList, GetCustomData,
+                    GetVisionPlanPath, SetBoxSize)
+
+
+def project_of(request: Request | None) -> int:
+    """The project ID of a Mech-Vision project request (101-111, 501). For a reader that chose the
+    request by its command code: the codec builds each code's own class, so another is a bug."""
+    if not isinstance(request, PROJECT_REQUESTS):
+        raise TypeError(f"not a Mech-Vision project request: {request!r}")
+    return request.project
+
+
 
 # -------------------------------------------------------------------------- responses
 @dataclass(frozen=True)
@@ -308,10 +323,18 @@ def command_of(message: Request | Response) -> int:
     asked first: one lookup instead of two for most messages (the checker asks several times per frame)."""
     cmd = getattr(type(message), "CMD", None)
     if cmd is None:
-        cmd = message.cmd  # type: ignore[union-attr]
+        cmd = message.cmd  # type: ignore[union-attr]  # a class without CMD has cmd (the docstring)
     return int(cmd)
 
 
+# The replies that carry fetched points / waypoints.
+FetchResult = Union[VisionPoints, PathBatch, CustomPoint, PlanWaypoint]
+
+
+@overload
+def items_in(response: FetchResult) -> int: ...
+@overload
+def items_in(response: Response) -> int | None: ...
 def items_in(response: Response) -> int | None:
     """How many points / waypoints a fetch reply carries (one for the one-per-reply 110 / 111 /
     210); None for a reply that is not a fetch result."""

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from enum import Enum
-from typing import Generic, Mapping, TypeVar
+from typing import Generic, Mapping, TypeVar, overload
 
 
 class TransitionError(Exception):
@@ -227,6 +227,10 @@ def calibration_loop() -> StateMachine[CalibState, CalibEvent]:
     return StateMachine("701 calibration", CALIB_TRANSITIONS, CalibState.IDLE)
 
 
-def fetch_event(all_sent: int, event_type: type[E]) -> E:
+@overload
+def fetch_event(all_sent: int, event_type: type[VisionEvent]) -> VisionEvent: ...
+@overload
+def fetch_event(all_sent: int, event_type: type[VizEvent]) -> VizEvent: ...
+def fetch_event(all_sent: int, event_type: type[VisionEvent] | type[VizEvent]) -> VisionEvent | VizEvent:
     """The event a successful fetch reply fires, from its all-sent flag."""
-    return event_type.LAST_BATCH if all_sent == 1 else event_type.BATCH  # type: ignore[attr-defined]
+    return event_type.LAST_BATCH if all_sent == 1 else event_type.BATCH

@@ -163,6 +163,7 @@ def on_response(ctx: RuleContext, ex: Exchange) -> bool:
         return ex.resp_cmd is not None   # FRM-004 not judged: the echo of a garbage request is 0
     ctx.judged(*_ECHO_RULES)
     if ex.resp_cmd is not None and ex.resp_cmd != ex.cmd:
+        assert ex.resp is not None   # the response rules run once it arrived (Exchange.answer)
         ctx.report("FRM-004", ex.resp, f"a response echoing {ex.cmd}", show_frame(ex.resp.data), exchange=ex)
         return False
     return ex.resp_cmd is not None
@@ -171,7 +172,8 @@ def on_response(ctx: RuleContext, ex: Exchange) -> bool:
 def parse_response(ctx: RuleContext, ex: Exchange) -> None:
     """The response as a typed event; FRM-006 for a success response of the wrong shape."""
     rec = ex.resp
-    spec = cat.COMMANDS.get(ex.resp_cmd)
+    assert rec is not None   # the response rules run once it arrived (Exchange.answer)
+    spec = cat.COMMANDS.get(ex.resp_cmd) if ex.resp_cmd is not None else None
     try:
         ex.response = codec.parse_response_fields(ex.resp_fields, ctx.profile, ex.request)
     except codec.FrameError as exc:

@@ -24,6 +24,7 @@ PLAN = cat.PLAN_DATA_LEN
 # ------------------------------------------------------------------------------- requests
 def on_request(ctx: RuleContext, ex: Exchange) -> None:
     request, rec = ex.request, ex.req
+    assert request is not None   # the engine runs the request rules on a parsed request
     if isinstance(request, (m.SetBranch, m.SetIndex)):
         ctx.judged("IDX-005")
         value = request.exit if isinstance(request, m.SetBranch) else request.index
@@ -75,6 +76,7 @@ def on_response_shape(ctx: RuleContext, ex: Exchange) -> None:
     if spec is None or len(fields) < 2 or ex.status not in spec.success:
         return
     rec = ex.resp
+    assert rec is not None   # the response rules run once it arrived (Exchange.answer)
     if ex.resp_cmd in (106, 206):
         ctx.judged("IDX-007")
         entries = fields[2:]
@@ -107,6 +109,7 @@ def _bad_do_entries(entries: list[str]) -> list[str]:
 
 def _vision_move_tail(ctx: RuleContext, ex: Exchange, tail: list[str], has_plan: bool) -> None:
     rec = ex.resp
+    assert rec is not None   # the response rules run once it arrived (Exchange.answer)
     if not has_plan:
         ctx.judged("IDX-010")
         if tail and not (is_int_text(tail[0]) and parse_int(tail[0]) == len(tail) - 1):
@@ -141,10 +144,12 @@ def on_response(ctx: RuleContext, ex: Exchange) -> None:
     cmd, response, request = ex.cmd, ex.response, ex.request
     if cmd not in cat.FETCH_COMMANDS:
         return
+    assert request is not None   # the engine runs this on an exchange whose request was parsed
     cycle = ctx.vision.cycle_of(request)
     if cycle is None:
         return
     rec = ex.resp
+    assert rec is not None   # the response rules run once it arrived (Exchange.answer)
     _promise(ctx, ex, cycle)
     if isinstance(response, (m.VisionPoints, m.PathBatch)):
         n = m.items_in(response)
@@ -179,6 +184,7 @@ def _promise(ctx: RuleContext, ex: Exchange, cycle: Cycle) -> None:
                          (VisionState.FETCHING, VisionState.DELIVERED))
     if not promised:
         return
+    assert ex.cmd is not None and ex.resp is not None   # a fetch (on_response's test), answered
     spec = cat.COMMANDS[ex.cmd]
     response = ex.response
     if isinstance(response, m.ErrorReply):
@@ -201,6 +207,7 @@ def after_response(ctx: RuleContext, ex: Exchange) -> None:
     """When a path fetch completed: judge its Vision Move positions (IDX-004)."""
     if ex.cmd not in cat.FETCH_COMMANDS:
         return
+    assert ex.request is not None   # the engine runs this on an exchange whose request was parsed
     cycle = ctx.vision.cycle_of(ex.request)
     if cycle is None or cycle.fetch_open:
         return
@@ -211,6 +218,7 @@ def after_response(ctx: RuleContext, ex: Exchange) -> None:
         if check.position <= limit:
             continue
         ref = check.ref
+        assert ref.resp is not None   # the exchange of a judged reply
         expected = f"Vision Move position 0 or within 1..{limit} (the waypoints it counts over)"
         observed = f"{check.position}: {show_frame(ref.resp.data)}"
         if check.before > 0 and check.position == first and check.position <= total:

@@ -6,6 +6,7 @@ use after a failed start is STS-005 / STS-006, not here (precedence 2). Emits th
 from __future__ import annotations
 
 from ...protocol import catalog as cat
+from ...protocol import messages as m
 from ...protocol.framing import show_frame
 from ..context import Exchange, RuleContext
 from ..observed_vision import Cycle, VisionState, VizState
@@ -15,22 +16,25 @@ def on_request(ctx: RuleContext, ex: Exchange) -> None:
     cmd, request, rec = ex.cmd, ex.request, ex.req
     vision = ctx.vision
     if cmd in cat.VISION_FETCHES:
-        _vision_fetch(ctx, ex, vision.project(request.project))
+        _vision_fetch(ctx, ex, vision.project(m.project_of(request)))
     elif cmd == 106:
-        cycle = vision.project(request.project)
+        project = m.project_of(request)
+        cycle = vision.project(project)
         if not cycle.start_failed:
             ctx.judged("SEQ-009")
             if not cycle.path_done:
-                ctx.report("SEQ-009", rec, f"106 after a completed 105 or 111 fetch for project {request.project} "
+                ctx.report("SEQ-009", rec, f"106 after a completed 105 or 111 fetch for project {project} "
                            "since its last 101", show_frame(rec.data), exchange=ex)
     elif cmd in (103, 501):
-        cycle = vision.project(request.project)
+        project = m.project_of(request)
+        cycle = vision.project(project)
         ctx.judged("SEQ-002")
         if cycle.machine.state in (VisionState.STARTED, VisionState.FETCHING) and not cycle.fetch_over:
-            ctx.report("SEQ-002", rec, f"{cmd} before project {request.project}'s 101, not during its cycle's fetch",
+            ctx.report("SEQ-002", rec, f"{cmd} before project {project}'s 101, not during its cycle's fetch",
                        f"{show_frame(rec.data)} between a 101 and the end of its fetch", exchange=ex)
     elif cmd == 101:
-        _abandon(ctx, ex, vision.project(request.project), f"project {request.project}")
+        project = m.project_of(request)
+        _abandon(ctx, ex, vision.project(project), f"project {project}")
     elif cmd in (201, 202):
         _abandon(ctx, ex, vision.viz, "Mech-Viz")
     elif cmd in (207, 208):
@@ -66,6 +70,7 @@ def on_request(ctx: RuleContext, ex: Exchange) -> None:
             ctx.report("SEQ-010", rec, "601 as the first request after the cycle's successful 101 or 201",
                        f"{show_frame(rec.data)} after {vision.last_request_cmd}", exchange=ex)
     elif cmd == 701:
+        assert isinstance(request, m.AutoCalibrate)   # the codec builds 701's own class
         ctx.judged("SEQ-011")
         status = request.calib_status
         if status not in (0, 1, 2):
@@ -78,7 +83,7 @@ def on_request(ctx: RuleContext, ex: Exchange) -> None:
 def _vision_fetch(ctx: RuleContext, ex: Exchange, cycle: Cycle) -> None:
     if cycle.start_failed:
         return                                   # STS-005
-    rec, cmd, project = ex.req, ex.cmd, ex.request.project
+    rec, cmd, project = ex.req, ex.cmd, m.project_of(ex.request)
     ctx.judged("SEQ-001")
     if cycle.machine.state is VisionState.IDLE:
         ctx.report("SEQ-001", rec, f"a 101 for project {project} first", show_frame(rec.data), exchange=ex)

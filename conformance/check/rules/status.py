@@ -23,10 +23,11 @@ _COMM_ONLY = (range(3001, 3097),)
 def on_request(ctx: RuleContext, ex: Exchange) -> None:
     cmd, request = ex.cmd, ex.request
     if cmd in _USE_AFTER_FAILED_START:
-        cycle = ctx.vision.project(request.project)
+        project = m.project_of(request)
+        cycle = ctx.vision.project(project)
         ctx.judged("STS-005")
         if cycle.start_failed:
-            ctx.report("STS-005", ex.req, f"no {cmd} for project {request.project} until a 101 for it succeeds",
+            ctx.report("STS-005", ex.req, f"no {cmd} for project {project} until a 101 for it succeeds",
                        f"{show_frame(ex.req.data)} after a failed 101", exchange=ex)
     elif cmd in _VIZ_AFTER_FAILED_START:
         ctx.judged("STS-006")
@@ -54,8 +55,9 @@ def on_response(ctx: RuleContext, ex: Exchange) -> None:
     status = ex.status
     if status is None:
         return                     # 601 carries none; otherwise FRM-002 / FRM-006 said why
-    spec = cat.COMMANDS.get(ex.resp_cmd)
+    spec = cat.COMMANDS.get(ex.resp_cmd) if ex.resp_cmd is not None else None
     rec = ex.resp
+    assert rec is not None         # the response rules run once it arrived (Exchange.answer)
     if st.in_success_range(status):
         expected = spec.success_code(ctx.profile) if spec is not None else None
         if expected is not None:

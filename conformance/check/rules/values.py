@@ -27,7 +27,7 @@ _POSED_REQUESTS = (m.StartVision, m.StartViz, m.AutoCalibrate)
 
 
 # ------------------------------------------------------------------------------ helpers
-def _request_parts(r: m.Request) -> list[tuple[str, tuple[float, ...]]]:
+def _request_parts(r: m.Request | None) -> list[tuple[str, tuple[float, ...]]]:
     if isinstance(r, m.StartVision):
         if r.pose_type == 1:
             joints = r.pose[:6]
@@ -61,7 +61,7 @@ def _response_parts(request: m.Request, response: m.Response) -> list[tuple[str,
     return []
 
 
-def _range_problem(parts: list[tuple[str, Sequence[float]]]) -> str | None:
+def _range_problem(parts: Sequence[tuple[str, Sequence[float]]]) -> str | None:
     """VAL-001, as rules.md says it: every pose value is finite; joint values within +-360 degrees;
     Euler angles within +-360 degrees. The first problem found, or None."""
     for kind, values in parts:
@@ -127,21 +127,24 @@ def _fmt(values: Sequence[float]) -> str:
 
 # ------------------------------------------------------------------------------ responses
 def on_response(ctx: RuleContext, ex: Exchange) -> None:
-    parts = _response_parts(ex.request, ex.response)
+    request, response, rec = ex.request, ex.response, ex.resp
+    # The engine runs this on a parsed request and a parsed response that arrived.
+    assert request is not None and response is not None and rec is not None
+    parts = _response_parts(request, response)
     if parts:
         ctx.judged("VAL-001")
         problem = _range_problem(parts)
         if problem is not None:
-            ctx.report("VAL-001", ex.resp, "finite pose values, joints and Euler angles within ±360°",
-                       f"{problem}: {show_frame(ex.resp.data)[:120]}", exchange=ex)
+            ctx.report("VAL-001", rec, "finite pose values, joints and Euler angles within ±360°",
+                       f"{problem}: {show_frame(rec.data)[:120]}", exchange=ex)
     if ctx.replay is not None and ex.expected is not None:
         if ex.claimed:
             return        # precedence 5: VAL-005 only for what no other rule covers
         ctx.judged("VAL-005")
-        difference = ctx.replay.difference(ex.expected, ex.response, ex.request)
+        difference = ctx.replay.difference(ex.expected, response, request)
         if difference is not None:
-            ctx.report("VAL-005", ex.resp, f"{difference[0]} (reference model)", f"{difference[1]} in "
-                       f"{show_frame(ex.resp.data)[:120]}", exchange=ex)
+            ctx.report("VAL-005", rec, f"{difference[0]} (reference model)", f"{difference[1]} in "
+                       f"{show_frame(rec.data)[:120]}", exchange=ex)
 
 
 # ------------------------------------------------------------------------- program events
