@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import difflib
 from pathlib import Path
+from typing import Literal
 
 from .vision.scene import BUILTIN_SCENES, Scene, SceneError, builtin_scene, parse_scene
 
@@ -36,5 +37,5 @@ def load_scene(source: str | Path) -> Scene:
         raise SceneError("", f"not UTF-8 text (byte {exc.start})", text_source) from None
     except OSError as exc:
         raise SceneError("", f"cannot read scene file: {exc.strerror or exc}", text_source) from None
-    fmt = "json" if path.suffix.lower() == ".json" else "yaml"
+    fmt: Literal["yaml", "json"] = "json" if path.suffix.lower() == ".json" else "yaml"
     return parse_scene(text, text_source, fmt=fmt, default_name=path.stem)

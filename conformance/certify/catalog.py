@@ -125,8 +125,11 @@ def _statuses(raw: Any) -> tuple[int | None, ...] | None:
     return tuple(None if (s is None or s == "none") else int(s) for s in items)
 
 
+_STEP_KINDS: tuple[Literal["send", "fetch", "raw"], ...] = ("send", "fetch", "raw")
+
+
 def _vision_step(raw: dict, values: dict[str, Any], where: str) -> VisionStep:
-    kinds = [k for k in ("send", "fetch", "raw") if k in raw]
+    kinds = [k for k in _STEP_KINDS if k in raw]
     if len(kinds) != 1:
         raise CatalogueError(f"{where}: a step needs exactly one of send / fetch / raw")
     kind = kinds[0]
@@ -171,6 +174,7 @@ def _expand_entries(side: Side, profile: cat.Profile) -> list[Case]:
             case_id = fill_placeholders(entry["id"], variant)
             where = f"{CASE_FILES[side]}: {case_id}"
             profiles = _profiles(entry.get("profiles"))
+            steps: tuple[VisionStep, ...] | tuple[RobotStep, ...]
             if side == "vision":
                 steps = tuple(_vision_step(s, values, where) for s in entry["steps"])
             else:

@@ -127,7 +127,8 @@ def _unread_reply(case: Case, step: Step, res: StepResult) -> str:
     the whole reply to the step's last request and injected nothing, naming the controller reading
     the library most likely tripped over (arcs-api.md §3.6)."""
     last = step.actions[-1] if step.actions else None
-    if res.status != 3099 or last is None or last.fault is not None or not (last.reply or b"").endswith(b"\r"):
+    if res.status != 3099 or last is None or last.fault is not None or last.reply is None \
+            or not last.reply.endswith(b"\r"):
         return ""
     cause = (step.event or {}).get("error")
     text = (f" ({cause})" if cause else "") + f", though the reply {last.reply.decode('latin-1')!r} arrived whole"
