@@ -231,6 +231,7 @@ class JobSpec:
     def path_pose_type(self) -> int | None:
         """Waypoint pose form of a path kind: 1 joints, 2 tool pose (viz_plan: from plan_format)."""
         if self.kind == "viz_plan":
+            assert self.viz is not None   # the schema requires viz for kind viz_plan
             return 1 if self.viz.plan_format in (1, 3) else 2
         section = self.vision if self.kind in VISION_KINDS else self.viz
         return section.path_pose_type if section else None
@@ -333,7 +334,7 @@ def canonical_json(doc: dict) -> str:
 
     def canonical(value: Any) -> Any:
         nonlocal only_json
-        kind = type(value)
+        kind: type | None = type(value)
         if kind is str or kind is bool or value is None:
             return value
         if kind not in _CANONICAL_KINDS:    # a subclass (of str, dict, float, ...): json writes it

@@ -125,6 +125,7 @@ def tokenize(text: str) -> list[Token]:
             continue
         if c.isdigit() or (c == "." and i + 1 < n and text[i + 1].isdigit()):
             m = _NUMBER_RE.match(text, i)
+            assert m is not None   # it matches at a digit, and at "." before one
             tokens.append(Token("number", m.group(), line, start, m.end()))
             i = m.end()
             continue

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 from typing import Callable
 
 from arcsmm.conformance.trace.synthetic import SyntheticTrace
+from arcsmm.conformance.vision.system import VisionSystem
 
 Z6 = "0,0,0,0,0,0"
 START1 = f"101,1,0,0,{Z6}"
@@ -45,6 +46,12 @@ def build_case(golden: "GoldenCase", path: str | os.PathLike[str]) -> None:
         golden.build(trace)
     if golden.truncate and trace.cut_at is not None:
         os.truncate(path, trace.cut_at + CUT_INTO_NEXT_RECORD)
+
+
+def _model(t: SyntheticTrace) -> VisionSystem:
+    """The trace's vision system: build_case makes every golden trace with a scene (the default)."""
+    assert t.model is not None
+    return t.model
 
 
 def case(name: str, rule: str | None, note: str, **options):
@@ -429,7 +436,7 @@ def _idx008(t: SyntheticTrace) -> None:
     t.ask(START3)
     for _ in range(5):
         t.request("111,3,2")
-        answer = t.model.handle_frame(b"111,3,2\r").decode().rstrip("\r")
+        answer = _model(t).handle_frame(b"111,3,2\r").decode().rstrip("\r")
         fields = answer.split(",")
         if fields[3] == "1":
             # Drop two plan values. (Dropping one is ambiguous on the wire: 20 plan values + N=2 +
@@ -497,7 +504,7 @@ def _val005(t: SyntheticTrace) -> None:
     t.ask(START1)
     for batch in range(3):
         t.request("102,1")
-        fields = t.model.handle_frame(b"102,1\r").decode().rstrip("\r").split(",")
+        fields = _model(t).handle_frame(b"102,1\r").decode().rstrip("\r").split(",")
         if batch == 0:
             fields[11] = "99"
         t.response(",".join(fields))
@@ -531,7 +538,7 @@ def _trc004(t: SyntheticTrace) -> None:
     t.ask(START1)
     t.request("102,1")
     t.rewind_next(5_000_000)
-    t.response(t.model.handle_frame(b"102,1\r"))
+    t.response(_model(t).handle_frame(b"102,1\r"))
     t.fetch_all("102,1")
 
 
@@ -539,4 +546,4 @@ def _trc004(t: SyntheticTrace) -> None:
 def _trc005(t: SyntheticTrace) -> None:
     t.request(START1)
     t.annotate_next(101, 1100)
-    t.response(t.model.handle_frame((START1 + "\r").encode()))
+    t.response(_model(t).handle_frame((START1 + "\r").encode()))
