@@ -48,9 +48,10 @@ def dependency_error(exc: ImportError) -> str | None:
     if module not in DEPENDENCY_DISTRIBUTIONS:
         # Failed inside a dependency's own import (its C extension, or one of *its* dependencies):
         # the outermost traceback frame that runs in a dependency's module names the dependency.
-        module = _outermost_dependency(exc)
-        if module is None:
+        outermost = _outermost_dependency(exc)
+        if outermost is None:
             return None
+        module = outermost
     elif isinstance(exc, ModuleNotFoundError) and exc.name == module:
         return (f"missing dependency: {_package(module)} is not installed "
                 f"(pip install {DEPENDENCY_DISTRIBUTIONS[module]})")

@@ -237,7 +237,7 @@ class TraceMetadata:
         _check(self.source in SOURCES, "source", self.source, f"allowed: {', '.join(SOURCES)}")
         _check(self.clock in CLOCKS, "clock", self.clock, f"allowed: {', '.join(CLOCKS)}")
         match = _ENDPOINT_RE.fullmatch(self.vision_endpoint)
-        _check(bool(match) and 1 <= int(match["port"]) <= 65535, "vision_endpoint",
+        _check(match is not None and 1 <= int(match["port"]) <= 65535, "vision_endpoint",
                self.vision_endpoint, "expected host:port (IPv6 as [addr]:port)")
         for key, value in self.extra.items():
             if key in METADATA_KEYS or not isinstance(key, str) or not isinstance(value, str):
