@@ -142,10 +142,12 @@ class ObservedVision:
             return
         cmd = m.command_of(request)
         error = isinstance(response, m.ErrorReply)
+        error_status = response.status if isinstance(response, m.ErrorReply) else None
         if cmd == 101:
+            assert isinstance(request, m.StartVision)   # the codec builds 101's own class
             cycle = self.project(request.project)
             self._started(not error)
-            if error and response.status in VISION_START_REFUSALS:
+            if error_status in VISION_START_REFUSALS:
                 cycle.start_failed = True      # refused before it was accepted: the cycle stays as it was
             elif error:
                 cycle.machine.force(VisionEvent.START_FAILED)
@@ -157,8 +159,8 @@ class ObservedVision:
                 cycle.start_failed = False
                 cycle.expected = request.expected
         elif cmd in cat.VISION_FETCHES:
-            self._fetch_reply(self.project(request.project), cmd, response, VisionEvent)
-        elif cmd == 201 and error and response.status in VIZ_START_REFUSALS:
+            self._fetch_reply(self.project(m.project_of(request)), cmd, response, VisionEvent)
+        elif cmd == 201 and error_status in VIZ_START_REFUSALS:
             self._started(False)
             self.viz.start_failed = True       # refused before it was accepted: the run stays as it was
         elif cmd == 201:
@@ -176,6 +178,7 @@ class ObservedVision:
         elif cmd in cat.VIZ_FETCHES:
             self._fetch_reply(self.viz, cmd, response, VizEvent)
         elif cmd == 701:
+            assert isinstance(request, m.AutoCalibrate)   # the codec builds 701's own class
             self._calibration(request, response)
 
     def _started(self, ok: bool) -> None:
@@ -187,7 +190,8 @@ class ObservedVision:
         """A connection ended: it sends nothing more (and the map stays as small as the open set)."""
         self.since_start.pop(conn, None)
 
-    def _fetch_reply(self, cycle: Cycle, cmd: int, response: m.Response, events: type) -> None:
+    def _fetch_reply(self, cycle: Cycle, cmd: int, response: m.Response,
+                     events: type[VisionEvent] | type[VizEvent]) -> None:
         spec = cat.COMMANDS[cmd]
         if isinstance(response, m.ErrorReply):
             cycle.machine.force(events.NO_RESULT if response.status in spec.no_result else events.FETCH_ERROR)

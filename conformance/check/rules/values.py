@@ -11,6 +11,7 @@ from typing import Sequence
 from ...protocol import messages as m
 from ...trace.records import ProgramEventRecord
 from ..context import Exchange, RuleContext
+from ..observed_vision import VmCheck
 from ..observed_program import START_CALLS, _switches_on, motion_difference, motion_matches
 from ...protocol.library_calls import Call
 from ...protocol.poses import rotation_angle_deg
@@ -27,7 +28,7 @@ _POSED_REQUESTS = (m.StartVision, m.StartViz, m.AutoCalibrate)
 
 
 # ------------------------------------------------------------------------------ helpers
-def _request_parts(r: m.Request) -> list[tuple[str, tuple[float, ...]]]:
+def _request_parts(r: m.Request | None) -> list[tuple[str, tuple[float, ...]]]:
     if isinstance(r, m.StartVision):
         if r.pose_type == 1:
             joints = r.pose[:6]
@@ -61,7 +62,7 @@ def _response_parts(request: m.Request, response: m.Response) -> list[tuple[str,
     return []
 
 
-def _range_problem(parts: list[tuple[str, Sequence[float]]]) -> str | None:
+def _range_problem(parts: Sequence[tuple[str, Sequence[float]]]) -> str | None:
     """VAL-001, as rules.md says it: every pose value is finite; joint values within +-360 degrees;
     Euler angles within +-360 degrees. The first problem found, or None."""
     for kind, values in parts:
@@ -127,25 +128,28 @@ def _fmt(values: Sequence[float]) -> str:
 
 # ------------------------------------------------------------------------------ responses
 def on_response(ctx: RuleContext, ex: Exchange) -> None:
-    parts = _response_parts(ex.request, ex.response)
+    request, response, rec = ex.request, ex.response, ex.resp
+    # The engine runs this on a parsed request and a parsed response that arrived.
+    assert request is not None and response is not None and rec is not None
+    parts = _response_parts(request, response)
     if parts:
         ctx.judged("VAL-001")
         problem = _range_problem(parts)
         if problem is not None:
-            ctx.report("VAL-001", ex.resp, "finite pose values, joints and Euler angles within ±360°",
-                       f"{problem}: {show_frame(ex.resp.data)[:120]}", exchange=ex)
+            ctx.report("VAL-001", rec, "finite pose values, joints and Euler angles within ±360°",
+                       f"{problem}: {show_frame(rec.data)[:120]}", exchange=ex)
     if ctx.replay is not None and ex.expected is not None:
         if ex.claimed:
             return        # precedence 5: VAL-005 only for what no other rule covers
         ctx.judged("VAL-005")
         check = _pending_vision_move(ctx, ex)
-        skip = frozenset()
-        if check is not None:
+        skip: frozenset[str] = frozenset()
+        if check is not None and isinstance(ex.expected, m.PathBatch):
             # IDX-004 judges this position when the fetch completes; VAL-005 compares it then, where
             # IDX-004 did not report it (after_response).
             check.model_position = ex.expected.vision_move_pos
             skip = _VISION_MOVE_FIELD
-        difference = ctx.replay.difference(ex.expected, ex.response, ex.request, skip)
+        difference = ctx.replay.difference(ex.expected, response, request, skip)
         if difference is not None:
             _report_difference(ctx, ex, *difference)
 
@@ -153,9 +157,9 @@ def on_response(ctx: RuleContext, ex: Exchange) -> None:
 _VISION_MOVE_FIELD = frozenset({"vision_move_pos"})
 
 
-def _pending_vision_move(ctx: RuleContext, ex: Exchange):
+def _pending_vision_move(ctx: RuleContext, ex: Exchange) -> VmCheck | None:
     """The IDX-004 check waiting on this reply's Vision Move position, if there is one."""
-    if not isinstance(ex.expected, m.PathBatch) or not isinstance(ex.response, m.PathBatch):
+    if not isinstance(ex.expected, m.PathBatch) or not isinstance(ex.response, m.PathBatch) or ex.request is None:
         return None
     cycle = ctx.vision.cycle_of(ex.request)
     checks = cycle.vm_checks if cycle is not None else ()
@@ -163,6 +167,7 @@ def _pending_vision_move(ctx: RuleContext, ex: Exchange):
 
 
 def _report_difference(ctx: RuleContext, ex: Exchange, expected: str, observed: str) -> None:
+    assert ex.resp is not None          # a difference is found in a response that arrived
     ctx.report("VAL-005", ex.resp, f"{expected} (reference model)", f"{observed} in {show_frame(ex.resp.data)[:120]}",
                index=ex.resp_index, exchange=ex)
 
@@ -170,7 +175,7 @@ def _report_difference(ctx: RuleContext, ex: Exchange, expected: str, observed: 
 def after_response(ctx: RuleContext, ex: Exchange) -> None:
     """When a fetch completed and IDX-004 judged its Vision Move positions: VAL-005 for a position
     IDX-004 did not report that differs from the reference model's (one observation, one finding)."""
-    if ctx.replay is None or not isinstance(ex.response, m.PathBatch):
+    if ctx.replay is None or not isinstance(ex.response, m.PathBatch) or ex.request is None:
         return
     cycle = ctx.vision.cycle_of(ex.request)
     if cycle is None or cycle.fetch_open:
