@@ -17,24 +17,20 @@ START_CALLS = frozenset({"mm_start_vision", "mm_start_viz"})   # the calls that 
 MAX_STORE = cat.BATCH_FETCH_CAP * cat.MAX_PER_REPLY_LIMIT     # the most one fetch can deliver
 
 
-class StoredPoint(NamedTuple):
-    """One point of the library's store. A named tuple, not a dataclass: every point of every fetch
-    reply becomes one, and a tuple is made several times faster."""
+class ReadPoint(NamedTuple):
+    """The point a store reader returned (VAL-004, STS-008)."""
     pose: tuple[float, ...]
-    label: int | None
-    joints: bool                         # joint values (deg) rather than a TCP pose (mm, deg)
+    joints: bool                         # joint values (deg, a joint reader) rather than a TCP pose (mm, deg)
 
 
-def _points(request: m.Request, response: m.Response) -> list[StoredPoint]:
-    joints = m.waypoints_are_joints(request)
+def _poses(response: m.Response) -> list[tuple[float, ...]]:
+    """The poses a fetch reply adds to the library's store, in order (IDX-006 compares them)."""
     if isinstance(response, m.VisionPoints):
-        return [StoredPoint(p.pose, p.label, False) for p in response.points]
+        return [p.pose for p in response.points]
     if isinstance(response, m.PathBatch):
-        return [StoredPoint(w.pose, w.label, joints) for w in response.waypoints]
-    if isinstance(response, m.CustomPoint):
-        return [StoredPoint(response.pose, response.label, False)]
-    if isinstance(response, m.PlanWaypoint):
-        return [StoredPoint(response.pose, None, joints)]
+        return [w.pose for w in response.waypoints]
+    if isinstance(response, (m.CustomPoint, m.PlanWaypoint)):
+        return [response.pose]
     return []
 
 
@@ -43,19 +39,19 @@ class ObservedProgram:
     # since the last call event
     sent_since_call: int = 0
     last_status: int | None = None          # last reply status (601 excluded)
-    fetch_points: list[StoredPoint] = field(default_factory=list)
+    fetch_points: list[tuple[float, ...]] = field(default_factory=list)
     fetch_last_all_sent: int | None = None
     fetch_error: bool = False
     # program state
     status: int | None = None               # g_mm_status after the last call event
-    store: list[StoredPoint] = field(default_factory=list)
+    store: list[tuple[float, ...]] = field(default_factory=list)
     fetched: bool = False                    # a fetch call has been seen
     store_failed: bool = False               # the last fetch failed (STS-008)
     last_joints: tuple[float, ...] | None = None      # getJointPositions (rad)
     last_tool_pose: tuple[float, ...] | None = None   # getToolPose (m, rad)
     pending_start: tuple[int, tuple[float, ...]] | None = None   # VAL-003: predefined joints sent
-    point: StoredPoint | None = None         # the last point a store reader returned (VAL-004)
-    stale_point: StoredPoint | None = None   # a point from before a failed fetch (STS-008)
+    point: ReadPoint | None = None         # the last point a store reader returned (VAL-004)
+    stale_point: ReadPoint | None = None   # a point from before a failed fetch (STS-008)
     motion: tuple[str, list[Any], Any] | None = None   # the last motion since that point (name, args, record)
 
     def stored_position(self, index: Any) -> int | None:
@@ -87,7 +83,7 @@ class ObservedProgram:
                 self.fetch_last_all_sent = getattr(response, "all_sent", 1)
                 room = MAX_STORE - len(self.fetch_points)
                 if room > 0:
-                    self.fetch_points.extend(_points(request, response)[:room])
+                    self.fetch_points.extend(_poses(response)[:room])
         if isinstance(request, m.StartVision) and request.pose_type == 3 or \
                 isinstance(request, m.StartViz) and request.pose_type == 2:
             self.pending_start = (cmd, tuple(request.pose))
@@ -127,7 +123,7 @@ class ObservedProgram:
             pose = _six(call.result[0]) if call.result else None
             if pose is not None:
                 joints = call.name in JOINT_READERS
-                self.point = StoredPoint(pose, None, joints)
+                self.point = ReadPoint(pose, joints)
                 self.motion = None
         if call.name in START_CALLS:
             self.pending_start = None
@@ -160,7 +156,7 @@ POSITION_TOLERANCE_MM = 0.001        # VAL-004
 ANGLE_TOLERANCE_DEG = 0.0001
 
 
-def motion_difference(point: StoredPoint, name: str, args: list[Any]) -> str:
+def motion_difference(point: ReadPoint, name: str, args: list[Any]) -> str:
     """How a motion's target (m / rad) differs from ``point``, in the point's units (mm / deg):
     ``x off by 5.000 mm, rz off by 0.500 deg`` (only the values beyond the tolerances)."""
     import math
@@ -182,7 +178,7 @@ def motion_difference(point: StoredPoint, name: str, args: list[Any]) -> str:
                                                                                    "the orientation differs")
 
 
-def motion_matches(point: StoredPoint, name: str, args: list[Any]) -> bool | None:
+def motion_matches(point: ReadPoint, name: str, args: list[Any]) -> bool | None:
     """Whether a motion (ARCS units, m / rad) goes to ``point`` (mm / deg); None when the two
     cannot be compared without kinematics (a joint move to a TCP pose, or the reverse)."""
     import math

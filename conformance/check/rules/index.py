@@ -258,11 +258,11 @@ def _store_read(ctx: RuleContext, rec: ProgramEventRecord, call: Call) -> None:
         ctx.report("IDX-006", rec, f"an index within 1..{len(store)} (pose_num of the last fetch)",
                    f"{rec.name}({', '.join(map(repr, rec.args))})", side="robot")
         return
-    point = store[index - 1]
+    pose = store[index - 1]
     got = call.result[0] if call.result else None
     if not isinstance(got, list) or len(got) != 6 or any(
-            not isinstance(v, (int, float)) or abs(float(v) - p) > 1e-6 for v, p in zip(got, point.pose)):
-        ctx.report("IDX-006", rec, f"point {index} as delivered: {list(point.pose)}",
+            not isinstance(v, (int, float)) or abs(float(v) - p) > 1e-6 for v, p in zip(got, pose)):
+        ctx.report("IDX-006", rec, f"point {index} as delivered: {list(pose)}",
                    f"{rec.name}({index}) returned {got!r}", side="robot")
 
 
