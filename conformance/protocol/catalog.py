@@ -248,7 +248,7 @@ COMMANDS: dict[int, Command] = {c.code: c for c in [
     Command(code=102, name="get vision result", system="vision",
             request=m.GetVisionResult, request_layout=(Field("project"),),
             response=m.VisionPoints,
-            response_layout=(Field("all_sent"), Count("n", of="points"), Field("reserved", default=0),
+            response_layout=(Field("all_sent"), Count("n", of="points"), Field("reserved"),
                              Items("points", "n", _POINT_ITEM, m.VisionPoint)),
             success=(1100,), fetch="vision_points", per_reply="batch", no_result=(1002, 1020)),
     Command(code=103, name="switch recipe", system="vision",

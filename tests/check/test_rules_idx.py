@@ -269,6 +269,15 @@ def test_idx_007_exactly_64_entries(count, expected):
     assert verdicts([START, path, ("106,1,1", reply)], "IDX-007") == expected
 
 
+@pytest.mark.parametrize("reply", ["106,1106", "206,2102"])
+def test_idx_007_a_do_list_with_no_entries_at_all(reply):
+    # "exactly 64 entries": none is 64 short of them.
+    path = ("105,1,2", f"105,1103,1,1,0,{poses(1)}") if reply.startswith("106") else ("205,1", f"205,2100,1,1,0,{poses(1)}")
+    start = START if reply.startswith("106") else VIZ_START
+    request = "106,1,1" if reply.startswith("106") else "206,1"
+    assert verdicts([start, path, (request, reply)], "IDX-007") == ["FAIL"]
+
+
 @pytest.mark.parametrize("entry, expected", [("999", []), ("1000", ["FAIL"]), ("-2", ["FAIL"])])
 def test_idx_007_the_viz_do_list(entry, expected):
     entries = ["0"] * 64

@@ -103,8 +103,9 @@ def test_an_alias_bomb_is_refused_while_it_is_built(extra):
 
 
 @pytest.mark.parametrize("depth, refused", [(64, False), (65, True)])
-def test_the_depth_bound_is_the_same_as_check_depth(depth, refused):
-    text = "[" * depth + "1" + "]" * depth
+@pytest.mark.parametrize("open_, close", [("[", "]"), ("{a: ", "}")])   # lists, and mappings
+def test_the_depth_bound_is_the_same_as_check_depth(depth, refused, open_, close):
+    text = open_ * depth + "1" + close * depth
     if refused:
         with pytest.raises(DataLimitError, match="nested more than 64"):
             load_yaml(text)

@@ -300,3 +300,12 @@ def test_every_message_class_names_its_command_once():
         has_field = "cmd" in {f.name for f in dataclasses.fields(cls)}
         assert hasattr(cls, "CMD") != has_field, cls
     assert m.command_of(m.GetVizPlanData(3)) == 210 and m.command_of(m.ErrorReply(102, 1003)) == 102
+
+
+def test_a_response_to_a_command_the_catalogue_lacks_keeps_every_field_after_the_code():
+    assert codec.parse_response("999,3001,7") == m.OtherResponse(999, ("3001", "7"))
+
+
+def test_a_start_of_pose_type_0_sends_six_zeros_by_default():
+    # protocol.md §4 / rules.md VAL-002: the pose sent with 101 pose type 0 is six zeros.
+    assert codec.format_request(m.StartVision(1, 0, 0)) == b"101,1,0,0,0.0,0.0,0.0,0.0,0.0,0.0\r"

@@ -140,3 +140,12 @@ def test_checking_a_trace_does_not_import_scipy_until_a_pose_is_converted():
             "rotation_angle_deg((0, 0, 0), (0, 0, 1)); print('scipy' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
     assert out == ["False", "True"]
+
+
+@pytest.mark.parametrize("angles", [(180.0, 180.0, 180.0), (180.0, -180.0, 180.0), (180.0, 180.0, -180.0)])
+def test_a_half_turn_with_w_exactly_zero_has_one_quaternion(angles):
+    # wire_pose_to_vision: qw >= 0, and where qw is exactly 0 (these half turns, after the flip) the
+    # first non-zero of qx, qy, qz is positive, so one rotation gives one quaternion.
+    q = poses.wire_pose_to_vision((0.0, 0.0, 0.0, *angles))[3:]
+    assert q[0] == 0.0
+    assert q[1] == pytest.approx(1.0) and q[1] > 0

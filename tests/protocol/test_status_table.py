@@ -55,3 +55,19 @@ def test_the_robot_local_codes_never_travel():
     local = {code for code, status in STATUS_CODES.items() if not status.on_wire}
     assert local == {3097, 3098, 3099}
     assert all(f"{code} " in SPEC for code in local)
+
+
+def test_every_catalogue_success_code_is_a_success_of_the_table():
+    # 502's 2107 is named only in §7's profile table ("502 (Viz external TCP, 2107)"), not in a §4
+    # row: the catalogue's success codes and the status table must still agree on it.
+    from arcsmm.conformance.protocol import catalog as cat
+    for command in cat.COMMANDS.values():
+        for code in command.success:
+            assert code in STATUS_CODES and STATUS_CODES[code].success, (command.code, code)
+    assert "502 (Viz external TCP, 2107)" in SPEC
+
+
+def test_project_defined_codes_span_6001_to_6199():
+    from arcsmm.conformance.protocol.status import meaning
+    assert meaning(6001) == meaning(6199) == "defined by the Mech-Vision project"
+    assert meaning(6000) == meaning(6200) == "unknown status code"

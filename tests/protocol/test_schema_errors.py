@@ -1,0 +1,55 @@
+"""The messages schema_errors writes for a document's problems, each from its schema keyword, and
+the one-line summary a DocumentError carries (docs/job-spec.md and docs/scenes.md show these lines)."""
+from __future__ import annotations
+
+import pytest
+
+from arcsmm.conformance.protocol.document_schema import document_validator
+from arcsmm.conformance.protocol.schema_errors import DocumentError, Problem, schema_problems
+
+
+def messages(schema: dict, doc: object) -> list[str]:
+    return [p.message for p in schema_problems(document_validator(schema), doc)]
+
+
+@pytest.mark.parametrize("bounds, got, message", [
+    ({"minItems": 6, "maxItems": 6}, [1] * 5, "needs exactly 6 values, got 5"),
+    ({"minItems": 6, "maxItems": 6}, [1] * 7, "needs exactly 6 values, got 7"),
+    ({"minItems": 2}, [1], "needs at least 2 values, got 1"),
+    ({"maxItems": 2}, [1, 2, 3], "needs at most 2 values, got 3"),
+    ({"minItems": 2, "maxItems": 4}, [1], "needs at least 2 values, got 1"),
+    ({"minItems": 2, "maxItems": 4}, [1] * 5, "needs at most 4 values, got 5"),
+])
+def test_a_list_of_the_wrong_length_names_its_bounds(bounds, got, message):
+    schema = {"type": "object", "properties": {"pose": {"type": "array", **bounds}}}
+    assert messages(schema, {"pose": got}) == [message]
+
+
+def test_the_one_line_summary_shows_the_first_five_problems():
+    problems = [Problem(("spec", f"key{i}"), f"problem {i}") for i in range(7)]
+    text = str(DocumentError(problems))
+    assert all(f"problem {i}" in text for i in range(5))
+    assert "problem 5" not in text and "problem 6" not in text
+    assert "2 more" in text
+
+
+INNER = {"type": "object", "required": ["project_id"], "additionalProperties": False,
+         "properties": {"project_id": {"type": "integer"}}}
+
+
+@pytest.mark.parametrize("schema, doc", [
+    (INNER, {"projetc_id": 1}),
+    ({"type": "object", "properties": {"vision": INNER}}, {"vision": {"projetc_id": 1}}),   # nested
+])
+def test_a_misspelt_required_key_is_one_problem_not_two(schema, doc):
+    # `projetc_id: 1` is one mistake: "did you mean 'project_id'" says what "project_id is
+    # required" would say again, so only the unknown key is reported.
+    problems = schema_problems(document_validator(schema), doc)
+    assert len(problems) == 1 and problems[0].suggestion == "project_id", problems
+
+
+def test_a_missing_key_without_a_near_miss_is_reported():
+    schema = {"type": "object", "required": ["project_id"], "additionalProperties": False,
+              "properties": {"project_id": {"type": "integer"}}}
+    problems = schema_problems(document_validator(schema), {"speed": 1})
+    assert len(problems) == 2 and any("required" in p.message for p in problems), problems
