@@ -168,23 +168,42 @@ def test_a_reply_sent_just_before_the_peer_closes_is_read(controller, monkeypatc
     # The race the test above once lost on a loaded machine, made certain: the library's read comes
     # up empty, and by the time it asks socketHasConnected the reply and the close have both
     # arrived. What the peer sent before it closed is still the answer.
+    # The order is held by events, not by timing: the peer answers (and closes) only once the
+    # library has asked socketHasConnected after sending, and that read then misses the reply.
+    import threading
+
     from arcsmm.conformance.arcs.sockets import SocketTable
-    real_read = SocketTable.read
+    real_read, real_closed = SocketTable.read, SocketTable.peer_has_closed
+    asked = threading.Event()          # the library asked about the close after its request went out
+    if controller.has_connected != "tracks_peer":
+        asked.set()                    # it cannot learn of the close: only the missed read to hold
     missed = []
 
+    def peer_has_closed(self, name):
+        closed = real_closed(self, name)
+        conn = self._by_name.get(name)
+        if conn is not None and conn.requests and not closed:
+            asked.set()
+        return closed
+
     def read_just_before_the_reply(self, name, *args, **kwargs):
-        if not missed and self.is_open(name) and self._by_name[name].requests:
+        if not missed and asked.is_set() and self.is_open(name) and self._by_name[name].requests:
             deadline = time.monotonic() + 5.0
-            while not self.peer_has_closed(name) and time.monotonic() < deadline:
+            while not real_closed(self, name) and time.monotonic() < deadline:
                 time.sleep(0.005)
             missed.append(name)
             return None
         return real_read(self, name, *args, **kwargs)
 
+    def answer_once_asked(request):
+        asked.wait(5.0)
+        return Reply("101,1102", close=True)
+
+    monkeypatch.setattr(SocketTable, "peer_has_closed", peer_has_closed)
     monkeypatch.setattr(SocketTable, "read", read_just_before_the_reply)
-    with ScriptedPeer([Reply("101,1102", close=True)]) as peer:
+    with ScriptedPeer(answer_once_asked) as peer:
         run = run_mm(peer, "mm_start_vision(1, 0, 0)", controller=controller, timeout=3.0)
-    assert missed
+    assert missed and asked.is_set()
     assert (run.last_call()["g_mm_status"], run.last_call()["error"]) == (1102, None)
 
 
