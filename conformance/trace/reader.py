@@ -14,7 +14,7 @@ import stat
 import struct
 import zlib
 from dataclasses import dataclass, field
-from typing import IO, Any, Iterator, NamedTuple
+from typing import IO, Any, Iterator, Literal, NamedTuple, Union, cast, overload
 
 import lz4.frame
 import orjson
@@ -72,7 +72,7 @@ MAX_PROBLEMS = 100  # a corrupt 200,000-frame file must not grow an unbounded pr
 
 # What a damaged or foreign file can raise while mcap parses it. A short read (EndOfFile) is the
 # normal end of a truncated file; the rest mean a record is broken where the cut or damage is.
-_DAMAGE = (McapError, struct.error, ValueError, UnicodeDecodeError,
+_DAMAGE: tuple[type[Exception], ...] = (McapError, struct.error, ValueError, UnicodeDecodeError,
            zlib.error, MemoryError, OverflowError, IndexError, KeyError, EOFError)
 # zstd and lz4 are dependencies of mcap itself; they raise their own errors on a damaged chunk
 # (lz4 reports a corrupt frame as RuntimeError).
@@ -136,6 +136,13 @@ class _ExactReads:
         return data
 
 
+def _exact_reads(stream: IO[bytes]) -> IO[bytes]:
+    """``stream`` as an :class:`_ExactReads`, for mcap's StreamReader."""
+    # StreamReader's input is annotated as a file (IO[bytes]), but all it (and the ReadDataStream
+    # it wraps the input in) ever calls is ``read(n)``, which is all _ExactReads has.
+    return cast(IO[bytes], _ExactReads(stream))
+
+
 @dataclass
 class _StructureState:
     """Channels and schemas met so far on one pass through the file."""
@@ -192,7 +199,12 @@ class Trace:
         or None for a file without a sound one (a truncated or salvaged trace)."""
         return self._summary
 
-    def records(self, views: bool = False) -> Iterator[TraceRecord]:
+    @overload
+    def records(self, views: Literal[False] = False) -> Iterator[TraceRecord]: ...
+    @overload
+    def records(self, views: bool) -> Iterator[TraceRecord | ViewRecord]: ...
+
+    def records(self, views: bool = False) -> Iterator[TraceRecord | ViewRecord]:
         """Every message on the trace's topics, in file order (= causal order), as typed records.
 
         Streams chunk by chunk; memory does not grow with the file. Messages on foreign topics
@@ -202,7 +214,7 @@ class Trace:
         reached_end = False
         with open_regular(self.path) as raw:
             # Top-level records come from mcap's StreamReader; chunks are opened by _chunk_records.
-            stream = _TopLevelRecords(_ExactReads(raw), emit_chunks=True, record_size_limit=_size_limit(raw))
+            stream = _TopLevelRecords(_exact_reads(raw), emit_chunks=True, record_size_limit=_size_limit(raw))
             try:
                 for top in stream.records:
                     if isinstance(top, Chunk):
@@ -248,7 +260,8 @@ class Trace:
 
     # --- decoding ------------------------------------------------------------------------------
 
-    def _decode(self, message: Message, state: _StructureState, views: bool = False) -> TraceRecord | None:
+    def _decode(self, message: _AnyMessage, state: _StructureState,
+                views: bool = False) -> TraceRecord | ViewRecord | None:
         channel = state.channels.get(message.channel_id)
         if channel is None:
             self._problem(f"message on channel id {message.channel_id}, which was never declared",
@@ -306,7 +319,7 @@ class Trace:
         if not self.truncated:  # footer present but a record inside is broken
             self._add(TraceProblem("TRC-001", f"damaged record in the data section: {_describe(exc)}"))
 
-    def _problem(self, text: str, topic: str | None, message: Message) -> None:
+    def _problem(self, text: str, topic: str | None, message: _AnyMessage) -> None:
         self._add(TraceProblem("TRC-001", text, topic, message.sequence, message.log_time))
 
     def _add(self, problem: TraceProblem) -> None:
@@ -400,6 +413,10 @@ class _Message(NamedTuple):
     data: bytes
 
 
+# What a message record reaches the decoders as: mcap's own (top-level) or ours (read from a chunk).
+_AnyMessage = Union[Message, _Message]
+
+
 def _inflated(chunk: Chunk, limit: int) -> bytes:
     """A chunk's records, inflated no further than it declares and than ``limit``: a decompression
     bomb (89 KB that inflate to 1 GiB) is refused before anything is allocated for it."""
@@ -485,6 +502,12 @@ def _loads(data: bytes) -> Any:
     return json.loads(data.decode("utf-8"))
 
 
+@overload
+def _int(value: Any, what: str, *, nullable: Literal[False] = False, minimum: int | None = None) -> int: ...
+@overload
+def _int(value: Any, what: str, *, nullable: bool, minimum: int | None = None) -> int | None: ...
+
+
 def _int(value: Any, what: str, *, nullable: bool = False, minimum: int | None = None) -> int | None:
     if value is None and nullable:
         return None
@@ -501,7 +524,7 @@ def _str(value: Any, what: str) -> str:
     return value
 
 
-def _frame(body: dict[str, Any], direction: str, topic: str, message: Message) -> FrameRecord:
+def _frame(body: dict[str, Any], direction: str, topic: str, message: _AnyMessage) -> FrameRecord:
     conn = body.get("conn")
     if type(conn) is not int or conn < 1:      # the common case tested inline; _int says what is wrong
         conn = _int(conn, "conn", minimum=1)
@@ -534,7 +557,7 @@ def _frame(body: dict[str, Any], direction: str, topic: str, message: Message) -
                        status, body, message.publish_time)
 
 
-def _connection(body: dict[str, Any], topic: str, message: Message) -> ConnectionRecord:
+def _connection(body: dict[str, Any], topic: str, message: _AnyMessage) -> ConnectionRecord:
     event = _str(body.get("event"), "event")
     if event not in CONNECTION_EVENTS:
         raise _Malformed(f"event must be one of {CONNECTION_EVENTS}, got {event!r}")
@@ -544,7 +567,7 @@ def _connection(body: dict[str, Any], topic: str, message: Message) -> Connectio
     )
 
 
-def _program_event(body: dict[str, Any], topic: str, message: Message) -> ProgramEventRecord:
+def _program_event(body: dict[str, Any], topic: str, message: _AnyMessage) -> ProgramEventRecord:
     args = body.get("args", [])
     if not isinstance(args, list):
         raise _Malformed(f"args must be an array, got {args!r}")
@@ -559,7 +582,7 @@ def _program_event(body: dict[str, Any], topic: str, message: Message) -> Progra
     )
 
 
-def _finding(body: dict[str, Any], topic: str, message: Message) -> FindingRecord:
+def _finding(body: dict[str, Any], topic: str, message: _AnyMessage) -> FindingRecord:
     stamp = body.get("timestamp") or {}
     if not isinstance(stamp, dict):
         raise _Malformed("timestamp must be an object")
@@ -573,7 +596,7 @@ def _finding(body: dict[str, Any], topic: str, message: Message) -> FindingRecor
     )
 
 
-def _view(topic: str, message: Message) -> ViewRecord | None:
+def _view(topic: str, message: _AnyMessage) -> ViewRecord | None:
     # Never judged: a view message that is not a JSON object is left out, with no problem noted.
     try:
         body = json.loads(bytes(message.data).decode("utf-8"))
@@ -652,7 +675,7 @@ def open_regular(path: str) -> IO[bytes]:
 def _header_and_metadata(raw: IO[bytes], path: str) -> tuple[Header, dict[str, str] | None]:
     """Stream from the start to the header and the ``arcsmm.trace`` record, which the format puts
     before any message; stop at the first chunk so a foreign file is not read to its end."""
-    stream = StreamReader(_ExactReads(raw), emit_chunks=True, record_size_limit=_size_limit(raw))
+    stream = StreamReader(_exact_reads(raw), emit_chunks=True, record_size_limit=_size_limit(raw))
     header: Header | None = None
     try:
         for record in stream.records:
