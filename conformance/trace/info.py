@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from rich import box
-from rich.console import Console
+from rich.console import Console, JustifyMethod
 from rich.table import Table
 
 from .reader import Trace
@@ -206,22 +206,24 @@ def render_text(summary: InfoSummary, width: int = 100) -> str:
                                 initial_indent="  ", subsequent_indent="  ", break_on_hyphens=False))
 
     table = Table(box=box.ASCII, title="channels", title_justify="left")
-    for column, justify in (("topic", "left"), ("schema", "left"), ("encoding", "left"), ("messages", "right"),
-                            ("rate", "right")):
-        table.add_column(column, justify=justify)   # type: ignore[arg-type]
-    for c in summary.channels:
-        encoding = "/".join(e for e in (c.message_encoding, c.schema_encoding) if e) or "-"
-        rate = _rate(c.messages, summary.duration_s)
-        table.add_row(c.topic, c.schema or "-", encoding, str(c.messages), "-" if rate is None else f"{rate:.2f} Hz")
+    columns: tuple[tuple[str, JustifyMethod], ...] = (("topic", "left"), ("schema", "left"), ("encoding", "left"),
+                                                      ("messages", "right"), ("rate", "right"))
+    for column, justify in columns:
+        table.add_column(column, justify=justify)
+    for channel in summary.channels:
+        encoding = "/".join(e for e in (channel.message_encoding, channel.schema_encoding) if e) or "-"
+        rate = _rate(channel.messages, summary.duration_s)
+        table.add_row(channel.topic, channel.schema or "-", encoding, str(channel.messages),
+                      "-" if rate is None else f"{rate:.2f} Hz")
     console.print(table)
 
     table = Table(box=box.ASCII, title="connections", title_justify="left")
     for column in ("conn", "peer", "opened", "closed", "end"):
         table.add_column(column)
     rows = list(summary.connections.values())
-    for c in rows[:MAX_CONNECTION_ROWS]:
-        table.add_row(str(c.conn), c.peer or "-", _at(c.opened, summary.first_log_time),
-                      _at(c.closed, summary.first_log_time), c.end or "open")
+    for conn in rows[:MAX_CONNECTION_ROWS]:
+        table.add_row(str(conn.conn), conn.peer or "-", _at(conn.opened, summary.first_log_time),
+                      _at(conn.closed, summary.first_log_time), conn.end or "open")
     if len(rows) > MAX_CONNECTION_ROWS:
         table.add_row("...", f"and {len(rows) - MAX_CONNECTION_ROWS} more (--format json lists every one)", "", "", "")
     console.print(table)

@@ -499,7 +499,7 @@ def _packed_index_class(message_index: type, opcode: int) -> type:
     """mcap's ``MessageIndex`` with its entries as flat numbers (time, offset, time, offset, ...),
     written with one ``struct.pack``: byte for byte ``MessageIndex.write`` (one pack per number)."""
 
-    class PackedMessageIndex(message_index):  # type: ignore[misc, valid-type]
+    class PackedMessageIndex(message_index):
         def __init__(self, channel_id: int, records: list) -> None:
             super().__init__(channel_id=channel_id, records=records)
             self.flat: list[int] = []
