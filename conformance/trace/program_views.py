@@ -46,8 +46,10 @@ class ViewChannels:
         kind = event.get("kind")
         if kind == "log":
             args = event.get("args") or [""]
+            call = event.get("name")
+            level = LOG_LEVEL_BY_CALL.get(call, "INFO") if isinstance(call, str) else "INFO"
             self._view(TOPIC_LOG, views.log_message(
-                str(args[0]), log_time_ns, level=LOG_LEVEL_BY_CALL.get(event.get("name"), "INFO"),
+                str(args[0]), log_time_ns, level=level,
                 name=str(event.get("name")), file=self.program), log_time_ns)
         elif kind == "halt":
             self._view(TOPIC_LOG, views.log_message("the program halted (sched.halt)", log_time_ns,

@@ -116,7 +116,7 @@ class SplitTraceWriter:
         self.metadata = metadata
         self._split_size = split_size
         self._split_every_ns = int(split_every_s * 1e9) if split_every_s else None
-        self._options = dict(options, flush_interval_s=flush_interval_s)
+        self._options: dict[str, Any] = dict(options, flush_interval_s=flush_interval_s)
         self._on_part = on_part
         self._lock = threading.RLock()
         self._attachments: list[tuple[str, str | None, bytes, int]] = []
