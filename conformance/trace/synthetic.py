@@ -83,7 +83,10 @@ class SyntheticTrace:
         return conn
 
     def close(self, conn: int | None = None, event: str = "close") -> None:
-        conn = self.current if conn is None else conn
+        if conn is None:
+            if self.current is None:
+                raise ValueError("close() without a connection needs one open (the current one)")
+            conn = self.current
         self.writer.connection(conn, event, f"127.0.0.1:{40000 + conn}", self._now())
         if conn == self.current:
             self.current = None
@@ -92,8 +95,8 @@ class SyntheticTrace:
         if conn is not None:
             return conn
         if self.current is None:
-            self.open()
-        return self.current  # type: ignore[return-value]
+            return self.open()
+        return self.current
 
     # --- frames ----------------------------------------------------------------------------------
     def request(self, text: str | bytes, conn: int | None = None, partial: bool = False) -> None:
