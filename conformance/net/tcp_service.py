@@ -73,14 +73,14 @@ def reset(writer: asyncio.StreamWriter) -> None:
     reset_transport(writer.transport)
 
 
-def reset_transport(transport: asyncio.BaseTransport) -> None:
+def reset_transport(transport: asyncio.WriteTransport) -> None:
     """:func:`reset` for a protocol's transport."""
     sock = transport.get_extra_info("socket")
     if sock is not None:
         with contextlib.suppress(OSError):
             sock.setsockopt(socket.SOL_SOCKET, socket.SO_LINGER, struct.pack("ii", 1, 0))
     with contextlib.suppress(Exception):
-        transport.abort()  # type: ignore[attr-defined]
+        transport.abort()
 
 
 class PausedReading:
@@ -229,7 +229,7 @@ class TcpService:
         self._listen = (host, port)
         self.trace = trace
         self.bound: tuple[str, int] | None = None
-        self._server: asyncio.AbstractServer | None = None
+        self._server: asyncio.Server | None = None
         self._tasks: set[asyncio.Task] = set()
         # Open connections of a service served by protocols (:meth:`_create_server` overridden):
         # each adds itself on connect, removes itself when it ended, and has ``shutdown()``.
@@ -243,7 +243,7 @@ class TcpService:
         self.bound = (addr[0], addr[1])
         return self.bound
 
-    async def _create_server(self) -> asyncio.AbstractServer:
+    async def _create_server(self) -> asyncio.Server:
         """The listener: by default streams, each connection a task running :meth:`serve_connection`.
         A service on the hot path overrides this with ``loop.create_server(protocol factory)``
         (a protocol's callbacks cost a fraction of a stream task's turns per frame)."""
