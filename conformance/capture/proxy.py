@@ -14,7 +14,7 @@ import asyncio
 import contextlib
 import logging
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, cast
 
 from ..protocol.clock import Clock, WallClock
 from ..protocol.framing import FrameSplitter
@@ -68,7 +68,7 @@ class RecordingProxy(TcpService):
         self.start_flusher()
         return bound
 
-    async def _create_server(self) -> asyncio.AbstractServer:
+    async def _create_server(self) -> asyncio.Server:
         loop = asyncio.get_running_loop()
         return await loop.create_server(lambda: _Relay(self).robot, *self._listen, reuse_address=True)
 
@@ -214,10 +214,12 @@ class _Side(PausedReading, asyncio.Protocol):
 
     # ------------------------------------------------------------------ protocol callbacks
     def connection_made(self, transport: asyncio.BaseTransport) -> None:
-        self.transport = transport      # type: ignore[assignment]
+        # Both sides are stream connections (create_server, create_connection): each gets a
+        # read-write Transport, however asyncio's callback signature names it.
+        self.transport = cast(asyncio.Transport, transport)
         self._sock = transport.get_extra_info("socket")
         if self.direction == "request":
-            self.relay.opened(self.transport)    # type: ignore[arg-type]
+            self.relay.opened(self.transport)
 
     def data_received(self, data: bytes) -> None:
         self._rest, self._rest_at = data, 0

@@ -17,7 +17,7 @@ import os
 import logging
 import threading
 from dataclasses import dataclass
-from typing import Any, Awaitable, Callable, Protocol
+from typing import Any, Awaitable, Callable, Protocol, cast
 
 from ..protocol.clock import Clock, WallClock
 from ..protocol.codec import Framer, Oversized
@@ -91,7 +91,7 @@ class VisionServer(TcpService):
         with self._lock:
             self.trace.flush()
 
-    async def _create_server(self) -> asyncio.AbstractServer:
+    async def _create_server(self) -> asyncio.Server:
         loop = asyncio.get_running_loop()
         return await loop.create_server(lambda: _Connection(self), *self._listen, reuse_address=True)
 
@@ -156,7 +156,9 @@ class _Connection(PausedReading, asyncio.BufferedProtocol):
     # ------------------------------------------------------------------ protocol callbacks
     def connection_made(self, transport: asyncio.BaseTransport) -> None:
         server = self.server
-        self.transport = transport     # type: ignore[assignment]
+        # The listener is loop.create_server's (_create_server): a stream's protocol gets a
+        # read-write Transport, however asyncio's callback signature names it.
+        self.transport = cast(asyncio.Transport, transport)
         self._sock = transport.get_extra_info("socket")
         self.conn = server.take_conn_number()
         peername = transport.get_extra_info("peername") or ("?", 0)
@@ -167,7 +169,7 @@ class _Connection(PausedReading, asyncio.BufferedProtocol):
         with server._lock:
             server._record_connection(self.conn, "open", self.peer)
         log.info("conn %d: open from %s", self.conn, self.peer)
-        allow_backlog(transport)       # type: ignore[arg-type]
+        allow_backlog(transport)
         if server.idle_timeout:
             loop = asyncio.get_running_loop()
             self._idle_clock = loop.time
@@ -206,6 +208,7 @@ class _Connection(PausedReading, asyncio.BufferedProtocol):
         server = self.server
         stats = server.stats
         transport = self.transport
+        assert transport is not None   # a turn answers a read, and reads come after connection_made
         frames, start = self._frames, self._next
         if start and not whole and reset_pending(self._sock):
             self.end("reset")          # reset meanwhile: the rest of its requests are dropped
