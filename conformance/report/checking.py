@@ -19,7 +19,7 @@ from .formats import Run
 from ..trace.format import ATTACHMENT_SCENE
 from ..trace.reader import Trace, TraceRefused, open_trace
 from ..trace.series import series_records
-from ..vision.scene import scene_from_document
+from ..vision.scene import Scene, scene_from_document
 from ..trace.records import TraceProblem
 
 MAX_FINDINGS_PER_RULE = 100     # bounded report for a trace where every frame breaks a rule
@@ -40,7 +40,7 @@ def trace_profile(trace: Trace, override: str | None) -> cat.Profile:
                            f"({', '.join(cat.PROFILES)}); pass --profile") from None
 
 
-def _scene(trace: Trace) -> tuple[object | None, str | None]:
+def _scene(trace: Trace) -> tuple[Scene | None, str | None]:
     # A damaged scene.json (CRC mismatch) is not returned: its TRC-001 problem is the one finding.
     attachment = trace.attachment(ATTACHMENT_SCENE)
     if attachment is None:

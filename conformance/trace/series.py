@@ -10,12 +10,14 @@ a fetch under way or an unanswered request across the cut, as it would in one fi
 from __future__ import annotations
 
 import dataclasses
-from typing import Iterable, Iterator
+from typing import Iterable, Iterator, TypeVar
 
-from .records import ConnectionRecord
+from .records import ConnectionRecord, TraceRecord
+
+R = TypeVar("R", bound=TraceRecord)
 
 
-def series_records(parts: Iterable[Iterable[object]]) -> Iterator[object]:
+def series_records(parts: Iterable[Iterable[R]]) -> Iterator[R]:
     """The records of every part, in order, as one recording's (see the module docstring)."""
     open_conns: set[int] = set()
     offset: dict[str, int] = {}          # per channel: the sequence numbers of the earlier parts
@@ -37,7 +39,7 @@ def series_records(parts: Iterable[Iterable[object]]) -> Iterator[object]:
                     open_conns.discard(record.conn)
             shift = (offset.get(channel, 0) - left_out.get(channel, 0)) if channel is not None else 0
             if shift and isinstance(sequence, int):
-                record = dataclasses.replace(record, sequence=sequence + shift)   # type: ignore[type-var]
+                record = dataclasses.replace(record, sequence=sequence + shift)
             yield record
         for channel, last in highest.items():
             offset[channel] = offset.get(channel, 0) + last - left_out.get(channel, 0)
