@@ -9,7 +9,7 @@ import json
 import os
 import sys
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, Iterable, Mapping
+from typing import TYPE_CHECKING, Any, Iterable, Mapping, Sequence
 from xml.etree import ElementTree as ET
 
 from arcsmm import __version__
@@ -105,7 +105,9 @@ class Report:
     def summary(self) -> dict[str, int]:
         counts = {key: 0 for key in SUMMARY_KEYS}
         for run in self.runs:
-            counts[run.verdict] = counts.get(run.verdict, 0) + 1
+            verdict = run.verdict
+            assert verdict is not None   # Run.__post_init__ computes it when not given
+            counts[verdict] = counts.get(verdict, 0) + 1
         return counts
 
     def exit_code(self) -> int:
@@ -144,7 +146,7 @@ def to_json(report: Report) -> str:
     return json.dumps(report.to_dict(), indent=2) + "\n"
 
 
-def wire_origin(wire: list[Mapping[str, Any]] | None) -> int | None:
+def wire_origin(wire: Sequence[Mapping[str, Any]] | None) -> int | None:
     """The first log time of a wire log (certify's runs carry one), or None."""
     times = [entry["log_time"] for entry in wire or [] if entry.get("log_time") is not None]
     return min(times) if times else None
@@ -229,6 +231,8 @@ def _run_text(console: Console, run: Run) -> None:
             inapplicable += 1
             continue
         rule = RULES.get(rule_id)
+        level: str
+        side: str
         if rule is not None:
             level, side = rule.level, rule.side
         else:   # a rule of a command's own (replay's RPL-001): its findings say what it is
@@ -407,6 +411,7 @@ def write_text(text: str, path: str | os.PathLike[str] | None) -> None:
         sys.stdout.write(text)
         sys.stdout.flush()
         return
+    assert path is not None   # _to_stdout(None) is True
     target = os.fspath(path)
     if os.path.exists(target) and not os.path.isfile(target):
         # A device or FIFO (`-o /dev/null`, a pipe): written in place. Replacing it by a renamed

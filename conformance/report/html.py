@@ -314,17 +314,17 @@ def _row_html(row: Row, start: int | None, run_number: int, program_lane: bool) 
 
 def _attach_findings(rows: list[Row], findings: Sequence[Mapping[str, Any]]) -> list[Mapping[str, Any]]:
     """Put each finding on the row holding its message; return the ones no row holds."""
-    by_message: dict[tuple[str, int], Row] = {}
+    by_message: dict[tuple[str, Any], Row] = {}
     for row in rows:
         for key in _row_keys(row):
             by_message[key] = row
-    unplaced = []
+    unplaced: list[Mapping[str, Any]] = []
     for finding in findings:
-        row = by_message.get((str(finding.get("channel")), finding.get("sequence")))  # type: ignore[arg-type]
-        if row is None:
+        holder = by_message.get((str(finding.get("channel")), finding.get("sequence")))
+        if holder is None:
             unplaced.append(finding)
         else:
-            row.findings.append(finding)
+            holder.findings.append(finding)
     return unplaced
 
 
