@@ -15,7 +15,7 @@ import os
 import shlex
 import sys
 import traceback
-from typing import Callable, Sequence
+from typing import Callable, Iterable, Sequence
 
 from . import __version__
 from .commands import arguments
@@ -236,7 +236,7 @@ def build_parser(selected: str | None = None) -> argparse.ArgumentParser:
     return parser
 
 
-def _did_you_mean(words: Sequence[str], known: Sequence[str]) -> str:
+def _did_you_mean(words: Sequence[str], known: Iterable[str]) -> str:
     """``; did you mean --scene?`` naming the closest known word to each of ``words``, else ""."""
     close = [match for word in words for match in difflib.get_close_matches(word, list(known), n=1)]
     return f"; did you mean {', '.join(close)}?" if close else ""
@@ -317,10 +317,11 @@ def _guarded(run: Callable[[], int]) -> int:
     except ImportError as exc:  # a handler's own lazy imports
         return _import_failed(exc)
     except Exception as exc:  # the last line of defence: one line, exit 3
-        if isinstance(exc, BadInput) and callable(getattr(exc, "lines", None)):
+        lines = getattr(exc, "lines", None) if isinstance(exc, BadInput) else None
+        if callable(lines):
             # A job spec or scene with problems (conformance/protocol/schema_errors.py): every one,
             # one line each, FILE:LINE:COL first, the form editors and CI annotate.
-            print("\n".join(exc.lines()), file=sys.stderr)
+            print("\n".join(lines()), file=sys.stderr)
             return EXIT_USAGE
         known = _known_input_error(exc)
         if known is not None:
