@@ -185,9 +185,12 @@ def check_main(args: argparse.Namespace) -> int:
     for outcome in refused:
         print(f"arcsmm: error: {outcome.refused}", file=sys.stderr)
     checked = [o for o in outcomes if o.run is not None]
-    runs = [Run.from_dict(o.run) for o in checked]
-    for run, outcome in zip(runs, checked):
-        run.start_time = outcome.start_time
+    runs: list[Run] = []
+    for outcome in outcomes:
+        if outcome.run is not None:
+            run = Run.from_dict(outcome.run)
+            run.start_time = outcome.start_time
+            runs.append(run)
     profiles = {o.profile for o in checked if o.profile}
     report = Report(runs, args.profile or (profiles.pop() if len(profiles) == 1 else None), args.strict,
                     args.command_line)

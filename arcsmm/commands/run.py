@@ -341,7 +341,7 @@ def execute(program: str, spec, name: str, profile: str, *, scene=None, trace_pa
     done = min(started, limit) if limit is not None else started
     # A split recording is one conversation: its parts are judged together (trace/series.py).
     runs = [check_series(paths, profile).run]
-    verdict = run_verdict([r.verdict for r in runs])
+    verdict = run_verdict([r.verdict for r in runs if r.verdict is not None])   # each has one (Run.__post_init__)
     failing = [f for r in runs for f in r.findings if f.verdict in ("FAIL", "ERROR")]
     if outcome.status == "stopped" and limit is not None:
         text = f"stopped after {done} cycle(s) (the job loops forever; --cycles {limit})"
