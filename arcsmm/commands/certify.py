@@ -13,7 +13,7 @@ import argparse
 import json
 import sys
 import time
-from typing import Any, Callable, Sequence
+from typing import TYPE_CHECKING, Any, Callable, Sequence
 
 from arcsmm.errors import EXIT_USAGE, UsageError
 
@@ -21,6 +21,9 @@ from ..conformance.certify import catalog as cc
 from ..conformance.check.findings import INAPPLICABLE, PASS
 from ..conformance.report.formats import FORMATS, Report, Run, write_report
 from .arguments import host_port, positive_float, profile
+
+if TYPE_CHECKING:     # rich loads only for a progress bar on a terminal
+    from rich.progress import Progress, TaskID
 
 DEFAULT_TIMEOUT_S = 10.0
 
@@ -83,7 +86,7 @@ def _features(values: Sequence[str]) -> tuple[str, ...]:
     return tuple(out)
 
 
-def _side(args: argparse.Namespace) -> str | None:
+def _side(args: argparse.Namespace) -> cc.Side | None:
     if args.target is not None:
         return "vision"
     if args.library is not None:
@@ -91,10 +94,10 @@ def _side(args: argparse.Namespace) -> str | None:
     return None
 
 
-def _catalogue(sides: Sequence[str], profile: str, prefixes: Sequence[str]) -> list[cc.Case]:
+def _catalogue(sides: Sequence[cc.Side], profile: str, prefixes: Sequence[str]) -> list[cc.Case]:
     out: list[cc.Case] = []
     for side in sides:
-        out.extend(cc.cases(side, profile))   # type: ignore[arg-type]
+        out.extend(cc.cases(side, profile))
     return cc.select(out, prefixes or None)
 
 
@@ -109,8 +112,8 @@ class ProgressLine:
         self.enabled = enabled and bool(cases)
         self.tty = self.enabled and hasattr(self.stream, "isatty") and self.stream.isatty()
         self.last = time.monotonic()
-        self._progress = None
-        self._task = None
+        self._progress: Progress | None = None
+        self._task: TaskID | None = None
         self.width = len(str(len(cases)))
 
     def __enter__(self) -> "ProgressLine":
@@ -133,6 +136,7 @@ class ProgressLine:
             following = self.cases[number].id if number < len(self.cases) else ""
             if run.verdict not in (PASS, INAPPLICABLE):
                 self._progress.console.print(line, markup=False, highlight=False)
+            assert self._task is not None   # __enter__ adds the task with the progress bar
             self._progress.update(self._task, advance=1, case=following)
         elif self.enabled:
             self.stream.write(line + "\n")
@@ -178,6 +182,8 @@ def certify_main(args: argparse.Namespace) -> int:
         runner, target_text = _vision_runner(args)
         if runner is None:
             return EXIT_USAGE
+    # side is "robot" or "vision" here, and each branch above returned when it got no runner.
+    assert runner is not None
     with ProgressLine(cases, not args.no_progress) as progress:
         runs = runner(cases, args.profile, without, progress)
     report = Report(runs, args.profile, args.strict, args.command_line, target_text, args.name,
@@ -259,7 +265,7 @@ def _write_outputs(report: Report, args: argparse.Namespace) -> None:
         print(f"arcsmm: wrote {args.html}", file=sys.stderr)
 
 
-def _list_main(args: argparse.Namespace, sides: list[str]) -> int:
+def _list_main(args: argparse.Namespace, sides: list[cc.Side]) -> int:
     cases = _catalogue(sides, args.profile, args.cases)
     version = cc.catalogue_version()
     if args.format == "json":

@@ -19,7 +19,7 @@ from ..protocol import catalog as cat
 from ..check.rules.catalog import RULES
 
 DATA_PACKAGE = "arcsmm.conformance.data"
-CASE_FILES = {"vision": "cert_cases_vision.yaml", "robot": "cert_cases_robot.yaml"}
+CASE_FILES: dict[Side, str] = {"vision": "cert_cases_vision.yaml", "robot": "cert_cases_robot.yaml"}
 # Bumped when the expansion below changes what a data entry means (it is hashed with the data).
 GENERATOR_VERSION = 1
 FIELD_ERROR_VARIANTS = ("too-few", "too-many", "not-a-number")
@@ -71,7 +71,7 @@ class Case:
 
 # ------------------------------------------------------------------------------- loading
 @lru_cache(maxsize=None)
-def _raw(side: str) -> dict[str, Any]:
+def _raw(side: Side) -> dict[str, Any]:
     text = resources.files(DATA_PACKAGE).joinpath(CASE_FILES[side]).read_text(encoding="utf-8")
     doc = yaml.safe_load(text)
     if not isinstance(doc, dict) or "cases" not in doc:
