@@ -5,6 +5,7 @@ argparse calls them; each raises ``ArgumentTypeError`` with the message the user
 from __future__ import annotations
 
 import argparse
+from typing import NoReturn
 
 
 def host_port(text: str) -> tuple[str, int]:
@@ -47,7 +48,7 @@ class OneLineParser(argparse.ArgumentParser):
     """argparse whose usage errors are one line on stderr, exit 2: the reason, a "did you mean"
     for a mistyped choice, and where the usage is (``--help``), never argparse's usage block."""
 
-    def error(self, message: str) -> None:  # type: ignore[override]
+    def error(self, message: str) -> NoReturn:
         import sys
 
         message = with_did_you_mean(message)

@@ -11,7 +11,7 @@ import argparse
 import sys
 from importlib import resources
 from pathlib import Path
-from typing import Sequence, TextIO
+from typing import NoReturn, Sequence, TextIO
 
 from ..generator.jobspec import KINDS, JobSpec, JobSpecError, load_jobspec, parse_jobspec
 from ..generator.lint import LintInputError, compile_lua, lint_file
@@ -59,7 +59,7 @@ def example_spec(kind: str) -> JobSpec:
 class _Parser(argparse.ArgumentParser):
     """argparse that reports usage errors as one line and exit code 2, without exiting."""
 
-    def error(self, message: str) -> None:  # type: ignore[override]
+    def error(self, message: str) -> NoReturn:
         from .arguments import with_did_you_mean
         raise _UsageError(with_did_you_mean(message))
 
