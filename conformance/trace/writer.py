@@ -445,6 +445,7 @@ def message_adder(writer: Writer, position: Callable[[], int] = lambda: 0) -> Ca
     ``add_message`` (then ``position``, the output's position, tells when a chunk was written).
     Only with chunking, which TraceWriter always uses."""
     try:
+        # mcap's Writer keeps these private (name-mangled, undeclared): read as the docstring says.
         stats = writer._Writer__statistics                    # type: ignore[attr-defined]
         chunk = writer._Writer__chunk_builder                 # type: ignore[attr-defined]
         chunk_size = writer._Writer__chunk_size               # type: ignore[attr-defined]

@@ -311,6 +311,7 @@ class _FinalPose:
             return False
         return rotation_angle_deg(self.flange[3:6], other.flange[3:6], "sxyz") <= FLOAT_TOLERANCE
 
+    # Unhashable (equal within a tolerance): Python's way, which typeshed's object.__hash__ cannot express.
     __hash__ = None  # type: ignore[assignment]
 
     def __repr__(self) -> str:
