@@ -445,6 +445,7 @@ def message_adder(writer: Writer, position: Callable[[], int] = lambda: 0) -> Ca
     ``add_message`` (then ``position``, the output's position, tells when a chunk was written).
     Only with chunking, which TraceWriter always uses."""
     try:
+        # mcap's Writer keeps these private (name-mangled, undeclared): read as the docstring says.
         stats = writer._Writer__statistics                    # type: ignore[attr-defined]
         chunk = writer._Writer__chunk_builder                 # type: ignore[attr-defined]
         chunk_size = writer._Writer__chunk_size               # type: ignore[attr-defined]
@@ -499,7 +500,7 @@ def _packed_index_class(message_index: type, opcode: int) -> type:
     """mcap's ``MessageIndex`` with its entries as flat numbers (time, offset, time, offset, ...),
     written with one ``struct.pack``: byte for byte ``MessageIndex.write`` (one pack per number)."""
 
-    class PackedMessageIndex(message_index):  # type: ignore[misc, valid-type]
+    class PackedMessageIndex(message_index):
         def __init__(self, channel_id: int, records: list) -> None:
             super().__init__(channel_id=channel_id, records=records)
             self.flat: list[int] = []
