@@ -48,7 +48,9 @@ def script_shape(program: str) -> str:
     if body.startswith("#"):
         body = body.split("\n", 1)[1] if "\n" in body else ""
     # The leading comment lines (a generated program's header) stay in front, where a reader looks.
-    head = _HEADER.match(body).group(0)
+    header = _HEADER.match(body)
+    assert header is not None   # _HEADER is a starred group: it matches every text, if only ""
+    head = header.group(0)
     body = body[len(head):]
     if not body.endswith("\n"):
         body += "\n"

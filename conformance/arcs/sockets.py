@@ -255,7 +255,7 @@ class SocketTable:
 
 def _split_frames(buffer: bytearray) -> list[bytes]:
     """Take every whole frame (with its \\r) off the front of buffer."""
-    frames = []
+    frames: list[bytes] = []
     while True:
         end = buffer.find(FRAME_END)
         if end < 0:

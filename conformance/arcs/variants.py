@@ -10,7 +10,7 @@ every reading of every point occurs in at least one of them (a test checks it).
 from __future__ import annotations
 
 from dataclasses import dataclass, fields, replace
-from typing import Literal, get_args, get_type_hints
+from typing import Any, Literal, get_args, get_type_hints
 
 DEFAULT_VARIANT = "strict"
 ALL = "all"
@@ -101,7 +101,9 @@ def resolve(spec: str | ControllerVariant | None) -> list[ControllerVariant]:
                              f"{', '.join([*PRESETS, ALL])}" + (f"; did you mean {close[0]}?" if close else ""))
     if not overrides:
         return [base]
-    changes: dict[str, str] = {}
+    # Any: each value is checked against its axis's Literal below (_readings), a check the type
+    # system cannot follow from a string key to a field.
+    changes: dict[str, Any] = {}
     for item in overrides.split(","):
         axis, sep, value = item.partition("=")
         axis, value = axis.strip(), value.strip()
