@@ -242,6 +242,13 @@ class ArcsRuntime:
         return f"{first} ({hint})" + (f"\n{rest}" if rest else "")
 
     @property
+    def _run_sockets(self) -> SocketTable:
+        """The running program's socket table: the ARCS socket calls and the clock come only from a
+        program that run() is executing, and run() sets the table before it starts one."""
+        assert self._sockets is not None, "an ARCS socket call outside run()"
+        return self._sockets
+
+    @property
     def socket_opens(self) -> list[SocketOpen]:
         """Every socketOpen of the current (or last) run so far, and where it really went."""
         return list(self._sockets.opens) if self._sockets is not None else []
@@ -282,7 +289,8 @@ class ArcsRuntime:
             "library_module": LIBRARY_FILE.removesuffix(".lua"),
             "library_source": self.library_source,
         }
-        boot = lua.execute(BOOT_LUA, name="=arcsmm boot", mode="t")
+        # Any: the stubs type a chunk's result as object; BOOT_LUA returns a function.
+        boot: Any = lua.execute(BOOT_LUA, name="=arcsmm boot", mode="t")
         build_sandbox = lua.execute(SANDBOX_LUA, name="=arcsmm sandbox", mode="t")
         make_patterns = lua.execute(PATTERNS_LUA, name="=arcsmm patterns", mode="t")
         loader, self._evaluate = boot(py, lua.table_from(cfg, recursive=True), build_sandbox,
@@ -380,7 +388,7 @@ class ArcsRuntime:
             # nowhere, reads stay empty) until the program closes the name.
             log.info("socketOpen(%s:%s) as %r: the name is still open from an earlier program", address, port, name)
             return 0 if self.variant.open_returns_code else None
-        ok = self._sockets.open(address, int(port), name)
+        ok = self._run_sockets.open(address, int(port), name)
         if ok:
             return 0 if self.variant.open_returns_code else None
         failure = self.variant.open_failure
@@ -395,12 +403,12 @@ class ArcsRuntime:
         self._check_abort()
         self._spend_call_time()
         self._left_open.discard(name)
-        self._sockets.close(name)
+        self._run_sockets.close(name)
 
     def g_socketSendString(self, text: str, name: str) -> int | None:
         self._check_abort()
         self._spend_call_time()
-        return self._returns(self._sockets.send(_wire_bytes(text), name))
+        return self._returns(self._run_sockets.send(_wire_bytes(text), name))
 
     def _store_read(self, variable: str, data: bytes | None) -> int:
         if data is not None:
@@ -415,23 +423,23 @@ class ArcsRuntime:
         self._spend_call_time()
         if interpret_escape:
             prefix, suffix = _unescape(prefix), _unescape(suffix)
-        data = self._sockets.read(name, _wire_bytes(prefix), _wire_bytes(suffix),
-                                  suffix_read=self.variant.suffix_read)
+        data = self._run_sockets.read(name, _wire_bytes(prefix), _wire_bytes(suffix),
+                                      suffix_read=self.variant.suffix_read)
         return self._store_read(variable, data)
 
     def g_socketReadAllString(self, variable: str, name: str) -> int:
         self._check_abort()
         self._spend_call_time()
-        return self._store_read(variable, self._sockets.read(name))
+        return self._store_read(variable, self._run_sockets.read(name))
 
     def g_socketHasConnected(self, name: str) -> bool:
         self._check_abort()
         self._spend_call_time()
         if name in self._left_open:
             return self.variant.has_connected == "local_only"
-        if not self._sockets.is_open(name):
+        if not self._run_sockets.is_open(name):
             return False
-        return self.variant.has_connected == "local_only" or not self._sockets.peer_has_closed(name)
+        return self.variant.has_connected == "local_only" or not self._run_sockets.peer_has_closed(name)
 
     # -- named variables -------------------------------------------------------------------------
     def g_getString(self, key: str, default_value: str) -> bytes | str:
@@ -465,9 +473,9 @@ class ArcsRuntime:
         self._check_sim_budget()
 
     def _take_in_replies(self) -> None:
-        self._sockets.pump_all()
-        if self._sockets.any_pending() and not (self.peer_is_idle is not None and self.peer_is_idle()):
-            self._sockets.wait_for_reply(time.monotonic)
+        self._run_sockets.pump_all()
+        if self._run_sockets.any_pending() and not (self.peer_is_idle is not None and self.peer_is_idle()):
+            self._run_sockets.wait_for_reply(time.monotonic)
 
     def s_sleep(self, seconds: float) -> None:
         self._check_abort()
@@ -565,7 +573,8 @@ class ArcsRuntime:
         if not self._blend_ok(name, blend):
             return None
         start = self._tcp_of(start_joints)
-        points = [start] + ([_six(via)] if via is not None and _six(via) else []) + [target]
+        via_point = _six(via) if via is not None else None
+        points = [start] + ([via_point] if via_point else []) + [target]
         distance = sum(math.dist(p[:3], q[:3]) for p, q in zip(points, points[1:]))
         self._queue(name, joints, _duration(distance, v, duration, DEFAULT_LINE_SPEED), args)
         return None
