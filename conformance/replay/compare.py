@@ -157,12 +157,13 @@ def compare_response(request: bytes, recorded: bytes, new: bytes, profile: str,
         # One side does not parse as its layout: the checker names the framing rule; here the
         # content simply differs.
         return Mismatch("VAL-005", f"recorded {old_text}", new_text)
-    if getattr(rec, "all_sent", None) != getattr(now, "all_sent", None):
-        return Mismatch("IDX-003", f"all-sent {rec.all_sent} (recorded {old_text})",
-                            f"all-sent {now.all_sent} ({new_text})")
+    rec_all_sent, now_all_sent = getattr(rec, "all_sent", None), getattr(now, "all_sent", None)
+    if rec_all_sent != now_all_sent:
+        return Mismatch("IDX-003", f"all-sent {rec_all_sent} (recorded {old_text})",
+                            f"all-sent {now_all_sent} ({new_text})")
     for items in ("points", "waypoints"):
         a, b = getattr(rec, items, None), getattr(now, items, None)
-        if a is not None and len(a) != len(b):
+        if a is not None and b is not None and len(a) != len(b):   # the same type: both or neither
             return Mismatch("IDX-002", f"{len(a)} {items} (recorded {old_text})",
                             f"{len(b)} {items} ({new_text})")
     cmp = _Compare(tolerance, convention)

@@ -114,9 +114,9 @@ class ServePlayer(TcpService):
             if idle and time.monotonic() - self._last_activity >= idle:
                 self.stop("idle")
 
-    async def close(self) -> None:
+    async def close(self, grace: float = 2 * POLL_S) -> None:
         # Open connections notice the stop within POLL_S and report what they still expected.
-        await super().close(grace=2 * POLL_S)     # ... and flushes the trace
+        await super().close(grace=grace)     # ... and flushes the trace
         if self.trace is None:
             return   # never got as far as opening its trace (e.g. the trace file could not be created)
         never = self.recorded[self._next_conn - 1:]
