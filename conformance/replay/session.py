@@ -49,8 +49,8 @@ def replay_against(trace: str | os.PathLike[str], options: AgainstOptions, out_t
     endpoint = format_address(options.host, options.port)
     new = _NewTrace(script, out_trace)
     try:
-        new.open(endpoint)
-        outcome = AgainstPlayer(script, options, new.writer, sleep=sleep).play()
+        writer = new.open(endpoint)
+        outcome = AgainstPlayer(script, options, writer, sleep=sleep).play()
         new.close()
         what = (f"replay of {os.fspath(trace)} against {endpoint}: {outcome.exchanges} request(s) over "
                 f"{outcome.connections} connection(s), {'fast' if options.fast else 'recorded timing'}, "
@@ -76,12 +76,12 @@ def replay_serve(trace: str | os.PathLike[str], options: ServeOptions, out_trace
     def ready(bound: tuple[str, int]) -> None:
         # The trace's vision_endpoint is the real bound address (port 0 picks one), so the trace
         # opens here, before the first connection is accepted.
-        new.open(format_address(*bound))
-        player.trace = new.writer
+        player.trace = new.open(format_address(*bound))
         on_ready(bound)
 
     try:
         outcome = serve_script(player, ready)
+        assert player.bound is not None   # serve_script started the player (it sets bound) or raised
         new.close()
         what = (f"replay of {os.fspath(trace)}'s vision side to a client on {format_address(*player.bound)}: "
                 f"{outcome.requests} request(s) over {outcome.connections} connection(s), "
@@ -113,8 +113,8 @@ class _NewTrace:
             raise TraceUnwritable(f"cannot write trace {out or '(temporary file)'}: {exc.strerror or exc}") from None
         os.close(fd)
 
-    def open(self, endpoint: str) -> None:
-        """Start writing; ``endpoint`` is the vision_endpoint of the new trace."""
+    def open(self, endpoint: str) -> TraceWriter:
+        """Start writing (the writer it returns); ``endpoint`` is the vision_endpoint of the new trace."""
         meta = self.script.metadata
         metadata = TraceMetadata(source="replay", vision_endpoint=endpoint, interface_version=meta.interface_version,
                                  encoding=meta.encoding, robot=meta.robot, euler=meta.euler,
@@ -126,6 +126,7 @@ class _NewTrace:
                 self.writer.attach(ATTACHMENT_SCENE, None, self.script.scene_json, time.time_ns())
         except OSError as exc:
             raise TraceUnwritable(f"cannot write trace {self.out or self.path}: {exc.strerror or exc}") from None
+        return self.writer
 
     def close(self) -> None:
         assert self.writer is not None
