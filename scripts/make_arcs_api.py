@@ -77,6 +77,7 @@ def parse_catalog(text: str) -> dict:
     missing = [rx.pattern for rx, m in found.items() if m is None]
     if missing:
         raise CatalogError(f"header lacks {missing}")
+    facts = {rx: m for rx, m in found.items() if m is not None}   # every one, by now
     shape = _SHAPE_RE.search(header)
     if shape is None:
         raise CatalogError("header lacks the api-context.ts script shape")
@@ -102,7 +103,7 @@ def parse_catalog(text: str) -> dict:
             if current is not None and re.match(r"^[A-Z][A-Za-z_0-9]*\.[A-Za-z_0-9]+\(", line):
                 raise CatalogError(f"line {lineno}: malformed method line: {line!r}")
             continue
-        if method.group("module") != current:
+        if current is None or method.group("module") != current:
             raise CatalogError(f"line {lineno}: {method.group('module')} method under MODULE {current}")
         params = [p.strip() for p in method.group("params").split(",")] if method.group("params") else []
         bad = [p for p in params if not _NAME_RE.match(p)]
@@ -117,20 +118,20 @@ def parse_catalog(text: str) -> dict:
             "returns": method.group("returns"),
             "lua": method.group("bind") == "lua",
         })
-    for name, mod in modules.items():
-        if len(mod["methods"]) != mod["count"]:
-            raise CatalogError(f"MODULE {name} says methods={mod['count']}, lists {len(mod['methods'])}")
-        names = [m["name"] for m in mod["methods"]]
+    for name, module in modules.items():
+        if len(module["methods"]) != module["count"]:
+            raise CatalogError(f"MODULE {name} says methods={module['count']}, lists {len(module['methods'])}")
+        names = [m["name"] for m in module["methods"]]
         if len(names) != len(set(names)):
             raise CatalogError(f"MODULE {name} lists a method twice")
     for required in ("AuboSdk", "Aubo", "Scheduler", "Math"):
         if required not in modules:
             raise CatalogError(f"no MODULE {required}")
     return {
-        "repo": found[_REPO_RE].group("repo"),
-        "path": found[_PATH_RE].group("path"),
-        "commit": found[_COMMIT_RE].group("commit"),
-        "interface_version": found[_INTERFACE_RE].group("version"),
+        "repo": facts[_REPO_RE].group("repo"),
+        "path": facts[_PATH_RE].group("path"),
+        "commit": facts[_COMMIT_RE].group("commit"),
+        "interface_version": facts[_INTERFACE_RE].group("version"),
         "modules": modules,
         "aubo_properties": properties,
         "min_args": _shape_min_args(" ".join(shape.group("shape").split()), modules),
