@@ -72,6 +72,7 @@ def first_answer(host: str, port: int) -> float:
 def flood_run(name: str, host: str, port: int, count: int, floods: dict = FLOODS) -> dict:
     flood = subprocess.Popen([sys.executable, str(HERE / "flood.py"), host, str(port), *floods[name],
                               "--seconds", "120"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    assert flood.stdout is not None   # a PIPE
     assert flood.stdout.readline().strip() == "flooding"
     connect = first_answer(host, port)
     latencies = cycles(host, port, count)

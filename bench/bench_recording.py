@@ -66,6 +66,7 @@ def main() -> int:
         extra = ["--split-every", args.split_every] if args.split_every else []
         proc = subprocess.Popen([sys.executable, "-m", "arcsmm", "serve", "--port", "0", "--trace", trace, *extra],
                                 stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        assert proc.stdout is not None   # a PIPE
         line = proc.stdout.readline()
         host, port = line.split()[-1].rsplit(":", 1)
         try:
@@ -91,7 +92,10 @@ def main() -> int:
         size = 0
         for path in files:
             with open(path, "rb") as f:
-                chunks += len(make_reader(f).get_summary().chunk_indexes)
+                summary = make_reader(f).get_summary()
+            # serve closed its traces on SIGTERM, and a closed trace ends in its summary.
+            assert summary is not None, f"{path}: no summary"
+            chunks += len(summary.chunk_indexes)
             size += os.path.getsize(path)
     before, after = series[0], series[-1]
     growth = after - before

@@ -37,8 +37,10 @@ from loopback_load import (
 
 def trace_messages(path: str) -> int:
     with open(path, "rb") as f:
-        stats = make_reader(f).get_summary().statistics
-    return stats.message_count
+        summary = make_reader(f).get_summary()
+    # A closed arcsmm trace ends in a summary with statistics (TraceWriter's mcap Writer defaults).
+    assert summary is not None and summary.statistics is not None, f"{path}: no summary statistics"
+    return summary.statistics.message_count
 
 
 def main() -> int:

@@ -22,6 +22,7 @@ import subprocess
 import sys
 import threading
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -70,6 +71,7 @@ def expected_answers(scene_path: str, robots: int = ROBOTS) -> dict[bytes, bytes
 def start_process(args: list[str], env: dict | None = None) -> tuple[subprocess.Popen, str, int]:
     """Start a process that prints ``listening on HOST:PORT`` when ready."""
     proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+    assert proc.stdout is not None and proc.stderr is not None   # both are PIPEs
     line = proc.stdout.readline()
     if not line.startswith("listening on "):
         proc.kill()
@@ -184,7 +186,7 @@ def cpu_seconds(pids: list[int]) -> float:
 
 
 def run_load(host: str, port: int, answers: dict[bytes, bytes], seconds: float, robots: int = ROBOTS,
-             pids: list[int] = ()) -> Load:
+             pids: Sequence[int] = ()) -> Load:
     """``robots`` threads, each a robot doing 101 + 102 cycles back to back for ``seconds``
     (one request outstanding per robot, like a real one); ``pids``' CPU time is measured over the
     same span. Connecting is not timed."""
