@@ -129,7 +129,7 @@ def test_environment_is_strict_and_uses_lua_safe_delimiters():
 
 # ----------------------------------------------------------------------------- filters
 @settings(max_examples=200, deadline=None)
-@given(st.text(st.characters(blacklist_categories=("Cs",))))
+@given(st.text(st.characters(blacklist_categories=["Cs"])))
 def test_lua_str_round_trips_any_text_byte_for_byte(text):
     literal = lua_str(text)
     assert "\n" not in literal and "\r" not in literal and literal.isascii()

@@ -20,7 +20,7 @@ def decimals(lo: float, hi: float, *, exclude_lo: bool = False) -> st.SearchStra
 
 joints = st.lists(decimals(-360, 360), min_size=6, max_size=6)
 # Any Unicode text but lone surrogates (not encodable, refused by the loader).
-free_text = st.text(st.characters(blacklist_categories=("Cs",)), max_size=40)
+free_text = st.text(st.characters(blacklist_categories=["Cs"]), max_size=40)
 names = st.from_regex(r"job_[A-Za-z0-9_]{0,20}", fullmatch=True)
 
 

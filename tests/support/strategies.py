@@ -65,6 +65,8 @@ def layout_values(draw, layout: tuple, ctx: LayoutContext, attrs: dict | None = 
 def requests(draw, profile: cat.Profile):
     codes = sorted(c for c in profile.commands if cat.COMMANDS[c].modelled)
     spec = cat.COMMANDS[draw(st.sampled_from(codes))]
+    # a modelled command has both request type and layout (tests/protocol/test_catalog.py)
+    assert spec.request_layout is not None and spec.request is not None
     ctx = LayoutContext(profile)
     attrs = draw(layout_values(spec.request_layout, ctx))
     if spec.code == 101:
@@ -87,6 +89,8 @@ def responses(draw, profile: cat.Profile):
     spec = cat.COMMANDS[draw(st.sampled_from(codes))]
     request = draw(requests(profile).filter(lambda r: m.command_of(r) == spec.code)) if spec.code == 210 else None
     status = spec.success_code(profile)
+    # a modelled command has both response type and layout (tests/protocol/test_catalog.py)
+    assert spec.response_layout is not None and spec.response is not None
     ctx = LayoutContext(profile, request, status)
     attrs = draw(layout_values(spec.response_layout, ctx))
     names = {f.name for f in dataclasses.fields(spec.response)}
