@@ -302,6 +302,7 @@ def _start_cli(tmp_path: Path, upstream: tuple[str, int], *extra: str) -> tuple[
         [sys.executable, "-m", "arcsmm", "record", "--listen", "127.0.0.1:0",
          "--upstream", f"{upstream[0]}:{upstream[1]}", "-o", str(out), *extra],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    assert proc.stdout is not None and proc.stderr is not None  # stdout=PIPE, stderr=PIPE above
     line = proc.stdout.readline()
     assert line.startswith("listening on 127.0.0.1:"), (line, proc.stderr.read() if proc.poll() else "")
     host, _, port = line.strip().removeprefix("listening on ").rpartition(":")
@@ -358,6 +359,7 @@ def test_cli_sigkill_loses_at_most_the_last_second(server, tmp_path: Path) -> No
     finally:
         if proc.poll() is None:
             proc.kill()
+        assert proc.stdout is not None and proc.stderr is not None  # _start_cli pipes both
         proc.stdout.close()
         proc.stderr.close()
     trace = open_trace(tmp_path / "cli.mcap")
@@ -492,6 +494,7 @@ def test_a_flood_through_the_proxy_does_not_starve_a_well_behaved_robot(tmp_path
     upstream = subprocess.Popen([sys.executable, "-m", "arcsmm", "serve", "--port", "0", "--scene", "certification"],
                                 stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
+        assert upstream.stdout is not None  # stdout=PIPE above
         line = upstream.stdout.readline()
         assert line.startswith("listening on "), line
         vision = line.split()[-1].rsplit(":", 1)

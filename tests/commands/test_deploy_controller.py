@@ -27,6 +27,7 @@ class Controller:
                                       "--scene", str(scene), "--scripts", str(scripts),
                                       "--trace", str(self.trace), *(["-q"] if quiet else [])],
                                      stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        assert self.proc.stdout is not None and self.proc.stderr is not None  # stdout=PIPE, stderr=PIPE above
         line = self.proc.stdout.readline()
         assert line.startswith("listening on 127.0.0.1:"), line + self.proc.stderr.read()
         self.port = int(line.rsplit(":", 1)[1])

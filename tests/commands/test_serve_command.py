@@ -22,6 +22,7 @@ ZEROS = ",".join(["0.0"] * 6)
 def start_serve(*args: str) -> tuple[subprocess.Popen, str, int]:
     proc = subprocess.Popen([sys.executable, "-m", "arcsmm", "serve", "--port", "0", *args],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    assert proc.stdout is not None and proc.stderr is not None  # stdout=PIPE, stderr=PIPE above
     line = proc.stdout.readline()
     assert line.startswith("listening on 127.0.0.1:"), (line, proc.stderr.read() if proc.poll() is not None else "")
     host, port = line.split()[-1].rsplit(":", 1)

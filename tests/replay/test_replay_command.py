@@ -35,6 +35,7 @@ class Server:
     def __init__(self, *args: str) -> None:
         self.proc = subprocess.Popen([sys.executable, "-m", "arcsmm", "serve", "--port", "0", *args],
                                      stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        assert self.proc.stdout is not None  # stdout=PIPE above
         line = self.proc.stdout.readline()
         assert line.startswith("listening on 127.0.0.1:"), line
         self.address = line.split()[-1]

@@ -93,6 +93,7 @@ class Replay:
         self.proc = subprocess.Popen([sys.executable, "-m", "arcsmm", "replay", str(trace), "--serve",
                                       "127.0.0.1:0", *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                                      text=True)
+        assert self.proc.stdout is not None  # stdout=PIPE above
         self.ready_line = self.proc.stdout.readline()
         if not self.ready_line.startswith("listening on 127.0.0.1:"):
             self.proc.kill()

@@ -28,6 +28,7 @@ def start_flood(host: str, port: int, *args: str) -> subprocess.Popen:
     client being measured); returns once all of them are connected."""
     proc = subprocess.Popen([sys.executable, str(BENCH / "flood.py"), host, str(port), *args],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    assert proc.stdout is not None and proc.stderr is not None  # stdout=PIPE, stderr=PIPE above
     assert proc.stdout.readline().strip() == "flooding", proc.stderr.read() if proc.poll() is not None else ""
     return proc
 
