@@ -114,13 +114,16 @@ def test_a_dependency_too_old_for_what_is_imported_is_broken() -> None:
                                      "(ImportError: cannot import name 'lua53' from 'lupa' (/x/lupa/__init__.py)) "
                                      "(pip install --upgrade --force-reinstall lupa)")
     submodule = ModuleNotFoundError("No module named 'lupa.lua53'", name="lupa.lua53")
-    assert dependency_error(submodule).startswith("broken dependency: the Python package 'lupa' ")
+    message = dependency_error(submodule)
+    assert message is not None and message.startswith("broken dependency: the Python package 'lupa' ")
     assert dependency_error(ModuleNotFoundError("No module named 'somethingelse'", name="somethingelse")) is None
 
 
 # ------------------------------------------------------------------ the table, the imports, pyproject
 def _distribution_name(requirement: str) -> str:
-    return re.match(r"[A-Za-z0-9._-]+", requirement).group(0).lower().replace("_", "-")
+    name = re.match(r"[A-Za-z0-9._-]+", requirement)
+    assert name is not None, requirement   # a requirement starts with its distribution's name
+    return name.group(0).lower().replace("_", "-")
 
 
 def _third_party_imports() -> dict[str, str]:

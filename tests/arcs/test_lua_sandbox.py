@@ -23,7 +23,9 @@ SMALL = Budgets(max_instructions=2_000_000, max_memory_bytes=32 * 1024 * 1024, m
 
 def bytecode() -> str:
     """A real Lua 5.3 binary chunk, written as a Lua string literal."""
-    raw = lua53.LuaRuntime(encoding=None).eval("string.dump(function() return 1 end)")
+    # types-lupa's __new__ lists only unpack_returned_tuples; lupa takes every option its docs name
+    raw = lua53.LuaRuntime(encoding=None).eval("string.dump(function() return 1 end)")  # type: ignore[call-arg]
+    assert isinstance(raw, bytes)   # encoding=None: a Lua string comes back as bytes
     return '"' + "".join(f"\\{b}" for b in raw) + '"'
 
 

@@ -29,7 +29,8 @@ HAVE_LUACHECK = luacheck_path() is not None
 
 def bytes_lua() -> lua53.LuaRuntime:
     # encoding=None: Lua strings come back as bytes, so the comparison is byte for byte.
-    return lua53.LuaRuntime(encoding=None, register_eval=False)
+    # types-lupa's __new__ lists only unpack_returned_tuples; lupa takes every option its docs name
+    return lua53.LuaRuntime(encoding=None, register_eval=False)  # type: ignore[call-arg]
 
 
 def assert_clean(text: str, name: str) -> None:

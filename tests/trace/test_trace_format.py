@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import Any
 
 import jsonschema
 import pytest
@@ -21,7 +22,8 @@ from arcsmm.conformance.trace.format import (
 
 
 def _metadata(**overrides: str) -> TraceMetadata:
-    values = {"source": "recorder", "vision_endpoint": "127.0.0.1:50000", **overrides}
+    # Any: mypy checks **dict[str, str] against every parameter, extra (a Mapping) too
+    values: dict[str, Any] = {"source": "recorder", "vision_endpoint": "127.0.0.1:50000", **overrides}
     return TraceMetadata(**values)
 
 

@@ -268,7 +268,8 @@ def test_an_attachment_whose_crc_does_not_match_is_a_trc001_problem_and_never_us
     assert trace.indexed is indexed
     assert [(a.name, a.damaged) for a in trace.attachments] == [("scene.json", True), ("program.lua", False)]
     assert trace.attachment("scene.json") is None   # listed (info names it), never handed out for use
-    assert trace.attachment("program.lua").data == b"-- lua!source 42\n"
+    program = trace.attachment("program.lua")
+    assert program is not None and program.data == b"-- lua!source 42\n"
     assert [(p.rule, p.message) for p in trace.problems] == [
         ("TRC-001", "attachment scene.json: its data does not match its CRC (damaged); it is not used")]
     assert len(list(trace.records())) == 14      # the messages are not affected
@@ -360,7 +361,8 @@ def test_missing_channels_and_wrong_schema_are_problems_not_refusals(tmp_path: P
     assert any("/mm/connection" in t and "missing" in t for t in texts)
     assert any("has schema 'my.Frame'" in t for t in texts)
     records = list(trace.records())
-    assert [(r.sequence, r.text) for r in records] == [(1, "101\r")]  # malformed ones skipped ...
+    assert len(records) == 1 and isinstance(records[0], FrameRecord)
+    assert [(r.sequence, r.text) for r in records if isinstance(r, FrameRecord)] == [(1, "101\r")]  # malformed ones skipped ...
     malformed = [p for p in trace.problems if p.message.startswith("malformed")]
     assert [p.sequence for p in malformed] == [2, 3]  # ... and reported
     assert all(p.rule == "TRC-001" for p in trace.problems)

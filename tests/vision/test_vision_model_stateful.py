@@ -97,8 +97,10 @@ class VisionSystemMachine(RuleBasedStateMachine):
             self.fetched(p, r, len(r.waypoints), r.all_sent, cmd)
         elif isinstance(r, (m.CustomPoint, m.PlanWaypoint)):
             self.fetched(p, r, 1, r.all_sent, cmd)
-        elif p in self.done and r.status not in (1016, 1026):
-            assert r.status == 1002
+        elif p in self.done:
+            assert isinstance(r, m.ErrorReply), r   # a fetch that delivers nothing is refused
+            if r.status not in (1016, 1026):
+                assert r.status == 1002
 
     @rule(p=project, cmd=hs.sampled_from([102, 110, 105, 111]), pose_type=hs.sampled_from([1, 2]))
     def drain_vision(self, p: int, cmd: int, pose_type: int) -> None:
@@ -153,8 +155,10 @@ class VisionSystemMachine(RuleBasedStateMachine):
             self.fetched("viz", r, len(r.waypoints), r.all_sent, cmd)
         elif isinstance(r, m.PlanWaypoint):
             self.fetched("viz", r, 1, r.all_sent, cmd)
-        elif "viz" in self.done and r.status != 2012:
-            assert r.status == 2022
+        elif "viz" in self.done:
+            assert isinstance(r, m.ErrorReply), r   # a fetch that delivers nothing is refused
+            if r.status != 2012:
+                assert r.status == 2022
 
     @rule(cmd=hs.sampled_from([203, 204]), step=hs.integers(0, 4), n=hs.integers(0, 11))
     def branch_or_index(self, cmd: int, step: int, n: int) -> None:
