@@ -38,6 +38,7 @@ class MutatedVision:
 
 def certify(handler, profile: str = "2.2", cases: list[str] | None = None, timeout: float = SHORT_TIMEOUT):
     with ServerThread(handler, "127.0.0.1", 0) as server:
+        assert server.address is not None   # the with block started it: it listens
         host, port = server.address
         selected = cc.select(cc.cases("vision", profile), cases)
         return run_cases(selected, VisionTarget(host, port, timeout), profile)

@@ -12,7 +12,7 @@ from arcsmm.conformance.trace.synthetic import SyntheticTrace
 from ..support.in_memory import check_conversation
 
 P6 = "800.0,-240.0,120.0,180.0,0.0,45.0"
-CONVERSATIONS = {
+CONVERSATIONS: dict[str, list[tuple[str, str | None]]] = {
     "clean": [("101,1,0,0,0,0,0,0,0,0", "101,1102"), ("102,1", f"102,1100,1,1,0,{P6},1,0")],
     "fetch-before-trigger": [("102,1", "102,1100,1,0")],
     "garbled-value": [("202", "202,2200"), ("207,2", "207,2109,fast")],

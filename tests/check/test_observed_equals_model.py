@@ -6,6 +6,7 @@ same states, not only the same transitions)."""
 from __future__ import annotations
 
 import dataclasses
+from typing import Any
 
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -48,10 +49,13 @@ REQUESTS = [
 def _states(checker: Checker, model: VisionSystem, pids) -> tuple[dict, dict]:
     snap = model.state_snapshot()
     seen = checker.ctx.vision
-    model_side = {("project", pid): snap["projects"][pid]["state"] if pid in snap["projects"] else VisionState.IDLE
-                  for pid in pids}
-    checker_side = {("project", pid): seen.projects[pid].machine.state if pid in seen.projects else VisionState.IDLE
-                    for pid in pids}
+    # keyed ("project", pid), "viz", "calibration"
+    model_side: dict[tuple[str, int] | str, Any] = {
+        ("project", pid): snap["projects"][pid]["state"] if pid in snap["projects"] else VisionState.IDLE
+        for pid in pids}
+    checker_side: dict[tuple[str, int] | str, Any] = {
+        ("project", pid): seen.projects[pid].machine.state if pid in seen.projects else VisionState.IDLE
+        for pid in pids}
     model_side["viz"], checker_side["viz"] = snap["viz"]["state"], seen.viz.machine.state
     model_side["calibration"], checker_side["calibration"] = snap["calibration"]["state"], seen.calib.state
     return model_side, checker_side

@@ -16,7 +16,7 @@ from arcsmm.conformance.check.engine import Checker
 from arcsmm.conformance.check.findings import Finding
 from arcsmm.conformance.protocol import catalog as cat
 from arcsmm.conformance.trace.format import TOPIC_CONNECTION
-from arcsmm.conformance.trace.records import ConnectionRecord, FrameRecord
+from arcsmm.conformance.trace.records import ConnectionRecord, FrameRecord, TraceRecord
 
 from ..support.in_memory import check_conversation
 from ..support.rule_cases import ZEROS, START, VIZ_START, verdicts, poses
@@ -59,7 +59,7 @@ def wire(*events: tuple, profile: str = "2.2", complete: bool = True) -> list[Fi
         now += STEP_NS
         if event[0] in ("request", "response"):
             direction, conn, data, partial = event
-            record: object = FrameRecord.of(conn, direction, next_sequence(direction), now, data, partial)
+            record: TraceRecord = FrameRecord.of(conn, direction, next_sequence(direction), now, data, partial)
         else:
             kind, conn = event
             record = ConnectionRecord(conn, kind, f"127.0.0.1:{40000 + conn}", TOPIC_CONNECTION,

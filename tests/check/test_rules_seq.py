@@ -17,7 +17,7 @@ import pytest
 from arcsmm.conformance.check.engine import Checker
 from arcsmm.conformance.protocol import catalog as cat
 from arcsmm.conformance.trace.format import TOPIC_CONNECTION
-from arcsmm.conformance.trace.records import ConnectionRecord, FrameRecord
+from arcsmm.conformance.trace.records import ConnectionRecord, FrameRecord, TraceRecord
 
 from ..support.in_memory import STEP_NS, T0, check_conversation
 from ..support.rule_cases import ZEROS, START, VIZ_START, verdicts, poses
@@ -36,10 +36,10 @@ def on(conn: int, *exchanges: tuple[str, str | None]) -> list[Step]:
     return [(conn, request, response) for request, response in exchanges]
 
 
-def multi_records(steps: Iterable[Step]) -> list[object]:
+def multi_records(steps: Iterable[Step]) -> list[TraceRecord]:
     steps = list(steps)
     last = {conn: i for i, (conn, _, _) in enumerate(steps)}
-    out: list[object] = []
+    out: list[TraceRecord] = []
     now = T0
     sequences = {"request": 0, "response": 0, "connection": 0}
     opened: set[int] = set()

@@ -12,7 +12,7 @@ from ..support.in_memory import T0, STEP_NS, check_conversation
 from arcsmm.conformance.check.engine import Checker
 from arcsmm.conformance.protocol import catalog as cat
 from arcsmm.conformance.trace.format import TOPIC_CONNECTION
-from arcsmm.conformance.trace.records import ConnectionRecord, FrameRecord
+from arcsmm.conformance.trace.records import ConnectionRecord, FrameRecord, TraceRecord
 from arcsmm.conformance.vision.scene import parse_scene
 
 DO_LIST = ",".join(["-1"] * 64)
@@ -31,7 +31,7 @@ def across_connections(exchanges, rule: str, scene=None) -> list[str]:
     checker = Checker(cat.get_profile("2.2"), 20, scene=scene)
     sequence = {"request": 0, "response": 0, "connection": 0}
     now = T0
-    out: list[object] = []
+    out: list[TraceRecord] = []
     opened: list[int] = []
 
     def connection(conn: int, event: str) -> None:

@@ -16,6 +16,7 @@ from __future__ import annotations
 import json
 import struct
 from pathlib import Path
+from typing import Mapping
 
 import pytest
 from mcap.writer import Writer
@@ -87,7 +88,7 @@ class Recording:
         return self.add(EVENT, body, **kw)
 
     def write(self, path: Path, *, metadata: dict[str, str] | None = METADATA, metadata_name: str = "arcsmm.trace",
-              channels: dict[str, tuple[str | None, str, str]] = CHANNELS) -> Path:
+              channels: Mapping[str, tuple[str | None, str, str]] = CHANNELS) -> Path:
         with open(path, "wb") as f:
             writer = Writer(f)
             writer.start(library="tests/test_rules_trc")

@@ -40,6 +40,7 @@ def recorded(tmp_path_factory) -> Path:
 def _against(path: Path, scene, out: str | None = None, fast: bool = True, **options):
     thread = serve(VisionSystem(scene, clock=WallClock()))
     try:
+        assert thread.address is not None   # serve() started it: it listens
         host, port = thread.address
         return replay_against(path, AgainstOptions(host, port, fast=fast, **options), out)
     finally:

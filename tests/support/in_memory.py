@@ -13,16 +13,16 @@ from arcsmm.conformance.check.engine import Checker
 from arcsmm.conformance.check.findings import Finding
 from arcsmm.conformance.protocol import catalog as cat
 from arcsmm.conformance.trace.format import TOPIC_CONNECTION
-from arcsmm.conformance.trace.records import ConnectionRecord, FrameRecord
+from arcsmm.conformance.trace.records import ConnectionRecord, FrameRecord, TraceRecord
 from arcsmm.conformance.vision.scene import Scene
 
 T0 = 1_700_000_000_000_000_000
 STEP_NS = 1_000_000
 
 
-def records(conversation: Iterable[tuple[str, str | None]], conn: int = 1) -> list[object]:
+def records(conversation: Iterable[tuple[str, str | None]], conn: int = 1) -> list[TraceRecord]:
     """The records of one connection: open, each request and its response, close."""
-    out: list[object] = []
+    out: list[TraceRecord] = []
     now = T0
     sequences = {"request": 0, "response": 0}
 

@@ -19,7 +19,7 @@ from arcsmm.conformance.check.engine import Checker
 from arcsmm.conformance.check.findings import Finding
 from arcsmm.conformance.protocol import catalog as cat
 from arcsmm.conformance.trace.format import TOPIC_CONNECTION, TOPIC_PROGRAM_EVENT
-from arcsmm.conformance.trace.records import ConnectionRecord, FrameRecord, ProgramEventRecord
+from arcsmm.conformance.trace.records import ConnectionRecord, FrameRecord, ProgramEventRecord, TraceRecord
 
 from .in_memory import STEP_NS, T0
 
@@ -75,10 +75,10 @@ def wire(values: Iterable[float]) -> str:
 
 
 # ------------------------------------------------------------------------------------ feed
-def records(program: Iterable[Step]) -> list[object]:
+def records(program: Iterable[Step]) -> list[TraceRecord]:
     """The records of a program: connection 1 opens, the steps in order (each RECONNECT closes the
     connection and opens the next), the last connection closes."""
-    out: list[object] = []
+    out: list[TraceRecord] = []
     now = T0
     conn = 1
     sequences = {"request": 0, "response": 0, "event": 0, "connection": 0}
@@ -112,6 +112,7 @@ def records(program: Iterable[Step]) -> list[object]:
                                           TOPIC_PROGRAM_EVENT, sequences["event"], tick(),
                                           dict(step, conn=event_conn)))
             continue
+        assert not isinstance(step, str), step   # the one str step is RECONNECT
         request, response = step
         frame("request", request)
         if response is not None:
@@ -272,6 +273,7 @@ def write_trace(program: Iterable[Step], path: Any, profile: str = "2.2", max_pe
                 trace.event(step["kind"], step["name"], list(step.get("args", [])), step.get("result"),
                             step.get("g_mm_status"), step.get("error"))
             else:
+                assert not isinstance(step, str), step   # the one str step is RECONNECT
                 request, response = step
                 if response is None:
                     trace.request(request)

@@ -85,6 +85,7 @@ def record(path: Path, scene: Scene | str = "certification", long_lived: list[by
     (the server writes the trace, with scene.json attached, as `arcsmm serve --trace` does)."""
     scene = load_scene(scene) if isinstance(scene, str) else scene
     thread = serve(VisionSystem(scene, clock=WallClock()))
+    assert thread.address is not None   # serve() started it: it listens
     host, port = thread.address
     writer = TraceWriter(path, TraceMetadata(source="server", vision_endpoint=format_address(host, port)))
     writer.attach("scene.json", None, scene.to_json().encode("utf-8"), time.time_ns())

@@ -150,7 +150,9 @@ def test_a_recorded_trace_and_an_imported_capture(ts_reader: Path, tmp_path: Pat
     recorded = tmp_path / "recorded.mcap"
     with ServerThread(VisionSystem(load_scene("certification"), profile="2.2", clock=WallClock())) as server:
         writer = TraceWriter(recorded, TraceMetadata(source="recorder", vision_endpoint="127.0.0.1:50000"))
+        assert server.address is not None   # the with block started it: it listens
         with ProxyThread(server.address, writer) as proxy:
+            assert proxy.address is not None   # likewise
             with RobotClient(*proxy.address, timeout=5) as client:
                 for request in (b"901\r", b"101,1,0,0,0,0,0,0,0,0\r", b"102,1\r", b"102,1\r"):
                     client.exchange(request)
