@@ -653,4 +653,4 @@ def test_record_stays_flat_under_a_stream_without_terminator_and_the_check_names
     from arcsmm.conformance.report.checking import check_trace
     run = check_trace(trace).run
     overlong = [f for f in run.findings if f.rule == "FRM-001" and "overlong" in (f.observed or "")]
-    assert overlong and "65536 bytes the recorder keeps" in overlong[0].observed
+    assert overlong and "65536 bytes the recorder keeps" in (overlong[0].observed or "")

@@ -165,6 +165,26 @@ def test_text_report_names_runs_rules_and_summary(capsys, golden) -> None:
     assert out.rstrip().endswith("summary: NON_STRICT 1 (1 run)")
 
 
+def _child(element: ET.Element, path: str) -> ET.Element:
+    """The element at ``path`` under ``element``, which the report must have."""
+    found = element.find(path)
+    assert found is not None, (element.tag, path)
+    return found
+
+
+def _attr(element: ET.Element, name: str) -> str:
+    """An attribute the report must give ``element``."""
+    value = element.get(name)
+    assert value is not None, (element.tag, name)
+    return value
+
+
+def _text(element: ET.Element) -> str:
+    """The text the report must give ``element``."""
+    assert element.text is not None, element.tag
+    return element.text
+
+
 def test_junit_has_one_testcase_per_trace_and_rule(capsys, golden, tmp_path: Path) -> None:
     """h2spec's shape: a testcase per (trace, rule) named by the rule's ID and title, with the rule's
     text as its description; a failure says expected / observed; a skip says why."""
@@ -182,34 +202,34 @@ def test_junit_has_one_testcase_per_trace_and_rule(capsys, golden, tmp_path: Pat
         flags=re.M)}
     for suite in suites:
         cases = suite.findall("testcase")
-        assert [c.get("name").split(" ", 1)[0] for c in cases] == spec_rule_ids()
-        assert all(c.get("classname") == suite.get("name") and c.get("classname").endswith(".mcap") for c in cases)
+        assert [_attr(c, "name").split(" ", 1)[0] for c in cases] == spec_rule_ids()
+        assert all(c.get("classname") == suite.get("name") and _attr(c, "classname").endswith(".mcap") for c in cases)
         for c in cases:
-            rule_id, title = c.get("name").split(" ", 1)
+            rule_id, title = _attr(c, "name").split(" ", 1)
             assert title == RULES[rule_id].title and title
-            assert c.find("properties/property[@name='description']").get("value") == spec_text[rule_id]
+            assert _child(c, "properties/property[@name='description']").get("value") == spec_text[rule_id]
         assert suite.get("tests") == str(len(cases))
     sts, frm = suites
-    by_id = {c.get("name").split(" ", 1)[0]: c for c in sts.findall("testcase")}
+    by_id = {_attr(c, "name").split(" ", 1)[0]: c for c in sts.findall("testcase")}
     failed = [rule_id for rule_id, c in by_id.items() if c.find("failure") is not None]
     assert failed == ["STS-001"] and sts.get("failures") == "1"
-    failure = by_id["STS-001"].find("failure")
+    failure = _child(by_id["STS-001"], "failure")
     assert failure.get("type") == "FAIL"
-    assert re.fullmatch(r"STS-001: expected 101,1102.*; observed 101,1100", failure.get("message"))
-    assert "expected: 101,1102" in failure.text and "observed: 101,1100" in failure.text
-    assert re.search(r"\(\+\d+\.\d{3} ms, conn 1, ", failure.text)          # time from the trace's start
+    assert re.fullmatch(r"STS-001: expected 101,1102.*; observed 101,1100", _attr(failure, "message"))
+    assert "expected: 101,1102" in _text(failure) and "observed: 101,1100" in _text(failure)
+    assert re.search(r"\(\+\d+\.\d{3} ms, conn 1, ", _text(failure))          # time from the trace's start
     # NON_STRICT is no failure unless --strict; it keeps its finding as output.
-    frm_case = next(c for c in frm.findall("testcase") if c.get("name").startswith("FRM-008 "))
-    assert frm.get("failures") == "0" and "NON_STRICT" in frm_case.find("system-out").text
-    skipped = {rule_id: c.find("skipped") for rule_id, c in by_id.items() if c.find("skipped") is not None}
+    frm_case = next(c for c in frm.findall("testcase") if _attr(c, "name").startswith("FRM-008 "))
+    assert frm.get("failures") == "0" and "NON_STRICT" in _text(_child(frm_case, "system-out"))
+    skipped = {rule_id: s for rule_id, c in by_id.items() if (s := c.find("skipped")) is not None}
     assert "STS-007" in skipped and sts.get("skipped") == str(len(skipped))   # no program events
-    assert "/arcs/event" in skipped["STS-007"].get("message")                 # ... and the reason says so
-    assert all(s.get("message").startswith(f"{rule_id} INAPPLICABLE: ") for rule_id, s in skipped.items())
+    assert "/arcs/event" in _attr(skipped["STS-007"], "message")              # ... and the reason says so
+    assert all(_attr(s, "message").startswith(f"{rule_id} INAPPLICABLE: ") for rule_id, s in skipped.items())
     code, out, _ = check(capsys, golden("FRM-008_spaces"), "--format", "junit", "--strict")
     assert code == 1
-    strict_suite = ET.fromstring(out).find("testsuite")
-    strict_case = next(c for c in strict_suite.findall("testcase") if c.get("name").startswith("FRM-008 "))
-    assert strict_case.find("failure").get("type") == "NON_STRICT"
+    strict_suite = _child(ET.fromstring(out), "testsuite")
+    strict_case = next(c for c in strict_suite.findall("testcase") if _attr(c, "name").startswith("FRM-008 "))
+    assert _child(strict_case, "failure").get("type") == "NON_STRICT"
 
 
 # ---------------------------------------------------------------------------------- exit codes
@@ -369,7 +389,7 @@ def test_jobs_2_gives_the_same_report_as_jobs_1(capsys, golden) -> None:
 # ---------------------------------------------------------------------------------- --annotate
 def _records(path: str | Path) -> list[tuple]:
     """What a trace says, without sequence numbers (the annotated copy renumbers them)."""
-    out = []
+    out: list[tuple] = []
     for r in open_trace(path).records():
         if isinstance(r, FrameRecord):
             out.append(("frame", r.conn, r.direction, r.data, r.log_time, r.partial, r.cmd, r.status))
@@ -390,7 +410,7 @@ def test_annotate_writes_findings_as_foxglove_log_at_the_offending_frames(capsys
 
     # Any MCAP reader: a foxglove.Log on /arcsmm/finding at the frame's log time.
     with open(out_mcap, "rb") as f:
-        logs = [(schema.name, channel.message_encoding, message.log_time, json.loads(message.data))
+        logs = [(schema.name if schema else None, channel.message_encoding, message.log_time, json.loads(message.data))
                 for schema, channel, message in make_reader(f).iter_messages(topics=[TOPIC_FINDING])]
     assert len(logs) == len(findings) == 1
     schema_name, encoding, log_time, body = logs[0]
@@ -547,6 +567,7 @@ def _chunked_trace(path: Path) -> None:
         t.writer.flush()
         t.request("901")
         t.writer.flush()
+        assert t.model is not None   # SyntheticTrace(path): the certification scene's model
         t.response(t.model.handle_frame(b"901\r"))
         t.close()
 

@@ -19,7 +19,7 @@ EXAMPLES = Path(str(resources.files("arcsmm.generator.examples")))
 DATA = Path(str(resources.files("arcsmm.conformance.data")))
 
 
-def request_codes(path: Path) -> list[int]:
+def request_codes(path: Path) -> list[int | None]:
     return [r.cmd for r in open_trace(path).records() if isinstance(r, FrameRecord) and r.direction == "request"]
 
 

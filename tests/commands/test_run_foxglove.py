@@ -38,6 +38,7 @@ def read_mcap(path: Path) -> tuple[dict, dict[str, list[dict]]]:
     messages: dict[str, list[dict]] = {}
     with open(path, "rb") as stream:
         for schema, channel, message in make_reader(stream).iter_messages(log_time_order=False):
+            assert schema is not None, channel.topic   # every channel is written with its schema
             channels[channel.topic] = (schema.name, schema.encoding, channel.message_encoding, schema.data)
             messages.setdefault(channel.topic, []).append(json.loads(message.data))
     return channels, messages
@@ -142,6 +143,7 @@ def _with_foreign_views(source: Path, out: Path) -> None:
         ids: dict[int, int] = {}
         for index, (schema, channel, message) in enumerate(reader.iter_messages(log_time_order=False)):
             if channel.id not in ids:
+                assert schema is not None, channel.topic   # a trace's every channel has its schema
                 schema_id = writer.register_schema(schema.name, schema.encoding, schema.data)
                 ids[channel.id] = writer.register_channel(channel.topic, channel.message_encoding, schema_id)
             writer.add_message(ids[channel.id], message.log_time, message.data, message.publish_time,
@@ -165,7 +167,9 @@ def test_the_checker_ignores_the_viewing_channels(tmp_path):
 
 def read_mcap_topics(path: Path) -> list[str]:
     with open(path, "rb") as stream:
-        return [channel.topic for channel in make_reader(stream).get_summary().channels.values()]
+        summary = make_reader(stream).get_summary()
+    assert summary is not None   # both files are written with a summary section
+    return [channel.topic for channel in summary.channels.values()]
 
 
 # --- what the terminal shows -------------------------------------------------------------------

@@ -170,7 +170,7 @@ def _parser_commands() -> dict[str, list[str]]:
     parser = cli.build_parser()
     sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
     own = {"generate": generate_parser(), "lint": lint_parser()}
-    return {name: sorted(o for a in own.get(name, p)._actions for o in a.option_strings)
+    return {name: sorted(o for a in (own[name] if name in own else p)._actions for o in a.option_strings)
             for name, p in sub.choices.items()}
 
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 import copy
 import json
 from pathlib import Path
+from typing import Any
 
 import jsonschema
 import pytest
@@ -27,7 +28,7 @@ from ..support.jobspec_strategies import job_specs
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "generator" / "examples"
 
-BASE = {
+BASE: dict[str, Any] = {
     "arcsmm": 1, "name": "pick_parts", "kind": "vision_pick",
     "vision_system": {"host": "192.168.10.20"},
     "vision": {"project_id": 1},
@@ -75,7 +76,7 @@ def test_defaults_come_from_the_schema():
     assert spec.log_prefix == "pick_parts"
 
 
-def test_model_is_frozen():
+def test_model_is_frozen() -> None:
     spec = validate_jobspec(copy.deepcopy(BASE))
     with pytest.raises(AttributeError):
         spec.name = "other"  # type: ignore[misc]
@@ -129,7 +130,7 @@ def test_every_schema_property_has_a_title_description_and_valid_examples_and_ob
     assert schema["additionalProperties"] is False
 
 
-INVALID = [
+INVALID: list[tuple[dict[str, Any], str, str]] = [
     # (changes, field, words in the message)
     ({"name": None}, "name", "required"),
     ({"vision__project_id": None}, "vision.project_id", "required"),
@@ -191,11 +192,11 @@ def test_invalid_spec_names_the_field(changes, field, words):
     assert str(info.value) == f"{field}: {info.value.message}"
 
 
-VIZ = {"arcsmm": 1, "name": "v", "kind": "viz_path", "vision_system": {"host": "h"},
+VIZ: dict[str, Any] = {"arcsmm": 1, "name": "v", "kind": "viz_path", "vision_system": {"host": "h"},
        "viz": {"path_pose": "joints"}, "robot": {"capture_jps_deg": [0] * 6}}
 
 
-VIZ_INVALID = [
+VIZ_INVALID: list[tuple[dict[str, Any], str, str]] = [
     ({"path_pose": None}, "viz.path_pose", "required for kind viz_path"),
     ({"plan_format": 2}, "viz.plan_format", "only used by kind viz_plan"),
     ({"send_pose": "current_flange_pose"}, "viz.send_pose", "one of"),

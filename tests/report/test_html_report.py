@@ -476,9 +476,13 @@ def test_both_reports_fit_the_window_and_point_at_the_cause_at_each_width(tmp_pa
         measured.write_text(page.read_text(encoding="utf-8").replace("</body>", _MEASURE), encoding="utf-8")
         proc = _browser(tmp_path, "--dump-dom", f"--window-size={width},1000", measured.as_uri())
         assert proc.returncode == 0, proc.stderr[-2000:]
-        body = re.search(r"<body[^>]*>", proc.stdout).group(0)
+        body_tag = re.search(r"<body[^>]*>", proc.stdout)
+        assert body_tag is not None, proc.stdout[-2000:]
+        body = body_tag.group(0)
         assert 'data-overflow="no"' in body, (kind, width, body)
-        top = int(re.search(r'data-chart-top="(-?\d+)"', body).group(1))
+        chart_top = re.search(r'data-chart-top="(-?\d+)"', body)
+        assert chart_top is not None, (kind, width, body)
+        top = int(chart_top.group(1))
         assert 0 < top < 1000, (kind, width, top)
         if kind == "cert":
             assert 'data-first-heading="Failures (1)"' in body

@@ -192,6 +192,7 @@ def test_a_simulated_run_starts_its_clock_at_the_wall_time_unless_told(tmp_path:
     before = time.time_ns()
     assert main(["run", str(program), "-q", "--trace", str(tmp_path / "now.mcap")]) == 0
     start = summarize(open_trace(tmp_path / "now.mcap")).first_log_time
+    assert start is not None   # the run wrote messages
     assert before - 1_000_000_000 <= start <= time.time_ns()
     assert main(["run", str(program), "-q", "--trace", str(tmp_path / "fixed.mcap"), "--epoch", "2026-01-02T03:04:05Z"]) == 0
     assert summarize(open_trace(tmp_path / "fixed.mcap")).first_log_time == 1767323045_000_000_000

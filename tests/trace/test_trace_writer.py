@@ -87,7 +87,7 @@ def test_mcap_reader_reads_it_with_summary_and_sequences_per_channel(tmp_path: P
     with open(path, "rb") as f:
         reader = make_reader(f)
         summary = reader.get_summary()
-        assert summary is not None and summary.statistics.message_count == 6
+        assert summary is not None and summary.statistics is not None and summary.statistics.message_count == 6
         seen = [(channel.topic, message.sequence, message.log_time, message.publish_time)
                 for _, channel, message in reader.iter_messages(log_time_order=False)]
     assert seen == [
@@ -111,7 +111,7 @@ def test_messages_validate_against_their_registered_schemas(tmp_path: Path) -> N
         reader = make_reader(f)
         count = 0
         for schema, channel, message in reader.iter_messages():
-            assert schema.encoding == "jsonschema" and channel.message_encoding == "json"
+            assert schema is not None and schema.encoding == "jsonschema" and channel.message_encoding == "json"
             jsonschema.validate(json.loads(message.data), json.loads(schema.data))
             assert json.loads(schema.data)["title"] == SCHEMAS[schema.name]["title"]
             count += 1
@@ -138,7 +138,9 @@ def test_optional_channels_are_registered_only_when_used(tmp_path: Path) -> None
     with TraceWriter(path, METADATA) as writer:
         writer.frame(1, "request", b"101,1,0,0\r", 1)
     with open(path, "rb") as f:
-        topics = {c.topic for c in make_reader(f).get_summary().channels.values()}
+        summary = make_reader(f).get_summary()
+    assert summary is not None   # the writer writes a summary section
+    topics = {c.topic for c in summary.channels.values()}
     assert topics == {"/mm/robot_to_vision", "/mm/vision_to_robot", "/mm/connection"}
 
 
@@ -207,6 +209,7 @@ def test_many_short_connections_make_one_chunk_per_flush(tmp_path: Path) -> None
         writer.flush()
     with open(path, "rb") as f:
         summary = make_reader(f).get_summary()
+    assert summary is not None and summary.statistics is not None
     assert summary.statistics.message_count == 2000
     assert len(summary.chunk_indexes) == 1
 
@@ -455,7 +458,7 @@ def test_frame_messages_are_exactly_what_json_dumps_writes(tmp_path: Path, data,
     # The writer builds a frame message's JSON itself (the hot path); it must be byte for byte
     # json.dumps of the message object with compact separators and ASCII escapes.
     import base64
-    expected = {"conn": 7}
+    expected: dict[str, object] = {"conn": 7}
     if data.isascii():
         expected["text"] = data.decode("ascii")
     else:
