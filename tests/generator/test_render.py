@@ -29,7 +29,8 @@ HAVE_LUACHECK = luacheck_path() is not None
 
 def bytes_lua() -> lua53.LuaRuntime:
     # encoding=None: Lua strings come back as bytes, so the comparison is byte for byte.
-    return lua53.LuaRuntime(encoding=None, register_eval=False)
+    # types-lupa's __new__ lists only unpack_returned_tuples; lupa takes every option its docs name
+    return lua53.LuaRuntime(encoding=None, register_eval=False)  # type: ignore[call-arg]
 
 
 def assert_clean(text: str, name: str) -> None:
@@ -129,7 +130,7 @@ def test_environment_is_strict_and_uses_lua_safe_delimiters():
 
 # ----------------------------------------------------------------------------- filters
 @settings(max_examples=200, deadline=None)
-@given(st.text(st.characters(blacklist_categories=("Cs",))))
+@given(st.text(st.characters(blacklist_categories=["Cs"])))
 def test_lua_str_round_trips_any_text_byte_for_byte(text):
     literal = lua_str(text)
     assert "\n" not in literal and "\r" not in literal and literal.isascii()
