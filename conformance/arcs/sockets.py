@@ -28,7 +28,7 @@ class RunTraceSink(FrameSink, Protocol):
     """What the simulated runtime writes to: the wire and the program's events (the MCAP
     TraceWriter, or MemoryTrace in tests)."""
 
-    def program_event(self, event: dict, log_time_ns: int) -> None: ...
+    def program_event(self, event: dict, log_time_ns: int) -> object: ...
 
 
 @dataclass(frozen=True)

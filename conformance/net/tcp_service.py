@@ -15,7 +15,7 @@ import logging
 import socket
 import struct
 import threading
-from typing import Any, Callable, Collection
+from typing import Any, Callable, Collection, Self
 
 # Fair serving: every service below answers (or relays) at most FRAMES_PER_TURN frames of one
 # connection before the event loop gives the others their turn; the server and the player read at
@@ -184,7 +184,7 @@ class ServiceThread:
             self._loop.call_soon_threadsafe(self._loop.stop)
             self._thread.join(10)
 
-    def __enter__(self) -> "ServiceThread":
+    def __enter__(self) -> Self:
         self.start()
         return self
 
