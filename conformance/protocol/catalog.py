@@ -138,6 +138,9 @@ class When:
     test: Test
     body: tuple
     otherwise: dict = field(default_factory=dict)   # attribute values when the test fails
+    # The test reads the frame's context (profile, request, status), never the values read: the
+    # reader may then decide it once for a whole batch of items (codec._flat_item).
+    context_only: bool = False
 
 
 Element = Union[Field, Count, Vector, Items, Rest, When]
@@ -190,8 +193,8 @@ def _eighth_is_tool_id(v: dict, ctx: LayoutContext) -> bool:
 # The 8th per-point value: a speed is a number (a percentage scaled by the global speed, `12.5`),
 # a tool ID an integer (protocol.md §4 "8th").
 _POINT_ITEM = (Vector("pose", P6), Field("label"),
-               When(_eighth_is_speed, (Field("eighth", "num"),)),
-               When(_eighth_is_tool_id, (Field("eighth", "int"),)))
+               When(_eighth_is_speed, (Field("eighth", "num"),), context_only=True),
+               When(_eighth_is_tool_id, (Field("eighth", "int"),), context_only=True))
 
 # 105 and 205 answer the same batch of waypoints.
 _PATH_BATCH = (Field("all_sent"), Count("n", of="waypoints"), Field("vision_move_pos"),

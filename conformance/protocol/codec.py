@@ -8,6 +8,8 @@ with the status a server answers (3001 / 3002) and the command code it echoes. N
 from __future__ import annotations
 
 import dataclasses
+import itertools
+import operator
 import re
 from dataclasses import dataclass
 from typing import Any, Callable
@@ -21,6 +23,7 @@ from .numbers import (
     format_int,
     format_number,
     is_int_text,
+    is_plain_frame,
     parse_float,
     parse_int,
     parse_number,
@@ -86,6 +89,17 @@ def split_fields(data: bytes | str, tolerant: bool = False) -> list[str]:
     return text.split(",")
 
 
+def _split(data: bytes | str, tolerant: bool) -> tuple[list[str], bool]:
+    """:func:`split_fields`, and whether every field is a plain decimal number with no space (then
+    the frame's tokens are read by _PLAIN_READERS): one pattern over the whole frame."""
+    frame = data.encode("latin-1", "replace") if isinstance(data, str) else data
+    if not frame.endswith(b"\r"):
+        frame += b"\r"
+    if is_plain_frame(frame):
+        return frame[:-1].decode("ascii").split(","), True
+    return split_fields(data, tolerant), False
+
+
 def _read_text(token: str) -> str:
     value = token.strip()
     if not value:
@@ -97,6 +111,37 @@ def _read_text(token: str) -> str:
 _READERS: dict[str, Callable[[str], Any]] = {
     "int": parse_int, "float": parse_float, "num": parse_number, "raw": lambda token: token, "text": _read_text,
 }
+
+
+def _plain_float(token: str) -> float:
+    return float(token) + 0.0
+
+
+def _plain_int(token: str) -> int:
+    return int(token) if "." not in token else parse_int(token)   # parse_int names the mistake
+
+
+def _plain_number(token: str) -> int | float:
+    return int(token) if "." not in token else float(token) + 0.0
+
+
+# The same readers for the tokens of a frame whose every field is a plain decimal number
+# (numbers.are_plain_numbers, checked once per frame): such a token is _FLOAT_TEXT with no space,
+# so parse_float's strip and pattern have nothing to refuse and float() reads it as parse_float
+# would; without a "." it is _INT_RE's text exactly, which int() reads as parse_int would.
+_PLAIN_READERS: dict[str, Callable[[str], Any]] = {
+    **_READERS, "float": _plain_float, "int": _plain_int, "num": _plain_number}
+
+
+def _column(kind: str, readers: dict[str, Callable[[str], Any]], tokens: list[str]) -> list[Any]:
+    """The tokens of one kind, each read as ``readers[kind]`` reads it. Plain floats and integers
+    are read in one pass of float() / int() (the same values as _plain_float / _plain_int)."""
+    if readers is _PLAIN_READERS:
+        if kind == "float":
+            return list(map(operator.add, map(float, tokens), itertools.repeat(0.0)))   # + 0.0: no -0.0
+        if kind == "int" and "." not in "".join(tokens):
+            return list(map(int, tokens))
+    return list(map(readers[kind], tokens))
 
 
 def _write(kind: str, value: Any) -> str:
@@ -115,14 +160,16 @@ def _write(kind: str, value: Any) -> str:
 class _Cursor:
     """The tokens of one frame and the position reached."""
 
-    __slots__ = ("tokens", "pos", "offset", "echo", "_what")
+    __slots__ = ("tokens", "pos", "offset", "echo", "_what", "readers")
 
-    def __init__(self, tokens: list[str], pos: int, offset: int, echo: int, what: Any) -> None:
+    def __init__(self, tokens: list[str], pos: int, offset: int, echo: int, what: Any,
+                 readers: dict[str, Callable[[str], Any]] = _READERS) -> None:
         self.tokens = tokens
         self.pos = pos
         self.offset = offset        # field number of tokens[0] within the frame (for messages)
         self.echo = echo
         self._what = what           # a str, or (parent cursor, item name, index): built only for an error
+        self.readers = readers      # _PLAIN_READERS where every token is a plain decimal number
 
     @property
     def what(self) -> str:
@@ -142,7 +189,7 @@ class _Cursor:
             raise MalformedFrame(f"{self.what}: too few fields, {_name(name, index)} missing", self.echo,
                                  self.offset + pos)
         try:
-            value = _READERS[kind](self.tokens[pos])
+            value = self.readers[kind](self.tokens[pos])
         except NumberFormatError as exc:
             raise MalformedFrame(f"{self.what}: {_name(name, index)}: {exc}", self.echo, self.offset + pos) from None
         self.pos = pos + 1
@@ -155,7 +202,7 @@ class _Cursor:
         pos, end = self.pos, self.pos + count
         if end <= len(self.tokens):
             try:
-                values = tuple(map(_READERS[kind], self.tokens[pos:end]))
+                values = tuple(map(self.readers[kind], self.tokens[pos:end]))
             except NumberFormatError:
                 pass
             else:
@@ -188,16 +235,19 @@ def _parse_elements(elements: tuple, cur: _Cursor, values: dict, attrs: dict, ct
             count = values[el.count]
             if count < 0:
                 raise MalformedFrame(f"{cur.what}: negative count {el.count}={count}", cur.echo)
-            items = []
-            sub = _Cursor(cur.tokens, cur.pos, cur.offset, cur.echo, None)   # one per batch, moved along
-            for i in range(count):
-                item_values: dict = {}
-                item_attrs: dict = {}
-                sub._what = (cur, el.name, i)
-                _parse_elements(el.item, sub, item_values, item_attrs, ctx)
-                items.append(el.factory(**item_attrs))
-            cur.pos = sub.pos
-            attrs[el.name] = values[el.name] = tuple(items)
+            batch = _read_flat_items(el, count, cur, ctx)
+            if batch is None:
+                items = []
+                sub = _Cursor(cur.tokens, cur.pos, cur.offset, cur.echo, None, cur.readers)   # moved along
+                for i in range(count):
+                    item_values: dict = {}
+                    item_attrs: dict = {}
+                    sub._what = (cur, el.name, i)
+                    _parse_elements(el.item, sub, item_values, item_attrs, ctx)
+                    items.append(el.factory(**item_attrs))
+                cur.pos = sub.pos
+                batch = tuple(items)
+            attrs[el.name] = values[el.name] = batch
         elif kind is Rest:
             count = cur.remaining if el.count is None else values[el.count]
             if count < 0:
@@ -215,6 +265,79 @@ def _parse_elements(elements: tuple, cur: _Cursor, values: dict, attrs: dict, ct
             raise TypeError(f"unknown layout element {el!r}")
 
 
+def _flat_item(item: tuple, ctx: LayoutContext) -> tuple[list[tuple[str, str, int | None]], dict] | None:
+    """An item layout as the fixed columns it reads in this frame's context, with the attributes
+    its untaken conditions set: ``([(name, kind, length or None for a Field)], constants)``; None
+    where an item's shape depends on its own values (a Count, Items, Rest, an optional field, a
+    condition that reads the item)."""
+    columns: list[tuple[str, str, int | None]] = []
+    constants: dict = {}
+    for el in item:
+        kind = type(el)
+        if kind is Field and not el.optional_at_end:
+            columns.append((el.name, el.kind, None))
+        elif kind is Vector and isinstance(el.length, int):
+            columns.append((el.name, el.kind, el.length))
+        elif kind is When and el.context_only:
+            if el.test({}, ctx):
+                inner = _flat_item(el.body, ctx)
+                if inner is None:
+                    return None
+                columns += inner[0]
+                constants.update(inner[1])
+            else:
+                constants.update(el.otherwise)
+        else:
+            return None
+    return columns, constants
+
+
+def _read_flat_items(el: Items, count: int, cur: _Cursor, ctx: LayoutContext) -> tuple | None:
+    """``count`` items of a fixed shape (:func:`_flat_item`) read column by column: each column's
+    tokens by the same reader the item-by-item read uses, the whole batch at once. None (read them
+    item by item, which names the field at fault) where the shape is not fixed, the tokens run
+    short or a token does not read."""
+    flat = _flat_item(el.item, ctx)
+    if flat is None or count < 0:
+        return None
+    columns, constants = flat
+    width = sum(1 if length is None else length for _, _, length in columns)
+    start, end = cur.pos, cur.pos + count * width
+    if width == 0 or end > len(cur.tokens):
+        return None
+    tokens = cur.tokens[start:end]
+    readers = cur.readers
+    read: list[list[Any]] = []
+    offset = 0
+    try:
+        for _, kind, length in columns:
+            if length is None:
+                read.append(_column(kind, readers, tokens[offset::width]))
+                offset += 1
+            else:
+                parts = [_column(kind, readers, tokens[offset + j::width]) for j in range(length)]
+                read.append(list(zip(*parts)) if length else [()] * count)
+                offset += length
+    except NumberFormatError:
+        return None
+    cur.pos = end
+    names = tuple(name for name, _, _ in columns)
+    factory = el.factory
+    if not constants and names == _field_names(factory):
+        return tuple(map(factory, *read))          # the columns are its fields, in their order
+    return tuple(factory(**dict(zip(names, row)), **constants) for row in zip(*read))
+
+
+_FIELD_NAMES: dict[type, tuple[str, ...]] = {}
+
+
+def _field_names(cls: type) -> tuple[str, ...]:
+    names = _FIELD_NAMES.get(cls)
+    if names is None:
+        names = _FIELD_NAMES[cls] = tuple(f.name for f in dataclasses.fields(cls))
+    return names
+
+
 def _live(ctx: LayoutContext, cur: _Cursor) -> LayoutContext:
     """The context as a conditional element sees it while parsing: with the tokens left. Every
     parse makes its own context (``_parse_layout``'s callers), so it is brought up to date in place."""
@@ -222,11 +345,13 @@ def _live(ctx: LayoutContext, cur: _Cursor) -> LayoutContext:
     return ctx
 
 
-def _parse_layout(layout: tuple, tokens: list[str], ctx: LayoutContext, echo: int, side: str) -> dict:
+def _parse_layout(layout: tuple, tokens: list[str], ctx: LayoutContext, echo: int, side: str,
+                  plain: bool = False) -> dict:
     """The attributes ``layout`` reads from ``tokens`` (a frame's fields after its command code,
     and after its status for a response)."""
     what = f"{echo} {side}"
-    cur = _Cursor(tokens, 0, 1 if side == "request" else 2, echo, what)
+    readers = _PLAIN_READERS if plain else _READERS
+    cur = _Cursor(tokens, 0, 1 if side == "request" else 2, echo, what, readers)
     values: dict = {}
     attrs: dict = {}
     _parse_elements(layout, cur, values, attrs, ctx)
@@ -273,7 +398,7 @@ def _first_field(fields: list[str]) -> int:
 # -------------------------------------------------------------------------- requests
 def parse_request(data: bytes | str, profile: Profile | str | None = None, tolerant: bool = False) -> m.Request:
     """One request frame (with or without its ``\\r``) → a typed request."""
-    fields = split_fields(data, tolerant)
+    fields, plain = _split(data, tolerant)
     prof = get_profile(profile)
     cmd = _first_field(fields)
     spec = cat.COMMANDS.get(cmd)
@@ -283,7 +408,7 @@ def parse_request(data: bytes | str, profile: Profile | str | None = None, toler
     if layout is None:   # not spec.modelled
         return m.OtherRequest(cmd, tuple(f.strip() for f in fields[1:]))
     assert cls is not None   # a modelled command has both (tests/protocol/test_catalog.py)
-    attrs = _parse_layout(layout, fields[1:], LayoutContext(prof), cmd, "request")
+    attrs = _parse_layout(layout, fields[1:], LayoutContext(prof), cmd, "request", plain)
     return cls(**attrs)
 
 
@@ -304,7 +429,7 @@ def parse_response(data: bytes | str, profile: Profile | str | None = None, requ
                    tolerant: bool = False) -> m.Response:
     """One response frame → a typed response. ``request`` (the one it answers) resolves
     layouts that depend on it (210's format); without it the shape decides."""
-    fields = split_fields(data, tolerant)
+    fields, plain = _split(data, tolerant)
     prof = get_profile(profile)
     cmd = _first_field(fields)
     spec = cat.COMMANDS.get(cmd)
@@ -313,7 +438,7 @@ def parse_response(data: bytes | str, profile: Profile | str | None = None, requ
     layout, cls = spec.response_layout, spec.response
     if not spec.status_field:
         assert layout is not None and cls is not None   # 601, modelled
-        attrs = _parse_layout(layout, fields[1:], LayoutContext(prof, request), cmd, "response")
+        attrs = _parse_layout(layout, fields[1:], LayoutContext(prof, request), cmd, "response", plain)
         return cls(**attrs)
     if len(fields) < 2:
         raise MalformedFrame(f"{cmd} response has no status field", cmd, 1)
@@ -326,7 +451,7 @@ def parse_response(data: bytes | str, profile: Profile | str | None = None, requ
     if not spec.modelled:
         return m.OtherResponse(cmd, tuple(f.strip() for f in fields[1:]))
     assert layout is not None and cls is not None   # modelled: both set (tests/protocol/test_catalog.py)
-    attrs = _parse_layout(layout, fields[2:], LayoutContext(prof, request, status), cmd, "response")
+    attrs = _parse_layout(layout, fields[2:], LayoutContext(prof, request, status), cmd, "response", plain)
     takes_cmd, takes_status = _echoed_fields(cls)
     if takes_cmd:
         attrs["cmd"] = cmd

@@ -66,7 +66,7 @@ def _range_problem(parts: Sequence[tuple[str, Sequence[float]]]) -> str | None:
     """VAL-001, as rules.md says it: every pose value is finite; joint values within +-360 degrees;
     Euler angles within +-360 degrees. The first problem found, or None."""
     for kind, values in parts:
-        if not all(math.isfinite(v) for v in values):
+        if not all(map(math.isfinite, values)):
             return f"non-finite value in {list(values)}"
         angles = values if kind == "joints" else values[3:6]
         bad = [v for v in angles if not -ANGLE_LIMIT <= v <= ANGLE_LIMIT]
