@@ -37,7 +37,6 @@ def _poses(response: m.Response) -> list[tuple[float, ...]]:
 @dataclass
 class ObservedProgram:
     # since the last call event
-    sent_since_call: int = 0
     last_status: int | None = None          # last reply status (601 excluded)
     fetch_points: list[tuple[float, ...]] = field(default_factory=list)
     fetch_last_all_sent: int | None = None
@@ -69,7 +68,6 @@ class ObservedProgram:
     def note_exchange(self, request: m.Request, response: m.Response, status: int | None) -> None:
         """A request the library sent and the reply it got (between two call events)."""
         cmd = m.command_of(request)
-        self.sent_since_call += 1
         if cmd != 601:
             self.last_status = status
         if cmd in cat.FETCH_COMMANDS:
@@ -128,7 +126,6 @@ class ObservedProgram:
         if call.name in START_CALLS:
             self.pending_start = None
         self.status = call.g_mm_status
-        self.sent_since_call = 0
         self.last_status = None
         self.fetch_points = []
         self.fetch_last_all_sent = None

@@ -28,7 +28,6 @@ DO_LIST_LEN = 64
 @dataclass(frozen=True)
 class Profile:
     name: str
-    version: tuple[int, int]
     eighth: Literal["speed", "tool_id"]          # the last per-point value of 102/105/205
     vision_pose_types: frozenset[int]            # 101 pose types
     viz_pose_types: frozenset[int]               # 201 pose types
@@ -47,19 +46,19 @@ _ONE_SHOT_2X = frozenset({100, 104, 200, 503, 504, 505, 506, 507})
 
 PROFILES: dict[str, Profile] = {
     # 1.6: pose type 1 sends six current joints only; the command set of 1.8 [decision].
-    "1.6": Profile(name="1.6", version=(1, 6), eighth="speed",
+    "1.6": Profile(name="1.6", eighth="speed",
                    vision_pose_types=frozenset({0, 1, 2}), viz_pose_types=frozenset({0, 1, 2}),
                    current_position_len=6, do_list_block=False, system_status_code=1101,
                    commands=_CORE | {502}),
-    "1.8": Profile(name="1.8", version=(1, 8), eighth="speed",
+    "1.8": Profile(name="1.8", eighth="speed",
                    vision_pose_types=frozenset({0, 1, 2, 3}), viz_pose_types=frozenset({0, 1, 2}),
                    current_position_len=12, do_list_block=False, system_status_code=1101,
                    commands=_CORE | {502}),
-    "2.1": Profile(name="2.1", version=(2, 1), eighth="tool_id",
+    "2.1": Profile(name="2.1", eighth="tool_id",
                    vision_pose_types=frozenset({0, 1, 2, 3}), viz_pose_types=frozenset({0, 1, 2}),
                    current_position_len=12, do_list_block=True, system_status_code=9100,
                    commands=_CORE | _ONE_SHOT_2X),
-    "2.2": Profile(name="2.2", version=(2, 2), eighth="tool_id",
+    "2.2": Profile(name="2.2", eighth="tool_id",
                    vision_pose_types=frozenset({0, 1, 2, 3}), viz_pose_types=frozenset({0, 1, 2}),
                    current_position_len=12, do_list_block=True, system_status_code=9100,
                    commands=_CORE | _ONE_SHOT_2X),

@@ -291,8 +291,8 @@ class CalibrationStep:
     """701: calib_state 0 = move to the next point, 1 = finished."""
     CMD: ClassVar[int] = 701
     calib_state: int
-    flange: Pose = (0.0,) * 6
-    joints: Pose = (0.0,) * 6
+    flange: Pose
+    joints: Pose
 
 
 @dataclass(frozen=True)

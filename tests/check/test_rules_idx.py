@@ -181,6 +181,17 @@ def test_idx_003_what_is_a_new_start(cmd, between, expected):
     assert verdicts(conversation, "IDX-003") == expected
 
 
+@pytest.mark.parametrize("cmd", [102, 105, 110, 111])
+@pytest.mark.parametrize("code, after, expected", [
+    # protocol.md §3: a Mech-Vision fetch's "no result" codes are 1020 (never started) and 1002
+    # (nothing left); either one after all-sent 0 breaks the promise, either one after all-sent 1 keeps it.
+    (1020, 0, ["FAIL"]), (1002, 0, ["FAIL"]), (1020, 1, []), (1002, 1, []),
+])
+def test_idx_003_each_no_result_code_of_a_vision_fetch(cmd, code, after, expected):
+    start, request, reply, _, _ = FAMILIES[cmd]
+    assert verdicts([start, (request, reply(after)), (request, f"{cmd},{code}")], "IDX-003") == expected
+
+
 @pytest.mark.parametrize("cmd", sorted(FAMILIES))
 def test_idx_003_after_all_sent_1_another_error_is_no_batch(cmd):
     # "gets the "no result" code, not a batch": the rule's point is that no further batch comes. An

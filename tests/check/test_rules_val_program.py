@@ -49,6 +49,14 @@ def test_val_003_the_current_flange_pose_passes():
     assert outcome([READ_FLANGE] + start_type_2(FLANGE), "VAL-003") == ([], "PASS")
 
 
+@pytest.mark.parametrize("delta, expected", [(0.0, ([], "PASS")), (0.011, (["FAIL"], "FAIL"))])
+def test_val_003_a_state_result_recorded_as_the_list_of_return_values(delta, expected):
+    # trace-format.md: a call's result is the list of what it returned ([[pose], 0, 2]); a state
+    # reader's one return value may be recorded the same way, [[x, y, z, rx, ry, rz]].
+    wrapped = state("getToolPose", [arcs_pose(FLANGE)])
+    assert outcome([wrapped] + start_type_2(shifted(FLANGE, 0, delta)), "VAL-003") == expected
+
+
 @pytest.mark.parametrize("delta, expected", [
     (0.009, []), (-0.009, []),                  # within 0.01 mm
     (0.011, ["FAIL"]), (-0.011, ["FAIL"]),      # just beyond it
@@ -336,3 +344,21 @@ def test_val_004_is_inapplicable_without_program_events():
     assert outcome(program, "VAL-004") == (["FAIL"], "FAIL")
     assert outcome(without_events(program), "VAL-004") == ([], "INAPPLICABLE")
     assert outcome(PICKED, "VAL-004") == ([], "INAPPLICABLE")       # a point read, but no motion, no grip
+
+
+def test_val_004_a_second_grip_without_a_new_point_is_not_judged():
+    # "the first motion after an mm_get_pos-family call that returned a point ... the move that
+    # precedes the gripper switching on": once the gripper switched on, that point is done with; a
+    # later grip with no new read has no point to be judged against.
+    program = PICKED + [to(POINT), io(True), io(False), to(shifted(POINT, 0, 50.0)), io(True)]
+    assert verdicts(program, "VAL-004") == []
+
+
+def test_val_004_a_reader_that_returns_only_the_pose():
+    # A library under certification may return the pose alone (the event's result is [pose]).
+    spec = FETCHES["102"]
+    only_pose = call("mm_get_pos", [1], [list(POINT)], 1100)
+    program = spec["start"] + fetched("102", [POINT]) + [only_pose, to(shifted(POINT, 1, 0.0011))]
+    assert verdicts(program + [io(True)], "VAL-004") == ["FAIL"]
+    program = spec["start"] + fetched("102", [POINT]) + [only_pose, to(POINT)]
+    assert verdicts(program + [io(True)], "VAL-004") == []

@@ -169,3 +169,11 @@ def test_the_value_bound_counts_every_value_once_at_its_edge(monkeypatch, text, 
         bounded_data.load_yaml(text)
     with pytest.raises(bounded_data.DataLimitError):
         bounded_data.check_depth(doc, max_nodes=values - 1)
+
+
+@pytest.mark.parametrize("index, column", [(0, 10), (1, 13)])
+def test_the_position_of_a_list_item_is_where_it_is_written(index, column):
+    # A job spec's problem in its first joint value is placed at that value, not at the list.
+    _, positions = load_yaml_with_positions("joints: [1, 2]\n")
+    found = positions.value(["joints", index])
+    assert found is not None and (found.line, found.column) == (1, column), found

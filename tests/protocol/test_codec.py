@@ -309,3 +309,11 @@ def test_a_response_to_a_command_the_catalogue_lacks_keeps_every_field_after_the
 def test_a_start_of_pose_type_0_sends_six_zeros_by_default():
     # protocol.md §4 / rules.md VAL-002: the pose sent with 101 pose type 0 is six zeros.
     assert codec.format_request(m.StartVision(1, 0, 0)) == b"101,1,0,0,0.0,0.0,0.0,0.0,0.0,0.0\r"
+
+
+def test_a_control_character_is_refused_unless_the_read_is_tolerant():
+    # protocol.md §1: no control character inside a message; a recorded frame that breaks FRM-001 is
+    # read tolerantly by the checker, never by default.
+    with pytest.raises(codec.MalformedFrame, match="control character"):
+        codec.parse_request(b"102,\x011\r", "2.2")
+    assert codec.parse_request(b"102,\x011\r", "2.2", tolerant=True) == m.GetVisionResult(1)

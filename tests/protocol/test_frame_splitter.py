@@ -18,3 +18,13 @@ def test_the_terminator_right_after_the_limit_in_the_same_chunk():
     (head, frame) = splitter.feed(b"12345\r901\r")
     assert isinstance(head, Overlong) and head == b"1234" and frame == b"901\r"
     assert splitter.dropped == 2
+
+
+def test_two_frames_in_one_chunk_are_two_frames():
+    assert FrameSplitter().feed(b"101,1\r102,1\r") == [b"101,1\r", b"102,1\r"]
+
+
+def test_a_terminator_first_in_a_chunk_ends_the_frame_before_it():
+    splitter = FrameSplitter()
+    assert splitter.feed(b"101,1") == [] and splitter.pending == b"101,1"
+    assert splitter.feed(b"\r102,1\r") == [b"101,1\r", b"102,1\r"]

@@ -113,6 +113,13 @@ def test_rzyz_gimbal_lock_is_at_b_zero():
     assert (b, c) == (0.0, 0.0) and a == pytest.approx(50.0)
 
 
+@pytest.mark.parametrize("b", [180.0, 180.0 - poses.LOCK_TOLERANCE_DEG / 4])
+def test_rzyz_gimbal_lock_is_at_b_180_too(b):
+    # Z-Y'-Z'' locks where b is 0 or 180 (within LOCK_TOLERANCE_DEG): there c is 0 and a carries a - c.
+    a, b, c = poses.canonical_euler([20, b, 30], "rzyz")
+    assert (b, c) == (180.0, 0.0) and a == pytest.approx(-10.0)
+
+
 def test_minus_180_is_written_as_180():
     assert poses.canonical_euler([-180.0, 0.0, -179.99999999]) == (180.0, 0.0, 180.0)
 

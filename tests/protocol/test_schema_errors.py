@@ -53,3 +53,11 @@ def test_a_missing_key_without_a_near_miss_is_reported():
               "properties": {"project_id": {"type": "integer"}}}
     problems = schema_problems(document_validator(schema), {"speed": 1})
     assert len(problems) == 2 and any("required" in p.message for p in problems), problems
+
+
+def test_a_pattern_says_its_own_message_and_only_a_pattern_does():
+    schema = {"type": "object", "properties": {"ip": {
+        "type": "string", "pattern": "^[0-9.]+$", "maxLength": 5,
+        "patternErrorMessage": "must be an IPv4 address such as 192.168.1.10"}}}
+    assert messages(schema, {"ip": "abc"}) == ["must be an IPv4 address such as 192.168.1.10, got 'abc'"]
+    assert not any("IPv4" in text for text in messages(schema, {"ip": "1.2.3.4"}))    # too long: not the pattern

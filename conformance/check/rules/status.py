@@ -119,7 +119,7 @@ def _g_mm_status(ctx: RuleContext, rec: ProgramEventRecord, call: Call) -> None:
             expected, why = unchanged, "unchanged (index within 1..pose_num)"
         else:
             expected, why = st.INDEX_OUT_OF_RANGE, f"3098 (index {index!r} outside 1..{len(prog.store)})"
-    elif prog.sent_since_call and prog.last_status is not None:
+    elif prog.last_status is not None:     # a reply (not 601's) since the last call event
         expected, why = prog.last_status, f"{prog.last_status} (the status of the last reply)"
     else:
         expected, why = unchanged, "unchanged"
