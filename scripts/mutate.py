@@ -2,6 +2,7 @@
 tests kill (issue 21: a mutant that survives is a bug the suite would not notice).
 
     python scripts/mutate.py [--paths conformance/check conformance/protocol] [--limit N] [--seed S]
+    python scripts/mutate.py --at conformance/protocol/framing.py:84:43     # one place again
                              [--tests tests/check tests/protocol] [--write MUTATION.md]
 
 Mutations, each at one token of the source (formatting and comments kept):
@@ -103,6 +104,9 @@ def main() -> int:
     parser.add_argument("--seed", type=int, default=0, help="the sample's seed (default 0)")
     parser.add_argument("--timeout", type=float, default=300.0, help="seconds per test run (default 300)")
     parser.add_argument("--write", metavar="FILE", help="also write the survivors and the score to FILE")
+    parser.add_argument("--at", metavar="FILE:LINE:COL", action="append", default=[],
+                        help="only the mutants at this place, as a run prints it (repeatable): plant a "
+                             "survivor again once a test for it is written")
     args = parser.parse_args()
     files = []
     for given in args.paths:
@@ -111,6 +115,10 @@ def main() -> int:
             parser.error(f"{given}: not found")
         files.extend(sorted(path.rglob("*.py")) if path.is_dir() else [path])
     everything = [m for f in files for m in mutants_of(f)]
+    if args.at:
+        everything = [m for m in everything if m.where() in args.at]
+        if not everything:
+            parser.error(f"no mutant at {', '.join(args.at)} (the place as a run prints it, FILE:LINE:COL)")
     chosen = everything if args.limit is None else random.Random(args.seed).sample(
         everything, min(args.limit, len(everything)))
     chosen.sort(key=lambda m: (str(m.path), m.row, m.col))
