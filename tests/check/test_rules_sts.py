@@ -7,13 +7,10 @@ from __future__ import annotations
 
 import pytest
 
-from ..support.rule_cases import ZEROS, START, VIZ_START, verdicts, poses
-from ..support.in_memory import T0, STEP_NS, check_conversation
-from arcsmm.conformance.check.engine import Checker
-from arcsmm.conformance.protocol import catalog as cat
-from arcsmm.conformance.trace.format import TOPIC_CONNECTION
-from arcsmm.conformance.trace.records import ConnectionRecord, FrameRecord, TraceRecord
 from arcsmm.conformance.vision.scene import parse_scene
+
+from ..support.in_memory import check_conversation, check_steps
+from ..support.rule_cases import ZEROS, START, VIZ_START, verdicts, poses
 
 DO_LIST = ",".join(["-1"] * 64)
 JOINTS = "0.0,-10.0,90.0,-10.0,90.0,0.0"
@@ -27,40 +24,8 @@ def all_verdicts(conversation, rules, profile: str = "2.2", scene=None) -> dict[
 
 def across_connections(exchanges, rule: str, scene=None) -> list[str]:
     """The verdicts of ``rule`` for ``(conn, request, response)`` exchanges in file order, on
-    several connections: each opens before its first exchange and all close at the end."""
-    checker = Checker(cat.get_profile("2.2"), 20, scene=scene)
-    sequence = {"request": 0, "response": 0, "connection": 0}
-    now = T0
-    out: list[TraceRecord] = []
-    opened: list[int] = []
-
-    def connection(conn: int, event: str) -> None:
-        nonlocal now
-        now += STEP_NS
-        sequence["connection"] += 1
-        out.append(ConnectionRecord(conn, event, f"127.0.0.1:{40000 + conn}", TOPIC_CONNECTION,
-                                    sequence["connection"], now, {}))
-
-    def frame(conn: int, direction: str, text: str) -> None:
-        nonlocal now
-        now += STEP_NS
-        sequence[direction] += 1
-        out.append(FrameRecord.of(conn, direction, sequence[direction], now, (text + "\r").encode("latin-1")))
-
-    for conn, request, response in exchanges:
-        if conn not in opened:
-            opened.append(conn)
-            connection(conn, "open")
-        frame(conn, "request", request)
-        if response is not None:
-            frame(conn, "response", response)
-    for conn in opened:
-        connection(conn, "close")
-    found = []
-    for record in out:
-        found.extend(checker.feed(record))
-    found.extend(checker.finish(complete=True))
-    return [f.verdict for f in found if f.rule == rule]
+    several connections (tests/support/in_memory.py check_steps)."""
+    return [f.verdict for f in check_steps(exchanges, scene=scene) if f.rule == rule]
 
 
 # ---------------------------------------------------------------------------------------- STS-001

@@ -50,3 +50,61 @@ def check_conversation(conversation: Iterable[tuple[str, str | None]], profile: 
         findings.extend(checker.feed(record))
     findings.extend(checker.finish(complete=True))
     return findings
+
+
+# ----------------------------------------------------------------------------- several connections
+# A step is (conn, request, response) (response None: unanswered). A connection opens just before
+# its first step and closes just after its last one, so connections used one after another are
+# opened and closed in sequence, and connections whose steps interleave are open together. Sequence
+# numbers count per channel (trace-format.md), across connections, as a recorder writes them.
+Step = tuple[int, str, str | None]
+
+
+def on(conn: int, *exchanges: tuple[str, str | None]) -> list[Step]:
+    """The exchanges as steps of connection ``conn``."""
+    return [(conn, request, response) for request, response in exchanges]
+
+
+def multi_records(steps: Iterable[Step]) -> list[TraceRecord]:
+    steps = list(steps)
+    last = {conn: i for i, (conn, _, _) in enumerate(steps)}
+    out: list[TraceRecord] = []
+    now = T0
+    sequences = {"request": 0, "response": 0, "connection": 0}
+    opened: set[int] = set()
+
+    def tick() -> int:
+        nonlocal now
+        now += STEP_NS
+        return now
+
+    def connection(conn: int, event: str) -> None:
+        sequences["connection"] += 1
+        out.append(ConnectionRecord(conn, event, f"127.0.0.1:{40000 + conn}", TOPIC_CONNECTION,
+                                    sequences["connection"], tick(), {}))
+
+    def frame(conn: int, direction: str, text: str) -> None:
+        sequences[direction] += 1
+        out.append(FrameRecord.of(conn, direction, sequences[direction], tick(), (text + "\r").encode("latin-1")))
+
+    for i, (conn, request, response) in enumerate(steps):
+        if conn not in opened:
+            opened.add(conn)
+            connection(conn, "open")
+        frame(conn, "request", request)
+        if response is not None:
+            frame(conn, "response", response)
+        if last[conn] == i:
+            connection(conn, "close")
+    return out
+
+
+def check_steps(steps: Iterable[Step], profile: str = "2.2", complete: bool = True,
+                scene: Scene | None = None) -> list[Finding]:
+    """Every finding for the steps; ``complete`` False: the trace was cut off after them."""
+    checker = Checker(cat.get_profile(profile), cat.DEFAULT_MAX_PER_REPLY, scene=scene)
+    findings: list[Finding] = []
+    for record in multi_records(steps):
+        findings.extend(checker.feed(record))
+    findings.extend(checker.finish(complete=complete))
+    return findings
