@@ -207,8 +207,7 @@ class ObservedVision:
         items = m.items_in(response) or 0
         cycle.delivered += items
         cycle.fetch_delivered += items
-        if all_sent == 1:
-            cycle.fetch_over = True
+        cycle.fetch_over = all_sent == 1     # a batch after an error resumes the fetch (INTERRUPTED)
         if cycle is self.viz and event in VIZ_DO_LIST_SET_BY:
             self.viz_do_list = True
 

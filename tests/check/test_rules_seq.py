@@ -186,6 +186,18 @@ def test_seq_002_after_a_fetch_ended_by_an_error():
     assert verdicts([start(), ("102,1", "102,1002"), box()], "SEQ-002") == []
 
 
+@pytest.mark.parametrize("after, expected", [
+    ("102,1100,0,1,0", ["FAIL"]),      # the repeat resumed the fetch with more to come: within it
+    ("102,1100,1,1,0", []),            # ... or finished it
+])
+def test_seq_002_after_a_fetch_resumed_past_an_error(after, expected):
+    # protocol.md §3: an error answering a fetch that promised more leaves the rest deliverable; a
+    # repeat that gets a batch resumes that fetch, so "the end of its fetch" is still to come.
+    more = ("102,1", f"102,1100,0,1,0,{poses(1)}")
+    resumed = ("102,1", f"{after},{poses(1)}")
+    assert verdicts([start(), more, ("102,1", "102,1015"), resumed, box()], "SEQ-002") == expected
+
+
 @pytest.mark.parametrize("setting", [recipe, box], ids=["103", "501"])
 def test_seq_002_for_another_project(setting):
     # Project 2's 103/501 inside project 1's cycle: not "for that project".
