@@ -36,9 +36,10 @@ TERMINATOR = b"\r"
 
 
 class FrameError(ValueError):
-    """A frame the codec cannot turn into an event. ``code`` is what a server answers."""
+    """A frame the codec cannot turn into an event. ``code`` is what a server answers (each kind
+    below says its own)."""
 
-    code = 3002
+    code: int
 
     def __init__(self, message: str, echo: int = 0, position: int | None = None) -> None:
         where = f" (field {position})" if position is not None else ""

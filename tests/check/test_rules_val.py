@@ -15,7 +15,7 @@ from arcsmm.conformance.scene_files import load_scene
 from arcsmm.conformance.vision.scene import Scene, parse_scene
 
 from ..support.in_memory import check_conversation
-from ..support.rule_cases import ZEROS, START, verdicts, poses
+from ..support.rule_cases import ZEROS, START, VIZ_START, verdicts, poses
 
 
 # ---------------------------------------------------------------------------------------- VAL-001
@@ -382,3 +382,17 @@ def test_val_005_the_certification_fixture_compares_custom_data_counts(custom_, 
     n = len(custom_.split(","))
     reply = f"110,1100,0,{n},5.0,6.0,7.0,10.0,20.0,30.0,1,{custom_}"
     assert val_005([START, ("110,1", reply)], scene=load_scene("certification")) == expected
+
+
+@pytest.mark.parametrize("fmt, first, expected", [
+    # protocol.md §4: 210 formats 1 and 3 carry joints (all six within ±360), 2 and 4 a TCP pose
+    # (x, y, z in mm: only finite).
+    (1, 400.0, ["FAIL"]), (3, 400.0, ["FAIL"]), (1, 360.0, []), (3, 360.0, []),
+    (2, 400.0, []), (4, 400.0, []),
+])
+def test_val_001_a_viz_waypoint_per_format(fmt, first, expected):
+    plan = ",".join(["1"] * 10 + ["0.5"] * 11) + "," if fmt in (3, 4) else ""
+    reply = f"210,2100,1,0,{first!r},0.0,90.0,0.0,90.0,0.0,1,0,50"
+    if fmt in (3, 4):
+        reply = f"210,2100,1,1,{first!r},0.0,90.0,0.0,90.0,0.0,1,0,50,{plan}0"
+    assert verdicts([VIZ_START, (f"210,{fmt}", reply)], "VAL-001") == expected

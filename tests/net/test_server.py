@@ -358,3 +358,20 @@ def _send_quietly(sock: socket.socket, data: bytes) -> None:
         sock.sendall(data)
     except OSError:
         pass
+
+
+@pytest.mark.parametrize("request_, reply, cap", [
+    (m.GetCustomData(1), "110,1100,0,0,1.0,2.0,3.0,180.0,0.0,0.0,1", 1000),
+    (m.GetVisionResult(1), "102,1100,0,1,0,1.0,2.0,3.0,180.0,0.0,0.0,1,0", 50),
+])
+def test_a_fetch_that_never_ends_stops_at_the_library_cap(request_, reply, cap):
+    # protocol.md §8: the fetch loop repeats while all-sent = 0, at most 50 replies for 102/105/205
+    # and 1,000 for the one-per-reply 110/111/210; reaching the cap is a communication failure.
+    from arcsmm.conformance.net.client import ClientError
+
+    from ..support.scripted_peer import ScriptedPeer
+    with ScriptedPeer(lambda frame: reply) as peer:
+        with RobotClient("127.0.0.1", peer.port, timeout=5) as client:
+            with pytest.raises(ClientError, match=f"within {cap} replies"):
+                client.fetch_all(request_)
+    assert len(peer.requests) == cap

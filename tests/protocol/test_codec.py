@@ -317,3 +317,13 @@ def test_a_control_character_is_refused_unless_the_read_is_tolerant():
     with pytest.raises(codec.MalformedFrame, match="control character"):
         codec.parse_request(b"102,\x011\r", "2.2")
     assert codec.parse_request(b"102,\x011\r", "2.2", tolerant=True) == m.GetVisionResult(1)
+
+
+def test_a_success_response_of_a_command_without_a_layout_keeps_its_fields():
+    # 200 (trigger Mech-Viz and fetch, one-shot) has no modelled layout: its fields are kept as text.
+    assert codec.parse_response("200,2100,1,2", "2.2") == m.OtherResponse(200, ("2100", "1", "2"))
+
+
+def test_the_codes_a_malformed_or_unknown_request_is_answered_with():
+    # protocol.md §1: "abc elsewhere -> <cmd>,3002; an unknown code -> <cmd>,3001".
+    assert codec.MalformedFrame("x").code == 3002 and codec.UnknownCommand("x").code == 3001

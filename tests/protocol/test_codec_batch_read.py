@@ -78,3 +78,11 @@ def test_plain_readers_read_as_the_checked_ones(token):
         assert repr(codec._PLAIN_READERS[kind](token)) == repr(codec._READERS[kind](token))
     if "." not in token:
         assert codec._PLAIN_READERS["int"](token) == codec._READERS["int"](token)
+
+
+def test_a_condition_not_marked_context_only_keeps_items_read_one_by_one():
+    # A When reads the item's values unless it says otherwise: such an item has no fixed shape.
+    from arcsmm.conformance.protocol.catalog import Field
+    item = (Field("label"), When(lambda v, ctx: v.get("label") == 1, (Field("extra"),)))
+    assert When(lambda v, ctx: True, ()).context_only is False
+    assert codec._flat_item(item, LayoutContext(cat.get_profile("2.2"))) is None

@@ -28,3 +28,11 @@ def test_a_terminator_first_in_a_chunk_ends_the_frame_before_it():
     splitter = FrameSplitter()
     assert splitter.feed(b"101,1") == [] and splitter.pending == b"101,1"
     assert splitter.feed(b"\r102,1\r") == [b"101,1\r", b"102,1\r"]
+
+
+def test_a_frame_made_overlong_by_its_terminator_keeps_what_follows():
+    splitter = FrameSplitter(4)
+    assert splitter.feed(b"1234") == []
+    (head, frame) = splitter.feed(b"\r901\r")       # 5 bytes with its \r: over the limit of 4
+    assert isinstance(head, Overlong) and head == b"1234" and frame == b"901\r"
+    assert splitter.dropped == 1

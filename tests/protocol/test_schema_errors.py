@@ -61,3 +61,12 @@ def test_a_pattern_says_its_own_message_and_only_a_pattern_does():
         "patternErrorMessage": "must be an IPv4 address such as 192.168.1.10"}}}
     assert messages(schema, {"ip": "abc"}) == ["must be an IPv4 address such as 192.168.1.10, got 'abc'"]
     assert not any("IPv4" in text for text in messages(schema, {"ip": "1.2.3.4"}))    # too long: not the pattern
+
+
+def test_a_key_that_must_be_absent_says_its_own_message_at_the_key():
+    schema = {"type": "object", "properties": {"speed": {"not": {}, "errorMessage": "speed moved to motion.speed"}},
+              "additionalProperties": True}
+    problems = schema_problems(document_validator(schema), {"speed": 5})
+    assert [p.message for p in problems] == ["speed moved to motion.speed"]
+    schema["properties"]["speed"] = {"type": "string", "errorMessage": "must be a name"}
+    assert messages(schema, {"speed": 5}) == ["must be a name, got 5"]
