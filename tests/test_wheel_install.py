@@ -28,7 +28,8 @@ pytestmark = pytest.mark.network   # python -m build fetches its build backend i
 ROOT = Path(__file__).resolve().parents[1]
 # A cross-section that needs package data: scenes and schemas, templates, the Lua library.
 SUITE_FROM_WHEEL = ["net/test_server.py", "protocol/test_codec.py", "commands/test_run_command.py",
-                    "support/strategies.py", "support/parse_outcome.py", "conftest.py", "__init__.py",
+                    "support/strategies.py", "support/parse_outcome.py", "support/scripted_peer.py",
+                    "conftest.py", "__init__.py",
                     "net/__init__.py", "protocol/__init__.py", "commands/__init__.py", "support/__init__.py"]
 # Legitimately long: a wheel build, then a part of the suite in a second interpreter (the module's
 # fixture runs inside the first test's timeout).
