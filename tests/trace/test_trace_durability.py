@@ -44,6 +44,8 @@ def _run_and_kill(path: Path, run_s: float, flush_interval_s: float) -> tuple[li
     def read_stdout() -> None:  # keep the pipe drained so the child never blocks on print
         assert proc.stdout is not None
         for line in proc.stdout:
+            if not line.endswith("\n"):
+                break       # cut off by the SIGKILL in the middle of a print: not a line it wrote
             counter, stamp = line.split()
             written.append((int(counter), float(stamp)))
             first.set()
