@@ -14,8 +14,6 @@ from ..protocol import messages as m
 from ..trace.records import FrameRecord
 from ..vision.state import (
     FETCH_OPEN_STATES,
-    VIZ_DO_LIST_CLEARED_BY,
-    VIZ_DO_LIST_SET_BY,
     VIZ_RUNNING_STATES,
     VIZ_START_REFUSALS,
     VISION_START_REFUSALS,
@@ -30,6 +28,7 @@ from ..vision.state import (
     fetch_event,
     vision_cycle,
     vision_do_list_ready,
+    viz_do_list_ready_after,
     viz_run,
 )
 
@@ -160,26 +159,31 @@ class ObservedVision:
                 cycle.expected = request.expected
         elif cmd in cat.VISION_FETCHES:
             self._fetch_reply(self.project(m.project_of(request)), cmd, response, VisionEvent)
-        elif cmd == 201 and error_status in VIZ_START_REFUSALS:
-            self._started(False)
-            self.viz.start_failed = True       # refused before it was accepted: the run stays as it was
         elif cmd == 201:
             self._started(not error)
-            event = VizEvent.START_FAILED if error else VizEvent.START
-            self.viz.machine.force(event)
-            self.viz.restart()
-            self.viz.start_failed = error
-            if event in VIZ_DO_LIST_CLEARED_BY:
-                self.viz_do_list = False
+            if error_status in VIZ_START_REFUSALS:
+                self.viz.start_failed = True   # refused before it was accepted: the run stays as it was
+            else:
+                self._force(self.viz, VizEvent.START_FAILED if error else VizEvent.START)
+                self.viz.restart()
+                self.viz.start_failed = error
         elif cmd == 202 and not error:
-            self.viz.machine.force(VizEvent.STOP)
+            self._force(self.viz, VizEvent.STOP)
         elif cmd in (203, 204) and not error:
-            self.viz.machine.force(VizEvent.SET_BRANCH if cmd == 203 else VizEvent.SET_INDEX)
+            self._force(self.viz, VizEvent.SET_BRANCH if cmd == 203 else VizEvent.SET_INDEX)
         elif cmd in cat.VIZ_FETCHES:
             self._fetch_reply(self.viz, cmd, response, VizEvent)
         elif cmd == 701:
             assert isinstance(request, m.AutoCalibrate)   # the codec builds 701's own class
             self._calibration(request, response)
+
+    def _force(self, cycle: Cycle, event: VisionEvent | VizEvent) -> None:
+        """Fire ``event`` on the cycle's table as the checker does (``StateMachine.force``); on the
+        Mech-Viz run, 206's availability follows the same events, as in the reference model."""
+        cycle.machine.force(event)
+        if cycle is self.viz:
+            assert isinstance(event, VizEvent)
+            self.viz_do_list = viz_do_list_ready_after(event, self.viz_do_list)
 
     def _started(self, ok: bool) -> None:
         self.last_start_ok = ok
@@ -194,22 +198,19 @@ class ObservedVision:
                      events: type[VisionEvent] | type[VizEvent]) -> None:
         spec = cat.COMMANDS[cmd]
         if isinstance(response, m.ErrorReply):
-            cycle.machine.force(events.NO_RESULT if response.status in spec.no_result else events.FETCH_ERROR)
+            self._force(cycle, events.NO_RESULT if response.status in spec.no_result else events.FETCH_ERROR)
             cycle.fetch_over = True
             cycle.fetch_delivered = 0
             cycle.vm_checks = []
             return
         all_sent = getattr(response, "all_sent", 1)
-        event = fetch_event(all_sent, events)
-        cycle.machine.force(event)
+        self._force(cycle, fetch_event(all_sent, events))
         cycle.abandon_reported = False
         cycle.delivered_family = cycle.delivered_family or spec.fetch
         items = m.items_in(response) or 0
         cycle.delivered += items
         cycle.fetch_delivered += items
         cycle.fetch_over = all_sent == 1     # a batch after an error resumes the fetch (INTERRUPTED)
-        if cycle is self.viz and event in VIZ_DO_LIST_SET_BY:
-            self.viz_do_list = True
 
     def end_fetch(self, request: m.Request) -> None:
         """After a reply was judged: where it ended its fetch, the next fetch counts afresh."""

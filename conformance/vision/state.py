@@ -193,6 +193,15 @@ VIZ_DO_LIST_SET_BY = frozenset({VizEvent.LAST_BATCH})
 VIZ_DO_LIST_CLEARED_BY = frozenset({VizEvent.START, VizEvent.START_FAILED})
 
 
+def viz_do_list_ready_after(event: VizEvent, ready: bool) -> bool:
+    """Whether 206 is answerable after ``event`` fired on the Mech-Viz run (``ready``: before it)."""
+    if event in VIZ_DO_LIST_SET_BY:
+        return True
+    if event in VIZ_DO_LIST_CLEARED_BY:
+        return False
+    return ready
+
+
 # --------------------------------------------------------------------- 701 calibration
 class CalibState(_Symbol):
     IDLE = "idle"                  # no loop in progress

@@ -22,8 +22,6 @@ from .scene import PathWaypoint, Scene, VisionObject, VisionProject, builtin_sce
 from .state import (
     PATH_FAMILIES,
     VISION_NO_RESULT_CODE,
-    VIZ_DO_LIST_CLEARED_BY,
-    VIZ_DO_LIST_SET_BY,
     VIZ_FETCHABLE_STATES,
     VIZ_RUNNING_STATES,
     VIZ_START_REFUSALS,
@@ -38,6 +36,7 @@ from .state import (
     fetch_event,
     vision_cycle,
     vision_do_list_ready,
+    viz_do_list_ready_after,
     viz_run,
 )
 
@@ -376,10 +375,7 @@ class VisionSystem:
     # ------------------------------------------------------------------ Mech-Viz
     def _viz_fire(self, event: VizEvent) -> None:
         self._viz.cycle.machine.fire(event)
-        if event in VIZ_DO_LIST_SET_BY:
-            self._viz.do_list_ready = True
-        elif event in VIZ_DO_LIST_CLEARED_BY:
-            self._viz.do_list_ready = False
+        self._viz.do_list_ready = viz_do_list_ready_after(event, self._viz.do_list_ready)
 
     def _viz_fetch_error(self, reply: m.ErrorReply) -> m.ErrorReply:
         self._viz_fire(VizEvent.FETCH_ERROR)      # as _fetch_error, for the Mech-Viz run
