@@ -90,9 +90,11 @@ def split_fields(data: bytes | str, tolerant: bool = False) -> list[str]:
     return text.split(",")
 
 
-def _split(data: bytes | str, tolerant: bool) -> tuple[list[str], bool]:
-    """:func:`split_fields`, and whether every field is a plain decimal number with no space (then
-    the frame's tokens are read by _PLAIN_READERS): one pattern over the whole frame."""
+def split_frame(data: bytes | str, tolerant: bool = False) -> tuple[list[str], bool]:
+    """:func:`split_fields`, and whether every field is a plain decimal number with no space and
+    no control character (then the parse reads the tokens by _PLAIN_READERS, and the checker's
+    framing rules have nothing to find): one pattern over the whole frame, whose ``\r`` is taken
+    as given (a caller that needs one there tests it)."""
     frame = data.encode("latin-1", "replace") if isinstance(data, str) else data
     if not frame.endswith(b"\r"):
         frame += b"\r"
@@ -127,7 +129,7 @@ def _plain_number(token: str) -> int | float:
 
 
 # The same readers for the tokens of a frame whose every field is a plain decimal number
-# (numbers.are_plain_numbers, checked once per frame): such a token is _FLOAT_TEXT with no space,
+# (split_frame: numbers.is_plain_frame, checked once per frame): such a token is _FLOAT_TEXT with no space,
 # so parse_float's strip and pattern have nothing to refuse and float() reads it as parse_float
 # would; without a "." it is _INT_RE's text exactly, which int() reads as parse_int would.
 _PLAIN_READERS: dict[str, Callable[[str], Any]] = {
@@ -399,7 +401,7 @@ def _first_field(fields: list[str]) -> int:
 # -------------------------------------------------------------------------- requests
 def parse_request(data: bytes | str, profile: Profile | str | None = None, tolerant: bool = False) -> m.Request:
     """One request frame (with or without its ``\\r``) → a typed request."""
-    fields, plain = _split(data, tolerant)
+    fields, plain = split_frame(data, tolerant)
     prof = get_profile(profile)
     cmd = _first_field(fields)
     spec = cat.COMMANDS.get(cmd)
@@ -430,7 +432,7 @@ def parse_response(data: bytes | str, profile: Profile | str | None = None, requ
                    tolerant: bool = False) -> m.Response:
     """One response frame → a typed response. ``request`` (the one it answers) resolves
     layouts that depend on it (210's format); without it the shape decides."""
-    fields, plain = _split(data, tolerant)
+    fields, plain = split_frame(data, tolerant)
     prof = get_profile(profile)
     cmd = _first_field(fields)
     spec = cat.COMMANDS.get(cmd)

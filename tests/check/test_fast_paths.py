@@ -1,6 +1,7 @@
 """The checker's fast paths change no finding: a clean frame read without the framing rules'
 field-by-field work, a request frame not parsed twice. With all of them
-switched off the checker gives, finding for finding, what it gives with them on."""
+switched off the checker gives, finding for finding, what it gives with them on. (The clean-frame
+test is codec.split_frame's, which the checker's framing read and the codec's parse share.)"""
 from __future__ import annotations
 
 import pytest
@@ -8,6 +9,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from arcsmm.conformance.check.rules import framing
+from arcsmm.conformance.protocol import codec
 
 from ..support.in_memory import check_conversation
 from ..support.strategies import MUTATIONS
@@ -61,7 +63,7 @@ def _findings(conversation, profile):
 
 def _without_fast_paths(conversation, profile):
     with pytest.MonkeyPatch.context() as patch:
-        patch.setattr(framing, "is_plain_frame", lambda data: False)      # every frame read field by field
+        patch.setattr(codec, "is_plain_frame", lambda data: False)        # every frame read field by field
         patch.setattr(framing, "MAX_PARSED_REQUEST_BYTES", -1)            # every request parsed afresh
         return _findings(conversation, profile)
 
@@ -80,7 +82,7 @@ def test_the_comparison_sees_findings_and_both_paths():
     assert found and found == _without_fast_paths(conversation, "2.2")
     calls = []
     with pytest.MonkeyPatch.context() as patch:
-        real = framing.is_plain_frame
-        patch.setattr(framing, "is_plain_frame", lambda data: calls.append(data) or real(data))
+        real = codec.is_plain_frame
+        patch.setattr(codec, "is_plain_frame", lambda data: calls.append(data) or real(data))
         _findings(conversation, "2.2")
     assert calls

@@ -58,7 +58,7 @@ def test_a_batch_of_points_reads_as_item_by_item(cmd, n, profile, data):
     else:
         body = data.draw(st.lists(TOKENS, min_size=max(0, 8 * n - 1), max_size=8 * n + 1))
     tokens = head + body
-    plain = codec._split(",".join(["%d" % cmd, "1100", *tokens]), True)[1]
+    plain = codec.split_frame(",".join(["%d" % cmd, "1100", *tokens]), True)[1]
     batch = _read(layout, tokens, profile, plain, cmd)
     one_by_one = _read(_item_by_item(layout), tokens, profile, False, cmd)
     assert batch == one_by_one

@@ -14,7 +14,7 @@ from ...protocol import catalog as cat
 from ...protocol import codec
 from ...protocol import messages as m
 from ...protocol.framing import show_frame
-from ...protocol.numbers import are_plain_numbers, first_int, is_float_text, is_int_text, is_plain_frame
+from ...protocol.numbers import are_plain_numbers, first_int, is_float_text, is_int_text
 from ...trace.records import FrameRecord
 from ..context import Exchange, RuleContext
 from ..findings import clipped
@@ -35,14 +35,9 @@ def read_frame(rec: FrameRecord) -> tuple[list[str], int | None, bool]:
     numbers and one ``\\r``, so that FRM-001, FRM-002 and FRM-008 have nothing to find. Judges nothing
     (:func:`judge_frame` does), so the trace rules may read the same fields first."""
     data: bytes = rec.data
-    if not rec.partial and is_plain_frame(data):
-        fields = data[:-1].decode("ascii").split(",")
-        first = fields[0]
-        cmd = int(first) if first.isdigit() else first_int(fields)   # plain, so ASCII: isdigit is 0-9
-        if cmd is not None:
-            return fields, cmd, True
-    fields = codec.split_fields(data, tolerant=True)   # later rules read it tolerantly, as the codec does
-    return fields, first_int(fields), False
+    fields, plain = codec.split_frame(data, tolerant=True)   # read as the codec reads it
+    cmd = first_int(fields)
+    return fields, cmd, plain and cmd is not None and not rec.partial and data.endswith(b"\r")
 
 
 def is_empty_frame(rec: FrameRecord, fields: list[str]) -> bool:
