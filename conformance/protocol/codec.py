@@ -300,8 +300,8 @@ def _read_flat_items(el: Items, count: int, cur: _Cursor, ctx: LayoutContext) ->
     tokens by the same reader the item-by-item read uses, the whole batch at once. None (read them
     item by item, which names the field at fault) where the shape is not fixed, the tokens run
     short or a token does not read."""
-    flat = _flat_item(el.item, ctx)
-    if flat is None or count < 0:
+    flat = _flat_item(el.item, ctx)      # (a negative count was refused before: _parse_elements)
+    if flat is None:
         return None
     columns, constants = flat
     width = sum(1 if length is None else length for _, _, length in columns)

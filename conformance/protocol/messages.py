@@ -173,6 +173,8 @@ Request = Union[
 # The requests addressed to one Mech-Vision project: each one's first field is its project ID.
 ProjectRequest = Union[StartVision, GetVisionResult, SwitchRecipe, GetVisionPath, GetVisionDoList, GetCustomData,
                        GetVisionPlanPath, SetBoxSize]
+# The same classes as a tuple: mypy narrows isinstance() only on one written out
+# (tests/protocol/test_catalog.py holds the two equal).
 PROJECT_REQUESTS = (StartVision, GetVisionResult, SwitchRecipe, GetVisionPath, GetVisionDoList, GetCustomData,
                     GetVisionPlanPath, SetBoxSize)
 

@@ -3,8 +3,11 @@ and layout and its response class and layout all four, or catalogued with none o
 (protocol/codec.py asserts the pair it reads once it has seen one of them set)."""
 from __future__ import annotations
 
+import dataclasses
+
 import pytest
 
+from arcsmm.conformance.protocol import messages as m
 from arcsmm.conformance.protocol.catalog import COMMANDS
 
 
@@ -22,3 +25,11 @@ def test_a_command_is_modelled_whole_or_not_at_all(code):
 def test_a_modelled_command_with_a_status_field_has_a_success_code(code):
     # format_response writes the success code when the typed response holds no status of its own.
     assert COMMANDS[code].success or code == 901
+
+
+def test_the_project_requests_are_one_list():
+    # messages.ProjectRequest (the type) and PROJECT_REQUESTS (the isinstance tuple) name the same
+    # classes, and each has the project ID the name promises.
+    from typing import get_args
+    assert m.PROJECT_REQUESTS == get_args(m.ProjectRequest)
+    assert all("project" in {f.name for f in dataclasses.fields(cls)} for cls in m.PROJECT_REQUESTS)

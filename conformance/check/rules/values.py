@@ -144,9 +144,10 @@ def on_response(ctx: RuleContext, ex: Exchange) -> None:
         ctx.judged("VAL-005")
         check = _pending_vision_move(ctx, ex)
         skip: frozenset[str] = frozenset()
-        if check is not None and isinstance(ex.expected, m.PathBatch):
+        if check is not None:
             # IDX-004 judges this position when the fetch completes; VAL-005 compares it then, where
             # IDX-004 did not report it (after_response).
+            assert isinstance(ex.expected, m.PathBatch)   # _pending_vision_move's own test
             check.model_position = ex.expected.vision_move_pos
             skip = _VISION_MOVE_FIELD
         difference = ctx.replay.difference(ex.expected, response, request, skip)
