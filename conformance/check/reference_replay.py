@@ -87,20 +87,17 @@ def _status(response: m.Response, profile: cat.Profile) -> int | None:
 
 def _values(expected: Any, observed: Any):
     """(name, expected, observed) for every compared attribute, points flattened."""
-    import dataclasses
-
-    for f in dataclasses.fields(expected):
-        want, got = getattr(expected, f.name), getattr(observed, f.name)
-        if f.name in ("points", "waypoints"):
+    for field_name in m.field_names(expected) or ():
+        want, got = getattr(expected, field_name), getattr(observed, field_name)
+        if field_name in ("points", "waypoints"):
             if len(want) != len(got):
-                yield f"{f.name} count", len(want), len(got)
+                yield f"{field_name} count", len(want), len(got)
                 return
             for i, (a, b) in enumerate(zip(want, got)):
-                for g in dataclasses.fields(a):
-                    yield (f"{f.name}[{i}].{g.name}" if g.name != "pose" else f"{f.name}[{i}].pose"), \
-                        getattr(a, g.name), getattr(b, g.name)
-        elif f.name != "extra":
-            yield f.name, want, got
+                for name in m.field_names(a) or ():
+                    yield f"{field_name}[{i}].{name}", getattr(a, name), getattr(b, name)
+        elif field_name != "extra":
+            yield field_name, want, got
 
 
 def _same_number(a: Any, b: Any) -> bool:

@@ -337,7 +337,7 @@ _FIELD_NAMES: dict[type, tuple[str, ...]] = {}
 def _field_names(cls: type) -> tuple[str, ...]:
     names = _FIELD_NAMES.get(cls)
     if names is None:
-        names = _FIELD_NAMES[cls] = tuple(f.name for f in dataclasses.fields(cls))
+        names = _FIELD_NAMES[cls] = m.field_names(cls) or ()
     return names
 
 
@@ -388,7 +388,7 @@ def _format_elements(elements: tuple, attrs: dict, ctx: LayoutContext, out: list
 
 
 def _shallow(obj: Any) -> dict:
-    return {f.name: getattr(obj, f.name) for f in dataclasses.fields(obj)}
+    return {name: getattr(obj, name) for name in m.field_names(obj) or ()}
 
 
 def _first_field(fields: list[str]) -> int:

@@ -1,13 +1,15 @@
-"""Typed protocol events: one frozen dataclass per request and response family.
+"""Typed protocol events: one frozen dataclass per request and response family, and a NamedTuple
+per item a batch carries (a vision point, a waypoint).
 
 The codec builds these from bytes and writes them back; the reference vision system and
 the checker consume them. Field names here are the names used by the command layouts in
-``catalog.py``. Pure data: no parsing, no I/O.
+``catalog.py``. Pure data: no parsing, no I/O. Nothing changes one once made.
 """
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
-from typing import ClassVar, Union, overload
+from typing import ClassVar, NamedTuple, Union, overload
 
 Pose = tuple[float, ...]
 Num = Union[int, float]
@@ -204,8 +206,10 @@ class ErrorReply:
     extra: tuple[str, ...] = ()
 
 
-@dataclass(frozen=True)
-class VisionPoint:
+# The items of a batch are NamedTuples, not frozen dataclasses: a reply carries up to hundreds of
+# them, and a NamedTuple is made in a quarter of the time (a frozen dataclass's __init__ sets each
+# field through object.__setattr__); it is as immutable, and compares and hashes by value too.
+class VisionPoint(NamedTuple):
     """One vision point: pose (mm, deg), label, and the 8th value (speed <= 2.0, a number such as
     ``12.5``; tool ID >= 2.1, an integer)."""
     pose: Pose
@@ -222,8 +226,7 @@ class VisionPoints:
     reserved: int = 0
 
 
-@dataclass(frozen=True)
-class Waypoint:
+class Waypoint(NamedTuple):
     """One 105 / 205 waypoint; ``eighth`` as in :class:`VisionPoint`."""
     pose: Pose
     label: int
@@ -317,6 +320,17 @@ Response = Union[
     Ack, ErrorReply, VisionPoints, PathBatch, CustomPoint, PlanWaypoint, DoList, PropertyValue,
     NotifyMessage, CalibrationStep, SystemStatus, OtherResponse,
 ]
+
+
+def field_names(value: object) -> tuple[str, ...] | None:
+    """The fields of a message, of a message class or of an item of a batch (a NamedTuple), in
+    layout order; None for any other value (a pose, a number)."""
+    cls = value if isinstance(value, type) else type(value)
+    if issubclass(cls, tuple):
+        return getattr(cls, "_fields", None)      # an item (a pose is a plain tuple: None)
+    if dataclasses.is_dataclass(cls):
+        return tuple(f.name for f in dataclasses.fields(cls))
+    return None
 
 
 def command_of(message: Request | Response) -> int:

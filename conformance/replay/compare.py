@@ -81,16 +81,17 @@ class _Compare:
 
     def value(self, name: str, a: Any, b: Any, kind: str) -> str | None:
         """None when equal, else a description of where they differ."""
-        if dataclasses.is_dataclass(a) and type(a) is type(b):
-            for f in dataclasses.fields(a):
-                where = self.value(f.name, getattr(a, f.name), getattr(b, f.name), kind)
+        names = m.field_names(a)           # a message or a point (before the tuple tests: a point is one)
+        if names is not None and type(a) is type(b):
+            for field_name in names:
+                where = self.value(field_name, getattr(a, field_name), getattr(b, field_name), kind)
                 if where is not None:
                     return where
             return None
         if name in ("pose", "flange", "joints") and isinstance(a, tuple) and isinstance(b, tuple):
             pose_kind = {"flange": "tcp", "joints": "joints"}.get(name, kind)
             return None if self.pose(a, b, pose_kind) else name
-        if isinstance(a, tuple) and isinstance(b, tuple) and a and dataclasses.is_dataclass(a[0]):
+        if isinstance(a, tuple) and isinstance(b, tuple) and a and m.field_names(a[0]) is not None:
             if len(a) != len(b):
                 return f"{name} count"
             for i, (x, y) in enumerate(zip(a, b), start=1):

@@ -17,6 +17,7 @@ def _dataclasses(module):
 
 
 MESSAGE_CLASSES = _dataclasses(m)
+ITEM_CLASSES = [m.VisionPoint, m.Waypoint]      # the NamedTuples a batch carries
 LAYOUT_CLASSES = [catalog.Field, catalog.Count, catalog.Vector, catalog.Items, catalog.Rest, catalog.When]
 
 
@@ -29,9 +30,20 @@ def test_every_message_and_layout_element_is_frozen(cls):
     assert cls.__dataclass_params__.frozen, cls.__name__
 
 
+@pytest.mark.parametrize("cls", ITEM_CLASSES, ids=lambda c: c.__name__)
+def test_every_item_of_a_batch_is_a_tuple(cls):
+    assert issubclass(cls, tuple) and m.field_names(cls) == ("pose", "label", "eighth")
+
+
+def test_the_item_classes_are_every_class_of_the_module_that_is_not_a_dataclass():
+    others = [obj for _, obj in inspect.getmembers(m, inspect.isclass)
+              if obj.__module__ == m.__name__ and obj not in MESSAGE_CLASSES]
+    assert sorted(others, key=lambda c: c.__name__) == ITEM_CLASSES
+
+
 def test_assigning_to_a_message_raises():
     points = m.VisionPoints(1, (m.VisionPoint((1.0, 2.0, 3.0, 4.0, 5.0, 6.0), 1, 0),))
     with pytest.raises(dataclasses.FrozenInstanceError):
         points.all_sent = 0
-    with pytest.raises(dataclasses.FrozenInstanceError):
+    with pytest.raises(AttributeError):
         points.points[0].label = 2
