@@ -69,10 +69,9 @@ def _range_problem(parts: Sequence[tuple[str, Sequence[float]]]) -> str | None:
         if not all(map(math.isfinite, values)):
             return f"non-finite value in {list(values)}"
         angles = values if kind == "joints" else values[3:6]
-        bad = [v for v in angles if not -ANGLE_LIMIT <= v <= ANGLE_LIMIT]
-        if bad:
+        if angles and not (-ANGLE_LIMIT <= min(angles) and max(angles) <= ANGLE_LIMIT):
             what = "joint values" if kind == "joints" else "Euler angles"
-            return f"{what} {bad} outside ±360°"
+            return f"{what} {list(angles)} not all within ±360°"
     return None
 
 
