@@ -6,7 +6,10 @@ The traces (bench/realistic.py) are cycles as a cell runs them: 101 + 601 + 102 
 points, a 105 path, Mech-Viz 205 paths + 206 + 210 waypoints with plan data: N = 1,000,000 frames
 by default and N / 10. The floor: the ``mcap`` package's reader plus ``json.loads`` of every
 message of the same file, the least any checker must do. A dense trace too (issue 21): 101 and
-five 102 replies of 20 poses each, the heaviest common case, against its own floor. On the N / 10 trace the check and the
+five 102 replies of 20 poses each, the heaviest common case, against its own floor, and against a
+second floor that also splits each frame on commas and converts every field with int()/float()
+(bench_codec.py's baseline), the least a checker that reads the values must do: the first floor
+converts none of a dense reply's 164 numbers. On the N / 10 trace the check and the
 floor are timed interleaved, median of five; the N-frame trace too, each check by a fresh process
 that also reports its peak RSS (about 7 minutes for the five). Memory: the largest of those peaks
 against the one of a fresh process checking N / 10 frames (flat: the checker holds per-connection
@@ -24,15 +27,24 @@ from pathlib import Path
 
 from mcap.reader import make_reader
 
+from bench_codec import baseline as converted_fields
 from benchlib import arguments, figure, finish, interleaved, median_time, peak_rss_mib
 from realistic import write_dense_trace, write_trace
 
 from arcsmm.conformance.report.checking import check_trace
+from arcsmm.conformance.trace.format import TOPIC_DIRECTION
 
 
 def floor(path: Path) -> int:
     with open(path, "rb") as f:
         return sum(1 for _, _, message in make_reader(f).iter_messages() if json.loads(message.data) is not None)
+
+
+def floor_with_fields(path: Path) -> int:
+    """The floor, and every frame's fields converted as bench_codec.py's baseline converts them."""
+    with open(path, "rb") as f:
+        return sum(len(converted_fields(json.loads(message.data)["text"].encode("latin-1")))
+                   for _, channel, message in make_reader(f).iter_messages() if channel.topic in TOPIC_DIRECTION)
 
 
 def checked(path: Path) -> int:
@@ -67,7 +79,8 @@ def main() -> int:
             run = check_trace(trace).run
             assert run.verdict == "PASS" and run.frames == count, (trace.name, run.verdict, run.frames)
         times = interleaved({"floor": lambda: floor(small), "check": lambda: checked(small),
-                             "dense floor": lambda: floor(dense), "dense check": lambda: checked(dense)},
+                             "dense floor": lambda: floor(dense), "dense check": lambda: checked(dense),
+                             "dense fields floor": lambda: floor_with_fields(dense)},
                             repeats=3 if args.smoke else 5)
         # The big trace in turn too (floor, check, floor, check, ...): one run of each moved with the
         # machine's speed, which drifts by a third over a minute here. Each check is a fresh process
@@ -87,6 +100,8 @@ def main() -> int:
         figure("check per frame", times["check"] / small_frames * 1e6, "µs", times["floor"] / small_frames * 1e6),
         figure(f"check {dense_frames:,} frames, 5 of 6 replies 20 poses (median of {3 if args.smoke else 5})",
                times["dense check"], "s", times["dense floor"], "<= 3"),
+        figure("  the same, against the floor with every field converted", times["dense check"], "s",
+               times["dense fields floor"]),
         figure(f"check {frames:,} frames (median of {len(big_checks)}, fresh processes)", big_check, "s", big_floor,
                "<= 3"),
         figure(f"peak RSS checking {frames:,} vs {small_frames:,} frames", rss_big, "MiB", rss_small, "<= 1.2"),
