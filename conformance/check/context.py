@@ -37,15 +37,13 @@ class Exchange:
     resp_index: int | None = None
     resp_fields: list[str] = field(default_factory=list)
     resp_cmd: int | None = None
-    resp_plain: bool = False             # every response field a plain decimal number (no space to strip)
     response: m.Response | None = None   # None when the response could not be parsed
     claimed: set[str] = field(default_factory=set)   # rules already reported for this exchange
     status: int | None = None            # the response's status field as sent (see response_status)
 
-    def answer(self, resp: FrameRecord, resp_index: int, fields: list[str], cmd: int | None, plain: bool) -> None:
+    def answer(self, resp: FrameRecord, resp_index: int, fields: list[str], cmd: int | None) -> None:
         """The response arrived (read as ``framing.read_frame`` reads it)."""
-        self.resp, self.resp_index, self.resp_fields = resp, resp_index, fields
-        self.resp_cmd, self.resp_plain = cmd, plain
+        self.resp, self.resp_index, self.resp_fields, self.resp_cmd = resp, resp_index, fields, cmd
         self.status = response_status(cmd, fields)
 
 

@@ -112,7 +112,7 @@ class Checker:
 
     def _frame(self, rec: FrameRecord, fields: list[str], cmd: int | None, clean: bool) -> None:
         ctx = self.ctx
-        plain = rules_framing.judge_frame(ctx, rec, fields, cmd, clean)
+        rules_framing.judge_frame(ctx, rec, fields, cmd, clean)
         if not clean and rules_framing.is_empty_frame(rec, fields):
             return
         state = self.conns.get(rec.conn) or self._conn(rec.conn)
@@ -139,7 +139,7 @@ class Checker:
             rules_framing.unsolicited(ctx, rec)
             return
         ex = state.pending.popleft()
-        ex.answer(rec, ctx.index, fields, cmd, plain)
+        ex.answer(rec, ctx.index, fields, cmd)
         if not rules_framing.on_response(ctx, ex):
             return  # wrong echo: the pairing itself is broken, nothing more to read here
         rules_index.on_response_shape(ctx, ex)

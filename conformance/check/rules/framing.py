@@ -47,17 +47,16 @@ def is_empty_frame(rec: FrameRecord, fields: list[str]) -> bool:
     return not rec.partial and fields == [""]
 
 
-def judge_frame(ctx: RuleContext, rec: FrameRecord, fields: list[str], cmd: int | None, clean: bool) -> bool:
-    """FRM-001, FRM-008 and FRM-002's field syntax of a frame :func:`read_frame` read; returns whether
-    every field is a plain decimal number (a response's fields are then read without stripping)."""
+def judge_frame(ctx: RuleContext, rec: FrameRecord, fields: list[str], cmd: int | None, clean: bool) -> None:
+    """FRM-001, FRM-008 and FRM-002's field syntax of a frame :func:`read_frame` read."""
     ctx.judged(*_FRAME_RULES)
     if clean:
-        return True
+        return
     data: bytes = rec.data
     if is_empty_frame(rec, fields):
         ctx.report("FRM-001", rec, "exactly one \\r ending each message",
                    f"{show_frame(data)} (an empty frame: one \\r too many; a reader ignores it)")
-        return True
+        return
     body = data[:-1] if data.endswith(b"\r") and not rec.partial else data
     if rec.partial or not data.endswith(b"\r"):
         # Precedence 6: bytes that arrived without \r are FRM-001 (nothing at all is FRM-003).
@@ -74,7 +73,7 @@ def judge_frame(ctx: RuleContext, rec: FrameRecord, fields: list[str], cmd: int 
     if _WHITESPACE.search(text) and any(f != f.strip() for f in fields):
         ctx.report("FRM-008", rec, "no spaces around fields", show_frame(data))
     if cmd is not None and are_plain_numbers(text):
-        return True     # every field a plain decimal number: nothing for FRM-002 to find
+        return          # every field a plain decimal number: nothing for FRM-002 to find
     for position, value in enumerate(fields):
         if _exempt(rec.direction, cmd, position):
             continue
@@ -84,7 +83,6 @@ def judge_frame(ctx: RuleContext, rec: FrameRecord, fields: list[str], cmd: int 
                        f"{clipped(repr(value.strip()), 120)} in {show_frame(data)}")
             _mark_syntax(ctx)
             break
-    return False
 
 
 def _exempt(direction: str, cmd: int | None, position: int) -> bool:

@@ -71,7 +71,7 @@ def on_response_shape(ctx: RuleContext, ex: Exchange) -> None:
     if ex.resp_cmd not in SHAPED_REPLIES:
         return
     spec = cat.COMMANDS.get(ex.resp_cmd)
-    fields = ex.resp_fields if ex.resp_plain else [f.strip() for f in ex.resp_fields]   # plain: no space
+    fields = [f.strip() for f in ex.resp_fields]
     # ex.status: the status field as an integer, None when it is none (read once, in Exchange.answer).
     if spec is None or len(fields) < 2 or ex.status not in spec.success:
         return
