@@ -10,6 +10,8 @@ would have written them.
 """
 from __future__ import annotations
 
+import dataclasses
+
 import pytest
 
 from arcsmm.conformance.check.engine import Checker
@@ -132,6 +134,21 @@ def test_frm_001_a_missing_terminator_is_cut_off_by_the_close(direction):
     assert of(found, "FRM-001") == ["FAIL"]
     assert sides(found, "FRM-001") == ["robot" if direction == "request" else "vision"]
     assert of(found, "FRM-003") == []
+
+
+@pytest.mark.parametrize("overlong", [True, False, None])
+def test_frm_001_an_overlong_frame_is_explained_as_one(overlong):
+    # The recorder keeps the first 64 KiB of a frame with no terminator and marks the record
+    # "overlong" (trace-format.md); the finding says so, instead of "no terminator", only then.
+    raw = {} if overlong is None else {"overlong": overlong}
+    cut = dataclasses.replace(FrameRecord.of(1, "response", 2, T0 + 2, b"102,1100,1," + b"9" * 100, True), raw=raw)
+    checker = Checker(cat.get_profile("2.2"), 20)
+    found = [f for record in (FrameRecord.of(1, "request", 1, T0 + 1, FETCH_R.encode()), cut)
+             for f in checker.feed(record) if f.rule == "FRM-001"]
+    assert [f.verdict for f in found] == ["FAIL"]
+    observed = found[0].observed or ""
+    assert ("bytes the recorder keeps of a frame (an overlong message" in observed) is (overlong is True)
+    assert observed.endswith("(no terminator)") is (overlong is not True)
 
 
 def test_frm_001_nothing_at_all_is_frm_003_not_frm_001():
