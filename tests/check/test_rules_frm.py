@@ -270,6 +270,26 @@ def test_frm_002_the_message_of_a_notify_response(response, expected):
     assert set(sides(found, "FRM-002")) <= {"vision"}
 
 
+@pytest.mark.parametrize("direction", ["request", "response"])
+def test_frm_002_a_pose_value_with_a_decimal_point_in_a_spaced_frame(direction):
+    # A space is FRM-008's; it does not turn a decimal point in a pose field, which may carry one,
+    # into an FRM-002 (only the integer fields may not).
+    pose = " 0.5," + ",".join(["10.0"] * 5)
+    if direction == "request":
+        found = check_conversation([(f"101,1,0,3,{pose}", "101,1102")])
+    else:
+        found = check_conversation([START, ("102,1", f"102,1100,1,1,0,{pose},1,0")])
+    assert of(found, "FRM-008") == ["NON_STRICT"]     # a SHOULD
+    assert of(found, "FRM-002") == []
+
+
+@pytest.mark.parametrize("sent", ["102.0,1", "102.0, 1"])
+def test_frm_002_a_command_code_with_a_decimal_point_is_field_0(sent):
+    found = check_conversation([START, (sent, "102,1100,1,1,0," + poses(1))])
+    assert [(f.verdict, f.expected) for f in found if f.rule == "FRM-002"] == [
+        ("FAIL", "field 0 an integer command code")]
+
+
 @pytest.mark.parametrize("response, expected", [("102,1002", []), ("102,1002.0", ["FAIL"]), ("102,1e3", ["FAIL"])])
 def test_frm_002_the_status_of_an_error_response(response, expected):
     assert verdicts([START, ("102,1", response)], "FRM-002") == expected

@@ -33,7 +33,7 @@ class Rule:
 
     @property
     def group(self) -> str:
-        return self.id.split("-", 1)[0]
+        return self.id.partition("-")[0]
 
 
 def _rule(rule_id: str, title: str, level: Level, side: Side, program: bool, text: str) -> Rule:
