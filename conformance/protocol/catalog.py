@@ -169,9 +169,10 @@ def _is_vision_move(v: dict, ctx: LayoutContext) -> bool:
 
 
 def _viz_plan_has_plan(v: dict, ctx: LayoutContext) -> bool:
-    """210 carries plan data for formats 3/4; without the request, infer it from the shape."""
-    if isinstance(ctx.request, m.GetVizPlanData):
-        return ctx.request.format in (3, 4)
+    """210 carries plan data for formats 3/4; without the request's format, infer it from the shape."""
+    shape = m.viz_plan_format(ctx.request)
+    if shape is not None:
+        return shape[1]
     if ctx.remaining is None:                     # formatting: the message says
         return v.get("plan") is not None
     return ctx.remaining >= PLAN_DATA_LEN         # parsing a reply to an unknown request

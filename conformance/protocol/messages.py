@@ -363,11 +363,18 @@ def items_in(response: Response) -> int | None:
     return None
 
 
+def viz_plan_format(request: Request | None) -> tuple[bool, bool] | None:
+    """(joints?, plan data?) of the 210 format ``request`` asks for (VIZ_PLAN_FORMATS); None for
+    any other request and for a format outside 1-4 (IDX-009's), whose reply is read by its shape."""
+    return VIZ_PLAN_FORMATS.get(request.format) if isinstance(request, GetVizPlanData) else None
+
+
 def waypoints_are_joints(request: Request | None) -> bool:
     """Whether the waypoints a path or plan request asked for are joint values (deg) rather than
     TCP poses (mm, deg): wpPoseType 1 of 105 / 111 / 205, formats 1 and 3 of 210."""
     if isinstance(request, GetVizPlanData):
-        return VIZ_PLAN_FORMATS.get(request.format, (False, False))[0]
+        shape = viz_plan_format(request)
+        return shape is not None and shape[0]
     if isinstance(request, (GetVisionPath, GetVisionPlanPath, GetVizPath)):
         return request.pose_type == JOINT_WAYPOINTS
     return False

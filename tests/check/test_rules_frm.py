@@ -115,10 +115,16 @@ def test_frm_001_a_printable_character_is_no_control_character(text):
     assert of(found, "FRM-001") == []
 
 
-def test_frm_001_a_frame_is_read_with_its_control_characters_removed():
+@pytest.mark.parametrize("direction", ["request", "response"])
+def test_frm_001_a_frame_is_read_with_its_control_characters_removed(direction):
     # "102,\t1" is read as "102,1": one FRM-001 finding and nothing else about it (no malformed
-    # field, no wrong field count, the fetch follows its start).
-    found = wire(opened(), rq(START_R), rs(STARTED_R), rq("102,\t1\r"), rs(FETCHED_R), closed())
+    # field, no wrong field count, the fetch follows its start). A reply too: its points are read.
+    request, response = FETCH_R, FETCHED_R
+    if direction == "request":
+        request = "102,\t1\r"
+    else:
+        response = FETCHED_R.replace(",1,1,0,", ",1,1,0,\x01", 1)
+    found = wire(opened(), rq(START_R), rs(STARTED_R), rq(request), rs(response), closed())
     assert [(f.rule, f.verdict) for f in found if f.verdict != "PASS"] == [("FRM-001", "FAIL")]
 
 
@@ -281,6 +287,17 @@ def test_frm_002_a_pose_value_with_a_decimal_point_in_a_spaced_frame(direction):
         found = check_conversation([START, ("102,1", f"102,1100,1,1,0,{pose},1,0")])
     assert of(found, "FRM-008") == ["NON_STRICT"]     # a SHOULD
     assert of(found, "FRM-002") == []
+
+
+# FRM-006: "A success response has exactly the fields its layout defines for the profile."
+@pytest.mark.parametrize("response, expected", [
+    ("102", "102,<status>..."),                                       # not even a status
+    ("102,1100", "the field count of the 102 success layout"),        # a status and nothing after it
+    ("102,1100,1", "the field count of the 102 success layout"),
+])
+def test_frm_006_names_what_a_short_success_response_lacks(response, expected):
+    found = check_conversation([START, ("102,1", response)])
+    assert [(f.verdict, f.expected) for f in found if f.rule == "FRM-006"] == [("FAIL", expected)]
 
 
 @pytest.mark.parametrize("sent", ["102.0,1", "102.0, 1"])

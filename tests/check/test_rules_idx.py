@@ -329,6 +329,25 @@ def test_idx_008_exactly_21_values(tail, expected, carrier):
     assert verdicts(conversation, "IDX-008") == expected
 
 
+def test_idx_008_a_vision_move_waypoint_that_ends_at_its_speed_has_no_plan_data():
+    # 111 always carries plan data on its Vision Move waypoint: none at all is 0 of 21 values.
+    assert verdicts([START, ("111,1,2", f"111,1103,1,1,{WP6},2,0,20")], "IDX-008") == ["FAIL"]
+
+
+@pytest.mark.parametrize("request_", ["210,1.0", "210,5"])
+@pytest.mark.parametrize("tail, expected", [
+    (PLAN, []), (PLAN + ["2", "7", "8"], []),     # 21 values or more: plan data, then N
+    (["3", "1", "2", "3"], []),                   # fewer: custom data only, N and its elements
+])
+def test_idx_008_a_reply_to_a_210_of_no_known_format_is_read_by_its_shape(request_, tail, expected):
+    # Without a format 1-4 to go by (a request that does not parse: FRM-002; format 5: IDX-009) the
+    # reply's shape decides whether plan data is there, as the codec reads it: neither rule fails.
+    conversation = [VIZ_START, (request_, f"210,2100,1,1,{WP6},2,0,20,{','.join(tail)}")]
+    assert verdicts(conversation, "IDX-008") == expected
+    assert verdicts(conversation, "IDX-010") == expected
+    assert verdicts(conversation, "FRM-006") == []
+
+
 def test_idx_008_a_22nd_value_is_the_custom_data_count():
     tail = PLAN + ["5"]                         # N = 5, nothing follows
     assert verdicts(vm_111(tail), "IDX-008") == []
@@ -395,6 +414,30 @@ def test_idx_009_start_pose_type(profile, pose_type, expected):
 @pytest.mark.parametrize("expected_count, expected", [(0, []), (-1, ["FAIL"])])
 def test_idx_009_expected_count(expected_count, expected):
     assert verdicts([(f"101,1,{expected_count},0,{ZEROS}", "101,1102")], "IDX-009") == expected
+
+
+# "... wpPoseType 1–2 (210: 1–4), box dimensions > 0." Each request is judged whatever the answer
+# (an error code here, so that no fetch has to be set up).
+@pytest.mark.parametrize("pose_type, expected", [(1, []), (2, []), (0, ["FAIL"]), (3, ["FAIL"])])
+@pytest.mark.parametrize("request_, reply", [("105,1,{}", "105,1002"), ("111,1,{}", "111,1002"),
+                                             ("205,{}", "205,2022")])
+def test_idx_009_waypoint_pose_type(request_, reply, pose_type, expected):
+    start = VIZ_START if request_.startswith("205") else START
+    assert verdicts([start, (request_.format(pose_type), reply)], "IDX-009") == expected
+
+
+@pytest.mark.parametrize("fmt, expected", [(1, []), (2, []), (3, []), (4, []), (0, ["FAIL"]), (5, ["FAIL"])])
+def test_idx_009_the_format_of_210(fmt, expected):
+    assert verdicts([VIZ_START, (f"210,{fmt}", "210,2022")], "IDX-009") == expected
+
+
+@pytest.mark.parametrize("dimensions, expected", [
+    ("100,50,20", []), ("0.001,0.001,0.001", []),
+    ("0,50,20", ["FAIL"]), ("100,0,20", ["FAIL"]), ("100,50,0", ["FAIL"]),
+    ("-1,50,20", ["FAIL"]), ("100,50,-0.5", ["FAIL"]),
+])
+def test_idx_009_box_dimensions(dimensions, expected):
+    assert verdicts([(f"501,1,{dimensions}", "501,1108")], "IDX-009") == expected
 
 
 # ---------------------------------------------------------------------------------------- IDX-010

@@ -70,3 +70,10 @@ def test_idx_004_the_simulated_vision_system_serves_either_reading_and_the_check
                                                                       else ["3", "3", "3"])
     found = [f.verdict for f in check_conversation(conversation, max_per_reply=2) if f.rule == "IDX-004"]
     assert found == expected
+
+
+@pytest.mark.parametrize("later_pos, expected", [(0, []), (1, ["FAIL"])])
+def test_idx_004_a_later_reply_of_no_waypoints_counts_over_none(later_pos, expected):
+    # Position 1 is "within the path" only where the reply counts over at least one waypoint.
+    conversation = [START, ("105,3,1", f"105,1103,0,20,0,{waypoints(20)}"), ("105,3,1", f"105,1103,1,0,{later_pos}")]
+    assert idx_004(conversation) == expected

@@ -92,12 +92,13 @@ def on_response_shape(ctx: RuleContext, ex: Exchange) -> None:
             ctx.report("IDX-010", rec, f"custom-data count N = the {follow} elements that follow",
                        f"N={n}: {show_frame(rec.data)}", exchange=ex)
     elif ex.resp_cmd in (111, 210) and len(fields) >= 13 and fields[3] == "1":
+        shape = m.viz_plan_format(ex.request) if ex.resp_cmd == 210 else None
         if ex.resp_cmd == 111:
             has_plan = True
-        elif isinstance(ex.request, m.GetVizPlanData):
-            has_plan = m.VIZ_PLAN_FORMATS.get(ex.request.format, (False, False))[1]
+        elif shape is not None:
+            has_plan = shape[1]
         else:
-            has_plan = len(fields) - 13 >= PLAN
+            has_plan = len(fields) - 13 >= PLAN      # by its shape, as the codec reads it
         _vision_move_tail(ctx, ex, fields[13:], has_plan)
 
 
@@ -107,18 +108,22 @@ def _bad_do_entries(entries: list[str]) -> list[str]:
     return [e for e in entries if is_int_text(e) and not (parse_int(e) == -1 or 0 <= parse_int(e) <= 999)]
 
 
+def _counts_what_follows(values: list[str], at: int) -> bool:
+    """values[at] is an integer N, and exactly N values follow it (a custom-data count)."""
+    return at < len(values) and is_int_text(values[at]) and parse_int(values[at]) == len(values) - at - 1
+
+
 def _vision_move_tail(ctx: RuleContext, ex: Exchange, tail: list[str], has_plan: bool) -> None:
     rec = ex.resp
     assert rec is not None   # the response rules run once it arrived (Exchange.answer)
     if not has_plan:
         ctx.judged("IDX-010")
-        if tail and not (is_int_text(tail[0]) and parse_int(tail[0]) == len(tail) - 1):
+        if tail and not _counts_what_follows(tail, 0):
             ctx.report("IDX-010", rec, f"custom-data count N = the {len(tail) - 1} elements that follow",
                        show_frame(rec.data), exchange=ex)
         return
     ctx.judged("IDX-008")
-    consistent = len(tail) == PLAN or (len(tail) > PLAN and is_int_text(tail[PLAN])
-                                        and parse_int(tail[PLAN]) == len(tail) - PLAN - 1)
+    consistent = len(tail) == PLAN or _counts_what_follows(tail, PLAN)
     if consistent:
         ctx.judged("IDX-010")
         labels = [v for v in tail[:10] if not is_int_text(v)]
@@ -127,8 +132,7 @@ def _vision_move_tail(ctx: RuleContext, ex: Exchange, tail: list[str], has_plan:
                        f"labels {labels}: {show_frame(rec.data)}", exchange=ex)
         return
     # Which plan length would make N consistent? That tells a short/long plan from a wrong N.
-    k = next((k for k in range(len(tail)) if k != PLAN and is_int_text(tail[k])
-              and parse_int(tail[k]) == len(tail) - k - 1), None)
+    k = next((k for k in range(len(tail)) if k != PLAN and _counts_what_follows(tail, k)), None)
     if k is not None or len(tail) < PLAN:
         values = k if k is not None else len(tail)
         ctx.report("IDX-008", rec, "exactly 21 plan values", f"{values} plan values: {show_frame(rec.data)}",
