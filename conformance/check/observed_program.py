@@ -78,7 +78,8 @@ class ObservedProgram:
                 if self.fetch_last_all_sent == 1 or self.fetch_error:
                     self.fetch_points = []   # a new fetch without a call event between
                 self.fetch_error = False
-                self.fetch_last_all_sent = getattr(response, "all_sent", 1)
+                assert isinstance(response, m.FETCH_RESULTS)   # a fetch's success reply (the codec's class)
+                self.fetch_last_all_sent = response.all_sent
                 room = MAX_STORE - len(self.fetch_points)
                 if room > 0:
                     self.fetch_points.extend(_poses(response)[:room])

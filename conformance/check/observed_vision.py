@@ -203,7 +203,8 @@ class ObservedVision:
             cycle.fetch_delivered = 0
             cycle.vm_checks = []
             return
-        all_sent = getattr(response, "all_sent", 1)
+        assert isinstance(response, m.FETCH_RESULTS)   # a fetch's success reply (the codec's class for it)
+        all_sent = response.all_sent
         self._force(cycle, fetch_event(all_sent, events))
         cycle.abandon_reported = False
         cycle.delivered_family = cycle.delivered_family or spec.fetch

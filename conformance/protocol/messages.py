@@ -343,8 +343,11 @@ def command_of(message: Request | Response) -> int:
     return int(cmd)
 
 
-# The replies that carry fetched points / waypoints.
+# The replies that carry fetched points / waypoints: the success reply of every fetch command
+# (catalog.FETCH_COMMANDS), each with its all-sent flag. The tuple for isinstance (tests/protocol/
+# test_catalog.py holds the two equal).
 FetchResult = Union[VisionPoints, PathBatch, CustomPoint, PlanWaypoint]
+FETCH_RESULTS = (VisionPoints, PathBatch, CustomPoint, PlanWaypoint)
 
 
 @overload

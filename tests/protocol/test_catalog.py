@@ -8,6 +8,7 @@ import dataclasses
 import pytest
 
 from arcsmm.conformance.protocol import messages as m
+from arcsmm.conformance.protocol import catalog as cat
 from arcsmm.conformance.protocol.catalog import COMMANDS
 
 
@@ -25,6 +26,13 @@ def test_a_command_is_modelled_whole_or_not_at_all(code):
 def test_a_modelled_command_with_a_status_field_has_a_success_code(code):
     # format_response writes the success code when the typed response holds no status of its own.
     assert COMMANDS[code].success or code == 901
+
+
+def test_the_fetch_results_are_one_list_and_every_fetch_command_answers_one():
+    from typing import get_args
+    assert m.FETCH_RESULTS == get_args(m.FetchResult)
+    assert {cat.COMMANDS[cmd].response for cmd in cat.FETCH_COMMANDS} == set(m.FETCH_RESULTS)
+    assert all("all_sent" in (m.field_names(cls) or ()) for cls in m.FETCH_RESULTS)
 
 
 def test_the_project_requests_are_one_list():

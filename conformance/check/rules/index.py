@@ -197,7 +197,8 @@ def _promise(ctx: RuleContext, ex: Exchange, cycle: Cycle) -> None:
             return
         event = events.NO_RESULT
     else:
-        event = fetch_event(getattr(response, "all_sent", 1), events)
+        assert isinstance(response, m.FETCH_RESULTS)   # a fetch's success reply (the codec's class for it)
+        event = fetch_event(response.all_sent, events)
     ctx.judged("IDX-003")
     if not cycle.machine.allows(event):
         if event is events.NO_RESULT:
