@@ -58,6 +58,7 @@ class Cycle:
     fetch_delivered: int = 0             # items delivered by the current fetch
     vm_checks: list[VmCheck] = field(default_factory=list)
     set_branch: bool = False             # Viz: 203 sent in this cycle (SEQ-007: a 204 after it)
+    set_index: bool = False              # Viz: 204 sent in this cycle (SEQ-007: a 203 after it)
     last_fetch: FrameRecord | None = None   # the last fetch request (end-of-trace findings)
 
     @property
@@ -75,7 +76,7 @@ class Cycle:
         self.fetch_over = self.abandon_reported = False
         self.delivered = self.fetch_delivered = 0
         self.vm_checks = []
-        self.set_branch = False
+        self.set_branch = self.set_index = False
 
 
 class ObservedVision:
@@ -134,6 +135,8 @@ class ObservedVision:
                 cycle.family_cmd = cmd
         if cmd == 203:
             cycle.set_branch = True
+        elif cmd == 204:
+            cycle.set_index = True
 
     def note_response(self, request: m.Request | None, response: m.Response | None) -> None:
         """Fire the tables with what the vision system answered."""

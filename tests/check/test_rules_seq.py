@@ -14,7 +14,7 @@ from typing import Iterable
 
 import pytest
 
-from ..support.in_memory import Step, check_conversation, check_steps, on
+from ..support.in_memory import Step, check_conversation, check_steps, on, rule_results
 from ..support.rule_cases import ZEROS, START, VIZ_START, verdicts, poses
 
 
@@ -272,6 +272,19 @@ def test_seq_004_an_open_fetch(after, expected):
     assert verdicts([START, first, *after], "SEQ-004") == expected
 
 
+# Mech-Viz's cycle is its run: a new 201, or a 202, abandons a Viz fetch that promised more.
+@pytest.mark.parametrize("after, expected", [
+    (["fetch"], []),                                        # finished with all-sent 1
+    ([VIZ_START], ["NON_STRICT"]),                          # a new 201 abandons it
+    ([VIZ_STOP], ["NON_STRICT"]),                           # ... and so does a 202
+    ([VIZ_STOP, VIZ_START, "fetch"], ["NON_STRICT"]),       # one observation
+])
+@pytest.mark.parametrize("family", ["205", "210"])
+def test_seq_004_an_open_viz_fetch(family, after, expected):
+    steps = [fetch(family) if step == "fetch" else step for step in after]
+    assert verdicts([VIZ_START, fetch(family, 0), *steps], "SEQ-004") == expected
+
+
 # ---------------------------------------------------------------------------------------- SEQ-005
 # "207 and 208 are sent while Mech-Viz is not running (before 201, or after 202)." (MUST: FAIL)
 @pytest.mark.parametrize("prop", [READ_PROPERTY, SET_PROPERTY], ids=["207", "208"])
@@ -358,6 +371,15 @@ INDEX, BRANCH = ("204,1,2", "204,2106"), ("203,1,1", "203,2105")
 ])
 def test_seq_007_index_before_branch(order, expected):
     assert verdicts([VIZ_START, *order], "SEQ-007") == expected
+
+
+@pytest.mark.parametrize("order, result", [
+    ([INDEX, BRANCH], "PASS"), ([BRANCH, INDEX], "NON_STRICT"),
+    ([INDEX], "INAPPLICABLE"), ([BRANCH], "INAPPLICABLE"), ([INDEX, INDEX], "INAPPLICABLE"),
+])
+def test_seq_007_applies_only_to_a_cycle_that_sets_both(order, result):
+    # "When a Viz cycle sets both ...": a cycle that sets one of them has nothing to order.
+    assert rule_results([VIZ_START, *order])["SEQ-007"] == result
 
 
 # ---------------------------------------------------------------------------------------- SEQ-008

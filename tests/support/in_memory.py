@@ -44,12 +44,22 @@ def records(conversation: Iterable[tuple[str, str | None]], conn: int = 1) -> li
 def check_conversation(conversation: Iterable[tuple[str, str | None]], profile: str = "2.2",
                        scene: Scene | None = None, max_per_reply: int = 20) -> list[Finding]:
     """Every finding the checker gives for the conversation, in order."""
+    return _checked(conversation, profile, scene, max_per_reply)[0]
+
+
+def rule_results(conversation: Iterable[tuple[str, str | None]], profile: str = "2.2") -> dict[str, str]:
+    """Every rule's verdict for the conversation (INAPPLICABLE: nothing to judge, PASS: judged, no finding)."""
+    return _checked(conversation, profile, None, 20)[1]
+
+
+def _checked(conversation: Iterable[tuple[str, str | None]], profile: str, scene: Scene | None,
+             max_per_reply: int) -> tuple[list[Finding], dict[str, str]]:
     checker = Checker(cat.get_profile(profile), max_per_reply, scene=scene)
     findings: list[Finding] = []
     for record in records(conversation):
         findings.extend(checker.feed(record))
     findings.extend(checker.finish(complete=True))
-    return findings
+    return findings, checker.rule_results()
 
 
 # ----------------------------------------------------------------------------- several connections

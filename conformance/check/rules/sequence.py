@@ -49,11 +49,11 @@ def on_request(ctx: RuleContext, ex: Exchange) -> None:
         if not vision.viz_running:
             ctx.report("SEQ-006", rec, f"{cmd} after a 201 and before the following 202",
                        f"{show_frame(rec.data)} while Mech-Viz is not running", exchange=ex)
-        elif cmd == 204 and vision.viz.set_branch:
+        elif cmd == 204 and vision.viz.set_branch:        # both set, the branch first
             ctx.judged("SEQ-007")
             ctx.report("SEQ-007", rec, "204 before 203 in a Viz cycle", f"{show_frame(rec.data)} after a 203",
                        exchange=ex)
-        elif cmd == 204:
+        elif cmd == 203 and vision.viz.set_index:         # both set, the index first
             ctx.judged("SEQ-007")
     elif cmd in cat.VIZ_FETCHES:
         _viz_fetch(ctx, ex)
