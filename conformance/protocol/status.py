@@ -96,9 +96,17 @@ STATUS_CODES: dict[int, StatusCode] = _table()
 
 # Success ranges (rules.md STS-001) and the error ranges a command family may use (STS-002).
 SUCCESS_RANGES: tuple[range, ...] = (range(1100, 1200), range(2100, 2200), range(7100, 7200), range(9100, 9101))
-VISION_ERROR_RANGES: tuple[range, ...] = (range(1001, 1100), range(6001, 6200), range(3001, 3097))
-VIZ_ERROR_RANGES: tuple[range, ...] = (range(2001, 2100), range(3001, 3097))
-CALIB_ERROR_RANGES: tuple[range, ...] = (range(7001, 7100), range(3001, 3097))
+COMM_ERRORS = range(3001, 3097)          # communication errors: any command may answer one
+PROJECT_ERRORS = range(6001, 6200)       # defined by a Mech-Vision project, not by this table
+VISION_ERROR_RANGES: tuple[range, ...] = (range(1001, 1100), PROJECT_ERRORS, COMM_ERRORS)
+VIZ_ERROR_RANGES: tuple[range, ...] = (range(2001, 2100), COMM_ERRORS)
+CALIB_ERROR_RANGES: tuple[range, ...] = (range(7001, 7100), COMM_ERRORS)
+# [decision] 901 answers in Mech-Vision's ranges, whose success code 1101 is its own, but no
+# project's: the system status belongs to no project. 601 and a command the catalogue does not
+# know answer communication errors only.
+SYSTEM_ERROR_RANGES: tuple[range, ...] = (range(1001, 1100), COMM_ERRORS)
+_ERROR_RANGES = {"vision": VISION_ERROR_RANGES, "viz": VIZ_ERROR_RANGES, "calibration": CALIB_ERROR_RANGES,
+                 "system": SYSTEM_ERROR_RANGES}
 LOCAL_CODES = frozenset({3097, 3098, 3099})
 
 # Local codes set by the robot-side library (protocol.md §6, §8).
@@ -114,10 +122,24 @@ def in_success_range(code: int) -> bool:
     return code in _SUCCESS_CODES
 
 
+def error_ranges(system: str | None) -> tuple[range, ...]:
+    """The error codes a command of ``system`` (catalog.Command.system; None for a command the
+    catalogue does not know) may answer: rules.md STS-002."""
+    return _ERROR_RANGES.get(system or "", (COMM_ERRORS,))
+
+
+def is_defined_error(code: int, system: str | None) -> bool:
+    """STS-002: ``code`` is an error code the profile defines (this table's, or a project's), from a
+    range a command of ``system`` may answer; never a robot-local code (those never travel)."""
+    known = STATUS_CODES.get(code)
+    defined = (not known.success and known.on_wire) if known is not None else code in PROJECT_ERRORS
+    return defined and any(code in r for r in error_ranges(system))
+
+
 def meaning(code: int) -> str:
     """Human text for a code; project-defined and unknown codes get a generic text."""
     if code in STATUS_CODES:
         return STATUS_CODES[code].meaning
-    if 6001 <= code <= 6199:
+    if code in PROJECT_ERRORS:
         return "defined by the Mech-Vision project"
     return "unknown status code"

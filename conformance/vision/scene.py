@@ -531,8 +531,7 @@ def _error_rule(raw: dict, path: str) -> ErrorRule:
     if cmd == 601:
         raise SceneError(f"{path}.command", "601 never answers an error (protocol.md §4)")
     code = raw["status"]
-    ranges = {"vision": st.VISION_ERROR_RANGES, "viz": st.VIZ_ERROR_RANGES,
-              "calibration": st.CALIB_ERROR_RANGES}.get(spec.system, (range(3001, 3097),))
+    ranges = st.error_ranges(spec.system)
     if st.in_success_range(code) or not any(code in r for r in ranges):
         allowed = ", ".join(f"{r.start}–{r.stop - 1}" for r in ranges)
         raise SceneError(f"{path}.status", f"{code} is not an error code {cmd} may answer (allowed: {allowed})")

@@ -136,6 +136,8 @@ def test_sts_001_a_notify_reply_carries_no_status(response):
 @pytest.mark.parametrize("status, expected", [
     (1001, []), (1053, []), (6001, []), (6199, []), (3001, []), (3008, []),
     (6200, ["FAIL"]), (3097, ["FAIL"]), (3099, ["FAIL"]), (2001, ["FAIL"]), (7001, ["FAIL"]),
+    (1004, ["FAIL"]), (3009, ["FAIL"]), (3096, ["FAIL"]),     # in a range, but no code the profile defines
+    (6000, ["FAIL"]),
 ])
 def test_sts_002_a_mech_vision_command(status, expected):
     assert verdicts([START, ("102,1", f"102,{status}")], "STS-002") == expected
@@ -154,6 +156,16 @@ def test_sts_002_a_mech_viz_command(status, expected):
 ])
 def test_sts_002_the_calibration_command(status, expected):
     assert verdicts([(f"701,0,{ZEROS},{ZEROS}", f"701,{status}")], "STS-002") == expected
+
+
+# [decision] (protocol/status.py) 901 answers in Mech-Vision's ranges, as its success code 1101 is
+# Mech-Vision's, but with no project's code: the system status belongs to no project.
+@pytest.mark.parametrize("status, expected", [
+    (1001, []), (1053, []), (3006, []),
+    (6001, ["FAIL"]), (2001, ["FAIL"]), (7001, ["FAIL"]), (3097, ["FAIL"]),
+])
+def test_sts_002_the_system_status_command(status, expected):
+    assert verdicts([("901", f"901,{status}")], "STS-002") == expected
 
 
 # ---------------------------------------------------------------------------------------- STS-003

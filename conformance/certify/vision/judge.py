@@ -148,7 +148,7 @@ class CaseJudge:
                            else "a further batch (the last reply promised more)")
                 self.report("IDX-003", index, f"{promise}: {shown}", show_frame(data))
                 return
-        if spec is not None and not st.in_success_range(status) and not _defined_error(status, spec):
+        if spec is not None and not st.in_success_range(status) and not st.is_defined_error(status, spec.system):
             self.report("STS-002", index, f"a defined error code of {spec.code}'s range (fixture: {shown})",
                         show_frame(data))
             return
@@ -358,17 +358,6 @@ def _parse_request(data: bytes, profile: cat.Profile) -> m.Request | None:
         return codec.parse_request(data, profile, tolerant=True)
     except codec.FrameError:
         return None
-
-
-def _defined_error(code: int, spec: cat.Command) -> bool:
-    if spec.system == "viz":
-        ranges = st.VIZ_ERROR_RANGES
-    elif spec.system == "calibration":
-        ranges = st.CALIB_ERROR_RANGES
-    else:
-        ranges = st.VISION_ERROR_RANGES
-    defined = code in st.STATUS_CODES or 6001 <= code <= 6199
-    return defined and code not in st.LOCAL_CODES and any(code in r for r in ranges)
 
 
 def _poses(response: m.Response, request: m.Request | None) -> Iterable[tuple[bool, tuple[float, ...]]]:

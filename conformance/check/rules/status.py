@@ -16,7 +16,6 @@ from ...protocol.library_calls import STORE_READERS, Call
 
 _USE_AFTER_FAILED_START = frozenset({102, 105, 110, 111, 106})
 _VIZ_AFTER_FAILED_START = frozenset({203, 204, 205, 206, 210})
-_COMM_ONLY = (range(3001, 3097),)
 
 
 # ------------------------------------------------------------------------------- requests
@@ -37,20 +36,6 @@ def on_request(ctx: RuleContext, ex: Exchange) -> None:
 
 
 # ------------------------------------------------------------------------------ responses
-def _error_ranges(spec: cat.Command | None) -> tuple[range, ...]:
-    if spec is None or spec.system == "shared":
-        return _COMM_ONLY          # [decision] unknown commands and 601 may only use 3001-3096
-    return {"vision": st.VISION_ERROR_RANGES, "viz": st.VIZ_ERROR_RANGES,
-            "calibration": st.CALIB_ERROR_RANGES}.get(spec.system, st.VISION_ERROR_RANGES)
-
-
-def _defined_error(code: int, spec: cat.Command | None) -> bool:
-    known = st.STATUS_CODES.get(code)
-    if known is not None:
-        return not known.success and known.on_wire
-    return 6001 <= code <= 6199 and spec is not None and spec.system == "vision"
-
-
 def on_response(ctx: RuleContext, ex: Exchange) -> None:
     status = ex.status
     if status is None:
@@ -67,11 +52,12 @@ def on_response(ctx: RuleContext, ex: Exchange) -> None:
                            f"in profile {ctx.profile.name})", show_frame(rec.data), exchange=ex)
     else:
         ctx.judged("STS-002")
-        ranges = _error_ranges(spec)
+        system = spec.system if spec is not None else None
+        ranges = st.error_ranges(system)
         if status in st.LOCAL_CODES:
             ctx.report("STS-002", rec, "an error code the vision system sends (3097-3099 are robot-local)",
                        show_frame(rec.data), exchange=ex)
-        elif not _defined_error(status, spec) or not any(status in r for r in ranges):
+        elif not st.is_defined_error(status, system):
             allowed = ", ".join(f"{r.start}-{r.stop - 1}" for r in ranges)
             ctx.report("STS-002", rec, f"a defined error code of {allowed}", show_frame(rec.data), exchange=ex)
         if isinstance(ex.response, m.ErrorReply):
