@@ -48,6 +48,24 @@ def test_val_001_joint_values_of_a_start_request(joint, expected, position):
     assert verdicts([(f"101,1,0,3,{joints}", "101,1102")], "VAL-001") == expected
 
 
+# Which values of each posed request VAL-001 bounds (protocol.md §4 layouts): J a joint and E an
+# Euler angle (±360), P a position in mm (finite only). 400 in each place in turn.
+@pytest.mark.parametrize("request_, reply, kinds, profile", [
+    ("101,1,0,1,{}", "101,1102", "JJJJJJPPPEEE", "2.2"),     # current joints, then the flange pose
+    ("101,1,0,1,{}", "101,1102", "JJJJJJ", "1.6"),           # 1.6: six current joints (§7)
+    ("101,1,0,2,{}", "101,1102", "PPPEEE", "2.2"),           # the flange pose
+    ("101,1,0,3,{}", "101,1102", "JJJJJJ", "2.2"),           # predefined joints
+    ("201,1,{}", "201,2103", "JJJJJJPPPEEE", "2.2"),         # current joints, then the flange pose
+    ("201,2,{}", "201,2103", "JJJJJJ", "2.2"),               # predefined joints
+    ("701,0,{}", f"701,7101,0,{ZEROS},{ZEROS}", "PPPEEEJJJJJJ", "2.2"),   # the flange pose, then joints
+], ids=["101-1", "101-1@1.6", "101-2", "101-3", "201-1", "201-2", "701"])
+def test_val_001_each_value_of_a_posed_request(request_, reply, kinds, profile):
+    for position, kind in enumerate(kinds):
+        values = ",".join("400.0" if i == position else "10.0" for i in range(len(kinds)))
+        expected = [] if kind == "P" else ["FAIL"]
+        assert verdicts([(request_.format(values), reply)], "VAL-001", profile=profile) == expected, position
+
+
 @pytest.mark.parametrize("value", ["nan", "inf", "-inf", "1e400"])
 def test_val_001_a_value_that_is_not_finite_fails(value):
     reply = f"102,1100,1,1,0,100.0,0.0,{value},180.0,0.0,0.0,1,0"

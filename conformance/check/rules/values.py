@@ -29,19 +29,20 @@ _POSED_REQUESTS = (m.StartVision, m.StartViz, m.AutoCalibrate)
 
 # ------------------------------------------------------------------------------ helpers
 def _request_parts(r: m.Request | None) -> list[tuple[str, tuple[float, ...]]]:
+    # The pose's length is its layout's for the pose type (catalog: 6 or 12 values; 1.6's type 1, six).
     if isinstance(r, m.StartVision):
         if r.pose_type == 1:
-            joints = r.pose[:6]
-            return [("joints", joints)] + ([("tcp", r.pose[6:12])] if len(r.pose) >= 12 else [])
+            joints, flange = r.pose[:6], r.pose[6:]
+            return [("joints", joints)] + ([("tcp", flange)] if flange else [])
         if r.pose_type == 2:
-            return [("tcp", r.pose[:6])]
+            return [("tcp", r.pose)]
         if r.pose_type == 3:
-            return [("joints", r.pose[:6])]
+            return [("joints", r.pose)]
     if isinstance(r, m.StartViz):
         if r.pose_type == 1:
-            return [("joints", r.pose[:6]), ("tcp", r.pose[6:12])]
+            return [("joints", r.pose[:6]), ("tcp", r.pose[6:])]
         if r.pose_type == 2:
-            return [("joints", r.pose[:6])]
+            return [("joints", r.pose)]
     if isinstance(r, m.AutoCalibrate):
         return [("tcp", r.flange), ("joints", r.joints)]
     return []
