@@ -69,7 +69,7 @@ def _range_problem(parts: Sequence[tuple[str, Sequence[float]]]) -> str | None:
     for kind, values in parts:
         if not all(map(math.isfinite, values)):
             return f"non-finite value in {list(values)}"
-        angles = values if kind == "joints" else values[3:6]
+        angles = values if kind == "joints" else values[3:]     # a Cartesian pose: x, y, z, then its angles
         if angles and not (-ANGLE_LIMIT <= min(angles) and max(angles) <= ANGLE_LIMIT):
             what = "joint values" if kind == "joints" else "Euler angles"
             return f"{what} {list(angles)} not all within ±360°"
@@ -116,7 +116,7 @@ def _sent_pose_vs_state(ctx: RuleContext, ex: Exchange) -> None:
             tool = prog.last_tool_pose
             state = [v * 1000.0 for v in tool[:3]] + [math.degrees(v) for v in tool[3:]]
             far = any(abs(a - b) > VAL003_MM for a, b in zip(values[:3], state[:3]))
-            if far or rotation_angle_deg(values[3:6], state[3:], "sxyz") > VAL003_DEG:
+            if far or rotation_angle_deg(values[3:], state[3:], "sxyz") > VAL003_DEG:
                 ctx.report("VAL-003", ex.req, f"flange pose {_fmt(state)} (getToolPose, mm/deg)",
                            show_frame(ex.req.data), exchange=ex)
                 return
