@@ -52,7 +52,7 @@ def response_status(resp_cmd: int | None, resp_fields: list[str]) -> int | None:
     spec = cat.COMMANDS.get(resp_cmd) if resp_cmd is not None else None
     if spec is not None and not spec.status_field or len(resp_fields) < 2:
         return None
-    return first_int(resp_fields[1:2])
+    return first_int(resp_fields[1:])
 
 
 class RuleContext:

@@ -54,8 +54,9 @@ class Finding:
         # A report is bounded whatever the wire held: a 64 KB frame is not copied whole into one.
         for name in ("expected", "observed"):
             value = getattr(self, name)
-            if isinstance(value, str) and len(value) > MAX_FINDING_TEXT:
-                object.__setattr__(self, name, clipped(value))
+            shown = clipped(value) if isinstance(value, str) else value
+            if shown is not value:
+                object.__setattr__(self, name, shown)
 
     def to_dict(self) -> dict[str, Any]:
         return {key: getattr(self, key) for key in FINDING_KEYS}
@@ -78,8 +79,7 @@ def run_verdict(rule_results: Mapping[str, str] | Iterable[str]) -> str:
 
 def worse(a: str, b: str) -> str:
     """The more severe of two rule results (for folding several findings into one rule result)."""
-    order = (ERROR, FAIL, TRUNCATED, NON_STRICT, PASS, INAPPLICABLE)
-    return a if order.index(a) <= order.index(b) else b
+    return min(a, b, key=(*RUN_ORDER, INAPPLICABLE).index)
 
 
 def harness_error(exc: BaseException, expected: str, case: str | None = None) -> Finding:
