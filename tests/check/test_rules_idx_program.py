@@ -143,6 +143,11 @@ def test_idx_006_an_unknown_option_reads_no_store():
     assert outcome(program, "IDX-006") == ([], "INAPPLICABLE")
 
 
+def test_idx_006_a_read_before_any_fetch_is_outside_an_empty_store():
+    # No fetch yet: pose_num is 0, so index 1 is not within 1..pose_num (the library answers 3098).
+    assert outcome(STARTED + [read("mm_get_pos", 1, None, 3098)], "IDX-006") == (["FAIL"], "FAIL")
+
+
 def test_idx_006_is_inapplicable_without_store_reads():
     program = FETCHED + [read("mm_get_pos", 4, None, 3098)]
     assert outcome(without_events(program), "IDX-006") == ([], "INAPPLICABLE")
@@ -256,6 +261,11 @@ def test_idx_011_each_fetch_call_counts_its_own_replies():
     assert verdicts(program, "IDX-011") == ["FAIL"]     # the second call delivered 2, not 3 + 2
     program = STARTED + fetched("102", pts(3)) + fetched("102", pts(2))
     assert verdicts(program, "IDX-011") == []
+
+
+def test_idx_011_a_call_with_no_reply_since_the_last_one_has_nothing_to_compare():
+    # No fetch reply came since the previous call (the first call here): nothing says what it returns.
+    assert outcome(STARTED + [fetch_call("102", 3)], "IDX-011") == ([], "INAPPLICABLE")
 
 
 def test_idx_011_is_inapplicable_without_program_events():

@@ -243,6 +243,11 @@ FAILURES = {
 }
 
 
+def test_sts_008_a_read_before_any_fetch_is_not_after_a_failed_one():
+    # "after a failed fetch": with no fetch at all there is none (IDX-006 judges the empty store).
+    assert outcome(STARTED + [read("mm_get_pos", 1, None, 3098)], "STS-008") == ([], "INAPPLICABLE")
+
+
 def test_sts_008_a_read_after_a_successful_fetch_passes():
     assert outcome(FETCHED + [read("mm_get_pos", 1, STORE[0], 1100)], "STS-008") == ([], "PASS")
 
