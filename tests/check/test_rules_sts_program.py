@@ -91,6 +91,13 @@ def test_sts_007_a_notify_leaves_the_status_as_it_was(before, message, g_mm_stat
     assert verdicts(start + [("601", f"601,{message}"), notify], "STS-007") == expected
 
 
+@pytest.mark.parametrize("g_mm_status, expected", [(1100, []), (1102, ["FAIL"]), (0, ["FAIL"])])
+def test_sts_007_a_601_after_a_reply_leaves_that_replys_status(g_mm_status, expected):
+    # A 601 between the fetch's reply and the call's return is left out: the 102's status holds.
+    program = STARTED + replies("102", pts(1)) + [("601", "601,0"), call("mm_get_vis_data", [1], [1], g_mm_status)]
+    assert verdicts(program, "STS-007") == expected
+
+
 # -- 3099 after a local communication failure (each cause of trace-format.md's `error`)
 LOCAL_FAILURES = {
     "timeout": [("102,1", None)],                                  # no reply within the timeout
