@@ -256,6 +256,13 @@ def test_idx_011_a_dispatched_fetch(name, returned, expected):
     assert verdicts(program, "IDX-011") == expected
 
 
+@pytest.mark.parametrize("returned, expected", [(2, []), (5, ["FAIL"]), (3, ["FAIL"])])
+def test_idx_011_a_finished_fetch_then_another_before_the_call(returned, expected):
+    # Two whole fetches (each to all-sent 1) and one call event: the call's replies are the second's.
+    program = STARTED + replies("102", pts(3)) + replies("102", pts(2)) + [fetch_call("102", returned)]
+    assert verdicts(program, "IDX-011") == expected
+
+
 def test_idx_011_each_fetch_call_counts_its_own_replies():
     program = STARTED + fetched("102", pts(3)) + replies("102", pts(2)) + [fetch_call("102", 5)]
     assert verdicts(program, "IDX-011") == ["FAIL"]     # the second call delivered 2, not 3 + 2
