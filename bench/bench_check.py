@@ -9,7 +9,8 @@ message of the same file, the least any checker must do. A dense trace too (issu
 five 102 replies of 20 poses each, the heaviest common case, against its own floor, and against a
 second floor that also splits each frame on commas and converts every field with int()/float()
 (bench_codec.py's baseline), the least a checker that reads the values must do: the first floor
-converts none of a dense reply's 164 numbers. On the N / 10 trace the check and the
+converts none of a dense reply's 164 numbers; and the check's own reading with no rule (the trace
+reader and the codec's parse of every frame) against the first floor. On the N / 10 trace the check and the
 floor are timed interleaved, median of five; the N-frame trace too, each check by a fresh process
 that also reports its peak RSS (about 7 minutes for the five). Memory: the largest of those peaks
 against the one of a fresh process checking N / 10 frames (flat: the checker holds per-connection
@@ -31,7 +32,10 @@ from bench_codec import baseline as converted_fields
 from benchlib import arguments, figure, finish, interleaved, median_time, peak_rss_mib
 from realistic import write_dense_trace, write_trace
 
+from arcsmm.conformance.protocol import catalog as cat, codec
 from arcsmm.conformance.report.checking import check_trace
+from arcsmm.conformance.trace.reader import open_trace
+from arcsmm.conformance.trace.records import FrameRecord
 from arcsmm.conformance.trace.format import TOPIC_DIRECTION
 
 
@@ -45,6 +49,21 @@ def floor_with_fields(path: Path) -> int:
     with open(path, "rb") as f:
         return sum(len(converted_fields(json.loads(message.data)["text"].encode("latin-1")))
                    for _, channel, message in make_reader(f).iter_messages() if channel.topic in TOPIC_DIRECTION)
+
+
+def read_and_parsed(path: Path) -> int:
+    """The check's own reading and no rule: every record read by trace.reader, every frame parsed
+    once by the codec (a response with its request), as the checker reads them."""
+    profile, frames = cat.get_profile(None), 0
+    pending: dict[int, object] = {}
+    for record in open_trace(path).records():
+        if isinstance(record, FrameRecord):
+            frames += 1
+            if record.direction == "request":
+                pending[record.conn] = codec.parse_request(record.data, profile, tolerant=True)
+            else:
+                codec.parse_response(record.data, profile, pending.pop(record.conn), tolerant=True)  # type: ignore[arg-type]
+    return frames
 
 
 def checked(path: Path) -> int:
@@ -80,7 +99,8 @@ def main() -> int:
             assert run.verdict == "PASS" and run.frames == count, (trace.name, run.verdict, run.frames)
         times = interleaved({"floor": lambda: floor(small), "check": lambda: checked(small),
                              "dense floor": lambda: floor(dense), "dense check": lambda: checked(dense),
-                             "dense fields floor": lambda: floor_with_fields(dense)},
+                             "dense fields floor": lambda: floor_with_fields(dense),
+                             "dense read and parse": lambda: read_and_parsed(dense)},
                             repeats=3 if args.smoke else 5)
         # The big trace in turn too (floor, check, floor, check, ...): one run of each moved with the
         # machine's speed, which drifts by a third over a minute here. Each check is a fresh process
@@ -102,6 +122,8 @@ def main() -> int:
                times["dense check"], "s", times["dense floor"], "<= 3"),
         figure("  the same, against the floor with every field converted", times["dense check"], "s",
                times["dense fields floor"]),
+        figure("  the check's reading alone, no rule (trace reader + codec)", times["dense read and parse"], "s",
+               times["dense floor"]),
         figure(f"check {frames:,} frames (median of {len(big_checks)}, fresh processes)", big_check, "s", big_floor,
                "<= 3"),
         figure(f"peak RSS checking {frames:,} vs {small_frames:,} frames", rss_big, "MiB", rss_small, "<= 1.2"),
