@@ -80,9 +80,7 @@ class ObservedProgram:
                 self.fetch_error = False
                 assert isinstance(response, m.FETCH_RESULTS)   # a fetch's success reply (the codec's class)
                 self.fetch_last_all_sent = response.all_sent
-                room = MAX_STORE - len(self.fetch_points)
-                if room > 0:
-                    self.fetch_points.extend(_poses(response)[:room])
+                self.fetch_points.extend(_poses(response)[:MAX_STORE - len(self.fetch_points)])
         if isinstance(request, m.StartVision) and request.pose_type == 3 or \
                 isinstance(request, m.StartViz) and request.pose_type == 2:
             self.pending_start = (cmd, tuple(request.pose))

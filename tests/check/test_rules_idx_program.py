@@ -275,6 +275,13 @@ def test_idx_011_a_call_with_no_reply_since_the_last_one_has_nothing_to_compare(
     assert outcome(STARTED + [fetch_call("102", 3)], "IDX-011") == ([], "INAPPLICABLE")
 
 
+def test_idx_011_an_error_is_judged_by_the_call_that_got_it_alone():
+    # The error's call returned 0; a later call with no reply since compares nothing (it would be
+    # wrong to hold it to the earlier call's error).
+    program = STARTED + [("102,1", "102,1015"), fetch_call("102", 0, 1015), fetch_call("102", 3)]
+    assert outcome(program, "IDX-011") == ([], "PASS")
+
+
 def test_idx_011_is_inapplicable_without_program_events():
     program = STARTED + replies("102", pts(3)) + [fetch_call("102", 2)]
     assert outcome(without_events(program), "IDX-011") == ([], "INAPPLICABLE")
