@@ -160,15 +160,14 @@ def motion_difference(point: ReadPoint, name: str, args: list[Any]) -> str:
     target = _six(args[0]) if args else None
     if target is None:
         return "no target to compare"
+    # (name, unit, tolerance, the target's value in the point's unit) of each axis
     if point.joints:
-        got = [math.degrees(v) for v in target]
-        names, units, tolerance = [f"j{i}" for i in range(1, 7)], ["deg"] * 6, [ANGLE_TOLERANCE_DEG] * 6
+        axes = [(f"j{i}", "deg", ANGLE_TOLERANCE_DEG, math.degrees(v)) for i, v in enumerate(target, 1)]
     else:
-        got = [v * 1000.0 for v in target[:3]] + [math.degrees(v) for v in target[3:]]
-        names, units = ["x", "y", "z", "rx", "ry", "rz"], ["mm"] * 3 + ["deg"] * 3
-        tolerance = [POSITION_TOLERANCE_MM] * 3 + [ANGLE_TOLERANCE_DEG] * 3
-    off = [f"{n} off by {g - p:+.3f} {u}" for n, u, g, p, t in zip(names, units, got, point.pose, tolerance)
-           if abs(g - p) > t]
+        axes = [(n, "mm", POSITION_TOLERANCE_MM, v * 1000.0) for n, v in zip(("x", "y", "z"), target)] + \
+            [(n, "deg", ANGLE_TOLERANCE_DEG, math.degrees(v)) for n, v in zip(("rx", "ry", "rz"), target[3:])]
+    got = [g for _, _, _, g in axes]
+    off = [f"{n} off by {g - p:+.3f} {u}" for (n, u, t, g), p in zip(axes, point.pose) if abs(g - p) > t]
     shown = ", ".join(f"{g:.3f}" for g in got)
     return f"{name} to [{shown}] ({'mm, deg' if not point.joints else 'deg'}): " + (", ".join(off) or
                                                                                    "the orientation differs")
@@ -187,7 +186,7 @@ def motion_matches(point: ReadPoint, name: str, args: list[Any]) -> bool | None:
     if point.joints and name == "moveJoint":
         return all(abs(math.degrees(t) - p) <= ANGLE_TOLERANCE_DEG for t, p in zip(target, point.pose))
     if not point.joints and name in ("moveLine", "moveCircle"):
-        position_ok = all(abs(t * 1000.0 - p) <= POSITION_TOLERANCE_MM for t, p in zip(target[:3], point.pose[:3]))
+        position_ok = all(abs(t * 1000.0 - p) <= POSITION_TOLERANCE_MM for t, p in zip(target[:3], point.pose))
         angle = rotation_angle_deg([math.degrees(v) for v in target[3:]], point.pose[3:], "sxyz")
         return position_ok and angle <= ANGLE_TOLERANCE_DEG
     return None

@@ -13,7 +13,8 @@ import math
 import pytest
 
 from ..support.program_cases import (
-    FETCHES, STARTED, arcs_joints, arcs_pose, call, failed_fetch, fetched, io, motion, outcome, read, state,
+    FETCHES, STARTED, arcs_joints, arcs_pose, call, check_program, failed_fetch, fetched, io, motion, outcome, read,
+    state,
     verdicts, wire, without_events,
 )
 
@@ -312,6 +313,38 @@ def test_val_004_an_approach_then_a_move_just_beside_the_point_fails():
 ])
 def test_val_004_only_switching_on_is_the_grip(switch, expected):
     assert verdicts(PICKED + [to(shifted(POINT, 0, 5.0)), switch], "VAL-004") == expected
+
+
+def test_val_004_an_io_event_without_arguments_switches_nothing_on():
+    assert outcome(PICKED + [ABOVE, io_without_arguments()], "VAL-004") == ([], "INAPPLICABLE")
+
+
+def io_without_arguments() -> dict:
+    return {**io(True), "args": []}
+
+
+@pytest.mark.parametrize("point, target, shown", [
+    (POINT, shifted(shifted(POINT, 0, 5.0), 5, 0.5), "x off by +5.000 mm, rz off by +0.500 deg"),
+    (POINT, shifted(POINT, 3, 0.0006), "rx off by +0.001 deg"),      # beyond 0.0001°, within 0.001 mm
+    (POINT, shifted(POINT, 2, -0.25), "z off by -0.250 mm"),
+])
+def test_val_004_names_each_value_beyond_its_tolerance(point, target, shown):
+    (finding,) = [f for f in check_program_findings(PICKED + [to(target), io(True)]) if f.rule == "VAL-004"]
+    assert finding.observed is not None and f"(mm, deg): {shown}; then " in finding.observed
+
+
+@pytest.mark.parametrize("position", range(6))
+def test_val_004_names_the_joint_beyond_its_tolerance(position):
+    spec = FETCHES["105"]
+    program = spec["start"] + fetched("105", [JOINT_POINT]) + [
+        read("mm_get_jps", 1, JOINT_POINT, 1103),
+        motion("moveJoint", arcs_joints(shifted(JOINT_POINT, position, 1.0))), io(True)]
+    (finding,) = [f for f in check_program_findings(program) if f.rule == "VAL-004"]
+    assert finding.observed is not None and f"(deg): j{position + 1} off by +1.000 deg; then " in finding.observed
+
+
+def check_program_findings(program: list) -> list:
+    return check_program(program, "2.2", 20)[0]
 
 
 def test_val_004_switching_off_is_not_judged():
