@@ -46,20 +46,26 @@ class VmCheck:
 
 @dataclass
 class Cycle:
-    """Bookkeeping of one source's current cycle (a Mech-Vision project or the Mech-Viz run)."""
+    """Bookkeeping of one source's current cycle (a Mech-Vision project or the Mech-Viz run).
+    What a cycle starts with is written once, in :meth:`restart`: a new source's bookkeeping is a
+    restarted one."""
     machine: StateMachine
     start_failed: bool = False           # the last start failed (STS-005 / STS-006)
-    family_cmd: int | None = None        # the fetch command the robot chose in this cycle
-    delivered_family: str | None = None  # the fetch family of the cycle's first batch (as the model's)
-    fetch_over: bool = False             # the cycle's fetch ended (all-sent 1 or an error)
-    abandon_reported: bool = False       # SEQ-004 was reported for the open fetch: one observation
-    expected: int = 0                    # expectedCount of the 101 (IDX-002)
-    delivered: int = 0                   # points delivered over the cycle
-    fetch_delivered: int = 0             # items delivered by the current fetch
-    vm_checks: list[VmCheck] = field(default_factory=list)
-    set_branch: bool = False             # Viz: 203 sent in this cycle (SEQ-007: a 204 after it)
-    set_index: bool = False              # Viz: 204 sent in this cycle (SEQ-007: a 203 after it)
     last_fetch: FrameRecord | None = None   # the last fetch request (end-of-trace findings)
+    # The cycle's own, set afresh by restart():
+    family_cmd: int | None = field(init=False)        # the fetch command the robot chose in this cycle
+    delivered_family: str | None = field(init=False)  # the fetch family of the cycle's first batch (as the model's)
+    fetch_over: bool = field(init=False)              # the cycle's fetch ended (all-sent 1 or an error)
+    abandon_reported: bool = field(init=False)        # SEQ-004 was reported for the open fetch: one observation
+    expected: int = field(init=False)                 # expectedCount of the 101 (IDX-002)
+    delivered: int = field(init=False)                # points delivered over the cycle
+    fetch_delivered: int = field(init=False)          # items delivered by the current fetch
+    vm_checks: list[VmCheck] = field(init=False)
+    set_branch: bool = field(init=False)              # Viz: 203 sent in this cycle (SEQ-007: a 204 after it)
+    set_index: bool = field(init=False)               # Viz: 204 sent in this cycle (SEQ-007: a 203 after it)
+
+    def __post_init__(self) -> None:
+        self.restart()
 
     @property
     def fetch_open(self) -> bool:
@@ -74,7 +80,7 @@ class Cycle:
     def restart(self) -> None:
         self.family_cmd = self.delivered_family = None
         self.fetch_over = self.abandon_reported = False
-        self.delivered = self.fetch_delivered = 0
+        self.expected = self.delivered = self.fetch_delivered = 0
         self.vm_checks = []
         self.set_branch = self.set_index = False
 

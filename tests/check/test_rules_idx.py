@@ -72,6 +72,11 @@ def test_idx_002_points_delivered_over_the_cycle(expected_count, batches, expect
     assert verdicts([start_expecting(expected_count), *replies], "IDX-002") == expected
 
 
+def test_idx_002_without_a_101_there_is_no_expected_count():
+    # A fetch before any 101 (SEQ-001's): no expectedCount to hold the points to.
+    assert verdicts([("102,1", f"102,1100,1,3,0,{poses(3)}")], "IDX-002") == []
+
+
 @pytest.mark.parametrize("second_count, second_batch, expected", [
     (3, 3, []),                 # a new cycle starts counting again
     (3, 4, ["FAIL"]),           # ... and is held to its own N

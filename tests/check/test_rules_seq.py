@@ -469,6 +469,10 @@ def test_seq_009_106_without_any_101():
     assert verdicts([NO_DO_LIST], "SEQ-009") == ["FAIL"]
 
 
+def test_seq_009_206_without_any_201():
+    assert verdicts([NO_VIZ_DO_LIST], "SEQ-009") == ["FAIL"]
+
+
 @pytest.mark.parametrize("profile, request_", [("1.8", "106,1"), ("2.2", "106,1,1")])
 def test_seq_009_106_in_each_profile_layout(profile, request_):
     assert verdicts([start(), fetch("105"), (request_, f"106,1106,{DO64}")], "SEQ-009", profile=profile) == []
@@ -549,6 +553,7 @@ def test_seq_009_a_do_list_after_a_failed_start_is_sts(steps, rule):
     # as a violation (the checker's reading; "not judged" would be the other one).
     ([FAILED_START, NOTIFY], ["NON_STRICT"]),
     ([FAILED_START, START, NOTIFY], []),
+    ([NOTIFY], ["NON_STRICT"]),                             # no start at all: as after a failed one
 ])
 def test_seq_010_one_connection(conversation, expected):
     assert verdicts(conversation, "SEQ-010") == expected
@@ -604,6 +609,13 @@ def test_seq_010_the_start_on_another_connection(steps, expected):
 ])
 def test_seq_011_one_connection(conversation, expected):
     assert verdicts(conversation, "SEQ-011") == expected
+
+
+def test_seq_011_an_unfinished_loop_is_reported_at_its_last_701():
+    # The finding points at the loop's last 701 request, not at what the robot sent after it.
+    found = check_conversation([calib(0, 0), calib(1, 0), STATUS, ("102,1", "102,1011")])
+    (finding,) = [f for f in found if f.rule == "SEQ-011"]
+    assert (finding.channel, finding.sequence) == ("/mm/robot_to_vision", 2)
 
 
 @pytest.mark.parametrize("complete, expected", [(True, ["FAIL"]), (False, [])])
