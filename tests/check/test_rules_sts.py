@@ -268,6 +268,12 @@ def test_sts_004_a_wrong_success_code_is_sts_001_alone(conversation):
     assert found["STS-004"] == [] and found["STS-001"] == ["FAIL"]
 
 
+@pytest.mark.parametrize("reply, expected", [("102,3002", []), ("102,1011", ["FAIL"])])
+def test_sts_004_a_request_that_does_not_parse_is_answered_as_the_model_answers_its_bytes(reply, expected):
+    # protocol.md §1: a malformed field is answered `<cmd>,3002`; the model is asked with the frame.
+    assert all_verdicts([START, ("102,1.0", reply)], ["STS-004"], scene=SCENE) == {"STS-004": expected}
+
+
 def test_sts_004_the_model_state_is_shared_by_connections():
     # 101 on connection 1, 102 on connection 2: the model has a result (1100), not "not started".
     assert across_connections([(1, *START), (2, *RESULT_1)], "STS-004", scene=SCENE) == []
