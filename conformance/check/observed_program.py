@@ -36,11 +36,11 @@ def _poses(response: m.Response) -> list[tuple[float, ...]]:
 
 @dataclass
 class ObservedProgram:
-    # since the last call event
-    last_status: int | None = None          # last reply status (601 excluded)
-    fetch_points: list[tuple[float, ...]] = field(default_factory=list)
-    fetch_last_all_sent: int | None = None
-    fetch_error: bool = False
+    # since the last call event (set afresh, here and at each call event, by _since_call)
+    last_status: int | None = field(init=False)      # last reply status (601 excluded)
+    fetch_points: list[tuple[float, ...]] = field(init=False)
+    fetch_last_all_sent: int | None = field(init=False)
+    fetch_error: bool = field(init=False)
     # program state
     status: int | None = None               # g_mm_status after the last call event
     store: list[tuple[float, ...]] = field(default_factory=list)
@@ -52,6 +52,16 @@ class ObservedProgram:
     point: ReadPoint | None = None         # the last point a store reader returned (VAL-004)
     stale_point: ReadPoint | None = None   # a point from before a failed fetch (STS-008)
     motion: tuple[str, list[Any], Any] | None = None   # the last motion since that point (name, args, record)
+
+    def __post_init__(self) -> None:
+        self._since_call()
+
+    def _since_call(self) -> None:
+        """Nothing exchanged since the last call event (or the trace's start)."""
+        self.last_status = None
+        self.fetch_points = []
+        self.fetch_last_all_sent = None
+        self.fetch_error = False
 
     def stored_position(self, index: Any) -> int | None:
         """The 1-based position a store read of ``index`` selects: a whole number within
@@ -125,10 +135,7 @@ class ObservedProgram:
         if call.name in START_CALLS:
             self.pending_start = None
         self.status = call.g_mm_status
-        self.last_status = None
-        self.fetch_points = []
-        self.fetch_last_all_sent = None
-        self.fetch_error = False
+        self._since_call()
 
 
 def _six(value: Any) -> tuple[float, ...] | None:

@@ -270,9 +270,10 @@ def test_idx_011_each_fetch_call_counts_its_own_replies():
     assert verdicts(program, "IDX-011") == []
 
 
-def test_idx_011_a_call_with_no_reply_since_the_last_one_has_nothing_to_compare():
-    # No fetch reply came since the previous call (the first call here): nothing says what it returns.
-    assert outcome(STARTED + [fetch_call("102", 3)], "IDX-011") == ([], "INAPPLICABLE")
+@pytest.mark.parametrize("before", [STARTED, []], ids=["after the start's call", "the first event"])
+def test_idx_011_a_call_with_no_reply_since_the_last_one_has_nothing_to_compare(before):
+    # No fetch reply came since the previous call (or the trace's start): nothing says what it returns.
+    assert outcome(before + [fetch_call("102", 3)], "IDX-011") == ([], "INAPPLICABLE")
 
 
 def test_idx_011_an_error_is_judged_by_the_call_that_got_it_alone():
