@@ -6,7 +6,7 @@ raises TraceRefused); TRC-003 from whether the file was complete. Judges no prot
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Iterable
+from typing import Iterable, NamedTuple
 
 from ...protocol.codec import status_annotation
 from ..findings import TRUNCATED
@@ -106,8 +106,8 @@ def on_problems(ctx: RuleContext, problems: Iterable[TraceProblem]) -> None:
                    side="trace", conn=None, index=None)
 
 
-@dataclass(frozen=True)
-class _ProblemRef:
+class _ProblemRef(NamedTuple):
+    """Where a trace problem points, in the shape ctx.report reads a record's place."""
     channel: str | None
     sequence: int | None
     log_time: int | None
