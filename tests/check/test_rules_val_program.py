@@ -209,6 +209,16 @@ def test_val_003_predefined_joints_are_not_the_current_position():
     assert verdicts(program, "VAL-003") == []
 
 
+@pytest.mark.parametrize("frames, name, args, status", [
+    ((f"101,1,0,3,{wire(PREDEFINED)}", "101,1102"), "mm_start_vision", [1, 0, 3], 1102),
+    ((f"201,2,{wire(PREDEFINED)}", "201,2103"), "mm_start_viz", [2], 2103),
+], ids=["101", "201"])
+def test_val_003_a_start_call_that_records_no_joints_is_not_judged(frames, name, args, status):
+    # The call event lacks the joints argument: nothing to compare, and no checker error either.
+    assert outcome([frames, call(name, args, [], status)], "VAL-003") == ([], "INAPPLICABLE")
+    assert outcome([frames, call(name, args, [], status)], "TRC-001") == ([], "PASS")
+
+
 def test_val_003_predefined_joints_without_the_call_event_are_inapplicable():
     assert outcome(without_events(start_type_3(PREDEFINED, [1.0] * 6)), "VAL-003") == ([], "INAPPLICABLE")
 
