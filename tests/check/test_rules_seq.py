@@ -589,6 +589,7 @@ def test_seq_010_the_start_on_another_connection(steps, expected):
     ([calib(0, 0), calib(1, 1)], []),                       # start, one point, finished
     ([calib(0, 1)], []),                                    # finished at once
     ([calib(0, 0), calib(2, 0), calib(1, 1)], []),          # 2 after calibState 0, answered calibState 0
+    ([calib(0, 0), calib(2, 1)], []),                       # ... answered calibState 1: the loop is done
     ([calib(0, 0), calib(1, 0), calib(1, 0), calib(1, 1)], []),
     ([calib(0, 0), STATUS, calib(1, 1)], []),               # another command in between
     ([calib(0, 1), calib(0, 1)], []),                       # a new loop after calibState 1: a start
