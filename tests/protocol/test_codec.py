@@ -307,8 +307,9 @@ def test_a_response_to_a_command_the_catalogue_lacks_keeps_every_field_after_the
 
 
 def test_a_start_of_pose_type_0_sends_six_zeros_by_default():
-    # protocol.md §4 / rules.md VAL-002: the pose sent with 101 pose type 0 is six zeros.
+    # protocol.md §4 / rules.md VAL-002: the pose sent with 101 / 201 pose type 0 is six zeros.
     assert codec.format_request(m.StartVision(1, 0, 0)) == b"101,1,0,0,0.0,0.0,0.0,0.0,0.0,0.0\r"
+    assert codec.format_request(m.StartViz(0)) == b"201,0,0.0,0.0,0.0,0.0,0.0,0.0\r"
 
 
 def test_a_control_character_is_refused_unless_the_read_is_tolerant():
@@ -317,6 +318,14 @@ def test_a_control_character_is_refused_unless_the_read_is_tolerant():
     with pytest.raises(codec.MalformedFrame, match="control character"):
         codec.parse_request(b"102,\x011\r", "2.2")
     assert codec.parse_request(b"102,\x011\r", "2.2", tolerant=True) == m.GetVisionResult(1)
+
+
+@pytest.mark.parametrize("frame, echo", [(b"102,\x011\r", 102), (b"1x2,\x011\r", 0), (b"\x01,1\r", 0)])
+def test_a_frame_refused_for_a_control_character_echoes_its_command(frame, echo):
+    # protocol.md §1: the reply echoes the command code when the first field is one, else 0.
+    with pytest.raises(codec.MalformedFrame) as refused:
+        codec.parse_request(frame, "2.2")
+    assert refused.value.echo == echo and refused.value.reply() == f"{echo},3002\r".encode()
 
 
 def test_a_success_response_of_a_command_without_a_layout_keeps_its_fields():
