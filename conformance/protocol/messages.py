@@ -150,8 +150,8 @@ class GetNotify:
 class AutoCalibrate:
     CMD: ClassVar[int] = 701
     calib_status: int
-    flange: Pose = (0.0,) * 6
-    joints: Pose = (0.0,) * 6
+    flange: Pose
+    joints: Pose
 
 
 @dataclass(frozen=True)
