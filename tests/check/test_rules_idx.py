@@ -353,6 +353,14 @@ def test_idx_008_a_reply_to_a_210_of_no_known_format_is_read_by_its_shape(reques
     assert verdicts(conversation, "FRM-006") == []
 
 
+@pytest.mark.parametrize("fmt", [1, 2])
+def test_idx_008_formats_1_and_2_carry_custom_data_however_long(fmt):
+    # No plan data in formats 1/2 (protocol.md §4): 22 custom values are N = 22 and its elements.
+    conversation = vm_210(["22"] + ["1.5"] * 22, fmt)
+    assert verdicts(conversation, "IDX-008") == [] and verdicts(conversation, "IDX-010") == []
+    assert verdicts(vm_210(["23"] + ["1.5"] * 22, fmt), "IDX-010") == ["FAIL"]
+
+
 def test_idx_008_a_22nd_value_is_the_custom_data_count():
     tail = PLAN + ["5"]                         # N = 5, nothing follows
     assert verdicts(vm_111(tail), "IDX-008") == []
