@@ -168,14 +168,18 @@ def _is_vision_move(v: dict, ctx: LayoutContext) -> bool:
     return v.get("is_vision_move") == 1
 
 
+def viz_reply_has_plan(request: m.Request | None, values_after_speed: int) -> bool:
+    """Whether a 210 Vision Move waypoint carries plan data: formats 3/4 do (messages.viz_plan_format);
+    without a format 1-4 to go by, its shape says: PLAN_DATA_LEN values or more after its speed.
+    The codec's layout and IDX-008 both read a reply by this."""
+    shape = m.viz_plan_format(request)
+    return shape[1] if shape is not None else values_after_speed >= PLAN_DATA_LEN
+
+
 def _viz_plan_has_plan(v: dict, ctx: LayoutContext) -> bool:
-    """210 carries plan data for formats 3/4; without the request's format, infer it from the shape."""
-    shape = m.viz_plan_format(ctx.request)
-    if shape is not None:
-        return shape[1]
-    if ctx.remaining is None:                     # formatting: the message says
-        return v.get("plan") is not None
-    return ctx.remaining >= PLAN_DATA_LEN         # parsing a reply to an unknown request
+    if ctx.remaining is None and m.viz_plan_format(ctx.request) is None:
+        return v.get("plan") is not None          # formatting a reply to no known format: the message says
+    return viz_reply_has_plan(ctx.request, ctx.remaining or 0)   # (remaining is read only by the shape)
 
 
 def _extended_status(v: dict, ctx: LayoutContext) -> bool:

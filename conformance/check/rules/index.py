@@ -92,13 +92,8 @@ def on_response_shape(ctx: RuleContext, ex: Exchange) -> None:
             ctx.report("IDX-010", rec, f"custom-data count N = the {follow} elements that follow",
                        f"N={n}: {show_frame(rec.data)}", exchange=ex)
     elif ex.resp_cmd in (111, 210) and len(fields) >= 13 and fields[3] == "1":
-        shape = m.viz_plan_format(ex.request) if ex.resp_cmd == 210 else None
-        if ex.resp_cmd == 111:
-            has_plan = True
-        elif shape is not None:
-            has_plan = shape[1]
-        else:
-            has_plan = len(fields) - 13 >= PLAN      # by its shape, as the codec reads it
+        # 111's Vision Move waypoint always carries plan data; 210's as the codec reads it.
+        has_plan = ex.resp_cmd == 111 or cat.viz_reply_has_plan(ex.request, len(fields) - 13)
         _vision_move_tail(ctx, ex, fields[13:], has_plan)
 
 
