@@ -41,7 +41,7 @@ class FrameError(ValueError):
 
     code: int
 
-    def __init__(self, message: str, echo: int = 0, position: int | None = None) -> None:
+    def __init__(self, message: str, echo: int, position: int | None = None) -> None:
         where = f" (field {position})" if position is not None else ""
         super().__init__(f"{message}{where}")
         self.echo = echo
@@ -61,7 +61,17 @@ class UnknownCommand(FrameError):
 
 
 # --------------------------------------------------------------------------- fields
-def _text_of(data: bytes | str, tolerant: bool = False) -> str:
+def echo_of(first_field: str) -> int:
+    """The command code a refused request is answered with (protocol.md §1): its first field where
+    that is an integer, else 0."""
+    return parse_int(first_field) if is_int_text(first_field) else 0
+
+
+def _echo_of_bytes(frame: bytes) -> int:
+    return echo_of(frame.partition(b",")[0].decode("ascii", "replace"))   # no other byte reads as a digit
+
+
+def _text_of(data: bytes | str, tolerant: bool) -> str:
     if isinstance(data, str):
         return data
     if tolerant:
@@ -69,10 +79,10 @@ def _text_of(data: bytes | str, tolerant: bool = False) -> str:
     try:
         return data.decode("ascii")
     except UnicodeDecodeError:
-        raise MalformedFrame("frame is not ASCII") from None
+        raise MalformedFrame("frame is not ASCII", _echo_of_bytes(data)) from None
 
 
-def split_fields(data: bytes | str, tolerant: bool = False) -> list[str]:
+def split_fields(data: bytes | str, tolerant: bool) -> list[str]:
     """Split one frame into fields. The terminator, if present, is removed.
 
     ``tolerant`` drops other control characters and reads any byte (how later rules read a frame
@@ -83,14 +93,12 @@ def split_fields(data: bytes | str, tolerant: bool = False) -> list[str]:
         text = text[:-1]
     if CONTROL_CHARACTERS.search(text):
         if not tolerant:
-            first = text.split(",", 1)[0]
-            raise MalformedFrame("control character inside the frame",
-                                 echo=parse_int(first) if is_int_text(first) else 0)
+            raise MalformedFrame("control character inside the frame", echo_of(text.partition(",")[0]))
         text = CONTROL_CHARACTERS.sub("", text)
     return text.split(",")
 
 
-def split_frame(data: bytes | str, tolerant: bool = False) -> tuple[list[str], bool]:
+def split_frame(data: bytes | str, tolerant: bool) -> tuple[list[str], bool]:
     """:func:`split_fields`, and whether every field is a plain decimal number with no space and
     no control character (then the parse reads the tokens by _PLAIN_READERS, and the checker's
     framing rules have nothing to find): one pattern over the whole frame, whose ``\r`` is taken
@@ -137,13 +145,10 @@ _PLAIN_READERS: dict[str, Callable[[str], Any]] = {
 
 
 def _column(kind: str, readers: dict[str, Callable[[str], Any]], tokens: list[str]) -> list[Any]:
-    """The tokens of one kind, each read as ``readers[kind]`` reads it. Plain floats and integers
-    are read in one pass of float() / int() (the same values as _plain_float / _plain_int)."""
-    if readers is _PLAIN_READERS:
-        if kind == "float":
-            return list(map(operator.add, map(float, tokens), itertools.repeat(0.0)))   # + 0.0: no -0.0
-        if kind == "int" and "." not in "".join(tokens):
-            return list(map(int, tokens))
+    """The tokens of one kind, each read as ``readers[kind]`` reads it. Plain floats, most of a
+    dense reply's tokens, are read in one pass of float() (the same values as _plain_float)."""
+    if readers is _PLAIN_READERS and kind == "float":
+        return list(map(operator.add, map(float, tokens), itertools.repeat(0.0)))   # + 0.0: no -0.0
     return list(map(readers[kind], tokens))
 
 
@@ -202,14 +207,14 @@ class _Cursor:
         """``count`` values of one kind (a vector, trailing values): read in one pass by the same
         per-token reader as :meth:`take`; where one of them fails, read again one at a time so
         that the error names the field."""
-        pos, end = self.pos, self.pos + count
-        if end <= len(self.tokens):
+        run = self.tokens[self.pos:self.pos + count]
+        if len(run) == count:
             try:
-                values = tuple(map(self.readers[kind], self.tokens[pos:end]))
+                values = tuple(map(self.readers[kind], run))
             except NumberFormatError:
                 pass
             else:
-                self.pos = end
+                self.pos += count
                 return values
         return tuple([self.take(kind, name, i) for i in range(count)])
 
@@ -305,10 +310,9 @@ def _read_flat_items(el: Items, count: int, cur: _Cursor, ctx: LayoutContext) ->
         return None
     columns, constants = flat
     width = sum(1 if length is None else length for _, _, length in columns)
-    start, end = cur.pos, cur.pos + count * width
-    if width == 0 or end > len(cur.tokens):
+    tokens = cur.tokens[cur.pos:cur.pos + count * width]
+    if width == 0 or len(tokens) != count * width:
         return None
-    tokens = cur.tokens[start:end]
     readers = cur.readers
     read: list[list[Any]] = []
     offset = 0
@@ -323,7 +327,7 @@ def _read_flat_items(el: Items, count: int, cur: _Cursor, ctx: LayoutContext) ->
                 offset += length
     except NumberFormatError:
         return None
-    cur.pos = end
+    cur.pos += count * width
     names = tuple(name for name, _, _ in columns)
     factory = el.factory
     if not constants and names == _field_names(factory):
@@ -349,7 +353,7 @@ def _live(ctx: LayoutContext, cur: _Cursor) -> LayoutContext:
 
 
 def _parse_layout(layout: tuple, tokens: list[str], ctx: LayoutContext, echo: int, side: str,
-                  plain: bool = False) -> dict:
+                  plain: bool) -> dict:
     """The attributes ``layout`` reads from ``tokens`` (a frame's fields after its command code,
     and after its status for a response)."""
     what = f"{echo} {side}"
@@ -508,7 +512,7 @@ def frame_annotation(data: bytes | str, direction: str) -> tuple[int | None, int
     from the text as §1 allows, None where the frame has none; status always None for
     requests and for 601 responses."""
     try:
-        text = _text_of(data)
+        text = _text_of(data, tolerant=False)
     except FrameError:
         return None, None
     # Only the first two fields matter: a 20-point reply is not split into its 200 fields.
@@ -560,7 +564,7 @@ class Framer:
         return bytes(self._buffer)
 
     def feed(self, data: bytes) -> list[bytes | Oversized]:
-        if (type(data) is bytes and not self._buffer and not self._dead and data[-1:] == b"\r" and data[:1] != b"\n"
+        if (type(data) is bytes and not self._buffer and not self._dead and data[:1] != b"\n"
                 and data.find(b"\r") == len(data) - 1 and 1 < len(data) <= self._max_line + 1):
             self._after_cr = True    # the usual read on a live connection: exactly one whole request
             return [data]
@@ -596,5 +600,4 @@ class Framer:
     def _oversized(self, frame: bytes) -> Oversized:
         self._dead = True
         self._buffer.clear()
-        first = frame.split(b",", 1)[0][:32].decode("ascii", "replace")
-        return Oversized(parse_int(first) if is_int_text(first) else 0)
+        return Oversized(_echo_of_bytes(frame))

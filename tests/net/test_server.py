@@ -98,6 +98,7 @@ def test_garbage_is_answered_with_the_documented_echo(serve_scene):
         assert talk(sock, b"103,abc,1\r") == b"103,3002\r"
         assert talk(sock, b"555\r") == b"555,3001\r"
         assert talk(sock, b"103,1\r") == b"103,3002\r"
+        assert talk(sock, b"103,\xe9,1\r") == b"103,3002\r"     # a byte that is no ASCII: the echo stays
         assert talk(sock, b"\r\n\r901\r") == b"901,9100,1,1,1\r"   # empty frames are ignored
 
 

@@ -222,11 +222,27 @@ def test_framer_flags_an_oversized_line_with_its_echo():
     assert framer.feed(b"101\r") == []
 
 
+@pytest.mark.parametrize("head, echo", [(b"102,", 102), (b"x,", 0), (b"\xb2,", 0), (b" 102 ,", 102),
+                                        (b"1" * 25, 0)])
+def test_an_oversized_line_echoes_its_command_as_any_refused_frame(head, echo):
+    # protocol.md §1: <cmd or 0>,3002, the first field read as every other refusal reads it.
+    assert codec.Framer(max_line=64).feed(head + b"1" * 100) == [codec.Oversized(echo)]
+
+
+def test_a_line_feed_after_a_terminator_that_ended_the_last_read_is_dropped():
+    framer = codec.Framer()
+    assert framer.feed(b"101\r") == [b"101\r"]
+    assert framer.feed(b"\n102\r") == [b"102\r"]
+    assert framer.feed(b"103\r\r") == [b"103\r"]         # and an empty frame after it
+
+
 def test_frame_annotation():
     assert codec.frame_annotation(b"102,1100,1,0,0\r", "response") == (102, 1100)
     assert codec.frame_annotation(b"601,1001\r", "response") == (601, None)
     assert codec.frame_annotation(b"102,1\r", "request") == (102, None)
     assert codec.frame_annotation(b"abc\r", "response") == (None, None)
+    # trace-format.md: a frame that is not ASCII is stored as b64, with no text to parse: null.
+    assert codec.frame_annotation(b"102,1100,\xe9\r", "response") == (None, None)
 
 
 @pytest.mark.parametrize("text,value", [("50", 50), ("12.5", 12.5), ("-3", -3), ("50.0", 50.0)])
@@ -320,12 +336,47 @@ def test_a_control_character_is_refused_unless_the_read_is_tolerant():
     assert codec.parse_request(b"102,\x011\r", "2.2", tolerant=True) == m.GetVisionResult(1)
 
 
-@pytest.mark.parametrize("frame, echo", [(b"102,\x011\r", 102), (b"1x2,\x011\r", 0), (b"\x01,1\r", 0)])
-def test_a_frame_refused_for_a_control_character_echoes_its_command(frame, echo):
+@pytest.mark.parametrize("frame, echo", [
+    (b"102,\x011\r", 102), (b"1x2,\x011\r", 0), (b"\x01,1\r", 0),          # a control character
+    (b"102,\xe9\r", 102), (b"\xe9102,1\r", 0), (b"1\xb2,1\r", 0), (b"102\xff\r", 0),   # a byte not ASCII
+])
+def test_a_refused_frame_echoes_its_command(frame, echo):
     # protocol.md §1: the reply echoes the command code when the first field is one, else 0.
+    # (0xB2 is a superscript two in Latin-1: a digit to str.isdigit, never to the interface.)
     with pytest.raises(codec.MalformedFrame) as refused:
         codec.parse_request(frame, "2.2")
     assert refused.value.echo == echo and refused.value.reply() == f"{echo},3002\r".encode()
+
+
+@pytest.mark.parametrize("frame, position", [
+    (b"abc,1\r", 0), (b"999,1\r", 0),                       # the command code, not one / unknown
+    (b"102,1,2\r", 2), (b"102\r", 1), (b"102,x\r", 1),      # one field too many, missing, bad
+])
+def test_a_refused_request_names_the_field_at_fault(frame, position):
+    # Fields are numbered from 0, the command code (FrameError.position, shown as "(field N)").
+    with pytest.raises(codec.FrameError) as refused:
+        codec.parse_request(frame, "2.2")
+    assert refused.value.position == position and str(refused.value).endswith(f"(field {position})")
+
+
+@pytest.mark.parametrize("frame, position", [(b"102\r", 1), (b"102,x\r", 1), (b"102,1100,1,1\r", 4)])   # reserved, missing
+def test_a_refused_response_names_the_field_at_fault(frame, position):
+    with pytest.raises(codec.MalformedFrame) as refused:
+        codec.parse_response(frame, "2.2")
+    assert refused.value.position == position
+
+
+def test_a_response_is_read_strictly_unless_the_read_is_tolerant():
+    with pytest.raises(codec.MalformedFrame, match="control character"):
+        codec.parse_response(b"103,1107\x01\r", "2.2")
+    with pytest.raises(codec.MalformedFrame, match="not ASCII"):
+        codec.parse_response(b"103,1107\xe9\r", "2.2")
+    assert codec.parse_response(b"103,1107\x01\r", "2.2", tolerant=True) == m.Ack(103, 1107)
+
+
+def test_a_request_of_a_command_without_a_layout_keeps_every_field_after_the_code():
+    # 104 is catalogued, not modelled (profile 2.2): its fields are kept as text, none lost.
+    assert codec.parse_request(b"104,1, 2\r", "2.2") == m.OtherRequest(104, ("1", "2"))
 
 
 def test_a_success_response_of_a_command_without_a_layout_keeps_its_fields():
@@ -335,4 +386,4 @@ def test_a_success_response_of_a_command_without_a_layout_keeps_its_fields():
 
 def test_the_codes_a_malformed_or_unknown_request_is_answered_with():
     # protocol.md §1: "abc elsewhere -> <cmd>,3002; an unknown code -> <cmd>,3001".
-    assert codec.MalformedFrame("x").code == 3002 and codec.UnknownCommand("x").code == 3001
+    assert codec.MalformedFrame("x", 0).code == 3002 and codec.UnknownCommand("x", 0).code == 3001

@@ -8,6 +8,7 @@ marked context_only."""
 from __future__ import annotations
 
 import dataclasses
+from typing import NamedTuple
 
 import pytest
 from hypothesis import example, given, settings
@@ -15,7 +16,7 @@ from hypothesis import strategies as st
 
 from arcsmm.conformance.protocol import catalog as cat
 from arcsmm.conformance.protocol import codec
-from arcsmm.conformance.protocol.catalog import Items, LayoutContext, When
+from arcsmm.conformance.protocol.catalog import Count, Field, Items, LayoutContext, Rest, Vector, When
 
 
 def _item_by_item(layout: tuple) -> tuple:
@@ -34,7 +35,7 @@ def _read(layout, tokens, profile, plain, cmd):
         return codec._parse_layout(layout, tokens, LayoutContext(cat.get_profile(profile), None, 1100), cmd,
                                    "response", plain)
     except codec.FrameError as exc:
-        return ("error", str(exc), exc.field if hasattr(exc, "field") else None)
+        return ("error", str(exc), exc.position, exc.echo)
 
 
 # Tokens of every sort a peer sends: plain numbers, the forms §1 allows, and mistakes.
@@ -86,3 +87,52 @@ def test_a_condition_not_marked_context_only_keeps_items_read_one_by_one():
     item = (Field("label"), When(lambda v, ctx: v.get("label") == 1, (Field("extra"),)))
     assert When(lambda v, ctx: True, ()).context_only is False
     assert codec._flat_item(item, LayoutContext(cat.get_profile("2.2"))) is None
+
+
+# Layouts the catalogue does not have (yet), for what its own never shows the batch reader: items
+# followed by more fields, columns in another order than the item's fields, an item of no column.
+class _Pair(NamedTuple):
+    a: float
+    b: int
+    v: tuple
+
+
+class _Constant(NamedTuple):
+    a: int
+
+
+def _never(v, ctx):
+    return False
+
+
+_NOTHING = When(_never, (Field("x"),), context_only=True)
+SYNTHETIC = {
+    "items then a tail": (Count("n", of="items"),
+                          Items("items", "n", (Field("b"), Field("a", "float"), Vector("v", 2), _NOTHING), _Pair),
+                          Rest("tail", "num")),
+    "an item of no column": (Count("n", of="items"),
+                             Items("items", "n", (When(_never, (Field("a"),), {"a": 7}, context_only=True),),
+                                   _Constant),
+                             Rest("tail", "num")),
+}
+
+
+@settings(max_examples=200, deadline=None)
+@given(name=st.sampled_from(sorted(SYNTHETIC)), n=st.integers(0, 4), tail=st.integers(0, 12), data=st.data())
+@example(name="items then a tail", n=2, tail=9, data=None)
+@example(name="an item of no column", n=3, tail=2, data=None)
+def test_a_batch_followed_by_more_fields_reads_as_item_by_item(name, n, tail, data):
+    layout = SYNTHETIC[name]
+    width = 4 if name == "items then a tail" else 0
+    if data is None:
+        body = [str(i % 5) + ".5" if i % 4 == 1 else str(i % 7) for i in range(width * n + tail)]
+    else:
+        body = data.draw(st.lists(TOKENS, min_size=width * n + tail, max_size=width * n + tail))
+    tokens = [str(n), *body]
+    plain = codec.split_frame(",".join(["102", "1100", *tokens]), True)[1]
+    batch = _read(layout, tokens, "2.2", plain, 102)
+    one_by_one = _read(_item_by_item(layout), tokens, "2.2", False, 102)
+    assert batch == one_by_one
+    if data is None:     # the examples: a frame that reads, the batch path taken
+        assert codec._flat_item(layout[1].item, LayoutContext(cat.get_profile("2.2"))) is not None
+        assert len(batch["items"]) == n and len(batch["tail"]) == tail

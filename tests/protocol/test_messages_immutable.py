@@ -3,10 +3,13 @@
 from __future__ import annotations
 
 import dataclasses
+import importlib
 import inspect
+import pkgutil
 
 import pytest
 
+from arcsmm.conformance import protocol
 from arcsmm.conformance.protocol import catalog
 from arcsmm.conformance.protocol import messages as m
 
@@ -47,3 +50,20 @@ def test_assigning_to_a_message_raises():
         points.all_sent = 0
     with pytest.raises(AttributeError):
         points.points[0].label = 2
+
+
+# The one dataclass of the pure core that is not a value: each parse makes its own context and
+# brings it up to date in place (codec._live), so that a condition sees the tokens left.
+NOT_A_VALUE = {catalog.LayoutContext}
+CORE_DATACLASSES = [cls for info in pkgutil.iter_modules(protocol.__path__)
+                    for cls in _dataclasses(importlib.import_module(f"{protocol.__name__}.{info.name}"))]
+
+
+def test_the_core_has_dataclasses_beyond_the_messages():
+    names = {cls.__name__ for cls in CORE_DATACLASSES}
+    assert {"Oversized", "EulerConvention", "Command", "Profile", "Position", "Call"} <= names
+
+
+@pytest.mark.parametrize("cls", [c for c in CORE_DATACLASSES if c not in NOT_A_VALUE], ids=lambda c: c.__name__)
+def test_every_dataclass_of_the_protocol_core_is_frozen(cls):
+    assert cls.__dataclass_params__.frozen, cls.__name__

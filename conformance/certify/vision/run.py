@@ -182,7 +182,7 @@ class _CaseDriver:
         return ok
 
     def _fetch(self, conn: CaseConnection, step: VisionStep) -> bool:
-        cmd = codec.split_fields(step.data)[0]
+        cmd = codec.split_fields(step.data, tolerant=False)[0]   # our fixture's own request
         spec = cat.COMMANDS.get(int(cmd)) if cmd.isdigit() else None
         cap = cat.SINGLE_FETCH_CAP if spec is not None and spec.per_reply == "single" else cat.BATCH_FETCH_CAP
         self.fetches += 1
