@@ -94,10 +94,6 @@ def _wrap(angle: float) -> float:
     return a + 0.0
 
 
-def _axis(letter: str) -> np.ndarray:
-    return {"x": np.array([1.0, 0, 0]), "y": np.array([0, 1.0, 0]), "z": np.array([0, 0, 1.0])}[letter.lower()]
-
-
 def rotation_to_euler(rot: Rotation, convention: str | EulerConvention | None = None) -> tuple[float, float, float]:
     """A rotation → canonical Euler angles (deg): each in (−180, 180]; at gimbal lock the
     third angle is 0 and the first carries the whole rotation about the aligned axes."""
@@ -110,9 +106,9 @@ def rotation_to_euler(rot: Rotation, convention: str | EulerConvention | None = 
         return _wrap(a), _wrap(b), _wrap(c)
     # Gimbal lock: fix b at its lock value and c = 0, and solve the first angle from the
     # residual rotation, which is then a pure rotation about the first axis.
-    mid = _rotation_class().from_rotvec(_axis(conv.seq[1]) * math.radians(lock))
+    mid = _rotation_class().from_euler(conv.seq[1], lock, degrees=True)
     residual = mid.inv() * rot if conv.extrinsic else rot * mid.inv()
-    a = math.degrees(float(np.dot(residual.as_rotvec(), _axis(conv.seq[0]))))
+    a = math.degrees(float(residual.as_rotvec()["xyz".index(conv.seq[0].lower())]))
     return _wrap(a), _wrap(lock), 0.0
 
 
@@ -167,7 +163,7 @@ def wire_pose_to_vision(pose: Sequence[float], convention: str | EulerConvention
     if flip:
         rot = rot * _flip_x_180().inv()
     q = rot.as_quat(scalar_first=True)
-    if q[0] < 0 or (q[0] == 0 and next((v for v in q[1:] if v != 0), 0) < 0):
+    if next(v for v in q if v != 0) < 0:    # a unit quaternion has one: qw, else the first of qx, qy, qz
         q = -q
     return (x, y, z, *(float(v) + 0.0 for v in q))
 

@@ -108,6 +108,31 @@ def test_gimbal_lock_from_a_quaternion_pose():
     assert poses.same_rotation((a, b, c), (180, 90, 0), 1e-6)
 
 
+@pytest.mark.parametrize("b", [90.0, -90.0])
+def test_rzyx_gimbal_lock_is_at_b_plus_or_minus_90(b):
+    # Z-Y'-X'' (ABB, KUKA) locks where Y' turns X'' onto Z: c is 0 and a carries the whole turn.
+    a, bb, c = poses.canonical_euler([30.0, b, 70.0], "rzyx")
+    assert (bb, c) == (b, 0.0)
+    assert poses.same_rotation((a, bb, c), (30.0, b, 70.0), 1e-6, "rzyx")
+
+
+@pytest.mark.parametrize("angle, wrapped", [
+    (0.0, 0.0), (-0.0, 0.0), (180.0, 180.0), (-180.0, 180.0), (180.5, -179.5), (-180.5, 179.5),
+    (190.0, -170.0), (-190.0, 170.0), (370.0, 10.0), (-370.0, -10.0), (540.0, 180.0), (720.0, 0.0),
+    (-179.9999999, 180.0), (-179.999999, -179.999999),
+])
+def test_an_angle_is_wrapped_into_the_half_open_turn(angle, wrapped):
+    # (−180, 180], as the wire shows it: an angle that rounds to −180 at 6 decimals is 180.
+    out = poses._wrap(angle)
+    assert out == pytest.approx(wrapped, abs=1e-9) and math.copysign(1.0, out) == math.copysign(1.0, wrapped)
+
+
+def test_a_batch_of_vision_poses_is_flipped_as_one_pose_is():
+    identity = (1.0, 2.0, 3.0, 1.0, 0.0, 0.0, 0.0)
+    assert poses.vision_poses_to_wire([identity]) == [(1.0, 2.0, 3.0, 180.0, 0.0, 0.0)]
+    assert poses.vision_poses_to_wire([identity], flip=False) == [(1.0, 2.0, 3.0, 0.0, 0.0, 0.0)]
+
+
 def test_rzyz_gimbal_lock_is_at_b_zero():
     a, b, c = poses.canonical_euler([20, 0, 30], "rzyz")
     assert (b, c) == (0.0, 0.0) and a == pytest.approx(50.0)
