@@ -128,6 +128,14 @@ def test_the_resolver_memo_stays_bounded_and_skips_long_texts():
     assert len(bounded_data._RESOLVED) <= bounded_data._RESOLVED_LIMIT  # noqa: SLF001
 
 
+@pytest.mark.parametrize("load", [load_yaml, bounded_data.load_json], ids=["yaml", "json"])
+@pytest.mark.parametrize("sign", ["", "-"])
+def test_an_integer_of_max_int_digits_loads_and_one_more_is_refused(load, sign):
+    assert load('{"n": %s}' % (sign + "9" * 30)) == {"n": int(sign + "9" * 30)}
+    with pytest.raises(DataLimitError, match="an integer of 31 digits"):
+        load('{"n": %s}' % (sign + "9" * 31))
+
+
 def test_an_integer_too_long_is_refused_with_its_position():
     with pytest.raises(DataLimitError) as info:
         load_yaml("a: 1\nb: " + "9" * 31 + "\n")
@@ -177,3 +185,17 @@ def test_the_position_of_a_list_item_is_where_it_is_written(index, column):
     _, positions = load_yaml_with_positions("joints: [1, 2]\n")
     found = positions.value(["joints", index])
     assert found is not None and (found.line, found.column) == (1, column), found
+
+
+@pytest.mark.parametrize("load", [load_yaml_with_positions, bounded_data.load_json_with_positions],
+                         ids=["yaml", "json"])
+def test_a_key_is_placed_where_it_is_written_and_its_value_where_that_is(load):
+    _, positions = load('{"job": {"speed": 50}}')
+    assert positions.key(["job", "speed"]) == bounded_data.Position(1, 10)
+    assert positions.value(["job", "speed"]) == bounded_data.Position(1, 19)
+
+
+def test_a_list_index_past_the_end_is_placed_at_the_list():
+    # A path that is not in the text answers its nearest written ancestor (Positions).
+    _, positions = load_yaml_with_positions("joints: [1, 2]\n")
+    assert positions.value(["joints", 2]) == positions.value(["joints"]) == bounded_data.Position(1, 9)
