@@ -15,6 +15,8 @@ from typing import Any, Mapping
 
 from arcsmm.errors import BadInput
 
+from ..protocol import catalog as cat
+
 FORMAT_VERSION = "1"
 PROFILE = ""  # MCAP header profile: empty (trace-format.md, "File")
 LIBRARY_PREFIX = "arcsmm/"
@@ -191,7 +193,7 @@ METADATA_KEYS = (
 ENCODINGS = ("ascii",)  # the HEX variant is out of scope (protocol.md §1)
 SOURCES = ("recorder", "server", "simulator", "replay", "pcap", "synthetic")
 CLOCKS = ("wall", "simulated")
-MAX_PER_REPLY_RANGE = (1, 30)
+MAX_PER_REPLY_RANGE = (1, cat.MAX_PER_REPLY_LIMIT)
 
 _PROFILE_RE = re.compile(r"[0-9]+\.[0-9]+")
 # s = static (extrinsic) / r = rotating (intrinsic) axes, then three axes: sxyz, rzyx, rzyz ...
@@ -214,7 +216,7 @@ class TraceMetadata:
     encoding: str = "ascii"
     robot: str = "aubo-arcs"
     euler: str = "sxyz"
-    max_per_reply: str = "20"
+    max_per_reply: str = str(cat.DEFAULT_MAX_PER_REPLY)
     clock: str = "wall"
     # Keys a later minor revision may add; kept so a rewrite (check --annotate) loses nothing.
     extra: Mapping[str, str] = field(default_factory=dict)

@@ -41,3 +41,38 @@ def test_the_project_requests_are_one_list():
     from typing import get_args
     assert m.PROJECT_REQUESTS == get_args(m.ProjectRequest)
     assert all("project" in {f.name for f in dataclasses.fields(cls)} for cls in m.PROJECT_REQUESTS)
+
+
+# protocol.md §4's command tables and §7's profile table, written out by hand.
+_CORE = {101, 102, 103, 105, 106, 110, 111, 501, 201, 202, 203, 204, 205, 206, 207, 208, 210, 601, 701, 901}
+_ONE_SHOT_2X = {100, 104, 200, 503, 504, 505, 506, 507}
+PROFILE_TABLE = {
+    #        8th        101 types       201 types  P after type 1  blockNum  901   commands
+    "1.6": ("speed", {0, 1, 2}, {0, 1, 2}, 6, False, 1101, _CORE | {502}),
+    "1.8": ("speed", {0, 1, 2, 3}, {0, 1, 2}, 12, False, 1101, _CORE | {502}),
+    "2.1": ("tool_id", {0, 1, 2, 3}, {0, 1, 2}, 12, True, 9100, _CORE | _ONE_SHOT_2X),
+    "2.2": ("tool_id", {0, 1, 2, 3}, {0, 1, 2}, 12, True, 9100, _CORE | _ONE_SHOT_2X),
+}
+
+
+@pytest.mark.parametrize("name", sorted(PROFILE_TABLE))
+def test_each_profile_is_the_row_of_protocol_md_section_7(name):
+    eighth, vision_types, viz_types, current_len, block, status, commands = PROFILE_TABLE[name]
+    profile = cat.get_profile(name)
+    assert (profile.name, profile.eighth, profile.vision_pose_types, profile.viz_pose_types) == \
+        (name, eighth, vision_types, viz_types)
+    assert (profile.current_position_len, profile.do_list_block, profile.system_status_code) == \
+        (current_len, block, status)
+    assert profile.commands == commands
+
+
+def test_the_profiles_are_the_four_of_section_7_and_2_2_is_the_default():
+    assert sorted(cat.PROFILES) == sorted(PROFILE_TABLE)
+    assert cat.get_profile(None).name == "2.2"
+
+
+def test_the_bounds_the_protocol_decides():
+    # protocol.md §1 (a request line of 4,096 bytes without its \r), §3 (20 points per reply by
+    # default, up to 30), §8 (a fetch ends after 50 replies of 102/105/205, 1,000 of 110/111/210).
+    assert (cat.MAX_LINE_BYTES, cat.BATCH_FETCH_CAP, cat.SINGLE_FETCH_CAP) == (4096, 50, 1000)
+    assert (cat.DEFAULT_MAX_PER_REPLY, cat.MAX_PER_REPLY_LIMIT) == (20, 30)

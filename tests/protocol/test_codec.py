@@ -229,6 +229,16 @@ def test_an_oversized_line_echoes_its_command_as_any_refused_frame(head, echo):
     assert codec.Framer(max_line=64).feed(head + b"1" * 100) == [codec.Oversized(echo)]
 
 
+@pytest.mark.parametrize("length, refused", [(4096, False), (4097, True)])
+def test_a_request_line_of_4096_bytes_is_the_longest_accepted(length, refused):
+    # protocol.md §1: at most 4,096 bytes without the \r; longer is answered 0,3002 (no integer echo).
+    line = b"9" * length
+    for chunks in ([line + b"\r"], [line, b"\r"]):             # one read, and the terminator apart
+        framer = codec.Framer()
+        out = [frame for chunk in chunks for frame in framer.feed(chunk)]
+        assert out == ([codec.Oversized(0)] if refused else [line + b"\r"])
+
+
 def test_a_line_feed_after_a_terminator_that_ended_the_last_read_is_dropped():
     framer = codec.Framer()
     assert framer.feed(b"101\r") == [b"101\r"]
