@@ -77,3 +77,17 @@ def test_idx_004_a_later_reply_of_no_waypoints_counts_over_none(later_pos, expec
     # Position 1 is "within the path" only where the reply counts over at least one waypoint.
     conversation = [START, ("105,3,1", f"105,1103,0,20,0,{waypoints(20)}"), ("105,3,1", f"105,1103,1,0,{later_pos}")]
     assert idx_004(conversation) == expected
+
+
+def test_idx_004_a_fetch_repeated_after_all_sent_1_counts_afresh():
+    # A fetch that ended (all-sent 1), then a repeat without a new start that is answered with
+    # batches: IDX-003 fails its first batch ("a repeat without a new start gets the no-result
+    # code"). The repeat is a fetch of its own for IDX-004: its first reply counts over its own 4
+    # waypoints, so position 3 there is within it, and the later reply that repeats that 3 over the
+    # 2 that remain is the absolute reading (NON_STRICT), not a position beyond every reading.
+    repeat = [("105,3,1", f"105,1103,0,2,3,{waypoints(2)}"), ("105,3,1", f"105,1103,1,2,3,{waypoints(2)}")]
+    findings = check_conversation(fetch(0, 0) + repeat)
+    # Records: the connection's open (0), then request and reply of each exchange: the repeat's
+    # replies are records 8 and 10.
+    assert [(f.rule, f.verdict, f.index) for f in findings if f.rule in ("IDX-003", "IDX-004")] == [
+        ("IDX-003", "FAIL", 8), ("IDX-004", "NON_STRICT", 10)]
