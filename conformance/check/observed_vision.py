@@ -55,7 +55,9 @@ class Cycle:
     # The cycle's own, set afresh by restart():
     family_cmd: int | None = field(init=False)        # the fetch command the robot chose in this cycle
     delivered_family: str | None = field(init=False)  # the fetch family of the cycle's first batch (as the model's)
-    fetch_over: bool = field(init=False)              # the cycle's fetch ended (all-sent 1 or an error)
+    # The cycle's fetch ended (all-sent 1 or an error): the one fact the states lack, since an error
+    # or no-result leaves the cycle STARTED as before any fetch (SEQ-002 alone reads it, docs/check.md).
+    fetch_over: bool = field(init=False)
     abandon_reported: bool = field(init=False)        # SEQ-004 was reported for the open fetch: one observation
     expected: int = field(init=False)                 # expectedCount of the 101 (IDX-002)
     delivered: int = field(init=False)                # points delivered over the cycle
