@@ -39,9 +39,9 @@ class Problem:
 
     def __post_init__(self) -> None:
         # One line of a report whatever the document held: a 100,000-digit value is not quoted whole.
-        if len(self.message) > _MESSAGE_LIMIT:
-            object.__setattr__(self, "message", f"{self.message[:_MESSAGE_LIMIT]}... ({len(self.message) - _MESSAGE_LIMIT} "
-                                                "more characters)")
+        cut = len(self.message) - _MESSAGE_LIMIT
+        if cut > 0:
+            object.__setattr__(self, "message", f"{self.message[:_MESSAGE_LIMIT]}... ({cut} more characters)")
 
     @property
     def field(self) -> str:

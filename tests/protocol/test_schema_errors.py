@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from arcsmm.conformance.protocol.document_schema import document_validator
-from arcsmm.conformance.protocol.schema_errors import DocumentError, Problem, schema_problems
+from arcsmm.conformance.protocol.schema_errors import DocumentError, Problem, schema_problems, show
 
 
 def messages(schema: dict, doc: object) -> list[str]:
@@ -31,6 +31,27 @@ def test_the_one_line_summary_shows_the_first_five_problems():
     assert all(f"problem {i}" in text for i in range(5))
     assert "problem 5" not in text and "problem 6" not in text
     assert "2 more" in text
+
+
+@pytest.mark.parametrize("count, lines, last", [
+    (50, 50, "problem 49"), (51, 51, "and 1 more problem (fix"), (52, 51, "and 2 more problems (fix"),
+])
+def test_the_command_line_prints_the_first_50_problems_then_how_many_more(count, lines, last):
+    # docs/job-spec.md: the first 50 problems, then "and N more problems".
+    shown = DocumentError([Problem(("k", i), f"problem {i}") for i in range(count)], "job.yaml").lines()
+    assert len(shown) == lines and last in shown[-1]
+
+
+@pytest.mark.parametrize("length, kept, tail", [(300, 300, ""), (301, 300, "... (1 more characters)"),
+                                               (302, 300, "... (2 more characters)")])
+def test_a_message_is_cut_after_300_characters(length, kept, tail):
+    assert Problem(("k",), "x" * length).message == "x" * kept + tail
+
+
+@pytest.mark.parametrize("length, shown", [(58, "'" + "v" * 58 + "'"), (59, "'" + "v" * 56 + "...")])
+def test_a_quoted_value_is_cut_after_60_characters(length, shown):
+    # repr quotes a text: 58 characters are 60 quoted, kept whole; 59 are cut to 57 and "...".
+    assert show("v" * length) == shown
 
 
 INNER = {"type": "object", "required": ["project_id"], "additionalProperties": False,
