@@ -25,7 +25,7 @@ class StatusCode:
     meaning: str
     source: Source
     success: bool
-    on_wire: bool = True  # robot-local codes (3097-3099) never travel
+    on_wire: bool          # False for the robot-local codes (3097-3099), which never travel
 
 
 def _table() -> dict[int, StatusCode]:

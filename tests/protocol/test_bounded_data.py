@@ -89,9 +89,13 @@ def test_an_alias_is_an_equal_copy_at_each_place_so_the_document_is_a_tree(text)
     assert doc["a"] == [1, {"k": [2]}]
 
 
-def test_a_recursive_alias_is_refused_by_the_depth_bound():
+@pytest.mark.parametrize("text", [
+    "a: &x [1, *x]\n",
+    "m: &m {p: 1}\nn: {<<: *m, q: &y {r: *y}}\n",      # a mapping, where a merge key makes PyYAML build it
+])
+def test_a_recursive_alias_is_refused_by_the_depth_bound(text):
     with pytest.raises(DataLimitError, match="nested more than 64 levels deep"):
-        load_yaml("a: &x [1, *x]\n")
+        load_yaml(text)
 
 
 @pytest.mark.parametrize("extra", ["", "m: &m {p: 1}\nn: {<<: *m}\n"], ids=["plain", "pyyaml"])
