@@ -327,6 +327,33 @@ def test_val_005_lists_notify_and_properties_of_a_full_scene(conversation, expec
     assert val_005(conversation) == expected
 
 
+@pytest.mark.parametrize("starts_at", ["wall", "zero"])
+@pytest.mark.parametrize("after_s, reply, expected", [
+    (2.9, "601,42", []), (2.9, "601,0", ["FAIL"]),       # within the 3 s: the message
+    (3.1, "601,0", []), (3.1, "601,42", ["FAIL"]),       # after them: none
+])
+def test_val_005_a_notify_message_lives_3_s_of_the_trace_s_time(after_s, reply, expected, starts_at):
+    # protocol.md §4: a message is kept 3 s after the Notify step runs (here at project 1's start);
+    # the reference model's time is the trace's log time, from wherever it starts: a wall-clock
+    # epoch, or 0 (a trace recorded on simulated time).
+    import dataclasses
+
+    from arcsmm.conformance.check.engine import Checker
+    from arcsmm.conformance.protocol import catalog as cat
+
+    from ..support.in_memory import records
+
+    later, start = int(after_s * 1e9), records([])[0].log_time if starts_at == "zero" else 0
+    opened, *frames, closed = [dataclasses.replace(r, log_time=r.log_time - start)
+                               for r in records([START, ("601", reply)])]
+    frames[2:] = [dataclasses.replace(f, log_time=f.log_time + later) for f in frames[2:]]
+    closed = dataclasses.replace(closed, log_time=closed.log_time + later)
+    checker = Checker(cat.get_profile("2.2"), 20, scene=full_scene())
+    found = [f for record in [opened, *frames, closed] for f in checker.feed(record)]
+    found += checker.finish(complete=True)
+    assert [f.verdict for f in found if f.rule == "VAL-005"] == expected
+
+
 CALIB_REQUEST = f"701,0,{ZEROS},{ZEROS}"
 
 
