@@ -11,7 +11,8 @@ Mutations, each at one token of the source (formatting and comments kept):
 - constants: True and False swapped (which also turns a "return True" into "return False").
 
 For each mutant the file is rewritten, the tests run in a fresh process (-x: the first failure
-kills it), and the file is put back whatever happens (also on Ctrl-C). A mutant whose test run
+kills it), and the file is put back whatever happens (also on Ctrl-C or a SIGTERM; a file that
+already differs from the last commit, as one left by a run killed outright would, is refused). A mutant whose test run
 takes longer than --timeout counts as killed (it made the code hang). Not part of CI: a full run
 takes a long time; --limit and --seed take a reproducible random sample.
 Results: docs/MUTATION.md.
@@ -22,6 +23,7 @@ import argparse
 import io
 import os
 import random
+import signal
 import subprocess
 import sys
 import time
@@ -93,6 +95,10 @@ def killed(mutant: Mutant, tests: list[str], timeout: float) -> bool:
         os.utime(mutant.path)        # a fresh mtime: no bytecode of the mutant is ever taken for it
 
 
+def _interrupted(signum: int, frame: object) -> None:
+    raise KeyboardInterrupt(signal.Signals(signum).name)
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0],
                                      formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__)
@@ -114,6 +120,16 @@ def main() -> int:
         if not path.exists():
             parser.error(f"{given}: not found")
         files.extend(sorted(path.rglob("*.py")) if path.is_dir() else [path])
+    changed = subprocess.run(["git", "diff", "--name-only", "HEAD", "--", *map(str, files)], cwd=ROOT,
+                             capture_output=True, text=True).stdout.split()
+    if changed:
+        # A run killed outright (SIGKILL, a power cut) cannot put its file back: the mutant would
+        # then sit under every later mutant, and "killed" would mean nothing.
+        parser.error(f"{', '.join(changed)}: differs from the last commit (a mutant left by a killed run?); "
+                     "commit or restore it first (git checkout -- FILE)")
+    # SIGTERM (kill, a closed terminal) puts the file back as Ctrl-C does: the finally in killed().
+    signal.signal(signal.SIGTERM, _interrupted)
+    signal.signal(signal.SIGHUP, _interrupted)
     everything = [m for f in files for m in mutants_of(f)]
     if args.at:
         everything = [m for m in everything if m.where() in args.at]
@@ -127,7 +143,12 @@ def main() -> int:
     survivors = []
     started = time.monotonic()
     for number, mutant in enumerate(chosen, 1):
-        dead = killed(mutant, args.tests, args.timeout)
+        try:
+            dead = killed(mutant, args.tests, args.timeout)
+        except KeyboardInterrupt as stop:
+            print(f"stopped ({stop or 'Ctrl-C'}) at {mutant.where()}, after {number - 1} of {len(chosen)} "
+                  "mutants; the file is as it was", file=sys.stderr)
+            return 130
         if not dead:
             survivors.append(mutant)
         print(f"[{number}/{len(chosen)}] {'killed  ' if dead else 'SURVIVED'} {mutant.where()}  "
