@@ -229,7 +229,6 @@ class Command:
     per_reply: Literal["batch", "single"] | None = None
     no_result: tuple[int, ...] = ()               # "nothing (left) to deliver" codes
     feature: str | None = None                    # optional feature (certify --without)
-    one_shot: bool = False
     status_field: bool = True                     # False only for 601
 
     def success_code(self, profile: Profile) -> int | None:
@@ -292,8 +291,10 @@ COMMANDS: dict[int, Command] = {c.code: c for c in [
                             Field("height", "float")),
             response=m.Ack, response_layout=(),
             success=(1108,), feature="501"),
-    Command(code=100, name="trigger and fetch (one-shot)", system="vision", success=(1100,), one_shot=True),
-    Command(code=104, name="switch solution", system="vision", success=(1104,), one_shot=True),
+    # The 2.x one-shots (_ONE_SHOT_2X) are catalogued, not modelled (protocol.md §4): 100 and 200
+    # succeed with the code of the fetch they stand for [decision], 104 with 1104 [doc].
+    Command(code=100, name="trigger and fetch (one-shot)", system="vision", success=(1100,)),
+    Command(code=104, name="switch solution", system="vision", success=(1104,)),
     # Mech-Viz
     Command(code=201, name="start Mech-Viz project", system="viz",
             request=m.StartViz, request_layout=(Field("pose_type"), Vector("pose", _start_viz_pose_len)),
@@ -340,10 +341,9 @@ COMMANDS: dict[int, Command] = {c.code: c for c in [
                                    When(_no_plan_read, _CUSTOM_TAIL)),
                                   {"plan": None, "custom": ()})),
             success=(2100,), fetch="viz_plan", per_reply="single", no_result=(2022,), feature="210"),
-    Command(code=200, name="trigger Mech-Viz and fetch path (one-shot)", system="viz", success=(2100,),
-            one_shot=True),
+    Command(code=200, name="trigger Mech-Viz and fetch path (one-shot)", system="viz", success=(2100,)),
     Command(code=502, name="set Mech-Viz external TCP", system="viz", success=(2107,)),
-    *[Command(code=code, name="set poses / global variables (one-shot)", system="vision", one_shot=True)
+    *[Command(code=code, name="set poses / global variables (one-shot)", system="vision")
       for code in (503, 504, 505, 506, 507)],
     # Shared
     Command(code=601, name="get notify", system="shared",

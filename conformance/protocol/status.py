@@ -107,7 +107,7 @@ CALIB_ERROR_RANGES: tuple[range, ...] = (range(7001, 7100), COMM_ERRORS)
 SYSTEM_ERROR_RANGES: tuple[range, ...] = (range(1001, 1100), COMM_ERRORS)
 _ERROR_RANGES = {"vision": VISION_ERROR_RANGES, "viz": VIZ_ERROR_RANGES, "calibration": CALIB_ERROR_RANGES,
                  "system": SYSTEM_ERROR_RANGES}
-LOCAL_CODES = frozenset({3097, 3098, 3099})
+LOCAL_CODES = frozenset(code for code, status in STATUS_CODES.items() if not status.on_wire)
 
 # Local codes set by the robot-side library (protocol.md §6, §8).
 COMM_FAILURE = 3099

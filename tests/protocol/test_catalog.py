@@ -9,6 +9,7 @@ import pytest
 
 from arcsmm.conformance.protocol import messages as m
 from arcsmm.conformance.protocol import catalog as cat
+from arcsmm.conformance.protocol import codec
 from arcsmm.conformance.protocol.catalog import COMMANDS
 
 
@@ -76,3 +77,17 @@ def test_the_bounds_the_protocol_decides():
     # default, up to 30), §8 (a fetch ends after 50 replies of 102/105/205, 1,000 of 110/111/210).
     assert (cat.MAX_LINE_BYTES, cat.BATCH_FETCH_CAP, cat.SINGLE_FETCH_CAP) == (4096, 50, 1000)
     assert (cat.DEFAULT_MAX_PER_REPLY, cat.MAX_PER_REPLY_LIMIT) == (20, 30)
+
+
+# protocol.md §4 (104's 1104 and the decision for 100 / 200 / 503-507) and §7 (502's 2107).
+@pytest.mark.parametrize("profile, cmd, success", [
+    ("2.2", 100, 1100), ("2.2", 104, 1104), ("2.2", 200, 2100), ("1.8", 502, 2107),
+    *[("2.2", cmd, None) for cmd in (503, 504, 505, 506, 507)],
+])
+def test_an_unmodelled_command_is_read_as_a_success_only_with_its_own_code(profile, cmd, success):
+    for code in (1100, 1104, 2100, 2107):
+        reply = codec.parse_response(f"{cmd},{code},1", profile)
+        if code == success:
+            assert reply == m.OtherResponse(cmd, (str(code), "1")), (cmd, code)
+        else:
+            assert reply == m.ErrorReply(cmd, code, ("1",)), (cmd, code)

@@ -7,6 +7,7 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
+from arcsmm.conformance.protocol import status as st
 from arcsmm.conformance.protocol.status import STATUS_CODES
 
 SPEC = (Path(__file__).resolve().parents[2] / "docs" / "spec" / "protocol.md").read_text(encoding="utf-8")
@@ -53,7 +54,8 @@ def test_every_command_success_code_is_a_success():
 
 def test_the_robot_local_codes_never_travel():
     local = {code for code, status in STATUS_CODES.items() if not status.on_wire}
-    assert local == {3097, 3098, 3099}
+    assert local == {3097, 3098, 3099} == set(st.LOCAL_CODES)
+    assert not any(STATUS_CODES[code].success for code in local)     # each a failure the library sets
     assert all(f"{code} " in SPEC for code in local)
 
 
