@@ -108,12 +108,15 @@ def test_gimbal_lock_from_a_quaternion_pose():
     assert poses.same_rotation((a, b, c), (180, 90, 0), 1e-6)
 
 
-@pytest.mark.parametrize("b", [90.0, -90.0])
-def test_rzyx_gimbal_lock_is_at_b_plus_or_minus_90(b):
-    # Z-Y'-X'' (ABB, KUKA) locks where Y' turns X'' onto Z: c is 0 and a carries the whole turn.
+@pytest.mark.parametrize("b, lock", [(90.0, 90.0), (-90.0, -90.0), (90.0 - poses.LOCK_TOLERANCE_DEG / 4, 90.0),
+                                     (-90.0 + poses.LOCK_TOLERANCE_DEG / 4, -90.0)])
+def test_rzyx_gimbal_lock_is_at_b_plus_or_minus_90(b, lock):
+    # Z-Y'-X'' (ABB, KUKA) locks where Y' turns X'' onto Z (within LOCK_TOLERANCE_DEG): c is 0 and
+    # a carries the whole turn.
     a, bb, c = poses.canonical_euler([30.0, b, 70.0], "rzyx")
-    assert (bb, c) == (b, 0.0)
-    assert poses.same_rotation((a, bb, c), (30.0, b, 70.0), 1e-6, "rzyx")
+    assert (bb, c) == (lock, 0.0)
+    # b moved onto the lock by less than the tolerance: the same orientation within it
+    assert poses.same_rotation((a, bb, c), (30.0, b, 70.0), poses.LOCK_TOLERANCE_DEG, "rzyx")
 
 
 @pytest.mark.parametrize("angle, wrapped", [
