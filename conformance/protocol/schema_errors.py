@@ -233,8 +233,7 @@ def _message(err: jsonschema.ValidationError, path: FieldPath) -> str:
         return f"length must be {'at least' if v == 'minLength' else 'at most'} {err.validator_value}"
     if v == "pattern":
         return f"must match {err.validator_value}, got {show(inst)}"
-    text = err.message
-    return text if len(text) <= _MESSAGE_LIMIT else text[:_MESSAGE_LIMIT] + " ..."
+    return err.message       # jsonschema's own words; Problem cuts a long one
 
 
 def syntax_problem(exc: Exception) -> str:

@@ -5,6 +5,8 @@ from __future__ import annotations
 import pytest
 
 from arcsmm.conformance.protocol.document_schema import document_validator
+from arcsmm.conformance.protocol import schema_errors
+from arcsmm.conformance.protocol.bounded_data import Position
 from arcsmm.conformance.protocol.schema_errors import DocumentError, Problem, schema_problems, show
 
 
@@ -52,6 +54,56 @@ def test_a_message_is_cut_after_300_characters(length, kept, tail):
 def test_a_quoted_value_is_cut_after_60_characters(length, shown):
     # repr quotes a text: 58 characters are 60 quoted, kept whole; 59 are cut to 57 and "...".
     assert show("v" * length) == shown
+
+
+# One message per schema keyword, as docs/job-spec.md shows them: what is wanted, then what was got.
+@pytest.mark.parametrize("keyword, value, message", [
+    ({"type": "integer"}, 1.0, "must be an integer, got 1.0 (write it without the decimal point)"),
+    ({"type": "integer"}, 1.5, "must be an integer, got a number"),
+    ({"type": ["integer", "null"]}, "x", "must be an integer or null, got a string"),
+    ({"type": "object"}, None, "must be a mapping, got null"),
+    ({"type": "string"}, True, "must be a string, got a boolean"),
+    ({"type": "string"}, 7, "must be a string, got an integer"),
+    ({"type": "string"}, [1], "must be a string, got a list"),
+    ({"type": "boolean"}, {"a": 1}, "must be true or false, got a mapping"),
+    ({"enum": ["pick", "place"]}, "pikc", "must be one of 'pick', 'place', got 'pikc' (did you mean 'pick'?)"),
+    ({"const": 3}, 4, "must be 3, got 4"),
+    ({"minimum": 1}, 0, "must be at least 1, got 0"),
+    ({"maximum": 1}, 2, "must be at most 1, got 2"),
+    ({"exclusiveMinimum": 1}, 1, "must be greater than 1, got 1"),
+    ({"exclusiveMaximum": 1}, 1, "must be less than 1, got 1"),
+    ({"uniqueItems": True}, [1, 1], "must not repeat a value"),
+    ({"minLength": 2}, "a", "length must be at least 2"),
+    ({"maxLength": 1}, "ab", "length must be at most 1"),
+    ({"multipleOf": 2}, 3, "3 is not a multiple of 2"),          # no words of ours: jsonschema's
+])
+def test_each_schema_keyword_says_what_it_wants_and_what_it_got(keyword, value, message):
+    schema = {"type": "object", "properties": {"v": keyword}}
+    assert messages(schema, {"v": value}) == [message]
+
+
+def test_a_quoted_value_keeps_its_characters():
+    assert show({"name": "caf\u00e9"}) == '{"name": "caf\u00e9"}'      # not \\u00e9
+
+
+@pytest.mark.parametrize("load, text, position, words", [
+    ("yaml", "a: b: c\n", Position(1, 5), "mapping values are not allowed here"),
+    ("yaml", "x: 1\ny: [1, 2\n", Position(3, 1), "expected ',' or ']'"),
+    ("json", "{\n  x", Position(2, 3), "Expecting property name"),
+])
+def test_a_syntax_error_is_placed_1_based_and_said_in_words(load, text, position, words):
+    import json
+
+    import yaml
+    with pytest.raises((yaml.YAMLError, json.JSONDecodeError)) as caught:
+        yaml.safe_load(text) if load == "yaml" else json.loads(text)
+    assert schema_errors.syntax_position(caught.value) == position
+    assert words in schema_errors.syntax_problem(caught.value)
+
+
+def test_a_syntax_error_of_another_kind_says_its_first_line():
+    assert schema_errors.syntax_problem(ValueError("first line\nsecond")) == "first line"
+    assert schema_errors.syntax_problem(ValueError("")) == "ValueError"
 
 
 INNER = {"type": "object", "required": ["project_id"], "additionalProperties": False,
