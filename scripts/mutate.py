@@ -12,8 +12,8 @@ Mutations, each at one token of the source (formatting and comments kept):
 
 For each mutant the file is rewritten, the tests run in a fresh process (-x: the first failure
 kills it), and the file is put back whatever happens (also on Ctrl-C or a SIGTERM; a file that
-already differs from the last commit, as one left by a run killed outright would, is refused). A mutant whose test run
-takes longer than --timeout counts as killed (it made the code hang). Not part of CI: a full run
+already differs from the last commit, as one left by a run killed outright would, is refused).
+A mutant whose test run takes longer than --timeout counts as killed (it made the code hang). Not part of CI: a full run
 takes a long time; --limit and --seed take a reproducible random sample.
 Results: docs/MUTATION.md.
 """

@@ -68,7 +68,8 @@ def echo_of(first_field: str) -> int:
 
 
 def _echo_of_bytes(frame: bytes) -> int:
-    return echo_of(frame.partition(b",")[0].decode("ascii", "replace"))   # no other byte reads as a digit
+    # "replace": a byte that is no ASCII becomes U+FFFD, never a digit (Latin-1's "²" is one to isdigit)
+    return echo_of(frame.partition(b",")[0].decode("ascii", "replace"))
 
 
 def _text_of(data: bytes | str, tolerant: bool) -> str:
