@@ -8,6 +8,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any, Iterable, Mapping
 
+from ..protocol.framing import clipped
+
 PASS = "PASS"
 NON_STRICT = "NON_STRICT"
 FAIL = "FAIL"
@@ -25,13 +27,6 @@ FINDING_KEYS = ("rule", "verdict", "level", "side", "conn", "channel", "sequence
 
 
 MAX_FINDING_TEXT = 600   # characters of a finding's expected / observed
-
-
-def clipped(text: str | None, limit: int = MAX_FINDING_TEXT) -> str | None:
-    """``text`` as a finding shows it: at most ``limit`` characters, then how many more there were."""
-    if text is None or len(text) <= limit:
-        return text
-    return f"{text[:limit]}... ({len(text) - limit} more characters)"
 
 
 @dataclass(frozen=True)
@@ -54,7 +49,7 @@ class Finding:
         # A report is bounded whatever the wire held: a 64 KB frame is not copied whole into one.
         for name in ("expected", "observed"):
             value = getattr(self, name)
-            shown = clipped(value) if isinstance(value, str) else value
+            shown = clipped(value, MAX_FINDING_TEXT) if isinstance(value, str) else value
             if shown is not value:
                 object.__setattr__(self, name, shown)
 

@@ -1,5 +1,6 @@
-"""Frames as bytes: split a recorded byte stream at ``\\r`` losing no byte, show a frame, and
-``FrameSink``, what every recorder writes frames and connection events to.
+"""Frames as bytes: split a recorded byte stream at ``\\r`` losing no byte, show a frame, clip a
+long text as a report line shows it, and ``FrameSink``, what every recorder writes frames and
+connection events to.
 
 ``FrameSplitter`` is for recorders (the proxy, the pcap importer): unlike ``codec.Framer`` it
 drops nothing (no ``\\n`` after ``\\r``, no empty frame) and has no line limit, so the frames of
@@ -39,6 +40,14 @@ def show_frame(data: bytes | str | None, *, terminator: bool = False) -> str:
     ended = data.endswith(b"\r")
     text = (data[:-1] if ended else data).decode("latin-1").translate(_ESCAPES)
     return text + "\\r" if terminator and ended else text
+
+
+def clipped(text: str | None, limit: int) -> str | None:
+    """``text`` as a finding or a document's problem shows it: at most ``limit`` characters, then
+    how many more there were (a 64 KB frame or a megabyte value is not copied whole into a report)."""
+    if text is None or len(text) <= limit:
+        return text
+    return f"{text[:limit]}... ({len(text) - limit} more characters)"
 
 
 class Overlong(bytes):

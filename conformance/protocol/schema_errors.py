@@ -22,6 +22,7 @@ import jsonschema
 from arcsmm.errors import BadInput
 
 from .bounded_data import Position, Positions
+from .framing import clipped
 
 FieldPath = tuple[str | int, ...]   # keys and list indexes, from the document's root
 _VALUE_LIMIT = 60        # a quoted value in a message; a scene's can be megabytes
@@ -39,9 +40,7 @@ class Problem:
 
     def __post_init__(self) -> None:
         # One line of a report whatever the document held: a 100,000-digit value is not quoted whole.
-        cut = len(self.message) - _MESSAGE_LIMIT
-        if cut > 0:
-            object.__setattr__(self, "message", f"{self.message[:_MESSAGE_LIMIT]}... ({cut} more characters)")
+        object.__setattr__(self, "message", clipped(self.message, _MESSAGE_LIMIT))
 
     @property
     def field(self) -> str:

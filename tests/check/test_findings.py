@@ -8,8 +8,9 @@ import pytest
 from arcsmm.conformance.check.context import Exchange
 from arcsmm.conformance.check.engine import Checker
 from arcsmm.conformance.check.findings import (
-    ERROR, FAIL, INAPPLICABLE, MAX_FINDING_TEXT, NON_STRICT, PASS, TRUNCATED, Finding, clipped, worse,
+    ERROR, FAIL, INAPPLICABLE, MAX_FINDING_TEXT, NON_STRICT, PASS, TRUNCATED, Finding, worse,
 )
+from arcsmm.conformance.protocol.framing import clipped
 from arcsmm.conformance.protocol import catalog as cat
 from arcsmm.conformance.trace.records import FrameRecord
 
@@ -32,7 +33,7 @@ def test_a_findings_file_position_is_not_part_of_it():
     (MAX_FINDING_TEXT + 1, "x" * MAX_FINDING_TEXT + "... (1 more characters)"),      # one more: clipped
 ])
 def test_a_findings_text_is_clipped_beyond_its_limit(length, shown):
-    assert clipped("x" * length) == shown
+    assert clipped("x" * length, MAX_FINDING_TEXT) == shown
     finding = Finding("FRM-001", FAIL, "MUST", "robot", expected="x" * length, observed="x" * length)
     assert (finding.expected, finding.observed) == (shown, shown)
 

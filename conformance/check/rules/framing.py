@@ -13,11 +13,10 @@ from collections import deque
 from ...protocol import catalog as cat
 from ...protocol import codec
 from ...protocol import messages as m
-from ...protocol.framing import show_frame
+from ...protocol.framing import clipped, show_frame
 from ...protocol.numbers import are_plain_numbers, first_int, is_float_text, is_int_text
 from ...trace.records import FrameRecord
 from ..context import Exchange, RuleContext
-from ..findings import clipped
 
 _WHITESPACE = re.compile(r"\s")    # a cheap test before FRM-008 looks field by field
 
