@@ -18,7 +18,7 @@ from .api import ApiFunction, load_api
 @dataclass(frozen=True)
 class Binding:
     kinds: tuple[str, ...]      # per parameter: string number integer boolean table vector6 any
-    raises: bool = False        # a failure the program sees as a Lua error (see the runtime)
+    raises: bool = False        # a failure the program may see as a Lua error (by variant: see the runtime)
 
 
 # Robot-environment globals (catalogue module AuboSdk).

@@ -541,49 +541,63 @@ class ArcsRuntime:
         self._motion.add(target, seconds, self._now())
         self._emit("motion", name, args, [])
 
-    def _blend_ok(self, name: str, blend: float) -> bool:
-        if blend < 0 or not math.isfinite(blend):
-            self._raise(f"{name}: blend_radius must be 0 or positive, got {blend!r}")
-            return False
-        return True
+    def _move_made(self) -> int | None:
+        return 0 if self.variant.move_failure == "code" else None
 
-    def g_moveJoint(self, q: Any, a: float, v: float, blend: float, duration: float) -> None:
+    def _refuse_move(self, name: str, reason: str) -> int | None:
+        """A move the controller will not make, as the variant shows it (arcs-api.md §3.9): a Lua
+        error at the call, -1, or nothing at all; the robot stays where it was going either way.
+        The controller's own log says so under every reading."""
+        message = f"{name}: {reason}"
+        if self.variant.move_failure == "error":
+            self._raise(message)
+            return None
+        self._log(name, f"{message}: move refused")
+        return -1 if self.variant.move_failure == "code" else None
+
+    @staticmethod
+    def _bad_blend(blend: float) -> str | None:
+        if blend < 0 or not math.isfinite(blend):
+            return f"blend_radius must be 0 or positive, got {blend!r}"
+        return None
+
+    def g_moveJoint(self, q: Any, a: float, v: float, blend: float, duration: float) -> int | None:
         self._check_abort()
         target = _six(q)
         args = [to_python(x) for x in (q, a, v, blend, duration)]
         if target is None or any(abs(x) > self.arm.joint_limit_rad for x in target):
-            self._raise(f"moveJoint: joint target {to_python(q)} is outside the joint range")
-            return None
-        if not self._blend_ok("moveJoint", blend):
-            return None
+            return self._refuse_move("moveJoint", f"joint target {to_python(q)} is outside the joint range")
+        bad_blend = self._bad_blend(blend)
+        if bad_blend is not None:
+            return self._refuse_move("moveJoint", bad_blend)
         start = self._motion.planned_joints
         distance = max(abs(t - c) for t, c in zip(target, start))
         self._queue("moveJoint", target, _duration(distance, v, duration, DEFAULT_JOINT_SPEED), args)
-        return None
+        return self._move_made()
 
     def _move_cartesian(self, name: str, end: Any, via: Any, v: float, blend: float, duration: float,
-                        args: list[Any]) -> None:
+                        args: list[Any]) -> int | None:
         self._check_abort()
         target = _six(end)
         start_joints = self._motion.planned_joints
         joints = self._joints_for_tcp(target, start_joints) if target is not None else None
         if joints is None or target is None:
-            self._raise(f"{name}: the pose {to_python(end)} is out of reach")
-            return None
-        if not self._blend_ok(name, blend):
-            return None
+            return self._refuse_move(name, f"the pose {to_python(end)} is out of reach")
+        bad_blend = self._bad_blend(blend)
+        if bad_blend is not None:
+            return self._refuse_move(name, bad_blend)
         start = self._tcp_of(start_joints)
         via_point = _six(via) if via is not None else None
         points = [start] + ([via_point] if via_point else []) + [target]
         distance = sum(math.dist(p[:3], q[:3]) for p, q in zip(points, points[1:]))
         self._queue(name, joints, _duration(distance, v, duration, DEFAULT_LINE_SPEED), args)
-        return None
+        return self._move_made()
 
-    def g_moveLine(self, pose: Any, a: float, v: float, blend: float, duration: float) -> None:
+    def g_moveLine(self, pose: Any, a: float, v: float, blend: float, duration: float) -> int | None:
         args = [to_python(x) for x in (pose, a, v, blend, duration)]
         return self._move_cartesian("moveLine", pose, None, v, blend, duration, args)
 
-    def g_moveCircle(self, via: Any, end: Any, a: float, v: float, blend: float, duration: float) -> None:
+    def g_moveCircle(self, via: Any, end: Any, a: float, v: float, blend: float, duration: float) -> int | None:
         args = [to_python(x) for x in (via, end, a, v, blend, duration)]
         return self._move_cartesian("moveCircle", end, via, v, blend, duration, args)
 

@@ -44,6 +44,11 @@ class ControllerVariant:
     # the next program starts, so that its socketOpen of that name does not connect anew; or
     # every program starts with no socket open.
     stale_socket: Literal["open", "reusable"] = "open"
+    # §3.9: a move the controller refuses (a target out of reach or outside the joint range, a
+    # negative blend radius): nothing visible, the move is not made and the program goes on (AUBO's
+    # public Lua bindings, whose move wrapper only sets sched.error); a negative return, 0 on
+    # success (pyaubo-sdk's int, the headers' "negative = error"); or a Lua error at the call.
+    move_failure: Literal["silent", "code", "error"] = "silent"
     # Not in §3: how long an ARCS call takes on the controller's clock. "instant" takes none;
     # "slow" gives every socket and named-variable call SLOW_CALL_S of controller time, so that a
     # library that times out by counting its own sleeps waits longer than it meant to.
@@ -62,15 +67,15 @@ SLOW_CALL_S = 0.02   # call_time "slow": controller seconds per socket / named-v
 
 # The strictest reading is the default (arcs-api.md §3: nil returns, nothing visible on failure,
 # the stale variable kept, socketHasConnected absent, the suffix dropped and nothing stored before
-# it, a fresh table per select_robot, a socket name left open).
+# it, a fresh table per select_robot, a socket name left open, a refused move unseen).
 PRESETS: dict[str, ControllerVariant] = {
     "strict": ControllerVariant("strict"),
     "codes": ControllerVariant("codes", returns="code", open_failure="code", empty_read="clear",
                                has_connected="tracks_peer", suffix_read="kept", select_robot="shared",
-                               stale_socket="reusable", call_time="instant"),
+                               stale_socket="reusable", move_failure="code", call_time="instant"),
     "raising": ControllerVariant("raising", returns="nil", open_failure="error", empty_read="clear",
                                  has_connected="local_only", suffix_read="partial", select_robot="shared",
-                                 stale_socket="reusable", call_time="slow"),
+                                 stale_socket="reusable", move_failure="error", call_time="slow"),
 }
 
 AXES = tuple(f.name for f in fields(ControllerVariant) if f.name != "name")

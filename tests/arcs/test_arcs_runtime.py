@@ -154,10 +154,42 @@ def test_move_line_sets_tcp_pose_and_consistent_joints():
     assert [e["name"] for e in trace.events("state")] == ["getTcpPose", "getToolPose", "getJointPositions"]
 
 
-def test_move_line_out_of_reach_is_an_error_at_its_line_and_keeps_state():
-    outcome, trace, rt = run("textmsg('x')\nmoveLine({9, 0, 0.4, math.pi, 0, 0}, 1, 1, 0, 0)")
-    assert outcome.status == "error" and "program.lua:4: moveLine: the pose" in outcome.message
+REFUSED_MOVES = [   # (call, what the refusal says): arcs-api.md §3.9
+    ("moveLine({9, 0, 0.4, math.pi, 0, 0}, 1, 1, 0, 0)", "moveLine: the pose"),
+    ("moveCircle({0.5, 0, 0.4, math.pi, 0, 0}, {9, 0, 0.4, math.pi, 0, 0}, 1, 1, 0, 0)", "moveCircle: the pose"),
+    ("moveJoint({0, 0, 0, 0, 0, 9}, 1, 1, 0, 0)", "moveJoint: joint target"),
+    ("moveJoint({0, 0, 0, 0, 0, 1}, 1, 1, -0.01, 0)", "moveJoint: blend_radius must be 0 or positive"),
+    ("moveLine({0.5, 0, 0.4, math.pi, 0, 0}, 1, 1, -1, 0)", "moveLine: blend_radius must be 0 or positive"),
+]
+
+
+@pytest.mark.parametrize("call, says", REFUSED_MOVES)
+def test_a_refused_move_is_a_lua_error_at_its_line_under_move_failure_error(call, says):
+    outcome, trace, rt = run(f"textmsg('x')\n{call}", controller="strict:move_failure=error")
+    assert outcome.status == "error" and f"program.lua:4: {says}" in outcome.message
     assert rt.robot.joints == pytest.approx(list(ToyArm().home)) and trace.events("motion") == []
+
+
+@pytest.mark.parametrize("call, says", REFUSED_MOVES)
+@pytest.mark.parametrize("controller, returned", [("strict", None), ("codes", -1)])
+def test_a_refused_move_is_unseen_or_a_negative_code_and_the_program_goes_on(call, says, controller, returned):
+    # AUBO's public Lua bindings set sched.error and return nothing; pyaubo-sdk returns an int,
+    # negative for an error. Either way the robot does not move and the program is not stopped.
+    outcome, trace, rt = run(f"R = {call}\n" + WAIT + "DONE = true",
+                             controller=controller)
+    assert outcome.status == "completed", outcome.message
+    assert rt.lua_eval("R") == returned and rt.lua_eval("DONE") is True
+    assert rt.robot.joints == pytest.approx(list(ToyArm().home)) and trace.events("motion") == []
+    # The controller's log says so, as a pendant would show it.
+    assert [e["args"][0] for e in trace.events("log") if e["name"] != "textmsg"][0].startswith(says)
+
+
+@pytest.mark.parametrize("controller, returned", [("strict", None), ("codes", 0), ("raising", None)])
+def test_a_move_made_returns_nothing_or_zero(controller, returned):
+    outcome, trace, rt = run("R = moveJoint({0, 0, 0, 0, 0, 1}, 1, 1, 0, 0)\n"
+                             "L = moveLine({0.5, 0, 0.4, math.pi, 0, 0}, 1, 1, 0, 0)", controller=controller)
+    assert outcome.status == "completed", outcome.message
+    assert (rt.lua_eval("R"), rt.lua_eval("L")) == (returned, returned) and len(trace.events("motion")) == 2
 
 
 def test_inverse_kinematics_feeds_move_joint_as_generated_programs_write_it():
@@ -322,8 +354,8 @@ def test_every_reading_of_every_open_point_occurs_in_some_preset():
     # The default is the strictest reading of arcs-api.md §3.
     assert PRESETS["strict"] == ControllerVariant("strict")
     strict = PRESETS["strict"]
-    assert (strict.returns, strict.open_failure, strict.empty_read, strict.has_connected) == \
-        ("nil", "silent", "keep", "absent")
+    assert (strict.returns, strict.open_failure, strict.empty_read, strict.has_connected, strict.move_failure) == \
+        ("nil", "silent", "keep", "absent", "silent")
 
 
 def test_controller_variants_are_named_presets_all_or_a_preset_with_readings_changed():

@@ -82,7 +82,7 @@ def test_programs_follow_arcs_structure():
     # The prologue selects the robot before anything calls the API (arcs-api.md §1).
     assert text.index('local _ENV = sched.select_robot(1)') < text.index('= require("mm_arcs")') < init
     # capture move and wait come before 101 (the robot pose sent is the one reached)
-    assert text.index("move_joints_deg(CAPTURE_JPS_DEG, 0.0)\n  waitForMotionComplete()") < text.index(
+    assert text.index("move_joints_deg(CAPTURE_JPS_DEG, 0.0)\n  wait_at_target()") < text.index(
         "mm_start_vision(")
     # waitForMotionComplete is the program's own, as AUBOScope writes it; sleep and halt are sched's.
     assert "local function waitForMotionComplete()\n  while getQueueSize() > 0 or not isSteady() do\n" \

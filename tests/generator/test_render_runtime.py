@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import copy
 import math
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -91,10 +92,10 @@ class FakeVision:
                 "202": "202,2104", "203": "203,2105", "204": "204,2106", "208": "208,2108"}.get(cmd, f"{cmd},3001")
 
 
-def run_job(doc_or_path, vision: FakeVision):
+def run_job(doc_or_path, vision, controller: str = "strict"):
     program = generate(doc_or_path if isinstance(doc_or_path, Path) else validate_jobspec(doc_or_path), "external")
     with ScriptedPeer(vision) as peer:
-        runtime = ArcsRuntime(peer.address, trace=MemoryTrace(), clock=SimulatedClock())
+        runtime = ArcsRuntime(peer.address, trace=MemoryTrace(), clock=SimulatedClock(), controller=controller)
         outcome = runtime.run(program, name="job.lua")
         return outcome, list(peer.requests)
 
@@ -212,6 +213,57 @@ def test_vision_path_follows_joints_in_order_with_do_list_at_the_vision_move():
     assert [a for _, a in names[third + 1:third + 6]] == [2, 1, 3, 5, 6]
 
 
+# A move the controller refuses (arcs-api.md §3.9) is a Lua error, a negative return, or nothing
+# visible, by controller: under each, the program stops before anything happens at the place the
+# robot did not reach. (strict: nothing visible, seen at the wait; codes: -1; raising: a Lua error.)
+REFUSAL_SEEN = {"strict": "the robot is not at the {target} of its last move",
+                "codes": "{move} refused by the controller (code -1)", "raising": "{move}: {why}"}
+
+
+def _edited(vision: FakeVision, cmd: str, old: str, new: str):
+    """The fake's answers, with ``old`` made ``new`` in its first reply to ``cmd``."""
+    done: list[bool] = []
+
+    def answer(req: str) -> str:
+        reply = vision(req)
+        if req.split(",")[0] == cmd and not done and old in reply:
+            done.append(True)
+            return reply.replace(old, new, 1)
+        return reply
+    return answer
+
+
+@pytest.mark.parametrize("controller", list(REFUSAL_SEEN))
+def test_a_pick_point_out_of_reach_stops_the_program_before_the_gripper_closes_there(controller):
+    far = _edited(FakeVision(), "102", "402.0,-48.0,", "9402.0,-48.0,")     # the 3rd point, 9.4 m out
+    outcome, _ = run_job(EXAMPLES / "vision_pick.yaml", far, controller)
+    seen = REFUSAL_SEEN[controller].format(target="pose", move="moveLine", why="the pose")
+    assert outcome.status == "error" and seen in outcome.message, outcome.message
+    gripper_on = [e for e in outcome.events if e["name"] == "setStandardDigitalOutput" and e["args"][1] is True]
+    assert len(gripper_on) == 2                                   # the first two points, nothing after
+
+
+@pytest.mark.parametrize("controller", list(REFUSAL_SEEN))
+def test_a_vision_move_waypoint_out_of_range_stops_the_program_before_the_outputs_switch(controller):
+    # 105's 3rd joint waypoint (the Vision Move) with its first joint at 400 deg, outside +-360.
+    far = _edited(FakeVision(), "105", "2.0,-15.0,90.0,15.0,90.0,0.0", "400.0,-15.0,90.0,15.0,90.0,0.0")
+    doc = dict(as_mapping(load_jobspec(EXAMPLES / "vision_path.yaml")))
+    doc["cycles"] = 1
+    outcome, _ = run_job(doc, far, controller)
+    seen = REFUSAL_SEEN[controller].format(target="joint target", move="moveJoint", why="joint target")
+    assert outcome.status == "error" and seen in outcome.message, outcome.message
+    assert not any(e["name"] == "setStandardDigitalOutput" for e in outcome.events)
+
+
+@pytest.mark.parametrize("controller", list(REFUSAL_SEEN))
+def test_every_example_runs_to_its_end_under_every_controller(controller):
+    for example in ("vision_pick", "vision_path", "vision_plan", "viz_path", "viz_plan", "vision_custom"):
+        doc = dict(as_mapping(load_jobspec(EXAMPLES / f"{example}.yaml")))
+        doc["cycles"] = 1
+        outcome, _ = run_job(doc, FakeVision(), controller)
+        assert outcome.status == "completed", (example, outcome.message)
+
+
 @pytest.mark.parametrize("example", ["vision_plan", "viz_plan"])
 def test_plan_kinds_reach_every_tool_pose_waypoint_in_order(example):
     outcome, requests = run_job(EXAMPLES / f"{example}.yaml", FakeVision())
@@ -227,3 +279,29 @@ def test_calibration_runs_the_701_loop_to_its_end():
     assert outcome.status == "completed", outcome.message
     assert [r.split(",")[1] for r in requests] == ["0", "1", "1", "1"]
     assert any("calibration finished" in m for m in logs(outcome))
+
+
+def test_the_reached_test_compares_orientations_as_rotations():
+    # The generated program's own rotation test (its text, cut from a generated program), against
+    # scipy's angle between the two rotations: at ordinary poses and at the Euler angles' lock.
+    program = generate(EXAMPLES / "vision_pick.yaml", "external")
+    start = program.index("local function rotation(p)")
+    functions = program[start:program.index("-- waitForMotionComplete", start)]
+    poses = [(0.0, 0.0, 0.0), (math.pi, 0.2, 1.0), (0.3, math.pi / 2, -0.4), (-3.1, -1.2, 3.0)]
+    turns = [(0.0, 0.0, 0.0), (0.001, 0.0, 0.0), (0.0, -0.002, 0.001), (0.5, 0.0, 0.0), (math.pi, 0.0, 0.0)]
+    cases = []
+    for pose in poses:
+        for turn in turns:
+            rotation = Rotation.from_euler("xyz", pose) * Rotation.from_euler("xyz", turn)
+            with warnings.catch_warnings():     # at the lock scipy picks one of the equal readings
+                warnings.simplefilter("ignore", UserWarning)
+                other = rotation.as_euler("xyz")
+            cases.append(([0, 0, 0, *pose], [0, 0, 0, *other], math.cos(Rotation.from_euler("xyz", turn).magnitude())))
+    lua_cases = ",".join("{{%s},{%s}}" % (",".join(repr(float(v)) for v in p), ",".join(repr(float(v)) for v in q)) for p, q, _ in cases)
+    runtime = ArcsRuntime(trace=MemoryTrace(), clock=SimulatedClock())
+    outcome = runtime.run(functions + "\nOUT = {}\nfor i, c in ipairs({%s}) do OUT[i] = rotation_cosine(c[1], c[2]) end"
+                          % lua_cases, name="rotation.lua")
+    assert outcome.status == "completed", outcome.message
+    got = runtime.lua_eval("OUT")
+    assert [got[i + 1] for i in range(len(cases))] == pytest.approx([c for _, _, c in cases], abs=1e-9)
+
