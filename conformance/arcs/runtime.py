@@ -234,6 +234,9 @@ class ArcsRuntime:
         first, _, rest = message.partition("\n")
         if name in self._api.sched:
             hint = f"{name} is sched.{name}: a field of require('aubo').sched, no global"
+        elif name == "socketHasConnected" and self.variant.has_connected == "absent":
+            hint = (f"socketHasConnected is absent on this controller ({self.variant.name}: has_connected=absent, "
+                    "as on SDK 0.25, arcs-api.md §3.4): test it for nil before calling it")
         elif name in self._api.globals:
             hint = ("ARCS functions live in the robot environment: begin the program with "
                     "local _ENV = require('aubo').sched.select_robot(1)")

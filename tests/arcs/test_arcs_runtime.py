@@ -447,6 +447,9 @@ def test_slow_calls_take_controller_time():
     ("textmsg('hi')", "ARCS functions live in the robot environment: begin the program with local _ENV = "
                       "require('aubo').sched.select_robot(1)"),
     ("local _ENV = require('aubo').sched.select_robot(1)\nsleep(1)", "sleep is sched.sleep"),
+    # In the robot environment already: the name is absent on this controller, not misplaced.
+    ("local _ENV = require('aubo').sched.select_robot(1)\nsocketHasConnected('x')",
+     "socketHasConnected is absent on this controller (strict: has_connected=absent"),
 ])
 def test_a_call_of_an_arcs_name_in_the_wrong_place_says_where_it_is(program, hint):
     outcome, _, _ = run(program, prologue=False)
