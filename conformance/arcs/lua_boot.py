@@ -22,7 +22,8 @@ from __future__ import annotations
 BOOT_LUA = r"""
 return function(py_raw, cfg, build_sandbox, sandbox_names, make_patterns, pattern_c_limit)
   local sethook = debug.sethook
-  local mtype, select, type, error, format, concat = math.type, select, type, error, string.format, table.concat
+  local mtype, tointeger, select, type, error, format, concat = math.type, math.tointeger, select, type, error,
+    string.format, table.concat
   local pcall, tostring, pack, unpack, next = pcall, tostring, table.pack, table.unpack, next
   local setmetatable, rawset, load = setmetatable, rawset, load
 
@@ -52,8 +53,10 @@ return function(py_raw, cfg, build_sandbox, sandbox_names, make_patterns, patter
   -- program's, and by the sandbox on every coroutine).
   local count = cfg.interval
   local hook
+  local stopping = false
   local function stop_now(stop)
     -- From now on every instruction errors, so a pcall loop cannot outlive the stop.
+    stopping = true
     count = 1
     sethook(hook, "", 1)
     error(stop, 0)
@@ -74,7 +77,8 @@ return function(py_raw, cfg, build_sandbox, sandbox_names, make_patterns, patter
     end
   end
   local patterns = make_patterns(pattern_c_limit, charge)
-  local S = build_sandbox(sandbox_names, function(co) sethook(co, hook, "", count) end, patterns)
+  local S = build_sandbox(sandbox_names, function(co) sethook(co, hook, "", count) end, patterns,
+                          function() return stopping end)
 
   -- print goes to the controller's log, not to our stdout.
   S.print = function(...)
@@ -93,8 +97,9 @@ return function(py_raw, cfg, build_sandbox, sandbox_names, make_patterns, patter
     any = function() return true end,
     string = function(v) return type(v) == "string" end,
     number = function(v) return type(v) == "number" end,
-    -- An integral float is accepted where an integer is expected (lua_tointegerx does the same).
-    integer = function(v) return mtype(v) == "integer" or (mtype(v) == "float" and v == math.floor(v)) end,
+    -- An integral float is accepted where an integer is expected, as lua_tointegerx does: not an
+    -- infinity, nor a float beyond the integers (math.tointeger gives nil for both).
+    integer = function(v) return mtype(v) == "integer" or (mtype(v) == "float" and tointeger(v) ~= nil) end,
     boolean = function(v) return type(v) == "boolean" end,
     table = function(v) return type(v) == "table" end,
     vector6 = is_vector,

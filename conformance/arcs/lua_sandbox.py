@@ -15,10 +15,14 @@ metatable. What is replaced, and why:
   ``aubo`` and ``mm_arcs`` there) or ``package.loaded``; both tables are the sandbox's own.
 - ``setmetatable`` refuses a metatable with a ``__gc`` field: Lua runs finalizers with hooks off,
   so a finalizer would run outside every budget.
-- ``string.rep``, ``table.insert``, ``table.remove`` and ``table.move`` keep their meaning, but a
-  call whose C loop would not be bounded by memory (an empty string repeated 2^50 times, a ``__len``
-  that claims 2^60 elements, a move of 2^60 nils) runs its loop in Lua, where the instruction hook
-  counts it.
+- ``xpcall`` hands a budget's stop to no message handler: the stop is raised from the hook, and Lua
+  runs the handler right there, with hooks off, where a handler that loops would loop unbudgeted.
+- ``string.rep``, ``table.insert``, ``table.remove``, ``table.move``, ``table.sort`` and
+  ``table.concat`` keep their meaning, but a call whose C loop would not be bounded by memory (an
+  empty string repeated 2^50 times, a ``__len`` that claims 2^60 elements, a move of 2^60 nils, a
+  concat of 2^60 values an ``__index`` makes up) runs its loop in Lua, where the instruction hook
+  counts it. (A C function as a metamethod runs no instruction at all, so such a loop in C is
+  invisible to every budget.)
 - ``coroutine.create`` / ``wrap`` put the budgets' hook on every new coroutine.
 - ``getmetatable("")`` answers ``{__index = string}`` (the sandbox's string table); the real string
   metatable stays out of reach, so host code's string methods cannot be redirected.
@@ -47,12 +51,13 @@ OS_FUNCTIONS = ("clock", "date", "difftime", "time")                            
 C_LOOP_LIMIT = 1 << 16
 
 SANDBOX_LUA = r"""
-return function(names, hook_thread, patterns)
+return function(names, hook_thread, patterns, stopping)
   local type, select, error, rawget, rawset, tostring, tonumber = type, select, error, rawget, rawset, tostring, tonumber
-  local setmetatable, real_getmetatable = setmetatable, debug.getmetatable
+  local setmetatable, real_getmetatable, xpcall = setmetatable, debug.getmetatable, xpcall
   local load, format, find, tointeger = load, string.format, string.find, math.tointeger
   local maxinteger = math.maxinteger
-  local rep, tinsert, tremove, tmove = string.rep, table.insert, table.remove, table.move
+  local rep, tinsert, tremove, tmove, tsort, tconcat = string.rep, table.insert, table.remove, table.move,
+    table.sort, table.concat
   local co_create, co_resume, pack, unpack = coroutine.create, coroutine.resume, table.pack, table.unpack
   local LIMIT = names.c_loop_limit
 
@@ -154,6 +159,53 @@ return function(names, hook_thread, patterns)
     end
     return dest
   end
+  -- table.sort: ltablib.c's bound and comparisons, its loop (a heap sort) in Lua for a table whose
+  -- __len claims more than LIMIT elements.
+  local function less(a, b) return a < b end
+  stable.sort = function(t, comp)
+    if type(t) ~= "table" or not has_len(t) then return tsort(t, comp) end
+    local n = length(t)
+    if n <= LIMIT then return tsort(t, comp) end
+    if n >= 0x7fffffff then error("bad argument #1 to 'sort' (array too big)", 2) end
+    if comp ~= nil and type(comp) ~= "function" then
+      error(format("bad argument #2 to 'sort' (function expected, got %s)", type(comp)), 2)
+    end
+    local lt = comp or less
+    local function sift(root, stop)
+      while true do
+        local child = 2 * root
+        if child > stop then return end
+        if child < stop and lt(t[child], t[child + 1]) then child = child + 1 end
+        if not lt(t[root], t[child]) then return end
+        t[root], t[child] = t[child], t[root]
+        root = child
+      end
+    end
+    for start = n // 2, 1, -1 do sift(start, n) end
+    for stop = n, 2, -1 do
+      t[1], t[stop] = t[stop], t[1]
+      sift(1, stop - 1)
+    end
+  end
+  -- table.concat's loop runs j - i + 1 times, each value read through __index: in Lua when that is
+  -- more than LIMIT values of a table with a metatable.
+  stable.concat = function(t, sep, i, j)
+    if type(t) ~= "table" or real_getmetatable(t) == nil then return tconcat(t, sep, i, j) end
+    local first = 1
+    if i ~= nil then first = checkint(i, 3, "concat") end
+    local last
+    if j ~= nil then last = checkint(j, 4, "concat") else last = length(t) end
+    if last < first or last - first < LIMIT then return tconcat(t, sep, i, j) end
+    local parts = {}
+    for k = first, last do
+      local v = t[k]
+      if type(v) ~= "string" and type(v) ~= "number" then
+        error(format("invalid value (at index %d) in table for 'concat'", k), 2)
+      end
+      parts[k - first + 1] = v
+    end
+    return tconcat(parts, sep)
+  end
   S.table = stable
 
   -- math, utf8, os ----------------------------------------------------------------------------------
@@ -177,6 +229,18 @@ return function(names, hook_thread, patterns)
     end
   end
   S.coroutine = scoroutine
+
+  -- xpcall: a budget's stop reaches no handler (it would run with hooks off) -----------------------------
+  S.xpcall = function(f, handler, ...)
+    if type(handler) ~= "function" then
+      error(format("bad argument #2 to 'xpcall' (function expected, got %s)",
+                   handler == nil and "no value" or type(handler)), 2)
+    end
+    return xpcall(f, function(e)
+      if stopping() then return e end
+      return handler(e)
+    end, ...)
+  end
 
   -- setmetatable: no finalizers -----------------------------------------------------------------------
   S.setmetatable = function(t, mt)

@@ -11,6 +11,7 @@ address the program names. Budgets stop runaway programs with BudgetExceeded.
 """
 from __future__ import annotations
 
+import codecs
 import logging
 import math
 import re
@@ -34,6 +35,29 @@ from .variants import SLOW_CALL_S, ControllerVariant, resolve
 
 log = logging.getLogger(__name__)
 
+# A Lua string is bytes; Python gets it as UTF-8 text with every byte that is not UTF-8 kept as a
+# lone surrogate (surrogateescape), and a str goes back as the same bytes. So "caf\xe9" from a
+# program reaches textmsg, a named variable or a socket as the four bytes it is, never as an error
+# (lupa's own conversion is strict UTF-8: any other byte was a UnicodeDecodeError in the program).
+LUA_TEXT = "arcsmm_lua_text"
+
+
+def _lua_text_codec(name: str) -> codecs.CodecInfo | None:
+    if name != LUA_TEXT:
+        return None
+    utf8 = codecs.lookup("utf-8")
+    return codecs.CodecInfo(name=LUA_TEXT, encode=lambda text, errors="strict": utf8.encode(text, "surrogateescape"),
+                            decode=lambda data, errors="strict": utf8.decode(data, "surrogateescape"))
+
+
+codecs.register(_lua_text_codec)
+
+
+def shown_text(text: str) -> str:
+    r"""A Lua string as a log line or a message shows it: the bytes that are not UTF-8 as ``\xNN``
+    (a lone surrogate would break the terminal's and the trace's UTF-8)."""
+    return text.encode("utf-8", "surrogateescape").decode("utf-8", "backslashreplace")
+
 DEFAULT_JOINT_SPEED = 1.0  # rad/s when a move gives none
 DEFAULT_LINE_SPEED = 0.25  # m/s
 SYNC_TICK_S = 0.004        # what sched.sync() lets pass when no move is under way (one cycle)
@@ -56,6 +80,11 @@ class BudgetExceeded(RuntimeError):
 
 class ProgramError(ValueError):
     """The program does not compile as Lua 5.3."""
+
+
+# The longest any run may last on its clock, budget or none: a trace's log times are 64-bit
+# nanoseconds (until the year 2554), so a program's sleeps and moves stop there, not in an overflow.
+SIM_SECONDS_CAP = 100 * 365 * 86400.0
 
 
 @dataclass(frozen=True)
@@ -159,6 +188,7 @@ class ArcsRuntime:
         self._variables: dict[str, bytes | str] = {}
         self._pending_error: str | None = None
         self._events: list[dict[str, Any]] = []
+        self._held = 0      # bytes the runtime keeps for the program (its events, its named variables)
         self._abort: _Abort | None = None
         self._instructions = 0
         self._wall_start = 0.0
@@ -178,6 +208,7 @@ class ArcsRuntime:
         which is then called, as a controller does with a script it received. What a controller
         passes as ``api`` is not documented; the simulated one passes nothing."""
         self._events = []
+        self._held = 0
         self._abort = None
         self._instructions = 0
         self._variables = {}
@@ -209,7 +240,9 @@ class ArcsRuntime:
                 if "not enough memory" in str(exc):
                     self._abort = self._memory_abort()
                 else:
-                    status, message = "error", self._explain(str(exc))
+                    # error({...}) carries no text: say what it was rather than nothing.
+                    text = str(exc) or "the program raised an error whose value is not a string"
+                    status, message = "error", self._explain(shown_text(text))
         finally:
             if self.variant.stale_socket == "open":
                 self._left_open |= self._sockets.open_names()
@@ -268,7 +301,7 @@ class ArcsRuntime:
 
     # -- setup -----------------------------------------------------------------------------------
     def _boot(self) -> Any:
-        kwargs: dict[str, Any] = dict(unpack_returned_tuples=True, register_eval=False,
+        kwargs: dict[str, Any] = dict(encoding=LUA_TEXT, unpack_returned_tuples=True, register_eval=False,
                                       register_builtins=False, attribute_filter=_refuse_attribute)
         if self.budgets.max_memory_bytes is not None:
             kwargs["max_memory"] = self.budgets.max_memory_bytes
@@ -333,14 +366,33 @@ class ArcsRuntime:
         return _Abort("budget", "memory",
                       f"memory budget exceeded: more than {self.budgets.max_memory_bytes} bytes of Lua memory")
 
+    def _hold(self, size: int) -> None:
+        """``size`` more bytes the runtime keeps on the program's behalf, in Python, where Lua's own
+        memory limit does not reach (a 50 MB string set as a named variable or logged twenty times):
+        they count against the same memory budget."""
+        self._held += size
+        limit = self.budgets.max_memory_bytes
+        if self._abort is None and limit is not None and self._held > limit:
+            self._abort = _Abort("budget", "memory",
+                                 f"memory budget exceeded: the runtime holds more than {limit} bytes for the program "
+                                 "(its log, its events and its named variables)")
+
     def _check_abort(self) -> None:
         if self._abort is not None:
             raise _AbortSignal(self._abort.message)
 
+    def _sim_limit(self) -> float:
+        budget = self.budgets.max_sim_seconds
+        return SIM_SECONDS_CAP if budget is None else min(budget, SIM_SECONDS_CAP)
+
     def _check_sim_budget(self) -> None:
-        limit = self.budgets.max_sim_seconds
-        if limit is not None and self._abort is None and self.clock.monotonic() - self._sim_start > limit:
-            self._abort = _Abort("budget", "sim_time", f"simulated-time budget exceeded: more than {limit} s")
+        limit = self._sim_limit()
+        if self._abort is None and self.clock.monotonic() - self._sim_start > limit:
+            budget = self.budgets.max_sim_seconds
+            message = (f"simulated-time budget exceeded: more than {limit} s" if budget is not None and budget <= limit
+                       else f"simulated-time limit reached: no run lasts more than {limit:.0f} s (100 years) on its "
+                            "clock")
+            self._abort = _Abort("budget", "sim_time", message)
         self._check_abort()
 
     def _raise(self, message: str) -> None:
@@ -357,6 +409,7 @@ class ArcsRuntime:
                  "args": args if args is not None else [], "result": result,
                  "g_mm_status": status, "error": error}
         self._events.append(event)
+        self._hold(_EVENT_BYTES + held_size(event["args"]) + held_size(result) + len(error or ""))
         if self.trace is not None:
             self.trace.program_event(event, self.clock.now_ns())
         if self.stop_when is not None and self._abort is None and self.stop_when(event):
@@ -370,6 +423,7 @@ class ArcsRuntime:
 
     def _log(self, name: str, text: str) -> None:
         self._check_abort()
+        text = shown_text(text)
         log.info("%s: %s", name, text)
         self._emit("log", name, [text])
 
@@ -453,12 +507,17 @@ class ArcsRuntime:
     def g_setString(self, key: str, value: str) -> None:
         self._check_abort()
         self._spend_call_time()
+        old = self._variables.get(key)
+        self._hold(len(value) - len(old) if old is not None else len(key) + len(value))
         self._variables[key] = value
+        self._check_abort()
 
     def g_clearNamedVariable(self, key: str) -> None:
         self._check_abort()
         self._spend_call_time()
-        self._variables.pop(key, None)
+        old = self._variables.pop(key, None)
+        if old is not None:
+            self._hold(-len(key) - len(old))
 
     # -- time --------------------------------------------------------------------------------------
     def _advance(self, seconds: float) -> None:
@@ -467,7 +526,10 @@ class ArcsRuntime:
         (``on_clock``) sends what has come due, and that is taken in before the program reads."""
         if self.clock.simulated:
             self._take_in_replies()
-        self.clock.sleep(max(0.0, seconds))
+        # Never past the run's time limit (a sleep of 1e300 s, math.huge): just past it, where the
+        # budget check below stops the program.
+        left = self._sim_start + self._sim_limit() - self.clock.monotonic()
+        self.clock.sleep(min(max(0.0, seconds), max(0.0, left) + 0.001))
         if self.on_clock is not None:
             self.on_clock()
             if self.clock.simulated:
@@ -540,9 +602,14 @@ class ArcsRuntime:
         flange = compose(pose, invert(self.robot.tcp_offset))
         return self.arm.joints_for_flange(flange, near)
 
-    def _queue(self, name: str, target: list[float], seconds: float, args: list[Any]) -> None:
+    def _queue(self, name: str, target: list[float], seconds: float, args: list[Any]) -> int | None:
+        # Not past the clock's end (SIM_SECONDS_CAP): an infinite duration, a speed of 1e-320.
+        starts = max(self._now(), self._motion.last_end() or 0.0)
+        if not starts + seconds - self._sim_start <= SIM_SECONDS_CAP:
+            return self._refuse_move(name, f"the move would take {seconds:g} s")
         self._motion.add(target, seconds, self._now())
         self._emit("motion", name, args, [])
+        return self._move_made()
 
     def _move_made(self) -> int | None:
         return 0 if self.variant.move_failure == "code" else None
@@ -575,8 +642,7 @@ class ArcsRuntime:
             return self._refuse_move("moveJoint", bad_blend)
         start = self._motion.planned_joints
         distance = max(abs(t - c) for t, c in zip(target, start))
-        self._queue("moveJoint", target, _duration(distance, v, duration, DEFAULT_JOINT_SPEED), args)
-        return self._move_made()
+        return self._queue("moveJoint", target, _duration(distance, v, duration, DEFAULT_JOINT_SPEED), args)
 
     def _move_cartesian(self, name: str, end: Any, via: Any, v: float, blend: float, duration: float,
                         args: list[Any]) -> int | None:
@@ -593,8 +659,7 @@ class ArcsRuntime:
         via_point = _six(via) if via is not None else None
         points = [start] + ([via_point] if via_point else []) + [target]
         distance = sum(math.dist(p[:3], q[:3]) for p, q in zip(points, points[1:]))
-        self._queue(name, joints, _duration(distance, v, duration, DEFAULT_LINE_SPEED), args)
-        return self._move_made()
+        return self._queue(name, joints, _duration(distance, v, duration, DEFAULT_LINE_SPEED), args)
 
     def g_moveLine(self, pose: Any, a: float, v: float, blend: float, duration: float) -> int | None:
         args = [to_python(x) for x in (pose, a, v, blend, duration)]
@@ -756,6 +821,21 @@ def to_python(value: Any) -> Any:
         return v
 
     return convert(value, 0)
+
+
+_EVENT_BYTES = 256   # what an event costs the host besides what it carries (a dict, its fields, the list)
+
+
+def held_size(value: Any) -> int:
+    """About how many bytes a value from :func:`to_python` (or an event's field) takes: its strings'
+    lengths, 8 for anything else. As bounded as to_python's output is."""
+    if isinstance(value, (str, bytes)):
+        return len(value)
+    if isinstance(value, list):
+        return 8 + sum(map(held_size, value))
+    if isinstance(value, dict):
+        return 8 + sum(len(k) + held_size(v) for k, v in value.items())
+    return 8
 
 
 def _six(value: Any) -> list[float] | None:

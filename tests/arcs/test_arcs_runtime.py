@@ -454,3 +454,40 @@ def test_slow_calls_take_controller_time():
 def test_a_call_of_an_arcs_name_in_the_wrong_place_says_where_it_is(program, hint):
     outcome, _, _ = run(program, prologue=False)
     assert outcome.status == "error" and hint in outcome.message.splitlines()[0]
+
+
+# -- the program's own numbers and bytes, at their extremes ------------------------------------------
+@pytest.mark.parametrize("program", ["sched.sleep(2e10)", "sched.sleep(math.huge)",
+                                     "for i = 1, 100 do sched.sleep(1e8) end"])
+def test_no_sleep_takes_the_clock_past_what_a_trace_can_record(program):
+    with pytest.raises(BudgetExceeded, match="simulated-time limit reached") as info:
+        run(program)
+    assert info.value.kind == "sim_time"
+
+
+@pytest.mark.parametrize("call", ["moveJoint({0.1, 0, 0, 0, 0, 0}, 1, 1, 0, 1e308)",
+                                  "moveLine({0.5, 0, 0.4, math.pi, 0, 0}, 1, 1e-320, 0, 0)"])
+def test_a_move_that_would_never_end_is_refused(call):
+    outcome, trace, _ = run(call, controller="raising")
+    assert outcome.status == "error" and "the move would take " in outcome.message
+    assert trace.events("motion") == []
+
+
+def test_an_infinity_is_no_integer_argument():
+    outcome, _, _ = run("setStandardDigitalOutput(math.huge, true)")
+    assert outcome.status == "error"
+    assert "setStandardDigitalOutput: argument 1 (index) must be an integer, got number" in outcome.message
+
+
+def test_bytes_that_are_not_utf8_pass_through_as_bytes():
+    outcome, trace, rt = run("textmsg('caf\\xe9')\nsetString('k', 'caf\\xe9')\nV = getString('k', '')\n"
+                             "N, B = #V, V:byte(4)")
+    assert outcome.status == "completed", outcome.message
+    assert (rt.lua_eval("N"), rt.lua_eval("B")) == (4, 0xE9)
+    assert [e["args"][0] for e in trace.events("log")] == ["caf\\xe9"]     # shown, as a finding shows a byte
+
+
+@pytest.mark.parametrize("raised", ["{code = 1}", "setmetatable({}, {__tostring = function() return 'x' end})"])
+def test_an_error_value_that_is_no_string_still_says_what_stopped_the_program(raised):
+    outcome, _, _ = run(f"error({raised})")
+    assert outcome.status == "error" and outcome.message == "the program raised an error whose value is not a string"

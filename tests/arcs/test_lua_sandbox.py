@@ -65,7 +65,11 @@ def attempts(canary: Path) -> dict[str, tuple[str, str]]:
         "require python": ("require('python')", "module 'python' not found"),
         "require os": (f"require('os').execute('touch {c}')", "field 'execute'"),
         "__gc finalizer": ("setmetatable({}, {__gc = function() while true do end end})", "__gc"),
-        "Python error object": ("local ok, e = pcall(sched.sleep, math.huge)\n"
+        # A Lua error raised while Python converts an mm_* call's arguments (str() of a table key)
+        # comes back through the Python callback: as its text, not as the Python exception.
+        "Python error object": ("function mm_init_socket() end\n"
+                                "local key = setmetatable({}, {__tostring = function() error('boom') end})\n"
+                                "local ok, e = pcall(mm_init_socket, {[key] = 1})\n"
                                 "assert(not ok and type(e) == 'string', type(e))\n"
                                 "local x = e.__class__.__mro__", "field '__class__'"),
         "coroutine running thread": ("local co = coroutine.running()\n"
@@ -103,11 +107,47 @@ def test_an_escape_attempt_is_a_clean_lua_error(name, tmp_path):
     ("table.move({}, 1.0, 2^52, 2)", "instructions"),
     ("table.insert(setmetatable({}, {__len = function() return 2^60 end}), 1, 'x')", "instructions"),
     ("table.remove(setmetatable({}, {__len = function() return math.maxinteger - 1 end}), 1)", "instructions"),
+    # A stop raised from the hook runs xpcall's handler with hooks off: a looping handler looped forever.
+    ("xpcall(function() while true do end end, function() while true do end end)", "instructions"),
+    ("while true do xpcall(function() while true do end end, function(e) while true do end end) end",
+     "instructions"),
+    # C functions as metamethods run no instruction: sort and concat looped in C, unseen by the hook.
+    ("local t = setmetatable({}, {__len = function() return 2^31 - 2 end, __index = rawlen, "
+     "__newindex = rawequal})\nwhile true do table.sort(t) end", "instructions"),
+    ("local t = setmetatable({}, {__index = rawlen})\nwhile true do pcall(table.concat, t, '', 1, 2^62) end",
+     "instructions"),
+    ("local t = setmetatable({}, {__len = function() return 2^62 end, __index = rawlen})\n"
+     "while true do pcall(table.concat, t) end", "instructions"),
 ])
+@pytest.mark.timeout(60)
 def test_hostile_code_stays_inside_the_budgets(program, kind):
     with pytest.raises(BudgetExceeded) as info:
         ArcsRuntime(clock=SimulatedClock(), budgets=SMALL).run(PROLOGUE + program)
     assert info.value.kind == kind
+
+
+# What the runtime keeps in Python for the program counts against the memory budget too: Lua's
+# own limit sees one 8 MB string, not the copies handed to the host.
+@pytest.mark.parametrize("program", [
+    "local big = ('x'):rep(8 * 2^20) for i = 1, 8 do setString('k' .. i, big) end",
+    "local big = ('x'):rep(8 * 2^20) for i = 1, 8 do textmsg(big) end",
+    "local big = ('x'):rep(8 * 2^20) for i = 1, 8 do print(big) end",
+])
+def test_what_the_host_keeps_for_the_program_is_inside_the_memory_budget(program):
+    with pytest.raises(BudgetExceeded, match="the runtime holds more than") as info:
+        ArcsRuntime(clock=SimulatedClock(), budgets=SMALL).run(PROLOGUE + program)
+    assert info.value.kind == "memory"
+
+
+def test_a_named_variable_set_again_or_cleared_is_held_once():
+    program = PROLOGUE + ("local big = ('x'):rep(8 * 2^20)\n"
+                          "for i = 1, 8 do setString('k', big .. i) end\n"
+                          "for i = 1, 8 do setString('j', big) clearNamedVariable('j') end\n"
+                          "V = getString('k', '')")
+    rt = ArcsRuntime(clock=SimulatedClock(), budgets=SMALL)
+    outcome = rt.run(program)
+    assert outcome.status == "completed", outcome.message
+    assert rt.lua_eval("V").endswith("x8")
 
 
 def test_a_c_loop_over_nothing_returns_at_once():
@@ -137,6 +177,31 @@ def test_the_stand_ins_keep_the_standard_meaning():
     local weak = setmetatable({}, {__mode = "k"}) assert(getmetatable(weak).__mode == "k")
     """
     outcome = ArcsRuntime(clock=SimulatedClock(), budgets=SMALL).run(program)
+    assert outcome.status == "completed", outcome.message
+
+
+def test_sort_concat_and_xpcall_stand_ins_keep_the_standard_meaning():
+    program = PROLOGUE + """
+    -- sort and concat of a table that claims more than the C loop limit, run in Lua: the same results
+    local n = 70000
+    local big = setmetatable({}, {__len = function() return n end})
+    for i = 1, n do rawset(big, i, (i * 7919) % n) end
+    table.sort(big)
+    for i = 2, n do assert(big[i - 1] <= big[i]) end
+    table.sort(big, function(a, b) return a > b end)
+    assert(big[1] == n - 1 and big[n] == 0)
+    assert(#table.concat(big, ",") == #table.concat({table.unpack(big, 1, n)}, ","))
+    assert(table.concat(big, "", 2, 3) == tostring(big[2]) .. tostring(big[3]))
+    assert(select(2, pcall(table.concat, setmetatable({}, {__len = function() return n end}))):find(
+      "invalid value %(at index 1%) in table for 'concat'"))
+    assert(not pcall(table.sort, big, 3))
+    local ok, why = xpcall(function() error("boom") end, function(e) return "handled: " .. e end)
+    assert(not ok and why:find("handled: .*boom"))
+    assert(select(2, pcall(xpcall, print)):find("bad argument #2 to 'xpcall'"))
+    assert(select("#", xpcall(function() return 1, 2 end, print)) == 3)
+    """
+    # Sorting 70,000 values in Lua takes some 40 million instructions.
+    outcome = ArcsRuntime(clock=SimulatedClock(), budgets=Budgets(max_instructions=100_000_000)).run(program)
     assert outcome.status == "completed", outcome.message
 
 
