@@ -11,10 +11,12 @@ from __future__ import annotations
 
 import argparse
 import logging
+import select
 import signal
 import socket
 import sys
 import threading
+import time
 from pathlib import Path
 
 from arcsmm.errors import EXIT_FINDINGS, EXIT_OK, UsageError
@@ -25,6 +27,10 @@ from .arguments import host_port, positive_int, profile
 
 log = logging.getLogger("arcsmm.controller")
 ACCEPT_POLL_S = 0.2      # how often a waiting controller looks for SIGTERM / SIGINT
+# Connections are served one after another. One that has sent no complete script for this long
+# gives up its turn when another client is waiting, so a client that connects and stays silent
+# (or sends a byte a second) cannot keep every other upload out.
+TURN_S = 5.0
 
 
 def add_controller_arguments(parser: argparse.ArgumentParser) -> None:
@@ -82,7 +88,7 @@ def controller_main(args: argparse.Namespace) -> int:
                 continue
             log.info("script client %s connected", format_address(*peer[:2]))
             with conn:
-                for script in _scripts(conn, stop):
+                for script in _scripts(conn, stop, lambda: _waiting(listener)):
                     count += 1
                     name = f"script{count}"
                     try:
@@ -104,12 +110,23 @@ def controller_main(args: argparse.Namespace) -> int:
     return worst
 
 
-def _scripts(conn: socket.socket, stop: threading.Event):
+def _waiting(listener: socket.socket) -> bool:
+    """Whether another client has connected and waits to be accepted."""
+    return bool(select.select([listener], [], [], 0)[0])
+
+
+def _scripts(conn: socket.socket, stop: threading.Event, others_waiting=lambda: False):
     """The scripts of one connection, as they complete (text; bytes that are not UTF-8 are
-    refused with one line and the connection is dropped)."""
+    refused with one line and the connection is dropped). A connection that has completed no
+    script for TURN_S while ``others_waiting()`` is closed with one line."""
     framer = ScriptFramer()
     conn.settimeout(ACCEPT_POLL_S)
+    turn_started = time.monotonic()
     while not stop.is_set():
+        if time.monotonic() - turn_started > TURN_S and others_waiting():
+            print(f"arcsmm: controller: no complete script in {TURN_S:g} s while another client waits; "
+                  "connection closed", file=sys.stderr, flush=True)
+            return
         try:
             data = conn.recv(65536)
         except socket.timeout:
@@ -127,11 +144,13 @@ def _scripts(conn: socket.socket, stop: threading.Event):
             return
         for raw in scripts:
             try:
-                yield raw.decode("utf-8")
+                text = raw.decode("utf-8")
             except UnicodeDecodeError as exc:
                 print(f"arcsmm: controller: a script that is not UTF-8 text (byte {exc.start}); connection dropped",
                       file=sys.stderr, flush=True)
                 return
+            yield text
+            turn_started = time.monotonic()     # the script has run: the connection's turn starts anew
 
 
 def _trace_path(given: str, n: int) -> str:

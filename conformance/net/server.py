@@ -36,6 +36,28 @@ from .tcp_service import (
 
 log = logging.getLogger("arcsmm.server")
 
+# At most this many connections are open (and closing) at once: past it, a new one closes the one
+# that has been silent longest, so a peer that holds hundreds of silent connections cannot use up
+# the process's file descriptors and lock every robot out (asyncio's accept loop, out of them,
+# retries and logs a traceback each time). 512, or fewer where the descriptor limit is lower
+# (64 kept for the trace, the listener and the rest of the process).
+MAX_CONNECTIONS = 512
+_SPARE_DESCRIPTORS = 64
+
+
+def connection_cap() -> int:
+    try:
+        import resource
+        soft, _ = resource.getrlimit(resource.RLIMIT_NOFILE)
+    except (ImportError, OSError, ValueError):
+        return MAX_CONNECTIONS
+    if soft == resource.RLIM_INFINITY:
+        return MAX_CONNECTIONS
+    return max(8, min(MAX_CONNECTIONS, soft - _SPARE_DESCRIPTORS))
+# A connection the server closes waits this long for the peer to read what is still queued for it,
+# then is dropped: a peer that never reads must not keep a socket and its backlog forever.
+CLOSE_GRACE_S = 2.0
+
 
 class FrameHandler(Protocol):
     def handle_frame(self, frame: bytes) -> bytes: ...
@@ -79,6 +101,8 @@ class VisionServer(TcpService):
         self.clock = clock or WallClock()
         self.verbose = verbose
         self.stats = ServerStats()
+        self.max_connections = connection_cap()
+        self.closing: set[asyncio.Transport] = set()   # closed by the server, their backlog draining
         self._lock = threading.Lock()   # trace + handler are shared with other threads
 
     # ------------------------------------------------------------------ lifecycle
@@ -96,6 +120,19 @@ class VisionServer(TcpService):
         return await loop.create_server(lambda: _Connection(self), *self._listen, reuse_address=True)
 
     # ----------------------------------------------------------------- connections
+    def make_room(self) -> None:
+        """Before a new connection joins: past ``max_connections`` open or closing, drop a closing
+        one, else close the open one silent longest (the peer holding many idle sockets loses them
+        first; a robot between cycles reads more recently than a socket that never sent)."""
+        while len(self.connections) + len(self.closing) >= self.max_connections:
+            if self.closing:
+                self.closing.pop().abort()
+                continue
+            quietest = min(self.connections, key=lambda c: c.last_read)
+            log.warning("conn %d: %d connections open, closing the one silent longest", quietest.conn,
+                        len(self.connections))
+            quietest.end("close")
+
     def _record_frame(self, conn: int, direction: str, data: bytes, partial: bool = False) -> None:
         if self.trace is not None:
             self.trace.frame(conn, direction, data, self.clock.now_ns(), partial)
@@ -149,8 +186,8 @@ class _Connection(PausedReading, asyncio.BufferedProtocol):
         self._turn: asyncio.Handle | None = None
         self._sock: Any = None
         self._idle: asyncio.TimerHandle | None = None    # the idle timeout's timer, when there is one
-        self._idle_clock: Callable[[], float] = float
-        self._last_read = 0.0
+        self._clock: Callable[[], float] = float
+        self.last_read = 0.0           # the loop's time of the last read (or of the connect)
         self.ended = False
 
     # ------------------------------------------------------------------ protocol callbacks
@@ -160,6 +197,10 @@ class _Connection(PausedReading, asyncio.BufferedProtocol):
         # read-write Transport, however asyncio's callback signature names it.
         self.transport = cast(asyncio.Transport, transport)
         self._sock = transport.get_extra_info("socket")
+        loop = asyncio.get_running_loop()
+        self._clock = loop.time
+        self.last_read = loop.time()
+        server.make_room()
         self.conn = server.take_conn_number()
         peername = transport.get_extra_info("peername") or ("?", 0)
         self.peer = format_address(peername[0], peername[1])
@@ -171,9 +212,6 @@ class _Connection(PausedReading, asyncio.BufferedProtocol):
         log.info("conn %d: open from %s", self.conn, self.peer)
         allow_backlog(transport)
         if server.idle_timeout:
-            loop = asyncio.get_running_loop()
-            self._idle_clock = loop.time
-            self._last_read = loop.time()
             self._idle = loop.call_later(server.idle_timeout, self._check_idle)
 
     def get_buffer(self, sizehint: int) -> memoryview:
@@ -183,8 +221,7 @@ class _Connection(PausedReading, asyncio.BufferedProtocol):
         if self.ended:
             return
         data = bytes(self._view[:nbytes])
-        if self._idle is not None:
-            self._last_read = self._idle_clock()
+        self.last_read = self._clock()
         self._frames, self._next, self._read = self.framer.feed(data), 0, len(data)
         self._answer_turn()
 
@@ -269,7 +306,7 @@ class _Connection(PausedReading, asyncio.BufferedProtocol):
         timeout = self.server.idle_timeout
         assert timeout
         loop = asyncio.get_running_loop()
-        idle_for = loop.time() - self._last_read
+        idle_for = loop.time() - self.last_read
         if idle_for >= timeout and not self._frames:
             log.info("conn %d: idle for %.1f s, closing", self.conn, timeout)
             self.end("close")
@@ -304,9 +341,19 @@ class _Connection(PausedReading, asyncio.BufferedProtocol):
         server.stats.open_connections -= 1
         server.connections.discard(self)
         log.info("conn %d: %s", self.conn, ending)
-        if self.transport is not None:
+        transport = self.transport
+        if transport is not None:
             with contextlib.suppress(Exception):
-                self.transport.close()
+                transport.close()
+            if transport.get_write_buffer_size():
+                # asyncio closes once the peer has read the backlog, which one that never reads
+                # never does: drop it after the grace (and count it towards the cap meanwhile).
+                server.closing.add(transport)
+                asyncio.get_running_loop().call_later(CLOSE_GRACE_S, self._drop, transport)
+
+    def _drop(self, transport: asyncio.Transport) -> None:
+        self.server.closing.discard(transport)
+        transport.abort()      # a no-op once the backlog was read and the socket closed
 
 
 class ServerThread(ServiceThread):

@@ -81,6 +81,29 @@ def test_scripts_one_after_another_share_the_controller_and_a_crlf_file_arrives_
     assert verdicts(out) == ["PASS", "PASS"]
     assert "  joint 1 at 0.100\n" in out          # the program's log, shown live
 
+@pytest.mark.slow
+def test_a_silent_client_gives_up_its_turn_to_one_that_waits(tmp_path):
+    """Connections are served one after another; one that sends nothing cannot keep a deploy out:
+    TURN_S after it connected, with another client waiting, it is closed."""
+    from arcsmm.commands.controller import TURN_S
+    program = tmp_path / "hello.lua"
+    program.write_text("local _ENV = require('aubo').sched.select_robot(1)\ntextmsg('hello')\n", encoding="utf-8")
+    controller = Controller(tmp_path, job_scene(tmp_path, "vision_pick"), scripts=1)
+    with socket.create_connection(("127.0.0.1", controller.port), timeout=5) as silent:
+        time.sleep(0.5)                              # accepted first
+        started = time.monotonic()
+        deployed = subprocess.run([sys.executable, "-m", "arcsmm", "deploy", str(program),
+                                   "--robot", f"127.0.0.1:{controller.port}", "--wait", "0"],
+                                  capture_output=True, text=True, timeout=60)
+        assert deployed.returncode == 0, deployed.stderr
+        code, out, err = controller.finish(timeout=TURN_S + 30)
+        silent.settimeout(5)
+        assert silent.recv(10) == b""                # the silent one was closed
+    assert code == 0 and verdicts(out) == ["PASS"], out + err
+    assert f"no complete script in {TURN_S:g} s while another client waits; connection closed" in err
+    assert time.monotonic() - started < TURN_S + 20
+
+
 def test_deploy_to_a_port_where_nothing_listens_is_one_line_and_exit_2(capsys):
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))

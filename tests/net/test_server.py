@@ -281,6 +281,76 @@ def test_a_peer_that_does_not_read_is_closed_once_its_backlog_passes_the_limit(c
     assert len(lines) == 1 and f"limit {WRITE_BACKLOG_LIMIT}" in lines[0], lines
 
 
+def test_past_the_connection_cap_the_longest_silent_connection_makes_room():
+    """A peer holding many silent connections cannot lock a robot out: at the cap a new connection
+    closes the one silent longest (MAX_CONNECTIONS, below the usual 1024 descriptors)."""
+    from arcsmm.conformance.net.server import ServerThread
+
+    class Status:
+        def handle_frame(self, frame: bytes) -> bytes:
+            return b"901,9100,1,1,1\r"
+
+    with ServerThread(Status(), "127.0.0.1", 0) as thread:
+        thread.server.max_connections = 8
+        host, port = thread.address
+        silent = [socket.create_connection((host, port), timeout=5) for _ in range(7)]
+        with socket.create_connection((host, port), timeout=5) as talker:    # the 8th: talks
+            assert talk(talker, b"901\r").startswith(b"901,9100")
+            with socket.create_connection((host, port), timeout=5) as robot:  # the 9th
+                assert talk(robot, b"901\r").startswith(b"901,9100")
+                silent[0].settimeout(5)
+                assert silent[0].recv(10) == b""                 # the first silent one went
+                assert talk(talker, b"901\r").startswith(b"901,9100")   # the talker stayed
+        for sock in silent:
+            sock.close()
+
+
+def test_a_closed_connection_whose_peer_never_reads_is_dropped_after_the_grace(monkeypatch):
+    """A connection the server closes with replies still queued (a peer that half-closed and never
+    reads them) waits CLOSE_GRACE_S for the peer, counted against the cap, then is aborted. The
+    kernel's loopback buffers swallow any backlog a test could build reliably, so the transport
+    here is asyncio's interface with a backlog that never drains."""
+    import asyncio
+
+    from arcsmm.conformance.net import server as server_module
+    from arcsmm.conformance.net.server import VisionServer
+
+    monkeypatch.setattr(server_module, "CLOSE_GRACE_S", 0.05)
+
+    class Backlogged(asyncio.Transport):
+        def __init__(self) -> None:
+            super().__init__()
+            self.closed = self.aborted = False
+
+        def get_extra_info(self, name, default=None):
+            return ("127.0.0.1", 9) if name == "peername" else default
+
+        def get_write_buffer_size(self) -> int:
+            return 0 if self.aborted else 150_000
+
+        def close(self) -> None:
+            self.closed = True
+
+        def abort(self) -> None:
+            self.aborted = True
+
+        def is_closing(self) -> bool:
+            return self.closed or self.aborted
+
+    async def scenario():
+        server = VisionServer(None, "127.0.0.1", 0)
+        conn, transport = server_module._Connection(server), Backlogged()
+        conn.connection_made(transport)
+        conn.eof_received()
+        waiting = (transport.closed, transport.aborted, transport in server.closing)
+        await asyncio.sleep(0.2)
+        return waiting, (transport.aborted, transport in server.closing)
+
+    waiting, after = asyncio.run(scenario())
+    assert waiting == (True, False, True)      # closed, still draining, counted
+    assert after == (True, False)              # aborted after the grace, no longer counted
+
+
 def test_memory_stays_flat_over_many_short_connections_with_a_trace(tmp_path):
     """A robot that reconnects every cycle makes ~86,000 connections a day: with a trace, memory
     must not grow per connection (it did by ~0.6 KB: a chunk, and its index, per close)."""
