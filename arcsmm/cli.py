@@ -194,6 +194,10 @@ def build_parser(selected: str | None = None) -> argparse.ArgumentParser:
                    help="how the generated program carries the mm_* library (default: %(default)s)")
     p.add_argument("--max-instructions", type=arguments.positive_int, metavar="N", default=200_000_000,
                    help="stop a runaway program after N Lua instructions, exit 3 (default: %(default)s)")
+    p.add_argument("--max-wall-seconds", type=arguments.positive_float, metavar="S",
+                   help="stop a program still running after S seconds of real time, exit 3: a runaway whose "
+                        "instructions are each slow, which the instruction count cannot see (default: 600 on "
+                        "the simulated clock, none with --realtime or --target)")
     p.add_argument("--controller", metavar="VARIANT", default="strict",
                    help="how the simulated controller answers what AUBO's documents leave open (what "
                         "socketOpen returns, whether socketHasConnected exists, ...; docs/arcs-runtime.md): "

@@ -59,7 +59,7 @@ def add_controller_arguments(parser: argparse.ArgumentParser) -> None:
 def controller_main(args: argparse.Namespace) -> int:
     from ..conformance.arcs.runtime import ArcsRuntime
     from ..conformance.scene_files import load_scene
-    from .run import Bench, controller_variants, execute
+    from .run import Bench, controller_variants, execute, run_budgets
 
     variants = controller_variants(args.controller)
     if len(variants) != 1:
@@ -76,7 +76,7 @@ def controller_main(args: argparse.Namespace) -> int:
         signal.signal(sig, lambda *_: stop.set())
     bench = Bench.start(scene, args.profile, args.target)
     runtime = ArcsRuntime((bench.host, bench.port), clock=bench.clock, realtime=bench.realtime,
-                          controller=variants[0])
+                          controller=variants[0], budgets=run_budgets(None, None, bench.realtime))
     worst, count = EXIT_OK, 0
     try:
         listener.settimeout(ACCEPT_POLL_S)

@@ -250,10 +250,24 @@ class Bench:
             self.server.stop()
 
 
+# A run on the simulated clock takes seconds of real time; one still running after this long is a
+# runaway the instruction count cannot see (each of its instructions a copy of a 100 MB string).
+# Never reached by a program that finishes, so no outcome depends on the machine's speed short of
+# it. On the wall clock (--realtime, --target) a program's own time is real time: no such limit.
+RUNAWAY_WALL_S = 600.0
+
+
+def run_budgets(max_instructions: int | None, max_wall_seconds: float | None, realtime: bool):
+    """The budgets of a run: the given ones, and RUNAWAY_WALL_S on the simulated clock."""
+    from ..conformance.arcs.runtime import Budgets
+    wall = max_wall_seconds if max_wall_seconds is not None else (None if realtime else RUNAWAY_WALL_S)
+    return Budgets(max_wall_seconds=wall, **({"max_instructions": max_instructions} if max_instructions else {}))
+
+
 def execute(program: str, spec, name: str, profile: str, *, scene=None, trace_path: str,
             target: tuple[str, int] | None = None, realtime: bool = False,
             cycles: int | None = None, source_label: str | None = None,
-            max_instructions: int | None = None, controller=None,
+            max_instructions: int | None = None, max_wall_seconds: float | None = None, controller=None,
             split_size: int | None = None, split_every_s: float | None = None,
             live: IO[str] | None = None, bench: Bench | None = None, runtime=None,
             epoch_ns: int | None = None) -> RunResult:
@@ -267,7 +281,7 @@ def execute(program: str, spec, name: str, profile: str, *, scene=None, trace_pa
     from ..conformance.report.checking import check_series
     from ..conformance.trace.program_views import ViewChannels
     from ..conformance.trace.split import describe_paths, written_paths
-    from ..conformance.arcs.runtime import ArcsRuntime, BudgetExceeded, Budgets, ProgramError
+    from ..conformance.arcs.runtime import ArcsRuntime, BudgetExceeded, ProgramError
     from ..conformance.arcs.script_protocol import has_script_shape
     from .serve import open_trace
 
@@ -311,7 +325,7 @@ def execute(program: str, spec, name: str, profile: str, *, scene=None, trace_pa
         if runtime is None:
             runtime = ArcsRuntime((host, port), trace=sink, clock=clock, realtime=realtime,
                                   peer_is_idle=idle, stop_when=stop_when, controller=controller,
-                                  budgets=Budgets(max_instructions=max_instructions) if max_instructions else Budgets())
+                                  budgets=run_budgets(max_instructions, max_wall_seconds, realtime))
         else:   # the caller's runtime, on this bench: this run's trace and hooks
             runtime.trace, runtime.peer_is_idle, runtime.stop_when = sink, idle, stop_when
         try:
@@ -421,7 +435,8 @@ def run_main(args: argparse.Namespace) -> int:
         result = execute(program, spec, name, profile, scene=scene,
                          trace_path=_trace_path(args.trace, name, variant.name, several),
                          target=args.target, realtime=args.realtime, cycles=args.cycles, source_label=args.program,
-                         max_instructions=args.max_instructions, controller=variant,
+                         max_instructions=args.max_instructions,
+                         max_wall_seconds=getattr(args, "max_wall_seconds", None), controller=variant,
                          split_size=getattr(args, "split_size", None),
                          split_every_s=getattr(args, "split_every", None),
                          live=None if getattr(args, "quiet", False) else sys.stdout,

@@ -111,6 +111,21 @@ def test_a_runaway_program_is_stopped_with_exit_3(tmp_path, capsys):
     assert "instruction" in capsys.readouterr().err
 
 
+def test_a_runaway_whose_instructions_are_each_slow_is_stopped_by_the_wall_budget(tmp_path, capsys):
+    # Each instruction copies 10 MB: a few thousand instructions, far from any instruction budget.
+    program = tmp_path / "slow.lua"
+    program.write_text('local s = string.rep("x", 10 * 2^20)\nfor i = 1, 1e9 do local _ = s:sub(2) end\n')
+    assert main(["run", str(program), "--max-wall-seconds", "0.5", "--trace", str(tmp_path / "t.mcap")]) == 3
+    assert "wall-time budget exceeded: more than 0.5 s" in capsys.readouterr().err
+
+
+def test_a_run_on_the_simulated_clock_has_a_runaway_wall_limit_and_one_on_the_wall_clock_none():
+    from arcsmm.commands.run import RUNAWAY_WALL_S, run_budgets
+    assert run_budgets(None, None, realtime=False).max_wall_seconds == RUNAWAY_WALL_S
+    assert run_budgets(None, None, realtime=True).max_wall_seconds is None
+    assert run_budgets(5, 2.0, realtime=True).max_wall_seconds == 2.0 and run_budgets(5, None, False).max_instructions == 5
+
+
 @pytest.mark.parametrize("content,needle", [
     ("arcsmm: 1\nname: bad name\nkind: vision_pick\n", "name"),
     ("arcsmm: 1\nname: ok\nkind: teleport\n", "kind"),
