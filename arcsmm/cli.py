@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import difflib
+import errno
 import importlib
 import logging
 import os
@@ -283,10 +284,23 @@ def main(argv: Sequence[str] | None = None) -> int:
                 reconfigure(errors="backslashreplace")
             except (ValueError, OSError):   # a closed or detached stream: leave it
                 pass
+    # Started with a standard stream closed (`arcsmm info t.mcap >&-`): Python has None there.
+    # Such output goes nowhere, as to a closed descriptor; the files a command writes still do.
+    if sys.stdout is None:
+        sys.stdout = open(os.devnull, "w", encoding="utf-8")
+    if sys.stderr is None:
+        sys.stderr = open(os.devnull, "w", encoding="utf-8")
     try:
-        return _main(list(sys.argv[1:] if argv is None else argv))
+        status = _main(list(sys.argv[1:] if argv is None else argv))
+        sys.stdout.flush()   # here, not at exit: a full disk is then an error, not a silent exit 0
+        return status
     except ImportError as exc:  # loading the command's module (building the parser, a delegated command)
         return _import_failed(exc)
+    except BrokenPipeError:
+        return 0
+    except OSError as exc:
+        print(f"arcsmm: error: {_write_failure(exc)}", file=sys.stderr)
+        return EXIT_USAGE
 
 
 def _main(argv: list[str]) -> int:
@@ -331,7 +345,20 @@ def _guarded(run: Callable[[], int]) -> int:
         if known is not None:
             print(f"arcsmm: error: {known}", file=sys.stderr)
             return EXIT_USAGE
+        if isinstance(exc, OSError) and exc.errno in _WRITE_ERRNOS:
+            print(f"arcsmm: error: {_write_failure(exc)}", file=sys.stderr)
+            return EXIT_USAGE
         return _internal_error(exc)
+
+
+# What the machine refuses a write for: the user's to fix (exit 2), not arcsmm's fault.
+_WRITE_ERRNOS = {errno.ENOSPC, errno.EDQUOT, errno.EROFS, errno.EIO, errno.EFBIG, errno.EACCES, errno.EPERM,
+                 errno.EBADF}
+
+
+def _write_failure(exc: OSError) -> str:
+    where = f"{exc.filename}" if exc.filename else "an output (standard output or a file)"
+    return f"cannot write {where}: {exc.strerror or exc}"
 
 
 def _import_failed(exc: ImportError) -> int:

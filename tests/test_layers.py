@@ -21,8 +21,8 @@ FOLDERS = {"arcsmm": "arcsmm", "conformance": "arcsmm.conformance", "generator":
 
 # Layer of each group of modules; a group may import its own modules and the groups it lists.
 # `arcsmm` (the package root: its version), `arcsmm.errors` (exit statuses and BadInput, a leaf
-# module) and `arcsmm.input_files` (the one opener of input files, a leaf beside it) are vocabulary
-# every layer may use.
+# module), `arcsmm.input_files` (the one opener of input files, a leaf beside it) and
+# `arcsmm.output_files` (the one way an output file is written) are vocabulary every layer may use.
 ALLOWED: dict[str, set[str]] = {
     "protocol": set(),
     "vision": {"protocol"},
@@ -41,7 +41,7 @@ ALLOWED: dict[str, set[str]] = {
     "cli": {"commands", "protocol", "trace"},
     "traces": {"protocol", "vision", "trace", "check", "report", "scene_files"},
 }
-SHARED = {"root", "errors", "input_files"}
+SHARED = {"root", "errors", "input_files", "output_files"}
 PURE = ("protocol", "vision", "check")
 # What the pure core must never import, even inside a function: sockets and event loops, processes,
 # files beyond the package's own data, the MCAP stack, and the command line.

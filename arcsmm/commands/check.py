@@ -156,6 +156,10 @@ def check_main(args: argparse.Namespace) -> int:
         raise UsageError("--annotate takes exactly one trace")
     if args.html and args.series:
         raise UsageError("--html charts one trace at a time: without --series it charts each part")
+    from ..output_files import refuse_inputs
+    traces = {f"trace {t}": t for t in args.traces}
+    for output in (args.output, args.html):        # --annotate may be the trace itself: in place
+        refuse_inputs(output, traces)
     items: list[str | tuple[str, ...]] = [tuple(args.traces)] if args.series else list(args.traces)
     jobs = worker_count(args.jobs, len(items))
     work = [(item, args.profile, args.strict, ignore, bool(args.annotate), args.max_chunk_size) for item in items]

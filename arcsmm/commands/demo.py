@@ -8,12 +8,11 @@ from __future__ import annotations
 
 import argparse
 import sys
-from pathlib import Path
 
 from ..conformance.protocol import status as st
 from ..conformance.trace.reader import open_trace
 from ..conformance.trace.records import FrameRecord
-from ..errors import UsageError
+from ..output_files import refuse_inputs, write_output
 from .run import execute
 
 DEMO_KIND = "vision_pick"
@@ -95,10 +94,8 @@ def demo_main(args: argparse.Namespace) -> int:
 
     spec = example_spec(DEMO_KIND)
     program = generate(spec)
-    try:
-        Path(args.program).write_bytes(program.encode("utf-8"))
-    except OSError as exc:
-        raise UsageError(f"cannot write {args.program}: {exc.strerror or exc}") from None
+    refuse_inputs(args.program, {"--trace file": args.trace})
+    write_output(args.program, program)
     console = terminal.for_stream(sys.stdout)      # the terminal's width and colour; plain when piped
     console.print(Text(f"generated {args.program} from the sample {DEMO_KIND} job '{spec.name}' "
                        f"(profile {spec.profile}); running it against the simulated vision system (scene demo)"))

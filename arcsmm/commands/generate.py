@@ -13,6 +13,7 @@ from importlib import resources
 from pathlib import Path
 from typing import NoReturn, Sequence, TextIO
 
+from ..output_files import OutputError, refuse_inputs, write_output
 from ..generator.jobspec import KINDS, JobSpec, JobSpecError, load_jobspec, parse_jobspec
 from ..generator.lint import LintInputError, compile_lua, lint_file
 from ..generator.render import LIBRARY_MODES, RenderError, render_program
@@ -111,10 +112,10 @@ def generate_main(argv: Sequence[str], stdout: TextIO | None = None, stderr: Tex
         return EXIT_INTERNAL
     if args.output:
         try:
-            # Bytes, so the program is the same on every OS (no newline translation).
-            Path(args.output).write_bytes(text.encode("utf-8"))
-        except OSError as exc:
-            return _fail(stderr, f"{args.output}: cannot write: {exc.strerror or exc}")
+            refuse_inputs(args.output, {"job spec": args.job})
+            write_output(args.output, text)   # UTF-8 bytes: the same program on every OS
+        except OutputError as exc:
+            return _fail(stderr, str(exc))
     else:
         stdout.write(text)
         stdout.flush()

@@ -32,11 +32,15 @@ def add_import_pcap_arguments(parser: argparse.ArgumentParser) -> None:
 
 def import_pcap_main(args: argparse.Namespace) -> int:
     from ..input_files import read_input
+    from ..output_files import refuse_inputs, replacing
+    refuse_inputs(args.output, {"capture": args.capture})
     capture = read_input(args.capture, "capture", ("capture", "other"), "a pcap or pcapng capture")
     try:
-        result = import_capture(capture, args.output, port=args.port, profile=args.profile,
-                                max_per_reply=args.max_per_reply,
-                                warn=lambda text: print(f"arcsmm: warning: {text}", file=sys.stderr))
+        # Whole or not at all: a full disk leaves the file that was there, and no part of a trace.
+        with replacing(args.output) as path:
+            result = import_capture(capture, path, port=args.port, profile=args.profile,
+                                    max_per_reply=args.max_per_reply,
+                                    warn=lambda text: print(f"arcsmm: warning: {text}", file=sys.stderr))
     except CaptureError as exc:
         raise UsageError(f"{args.capture}: {exc}") from None
     print(f"arcsmm: {result.connections} connection(s), {result.frames} frame(s) from {result.packets} "

@@ -67,6 +67,9 @@ def replay_main(args: argparse.Namespace) -> int:
     _check_combination(args)   # before the imports below (scipy): a usage error is answered at once
     from ..input_files import expect
     expect(args.trace, ("trace", "other"), "an MCAP trace")
+    from ..output_files import refuse_inputs
+    refuse_inputs(args.output, {"trace replayed": args.trace, "--trace file": args.trace_out})
+    refuse_inputs(args.trace_out, {"trace replayed": args.trace})
     from ..conformance.replay.session import (
         AgainstOptions,
         ServeOptions,

@@ -15,6 +15,8 @@ import time
 from dataclasses import dataclass, field
 from typing import Callable, Iterable
 
+from arcsmm.output_files import Unwritable, is_special, settle
+
 from ..check.findings import INAPPLICABLE, PASS, TRUNCATED, Finding, worse
 from .against import AgainstOptions, AgainstPlayer
 from .script import ReplayScript, load_script
@@ -104,7 +106,8 @@ class _NewTrace:
         self.script = script
         self.out = out
         self.writer: TraceWriter | None = None
-        directory = os.path.dirname(os.path.abspath(out)) if out else None
+        # Beside the output (one rename at the end), or in the temporary directory for a device.
+        directory = os.path.dirname(os.path.abspath(out)) if out and not is_special(out) else None
         try:
             if out and os.path.isdir(out):
                 raise IsADirectoryError(21, "Is a directory")
@@ -138,10 +141,10 @@ class _NewTrace:
             self.discard()
             return None
         try:
-            os.replace(self.path, self.out)
-        except OSError as exc:
+            settle(self.path, self.out)          # a device in place, else moved with sane permissions
+        except Unwritable as exc:
             self.discard()
-            raise TraceUnwritable(f"cannot write trace {self.out}: {exc.strerror or exc}") from None
+            raise TraceUnwritable(f"cannot write trace {self.out}: {exc.reason}") from None
         return self.out
 
     def discard(self) -> None:

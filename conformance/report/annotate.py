@@ -10,6 +10,8 @@ from __future__ import annotations
 import os
 from typing import Iterable
 
+from arcsmm.output_files import replacing
+
 from ..check.findings import ERROR, FAIL, Finding
 from ..trace.reader import open_trace
 from ..trace.records import ConnectionRecord, FindingRecord, FrameRecord, ProgramEventRecord, ViewRecord
@@ -26,18 +28,11 @@ def write_annotated(source: str | os.PathLike[str], findings: Iterable[Finding],
                     out: str | os.PathLike[str]) -> int:
     """Write ``out``; returns how many findings were written.
 
-    The copy is written next to ``out`` and moved into place at the end, so ``out`` may be the
-    source itself (annotate in place) and a failed run leaves no half-written file."""
-    target = os.fspath(out)
-    tmp = f"{target}.tmp{os.getpid()}"
-    try:
-        written = _write(source, findings, tmp)
-        os.replace(tmp, target)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.remove(tmp)
-        raise
-    return written
+    The copy is written next to ``out`` and moved into place at the end (a device is written in
+    place: arcsmm.output_files), so ``out`` may be the source itself (annotate in place) and a
+    failed run leaves no half-written file."""
+    with replacing(out) as path:
+        return _write(source, findings, path)
 
 
 def _write(source: str | os.PathLike[str], findings: Iterable[Finding], out: str) -> int:

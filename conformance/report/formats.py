@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING, Any, Iterable, Mapping, Sequence
 from xml.etree import ElementTree as ET
 
 from arcsmm import __version__
+from arcsmm.output_files import write_output
 
 from ..check.findings import (
     ERROR,
@@ -412,17 +413,7 @@ def write_text(text: str, path: str | os.PathLike[str] | None) -> None:
         sys.stdout.flush()
         return
     assert path is not None   # _to_stdout(None) is True
-    target = os.fspath(path)
-    if os.path.exists(target) and not os.path.isfile(target):
-        # A device or FIFO (`-o /dev/null`, a pipe): written in place. Replacing it by a renamed
-        # temporary file would swap /dev/null for a regular file when run as root.
-        with open(target, "w", encoding="utf-8") as out:
-            out.write(text)
-        return
-    tmp = f"{target}.tmp{os.getpid()}"
-    with open(tmp, "w", encoding="utf-8") as out:
-        out.write(text)
-    os.replace(tmp, target)
+    write_output(path, text)
 
 
 __all__ = ["Run", "Report", "to_json", "to_text", "to_junit", "render", "write_report", "write_text", "VERDICTS",
