@@ -328,9 +328,37 @@ class Positions:
         return found
 
 
+# libyaml's composer recurses in C: some 30,000 levels deep it overflows the C stack, a crash that
+# no RecursionError catches (`[` thirty thousand times, 30 KB). Its parser does not recurse, so a
+# text long enough to nest that deep is walked as events first and refused past MAX_DEPTH before
+# anything composes it; a shorter one cannot nest deep enough to matter.
+_SHALLOW_TEXT_CHARS = 10_000
+
+
+def _refuse_deep_nesting(text: str) -> None:
+    depth = 0
+    try:
+        for event in yaml.parse(text, Loader=_FastBoundedLoader):
+            if isinstance(event, (yaml.SequenceStartEvent, yaml.MappingStartEvent)):
+                depth += 1
+                if depth > MAX_DEPTH:
+                    raise DataLimitError(f"nested more than {MAX_DEPTH} levels deep", _mark(event))
+            elif isinstance(event, (yaml.SequenceEndEvent, yaml.MappingEndEvent)):
+                depth -= 1
+    except yaml.YAMLError:
+        pass          # a syntax error: the loaders below say it, with their fuller message
+
+
+def _mark(event: Any) -> "Position | None":
+    mark = getattr(event, "start_mark", None)
+    return Position(mark.line + 1, mark.column + 1) if mark is not None else None
+
+
 def load_yaml_with_positions(text: str) -> tuple[Any, Positions]:
     """:func:`load_yaml`, and where each value was written."""
     if _FastBoundedLoader is not None:
+        if len(text) > _SHALLOW_TEXT_CHARS:
+            _refuse_deep_nesting(text)
         try:
             return _load_with(_FastBoundedLoader, text)
         except yaml.YAMLError:

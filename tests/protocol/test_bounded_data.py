@@ -119,6 +119,24 @@ def test_the_depth_bound_is_the_same_as_check_depth(depth, refused, open_, close
         bounded_data.check_depth(load_yaml(text))
 
 
+@pytest.mark.parametrize("text", ["[" * 100_000, "- " * 100_000 + "x", "{a: " * 50_000], ids=["flow", "block", "map"])
+def test_nesting_deep_enough_to_crash_libyaml_is_refused_before_it_composes(text):
+    # libyaml's composer recurses in C and overflows the C stack some 30,000 levels down: a crash
+    # of the process, so the refusal must come from walking the parser's events first. In a
+    # process of its own, so a regression fails this test and not the whole run.
+    import subprocess
+    import sys
+    code = ("import sys\nfrom arcsmm.conformance.protocol.bounded_data import DataLimitError, load_yaml\n"
+            "try:\n    load_yaml(sys.stdin.read())\nexcept DataLimitError as exc:\n    print(exc)\n")
+    done = subprocess.run([sys.executable, "-c", code], input=text, capture_output=True, text=True, timeout=60)
+    assert (done.returncode, done.stdout.strip()) == (0, "nested more than 64 levels deep"), done.stderr
+
+
+def test_a_long_shallow_document_is_not_refused_by_the_deep_nesting_walk():
+    text = "points:\n" + "".join(f"  - [{i}, {i + 1}, {{a: [{i}]}}]\n" for i in range(5_000))
+    assert len(text) > bounded_data._SHALLOW_TEXT_CHARS and len(load_yaml(text)["points"]) == 5_000
+
+
 def test_every_example_job_spec_loads_as_pyyaml_loads_it():
     examples = [e for e in (resources.files("arcsmm.generator") / "examples").iterdir() if e.name.endswith(".yaml")]
     assert len(examples) == 7
