@@ -58,14 +58,30 @@ class OneLineParser(argparse.ArgumentParser):
         sys.exit(2)
 
 
-def positive_float(text: str) -> float:
+# The longest any duration option may be (timeouts, waits, budgets): a fortnight and more. nan,
+# inf and 1e300 reached time functions that refuse them (an internal error, exit 3).
+MAX_SECONDS = 1_000_000.0
+
+
+def seconds(text: str, *, zero: bool = False) -> float:
+    """A duration in seconds: a finite number above 0 (or 0 too with ``zero``), up to MAX_SECONDS."""
     try:
         value = float(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected a number of seconds, got {text!r}") from None
-    if value <= 0:
-        raise argparse.ArgumentTypeError("must be greater than 0")
+    if not (value >= 0 if zero else value > 0):
+        raise argparse.ArgumentTypeError("must be 0 or more" if zero else "must be greater than 0")
+    if not value <= MAX_SECONDS:
+        raise argparse.ArgumentTypeError(f"must be a finite number of seconds, at most {MAX_SECONDS:.0f}")
     return value
+
+
+def positive_float(text: str) -> float:
+    return seconds(text)
+
+
+def non_negative_float(text: str) -> float:
+    return seconds(text, zero=True)
 
 
 def profile(text: str) -> str:

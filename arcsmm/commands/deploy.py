@@ -15,7 +15,7 @@ from arcsmm.errors import EXIT_OK, UsageError
 
 from ..conformance.arcs.script_protocol import SCRIPT_PORT, ScriptError, frame_script, has_script_shape, script_shape
 from ..conformance.net.server import format_address
-from .arguments import positive_float
+from .arguments import non_negative_float, positive_float
 
 REPLY_BYTES = 64 * 1024   # what is shown of the controller's answer
 
@@ -33,16 +33,6 @@ def robot_address(text: str) -> tuple[str, int]:
     if not host:
         raise argparse.ArgumentTypeError(f"expected HOST[:PORT], got {text!r}")
     return host, SCRIPT_PORT
-
-
-def non_negative_float(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number of seconds, got {text!r}") from None
-    if not value >= 0:
-        raise argparse.ArgumentTypeError("must be 0 or more")
-    return value
 
 
 def add_deploy_arguments(parser: argparse.ArgumentParser) -> None:

@@ -182,14 +182,23 @@ def parse_epoch(text: str) -> int:
 
     value = text.strip()
     if value.isdigit():
-        return int(value)
-    try:
-        moment = datetime.datetime.fromisoformat(value.replace("Z", "+00:00"))
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected nanoseconds since 1970 or an ISO 8601 date, got {text!r}") from None
-    if moment.tzinfo is None:
-        moment = moment.replace(tzinfo=datetime.timezone.utc)
-    return int(moment.timestamp()) * 1_000_000_000 + moment.microsecond * 1000
+        epoch = int(value)
+    else:
+        try:
+            moment = datetime.datetime.fromisoformat(value.replace("Z", "+00:00"))
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected nanoseconds since 1970 or an ISO 8601 date, got {text!r}") from None
+        if moment.tzinfo is None:
+            moment = moment.replace(tzinfo=datetime.timezone.utc)
+        epoch = int(moment.timestamp()) * 1_000_000_000 + moment.microsecond * 1000
+    # A trace's log times are 64-bit nanoseconds (readers often take them signed, to 2262), and a
+    # run may last 100 years on its clock: it must start before 2150.
+    if not 0 <= epoch < LATEST_EPOCH_NS:
+        raise argparse.ArgumentTypeError(f"must be from 1970 to before 2150-01-01, got {text!r}")
+    return epoch
+
+
+LATEST_EPOCH_NS = 5_680_281_600 * 1_000_000_000      # 2150-01-01T00:00:00Z
 
 
 def simulated_epoch_ns() -> int:

@@ -12,7 +12,7 @@ from arcsmm.cli import main
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "generator" / "examples"
 HINTS = ("did you mean", "this command needs", "not found", "out of range", "--help", "is a directory",
-         "give ")
+         "give ", "that is also the")
 
 
 @pytest.fixture(scope="module")
@@ -36,23 +36,29 @@ MISTAKES = {
                  ["generate", "{job}", "--library-mode", "embedd"], ["generate", "{job}", "--shape", "scirpt"]],
     "lint": [["lint", "{trace}"], ["lint", "{missing}"], ["lint", "{dir}"]],
     "run": [["run", "{trace}"], ["run", "{missing}"], ["run", "{dir}"], ["run", "{job}", "--controller", "stirct"],
-            ["run", "{job}", "--scene", "dmeo"], ["run", "{job}", "--target", "127.0.0.1:99999"]],
+            ["run", "{job}", "--scene", "dmeo"], ["run", "{job}", "--target", "127.0.0.1:99999"],
+            ["run", "{job}", "--epoch", "9999-12-31T23:59:59"], ["run", "{job}", "--max-wall-seconds", "nan"]],
     "serve": [["serve", "--port", "99999"], ["serve", "--scene", "dmeo"], ["serve", "--profile", "2.3"],
-              ["serve", "--scene", "{missing}"]],
+              ["serve", "--scene", "{missing}"], ["serve", "--idle-timeout", "nan"]],
     "record": [["record", "--listen", "127.0.0.1:99999", "--upstream", "127.0.0.1:50000", "-o", "x.mcap"],
                ["record", "--listen", "127.0.0.1:0", "--upstream", "nowhere", "-o", "x.mcap"]],
     "import-pcap": [["import-pcap", "{program}", "-o", "x.mcap"], ["import-pcap", "{missing}", "-o", "x.mcap"],
-                    ["import-pcap", "{dir}", "-o", "x.mcap"]],
-    "check": [["check", "{program}"], ["check", "{missing}"], ["check", "{dir}"], ["check", "{trace}", "--format", "jsn"]],
+                    ["import-pcap", "{dir}", "-o", "x.mcap"], ["import-pcap", "{capture}", "-o", "{capture}"]],
+    "check": [["check", "{program}"], ["check", "{missing}"], ["check", "{dir}"], ["check", "{trace}", "--format", "jsn"],
+              ["check", "{trace}", "-o", "{trace}"]],
     "replay": [["replay", "{program}", "--against", "127.0.0.1:1"], ["replay", "{missing}", "--against", "127.0.0.1:1"],
-               ["replay", "{trace}", "--against", "127.0.0.1:99999"]],
+               ["replay", "{trace}", "--against", "127.0.0.1:99999"],
+               ["replay", "{trace}", "--against", "127.0.0.1:1", "--timeout", "inf"],
+               ["replay", "{trace}", "--against", "127.0.0.1:1", "--trace", "{trace}"]],
     "certify": [["certify", "--library", "{trace}"], ["certify", "--library", "{missing}"],
                 ["certify", "--target", "127.0.0.1:99999"], ["certify", "--library", "{program}", "--format", "jsn"]],
     "info": [["info", "{program}"], ["info", "{missing}"], ["info", "{dir}"], ["info", "{trace}", "--format", "yml"]],
     "schema": [["schema", "jbo"]],
     "completion": [["completion", "bsh"]],
     "deploy": [["deploy", "{trace}", "--robot", "127.0.0.1"], ["deploy", "{missing}", "--robot", "127.0.0.1"],
-               ["deploy", "{job}", "--robot", "127.0.0.1:99999"]],
+               ["deploy", "{job}", "--robot", "127.0.0.1:99999"], ["deploy", "{job}", "--robot", "127.0.0.1:1",
+                                                                   "--timeout", "nan"],
+               ["deploy", "{job}", "--robot", "127.0.0.1:1", "--wait", "1e300"]],
     "controller": [["controller", "--listen", "127.0.0.1:99999"], ["controller", "--scene", "dmeo", "--scripts", "1"],
                    ["controller", "--controller", "stirct"]],
 }
