@@ -72,8 +72,9 @@ def controller_main(args: argparse.Namespace) -> int:
     except OSError as exc:
         raise UsageError(f"--listen {format_address(listen_host, listen_port)}: {exc.strerror or exc}") from None
     stop = threading.Event()
-    for sig in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(sig, lambda *_: stop.set())
+    for sig in (signal.SIGINT, signal.SIGTERM, getattr(signal, "SIGHUP", None)):   # HUP: the terminal closed
+        if sig is not None:
+            signal.signal(sig, lambda *_: stop.set())
     bench = Bench.start(scene, args.profile, args.target)
     runtime = ArcsRuntime((bench.host, bench.port), clock=bench.clock, realtime=bench.realtime,
                           controller=variants[0], budgets=run_budgets(None, None, bench.realtime))

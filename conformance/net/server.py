@@ -382,8 +382,9 @@ def run_until_signalled(service: Any, on_ready: Callable[[tuple[str, int]], None
                         until: Callable[[], Awaitable[Any]] | None = None,
                         on_signal: Callable[[], None] | None = None) -> None:
     """Run an asyncio service (``async start() -> address``, ``async close()``: the server, the
-    recording proxy, replay's player) until SIGINT/SIGTERM, or until ``until()`` returns (then
-    ``on_signal`` must make it return), and close it cleanly; the caller closes the trace.
+    recording proxy, replay's player) until SIGINT/SIGTERM/SIGHUP (SIGHUP: the terminal closed, an
+    SSH session dropped), or until ``until()`` returns (then ``on_signal`` must make it return), and
+    close it cleanly; the caller closes the trace.
 
     The handlers are in place before ``on_ready`` prints the ready line: a supervisor may signal
     as soon as it has read it, and that must still close the trace."""
@@ -398,8 +399,9 @@ def run_until_signalled(service: Any, on_ready: Callable[[tuple[str, int]], None
                 on_signal()
             stop.set()
         loop = asyncio.get_running_loop()
-        for sig in (signal.SIGINT, signal.SIGTERM):
-            loop.add_signal_handler(sig, signalled)
+        for sig in (signal.SIGINT, signal.SIGTERM, getattr(signal, "SIGHUP", None)):
+            if sig is not None:
+                loop.add_signal_handler(sig, signalled)
         try:
             on_ready(bound)
             await (until() if until is not None else stop.wait())

@@ -310,7 +310,8 @@ def _start_cli(tmp_path: Path, upstream: tuple[str, int], *extra: str) -> tuple[
 
 
 @pytest.mark.slow
-def test_cli_prints_one_ready_line_and_sigterm_loses_nothing(server, tmp_path: Path) -> None:
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGHUP], ids=["TERM", "HUP"])   # HUP: the terminal closed
+def test_cli_prints_one_ready_line_and_sigterm_loses_nothing(server, tmp_path: Path, sig) -> None:
     thread, _, _ = server
     proc, (host, port) = _start_cli(tmp_path, thread.address, "--profile", "2.1", "--max-per-reply", "30")
     try:
@@ -324,7 +325,7 @@ def test_cli_prints_one_ready_line_and_sigterm_loses_nothing(server, tmp_path: P
         assert hanging.recv(100).endswith(b"\r")
         hanging.sendall(b"10")
         time.sleep(0.2)
-        proc.send_signal(signal.SIGTERM)
+        proc.send_signal(sig)
         stdout, stderr = proc.communicate(timeout=10)
         hanging.close()
     finally:
