@@ -23,6 +23,7 @@ from typing import Any, Callable, Literal, Sequence
 from lupa import lua53
 
 from ..protocol.clock import Clock, SimulatedClock, WallClock
+from ..protocol.framing import clipped
 from .api import LIBRARY_FILE, load_api, library_source
 from .bindings import global_entries, sched_entries, stub_entries
 from .kinematics import ToyArm, compose, invert
@@ -81,6 +82,8 @@ class BudgetExceeded(RuntimeError):
 class ProgramError(ValueError):
     """The program does not compile as Lua 5.3."""
 
+
+MAX_LOG_CHARS = 65_536    # of one log line (textmsg, print, popup); the rest is counted, not kept
 
 # The longest any run may last on its clock, budget or none: a trace's log times are 64-bit
 # nanoseconds (until the year 2554), so a program's sleeps and moves stop there, not in an overflow.
@@ -423,7 +426,8 @@ class ArcsRuntime:
 
     def _log(self, name: str, text: str) -> None:
         self._check_abort()
-        text = shown_text(text)
+        # A log line is a line: a 100 MB textmsg would make a trace chunk no reader may accept.
+        text = clipped(shown_text(text), MAX_LOG_CHARS) or ""
         log.info("%s: %s", name, text)
         self._emit("log", name, [text])
 

@@ -491,3 +491,11 @@ def test_bytes_that_are_not_utf8_pass_through_as_bytes():
 def test_an_error_value_that_is_no_string_still_says_what_stopped_the_program(raised):
     outcome, _, _ = run(f"error({raised})")
     assert outcome.status == "error" and outcome.message == "the program raised an error whose value is not a string"
+
+
+def test_a_log_line_is_clipped_so_every_trace_stays_readable():
+    from arcsmm.conformance.arcs.runtime import MAX_LOG_CHARS
+    outcome, trace, _ = run(f"textmsg(string.rep('A', {MAX_LOG_CHARS + 5}))\ntextmsg(string.rep('B', {MAX_LOG_CHARS}))")
+    assert outcome.status == "completed", outcome.message
+    first, second = (e["args"][0] for e in trace.events("log"))
+    assert first == "A" * MAX_LOG_CHARS + "... (5 more characters)" and second == "B" * MAX_LOG_CHARS
