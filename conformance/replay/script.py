@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 
 from ..trace.format import ATTACHMENT_SCENE, TraceMetadata
 from ..trace.reader import open_trace
-from ..trace.records import ConnectionRecord, FrameRecord
+from ..trace.records import ConnectionRecord, FrameRecord, TraceProblem
 
 
 @dataclass
@@ -40,7 +40,7 @@ class ReplayScript:
     connections: list[RecordedConnection]
     scene_json: bytes | None
     truncated: bool
-    problems: list[str]
+    problems: list[TraceProblem]          # what is wrong with the recording (TRC-001)
 
     @property
     def profile(self) -> str:
@@ -83,7 +83,7 @@ def load_script(path: str | os.PathLike[str]) -> ReplayScript:
             if record.event != "open":
                 rc.end_time = record.log_time
     scene = trace.attachment(ATTACHMENT_SCENE)
-    problems = [p.message for p in trace.problems]
+    problems = list(trace.problems)
     # dict order is insertion order: the order of each connection's first record in the file
     return ReplayScript(os.fspath(path), trace.metadata, list(conns.values()), scene.data if scene else None,
                         trace.truncated, problems)

@@ -17,6 +17,7 @@ from typing import Callable, Iterable
 
 from arcsmm.output_files import Unwritable, is_special, settle
 
+from ..check.engine import Checker
 from ..check.findings import INAPPLICABLE, PASS, TRUNCATED, Finding, worse
 from .against import AgainstOptions, AgainstPlayer
 from .script import ReplayScript, load_script
@@ -193,6 +194,14 @@ def _judge(path: str, script: ReplayScript, differences: list[Finding], other_si
     for f in differences:
         results[f.rule] = worse(f.verdict, results.get(f.rule, PASS))
     findings = sorted(differences + kept, key=_position)
+    if script.problems:
+        # A damaged recording replays as much as could be read, and says so as check does: its
+        # TRC-001 findings, from the checker's own rule (a fresh checker fed only the problems).
+        damage = [f for f in Checker(script.profile).finish(complete=True, problems=script.problems)
+                  if f.rule == "TRC-001"]
+        for f in damage:
+            results["TRC-001"] = worse(f.verdict, results.get("TRC-001", PASS))
+        findings[:0] = damage
     if script.truncated:
         # The recording was cut: only what was salvaged could be replayed (TRC-003 of the input).
         results["TRC-003"] = worse(TRUNCATED, results.get("TRC-003", PASS))
@@ -212,7 +221,7 @@ def _notes(script: ReplayScript, notes: list[str]) -> list[str]:
     out = list(notes)
     if script.truncated:
         out.insert(0, f"{script.path} is truncated: replayed what was salvaged ({script.exchanges} exchange(s))")
-    out.extend(script.problems)
+    out.extend(p.message for p in script.problems)
     return out
 
 

@@ -10,6 +10,7 @@ import pytest
 from mcap.reader import make_reader
 
 from arcsmm.conformance.check.findings import FAIL, PASS, TRUNCATED
+from arcsmm.conformance.report.checking import check_trace
 from arcsmm.conformance.replay.session import AgainstOptions, replay_against
 from arcsmm.conformance.net.client import TargetUnreachable
 from arcsmm.conformance.trace.reader import TraceRefused, open_trace
@@ -159,6 +160,22 @@ def test_a_truncated_trace_replays_what_was_salvaged_and_says_so(tmp_path):
     salvaged = sum(1 for r in frames if r.direction == "response" and r.log_time < holding.message_start_time)
     assert 0 < salvaged < len(LONG_LIVED) + len(PER_COMMAND)
     assert run.frames == 2 * salvaged and f"the {salvaged} exchange(s)" in run.findings[0].observed
+
+
+def test_a_damaged_trace_replays_what_could_be_read_and_fails_trc_001_as_check_does(recorded, tmp_path):
+    # One byte flipped inside the first chunk's records: its CRC no longer matches (trace-format.md).
+    with open(recorded, "rb") as raw:
+        first = min(make_reader(raw).get_summary().chunk_indexes, key=lambda c: c.chunk_start_offset)
+    data = bytearray(recorded.read_bytes())
+    data[first.chunk_start_offset + first.chunk_length - 8] ^= 0x01
+    damaged = tmp_path / "damaged.mcap"
+    damaged.write_bytes(bytes(data))
+    checked = check_trace(damaged).run
+    assert checked.rule_results["TRC-001"] == FAIL
+    result = _against(damaged, load_scene("certification"))
+    assert result.run.rule_results["TRC-001"] == FAIL and result.run.verdict == FAIL
+    assert [f.observed for f in result.run.findings if f.rule == "TRC-001"] == \
+        [f.observed for f in checked.findings if f.rule == "TRC-001"]
 
 
 def test_an_unreachable_target_is_refused_before_any_trace_is_written(recorded, tmp_path):

@@ -210,11 +210,14 @@ def test_a_damaged_scene_json_is_not_carried_into_the_new_trace(recorded, certif
     damaged.write_bytes(bytes(data))
     proc = arcsmm("replay", str(damaged), "--against", certification, "--fast", "--format", "json",
                   "--trace", str(new))
-    assert proc.returncode == 0, proc.stderr
+    assert proc.returncode == 1, proc.stderr
     assert ("arcsmm: note: attachment scene.json: its data does not match its CRC (damaged); it is not used"
             in proc.stderr.splitlines())
     assert open_trace(new).attachments == ()       # no damaged scene under a fresh CRC
-    assert json.loads(proc.stdout)["runs"][0]["verdict"] == "PASS"   # judged against the recorded answers
+    run = json.loads(proc.stdout)["runs"][0]
+    # The damage fails TRC-001, as `check` of the recording does; the answers, judged against the
+    # recorded ones, fail nothing.
+    assert run["verdict"] == "FAIL" and {f["rule"] for f in run["findings"]} == {"TRC-001"}
 
 
 @pytest.mark.parametrize("args,needle", [
