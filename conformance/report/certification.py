@@ -15,7 +15,8 @@ import os
 from dataclasses import dataclass, field
 from typing import Any, Iterable, Mapping, Sequence
 
-from ..check.findings import ERROR, FAIL, INAPPLICABLE, NON_STRICT, PASS, TRUNCATED, Finding
+from ..check.findings import ERROR, FAIL, INAPPLICABLE, NON_STRICT, PASS, TRUNCATED, VERDICTS, Finding
+from ..protocol.bounded_data import DataLimitError, load_json
 from ..protocol.framing import show_frame
 from . import static, terminal
 from .formats import (SUMMARY_KEYS, Report, group_of, print_finding, rule_description, summary_text, wire_origin,
@@ -118,18 +119,43 @@ def load_reports(paths: Iterable[str]) -> list[tuple[dict[str, Any], str]]:
     for path in paths:
         try:
             with open(path, encoding="utf-8") as handle:
-                data = json.load(handle)
+                data = load_json(handle.read())
         except OSError as exc:
             raise CertReportError(f"--merge {path}: cannot read: {exc.strerror or exc}") from None
-        except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        except (json.JSONDecodeError, UnicodeDecodeError, DataLimitError) as exc:
             raise CertReportError(f"--merge {path}: not a JSON report ({exc})") from None
-        if not isinstance(data, dict) or not isinstance(data.get("runs"), list) \
-                or not all(isinstance(r, dict) and "name" in r and "verdict" in r for r in data["runs"]):
+        if not isinstance(data, dict) or not isinstance(data.get("runs"), list):
             raise CertReportError(f"--merge {path}: not an arcsmm JSON report (no runs)")
         if not data.get("catalogue_version"):
             raise CertReportError(f"--merge {path}: not a certify report (no catalogue_version)")
+        for i, run in enumerate(data["runs"]):
+            problem = _run_problem(run)
+            if problem is not None:
+                raise CertReportError(f"--merge {path}: runs[{i}]{problem}")
         out.append((data, path))
     return out
+
+
+def _run_problem(run: Any) -> str | None:
+    """What makes ``run`` no run of a JSON report (docs/contracts.md), as ``.field: what``; None if
+    nothing does. Only what the matrix reads is required."""
+    if not isinstance(run, dict):
+        return ": not an object"
+    if not isinstance(run.get("name"), str) or not run["name"]:
+        return ".name: not a case name"
+    if run.get("verdict") not in VERDICTS:
+        return f".verdict: {run.get('verdict')!r} is not one of {', '.join(VERDICTS)}"
+    results = run.get("rule_results", {})
+    if not isinstance(results, dict) or any(v not in VERDICTS for v in results.values()):
+        return ".rule_results: not rule IDs with their verdicts"
+    findings = run.get("findings", [])
+    if not isinstance(findings, list):
+        return ".findings: not a list"
+    for j, finding in enumerate(findings):
+        if not isinstance(finding, dict) or not isinstance(finding.get("rule"), str) \
+                or finding.get("verdict") not in VERDICTS:
+            return f".findings[{j}]: not a finding (a rule and a verdict)"
+    return None
 
 
 # ------------------------------------------------------------------------------- text

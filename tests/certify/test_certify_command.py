@@ -410,6 +410,25 @@ def test_merge_refuses_a_report_that_is_not_from_certify(tmp_path, capsys):
     assert "not a certify report" in capsys.readouterr().err
 
 
+@pytest.mark.parametrize("runs, words", [
+    ([{"name": None, "verdict": "PASS"}], "runs[0].name: not a case name"),
+    ([{"name": "a", "verdict": "BOGUS"}], "runs[0].verdict: 'BOGUS' is not one of PASS"),
+    ([{"name": "a", "verdict": "FAIL", "findings": [{"x": 1}]}], "runs[0].findings[0]: not a finding"),
+    ([{"name": "a", "verdict": "PASS"}, {"name": "b", "verdict": "PASS", "rule_results": {"FRM-001": 3}}],
+     "runs[1].rule_results: not rule IDs with their verdicts"),
+    ("deep", "nested more than 64 levels deep"),
+])
+def test_merge_refuses_a_damaged_report_naming_the_field(tmp_path, capsys, runs, words):
+    report = tmp_path / "r.json"
+    if runs == "deep":
+        report.write_text('{"catalogue_version": "1", "runs": ' + "[" * 100_000 + "]" * 100_000 + "}")
+    else:
+        report.write_text(json.dumps({"tool": "arcsmm", "catalogue_version": "1", "runs": runs}))
+    assert certify(["--merge", str(report)]) == 2
+    err = capsys.readouterr().err
+    assert words in err and err.count("\n") == 1, err
+
+
 def test_help_lists_the_options():
     proc = arcsmm("certify", "--help")
     assert proc.returncode == 0
