@@ -51,14 +51,20 @@ def add_deploy_arguments(parser: argparse.ArgumentParser) -> None:
 
 def deploy_main(args: argparse.Namespace) -> int:
     from ..conformance.arcs.lua_compile import compile_error
+    from ..conformance.protocol.framing import show_frame
     from .run import _load_program
 
     program, _spec, name = _load_program(args.program, args.library_mode)
     shaped = has_script_shape(program)
     script = script_shape(program)
-    problem = compile_error(script, f"{name}.lua")
+    # The program as written first, so an error names its own line, not the wrapped script's.
+    problem = compile_error(program, f"{name}.lua")
     if problem is not None:
         raise UsageError(f"{args.program}: does not compile as Lua 5.3: {problem}")
+    problem = compile_error(script, f"{name}.lua")
+    if problem is not None:    # e.g. `...` at the top of a chunk, which a function(api) body has not
+        raise UsageError(f"{args.program}: compiles, but not as the body of return function(api) ... end "
+                         f"(the script shape, arcs-api.md §4): {problem}")
     try:
         data = frame_script(script)
     except ScriptError as exc:
@@ -83,9 +89,10 @@ def deploy_main(args: argparse.Namespace) -> int:
     except OSError as exc:
         raise UsageError(f"--robot {where}: cannot send the script: {exc.strerror or exc}") from None
     if answer:
-        text = answer.decode("utf-8", "replace").strip()
-        for line in text.splitlines():
-            print(f"arcsmm: {where} answered: {line}", file=sys.stderr)
+        # Each line as a finding shows a frame: printable ASCII as it is, any other byte as \xNN.
+        for line in answer.strip().split(b"\n"):
+            shown = show_frame(line.rstrip(b"\r"))
+            print(f"arcsmm: {where} answered: {shown}", file=sys.stderr)
     return EXIT_OK
 
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import socket
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -133,6 +134,35 @@ def test_deploy_refuses_a_program_that_does_not_compile_before_connecting(tmp_pa
     assert main(["deploy", str(bad), "--robot", "127.0.0.1:9"]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "does not compile as Lua 5.3" in err
+
+
+def test_a_compile_error_names_the_line_of_the_program_as_written(tmp_path, capsys):
+    # A plain chunk is sent wrapped in return function(api) ... end: one line more above it.
+    bad = tmp_path / "line3.lua"
+    bad.write_text("local a = 1\nlocal b = 2\nlocal = 3\n", encoding="utf-8")
+    assert main(["deploy", str(bad), "--robot", "127.0.0.1:9"]) == 2
+    assert "line3.lua:3:" in capsys.readouterr().err
+
+
+def test_what_the_controller_answers_is_shown_one_printable_line_at_a_time(tmp_path, capsys):
+    program = tmp_path / "p.lua"
+    program.write_text("textmsg('x')\n", encoding="utf-8")
+    listener = socket.create_server(("127.0.0.1", 0))
+    port = listener.getsockname()[1]
+
+    def answer() -> None:
+        conn, _ = listener.accept()
+        with conn:
+            conn.recv(65536)
+            conn.sendall(b'{"ok": 1}\r\n\x00\xff\x1b[31m\n')
+    thread = threading.Thread(target=answer, daemon=True)
+    thread.start()
+    assert main(["deploy", str(program), "--robot", f"127.0.0.1:{port}", "--wait", "2"]) == 0
+    thread.join(5)
+    listener.close()
+    err = capsys.readouterr().err.splitlines()
+    assert err == [f'arcsmm: 127.0.0.1:{port} answered: {{"ok": 1}}',
+                   f"arcsmm: 127.0.0.1:{port} answered: \\x00\\xff\\x1b[31m"]
 
 
 def test_generate_writes_either_shape(tmp_path):
