@@ -222,13 +222,25 @@ def build_parser(selected: str | None = None) -> argparse.ArgumentParser:
             if handler is not None:
                 p.set_defaults(handler=getattr(mod, handler))
 
-    p = sub.add_parser("info", help="connections, frames, commands, status codes and time span of a trace")
-    p.add_argument("trace", metavar="TRACE.mcap")
-    p.add_argument("--format", choices=("text", "json"), default="text")
+    p = sub.add_parser("info", help="connections, frames, commands, status codes and time span of a trace",
+                       description="What a trace holds, without judging it: its metadata, connections, frames "
+                                   "per direction, commands and status codes seen, time span, and whether the "
+                                   "file is complete (a truncated or damaged one is read as far as it goes). "
+                                   "`arcsmm check` judges it against the rules.",
+                       epilog="Example: arcsmm info cell.mcap --format json | jq .connections")
+    p.add_argument("trace", metavar="TRACE.mcap", help="the trace to describe")
+    p.add_argument("--format", choices=("text", "json"), default="text",
+                   help="text for people (default), json for scripts (path, metadata, connections, frames, "
+                        "time_span, problems, ...)")
     p.set_defaults(handler=_cmd_info)
 
-    p = sub.add_parser("schema", help="print a published JSON Schema (job specs, scenes)")
-    p.add_argument("which", metavar="job|scene", choices=("job", "scene"))
+    p = sub.add_parser("schema", help="print a published JSON Schema (job specs, scenes)",
+                       description="Print the JSON Schema that job specs or scenes are validated against, for "
+                                   "an editor (VS Code's and the YAML language server's schema support) or CI.",
+                       epilog="Example: arcsmm schema job > job.schema.json, then in a job spec's first line: "
+                              "# yaml-language-server: $schema=job.schema.json")
+    p.add_argument("which", metavar="job|scene", choices=("job", "scene"),
+                   help="job: a job spec for generate / run; scene: a scene for --scene")
     p.set_defaults(handler=_cmd_schema)
 
     p = sub.add_parser("completion", help="print a shell completion script (bash, zsh, fish)",

@@ -15,6 +15,7 @@ import contextlib
 import ipaddress
 import os
 import logging
+import socket
 import threading
 from dataclasses import dataclass
 from typing import Any, Awaitable, Callable, Protocol, cast
@@ -374,7 +375,10 @@ class ServerThread(ServiceThread):
 def listen_error(host: str, port: int, exc: OSError) -> str:
     """One line for a bind that failed: ``Address already in use`` rather than asyncio's
     ``error while attempting to bind on address (...)``."""
-    reason = os.strerror(exc.errno) if exc.errno else exc.strerror or str(exc)
+    if isinstance(exc, socket.gaierror):      # its errno is getaddrinfo's (-2), which strerror does not know
+        reason = f"no such host ({exc.strerror or exc})"
+    else:
+        reason = os.strerror(exc.errno) if exc.errno else exc.strerror or str(exc)
     return f"cannot listen on {format_address(host, port)}: {reason}"
 
 

@@ -54,7 +54,7 @@ def parse_size(text: str) -> int:
         raise argparse.ArgumentTypeError(f"expected a size like 100M, 1G or 512K, got {text!r}")
     size = int(float(match.group(1)) * _SIZE_UNITS[match.group(2).lower()])
     if size < MIN_SPLIT_SIZE:
-        raise argparse.ArgumentTypeError(f"a split size is at least 64K, got {text!r}")
+        raise argparse.ArgumentTypeError(f"a size here is at least 64K, got {text!r}")
     return size
 
 
