@@ -434,6 +434,10 @@ def _trace_path(given: str | None, name: str, variant: str, several: bool) -> st
 
 
 def run_main(args: argparse.Namespace) -> int:
+    if args.target and args.scene:
+        raise UsageError("--scene is the simulated vision system's: with --target the programs talk to that one")
+    if args.target and getattr(args, "epoch", None) is not None:
+        raise UsageError("--epoch sets the simulated clock: with --target the run is on the wall clock")
     program, spec, name = _load_program(args.program, args.library_mode)
     profile = spec.profile if spec is not None else args.profile
     variants = controller_variants(getattr(args, "controller", None))
