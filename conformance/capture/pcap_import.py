@@ -118,8 +118,10 @@ def import_capture(capture: bytes, output: str, *, port: int = DEFAULT_PORT, pro
             if packet.cut and not packet.data:
                 note(f"the capture ends inside the header of packet {index}: nothing to salvage")
             elif packet.cut:
-                note(f"the capture ends inside packet {index}: salvaged {len(packet.data)} of "
-                     f"{packet.original_length} byte(s)")
+                kept, claimed = len(packet.data), packet.original_length
+                note(f"the capture ends inside packet {index}: salvaged {kept} of {claimed} byte(s)" if kept <= claimed
+                     else f"the capture ends inside packet {index}: salvaged {kept} byte(s) (its header says the "
+                          f"packet had {claimed}: the header is damaged)")
             elif len(packet.data) < packet.original_length:
                 snapped += 1
             if not packet.data:

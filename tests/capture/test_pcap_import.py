@@ -5,6 +5,7 @@ pcap in both byte orders and resolutions, pcapng, a capture starting mid-stream,
 """
 from __future__ import annotations
 
+import struct
 import subprocess
 import sys
 from pathlib import Path
@@ -217,6 +218,16 @@ def test_truncated_last_packet_is_salvaged_with_a_warning(tmp_path: Path, fmt: s
     assert any("still open" in w for w in result.warnings)
 
 
+def test_a_cut_packet_whose_header_claims_less_than_was_kept_is_named_damaged(tmp_path: Path) -> None:
+    conv = Conversation()
+    segments = conv.handshake() + conv.send(True, REQ1) + conv.send(False, RSP1)
+    # One more record: 100 bytes captured, an original length of 10 (damaged), and 60 bytes before the end.
+    capture = pcap_file(_timed(segments, conv)) + struct.pack("<IIII", 1, 0, 100, 10) + b"\0" * 60
+    result, _, _ = _import(tmp_path, capture)
+    assert any("salvaged 60 byte(s) (its header says the packet had 10: the header is damaged)" in w
+               for w in result.warnings), result.warnings
+
+
 def test_capture_cut_inside_a_record_header_warns(tmp_path: Path) -> None:
     conv = Conversation()
     segments = conv.handshake() + conv.send(True, REQ1) + conv.send(False, RSP1)
@@ -292,7 +303,6 @@ def test_any_segmentation_order_and_duplication_reassembles_the_stream(data, cut
 
 
 def _pcapng_block(order: str, block_type: int, body: bytes) -> bytes:
-    import struct
     body += b"\0" * (-len(body) % 4)
     return struct.pack(order + "II", block_type, len(body) + 12) + body + struct.pack(order + "I", len(body) + 12)
 
@@ -306,7 +316,6 @@ def _pcapng_block(order: str, block_type: int, body: bytes) -> bytes:
     ("short interface block", "short_idb", "interface description block of 16 bytes is too short"),
 ])
 def test_a_malformed_pcapng_header_field_is_one_line_and_leaves_no_output(tmp_path: Path, name, mutate, words) -> None:
-    import struct
     conv = Conversation()
     capture = pcapng_file([(0, ts, frame) for ts, frame in _timed(_clean_conversation(conv), conv)], [(1, 6)])
     shb_end = struct.unpack("<I", capture[4:8])[0]
