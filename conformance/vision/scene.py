@@ -273,6 +273,10 @@ def scene_from_document(doc: Any, source: str = "<scene>", default_name: str = "
         doc = {}
     if not isinstance(doc, dict):
         raise SceneError("", f"a scene is a mapping, got {type(doc).__name__}", source)
+    if "arcsmm" in doc and "kind" in doc:     # keys no scene has (conformance/data/scene_schema.json)
+        # A job spec where a scene was asked for: say that, not every key a scene does not have.
+        raise SceneError("", "this is a job spec, not a scene: `arcsmm run` takes it as the program, and makes "
+                             "its scene from the job's project IDs unless --scene names one", source)
     try:
         check_depth(doc)    # a scene from a trace attachment has not been through load_json's bounds
     except DataLimitError as exc:
