@@ -66,6 +66,7 @@ class InfoSummary:
     attachments: list[str]
     problems: list[str]
     channels: list[ChannelInfo] = field(default_factory=list)
+    damaged: bool = False       # truncated because a record is broken, not because the footer is missing
     compression: dict[str, int] | None = None   # chunks per compression; None: unknown (no summary)
     chunks: int | None = None
     metadata_records: list[str] | None = None
@@ -132,6 +133,7 @@ def summarize(trace: Trace) -> InfoSummary:
         attachments=attachments,
         problems=[f"{p.rule}: {p.message}" for p in trace.problems],
         channels=channels, compression=compression, chunks=chunks, metadata_records=metadata_records,
+        damaged=trace.damaged,
     )
 
 
@@ -184,7 +186,12 @@ def render_text(summary: InfoSummary, width: int = 100) -> str:
                       soft_wrap=False, emoji=False, markup=False)
     meta = summary.metadata
     console.print(f"trace {summary.path}  ({summary.library})")
-    state = "TRUNCATED (footer missing or damaged; salvaged in file order)" if summary.truncated else "complete"
+    if summary.damaged:
+        state = "DAMAGED (a broken record in the data section; see problems)"
+    elif summary.truncated:
+        state = "TRUNCATED (footer missing or damaged; salvaged in file order)"
+    else:
+        state = "complete"
     console.print(f"  file:        {state}")
     if summary.first_log_time is None:
         console.print("  time span:   no messages")

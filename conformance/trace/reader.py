@@ -166,6 +166,7 @@ class Trace:
         self.profile = header.profile
         self.metadata = metadata
         self.truncated = truncated
+        self.damaged = False    # the footer is sound but a record of the data section is broken
         self.indexed = summary is not None
         self._summary = summary
         self._problems: dict[tuple[Any, ...], TraceProblem] = {}
@@ -242,6 +243,7 @@ class Trace:
                 self._check_required(state)
         elif not self.truncated:
             self.truncated = True  # the footer looked fine but the data section is broken
+            self.damaged = True
 
     def frames(self) -> Iterator[FrameRecord]:
         return (record for record in self.records() if isinstance(record, FrameRecord))

@@ -80,6 +80,20 @@ def test_text_report_names_commands_statuses_and_truncation(tmp_path: Path) -> N
     assert text.isascii()
 
 
+def test_a_trace_with_a_broken_chunk_but_its_footer_is_damaged_not_truncated(tmp_path: Path) -> None:
+    from mcap.reader import make_reader
+    path = tmp_path / "t.mcap"
+    _write(path)
+    with open(path, "rb") as raw:
+        chunk = make_reader(raw).get_summary().chunk_indexes[0]
+    data = bytearray(path.read_bytes())
+    data[chunk.chunk_start_offset + chunk.chunk_length - 8] ^= 0x01       # inside its records: CRC mismatch
+    path.write_bytes(bytes(data))
+    text = render_text(summarize(open_trace(path)))
+    assert "file:        DAMAGED (a broken record in the data section; see problems)" in text
+    assert "TRUNCATED" not in text
+
+
 def test_info_main_prints_json_and_returns_0(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     path = tmp_path / "t.mcap"
     _write(path)
