@@ -85,7 +85,9 @@ def test_a_trace_with_a_broken_chunk_but_its_footer_is_damaged_not_truncated(tmp
     path = tmp_path / "t.mcap"
     _write(path)
     with open(path, "rb") as raw:
-        chunk = make_reader(raw).get_summary().chunk_indexes[0]
+        summary = make_reader(raw).get_summary()
+    assert summary is not None    # written and closed: it has one
+    chunk = summary.chunk_indexes[0]
     data = bytearray(path.read_bytes())
     data[chunk.chunk_start_offset + chunk.chunk_length - 8] ^= 0x01       # inside its records: CRC mismatch
     path.write_bytes(bytes(data))
