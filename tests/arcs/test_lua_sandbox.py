@@ -130,8 +130,9 @@ def test_hostile_code_stays_inside_the_budgets(program, kind):
 # own limit sees one 8 MB string, not the copies handed to the host.
 @pytest.mark.parametrize("program", [
     "local big = ('x'):rep(8 * 2^20) for i = 1, 8 do setString('k' .. i, big) end",
-    "local big = ('x'):rep(8 * 2^20) for i = 1, 8 do textmsg(big) end",
-    "local big = ('x'):rep(8 * 2^20) for i = 1, 8 do print(big) end",
+    # a log line keeps 64 KiB: a thousand of them are 64 MB
+    "local big = ('x'):rep(70000) for i = 1, 1000 do textmsg(big) end",
+    "local big = ('x'):rep(70000) for i = 1, 1000 do print(big) end",
 ])
 def test_what_the_host_keeps_for_the_program_is_inside_the_memory_budget(program):
     with pytest.raises(BudgetExceeded, match="the runtime holds more than") as info:
