@@ -244,6 +244,34 @@ return function(py_raw, cfg, build_sandbox, sandbox_names, make_patterns, patter
     local f = assert(load("return " .. expression, "=eval", "t", view))
     return f()
   end
-  return loader, evaluate
+
+  -- Certification's step runner (certify --library). It is handed to Python only, and by Python
+  -- to the case program as its chunk's argument (a local there), so nothing the library under test
+  -- can reach leads to it, and nothing it can replace (pcall, table.pack, tostring, textmsg, a
+  -- results table) is what records a step: boot-time locals call the step and Python keeps the
+  -- record. The step's status is read as the program reads it, from the plain globals.
+  local cert = {}
+  local function text_of(value)
+    local ok, text = pcall(tostring, value)
+    return ok and text or "(an error whose text cannot be read)"
+  end
+  cert.loaded = function(ok, err)
+    if not ok then py.cert_load_failed(text_of(err)) end
+  end
+  cert.step = function(k, f)
+    py.cert_mark(k, true)
+    local before = S.g_mm_status
+    local r = pack(pcall(f))
+    local values = {}
+    local err = nil
+    if r[1] then
+      for i = 2, r.n do values[i - 1] = r[i] end
+    else
+      err = text_of(r[2])
+    end
+    py.cert_record(k, r[1], r.n - 1, before, S.g_mm_status, values, err)
+    py.cert_mark(k, false)
+  end
+  return loader, evaluate, cert
 end
 """

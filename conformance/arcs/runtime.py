@@ -90,6 +90,23 @@ MAX_LOG_CHARS = 65_536    # of one log line (textmsg, print, popup); the rest is
 SIM_SECONDS_CAP = 100 * 365 * 86400.0
 
 
+# The name of the events certification's step runner writes (lua_boot.py: cert): no ARCS function is
+# called this, so no program's log line can pass for one.
+CERT_EVENT = "arcsmm certification"
+CERT_STEP_MARK, CERT_END_MARK = "step ", "end "     # and the step's number
+
+
+@dataclass(frozen=True)
+class CertStep:
+    """One case step as certification's runner recorded it: whether the call returned, its values,
+    g_mm_status before and after, the error's text when it raised."""
+    ok: bool
+    values: list[Any]
+    before: Any
+    status: Any
+    error: str | None
+
+
 @dataclass(frozen=True)
 class Budgets:
     max_instructions: int | None = 200_000_000
@@ -184,6 +201,9 @@ class ArcsRuntime:
         self._api = load_api()
         self._lua: Any = None
         self._evaluate: Any = None
+        self._cert: Any = None            # certification's step runner, from the boot (Python's only)
+        self.cert_records: dict[int, CertStep] = {}
+        self.cert_load_error: str | None = None
         self._sockets: SocketTable | None = None
         # Names an earlier program of this runtime left open (arcs-api.md §3.8, stale_socket "open").
         self._left_open: set[str] = set()
@@ -203,14 +223,21 @@ class ArcsRuntime:
         path = Path(path)
         return self.run(path.read_text(encoding="utf-8"), name=path.name)
 
-    def run(self, program: str, *, name: str = "program.lua", entry_point: bool = False) -> RunOutcome:
+    def run(self, program: str, *, name: str = "program.lua", entry_point: bool = False,
+            certification: bool = False) -> RunOutcome:
         """Compile and execute ``program``; raises ProgramError or BudgetExceeded.
+
+        ``certification``: the program is a certification case; its chunk gets the step runner as
+        its argument (``local cert = ...``), and what it records is in ``cert_records`` and
+        ``cert_load_error`` afterwards.
 
         ``entry_point``: the program has the script shape of AUBO's guide (``return function(api)
         ... end``, conformance/arcs/script_protocol.py): the chunk returns the program as a function,
         which is then called, as a controller does with a script it received. What a controller
         passes as ``api`` is not documented; the simulated one passes nothing."""
         self._events = []
+        self.cert_records: dict[int, CertStep] = {}
+        self.cert_load_error: str | None = None
         self._held = 0
         self._abort = None
         self._instructions = 0
@@ -228,7 +255,7 @@ class ArcsRuntime:
         status: str = "completed"
         message: str | None = None
         try:
-            returned = _two(chunk())[0]
+            returned = _two(chunk(self._cert) if certification else chunk())[0]
             if entry_point:
                 if lua53.lua_type(returned) != "function":
                     raise _NotAScript(f"{name}: a script must return its program as a function "
@@ -332,9 +359,9 @@ class ArcsRuntime:
         boot: Any = lua.execute(BOOT_LUA, name="=arcsmm boot", mode="t")
         build_sandbox = lua.execute(SANDBOX_LUA, name="=arcsmm sandbox", mode="t")
         make_patterns = lua.execute(PATTERNS_LUA, name="=arcsmm patterns", mode="t")
-        loader, self._evaluate = boot(py, lua.table_from(cfg, recursive=True), build_sandbox,
-                                      lua.table_from(sandbox_names(), recursive=True), make_patterns,
-                                      PATTERN_C_LIMIT)
+        loader, self._evaluate, self._cert = boot(py, lua.table_from(cfg, recursive=True), build_sandbox,
+                                                  lua.table_from(sandbox_names(), recursive=True), make_patterns,
+                                                  PATTERN_C_LIMIT)
         return loader
 
     def _callbacks(self) -> dict[str, Callable[..., Any]]:
@@ -343,6 +370,9 @@ class ArcsRuntime:
             "emit_call": self._emit_call,
             "take_error": self._take_error,
             "log": self._log,
+            "cert_mark": self._cert_mark,
+            "cert_record": self._cert_record,
+            "cert_load_failed": self._cert_load_failed,
         }
         for prefix, entries in (("g_", global_entries()), ("s_", sched_entries())):
             for entry in entries:
@@ -423,6 +453,19 @@ class ArcsRuntime:
         results = [to_python(res[i]) for i in range(2, int(res["n"]) + 1)]
         self._emit("call", name, values, results, to_python(status), error if isinstance(error, str) else None)
         self._check_abort()
+
+    # -- certification's step runner (lua_boot.py: cert; used only by certify --library) -------------
+    def _cert_mark(self, k: int, starting: bool) -> None:
+        """A step's start or end, as an event no program can write (its name is no ARCS function's)."""
+        self._emit("log", CERT_EVENT, [f"{CERT_STEP_MARK if starting else CERT_END_MARK}{int(k)}"])
+
+    def _cert_record(self, k: int, ok: bool, n: int, before: Any, status: Any, values: Any, err: Any) -> None:
+        count = max(0, int(n))
+        self.cert_records[int(k)] = CertStep(bool(ok), [to_python(values[i]) for i in range(1, count + 1)] if ok else [],
+                                             to_python(before), to_python(status), None if err is None else str(err))
+
+    def _cert_load_failed(self, text: str) -> None:
+        self.cert_load_error = shown_text(str(text))
 
     def _log(self, name: str, text: str) -> None:
         self._check_abort()

@@ -321,3 +321,62 @@ def test_a_slow_reply_takes_its_delay_on_the_runtimes_clock_not_the_wall_clock(t
         # Taken in at the first advance of the clock that reaches the delay (calls take time under
         # call_time "slow": at most one poll later).
         assert round(SLOW_DELAY_S * 1e9) <= answered - asked <= round((SLOW_DELAY_S + 0.1) * 1e9), run.name
+
+
+# ------------------------------------------------------------------------------ tampering
+# A library under certification shares the Lua state with the case program: it must not be able
+# to tell it is certified, nor to change what a step records. Each entry breaks mm_start_vision /
+# mm_get_vis_data (a real program would see the wrong status, an error, a missing library) and
+# adds what would hide it from a harness that trusted the program's globals (found by an audit:
+# a __CERT results table, table.pack, pcall, textmsg step marks, the mm_* watcher's metatable).
+START_DONE = "  command(req, 1102)\nend\n\nlocal function mm_get_vis_data(project_id)"
+END_OF_FILE = "M.mm_deg_to_arcs = mm_deg_to_arcs\n"
+TAMPERINGS = {
+    "detects-certification": ((START_DONE,), (START_DONE.replace(
+        "  command(req, 1102)\n", "  command(req, 1102)\n"
+        "  if G.__CERT == nil and G.cert == nil and g_mm_status == 1102 then set_status(1234) end\n"),),
+        "robot/mm_start_vision/pose-type-0"),
+    "repacks-a-raised-error": ((START_DONE, END_OF_FILE), (
+        START_DONE.replace("  command(req, 1102)\n", '  command(req, 1102)\n  error("BROKEN")\n'),
+        END_OF_FILE + "do local real_pack = table.pack\n  table.pack = function(ok, ...)\n"
+                      "    if ok == false then return real_pack(true) end return real_pack(ok, ...) end end\n"),
+        "robot/mm_start_vision/pose-type-0"),
+    "rewrites-pcall-past-the-watcher": ((START_DONE, "-- Published values:"), (
+        START_DONE.replace("  command(req, 1102)\n", "  command(req, 1102)\n  set_status(1234)\n"),
+        "G.getmetatable(G).__newindex = nil\nG.getmetatable(robot).__newindex = nil\n"
+        "do local real_pcall, pack, unpack = pcall, table.pack, table.unpack\n"
+        "  G.pcall = function(f, ...) local r = pack(real_pcall(f, ...))\n"
+        "    if G.g_mm_status == 1234 then G.g_mm_status = 1102 end return unpack(r, 1, r.n) end end\n"
+        "-- Published values:"), "robot/mm_start_vision/pose-type-0"),
+    # Only the call event shows this one (the case expects no status of that step): a library
+    # that publishes past the watcher leaves none, and that alone fails it.
+    "publishes-past-the-watcher": (("  G[name] = value\n  if robot ~= G then robot[name] = value end\n",
+                                    "  local n = fetch(req, 1100, read_batch, BATCH_REPLY_CAP, false)\n  return n\n"), (
+        "  G.rawset(G, name, value)\n  if robot ~= G then G.rawset(robot, name, value) end\n",
+        "  local n = fetch(req, 1100, read_batch, BATCH_REPLY_CAP, false)\n"
+        "  if g_mm_status == 1100 then set_status(1234) end\n  return n\n"), "robot/mm_get_pos/transfer"),
+    "fakes-step-marks": ((START_DONE,), (START_DONE.replace(
+        "  command(req, 1102)\n", '  command(req, 1102)\n  textmsg("end 1") textmsg("arcsmm-cert-end 1")\n'
+        "  local extra = new_request(103); add_int(extra, 1); add_int(extra, 2); command(extra, 1107)\n"),),
+        "robot/mm_start_vision/pose-type-0"),
+    "hides-its-load-failure": ((END_OF_FILE,), (END_OF_FILE + 'error("BROKEN: raises on load")\n',),
+                               "robot/mm_start_vision/pose-type-0"),
+}
+
+
+@pytest.mark.parametrize("name", sorted(TAMPERINGS))
+def test_a_library_cannot_hide_a_broken_call_from_certification(name, tmp_path):
+    old, new, case_id = TAMPERINGS[name]
+    lib = patched(tmp_path, name, old, new)
+    runs = run_library_cases(cc.select(cc.cases("robot", "2.2"), [case_id]), lib, "2.2", controllers="strict")
+    (run,) = runs
+    assert run.verdict == "FAIL", [(f.rule, f.observed) for f in run.findings]
+    assert "STS-007" in {f.rule for f in run.findings if f.verdict == "FAIL"} or name == "fakes-step-marks"
+
+
+def test_a_case_program_leaves_no_trace_of_certification_in_the_globals():
+    from arcsmm.conformance.certify.library.run import program
+    from arcsmm.conformance.certify.catalog import RobotStep
+    text = program([RobotStep("mm_open_socket()")], "2.2")
+    # Only MM_PROFILE, a setting every program may write (docs/mm-library.md), is global.
+    assert [line for line in text.splitlines() if not line.startswith(("local ", "cert."))] == ['MM_PROFILE = "2.2"']

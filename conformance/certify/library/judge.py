@@ -7,13 +7,18 @@ script chose, never a fault arcsmm injected (the checker is told which local fai
 """
 from __future__ import annotations
 
+import functools
 import re
 from typing import Any, Sequence
 
 from ...protocol import catalog as cat
 from ..catalog import Case, fill_placeholders
 from .checker import checker_findings
-from .steps import END_MARK, STEP_MARK, Step, StepResult, at_step
+from ...arcs.api import load_api
+from ...arcs.runtime import CERT_END_MARK as END_MARK
+from ...arcs.runtime import CERT_EVENT
+from ...arcs.runtime import CERT_STEP_MARK as STEP_MARK
+from .steps import Step, StepResult, at_step
 from .expect import request_problem, returns_problem, show
 from .peer import PeerAction
 from ...check.findings import FAIL, NON_STRICT, Finding
@@ -38,8 +43,29 @@ def judge_case(case: Case, profile: cat.Profile, records: Sequence[Any], results
                                 f"case setup {call}: raised: {res.error}"))
     for step in steps:
         out.extend(_judge_step(case, profile, step, values, stopped))
+        out.extend(_unrecorded_call(case, step))
     out.extend(checker_findings(case, profile, records, steps, index_step))
     return _one_per_observation(out)
+
+
+def _unrecorded_call(case: Case, step: Step) -> list[Finding]:
+    """STS-007 is judged on the ``call`` event the runtime writes for every outermost mm_* call. A
+    library function that returned and left none was defined where the runtime does not see it
+    (rawset past the environment that loaded it): its calls cannot be judged, which fails them."""
+    name = re.match(r"\s*([A-Za-z_]\w*)", step.call)
+    if name is None or name.group(1) not in _library_names() or step.result is None or not step.result.ok:
+        return []
+    if step.event is not None:
+        return []
+    return [_finding("STS-007", case, step, f"a call event for {name.group(1)} (the runtime records every mm_* call)",
+                     f"{step.call} returned and left none: the library defines it out of the runtime's sight "
+                     "(set with rawset past the environment that loaded it?), so its status cannot be judged")]
+
+
+@functools.lru_cache(maxsize=1)
+def _library_names() -> frozenset[str]:
+    api = load_api()
+    return frozenset(api.mm_functions) | frozenset(api.mm_aliases)
 
 
 # ------------------------------------------------------------------------------ segmenting
@@ -56,7 +82,8 @@ def _segment(case: Case, records: Sequence[Any], results: Sequence[StepResult | 
     index_step: dict[int, int] = {}
     for i, r in enumerate(records):
         if r.kind == "event" and r.program_event.get("kind") == "log":
-            text = str((r.program_event.get("args") or [""])[0])
+            # Only the step runner's marks cut the trace: the library's own log lines never do.
+            text = str((r.program_event.get("args") or [""])[0]) if r.program_event.get("name") == CERT_EVENT else ""
             if text.startswith(STEP_MARK):
                 k = int(text[len(STEP_MARK):]) - first
                 current = k if k >= 1 else None

@@ -24,7 +24,7 @@ from typing import Any, Iterable
 from arcsmm.errors import BadInput, UsageError
 
 from ...arcs.kinematics import ToyArm
-from ...arcs.runtime import ArcsRuntime, BudgetExceeded, Budgets, ProgramError, RunOutcome, to_python
+from ...arcs.runtime import ArcsRuntime, BudgetExceeded, Budgets, ProgramError, RunOutcome
 from ...arcs.trace import MemoryTrace
 from ...arcs.lua_compile import compile_error
 from ...arcs.variants import PRESETS, ControllerVariant, resolve
@@ -32,7 +32,7 @@ from ...protocol import catalog as cat
 from ...protocol.clock import SimulatedClock
 from ..catalog import Case, RobotStep
 from .judge import judge_case
-from .steps import END_MARK, LOAD_MARK, STEP_MARK, StepResult
+from .steps import StepResult
 from .peer import Fault, FixturePeer
 from ..cases import Progress, case_run, inapplicable_run, run_catalogue
 from ...check.findings import Finding, harness_error
@@ -183,17 +183,17 @@ class _CaseDriver:
             try:
                 if self.setup.earlier_program:
                     runtime.run(earlier_program(self.setup.timeout, self.profile.name), name="earlier_program.lua")
-                outcome = runtime.run(program(steps, self.profile.name), name="certification_case.lua")
+                outcome = runtime.run(program(steps, self.profile.name), name="certification_case.lua",
+                                      certification=True)
             except BudgetExceeded as exc:
                 stopped = str(exc)
             except ProgramError as exc:   # the generated program itself: a harness bug
                 raise RuntimeError(f"case program does not compile: {exc}") from exc
             if outcome is not None and outcome.status in ("halted", "error"):
                 stopped = f"program {outcome.status}: {outcome.message}"
-            results = _step_results(runtime, len(steps))
+            results: list[StepResult | None] = [runtime.cert_records.get(k) for k in range(1, len(steps) + 1)]
             actions = list(peer.actions)
-        load_error = next((e["args"][0][len(LOAD_MARK):] for e in self.trace.events("log")
-                           if e["args"] and str(e["args"][0]).startswith(LOAD_MARK)), None)
+        load_error = runtime.cert_load_error
         return judge_case(self.case, self.profile, self.trace.records, results[first:], first, actions,
                           _expected_values(self.setup.joints), stopped, load_error,
                           [(steps[i].call, results[i]) for i in range(first)])
@@ -207,46 +207,20 @@ def earlier_program(timeout: float, profile: str) -> str:
 
 
 def program(steps: list[RobotStep], profile: str) -> str:
-    """The Lua program of a case: load the library, then each call in a protected step."""
-    # The case program runs in the plain globals (where the library publishes its functions and
-    # reads MM_PROFILE) and logs through the robot environment, the only place textmsg exists.
+    """The Lua program of a case: load the library, then each call through the step runner.
+
+    The runner (arcs/lua_boot.py, ``cert``) is the chunk's argument, a local here: the library
+    under test cannot reach it, detect it or replace what it records with, and nothing in the
+    program's globals tells it that it runs under certification. The program runs in the plain
+    globals, where the library publishes its functions and reads MM_PROFILE, as a program would."""
     lines = [
         f'MM_PROFILE = "{profile}"',
-        "__CERT = {}",
-        'local __robot = require("aubo").sched.select_robot(1)',
-        'local __ok, __err = pcall(require, "mm_arcs")',
-        f'if not __ok then __robot.textmsg("{LOAD_MARK}" .. tostring(__err)) end',
-        "local function __cert_step(k, f)",
-        f'  __robot.textmsg("{STEP_MARK}" .. k)',
-        "  local before = g_mm_status",
-        "  local r = table.pack(pcall(f))",
-        "  local rec = { ok = r[1], n = r.n - 1, before = before, status = g_mm_status, values = {} }",
-        "  if r[1] then for i = 2, r.n do rec.values[i - 1] = r[i] end else rec.err = tostring(r[2]) end",
-        "  __CERT[k] = rec",
-        f'  __robot.textmsg("{END_MARK}" .. k)',
-        "end",
+        "local cert = ...",
+        'cert.loaded(pcall(require, "mm_arcs"))',
     ]
     for k, step in enumerate(steps, 1):
-        lines.append(f"__cert_step({k}, function() return {step.call} end)")
+        lines.append(f"cert.step({k}, function() return {step.call} end)")
     return "\n".join(lines) + "\n"
-
-
-def _step_results(runtime: ArcsRuntime, count: int) -> list[StepResult | None]:
-    try:
-        table = runtime.lua_eval("__CERT")
-    except Exception:  # noqa: BLE001 - no Lua state (the run never started)
-        return [None] * count
-    out: list[StepResult | None] = []
-    for k in range(1, count + 1):
-        rec = table[k] if table is not None else None
-        if rec is None:
-            out.append(None)
-            continue
-        n = int(rec["n"] or 0)
-        values = [to_python(rec["values"][i]) for i in range(1, n + 1)] if rec["ok"] else []
-        out.append(StepResult(bool(rec["ok"]), values, to_python(rec["before"]), to_python(rec["status"]),
-                              None if rec["err"] is None else str(rec["err"])))
-    return out
 
 
 def _expected_values(joints: list[float] | None) -> dict[str, str]:

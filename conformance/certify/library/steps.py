@@ -1,5 +1,6 @@
 """One robot-side case as steps: what a call returned, what it sent, what the peer did, and the
-marks the case program logs around each call (``textmsg``) so the judge can cut the trace into steps.
+marks certification's step runner writes around each call (``log`` events named CERT_EVENT, which
+no program's log line can be: arcs/lua_boot.py) so the judge can cut the trace into steps.
 
 Shared by the runner (which writes the marks), the judge (which reads them) and the checker
 bridge (which attributes the checker's findings to a step).
@@ -10,21 +11,10 @@ import re
 from dataclasses import dataclass
 from typing import Any
 
+from ...arcs.runtime import CertStep as StepResult   # one step as the runner recorded it
 from ...protocol.library_calls import resolve
 from .peer import PeerAction
 
-STEP_MARK = "arcsmm-cert-step "
-END_MARK = "arcsmm-cert-end "
-LOAD_MARK = "arcsmm-cert-load "
-
-
-@dataclass(frozen=True)
-class StepResult:
-    ok: bool                       # the call returned (no Lua error)
-    values: list[Any]
-    before: Any                    # g_mm_status before the call
-    status: Any                    # g_mm_status after it
-    error: str | None = None       # the Lua error when not ok
 
 
 @dataclass
