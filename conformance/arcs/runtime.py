@@ -236,8 +236,8 @@ class ArcsRuntime:
         which is then called, as a controller does with a script it received. What a controller
         passes as ``api`` is not documented; the simulated one passes nothing."""
         self._events = []
-        self.cert_records: dict[int, CertStep] = {}
-        self.cert_load_error: str | None = None
+        self.cert_records = {}
+        self.cert_load_error = None
         self._held = 0
         self._abort = None
         self._instructions = 0
