@@ -12,7 +12,7 @@ from arcsmm.cli import main
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "generator" / "examples"
 HINTS = ("did you mean", "this command needs", "not found", "out of range", "--help", "is a directory",
-         "give ", "that is also the", "with --target", "not a scene")
+         "give ", "that is also the", "with --target", "not a scene", "must be a file")
 
 
 @pytest.fixture(scope="module")
@@ -38,7 +38,8 @@ MISTAKES = {
     "run": [["run", "{trace}"], ["run", "{missing}"], ["run", "{dir}"], ["run", "{job}", "--controller", "stirct"],
             ["run", "{job}", "--scene", "dmeo"], ["run", "{job}", "--target", "127.0.0.1:99999"],
             ["run", "{job}", "--epoch", "9999-12-31T23:59:59"], ["run", "{job}", "--max-wall-seconds", "nan"],
-            ["run", "{job}", "--target", "127.0.0.1:1", "--scene", "certification"]],
+            ["run", "{job}", "--target", "127.0.0.1:1", "--scene", "certification"],
+            ["run", "{job}", "--trace", "/dev/null"]],
     "serve": [["serve", "--port", "99999"], ["serve", "--scene", "dmeo"], ["serve", "--profile", "2.3"],
               ["serve", "--scene", "{missing}"], ["serve", "--idle-timeout", "nan"], ["serve", "--scene", "{job}"]],
     "record": [["record", "--listen", "127.0.0.1:99999", "--upstream", "127.0.0.1:50000", "-o", "x.mcap"],
