@@ -24,9 +24,10 @@ from pathlib import Path
 
 from ..conformance.arcs.api import load_api
 from ..conformance.arcs.lua_compile import compile_error
+from ..conformance.arcs.lua_sandbox import PLAIN_GLOBALS
 from .lua_calls import check_calls
 from .lua_globals import undefined_globals
-from .lua_names import api_names
+from .lua_names import LUA53_GLOBALS, api_names
 from .lua_tokens import LuaTokenError, Token, tokenize
 
 LUACHECK_TIMEOUT_S = 60
@@ -215,17 +216,35 @@ def lint_source(text: bytes | str, name: str = "program.lua", use_luacheck: bool
         # A file that does not compile gets no other pass: its syntax error says it all.
         return LintResult(name, (error,), compiled=False)
     api_findings = _in_order(check_api_use(text, name))
+    unproven = unprovable_uses(text)
     if not use_luacheck:
         return LintResult(name, api_findings, notes=("luacheck skipped: compiled, ARCS calls and globals checked; "
                                                      "luacheck's own warnings (unused and shadowed variables, "
-                                                     "unreachable code) not",))
+                                                     "unreachable code) not", *unproven))
     found = run_luacheck(text, name)
     if found is None:
         return LintResult(name, api_findings,
                           notes=("luacheck not installed: compiled, ARCS calls and globals checked; luacheck's "
                                  "own warnings (unused and shadowed variables, unreachable code) not checked "
-                                 "(Debian package lua-check)",))
-    return LintResult(name, _in_order(api_findings + _not_reported_twice(api_findings, found)), luacheck_ran=True)
+                                 "(Debian package lua-check)", *unproven))
+    return LintResult(name, _in_order(api_findings + _not_reported_twice(api_findings, found)), luacheck_ran=True,
+                      notes=unproven)
+
+
+# Standard Lua 5.3 globals a controller has and the simulated runtime does not offer (its sandbox).
+_NOT_IN_THE_RUNTIME = frozenset(LUA53_GLOBALS - PLAIN_GLOBALS - {"_ENV"})
+
+
+def unprovable_uses(source: bytes | str) -> tuple[str, ...]:
+    """Notes, not findings: a program may use io or debug on a controller (standard Lua), but `arcsmm
+    run` and certification cannot run it, since the simulated runtime's sandbox offers neither."""
+    try:
+        uses = undefined_globals(_as_bytes(source).decode("latin-1"), absent=_NOT_IN_THE_RUNTIME)
+    except LuaTokenError:
+        return ()
+    return tuple(f"line {u.line}: {u.name} is standard Lua a controller has, but arcsmm's simulated "
+                 "runtime does not offer it (a sealed sandbox): `arcsmm run` cannot run this program"
+                 for u in uses if u.name in _NOT_IN_THE_RUNTIME)
 
 
 def lint_file(path: str | Path, use_luacheck: bool = True) -> LintResult:

@@ -56,11 +56,12 @@ def _assigned_globals(tokens: list[Token]) -> set[str]:
     return out
 
 
-def undefined_globals(text: str) -> list[UndefinedGlobal]:
-    """Every read of a global that is neither defined by the program nor offered (see the module doc)."""
+def undefined_globals(text: str, absent: frozenset[str] = frozenset()) -> list[UndefinedGlobal]:
+    """Every read of a global that is neither defined by the program nor offered (see the module doc);
+    ``absent``: standard globals to take as not offered (to find where a program uses them)."""
     tokens = tokenize(text)
     api = api_names()
-    known = LUA53_GLOBALS | api.arcs | api.mm | _assigned_globals(tokens)
+    known = (LUA53_GLOBALS - absent) | api.arcs | api.mm | _assigned_globals(tokens)
     scopes: list[tuple[set[str], str]] = [(set(), "chunk")]     # (bound names, kind)
     pending: set[str] = set()        # for-loop names, bound when the loop's `do` opens its block
     brackets: list[str] = []         # "(", "[", "{" as nested

@@ -46,6 +46,11 @@ MATH_FUNCTIONS = ("abs", "acos", "asin", "atan", "ceil", "cos", "deg", "exp", "f
 UTF8_FUNCTIONS = ("char", "charpattern", "codepoint", "codes", "len", "offset")
 COROUTINE_FUNCTIONS = ("isyieldable", "resume", "running", "status", "yield")   # create, wrap: hooked below
 OS_FUNCTIONS = ("clock", "date", "difftime", "time")                            # no files, processes, env
+# Every plain global a program finds (the libraries as tables of the functions above): the standard
+# Lua 5.3 globals that are not here (io, debug, dofile, loadfile) a controller has and this runtime
+# does not offer (lint says so: generator/lint.py).
+PLAIN_GLOBALS = frozenset(BASE_FUNCTIONS) | {"_G", "_VERSION", "print", "load", "require", "setmetatable", "string",
+                                             "table", "math", "utf8", "os", "coroutine", "package"}
 
 # How many iterations a C loop of the standard library may run before the stand-in runs it in Lua.
 C_LOOP_LIMIT = 1 << 16

@@ -11,8 +11,8 @@ from lupa import lua53
 
 from arcsmm.cli import main as cli_main
 from arcsmm.conformance.arcs.api import library_source
-from arcsmm.conformance.arcs.lua_sandbox import (BASE_FUNCTIONS, COROUTINE_FUNCTIONS, MATH_FUNCTIONS,
-                                                 OS_FUNCTIONS, STRING_FUNCTIONS, TABLE_FUNCTIONS,
+from arcsmm.conformance.arcs.lua_sandbox import (COROUTINE_FUNCTIONS, MATH_FUNCTIONS,
+                                                 OS_FUNCTIONS, PLAIN_GLOBALS, STRING_FUNCTIONS, TABLE_FUNCTIONS,
                                                  UTF8_FUNCTIONS)
 from arcsmm.conformance.arcs.runtime import ArcsRuntime, BudgetExceeded, Budgets
 from arcsmm.conformance.protocol.clock import SimulatedClock
@@ -220,7 +220,8 @@ def test_the_plain_globals_are_exactly_the_allow_list():
     rt = ArcsRuntime(clock=SimulatedClock(), budgets=SMALL)
     assert rt.run(program).status == "completed"
     seen = set(rt.lua_eval("NAMES").values()) - {"NAMES"}
-    expected = set(BASE_FUNCTIONS) | {"_G", "_VERSION", "print", "load", "require", "setmetatable"}
+    expected = set(PLAIN_GLOBALS) - {"string", "table", "math", "utf8", "os", "coroutine", "package"}
+    assert {name.partition(".")[0] for name in seen} == set(PLAIN_GLOBALS)
     for prefix, names in (("string", STRING_FUNCTIONS), ("table", TABLE_FUNCTIONS), ("math", MATH_FUNCTIONS),
                           ("utf8", UTF8_FUNCTIONS), ("os", OS_FUNCTIONS),
                           ("coroutine", COROUTINE_FUNCTIONS + ("create", "wrap"))):

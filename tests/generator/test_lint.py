@@ -319,3 +319,23 @@ def test_the_project_library_and_every_generated_program_read_no_undefined_globa
     for kind in ("vision_pick", "vision_path", "viz_path"):
         for mode in ("embed", "external"):
             assert undefined_globals(generate(example_spec(kind), mode)) == [], (kind, mode)
+
+
+@pytest.mark.parametrize("use_luacheck", [False, True])
+def test_standard_lua_the_runtime_does_not_offer_is_a_note_not_a_finding(use_luacheck):
+    # A controller has io and debug (standard Lua 5.3); arcsmm's sandbox does not: lint passes the
+    # program, and says `arcsmm run` cannot prove it. A local of the same name is no use of it.
+    source = ('local _ENV = require("aubo").sched.select_robot(1)\n'
+              'textmsg(tostring(io.open))\nlocal debug = 1\ntextmsg(tostring(debug))\nprint(dofile)\n')
+    result = lint_source(source, "p.lua", use_luacheck=use_luacheck)
+    assert result.findings == ()
+    notes = [n for n in result.notes if "standard Lua a controller has" in n]
+    assert [n.split(":")[0] for n in notes] == ["line 2", "line 5"]
+    assert "io is standard Lua" in notes[0] and "dofile is standard Lua" in notes[1]
+
+
+def test_no_generated_program_gets_a_note_about_the_runtime():
+    for kind in ("vision_pick", "viz_path", "calibration"):
+        result = lint_source(generate(Path(__file__).resolve().parents[2] / "generator" / "examples" / f"{kind}.yaml"),
+                             f"{kind}.lua", use_luacheck=False)
+        assert not [n for n in result.notes if "standard Lua a controller has" in n], kind
