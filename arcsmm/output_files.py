@@ -79,20 +79,26 @@ def settle(written: str, target: str | os.PathLike[str]) -> None:
         raise Unwritable(path, exc) from None
 
 
-@contextlib.contextmanager
-def replacing(target: str | os.PathLike[str]) -> Iterator[str]:
-    """The path to write ``target``'s new content to: a temporary file beside it (for a device or
-    FIFO, in the temporary directory: an MCAP writer seeks, which a FIFO cannot), put in place by
-    :func:`settle` when the block ends without an error and removed when it fails."""
+def temporary_for(target: str | os.PathLike[str]) -> str:
+    """A new empty file to write ``target``'s content to, for :func:`settle`: beside it, so that
+    settling is one rename (for a device or FIFO, in the temporary directory: an MCAP writer seeks,
+    which a FIFO cannot)."""
     path = os.fspath(target)
-    directory, name = os.path.split(path)
-    if is_special(path):
-        directory = tempfile.gettempdir()
-    temporary = os.path.join(directory, f".{name}.{os.getpid()}.tmp")
+    directory = tempfile.gettempdir() if is_special(path) else os.path.dirname(os.path.abspath(path))
     try:
-        os.close(os.open(temporary, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o600))
+        fd, temporary = tempfile.mkstemp(prefix=f".{os.path.basename(path)}.", suffix=".tmp", dir=directory)
     except OSError as exc:
         raise Unwritable(path, exc) from None
+    os.close(fd)
+    return temporary
+
+
+@contextlib.contextmanager
+def replacing(target: str | os.PathLike[str]) -> Iterator[str]:
+    """The path to write ``target``'s new content to (:func:`temporary_for`), put in place by
+    :func:`settle` when the block ends without an error and removed when it fails."""
+    path = os.fspath(target)
+    temporary = temporary_for(path)
     try:
         yield temporary
     except BaseException as exc:

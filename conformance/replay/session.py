@@ -15,7 +15,7 @@ import time
 from dataclasses import dataclass, field
 from typing import Callable, Iterable
 
-from arcsmm.output_files import Unwritable, is_special, settle
+from arcsmm.output_files import Unwritable, settle, temporary_for
 
 from ..check.engine import Checker
 from ..check.findings import INAPPLICABLE, PASS, TRUNCATED, Finding, worse
@@ -107,15 +107,18 @@ class _NewTrace:
         self.script = script
         self.out = out
         self.writer: TraceWriter | None = None
-        # Beside the output (one rename at the end), or in the temporary directory for a device.
-        directory = os.path.dirname(os.path.abspath(out)) if out and not is_special(out) else None
         try:
             if out and os.path.isdir(out):
-                raise IsADirectoryError(21, "Is a directory")
-            fd, self.path = tempfile.mkstemp(prefix=".arcsmm-replay-", suffix=".mcap", dir=directory)
+                raise Unwritable(out, IsADirectoryError(21, "Is a directory"))
+            if out:
+                self.path = temporary_for(out)        # settled over ``out`` by keep()
+            else:
+                fd, self.path = tempfile.mkstemp(prefix=".arcsmm-replay-", suffix=".mcap")
+                os.close(fd)
+        except Unwritable as exc:
+            raise TraceUnwritable(f"cannot write trace {out}: {exc.reason}") from None
         except OSError as exc:
-            raise TraceUnwritable(f"cannot write trace {out or '(temporary file)'}: {exc.strerror or exc}") from None
-        os.close(fd)
+            raise TraceUnwritable(f"cannot write trace (temporary file): {exc.strerror or exc}") from None
 
     def open(self, endpoint: str) -> TraceWriter:
         """Start writing (the writer it returns); ``endpoint`` is the vision_endpoint of the new trace."""
