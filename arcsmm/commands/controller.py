@@ -22,7 +22,7 @@ from pathlib import Path
 from arcsmm.errors import EXIT_FINDINGS, EXIT_OK, UsageError
 
 from ..conformance.arcs.script_protocol import SCRIPT_PORT, ScriptError, ScriptFramer
-from ..conformance.net.server import format_address
+from ..conformance.net.server import format_address, stop_signals
 from .arguments import host_port, positive_int, profile
 
 log = logging.getLogger("arcsmm.controller")
@@ -72,9 +72,8 @@ def controller_main(args: argparse.Namespace) -> int:
     except OSError as exc:
         raise UsageError(f"--listen {format_address(listen_host, listen_port)}: {exc.strerror or exc}") from None
     stop = threading.Event()
-    for sig in (signal.SIGINT, signal.SIGTERM, getattr(signal, "SIGHUP", None)):   # HUP: the terminal closed
-        if sig is not None:
-            signal.signal(sig, lambda *_: stop.set())
+    for sig in stop_signals():
+        signal.signal(sig, lambda *_: stop.set())
     bench = Bench.start(scene, args.profile, args.target)
     runtime = ArcsRuntime((bench.host, bench.port), clock=bench.clock, realtime=bench.realtime,
                           controller=variants[0], budgets=run_budgets(None, None, bench.realtime))

@@ -15,6 +15,7 @@ import contextlib
 import ipaddress
 import os
 import logging
+import signal
 import socket
 import threading
 from dataclasses import dataclass
@@ -382,6 +383,12 @@ def listen_error(host: str, port: int, exc: OSError) -> str:
     return f"cannot listen on {format_address(host, port)}: {reason}"
 
 
+def stop_signals() -> tuple[Any, ...]:
+    """The signals that end a serving command cleanly (its trace closed): SIGINT, SIGTERM, and
+    SIGHUP where there is one (the terminal closed, an SSH session dropped)."""
+    return tuple(s for s in (signal.SIGINT, signal.SIGTERM, getattr(signal, "SIGHUP", None)) if s is not None)
+
+
 def run_until_signalled(service: Any, on_ready: Callable[[tuple[str, int]], None], *,
                         until: Callable[[], Awaitable[Any]] | None = None,
                         on_signal: Callable[[], None] | None = None) -> None:
@@ -392,7 +399,6 @@ def run_until_signalled(service: Any, on_ready: Callable[[tuple[str, int]], None
 
     The handlers are in place before ``on_ready`` prints the ready line: a supervisor may signal
     as soon as it has read it, and that must still close the trace."""
-    import signal
 
     async def main() -> None:
         bound = await service.start()
@@ -403,9 +409,8 @@ def run_until_signalled(service: Any, on_ready: Callable[[tuple[str, int]], None
                 on_signal()
             stop.set()
         loop = asyncio.get_running_loop()
-        for sig in (signal.SIGINT, signal.SIGTERM, getattr(signal, "SIGHUP", None)):
-            if sig is not None:
-                loop.add_signal_handler(sig, signalled)
+        for sig in stop_signals():
+            loop.add_signal_handler(sig, signalled)
         try:
             on_ready(bound)
             await (until() if until is not None else stop.wait())
