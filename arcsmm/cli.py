@@ -363,14 +363,15 @@ def _guarded(run: Callable[[], int]) -> int:
         return _internal_error(exc)
 
 
-# What the machine refuses a write for: the user's to fix (exit 2), not arcsmm's fault.
-_WRITE_ERRNOS = {errno.ENOSPC, errno.EDQUOT, errno.EROFS, errno.EIO, errno.EFBIG, errno.EACCES, errno.EPERM,
-                 errno.EBADF}
+# What the machine refuses a write for: the user's to fix (exit 2), not arcsmm's fault. The first
+# set can only be a write; a permission or a closed descriptor may be a read too.
+_WRITE_ONLY_ERRNOS = {errno.ENOSPC, errno.EDQUOT, errno.EROFS, errno.EFBIG}
+_WRITE_ERRNOS = _WRITE_ONLY_ERRNOS | {errno.EIO, errno.EACCES, errno.EPERM, errno.EBADF}
 
 
 def _write_failure(exc: OSError) -> str:
     where = f"{exc.filename}" if exc.filename else "an output (standard output or a file)"
-    return f"cannot write {where}: {exc.strerror or exc}"
+    return f"{'cannot write' if exc.errno in _WRITE_ONLY_ERRNOS else 'cannot use'} {where}: {exc.strerror or exc}"
 
 
 def _import_failed(exc: ImportError) -> int:

@@ -102,3 +102,23 @@ def test_check_annotate_writes_into_a_fifo_in_place(tmp_path, capsys):
     assert main(["check", str(trace), "--annotate", str(fifo)]) == 0
     thread.join(10)
     assert got and got[0].startswith(b"\x89MCAP0\r\n") and stat.S_ISFIFO(os.stat(fifo).st_mode)
+
+
+@pytest.mark.skipif(not os.path.exists("/dev/full"), reason="needs /dev/full")
+def test_a_full_standard_output_is_one_line_and_exit_2_not_an_internal_error():
+    import subprocess
+    import sys
+    with open("/dev/full", "w") as full:
+        done = subprocess.run([sys.executable, "-m", "arcsmm", "schema", "job"], stdout=full, stderr=subprocess.PIPE,
+                              text=True, timeout=60)
+    assert done.returncode == 2
+    assert done.stderr == "arcsmm: error: cannot write an output (standard output or a file): No space left on device\n"
+
+
+def test_a_closed_standard_output_is_no_crash():
+    import subprocess
+    import sys
+    done = subprocess.run([sys.executable, "-c", "import os, sys; os.close(1); sys.stdout = None\n"
+                           "from arcsmm.cli import main; sys.exit(main(['schema', 'job']))"],
+                          stderr=subprocess.PIPE, text=True, timeout=60)
+    assert (done.returncode, done.stderr) == (0, "")
