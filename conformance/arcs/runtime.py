@@ -422,8 +422,8 @@ class ArcsRuntime:
         limit = self._sim_limit()
         if self._abort is None and self.clock.monotonic() - self._sim_start > limit:
             budget = self.budgets.max_sim_seconds
-            message = (f"simulated-time budget exceeded: more than {limit} s" if budget is not None and budget <= limit
-                       else f"simulated-time limit reached: no run lasts more than {limit:.0f} s (100 years) on its "
+            message = (f"simulated-time budget exceeded: more than {limit} s"
+                       if budget is not None and budget <= SIM_SECONDS_CAP else f"simulated-time limit reached: no run lasts more than {limit:.0f} s (100 years) on its "
                             "clock")
             self._abort = _Abort("budget", "sim_time", message)
         self._check_abort()
@@ -664,7 +664,7 @@ class ArcsRuntime:
     def _refuse_move(self, name: str, reason: str) -> int | None:
         """A move the controller will not make, as the variant shows it (arcs-api.md §3.9): a Lua
         error at the call, -1, or nothing at all; the robot stays where it was going either way.
-        The controller's own log says so under every reading."""
+        Where the program sees no error, the controller's log says why."""
         message = f"{name}: {reason}"
         if self.variant.move_failure == "error":
             self._raise(message)
