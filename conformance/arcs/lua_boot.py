@@ -107,6 +107,18 @@ return function(py_raw, cfg, build_sandbox, sandbox_names, make_patterns, patter
   local wanted = { any = "a value", string = "a string", number = "a number", integer = "an integer",
                    boolean = "a boolean", table = "a table", vector6 = "a table of 6 numbers" }
 
+  -- No function of the controller returns a lone nil: a C++ void function returns no value to
+  -- Lua (sol2 pushes none), and AUBO's wrappers of instructions and moves end without a return
+  -- statement (docs/arcs-runtime.md, "Results"). A simulated function's None is therefore no value
+  -- at all, so that select("#", ...) or string.format("%s", ...) of it fails here as it fails there.
+  local function results(...)
+    if select("#", ...) == 1 and (...) == nil then return end
+    return ...
+  end
+  local function no_lone_nil(impl)
+    return function(...) return results(impl(...)) end
+  end
+
   local function checked(entry, impl)
     local name, params, kinds, optional = entry.label, entry.params, entry.kinds, entry.optional or 0
     local n = #kinds
@@ -126,7 +138,7 @@ return function(py_raw, cfg, build_sandbox, sandbox_names, make_patterns, patter
                        wanted[kinds[i]], type(v)), 2)
         end
       end
-      return impl(...)
+      return impl(...)   -- a tail call: an error raised at level 2 below names the program's line
     end
   end
 
@@ -156,8 +168,8 @@ return function(py_raw, cfg, build_sandbox, sandbox_names, make_patterns, patter
       if impl == nil then
         t[e.name] = not_simulated(e.label)
       else
-        local f = impl
-        if e.raises then f = raising(impl) end
+        local f = no_lone_nil(impl)
+        if e.raises then f = raising(f) end
         t[e.name] = checked(e, f)
       end
     end

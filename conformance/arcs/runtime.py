@@ -65,6 +65,9 @@ SYNC_TICK_S = 0.004        # what sched.sync() lets pass when no move is under w
 STANDARD_IO = range(16)    # standard digital inputs / outputs 0-15 (AUBO's example)
 TOOL_IO = range(4)         # tool-flange IO pins 0-3
 ROBOTS = (1,)              # one robot per controller
+# inverseKinematics' code for a pose no joints within the limits reach: -AUBO_IK_OUT_OF_RANGE, of the
+# failures -23 to -28 the SDK documents (robot_algorithm.h); 0 is solved.
+IK_OUT_OF_RANGE = -24
 
 _NIL_GLOBAL_RE = re.compile(r"attempt to call a nil value \(global '(?P<name>[A-Za-z_][A-Za-z_0-9]*)'\)")
 
@@ -760,7 +763,7 @@ class ArcsRuntime:
         near, target = _six(qnear), _six(pose)
         joints = self._joints_for_tcp(target, near) if near is not None and target is not None else None
         if joints is None:
-            return qnear, -1      # not solved: qnear itself and a non-zero code
+            return qnear, IK_OUT_OF_RANGE      # not solved: qnear itself and the SDK's code
         return self._lua.table_from(joints), 0
 
     def g_forwardKinematics(self, q: Any) -> tuple[Any, int]:

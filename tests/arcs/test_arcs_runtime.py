@@ -171,25 +171,45 @@ def test_a_refused_move_is_a_lua_error_at_its_line_under_move_failure_error(call
 
 
 @pytest.mark.parametrize("call, says", REFUSED_MOVES)
-@pytest.mark.parametrize("controller, returned", [("strict", None), ("codes", -1)])
+@pytest.mark.parametrize("controller, returned", [("strict", ()), ("codes", (-1,))])
 def test_a_refused_move_is_unseen_or_a_negative_code_and_the_program_goes_on(call, says, controller, returned):
-    # AUBO's public Lua bindings set sched.error and return nothing; pyaubo-sdk returns an int,
-    # negative for an error. Either way the robot does not move and the program is not stopped.
-    outcome, trace, rt = run(f"R = {call}\n" + WAIT + "DONE = true",
+    # AUBO's public Lua bindings set sched.error and return nothing (no value at all); pyaubo-sdk
+    # returns an int, negative for an error. Either way the robot does not move and the program
+    # is not stopped.
+    outcome, trace, rt = run(f"R = table.pack({call})\n" + WAIT + "DONE = true",
                              controller=controller)
     assert outcome.status == "completed", outcome.message
-    assert rt.lua_eval("R") == returned and rt.lua_eval("DONE") is True
+    assert packed(rt, "R") == returned and rt.lua_eval("DONE") is True
     assert rt.robot.joints == pytest.approx(list(ToyArm().home)) and trace.events("motion") == []
     # The controller's log says so, as a pendant would show it.
     assert [e["args"][0] for e in trace.events("log") if e["name"] != "textmsg"][0].startswith(says)
 
 
-@pytest.mark.parametrize("controller, returned", [("strict", None), ("codes", 0), ("raising", None)])
+@pytest.mark.parametrize("controller, returned", [("strict", ()), ("codes", (0,)), ("raising", ())])
 def test_a_move_made_returns_nothing_or_zero(controller, returned):
-    outcome, trace, rt = run("R = moveJoint({0, 0, 0, 0, 0, 1}, 1, 1, 0, 0)\n"
-                             "L = moveLine({0.5, 0, 0.4, math.pi, 0, 0}, 1, 1, 0, 0)", controller=controller)
+    outcome, trace, rt = run("R = table.pack(moveJoint({0, 0, 0, 0, 0, 1}, 1, 1, 0, 0))\n"
+                             "L = table.pack(moveLine({0.5, 0, 0.4, math.pi, 0, 0}, 1, 1, 0, 0))",
+                             controller=controller)
     assert outcome.status == "completed", outcome.message
-    assert (rt.lua_eval("R"), rt.lua_eval("L")) == (returned, returned) and len(trace.events("motion")) == 2
+    assert (packed(rt, "R"), packed(rt, "L")) == (returned, returned) and len(trace.events("motion")) == 2
+
+
+def packed(rt, name: str) -> tuple:
+    """A table.pack result as the tuple of values it holds, its count included (``n``)."""
+    t = rt.lua_eval(name)
+    return tuple(t[i] for i in range(1, t.n + 1))
+
+
+def test_a_function_that_returns_nothing_gives_no_value_not_one_nil():
+    # AUBO's instruction wrappers and void functions push no value: select("#") counts 0, and
+    # string.format("%s", f()) is an error there, so it must be one here.
+    outcome, _, rt = run('N = {select("#", setStandardDigitalOutput(0, true)), select("#", textmsg("x")),\n'
+                         '     select("#", setTcpOffset({0, 0, 0, 0, 0, 0})), select("#", sched.sleep(0)),\n'
+                         '     select("#", getQueueSize()), select("#", inverseKinematics(getJointPositions(), getTcpPose()))}\n'
+                         'OK, WHY = pcall(string.format, "%s", setStandardDigitalOutput(1, true))')
+    assert outcome.status == "completed", outcome.message
+    assert to_python(rt.lua_eval("N")) == [0, 0, 0, 0, 1, 2]
+    assert rt.lua_eval("OK") is False and "no value" in rt.lua_eval("WHY")
 
 
 def test_inverse_kinematics_feeds_move_joint_as_generated_programs_write_it():
@@ -199,8 +219,8 @@ def test_inverse_kinematics_feeds_move_joint_as_generated_programs_write_it():
                          "F, FC = forwardKinematics(getJointPositions())")
     assert outcome.status == "completed", outcome.message
     assert to_python(rt.lua_eval("P"))[:3] == pytest.approx([0.5, 0.1, 0.3])
-    # Not solved: a non-zero code and qnear itself.
-    assert rt.lua_eval("CODE") != 0 and to_python(rt.lua_eval("Q")) == pytest.approx(rt.robot.joints)
+    # Not solved: qnear itself and -24, AUBO_IK_OUT_OF_RANGE of the SDK's documented -23 to -28.
+    assert rt.lua_eval("CODE") == -24 and to_python(rt.lua_eval("Q")) == pytest.approx(rt.robot.joints)
     assert to_python(rt.lua_eval("F")) == pytest.approx(to_python(rt.lua_eval("P"))) and rt.lua_eval("FC") == 0
 
 
