@@ -25,6 +25,7 @@ from pathlib import Path
 from ..conformance.arcs.api import load_api
 from ..conformance.arcs.lua_compile import compile_error
 from ..conformance.arcs.lua_sandbox import PLAIN_GLOBALS
+from ..conformance.arcs.variants import HAS_CONNECTED
 from .lua_calls import check_calls
 from .lua_globals import undefined_globals
 from .lua_names import LUA53_GLOBALS, api_names
@@ -216,7 +217,7 @@ def lint_source(text: bytes | str, name: str = "program.lua", use_luacheck: bool
         # A file that does not compile gets no other pass: its syntax error says it all.
         return LintResult(name, (error,), compiled=False)
     api_findings = _in_order(check_api_use(text, name))
-    unproven = unprovable_uses(text)
+    unproven = unprovable_uses(text) + unguarded_calls(text)
     if not use_luacheck:
         return LintResult(name, api_findings, notes=("luacheck skipped: compiled, ARCS calls and globals checked; "
                                                      "luacheck's own warnings (unused and shadowed variables, "
@@ -245,6 +246,30 @@ def unprovable_uses(source: bytes | str) -> tuple[str, ...]:
     return tuple(f"line {u.line}: {u.name} is standard Lua a controller has, but arcsmm's simulated "
                  "runtime does not offer it (a sealed sandbox): `arcsmm run` cannot run this program"
                  for u in uses if u.name in _NOT_IN_THE_RUNTIME)
+
+
+def unguarded_calls(source: bytes | str) -> tuple[str, ...]:
+    """Notes, not findings: calls of socketHasConnected in a program that never tests the name
+    itself (``if socketHasConnected then``, ``local probe = socketHasConnected``). Some controllers
+    lack the function (SDK 0.25, docs/spec/arcs-api.md §3 point 4), and there a call of it stops
+    the program; a program meant for controllers that have it may call it as it is."""
+    try:
+        tokens = tokenize(_as_bytes(source).decode("latin-1"))
+    except LuaTokenError:
+        return ()
+    calls, tested = [], False
+    for before, token, after in zip([None, *tokens], tokens, [*tokens[1:], None]):
+        if token.kind != "name" or token.text != HAS_CONNECTED or (before is not None and before.is_op(".", ":")):
+            continue
+        if after is not None and (after.is_op("(", "{") or after.kind == "string"):   # f(x), f{...}, f"x"
+            calls.append(token.line)
+        else:
+            tested = True
+    if tested or not calls:
+        return ()
+    return (f"line {calls[0]}: {HAS_CONNECTED} is called without a test that it exists: it is absent on some "
+            f"controllers (SDK 0.25), where the call stops the program; `if {HAS_CONNECTED} then ... end` "
+            "runs on both",)
 
 
 def lint_file(path: str | Path, use_luacheck: bool = True) -> LintResult:

@@ -32,7 +32,7 @@ from .lua_patterns import PATTERN_C_LIMIT, PATTERNS_LUA
 from .lua_sandbox import SANDBOX_LUA, sandbox_names
 from .motion import MotionQueue, RobotState
 from .sockets import RunTraceSink, SocketOpen, SocketTable
-from .variants import SLOW_CALL_S, ControllerVariant, resolve
+from .variants import HAS_CONNECTED, SLOW_CALL_S, ControllerVariant, resolve
 
 log = logging.getLogger(__name__)
 
@@ -300,7 +300,7 @@ class ArcsRuntime:
         first, _, rest = message.partition("\n")
         if name in self._api.sched:
             hint = f"{name} is sched.{name}: a field of require('aubo').sched, no global"
-        elif name == "socketHasConnected" and self.variant.has_connected == "absent":
+        elif name == HAS_CONNECTED and self.variant.has_connected == "absent":
             hint = (f"socketHasConnected is absent on this controller ({self.variant.name}: has_connected=absent, "
                     "as on SDK 0.25, arcs-api.md §3.4): test it for nil before calling it")
         elif name in self._api.globals:
@@ -342,7 +342,7 @@ class ArcsRuntime:
         self._lua = lua
         py = lua.table_from(self._callbacks())
         globals_ = [e for e in global_entries()
-                    if not (e.name == "socketHasConnected" and self.variant.has_connected == "absent")]
+                    if not (e.name == HAS_CONNECTED and self.variant.has_connected == "absent")]
         sched = [e for e in sched_entries() if e.name != "select_robot"]
         select_robot = next(e for e in sched_entries() if e.name == "select_robot")
         cfg = {

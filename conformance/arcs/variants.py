@@ -14,6 +14,9 @@ from typing import Any, Literal, get_args, get_type_hints
 
 DEFAULT_VARIANT = "strict"
 ALL = "all"
+# The one ARCS function some controllers lack altogether (has_connected="absent", SDK 0.25): a
+# call of it there is a call of nil, which stops the program.
+HAS_CONNECTED = "socketHasConnected"
 
 
 @dataclass(frozen=True)

@@ -334,8 +334,20 @@ def test_standard_lua_the_runtime_does_not_offer_is_a_note_not_a_finding(use_lua
     assert "io is standard Lua" in notes[0] and "dofile is standard Lua" in notes[1]
 
 
+@pytest.mark.parametrize("body, noted", [
+    ('if socketHasConnected("mm") then textmsg("up") end\n', ["line 2"]),   # a call: a note at its line
+    ('local up = socketHasConnected and socketHasConnected("mm")\n', []),   # tested first: no note
+    ('local x = {socketHasConnected = print}\nx.socketHasConnected("mm")\n', []),   # a field, not the global
+])
+def test_an_untested_call_of_socket_has_connected_is_a_note(body, noted):
+    source = 'local _ENV = require("aubo").sched.select_robot(1)\n' + body
+    result = lint_source(source, "p.lua", use_luacheck=False)
+    notes = [n for n in result.notes if "socketHasConnected is called without a test" in n]
+    assert [n.split(":")[0] for n in notes] == noted and result.findings == ()
+
+
 def test_no_generated_program_gets_a_note_about_the_runtime():
     for kind in ("vision_pick", "viz_path", "calibration"):
         result = lint_source(generate(Path(__file__).resolve().parents[2] / "generator" / "examples" / f"{kind}.yaml"),
                              f"{kind}.lua", use_luacheck=False)
-        assert not [n for n in result.notes if "standard Lua a controller has" in n], kind
+        assert not [n for n in result.notes if "standard Lua a controller has" in n or "without a test" in n], kind
