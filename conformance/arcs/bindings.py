@@ -33,7 +33,7 @@ GLOBALS: dict[str, Binding] = {
     "setString": Binding(("string", "string")),
     "clearNamedVariable": Binding(("string",)),
     "textmsg": Binding(("string",)),
-    "popup": Binding(("any", "string", "string", "any")),
+    "popup": Binding(("integer", "string", "string", "integer")),   # level: a TraceLevel (a number in Lua), mode 0-5
     "moveJoint": Binding(("vector6", "number", "number", "number", "number"), raises=True),
     "moveLine": Binding(("vector6", "number", "number", "number", "number"), raises=True),
     "moveCircle": Binding(("vector6", "vector6", "number", "number", "number", "number"), raises=True),

@@ -265,6 +265,14 @@ def test_io_misuse_is_an_error_naming_the_call(program, message):
     assert outcome.status == "error" and f"program.lua:3: {message}" in outcome.message
 
 
+def test_popup_takes_a_number_for_its_level_and_mode():
+    # trace.h: popup(level: number, title: string, msg: string, mode: number), level a TraceLevel.
+    outcome, _, _ = run("popup('warning', 'gripper', 'check gripper', 0)")
+    assert outcome.status == "error" and "popup: argument 1 (level) must be an integer, got string" in outcome.message
+    outcome, _, _ = run("popup(2, 'gripper', 'check gripper', 'blocking')")
+    assert outcome.status == "error" and "popup: argument 4 (mode) must be an integer, got string" in outcome.message
+
+
 def test_textmsg_and_popup_are_log_events():
     _, trace, _ = run("textmsg('pose 1 2.5')\npopup(0, 'gripper', 'check gripper', 0)\nprint('a', 1)")
     assert [(e["name"], e["args"]) for e in trace.events("log")] == [
