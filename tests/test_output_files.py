@@ -105,11 +105,13 @@ def test_check_annotate_writes_into_a_fifo_in_place(tmp_path, capsys):
 
 
 @pytest.mark.skipif(not os.path.exists("/dev/full"), reason="needs /dev/full")
-def test_a_full_standard_output_is_one_line_and_exit_2_not_an_internal_error():
+@pytest.mark.parametrize("argv", [["schema", "job"], ["--help"], ["generate", "--help"]])
+def test_a_full_standard_output_is_one_line_and_exit_2_not_an_internal_error(argv):
+    # --help too: argparse's own printing swallows the write error and exits 0.
     import subprocess
     import sys
     with open("/dev/full", "w") as full:
-        done = subprocess.run([sys.executable, "-m", "arcsmm", "schema", "job"], stdout=full, stderr=subprocess.PIPE,
+        done = subprocess.run([sys.executable, "-m", "arcsmm", *argv], stdout=full, stderr=subprocess.PIPE,
                               text=True, timeout=60)
     assert done.returncode == 2
     assert done.stderr == "arcsmm: error: cannot write an output (standard output or a file): No space left on device\n"

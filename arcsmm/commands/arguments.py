@@ -5,7 +5,10 @@ argparse calls them; each raises ``ArgumentTypeError`` with the message the user
 from __future__ import annotations
 
 import argparse
-from typing import NoReturn
+from typing import TYPE_CHECKING, NoReturn
+
+if TYPE_CHECKING:
+    from _typeshed import SupportsWrite
 
 
 def host_port(text: str) -> tuple[str, int]:
@@ -56,6 +59,18 @@ class OneLineParser(argparse.ArgumentParser):
             message += f" (`{self.prog} --help` shows the usage)"
         sys.stderr.write(f"{self.prog}: error: {message}\n")
         sys.exit(2)
+
+    def _print_message(self, message: str, file: SupportsWrite[str] | None = None) -> None:
+        # argparse's own swallows OSError, so `arcsmm --help > /dev/full` said nothing and exited 0;
+        # here a failed write (flushed at once) reaches the command line's "cannot write", exit 2.
+        import sys
+
+        if message:
+            stream = file or sys.stderr
+            stream.write(message)
+            flush = getattr(stream, "flush", None)
+            if flush is not None:
+                flush()
 
 
 # The longest any duration option may be (timeouts, waits, budgets): a fortnight and more. nan,

@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import NoReturn, Sequence, TextIO
 
 from ..output_files import OutputError, refuse_inputs, write_output
+from .arguments import OneLineParser, with_did_you_mean
 from ..generator.jobspec import KINDS, JobSpec, JobSpecError, load_jobspec, parse_jobspec
 from ..generator.lint import LintInputError, compile_lua, lint_file
 from ..generator.render import LIBRARY_MODES, RenderError, render_program
@@ -57,11 +58,10 @@ def example_spec(kind: str) -> JobSpec:
     return parse_jobspec(example_text(kind), source=f"examples/{kind}.yaml")
 
 
-class _Parser(argparse.ArgumentParser):
+class _Parser(OneLineParser):
     """argparse that reports usage errors as one line and exit code 2, without exiting."""
 
     def error(self, message: str) -> NoReturn:
-        from .arguments import with_did_you_mean
         raise _UsageError(with_did_you_mean(message))
 
 
