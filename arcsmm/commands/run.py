@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import collections
+import datetime
 import re
 import sys
 from dataclasses import dataclass, field
@@ -177,9 +178,6 @@ EPOCH_VARIABLE = "ARCSMM_EPOCH"
 def parse_epoch(text: str) -> int:
     """An epoch as nanoseconds since 1970 (an integer) or an ISO 8601 date and time (UTC unless it
     says otherwise): ``1700000000000000000``, ``2026-12-24T08:00:00Z``, ``2026-12-24``."""
-    import argparse
-    import datetime
-
     value = text.strip()
     if value.isdigit():
         epoch = int(value)
@@ -198,7 +196,7 @@ def parse_epoch(text: str) -> int:
     return epoch
 
 
-LATEST_EPOCH_NS = 5_680_281_600 * 1_000_000_000      # 2150-01-01T00:00:00Z
+LATEST_EPOCH_NS = int(datetime.datetime(2150, 1, 1, tzinfo=datetime.timezone.utc).timestamp()) * 1_000_000_000
 
 
 def simulated_epoch_ns() -> int:
