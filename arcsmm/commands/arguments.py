@@ -5,10 +5,7 @@ argparse calls them; each raises ``ArgumentTypeError`` with the message the user
 from __future__ import annotations
 
 import argparse
-from typing import TYPE_CHECKING, NoReturn
-
-if TYPE_CHECKING:
-    from _typeshed import SupportsWrite
+from typing import Any, NoReturn
 
 
 def host_port(text: str) -> tuple[str, int]:
@@ -60,7 +57,7 @@ class OneLineParser(argparse.ArgumentParser):
         sys.stderr.write(f"{self.prog}: error: {message}\n")
         sys.exit(2)
 
-    def _print_message(self, message: str, file: SupportsWrite[str] | None = None) -> None:
+    def _print_message(self, message: str, file: Any = None) -> None:   # argparse's: a stream with write
         # argparse's own swallows OSError, so `arcsmm --help > /dev/full` said nothing and exited 0;
         # here a failed write (flushed at once) reaches the command line's "cannot write", exit 2.
         import sys
