@@ -46,6 +46,7 @@ GLOBALS: dict[str, Binding] = {
     "setTcpOffset": Binding(("vector6",)),
     "getTcpOffset": Binding(()),
     "setStandardDigitalOutput": Binding(("integer", "boolean"), raises=True),
+    "getStandardDigitalOutputNum": Binding(()),
     "getStandardDigitalOutput": Binding(("integer",), raises=True),
     "getStandardDigitalInput": Binding(("integer",), raises=True),
     "setToolDigitalOutput": Binding(("integer", "boolean"), raises=True),

@@ -62,7 +62,7 @@ def shown_text(text: str) -> str:
 DEFAULT_JOINT_SPEED = 1.0  # rad/s when a move gives none
 DEFAULT_LINE_SPEED = 0.25  # m/s
 SYNC_TICK_S = 0.004        # what sched.sync() lets pass when no move is under way (one cycle)
-STANDARD_IO = range(16)    # standard digital inputs / outputs 0-15 (AUBO's example)
+STANDARD_IO = range(16)    # standard digital inputs 0-15 (AUBO's example); the outputs are the variant's
 TOOL_IO = range(4)         # tool-flange IO pins 0-3
 ROBOTS = (1,)              # one robot per controller
 # inverseKinematics' code for a pose no joints within the limits reach: -AUBO_IK_OUT_OF_RANGE, of the
@@ -786,13 +786,20 @@ class ArcsRuntime:
 
     def g_setStandardDigitalOutput(self, index: Any, value: bool) -> None:
         self._check_abort()
-        i = self._io_index("setStandardDigitalOutput", index, STANDARD_IO)
+        i = self._io_index("setStandardDigitalOutput", index, self._standard_outputs())
         if i is not None:
             self.robot.standard_do[i] = bool(value)
             self._emit("io", "setStandardDigitalOutput", [i, bool(value)])
 
     def g_getStandardDigitalOutput(self, index: Any) -> bool | None:
-        return self._io_read("getStandardDigitalOutput", index, STANDARD_IO, self.robot.standard_do)
+        return self._io_read("getStandardDigitalOutput", index, self._standard_outputs(), self.robot.standard_do)
+
+    def _standard_outputs(self) -> range:
+        return range(int(self.variant.standard_outputs))
+
+    def g_getStandardDigitalOutputNum(self) -> int:
+        self._check_abort()
+        return len(self._standard_outputs())
 
     def g_getStandardDigitalInput(self, index: Any) -> bool | None:
         return self._io_read("getStandardDigitalInput", index, STANDARD_IO, self.robot.standard_di)

@@ -56,6 +56,10 @@ class ControllerVariant:
     # "slow" gives every socket and named-variable call SLOW_CALL_S of controller time, so that a
     # library that times out by counting its own sleeps waits longer than it meant to.
     call_time: Literal["instant", "slow"] = "instant"
+    # Not in §3: how many standard digital outputs the controller has (getStandardDigitalOutputNum):
+    # 8, as io_control.h's own example answers, or 16, as AUBO's example scripts use. An output past
+    # the count is not there: setting it is refused as any index outside the outputs is.
+    standard_outputs: Literal["8", "16"] = "8"
 
     def describe(self) -> str:
         parts = [f"{f.name}={getattr(self, f.name)}" for f in fields(self) if f.name != "name"]
@@ -70,12 +74,14 @@ SLOW_CALL_S = 0.02   # call_time "slow": controller seconds per socket / named-v
 
 # The strictest reading is the default (arcs-api.md §3: nil returns, nothing visible on failure,
 # the stale variable kept, socketHasConnected absent, the suffix dropped and nothing stored before
-# it, a fresh table per select_robot, a socket name left open, a refused move unseen).
+# it, a fresh table per select_robot, a socket name left open, a refused move unseen; and the
+# fewer standard outputs).
 PRESETS: dict[str, ControllerVariant] = {
     "strict": ControllerVariant("strict"),
     "codes": ControllerVariant("codes", returns="code", open_failure="code", empty_read="clear",
                                has_connected="tracks_peer", suffix_read="kept", select_robot="shared",
-                               stale_socket="reusable", move_failure="code", call_time="instant"),
+                               stale_socket="reusable", move_failure="code", call_time="instant",
+                               standard_outputs="16"),
     "raising": ControllerVariant("raising", returns="nil", open_failure="error", empty_read="clear",
                                  has_connected="local_only", suffix_read="partial", select_robot="shared",
                                  stale_socket="reusable", move_failure="error", call_time="slow"),

@@ -255,7 +255,7 @@ def test_digital_io_events_and_inputs():
 
 
 @pytest.mark.parametrize("program, message", [
-    ("setStandardDigitalOutput(16, true)", "setStandardDigitalOutput: index 16 is outside 0-15"),
+    ("setStandardDigitalOutput(8, true)", "setStandardDigitalOutput: index 8 is outside 0-7"),   # strict: 8 outputs
     ("setToolDigitalOutput(0, true)",
      "setToolDigitalOutput: tool IO pin 0 is not an output (setToolIoInput(0, false) first)"),
     ("setStandardDigitalOutput(1, 1)", "setStandardDigitalOutput: argument 2 (value) must be a boolean, got number"),
@@ -263,6 +263,15 @@ def test_digital_io_events_and_inputs():
 def test_io_misuse_is_an_error_naming_the_call(program, message):
     outcome, _, _ = run(program)
     assert outcome.status == "error" and f"program.lua:3: {message}" in outcome.message
+
+
+@pytest.mark.parametrize("controller, outputs", [("strict", 8), ("codes", 16)])
+def test_the_standard_outputs_are_the_controllers_count(controller, outputs):
+    outcome, trace, rt = run(f"N = getStandardDigitalOutputNum()\nsetStandardDigitalOutput({outputs - 1}, true)\n"
+                             f"OK, WHY = pcall(setStandardDigitalOutput, {outputs}, true)", controller=controller)
+    assert outcome.status == "completed", outcome.message
+    assert rt.lua_eval("N") == outputs and [e["args"] for e in trace.events("io")] == [[outputs - 1, True]]
+    assert rt.lua_eval("OK") is False and f"index {outputs} is outside 0-{outputs - 1}" in rt.lua_eval("WHY")
 
 
 def test_popup_takes_a_number_for_its_level_and_mode():

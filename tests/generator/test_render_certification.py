@@ -109,18 +109,44 @@ def test_paths_reach_every_waypoint_in_order(serve_scene, stem, getter, count):
         assert sum(rpy_to_matrix(*pose[3:]), []) == pytest.approx(sum(rpy_to_matrix(*want[3:]), []), abs=1e-9)
 
 
-def test_a_do_list_naming_an_output_the_controller_lacks_is_an_error_not_a_switch(serve_scene, tmp_path):
-    # Standard outputs are 0-15: switching output 20 would stop the program on a controller.
+@pytest.mark.parametrize("controller, outputs, entry", [("strict", 8, 12), ("codes", 16, 12), ("codes", 16, 20)])
+def test_a_do_list_naming_an_output_the_controller_lacks_is_an_error_not_a_switch(serve_scene, tmp_path, controller,
+                                                                                   outputs, entry):
+    # strict has 8 standard outputs, codes 16 (getStandardDigitalOutputNum): setting one the
+    # controller lacks would stop the program, or leave the cup off without a word.
     text = (Path(__file__).resolve().parents[2] / "conformance" / "data" / "scene_certification.yaml").read_text()
     assert "do_list: [2, 4]" in text
     scene = tmp_path / "scene.yaml"
-    scene.write_text(text.replace("do_list: [2, 4]", "do_list: [2, 20]"))
+    scene.write_text(text.replace("do_list: [2, 4]", f"do_list: [2, {entry}]"))
     doc = dict(as_mapping(load_jobspec(EXAMPLES / "viz_path.yaml")))
     doc.update(cycles=1, on_error={"policy": "skip_cycle", "delay_s": 0.1})
     host, port = serve_scene(str(scene), doc["profile"])
-    outcome = ArcsRuntime((host, port), clock=SimulatedClock()).run(generate(validate_jobspec(doc)), name="v.lua")
+    outcome = ArcsRuntime((host, port), clock=SimulatedClock(), controller=controller).run(
+        generate(validate_jobspec(doc)), name="v.lua")
     assert outcome.status == "completed", outcome.message
     logs = [e["args"][0] for e in outcome.events if e["kind"] == "log"]
-    assert any("names output 20, outside the standard outputs 0-15" in line for line in logs), logs
     switched = {e["args"][0] for e in outcome.events if e["kind"] == "io"}
-    assert 20 not in switched and 2 not in switched    # the whole list refused, nothing switched
+    if entry < outputs:
+        assert {2, entry} <= switched
+    else:
+        assert any(f"names output {entry}, outside this controller's {outputs} standard outputs" in line
+                   for line in logs), logs
+        assert entry not in switched and 2 not in switched    # the whole list refused, nothing switched
+
+
+@pytest.mark.parametrize("controller, started", [("strict", False), ("codes", True)])
+def test_a_gripper_on_an_output_the_controller_lacks_stops_the_program_before_it_moves(serve_scene, controller,
+                                                                                       started):
+    doc = dict(as_mapping(load_jobspec(EXAMPLES / "vision_pick.yaml")))
+    doc.update(cycles=1)
+    doc["robot"] = {**doc["robot"], "gripper": {"do": 12, "settle_s": 0.1}}
+    host, port = serve_scene("certification", doc["profile"])
+    outcome = ArcsRuntime((host, port), clock=SimulatedClock(), controller=controller).run(
+        generate(validate_jobspec(doc)), name="p.lua")
+    kinds = [e["kind"] for e in outcome.events]
+    if started:
+        assert outcome.status == "completed" and "motion" in kinds and "io" in kinds, outcome.message
+    else:
+        assert outcome.status == "halted" and "motion" not in kinds and "io" not in kinds
+        assert any("the gripper's output 12 is not one of this controller's 8 standard outputs: not starting"
+                   in e["args"][0] for e in outcome.events if e["kind"] == "log")
