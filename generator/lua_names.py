@@ -40,7 +40,7 @@ PROJECT_ID DO_BLOCK_NUM OUTCOME_OK OUTCOME_ERROR OUTCOME_EMPTY CALIB_MOVE_TYPE C
 num_text code_text log status_ok report_status label_text mm_to_m deg_to_rad to_arcs_pose
 to_arcs_joints tool_z_axis offset_along_tool_z move_joints_deg move_pose_linear gripper
 set_outputs do_list_outputs waitForMotionComplete run_cycle aubo sched _ENV q_near
-move_joints refused rotation rotation_cosine wait_at_target sent_joints sent_pose REACHED_M REACHED_RAD
+move_joints refused queued rotation rotation_cosine wait_at_target sent_joints sent_pose REACHED_M REACHED_RAD
 done outcome retries_left empty_retries_left
 """.split())
 

@@ -68,6 +68,13 @@ ROBOTS = (1,)              # one robot per controller
 # inverseKinematics' code for a pose no joints within the limits reach: -AUBO_IK_OUT_OF_RANGE, of the
 # failures -23 to -28 the SDK documents (robot_algorithm.h); 0 is solved.
 IK_OUT_OF_RANGE = -24
+# Under move_failure "code" (a move returns the SDK's int), the motion queue holds this many moves
+# not yet finished; another is not queued and returns AUBO_QUEUE_FULL, a warning (positive: the
+# headers' "positive = warning, negative = error"), for the program to try again after
+# sched.sync(), as AUBO's own Lua wrapper does. AUBO documents the code, not the capacity: this one
+# is small so that a path of blended moves meets it.
+MOVE_QUEUE_CAPACITY = 4
+AUBO_QUEUE_FULL = 2
 
 _NIL_GLOBAL_RE = re.compile(r"attempt to call a nil value \(global '(?P<name>[A-Za-z_][A-Za-z_0-9]*)'\)")
 
@@ -657,6 +664,8 @@ class ArcsRuntime:
         starts = max(self._now(), self._motion.last_end() or 0.0)
         if not starts + seconds - self._sim_start <= SIM_SECONDS_CAP:
             return self._refuse_move(name, f"the move would take {seconds:g} s")
+        if self.variant.move_failure == "code" and self._motion.size(self._now()) >= MOVE_QUEUE_CAPACITY:
+            return AUBO_QUEUE_FULL       # not queued, nothing made: the program asks again
         self._motion.add(target, seconds, self._now())
         self._emit("motion", name, args, [])
         return self._move_made()

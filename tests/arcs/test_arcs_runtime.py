@@ -194,6 +194,15 @@ def test_a_move_made_returns_nothing_or_zero(controller, returned):
     assert (packed(rt, "R"), packed(rt, "L")) == (returned, returned) and len(trace.events("motion")) == 2
 
 
+def test_under_codes_a_full_motion_queue_is_a_warning_and_the_move_is_not_made():
+    # The codes reading returns the SDK's int: AUBO_QUEUE_FULL (2, positive: a warning) once four
+    # moves are waiting; after sched.sync() (the move under way ends) there is room again.
+    outcome, trace, rt = run("R = {}\nfor i = 1, 5 do R[i] = moveJoint({0, 0, 0, 0, 0, i / 10}, 1, 1, 0, 0) end\n"
+                             "sched.sync()\nR[6] = moveJoint({0, 0, 0, 0, 0, 0.5}, 1, 1, 0, 0)", controller="codes")
+    assert outcome.status == "completed", outcome.message
+    assert to_python(rt.lua_eval("R")) == [0, 0, 0, 0, 2, 0] and len(trace.events("motion")) == 5
+
+
 def packed(rt, name: str) -> tuple:
     """A table.pack result as the tuple of values it holds, its count included (``n``)."""
     t = rt.lua_eval(name)

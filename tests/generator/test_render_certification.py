@@ -80,11 +80,12 @@ def test_vision_pick_gripper_closes_at_each_of_the_45_points(serve_scene):
         assert moves[k - 1]["args"][0] == pytest.approx(radians_pose(point), abs=1e-9)
 
 
+@pytest.mark.parametrize("controller", ["strict", "codes"])   # codes: a full queue answers AUBO_QUEUE_FULL
 @pytest.mark.parametrize("stem,getter,count", [("vision_path", "mm_get_jps", 5), ("viz_path", "mm_get_jps", 25),
                                                ("vision_plan", "mm_get_plan_pos", 5),
                                                ("viz_plan", "mm_get_plan_pos", 25)])
-def test_paths_reach_every_waypoint_in_order(serve_scene, stem, getter, count):
-    outcome, _ = run_example(serve_scene, stem)
+def test_paths_reach_every_waypoint_in_order(serve_scene, stem, getter, count, controller):
+    outcome, _ = run_example(serve_scene, stem, controller)
     got = [e["result"][0] for e in calls(outcome, getter)]
     first = got[:count]
     assert len(first) == count
