@@ -633,7 +633,8 @@ class ArcsRuntime:
 
     def g_getControlSystemTime(self) -> int:
         self._check_abort()
-        return int(round((self.clock.monotonic() - self._boot_time) * 1e9))
+        per_second = 1e9 if self.variant.clock_unit == "ns" else 1e6
+        return int(round((self.clock.monotonic() - self._boot_time) * per_second))
 
     # -- motion and state --------------------------------------------------------------------------
     def _now(self) -> float:

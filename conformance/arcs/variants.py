@@ -60,6 +60,9 @@ class ControllerVariant:
     # 8, as io_control.h's own example answers, or 16, as AUBO's example scripts use. An output past
     # the count is not there: setting it is refused as any index outside the outputs is.
     standard_outputs: Literal["8", "16"] = "8"
+    # Not in §3: the unit of getControlSystemTime, ns as the SDK documents it, or us as an early
+    # public header has it (where a library counting time by it waits 1000 times too long).
+    clock_unit: Literal["ns", "us"] = "ns"
 
     def describe(self) -> str:
         parts = [f"{f.name}={getattr(self, f.name)}" for f in fields(self) if f.name != "name"]
@@ -84,7 +87,8 @@ PRESETS: dict[str, ControllerVariant] = {
                                standard_outputs="16"),
     "raising": ControllerVariant("raising", returns="nil", open_failure="error", empty_read="clear",
                                  has_connected="local_only", suffix_read="partial", select_robot="shared",
-                                 stale_socket="reusable", move_failure="error", call_time="slow"),
+                                 stale_socket="reusable", move_failure="error", call_time="slow",
+                                 clock_unit="us"),
 }
 
 AXES = tuple(f.name for f in fields(ControllerVariant) if f.name != "name")

@@ -324,14 +324,23 @@ local function poll_interval()
   return p
 end
 
--- The controller's clock in seconds (getControlSystemTime, ns: arcs-api.md section 2), or nil where the
--- controller has no such function or it gives no number.
-local function controller_seconds()
+-- The controller's clock (getControlSystemTime: arcs-api.md section 2), in its own ticks, or nil
+-- where the controller has no such function or it gives no number.
+local function controller_ticks()
   local clock = getControlSystemTime
   if type(clock) ~= "function" then return nil end
-  local ok, ns = pcall(clock)
-  if ok and type(ns) == "number" then return ns / 1e9 end
+  local ok, ticks = pcall(clock)
+  if ok and type(ticks) == "number" then return ticks end
   return nil
+end
+
+-- Seconds on the controller's clock over ``ticks``, given that at least ``slept`` seconds have
+-- passed: the SDK documents ns, an early header us. No clock runs slower than the sleeps it
+-- spans, so ticks that read as less than half of them in ns are us.
+local function clock_seconds(ticks, slept)
+  local seconds = ticks / 1e9
+  if seconds < slept / 2 then seconds = ticks / 1e6 end
+  return seconds
 end
 
 -- Wait for one complete frame (up to its \r). Returns the frame text or nil and a cause. What
@@ -340,7 +349,7 @@ local function receive_frame()
   local buffer = conn.unread
   conn.unread = ""
   local waited = 0.0      -- slept; the controller's clock, where it has one, counts the calls too
-  local started = controller_seconds()
+  local started = controller_ticks()
   local step = poll_interval()
   local limit = tonumber(cfg.timeout_s) or DEFAULT_TIMEOUT_S
   while true do
@@ -359,9 +368,12 @@ local function receive_frame()
     if closed then
       return nil, "connect"
     end
-    local now = started and controller_seconds()
+    local now = started and controller_ticks()
     local elapsed = waited
-    if now ~= nil and now - started > elapsed then elapsed = now - started end
+    if now ~= nil then
+      local on_clock = clock_seconds(now - started, waited)
+      if on_clock > elapsed then elapsed = on_clock end
+    end
     if elapsed >= limit then
       return nil, "timeout"
     end

@@ -266,8 +266,13 @@ API_MISUSES = {
                                     "robot/arcs-api/left-open-by-an-earlier-program", "strict",
                                     "socketOpen of a name still open does not connect anew"),
     # A library that counts only its own sleeps waits far beyond its timeout where calls take time.
-    "counts-only-its-sleeps": ("    if now ~= nil and now - started > elapsed then elapsed = now - started end\n", "",
+    "counts-only-its-sleeps": (("    if now ~= nil then\n      local on_clock = clock_seconds(now - started, waited)\n"
+                                "      if on_clock > elapsed then elapsed = on_clock end\n    end\n"), "",
                                "robot/timeout/slow-calls", "raising", "it returned after"),
+    # A library that reads getControlSystemTime as ns only, where the controller counts us (raising),
+    # counts its sleeps alone, as the one above.
+    "reads-the-clock-in-ns-only": ("  if seconds < slept / 2 then seconds = ticks / 1e6 end\n", "",
+                                   "robot/timeout/slow-calls", "raising", "it returned after"),
     # Where a read with nothing pending keeps the old text, a library that does not clear the
     # variable takes the first half of a reply twice.
     "stale-variable": (('    setString(READ_VARIABLE, "")\n    socketReadAllString',
