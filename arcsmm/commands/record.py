@@ -9,7 +9,7 @@ import argparse
 import logging
 import sys
 
-from arcsmm.errors import UsageError
+from arcsmm.errors import EXIT_USAGE, UsageError
 
 from ..conformance.net.server import format_address
 from ..conformance.trace.format import MAX_PER_REPLY_RANGE
@@ -89,7 +89,18 @@ def record_main(args: argparse.Namespace) -> int:
     except OSError as exc:
         raise UsageError(listen_error(listen_host, listen_port, exc)) from None
     finally:
-        trace.close()
-    print(f"arcsmm: trace written to {describe_paths(written_paths(trace, args.output))} "
-          f"({proxy.stats.connections} connection(s))", file=sys.stderr)
+        try:
+            trace.close()
+        except OSError as exc:     # the last chunk or the summary: the trace is cut there
+            proxy.stats.record_errors += 1
+            proxy.stats.first_record_error = proxy.stats.first_record_error or str(exc)
+    paths = describe_paths(written_paths(trace, args.output))
+    stats = proxy.stats
+    if stats.record_errors:
+        # Relaying went on; the trace did not: say so, and never with exit 0.
+        print(f"arcsmm: error: the trace is incomplete: {stats.record_errors} record(s) could not be written "
+              f"({stats.first_record_error}); what was recorded before that is in {paths}, which checks as "
+              "TRUNCATED", file=sys.stderr)
+        return EXIT_USAGE
+    print(f"arcsmm: trace written to {paths} ({stats.connections} connection(s))", file=sys.stderr)
     return 0

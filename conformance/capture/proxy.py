@@ -42,7 +42,8 @@ class ProxyStats:
     connections: int = 0
     open_connections: int = 0
     upstream_failures: int = 0
-    record_errors: int = 0
+    record_errors: int = 0        # records (frames, connection events) the trace could not take
+    first_record_error: str = ""
 
 
 class RecordingProxy(TcpService):
@@ -95,6 +96,7 @@ class RecordingProxy(TcpService):
     def _record_failed(self, exc: Exception) -> None:
         self.stats.record_errors += 1
         if self.stats.record_errors == 1:
+            self.stats.first_record_error = str(exc)
             log.error("cannot record to the trace (relaying goes on, frames are lost): %s", exc)
 
 

@@ -6,6 +6,7 @@ It does not parse protocol semantics (the codec annotates cmd/status) and never 
 from __future__ import annotations
 
 import base64
+import contextlib
 import io
 import json
 from json.encoder import encode_basestring_ascii  # the C encoder json.dumps uses for a str
@@ -81,6 +82,12 @@ class TraceWriterClosed(RuntimeError):
     """A write after :meth:`TraceWriter.close`."""
 
 
+class TraceWriteFailed(OSError):
+    """A write after one that failed (a full disk): the writer writes nothing more to the file, so
+    that the chunks before the failure stay readable (a later chunk after a cut one would make the
+    rest unreadable) and no index of unwritten messages grows in memory."""
+
+
 class TraceWriter:
     """One MCAP trace: header, ``arcsmm.trace`` metadata, then chunks of messages, then summary.
 
@@ -128,6 +135,7 @@ class TraceWriter:
         self._annotate = annotate or frame_annotation
         self._frame_tails: dict[tuple[bytes, str, bool], bytes] = {}
         self._closed = False
+        self.failure: OSError | None = None   # the first write that failed; nothing is written after it
         self._unflushed = 0   # bytes of messages in the open chunk (uncompressed)
         # Messages taken (numbered, in order) but not yet in the open chunk: added in batches of up
         # to PENDING_MESSAGES / PENDING_BYTES, and always before a flush, an attachment or the end.
@@ -267,13 +275,14 @@ class TraceWriter:
             media_type = ATTACHMENT_MEDIA_TYPES.get(name, "application/octet-stream")
         with self._lock:
             self._check_open()
-            self._add_pending()
-            self._writer.flush()
-            self._writer.add_attachment(
-                create_time=int(log_time_ns), log_time=int(log_time_ns),
-                name=name, media_type=media_type, data=bytes(data),
-            )
-            self._flush_locked()
+            self._writing(self._attach_locked, name, media_type, bytes(data), int(log_time_ns))
+
+    def _attach_locked(self, name: str, media_type: str, data: bytes, log_time_ns: int) -> None:
+        self._add_pending()
+        self._writer.flush()
+        self._writer.add_attachment(create_time=log_time_ns, log_time=log_time_ns, name=name, media_type=media_type,
+                                    data=data)
+        self._flush_locked()
 
     # --- durability --------------------------------------------------------------------------
 
@@ -282,15 +291,15 @@ class TraceWriter:
 
         Cheap when nothing is pending, so a 1 s timer may call it unconditionally."""
         with self._lock:
-            if not self._closed:
-                self._flush_locked()
+            if not self._closed and self.failure is None:
+                self._writing(self._flush_locked)
 
     def flush_if_due(self) -> bool:
         """Flush when ``flush_interval_s`` passed since the last flush; True when it flushed."""
         with self._lock:
-            if self._closed or self._monotonic() - self._last_flush < self._flush_interval_s:
+            if self._closed or self.failure is not None or self._monotonic() - self._last_flush < self._flush_interval_s:
                 return False
-            self._flush_locked()
+            self._writing(self._flush_locked)
             return True
 
     def close(self) -> None:
@@ -302,15 +311,25 @@ class TraceWriter:
             if self._closed:
                 return
             self._closed = True
-            self._add_pending()
-            self._writer.finish()
-            self._stream.flush()
-            if self._fsync:
-                _fsync(self._stream)
-            if self._owns_stream:
-                self._stream.close()
-            elif self._wrapped:
-                self._stream.detach()  # type: ignore[attr-defined]  # leave the caller's raw file open
+            if self.failure is not None:
+                # Nothing more: the file ends after its last whole chunk (or within the cut one),
+                # which a reader salvages as a truncated trace.
+                with contextlib.suppress(OSError, ValueError):
+                    if self._owns_stream:
+                        self._stream.close()
+                return
+            try:
+                self._writing(self._add_pending)
+                self._writing(self._writer.finish)
+                self._writing(self._stream.flush)
+                if self._fsync:
+                    _fsync(self._stream)
+            finally:
+                if self._owns_stream:
+                    with contextlib.suppress(OSError, ValueError):   # the failure above is the one to report
+                        self._stream.close()
+                elif self._wrapped and self.failure is None:
+                    self._stream.detach()  # type: ignore[attr-defined]  # leave the caller's raw file open
 
     @property
     def closed(self) -> bool:
@@ -344,20 +363,19 @@ class TraceWriter:
         if type(log_time_ns) is not int:
             log_time_ns = int(log_time_ns)
         with self._lock:
-            if self._closed:
-                raise TraceWriterClosed("trace writer is closed")
+            self._check_open()
             channel_id = self._channel_ids.get(topic)
             if channel_id is None:
-                channel_id = self._channel_id(topic)
+                channel_id = self._writing(self._channel_id, topic)
             sequence = self._sequences[channel_id] + 1
             self._sequences[channel_id] = sequence
             pending = self._pending
             pending.append((channel_id, log_time_ns, payload, sequence))
             self._pending_bytes += len(payload) + MESSAGE_RECORD_OVERHEAD
             if self._monotonic() - self._last_flush >= self._flush_interval_s:
-                self._flush_locked()
+                self._writing(self._flush_locked)
             elif len(pending) >= PENDING_MESSAGES or self._pending_bytes >= PENDING_BYTES:
-                self._add_pending()
+                self._writing(self._add_pending)
             return sequence
 
     def _add_pending(self) -> None:
@@ -405,6 +423,20 @@ class TraceWriter:
     def _check_open(self) -> None:
         if self._closed:
             raise TraceWriterClosed("trace writer is closed")
+        failure = self.failure
+        if failure is not None:
+            why = failure.strerror or str(failure)
+            raise TraceWriteFailed(failure.errno, f"the trace could not be written ({why}): nothing more is written to it")
+
+    def _writing(self, step: Callable[..., Any], *args: Any) -> Any:
+        """``step`` (which may write to the file; caller holds the lock), remembering a failure."""
+        try:
+            return step(*args)
+        except OSError as exc:
+            self.failure = exc
+            self._pending.clear()
+            self._pending_bytes = 0
+            raise
 
 
 def frame_payload(conn: int, data: bytes, partial: bool, cmd: int | None, status: int | None) -> bytes:
@@ -534,7 +566,14 @@ def _fsync(stream: IO[bytes]) -> None:
 
 def create_trace(path: str | os.PathLike[str], metadata: TraceMetadata, **options: Any) -> TraceWriter:
     """A :class:`TraceWriter` on ``path`` for a command: a file that cannot be created is bad
-    input, one line and exit 2 (:class:`TraceUnwritable`), not a traceback."""
+    input, one line and exit 2 (:class:`TraceUnwritable`), not a traceback. So is a FIFO or a
+    device: the writer must seek back into what it wrote (mcap's offsets), and opening a FIFO with
+    no reader would wait for ever, signals unanswered."""
+    from arcsmm.output_files import is_special
+
+    if is_special(path):
+        raise TraceUnwritable(f"cannot write trace {os.fspath(path)}: it is no regular file (a FIFO or a device); "
+                              "a trace is written as a file")
     try:
         return TraceWriter(path, metadata, **options)
     except OSError as exc:

@@ -296,12 +296,13 @@ def test_frame_splitter_loses_no_byte_however_the_stream_is_cut() -> None:
 
 
 # ------------------------------------------------------------------- the CLI as a process
-def _start_cli(tmp_path: Path, upstream: tuple[str, int], *extra: str) -> tuple[subprocess.Popen, tuple[str, int]]:
+def _start_cli(tmp_path: Path, upstream: tuple[str, int], *extra: str,
+               preexec_fn=None) -> tuple[subprocess.Popen, tuple[str, int]]:
     out = tmp_path / "cli.mcap"
     proc = subprocess.Popen(
         [sys.executable, "-m", "arcsmm", "record", "--listen", "127.0.0.1:0",
          "--upstream", f"{upstream[0]}:{upstream[1]}", "-o", str(out), *extra],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, preexec_fn=preexec_fn)
     assert proc.stdout is not None and proc.stderr is not None  # stdout=PIPE, stderr=PIPE above
     line = proc.stdout.readline()
     assert line.startswith("listening on 127.0.0.1:"), (line, proc.stderr.read() if proc.poll() else "")
@@ -344,6 +345,40 @@ def test_cli_prints_one_ready_line_and_sigterm_loses_nothing(server, tmp_path: P
     assert streams[2]["request"] == b"901\r10"
     assert events[1] == ["open", "close"] and events[2] == ["open", "close"]
     assert [r.partial for r in records if isinstance(r, FrameRecord) and r.conn == 2] == [False, False, True]
+
+
+def _file_size_limit(limit: int):
+    def apply() -> None:
+        import resource
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)   # kept across exec: a write past it is EFBIG
+        resource.setrlimit(resource.RLIMIT_FSIZE, (limit, limit))
+    return apply
+
+
+def test_cli_a_trace_that_stops_taking_writes_is_an_error_and_what_it_holds_stays_readable(server, tmp_path: Path):
+    # A file that may grow no further (here a file-size limit; a full disk fails the same way):
+    # the relay goes on, the trace keeps the chunks written before, and record says so, exit 2.
+    thread, _, _ = server
+    proc, (host, port) = _start_cli(tmp_path, thread.address, preexec_fn=_file_size_limit(16_384))
+    try:
+        with RobotClient(host, port, timeout=5) as client:
+            for _ in range(60):
+                for request in REQUESTS:
+                    client.exchange(request)
+                time.sleep(0.01)
+            assert client.exchange(REQUESTS[0]).response      # still relayed after the trace failed
+        time.sleep(0.6)
+        proc.send_signal(signal.SIGTERM)
+        _, stderr = proc.communicate(timeout=10)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 2, stderr
+    assert "arcsmm: error: the trace is incomplete:" in stderr and "checks as TRUNCATED" in stderr
+    assert "Traceback" not in stderr
+    trace = open_trace(tmp_path / "cli.mcap")
+    frames = [r for r in trace.records() if isinstance(r, FrameRecord)]
+    assert trace.truncated and frames and all(r.data.endswith(b"\r") for r in frames)
 
 
 @pytest.mark.slow

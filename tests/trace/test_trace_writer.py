@@ -1,6 +1,7 @@
 """TraceWriter: file layout of trace-format.md, sequence numbers, flush rule, thread safety."""
 from __future__ import annotations
 
+import contextlib
 import io
 import json
 import threading
@@ -267,6 +268,68 @@ def test_writing_to_an_unbuffered_file_flushes_everything_on_close(tmp_path: Pat
         assert not raw.closed
     with open(path, "rb") as f:
         assert [m.log_time for _, _, m in make_reader(f).iter_messages()] == [1]
+
+
+class _FillingDisk(io.RawIOBase):
+    """A file on a disk with ``room`` bytes left: a write past it fails with ENOSPC, partly written,
+    as a full disk fails; ``room`` may be raised again (the disk cleared)."""
+
+    def __init__(self, path: Path, room: int) -> None:
+        self._file = open(path, "wb", buffering=0)
+        self.room = room
+
+    def writable(self) -> bool:
+        return True
+
+    def seekable(self) -> bool:
+        return True
+
+    def tell(self) -> int:
+        return self._file.tell()
+
+    def write(self, data) -> int:
+        import errno
+        if len(data) > self.room:
+            done = self._file.write(bytes(data[:self.room]))
+            self.room -= done
+            raise OSError(errno.ENOSPC, "No space left on device")
+        self.room -= len(data)
+        return self._file.write(bytes(data))
+
+    def close(self) -> None:
+        self._file.close()
+        super().close()
+
+
+def test_after_a_failed_write_nothing_more_is_written_and_what_was_stays_readable(tmp_path: Path) -> None:
+    from arcsmm.conformance.trace.reader import open_trace
+    from arcsmm.conformance.trace.records import FrameRecord
+    from arcsmm.conformance.trace.writer import TraceWriteFailed
+    path = tmp_path / "t.mcap"
+    disk = _FillingDisk(path, room=10**9)
+    stream = io.BufferedWriter(disk)
+    writer = TraceWriter(stream, METADATA, compress=False)
+    for i in range(1, 101):
+        writer.frame(1, "request", b"101,1,0,0,0,0,0,0,0,0\r", i)
+    writer.flush()                          # a whole chunk of 100 frames on disk
+    disk.room = 50                          # the disk fills up within the next chunk
+    for i in range(101, 201):
+        writer.frame(1, "request", b"101,1,0,0,0,0,0,0,0,0\r", i)
+    with pytest.raises(OSError):
+        writer.flush()
+    disk.room = 10**9                       # room again: still nothing more goes in the file
+    size = path.stat().st_size
+    with pytest.raises(TraceWriteFailed, match="could not be written .No space left on device.: nothing more"):
+        writer.frame(1, "request", b"101,1,0,0,0,0,0,0,0,0\r", 201)
+    writer.flush()
+    writer.close()
+    with contextlib.suppress(OSError):
+        stream.close()                                    # the cut chunk's buffered rest, if any
+    assert path.stat().st_size <= size + 64 * 1024
+    trace = open_trace(path)
+    frames = [r for r in trace.records() if isinstance(r, FrameRecord)]
+    assert trace.truncated and [r.log_time for r in frames][:100] == list(range(1, 101))
+    assert all(r.log_time <= 200 for r in frames)
 
 
 def test_write_after_close_is_refused(tmp_path: Path) -> None:
