@@ -11,7 +11,7 @@ import os
 from dataclasses import dataclass, field
 from typing import Callable
 
-from ..protocol.framing import FrameSplitter
+from ..protocol.framing import MAX_RECORDED_FRAME, FrameSplitter
 from .packets import SUPPORTED_LINK_TYPES, decode
 from .pcap_file import CaptureError, capture_format, read_packets
 from ..net.server import format_address
@@ -80,8 +80,8 @@ class _TraceBuilder:
             self.writer = create_trace(self.output, meta)
         peer = format_address(key.client, key.client_port)
         self.peers[event.conn] = peer
-        self.splitters[(event.conn, True)] = FrameSplitter()
-        self.splitters[(event.conn, False)] = FrameSplitter()
+        self.splitters[(event.conn, True)] = FrameSplitter(MAX_RECORDED_FRAME)     # as record keeps them
+        self.splitters[(event.conn, False)] = FrameSplitter(MAX_RECORDED_FRAME)
         self.writer.connection(event.conn, "open", peer, event.ts_ns)
         self.result.connections += 1
         if event.mid_stream:

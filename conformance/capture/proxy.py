@@ -17,9 +17,7 @@ from dataclasses import dataclass
 from typing import Any, cast
 
 from ..protocol.clock import Clock, WallClock
-from ..protocol.framing import FrameSplitter
-
-MAX_RECORDED_FRAME = 64 * 1024   # bytes of one frame the recorder keeps (docs/record.md)
+from ..protocol.framing import MAX_RECORDED_FRAME, FrameSplitter
 from ..net.server import LiveTraceSink, format_address
 from ..net.tcp_service import (
     FRAMES_PER_TURN,

@@ -46,6 +46,10 @@ class _Half:
     next_seq: int | None = None     # absolute sequence number of the next byte to deliver
     delivered: int = 0
     held: dict[int, bytes] = field(default_factory=dict)  # relative offset -> bytes, out of order
+    # The lowest offset held (None: nothing held). Behind a gap, nothing is delivered until a
+    # segment at or before ``delivered`` arrives: this says so without sorting what is held, which
+    # made a capture that lost one packet quadratic (100,000 segments behind it: 33 s).
+    lowest: int | None = None
     fin_at: int | None = None       # relative offset of the FIN
     finished: bool = False
 
@@ -117,6 +121,8 @@ class Reassembler:
                 held = half.held.get(offset)
                 if held is None or len(held) < len(payload):
                     half.held[offset] = payload
+                    if half.lowest is None or offset < half.lowest:
+                        half.lowest = offset
         if segment.fin and half.fin_at is None:
             half.fin_at = offset + len(payload)
         events.extend(self._deliver(state, to_server, ts_ns))
@@ -125,13 +131,15 @@ class Reassembler:
     def _deliver(self, state: _Connection, to_server: bool, ts_ns: int) -> list[StreamEvent]:
         half = state.halves[to_server]
         out = bytearray()
-        for offset in sorted(half.held):     # ascending: each piece can only extend what is delivered
-            if offset > half.delivered:
-                break  # a gap: wait for the segment that fills it
-            # Trim the overlap with delivered bytes (a wholly covered segment gives nothing).
-            piece = half.held.pop(offset)[half.delivered - offset:]
-            out += piece
-            half.delivered += len(piece)
+        if half.lowest is not None and half.lowest <= half.delivered:
+            for offset in sorted(half.held):     # ascending: each piece can only extend what is delivered
+                if offset > half.delivered:
+                    break  # a gap: wait for the segment that fills it
+                # Trim the overlap with delivered bytes (a wholly covered segment gives nothing).
+                piece = half.held.pop(offset)[half.delivered - offset:]
+                out += piece
+                half.delivered += len(piece)
+            half.lowest = min(half.held) if half.held else None
         events: list[StreamEvent] = []
         if out:
             assert half.next_seq is not None

@@ -55,6 +55,12 @@ class Overlong(bytes):
     recorded as a partial frame marked ``overlong`` (docs/record.md); the rest is relayed, not kept."""
 
 
+# Bytes of one frame a recording keeps (record and import-pcap, docs/record.md): the rest of a longer
+# one is counted, not kept, so that no peer can make a recorder hold more, nor a trace a chunk no
+# reader accepts.
+MAX_RECORDED_FRAME = 64 * 1024
+
+
 class FrameSplitter:
     """Feed chunks as they arrive; get back every frame they complete, each ending in ``\\r``.
 

@@ -74,6 +74,20 @@ def test_clean_conversation_split_segments_become_frames_with_capture_times(tmp_
     assert result.warnings == []
 
 
+def test_a_frame_longer_than_a_recording_keeps_is_its_head_marked_partial_as_record_keeps_it(tmp_path: Path) -> None:
+    # 200 KB with no \r from the vision side: imported whole it made one chunk past what a reader
+    # accepts (the trace then failed TRC-001); record keeps the first 64 KiB, marked, and so does this.
+    conv = Conversation()
+    segments = (conv.handshake() + conv.send(True, REQ1) + conv.send(False, b"A" * 200_000 + b"\r", pieces=150)
+                + conv.send(True, REQ2) + conv.send(False, RSP2) + conv.fin(True) + conv.fin(False))
+    _, trace, records = _import(tmp_path, pcap_file(_timed(segments, conv)))
+    frames = _frames(records)
+    assert frames[0] == (1, "request", REQ1, False) and frames[-2:] == [(1, "request", REQ2, False),
+                                                                      (1, "response", RSP2, False)]
+    assert frames[1][1:] == ("response", b"A" * 64 * 1024, True) and len(frames) == 4
+    assert not trace.truncated and trace.problems == []
+
+
 def test_retransmitted_overlapping_and_reordered_segments_are_reassembled(tmp_path: Path) -> None:
     conv = Conversation()
     head = conv.handshake()
