@@ -62,7 +62,7 @@ def record_main(args: argparse.Namespace) -> int:
     from ..conformance.capture.proxy import RecordingProxy
     from ..conformance.net.server import listen_error, run_until_signalled
     from ..conformance.trace.format import TraceMetadata
-    from ..conformance.trace.split import describe_paths, open_recording, written_paths
+    from ..conformance.trace.split import describe_paths, gone_paths, open_recording, written_paths
 
     from ..conformance.net.server import is_loopback
 
@@ -96,6 +96,11 @@ def record_main(args: argparse.Namespace) -> int:
             proxy.stats.first_record_error = proxy.stats.first_record_error or str(exc)
     paths = describe_paths(written_paths(trace, args.output))
     stats = proxy.stats
+    gone = gone_paths(trace, args.output)
+    if gone:
+        print(f"arcsmm: error: the trace is lost: {describe_paths(gone)} was removed while recording "
+              f"({stats.connections} connection(s) relayed)", file=sys.stderr)
+        return EXIT_USAGE
     if stats.record_errors:
         # Relaying went on; the trace did not: say so, and never with exit 0.
         print(f"arcsmm: error: the trace is incomplete: {stats.record_errors} record(s) could not be written "

@@ -16,7 +16,7 @@ from ..conformance.net.server import (
     listen_error,
     run_until_signalled,
 )
-from ..errors import UsageError
+from ..errors import EXIT_USAGE, UsageError
 
 log = logging.getLogger("arcsmm.serve")
 
@@ -74,7 +74,13 @@ def serve_main(args: argparse.Namespace) -> int:
         raise UsageError(listen_error(args.host, args.port, exc)) from None
     finally:
         if trace is not None:
-            from ..conformance.trace.split import describe_paths, written_paths
             trace.close()
-            print(f"arcsmm: trace written to {describe_paths(written_paths(trace, args.trace))}", file=sys.stderr)
+    if trace is not None:
+        from ..conformance.trace.split import describe_paths, gone_paths, written_paths
+        gone = gone_paths(trace, args.trace)
+        if gone:
+            print(f"arcsmm: error: the trace is lost: {describe_paths(gone)} was removed while serving",
+                  file=sys.stderr)
+            return EXIT_USAGE
+        print(f"arcsmm: trace written to {describe_paths(written_paths(trace, args.trace))}", file=sys.stderr)
     return 0

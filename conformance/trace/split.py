@@ -324,3 +324,9 @@ def open_recording(path: str | os.PathLike[str], metadata: "TraceMetadata", *, s
 def written_paths(trace: Any, path: str) -> list[str]:
     """The files a recording wrote: the split series, or ``path`` itself."""
     return list(getattr(trace, "paths", None) or [path])
+
+
+def gone_paths(trace: Any, path: str) -> list[str]:
+    """The files a recording wrote that are no longer there (their directory removed while it
+    ran): what was written into them went with them, and the command must not say "written"."""
+    return [p for p in written_paths(trace, path) if not os.path.exists(p)]

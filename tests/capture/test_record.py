@@ -296,9 +296,9 @@ def test_frame_splitter_loses_no_byte_however_the_stream_is_cut() -> None:
 
 
 # ------------------------------------------------------------------- the CLI as a process
-def _start_cli(tmp_path: Path, upstream: tuple[str, int], *extra: str,
-               preexec_fn=None) -> tuple[subprocess.Popen, tuple[str, int]]:
-    out = tmp_path / "cli.mcap"
+def _start_cli(tmp_path: Path, upstream: tuple[str, int], *extra: str, preexec_fn=None,
+               out: Path | None = None) -> tuple[subprocess.Popen, tuple[str, int]]:
+    out = out or tmp_path / "cli.mcap"
     proc = subprocess.Popen(
         [sys.executable, "-m", "arcsmm", "record", "--listen", "127.0.0.1:0",
          "--upstream", f"{upstream[0]}:{upstream[1]}", "-o", str(out), *extra],
@@ -379,6 +379,25 @@ def test_cli_a_trace_that_stops_taking_writes_is_an_error_and_what_it_holds_stay
     trace = open_trace(tmp_path / "cli.mcap")
     frames = [r for r in trace.records() if isinstance(r, FrameRecord)]
     assert trace.truncated and frames and all(r.data.endswith(b"\r") for r in frames)
+
+
+def test_cli_a_trace_whose_directory_was_removed_is_reported_lost_not_written(server, tmp_path: Path) -> None:
+    import shutil
+    thread, _, _ = server
+    (tmp_path / "out").mkdir()
+    proc, (host, port) = _start_cli(tmp_path, thread.address, out=tmp_path / "out" / "cell.mcap")
+    try:
+        with RobotClient(host, port, timeout=5) as client:
+            client.exchange(REQUESTS[0])
+            shutil.rmtree(tmp_path / "out")
+            client.exchange(REQUESTS[0])
+        proc.send_signal(signal.SIGTERM)
+        _, stderr = proc.communicate(timeout=10)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 2, stderr
+    assert f"arcsmm: error: the trace is lost: {tmp_path / 'out' / 'cell.mcap'} was removed while recording" in stderr
 
 
 @pytest.mark.slow
