@@ -18,7 +18,7 @@ from typing import Any, cast
 
 from ..protocol.clock import Clock, WallClock
 from ..protocol.framing import MAX_RECORDED_FRAME, FrameSplitter
-from ..net.server import LiveTraceSink, format_address
+from ..net.server import LiveTraceSink, connection_cap, format_address
 from ..net.tcp_service import (
     FRAMES_PER_TURN,
     PausedReading,
@@ -56,6 +56,10 @@ class RecordingProxy(TcpService):
         self.clock = clock or WallClock()
         self.connect_timeout = connect_timeout
         self.stats = ProxyStats()
+        # Each relay holds two descriptors (robot and upstream): past this many, the relay silent
+        # longest is closed for the new one, so that one peer holding idle sockets cannot lock every
+        # robot out (as serve does: net/server.py make_room).
+        self.max_relays = max(4, connection_cap() // 2)
 
     @property
     def upstream(self) -> str:
@@ -91,6 +95,15 @@ class RecordingProxy(TcpService):
         except Exception as exc:  # noqa: BLE001
             self._record_failed(exc)
 
+    def make_room(self) -> None:
+        """Before a new relay joins: at ``max_relays``, close the one whose sockets were read from
+        longest ago (a robot between cycles reads more recently than a socket that never sent)."""
+        while len(self.connections) >= self.max_relays:
+            quietest = min(self.connections, key=lambda relay: relay.last_read)
+            log.warning("conn %d: %d connections relayed, closing the one silent longest", quietest.conn,
+                        len(self.connections))
+            quietest.end("close")
+
     def _record_failed(self, exc: Exception) -> None:
         self.stats.record_errors += 1
         if self.stats.record_errors == 1:
@@ -114,9 +127,12 @@ class _Relay:
         self.robot.other, self.vision.other = self.vision, self.robot
         self.ended = False
         self._connecting: asyncio.Task | None = None
+        self.last_read = 0.0        # the loop's time of the last read from either socket (or the connect)
 
     def opened(self, transport: asyncio.Transport) -> None:
         proxy = self.proxy
+        proxy.make_room()
+        self.last_read = asyncio.get_running_loop().time()
         self.conn = proxy.take_conn_number()
         peername = transport.get_extra_info("peername") or ("?", 0)
         self.peer = format_address(peername[0], peername[1])
@@ -222,6 +238,7 @@ class _Side(PausedReading, asyncio.Protocol):
             self.relay.opened(self.transport)
 
     def data_received(self, data: bytes) -> None:
+        self.relay.last_read = asyncio.get_running_loop().time()
         self._rest, self._rest_at = data, 0
         self._pass_turn()
 

@@ -200,6 +200,31 @@ def test_many_connections_concurrently_and_one_per_command(server, tmp_path: Pat
         assert events[conn] == ["open", "close"]
 
 
+def test_past_its_cap_the_proxy_closes_the_connection_silent_longest_and_serves_the_robot(server, tmp_path: Path):
+    # One peer holding many silent connections locked every robot out once the descriptors ran
+    # out; at max_relays the silent one goes and the robot is relayed.
+    thread, _, _ = server
+    proxy, writer = _proxy(thread.address, tmp_path / "rec.mcap")
+    proxy.proxy.max_relays = 4
+    host, port = proxy.start()
+    silent = []
+    try:
+        for _ in range(4):
+            silent.append(socket.create_connection((host, port), timeout=5))
+            time.sleep(0.05)
+        _wait(lambda: proxy.proxy.stats.open_connections == 4)
+        with RobotClient(host, port, timeout=5) as client:
+            for request in REQUESTS:
+                assert client.exchange(request).response
+            assert proxy.proxy.stats.open_connections == 4      # one silent relay made room for it
+        assert silent[0].recv(1) == b""                          # the first silent one was closed
+    finally:
+        for s in silent:
+            s.close()
+        proxy.stop()
+        writer.close()
+
+
 def _free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
