@@ -82,7 +82,7 @@ __all__ = ["ArcsRuntime", "Budgets", "BudgetExceeded", "ProgramError", "RunOutco
 
 
 class BudgetExceeded(RuntimeError):
-    """The program ran past its instruction, memory, wall-time or simulated-time budget."""
+    """The program ran past its instruction, memory, wall-time, CPU-time or simulated-time budget."""
 
     def __init__(self, kind: str, message: str) -> None:
         super().__init__(message)
@@ -122,6 +122,9 @@ class Budgets:
     max_instructions: int | None = 200_000_000
     max_memory_bytes: int | None = 256 * 1024 * 1024
     max_wall_seconds: float | None = None
+    # CPU seconds of the thread running the program (time.thread_time): a stop that machine load,
+    # other threads or a suspended process cannot bring about, for verdicts (certify --library).
+    max_cpu_seconds: float | None = None
     max_sim_seconds: float | None = None
 
 
@@ -225,6 +228,7 @@ class ArcsRuntime:
         self._abort: _Abort | None = None
         self._instructions = 0
         self._wall_start = 0.0
+        self._cpu_start = 0.0
         self._sim_start = 0.0
         self._boot_time = self.clock.monotonic()
 
@@ -257,6 +261,7 @@ class ArcsRuntime:
         self._sockets = SocketTable(self.target, self.trace, self.clock.now_ns,
                                     record_wire=self.record_wire, reply_grace_s=self.reply_grace_s)
         self._wall_start = time.monotonic()
+        self._cpu_start = time.thread_time()
         self._sim_start = self.clock.monotonic()
         loader = self._boot()
         chunk, err = _two(loader(program, name))
@@ -403,6 +408,10 @@ class ArcsRuntime:
                 and time.monotonic() - self._wall_start > b.max_wall_seconds):
             self._abort = _Abort("budget", "wall_time",
                                  f"wall-time budget exceeded: more than {b.max_wall_seconds} s")
+        if (self._abort is None and b.max_cpu_seconds is not None
+                and time.thread_time() - self._cpu_start > b.max_cpu_seconds):
+            self._abort = _Abort("budget", "cpu_time",
+                                 f"CPU-time budget exceeded: more than {b.max_cpu_seconds} s of the runtime's CPU")
         return self._abort.message if self._abort is not None else None
 
     def _memory_abort(self) -> _Abort:

@@ -52,6 +52,12 @@ def test_simulated_time_budget():
     assert info.value.kind == "sim_time"
 
 
+def test_cpu_time_budget():
+    with pytest.raises(BudgetExceeded, match="CPU-time budget exceeded") as info:
+        run("while true do end", budgets=Budgets(max_instructions=None, max_cpu_seconds=0.2))
+    assert info.value.kind == "cpu_time"
+
+
 def test_wall_time_budget():
     with pytest.raises(BudgetExceeded) as info:
         run("while true do end", budgets=Budgets(max_instructions=None, max_wall_seconds=0.2))

@@ -164,6 +164,18 @@ def test_library_that_never_returns_from_a_silent_receive_is_bounded(tmp_path):
     assert run.verdict == "FAIL" and "STS-007" in {f.rule for f in run.findings}
 
 
+def test_running_out_of_real_time_is_the_harness_error_not_the_librarys_fail(tmp_path, monkeypatch):
+    # The budget a library is judged by is CPU time of the runtime's thread; real time only bounds
+    # the harness (a loaded or stopped machine), and its stop says ERROR, never FAIL.
+    from arcsmm.conformance.arcs.runtime import Budgets
+    from arcsmm.conformance.certify.library import run as library_run
+    assert library_run.CASE_BUDGETS.max_cpu_seconds == 10.0
+    monkeypatch.setattr(library_run, "CASE_BUDGETS", Budgets(max_wall_seconds=0.0))
+    (run,) = certify(reference(tmp_path), prefixes=["robot/mm_get_notify/message"])
+    assert run.verdict == "ERROR" and not [f for f in run.findings if f.verdict == "FAIL"]
+    assert "more than 300 s of real time" in run.findings[0].observed
+
+
 def test_library_raising_a_lua_error_is_a_finding_not_a_crash(tmp_path):
     lib = patched(tmp_path, "raises", "local function mm_stop_viz()\n  begin_call()\n",
                   "local function mm_stop_viz()\n  begin_call()\n  error('boom')\n")

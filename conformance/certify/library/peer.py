@@ -90,7 +90,9 @@ class FixturePeer:
     actions: list[PeerAction] = field(default_factory=list)
 
     def __post_init__(self) -> None:
-        self.model = VisionSystem(self.scene, self.profile, clock=WallClock())
+        # On the runtime's clock, as the library is: a notify's 3 s lifetime (and any other time the
+        # model keeps) is then simulated time, not how long this machine took to get there.
+        self.model = VisionSystem(self.scene, self.profile, clock=self.clock)
         self._lock = threading.Condition()
         self._counts: dict[int, int] = {}
         self._handled = 0           # request frames fully dealt with

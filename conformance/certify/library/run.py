@@ -42,9 +42,13 @@ from ...vision.scene import Scene
 from ...scene_files import load_scene
 
 DEFAULT_LIBRARY_TIMEOUT_S = 2.0       # the library's receive timeout (simulated seconds)
+RUNAWAY_CASE_WALL_S = 300.0           # real seconds after which the harness gives a case up (an ERROR)
 GIVEN_ADDRESS = ("192.168.10.20", 50000)   # what the program names; the runtime connects to the peer
+# CPU time, not wall time: a verdict must not depend on machine load (a loaded machine stopped a
+# correct library at 10 wall seconds, a FAIL). The runaway guard in real time stays, far above
+# any case, and its stop is the harness's (an ERROR), not the library's.
 CASE_BUDGETS = Budgets(max_instructions=40_000_000, max_memory_bytes=128 * 1024 * 1024,
-                       max_wall_seconds=10.0, max_sim_seconds=600.0)
+                       max_cpu_seconds=10.0, max_wall_seconds=RUNAWAY_CASE_WALL_S, max_sim_seconds=600.0)
 REPLY_GRACE_S = 1.0                   # wall time a request may wait before simulated time jumps
 
 
@@ -186,6 +190,8 @@ class _CaseDriver:
                 outcome = runtime.run(program(steps, self.profile.name), name="certification_case.lua",
                                       certification=True)
             except BudgetExceeded as exc:
+                if exc.kind == "wall_time":   # real time says nothing of the library: the harness gave up
+                    raise RuntimeError(f"the case ran for more than {RUNAWAY_CASE_WALL_S:g} s of real time") from exc
                 stopped = str(exc)
             except ProgramError as exc:   # the generated program itself: a harness bug
                 raise RuntimeError(f"case program does not compile: {exc}") from exc
