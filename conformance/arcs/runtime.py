@@ -75,6 +75,10 @@ IK_OUT_OF_RANGE = -24
 # is small so that a path of blended moves meets it.
 MOVE_QUEUE_CAPACITY = 4
 AUBO_QUEUE_FULL = 2
+# Waiting for an in-process peer (peer_is_idle): how often the test is asked, and, where the budgets
+# set no wall time, how long one wait may last for a peer that never gets idle (it died).
+IDLE_POLL_S = 0.01
+RUNAWAY_PEER_WAIT_S = 600.0
 
 _NIL_GLOBAL_RE = re.compile(r"attempt to call a nil value \(global '(?P<name>[A-Za-z_][A-Za-z_0-9]*)'\)")
 
@@ -429,6 +433,17 @@ class ArcsRuntime:
                                  f"memory budget exceeded: the runtime holds more than {limit} bytes for the program "
                                  "(its log, its events and its named variables)")
 
+    def _check_wall_budget(self, waiting_since: float) -> None:
+        """The run's wall budget; without one, a wait for the peer longer than RUNAWAY_PEER_WAIT_S."""
+        limit = self.budgets.max_wall_seconds
+        now = time.monotonic()
+        if self._abort is None and limit is not None and now - self._wall_start > limit:
+            self._abort = _Abort("budget", "wall_time", f"wall-time budget exceeded: more than {limit} s")
+        if self._abort is None and limit is None and now - waiting_since > RUNAWAY_PEER_WAIT_S:
+            self._abort = _Abort("budget", "wall_time",
+                                 f"the in-process vision peer sent nothing for {RUNAWAY_PEER_WAIT_S:g} s of real time")
+        self._check_abort()
+
     def _check_abort(self) -> None:
         if self._abort is not None:
             raise _AbortSignal(self._abort.message)
@@ -604,9 +619,19 @@ class ArcsRuntime:
         self._check_sim_budget()
 
     def _take_in_replies(self) -> None:
-        self._run_sockets.pump_all()
-        if self._run_sockets.any_pending() and not (self.peer_is_idle is not None and self.peer_is_idle()):
-            self._run_sockets.wait_for_reply(time.monotonic)
+        sockets = self._run_sockets
+        sockets.pump_all()
+        if self.peer_is_idle is None:
+            if sockets.any_pending():
+                sockets.wait_for_reply(time.monotonic)     # a real peer: its grace, in real time
+            return
+        # An exact test of the peer (in-process): wait until it has nothing more to send, however
+        # long this machine takes, so that a stalled thread never makes a reply late on the
+        # simulated clock. Only the wall budget bounds it (a peer that died), as a runaway.
+        started = time.monotonic()
+        while sockets.any_pending() and not self.peer_is_idle():
+            sockets.wait_readable(IDLE_POLL_S)
+            self._check_wall_budget(started)
 
     def s_sleep(self, seconds: float) -> None:
         self._check_abort()

@@ -221,6 +221,16 @@ class SocketTable:
                 if c.sock in readable:
                     self._pump(c)
 
+    def wait_readable(self, seconds: float) -> None:
+        """Up to ``seconds`` for any connection with an unanswered request to have bytes, taken in."""
+        pending = [c for c in self._by_name.values() if c.pending and not c.peer_closed]
+        if not pending:
+            return
+        readable, _, _ = select.select([c.sock for c in pending], [], [], seconds)
+        for c in pending:
+            if c.sock in readable:
+                self._pump(c)
+
     def pump_all(self) -> None:
         for conn in list(self._by_name.values()):
             self._pump(conn)

@@ -158,6 +158,29 @@ def test_demo_is_the_whole_pipeline(tmp_path):
     assert "verdict    PASS" in proc.stdout and "robot -> vision" in proc.stdout
 
 
+@pytest.mark.slow
+def test_a_stalled_in_process_server_does_not_change_the_verdict(tmp_path, capsys, monkeypatch):
+    # The server thread not scheduled for 2.5 s after a 102 reached it (a loaded machine, SIGSTOP):
+    # the run waits on the server's exact idle test, not a 2 s wall grace after which simulated
+    # time jumped past the library's timeout (FRM-003, a FAIL).
+    import time
+    from arcsmm.conformance.net import server
+    original = server._Connection.buffer_updated
+    stalled: list[bool] = []
+
+    def buffer_updated(self, nbytes):
+        if not stalled and bytes(self._view[:3]) == b"102":
+            stalled.append(True)
+            time.sleep(2.5)
+        return original(self, nbytes)
+
+    monkeypatch.setattr(server._Connection, "buffer_updated", buffer_updated)
+    trace = tmp_path / "t.mcap"
+    code = main(["run", str(EXAMPLES / "vision_pick.yaml"), "--scene", "certification", "--trace", str(trace)])
+    assert stalled and code == 0, capsys.readouterr()
+    assert check_trace(trace).run.verdict == "PASS"
+
+
 def test_an_unreachable_target_is_bad_input_before_the_program_runs(tmp_path, capsys):
     import socket
     with socket.socket() as s:          # a port nothing listens on
