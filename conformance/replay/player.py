@@ -54,6 +54,10 @@ DIVERGENCE_RULE = "RPL-001"
 DIVERGENCE_LEVEL = "MUST"
 POLL_S = 0.5          # reads wake up this often to notice the end of the run (bounded waits)
 UNRECORDED_STATUS = 3001   # protocol.md §6 "unknown command": the recording knows no such request here
+# A client that sends this many commands in a row that the recording does not have at that point is
+# answered no more: the connection is closed with one last divergence. Each such command is a
+# finding, so a client repeating one (400,000 times in 1.6 MB) grew the report without bound.
+UNRECORDED_IN_A_ROW = 100
 
 
 @dataclass
@@ -218,6 +222,12 @@ class ServePlayer(TcpService):
                 observed_cmd = frame_annotation(frame, "request")[0]
                 if recorded_cmd != observed_cmd:
                     # Another command than recorded: the recorded answer would echo the wrong one.
+                    state.unrecorded += 1
+                    if state.unrecorded > UNRECORDED_IN_A_ROW:
+                        self._divergence(conn, TOPIC_REQUEST, seq, f"command {recorded_cmd} (recorded)",
+                                         f"{UNRECORDED_IN_A_ROW} other commands in a row; connection closed")
+                        state.missing = 0      # that divergence says it all; the connection ends here
+                        return
                     reply = _unrecorded_reply(observed_cmd)
                     self._divergence(conn, TOPIC_REQUEST, seq, f"command {recorded_cmd} ({show_frame(ex.request)}) "
                                      "(recorded)",
@@ -226,6 +236,7 @@ class ServePlayer(TcpService):
                     writer.write(reply)
                     continue         # the recorded exchange stays next
                 state.position += 1
+                state.unrecorded = 0
                 state.note_position(expected)
                 diff = compare_request(ex.request, frame, self.script.profile, self.options.tolerance,
                                        self.options.convention)
@@ -283,6 +294,7 @@ class _ConnState:
     client_closed: bool = False      # the client closed it (EOF), not the replay
     expected: int = 0                # recorded complete requests on it
     position: int = 0                # recorded exchanges used up
+    unrecorded: int = 0              # commands in a row the recording does not have there
     missing: int = 0
     next_request: bytes | None = None
     pending: bytes = b""             # bytes after the last \r when it ended

@@ -206,6 +206,20 @@ def test_an_inserted_request_gets_3001_and_the_client_is_back_in_step(bench, tmp
     assert finding["observed"] == "command 901 (901); answered 901,3001"
 
 
+def test_a_client_repeating_an_unrecorded_command_is_closed_after_100_in_a_row(bench, tmp_path):
+    # Each such command is a divergence: a client repeating one must not grow the report for ever.
+    replay = Replay(bench["trace"], "--format", "json", "-o", str(tmp_path / "r.json"))
+    with replay.client() as client:
+        answers = [client.exchange(b"901\r").response for _ in range(100)]
+        with pytest.raises(ClientError):
+            client.exchange(b"901\r")
+            client.exchange(b"901\r")
+    assert answers == [b"901,3001\r"] * 100
+    assert replay.finish() == 1
+    found = divergences(report(tmp_path / "r.json"))
+    assert len(found) == 101 and found[-1]["observed"] == "100 other commands in a row; connection closed"
+
+
 def test_a_request_past_the_recording_closes_the_connection(bench, tmp_path):
     recorded = frames(bench["trace"], "request")
     replay = Replay(bench["trace"], "--format", "json", "-o", str(tmp_path / "r.json"))
