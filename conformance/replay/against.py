@@ -25,6 +25,8 @@ from ..trace.format import TOPIC_REQUEST, TOPIC_RESPONSE
 # A recorded pause longer than this is shortened to it: a field trace may sit idle for an hour
 # between shifts, and no protocol behaviour depends on a pause beyond the 3 s notify lifetime.
 MAX_PAUSE_S = 30.0
+# Requests in a row the target leaves without any reply (its --timeout each) before the replay stops.
+UNANSWERED_IN_A_ROW = 3
 
 log = logging.getLogger("arcsmm.replay")
 
@@ -61,6 +63,7 @@ class AgainstPlayer:
         self._next_conn = 1
         self._seq = {TOPIC_REQUEST: 0, TOPIC_RESPONSE: 0}
         self._last_recorded: int | None = None   # log time of the last recorded record passed
+        self._unanswered_in_a_row = 0            # requests the target left without a reply, in a row
 
     # ------------------------------------------------------------------------ public
     def play(self) -> AgainstOutcome:
@@ -69,10 +72,13 @@ class AgainstPlayer:
         for index, recorded in enumerate(self.script.connections):
             if not recorded.exchanges:
                 continue   # a connection that carried nothing: nothing to reproduce
-            if not self._play_connection(recorded, first=self.outcome.connections == 0):
-                left = sum(len(c.exchanges) for c in self.script.connections[index + 1:])
-                self.outcome.notes.append(f"replay stopped: {self.options.host}:{self.options.port} became "
-                                          f"unreachable; {left} later recorded request(s) not sent")
+            played = self._play_connection(recorded, first=self.outcome.connections == 0)
+            if played is not True:
+                left = sum(len(c.exchanges) for c in self.script.connections[index + 1:]) + (played or 0)
+                why = ("became unreachable" if played is False else
+                       f"answered none of {UNANSWERED_IN_A_ROW} requests in a row within {self.options.timeout:g} s")
+                self.outcome.notes.append(f"replay stopped: {self.options.host}:{self.options.port} {why}; "
+                                          f"{left} later recorded request(s) not sent")
                 break
         return self.outcome
 
@@ -94,13 +100,20 @@ class AgainstPlayer:
         link.close()
         self.trace.connection(link.conn, link.closed_by_peer or "close", link.local, self.now_ns())
 
-    def _play_connection(self, recorded: RecordedConnection, first: bool) -> bool:
-        """False when the target could not be reached again (the replay stops)."""
+    def _play_connection(self, recorded: RecordedConnection, first: bool) -> bool | int:
+        """True when played; False when the target could not be reached again; the number of its
+        requests not sent when the target stopped answering (UNANSWERED_IN_A_ROW). Either stops
+        the replay: a target that accepts and never answers would otherwise cost every request's
+        timeout (a 4,000-request trace at 10 s: 11 hours)."""
         self._pause_until(recorded.first_time)
         link = self._connect(first)
         if link is None:
             return False
-        for ex in recorded.exchanges:
+        for number, ex in enumerate(recorded.exchanges):
+            if self._unanswered_in_a_row >= UNANSWERED_IN_A_ROW:
+                if link is not None:
+                    self._close(link)
+                return len(recorded.exchanges) - number
             if link is None or link.closed_by_peer:
                 # The recorded robot kept talking on this connection; this one is gone, so carry
                 # on over a new one, as a robot library reconnects after a failure.
@@ -131,6 +144,10 @@ class AgainstPlayer:
             return False   # the recording ends this connection here, mid-frame
         reply = link.read_frame(self.options.timeout) if sent else None
         self._last_recorded = ex.response_time or ex.request_time
+        if reply is None and ex.response is not None and not link.closed_by_peer:
+            self._unanswered_in_a_row += 1
+        elif reply is not None:
+            self._unanswered_in_a_row = 0
         if reply is not None:
             reply_time = self.now_ns()
             seq = self._frame(conn, "response", reply, reply_time)

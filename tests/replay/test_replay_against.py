@@ -3,6 +3,7 @@ over loopback — the same scene passes, a different scene fails under the rule 
 from __future__ import annotations
 
 import json
+import time
 import socket
 from pathlib import Path
 
@@ -105,6 +106,23 @@ def test_a_vision_system_that_never_answers_a_fetch_fails_frm_003_and_the_replay
     assert "105,1103" in frm[0].expected and "no complete response within 0.3 s" in frm[0].observed
     # the rest of the recorded connection went over a new one, as a robot library reconnects
     assert run.frames > 2 * (len(LONG_LIVED) - 2)
+
+
+def test_a_target_that_answers_nothing_stops_the_replay_after_three_requests(recorded):
+    # It accepts and never answers: every request would cost its timeout, for hours on a long trace.
+    with socket.socket() as listener:
+        listener.bind(("127.0.0.1", 0))
+        listener.listen(64)
+        host, port = listener.getsockname()
+        started = time.monotonic()
+        outcome = replay_against(recorded, AgainstOptions(host, port, fast=True, timeout=0.2))
+    run = outcome.run
+    assert time.monotonic() - started < 5.0
+    assert [f.rule for f in run.findings if f.verdict == FAIL].count("FRM-003") == 3
+    total = len(list(requests_of(recorded)))
+    (note,) = [n for n in outcome.notes if n.startswith("replay stopped")]
+    assert note == (f"replay stopped: {host}:{port} answered none of 3 requests in a row within 0.2 s; "
+                    f"{total - 3} later recorded request(s) not sent")
 
 
 def test_the_new_trace_keeps_the_connection_pattern_and_the_scene(recorded, tmp_path):
