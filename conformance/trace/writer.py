@@ -20,6 +20,7 @@ from mcap.writer import CompressionType, Writer
 
 from arcsmm import __version__
 from arcsmm.errors import BadInput
+from arcsmm.output_files import is_special
 
 from ..protocol.codec import frame_annotation
 from ..protocol.framing import Overlong
@@ -569,8 +570,6 @@ def create_trace(path: str | os.PathLike[str], metadata: TraceMetadata, **option
     input, one line and exit 2 (:class:`TraceUnwritable`), not a traceback. So is a FIFO or a
     device: the writer must seek back into what it wrote (mcap's offsets), and opening a FIFO with
     no reader would wait for ever, signals unanswered."""
-    from arcsmm.output_files import is_special
-
     if is_special(path):
         raise TraceUnwritable(f"cannot write trace {os.fspath(path)}: it is no regular file (a FIFO or a device); "
                               "a trace is written as a file")
