@@ -372,6 +372,16 @@ def test_cli_prints_one_ready_line_and_sigterm_loses_nothing(server, tmp_path: P
     assert [r.partial for r in records if isinstance(r, FrameRecord) and r.conn == 2] == [False, False, True]
 
 
+def _stopped(proc: subprocess.Popen) -> str:
+    """SIGTERM, as an operator stops a recording; the process's stderr once it ended (killed if not)."""
+    try:
+        proc.send_signal(signal.SIGTERM)
+        return proc.communicate(timeout=10)[1]
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+
+
 def _file_size_limit(limit: int):
     def apply() -> None:
         import resource
@@ -393,11 +403,8 @@ def test_cli_a_trace_that_stops_taking_writes_is_an_error_and_what_it_holds_stay
                 time.sleep(0.01)
             assert client.exchange(REQUESTS[0]).response      # still relayed after the trace failed
         time.sleep(0.6)
-        proc.send_signal(signal.SIGTERM)
-        _, stderr = proc.communicate(timeout=10)
     finally:
-        if proc.poll() is None:
-            proc.kill()
+        stderr = _stopped(proc)
     assert proc.returncode == 2, stderr
     assert "arcsmm: error: the trace is incomplete:" in stderr and "checks as TRUNCATED" in stderr
     assert "Traceback" not in stderr
@@ -416,11 +423,8 @@ def test_cli_a_trace_whose_directory_was_removed_is_reported_lost_not_written(se
             client.exchange(REQUESTS[0])
             shutil.rmtree(tmp_path / "out")
             client.exchange(REQUESTS[0])
-        proc.send_signal(signal.SIGTERM)
-        _, stderr = proc.communicate(timeout=10)
     finally:
-        if proc.poll() is None:
-            proc.kill()
+        stderr = _stopped(proc)
     assert proc.returncode == 2, stderr
     assert f"arcsmm: error: the trace is lost: {tmp_path / 'out' / 'cell.mcap'} was removed while recording" in stderr
 
