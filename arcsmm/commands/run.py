@@ -291,12 +291,7 @@ def execute(program: str, spec, name: str, profile: str, *, scene=None, trace_pa
     from ..conformance.arcs.runtime import ArcsRuntime, BudgetExceeded, ProgramError
     from ..conformance.arcs.script_protocol import has_script_shape
     from .serve import open_trace
-    from ..input_files import kind_of
-    from ..output_files import is_special
 
-    if is_special(trace_path):    # before the run: the trace is read back to be checked
-        raise UsageError(f"--trace {trace_path}: {kind_of(trace_path)}; a run's trace is checked once written, "
-                         "so it must be a file")
     if spec is None:
         limit = cycles                                        # a hand-written program: only if asked
     elif spec.cycles == 0:

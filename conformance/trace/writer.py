@@ -20,6 +20,7 @@ from mcap.writer import CompressionType, Writer
 
 from arcsmm import __version__
 from arcsmm.errors import BadInput
+from arcsmm.input_files import kind_of
 from arcsmm.output_files import is_special
 
 from ..protocol.codec import frame_annotation
@@ -568,11 +569,10 @@ def _fsync(stream: IO[bytes]) -> None:
 def create_trace(path: str | os.PathLike[str], metadata: TraceMetadata, **options: Any) -> TraceWriter:
     """A :class:`TraceWriter` on ``path`` for a command: a file that cannot be created is bad
     input, one line and exit 2 (:class:`TraceUnwritable`), not a traceback. So is a FIFO or a
-    device: the writer must seek back into what it wrote (mcap's offsets), and opening a FIFO with
-    no reader would wait for ever, signals unanswered."""
+    device: the writer must seek back into what it wrote (mcap's offsets; a run also reads it back
+    to check it), and opening a FIFO with no reader would wait for ever, signals unanswered."""
     if is_special(path):
-        raise TraceUnwritable(f"cannot write trace {os.fspath(path)}: it is no regular file (a FIFO or a device); "
-                              "a trace is written as a file")
+        raise TraceUnwritable(f"cannot write trace {os.fspath(path)}: it is {kind_of(path)}; a trace must be a file")
     try:
         return TraceWriter(path, metadata, **options)
     except OSError as exc:
