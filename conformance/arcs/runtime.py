@@ -408,6 +408,13 @@ class ArcsRuntime:
         if self._abort is None and b.max_instructions is not None and self._instructions > b.max_instructions:
             self._abort = _Abort("budget", "instructions",
                                  f"instruction budget exceeded: more than {b.max_instructions} Lua instructions")
+        self._check_time_budgets()
+        return self._abort.message if self._abort is not None else None
+
+    def _check_time_budgets(self) -> None:
+        """The wall-time and CPU-time budgets: an abort once either is spent (checked by the hook,
+        and while the runtime waits for an in-process peer)."""
+        b = self.budgets
         if (self._abort is None and b.max_wall_seconds is not None
                 and time.monotonic() - self._wall_start > b.max_wall_seconds):
             self._abort = _Abort("budget", "wall_time",
@@ -416,7 +423,6 @@ class ArcsRuntime:
                 and time.thread_time() - self._cpu_start > b.max_cpu_seconds):
             self._abort = _Abort("budget", "cpu_time",
                                  f"CPU-time budget exceeded: more than {b.max_cpu_seconds} s of the runtime's CPU")
-        return self._abort.message if self._abort is not None else None
 
     def _memory_abort(self) -> _Abort:
         return _Abort("budget", "memory",
@@ -434,12 +440,10 @@ class ArcsRuntime:
                                  "(its log, its events and its named variables)")
 
     def _check_wall_budget(self, waiting_since: float) -> None:
-        """The run's wall budget; without one, a wait for the peer longer than RUNAWAY_PEER_WAIT_S."""
-        limit = self.budgets.max_wall_seconds
-        now = time.monotonic()
-        if self._abort is None and limit is not None and now - self._wall_start > limit:
-            self._abort = _Abort("budget", "wall_time", f"wall-time budget exceeded: more than {limit} s")
-        if self._abort is None and limit is None and now - waiting_since > RUNAWAY_PEER_WAIT_S:
+        """The run's time budgets; without a wall budget, a wait for the peer longer than RUNAWAY_PEER_WAIT_S."""
+        self._check_time_budgets()
+        if (self._abort is None and self.budgets.max_wall_seconds is None
+                and time.monotonic() - waiting_since > RUNAWAY_PEER_WAIT_S):
             self._abort = _Abort("budget", "wall_time",
                                  f"the in-process vision peer sent nothing for {RUNAWAY_PEER_WAIT_S:g} s of real time")
         self._check_abort()
@@ -456,9 +460,10 @@ class ArcsRuntime:
         limit = self._sim_limit()
         if self._abort is None and self.clock.monotonic() - self._sim_start > limit:
             budget = self.budgets.max_sim_seconds
-            message = (f"simulated-time budget exceeded: more than {limit} s"
-                       if budget is not None and budget <= SIM_SECONDS_CAP else f"simulated-time limit reached: no run lasts more than {limit:.0f} s (100 years) on its "
-                            "clock")
+            if budget is not None and budget <= SIM_SECONDS_CAP:
+                message = f"simulated-time budget exceeded: more than {limit} s"
+            else:
+                message = f"simulated-time limit reached: no run lasts more than {limit:.0f} s (100 years) on its clock"
             self._abort = _Abort("budget", "sim_time", message)
         self._check_abort()
 
