@@ -213,23 +213,25 @@ class SocketTable:
                 return
             budget = min(c.grace_left_s for c in pending)
             start = monotonic()
-            readable, _, _ = select.select([c.sock for c in pending], [], [], budget)
+            readable = self._select(pending, budget)
             spent = monotonic() - start
             for c in pending:
                 c.grace_left_s = max(0.0, c.grace_left_s - spent)
-            for c in pending:
-                if c.sock in readable:
-                    self._pump(c)
+            for c in readable:
+                self._pump(c)
 
     def wait_readable(self, seconds: float) -> None:
         """Up to ``seconds`` for any connection with an unanswered request to have bytes, taken in."""
         pending = [c for c in self._by_name.values() if c.pending and not c.peer_closed]
-        if not pending:
-            return
-        readable, _, _ = select.select([c.sock for c in pending], [], [], seconds)
-        for c in pending:
-            if c.sock in readable:
+        if pending:
+            for c in self._select(pending, seconds):
                 self._pump(c)
+
+    @staticmethod
+    def _select(conns: list[_Connection], seconds: float) -> list[_Connection]:
+        """Those of ``conns`` whose socket has bytes (or an end) within ``seconds``."""
+        readable, _, _ = select.select([c.sock for c in conns], [], [], seconds)
+        return [c for c in conns if c.sock in readable]
 
     def pump_all(self) -> None:
         for conn in list(self._by_name.values()):
