@@ -96,13 +96,10 @@ class RecordingProxy(TcpService):
             self._record_failed(exc)
 
     def make_room(self) -> None:
-        """Before a new relay joins: at ``max_relays``, close the one whose sockets were read from
-        longest ago (a robot between cycles reads more recently than a socket that never sent)."""
+        """Before a new relay joins: at ``max_relays``, close the one silent longest (read from
+        longest ago on either of its sockets)."""
         while len(self.connections) >= self.max_relays:
-            quietest = min(self.connections, key=lambda relay: relay.last_read)
-            log.warning("conn %d: %d connections relayed, closing the one silent longest", quietest.conn,
-                        len(self.connections))
-            quietest.end("close")
+            self.close_silent_longest(log)
 
     def _record_failed(self, exc: Exception) -> None:
         self.stats.record_errors += 1

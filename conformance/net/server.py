@@ -48,6 +48,7 @@ _SPARE_DESCRIPTORS = 64
 
 
 def connection_cap() -> int:
+    """How many connections a service keeps open at most (MAX_CONNECTIONS, or the descriptor limit less spares)."""
     try:
         import resource
         soft, _ = resource.getrlimit(resource.RLIMIT_NOFILE)
@@ -56,6 +57,8 @@ def connection_cap() -> int:
     if soft == resource.RLIM_INFINITY:
         return MAX_CONNECTIONS
     return max(8, min(MAX_CONNECTIONS, soft - _SPARE_DESCRIPTORS))
+
+
 # A connection the server closes waits this long for the peer to read what is still queued for it,
 # then is dropped: a peer that never reads must not keep a socket and its backlog forever.
 CLOSE_GRACE_S = 2.0
@@ -124,16 +127,12 @@ class VisionServer(TcpService):
     # ----------------------------------------------------------------- connections
     def make_room(self) -> None:
         """Before a new connection joins: past ``max_connections`` open or closing, drop a closing
-        one, else close the open one silent longest (the peer holding many idle sockets loses them
-        first; a robot between cycles reads more recently than a socket that never sent)."""
+        one, else close the open one silent longest."""
         while len(self.connections) + len(self.closing) >= self.max_connections:
             if self.closing:
                 self.closing.pop().abort()
-                continue
-            quietest = min(self.connections, key=lambda c: c.last_read)
-            log.warning("conn %d: %d connections open, closing the one silent longest", quietest.conn,
-                        len(self.connections))
-            quietest.end("close")
+            else:
+                self.close_silent_longest(log)
 
     def _record_frame(self, conn: int, direction: str, data: bytes, partial: bool = False) -> None:
         if self.trace is not None:

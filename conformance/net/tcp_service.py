@@ -249,6 +249,16 @@ class TcpService:
         (a protocol's callbacks cost a fraction of a stream task's turns per frame)."""
         return await asyncio.start_server(self._accept, *self._listen, reuse_address=True)
 
+    def close_silent_longest(self, log: logging.Logger) -> None:
+        """Close the open connection read from longest ago (each has ``last_read``, ``conn`` and
+        ``end()``), to make room for a new one at the service's cap: the peer holding many idle
+        sockets loses them first, and a robot between cycles has read more recently than a socket
+        that never sent."""
+        quietest = min(self.connections, key=lambda c: c.last_read)
+        log.warning("conn %d: %d connections open, closing the one silent longest", quietest.conn,
+                    len(self.connections))
+        quietest.end("close")
+
     def take_conn_number(self) -> int:
         """The next connection number (1, 2, ... in accept order)."""
         conn = self._next_conn
